@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>scara_cpa_ros</name>
+  <version>0.1.0</version>
+  <description>
+    SCARA geometric calibration from laser-tracker points: the joint-invariant vector model and
+    Circle Point Analysis of Chanal et al. (2021), with DH baselines, a simulated SCARA and tracker,
+    a stopped-robot sequencer, an MCAP recorder, an identification node and bag replay.
+  </description>
+  <maintainer email="dev@scara-cpa-ros.invalid">scara_cpa_ros developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

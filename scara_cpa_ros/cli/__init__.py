@@ -1,0 +1,1 @@
+"""The scara-cpa command line."""

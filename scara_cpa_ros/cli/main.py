@@ -1,0 +1,185 @@
+"""The `scara-cpa` command: identify, predict, compare, compensate, simulate, demo."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
+from scara_cpa_ros.data.calibration_file import calibration_document, read_calibration, write_calibration
+from scara_cpa_ros.data.points_csv import (
+    read_joints_csv,
+    read_points_csv,
+    read_positions_csv,
+    write_joints_csv,
+    write_points_csv,
+    write_positions_csv,
+)
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.identification.residuals import prediction_errors
+from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
+from scara_cpa_ros.model.vector_model import joint_code
+from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
+from scara_cpa_ros.sim.plan import four_axis_plan, paper_plan
+
+PROG = "scara-cpa"
+_ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line on stderr and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        sys.exit(2)
+
+
+def _identify(args: argparse.Namespace) -> None:
+    points = read_points_csv(args.points)
+    result = identify(points, args.model)
+    document = calibration_document(result, str(args.points))
+    if args.output:
+        write_calibration(args.output, document, overwrite=args.force)
+    if args.json:
+        print(json.dumps(document, indent=2))
+    else:
+        print(identification_report(result, str(args.points)))
+        if args.output:
+            print(f"calibration written to {args.output}")
+
+
+def _check_joints(model_types: tuple[str, ...], types: tuple[str, ...], path: Path) -> None:
+    if types != model_types:
+        raise ScaraCpaError(
+            f"{path}: joints are {joint_code(types)} (from the column units), the calibration is of a "
+            f"{joint_code(model_types)} robot: give one value per joint, deg or rad for R, mm or m for P"
+        )
+
+
+def _predict(args: argparse.Namespace) -> None:
+    model = read_calibration(args.calibration)
+    q, types = read_joints_csv(args.joints)
+    _check_joints(model.joint_types, types, args.joints)
+    write_positions_csv(sys.stdout, model.target_in_tracker(q))
+
+
+def _compare(args: argparse.Namespace) -> None:
+    points = read_points_csv(args.points)
+    validation = read_points_csv(args.validation, with_sweeps=False)
+    _check_joints(points.joint_types, validation.joint_types, args.validation)
+    errors = {method: prediction_errors(identify(points, method).model, validation) for method in METHODS}
+    print(f"identified on {args.points} ({len(points)} points), errors on {args.validation} ({len(validation)} points)")
+    print(comparison_table(errors))
+
+
+def _compensate(args: argparse.Namespace) -> None:
+    model = read_calibration(args.calibration)
+    p_tracker, q_fixed = read_positions_csv(args.targets, model.joint_types)
+    result = inverse_kinematics(model, p_tracker, q_fixed, elbow=-1 if args.elbow == "negative" else 1)
+    write_joints_csv(sys.stdout, result.q, model.joint_types, result.error_m)
+
+
+def _simulate(args: argparse.Namespace) -> None:
+    truth_of, plan_of = _ROBOTS[args.robot]
+    rng = np.random.default_rng(args.seed)
+    truth = defective(truth_of(), rng)
+    plan = plan_of()
+    if args.output.exists() and not args.force:
+        raise ScaraCpaError(f"{args.output} exists: choose another path or pass --force to replace it")
+    points = simulate_campaign(truth, plan, rng)
+    validation = simulate_campaign(truth, validation_plan(plan, args.validation_count, rng), rng)
+    for path, data in ((args.output, points), (args.validation, validation)):
+        if path is not None:
+            with path.open("w", encoding="utf-8") as stream:
+                write_points_csv(stream, data)
+    print(f"simulated {len(points)} points of a {args.robot} robot (seed {args.seed}) into {args.output}")
+
+
+def _demo(args: argparse.Namespace) -> None:
+    paper = appendix_a_points()
+    print("== the paper's Appendix A points: Table 2 by CPA, then the vector model")
+    for method in ("cpa", "vector"):
+        print(identification_report(identify(read_points_csv(paper), method), "the paper's Appendix A"))
+        print()
+    rng = np.random.default_rng(args.seed)
+    truth = defective(paper_truth(), rng)
+    plan = paper_plan()
+    points = simulate_campaign(truth, plan, rng)
+    result = identify(points, "vector")
+    check = validation_plan(plan, 500, rng)
+    print(f"== a simulated campaign (seed {args.seed}): {len(points)} points of the paper's plan on a defective robot")
+    print(parameter_table(result.model, result.std, express_in_gauge_of(truth, result.model, check.q)))
+    measured = simulate_campaign(truth, check, rng)
+    print(f"prediction errors at {len(check)} random validation poses, against simulated tracker readings:")
+    print(comparison_table({m: prediction_errors(identify(points, m).model, measured) for m in METHODS}))
+    errors = np.linalg.norm(result.model.target_in_tracker(check.q) - truth.target_in_tracker(check.q), axis=1)
+    print(f"vector model against the true robot: mean {errors.mean() * 1e3:.4f} mm, max {errors.max() * 1e3:.4f} mm")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Identify a SCARA's geometric defects from laser-tracker points (CPA).")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = commands.add_parser("identify", help="identify a model from a points CSV")
+    p.add_argument("points", type=Path, help="CSV: sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm")
+    p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
+    p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
+    p.add_argument("--force", action="store_true", help="replace an existing --output file")
+    p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")
+    p.set_defaults(run=_identify)
+
+    p = commands.add_parser("predict", help="predict target positions for joint values")
+    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
+    p.add_argument("joints", type=Path, help="CSV with q1_deg,q2_deg,... (other columns ignored)")
+    p.set_defaults(run=_predict)
+
+    p = commands.add_parser("compare", help="identify every model, then compare them on validation points")
+    p.add_argument("points", type=Path, help="identification points CSV")
+    p.add_argument("validation", type=Path, help="validation points CSV (q and x, y, z columns)")
+    p.set_defaults(run=_compare)
+
+    p = commands.add_parser("compensate", help="joint values that put the target on requested points")
+    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
+    p.add_argument("targets", type=Path, help="CSV: x_mm,y_mm,z_mm, and values of joints not solved for (q4_deg)")
+    p.add_argument("--elbow", choices=("negative", "positive"), default="negative", help="sign of q2 wanted")
+    p.set_defaults(run=_compensate)
+
+    p = commands.add_parser("simulate", help="write the points of a simulated campaign on a defective robot")
+    p.add_argument("output", type=Path, help="points CSV to write")
+    p.add_argument("--robot", choices=sorted(_ROBOTS), default="paper", help="robot and plan (default: paper)")
+    p.add_argument("--seed", type=int, default=1, help="random seed of defects and noise")
+    p.add_argument("--validation", type=Path, help="also write random validation poses' points here")
+    p.add_argument("--validation-count", type=int, default=50, help="number of validation points")
+    p.add_argument("--force", action="store_true", help="replace existing files")
+    p.set_defaults(run=_simulate)
+
+    p = commands.add_parser("demo", help="the paper's data and a simulated campaign, identified and checked")
+    p.add_argument("--seed", type=int, default=1, help="random seed of the simulated robot's defects and noise")
+    p.set_defaults(run=_demo)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.run(args)
+    except ScaraCpaError as error:
+        sys.stderr.write(f"{PROG}: error: {error}\n")
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        return 0
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

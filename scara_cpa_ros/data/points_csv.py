@@ -1,0 +1,180 @@
+"""The points CSV: `sweep,q1_deg,q2_deg,x_mm,y_mm,z_mm`, units chosen column by column."""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from pathlib import Path
+from typing import TextIO
+
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import PointsFileError
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
+
+# Revolute joints are read in deg or rad, prismatic joints and coordinates in mm or m.
+_ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+_LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
+_JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
+
+
+def _open_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise PointsFileError(f"{path}: no such file: give the path of a CSV file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise PointsFileError(f"{path}: cannot be read ({error}): give a readable UTF-8 CSV file") from None
+    rows = [(number, row) for number, row in enumerate(csv.reader(text.splitlines()), start=1) if row]
+    if not rows:
+        raise PointsFileError(f"{path}: the file is empty: it needs a header line and one line per point")
+    header = [cell.strip() for cell in rows[0][1]]
+    return header, rows[1:]
+
+
+def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float], tuple[str, ...]]:
+    found: dict[int, tuple[int, str]] = {}
+    for index, name in enumerate(header):
+        match = _JOINT_COLUMN.match(name)
+        if match:
+            joint = int(match.group(1))
+            if joint in found:
+                raise PointsFileError(f"{path}: joint {joint} has two columns: keep one q{joint}_<unit> column")
+            found[joint] = (index, match.group(2))
+    if not found:
+        raise PointsFileError(f"{path}: no joint columns: the header needs q1_deg, q2_deg, ... (or _rad, _mm, _m)")
+    missing = [k for k in range(1, max(found) + 1) if k not in found]
+    if missing:
+        raise PointsFileError(
+            f"{path}: missing column for joint {missing[0]}: add q{missing[0]}_deg (or _rad, _mm, _m)"
+        )
+    indices, scales, types = [], [], []
+    for joint in sorted(found):
+        index, unit = found[joint]
+        indices.append(index)
+        if unit in _ANGLE_UNITS:
+            scales.append(_ANGLE_UNITS[unit])
+            types.append(REVOLUTE)
+        else:
+            scales.append(_LENGTH_UNITS[unit])
+            types.append(PRISMATIC)
+    return indices, scales, tuple(types)
+
+
+def _coordinate_columns(path: Path, header: list[str]) -> tuple[list[int], list[float]]:
+    indices, scales = [], []
+    for axis in "xyz":
+        names = [f"{axis}_{unit}" for unit in _LENGTH_UNITS]
+        present = [name for name in names if name in header]
+        if not present:
+            raise PointsFileError(f"{path}: missing column {axis}_mm (or {axis}_m): the header needs x, y and z")
+        if len(present) > 1:
+            raise PointsFileError(f"{path}: {axis} has two columns ({', '.join(present)}): keep one")
+        indices.append(header.index(present[0]))
+        scales.append(_LENGTH_UNITS[present[0].split("_", 1)[1]])
+    return indices, scales
+
+
+def _number(path: Path, line: int, row: list[str], index: int, column: str) -> float:
+    if index >= len(row):
+        raise PointsFileError(f"{path}, line {line}: no value for column {column}: every line needs every column")
+    cell = row[index].strip()
+    try:
+        value = float(cell)
+    except ValueError:
+        raise PointsFileError(f"{path}, line {line}, column {column}: {cell!r} is not a number") from None
+    if not math.isfinite(value):
+        raise PointsFileError(f"{path}, line {line}, column {column}: {cell} is not a finite number: remove the point")
+    return value
+
+
+def _table(path: Path, header: list[str], rows: list[tuple[int, list[str]]], indices: list[int]) -> np.ndarray:
+    return np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in rows]).reshape(
+        len(rows), len(indices)
+    )
+
+
+def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Joint values (SI) and joint types from the q columns of a CSV; other columns are ignored."""
+    header, rows = _open_rows(path)
+    indices, scales, types = _joint_columns(path, header)
+    if not rows:
+        raise PointsFileError(f"{path}: the file has a header but no lines of joint values")
+    return _table(path, header, rows, indices) * scales, types
+
+
+def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
+    """Points with their sweep labels and joint values; line numbers are kept for messages.
+
+    Without with_sweeps (validation points) the sweep column is not needed and every label is 0.
+    """
+    header, rows = _open_rows(path)
+    if with_sweeps and "sweep" not in header:
+        raise PointsFileError(f"{path}: missing column sweep: it numbers the joint each point's sweep moves")
+    joint_indices, joint_scales, types = _joint_columns(path, header)
+    xyz_indices, xyz_scales = _coordinate_columns(path, header)
+    if not rows:
+        raise PointsFileError(f"{path}: the file has a header but no points")
+    sweep_values = np.zeros(len(rows))
+    if with_sweeps:
+        sweep_values = _table(path, header, rows, [header.index("sweep")])[:, 0]
+    fractional = sweep_values != np.round(sweep_values)
+    if fractional.any():
+        line = rows[int(np.argmax(fractional))][0]
+        raise PointsFileError(f"{path}, line {line}, column sweep: the sweep is a joint number, a whole number")
+    return PointSet.from_arrays(
+        sweep_values.astype(int),
+        _table(path, header, rows, joint_indices) * joint_scales,
+        _table(path, header, rows, xyz_indices) * xyz_scales,
+        types,
+        rows=np.array([line for line, _ in rows]),
+    )
+
+
+def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Requested target positions (m) and the joint values given beside them (SI, zero where absent)."""
+    header, rows = _open_rows(path)
+    xyz_indices, xyz_scales = _coordinate_columns(path, header)
+    if not rows:
+        raise PointsFileError(f"{path}: the file has a header but no positions")
+    q = np.zeros((len(rows), len(joint_types)))
+    if any(_JOINT_COLUMN.match(name) for name in header):
+        joint_indices, joint_scales, types = _joint_columns(path, header)
+        if types != joint_types[: len(types)]:
+            raise PointsFileError(f"{path}: the joint columns' units do not fit the calibration's joint types")
+        q[:, : len(types)] = _table(path, header, rows, joint_indices) * joint_scales
+    return _table(path, header, rows, xyz_indices) * xyz_scales, q
+
+
+def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], list[float]]:
+    names = [f"q{k}_{'deg' if t == REVOLUTE else 'mm'}" for k, t in enumerate(joint_types, start=1)]
+    return names, [180.0 / math.pi if t == REVOLUTE else 1e3 for t in joint_types]
+
+
+def write_joints_csv(stream: TextIO, q: np.ndarray, joint_types: tuple[str, ...], error_m: np.ndarray) -> None:
+    """Joint values in degrees (mm for prismatic joints), with the remaining position error, mm."""
+    names, scales = _human_joint_columns(joint_types)
+    writer = csv.writer(stream, lineterminator="\n")
+    writer.writerow([*names, "error_mm"])
+    for values, error in zip(q * scales, error_m * 1e3, strict=True):
+        writer.writerow([*(f"{v:.6f}" for v in values), f"{error:.6f}"])
+
+
+def write_points_csv(stream: TextIO, points: PointSet) -> None:
+    """Points in the CSV layout above, in mm and degrees (mm for prismatic joints), 6 decimals."""
+    joint_columns, scales = _human_joint_columns(points.joint_types)
+    q_human = points.q * scales
+    writer = csv.writer(stream, lineterminator="\n")
+    writer.writerow(["sweep", *joint_columns, "x_mm", "y_mm", "z_mm"])
+    for sweep, q, p in zip(points.sweep, q_human, points.p_tracker * 1e3, strict=True):
+        writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p)])
+
+
+def write_positions_csv(stream: TextIO, p_tracker: np.ndarray) -> None:
+    """Predicted target positions, `x_mm,y_mm,z_mm`, 6 decimals (nanometres)."""
+    writer = csv.writer(stream, lineterminator="\n")
+    writer.writerow(["x_mm", "y_mm", "z_mm"])
+    for p in p_tracker * 1e3:
+        writer.writerow([f"{v:.6f}" for v in p])

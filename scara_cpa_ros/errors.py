@@ -1,0 +1,25 @@
+"""Exception types of scara_cpa_ros: each names what is wrong and what to do."""
+
+
+class ScaraCpaError(Exception):
+    """Base of every error this package raises on bad input or unusable data."""
+
+
+class PointsFileError(ScaraCpaError):
+    """A points or joints CSV file cannot be read as documented."""
+
+
+class CalibrationFileError(ScaraCpaError):
+    """A calibration YAML file is missing, malformed or of another format."""
+
+
+class SweepError(ScaraCpaError):
+    """A sweep cannot serve for identification (too few points, too small, mislabelled...)."""
+
+
+class IdentifiabilityError(ScaraCpaError):
+    """The data cannot identify the model's parameters (rank-deficient Jacobian)."""
+
+
+class ModelError(ScaraCpaError):
+    """A robot model is inconsistent (unknown joint type, missing parameter...)."""

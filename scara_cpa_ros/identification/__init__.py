@@ -1,0 +1,30 @@
+"""Identification of the vector model: sweep fits, CPA, least-squares adjustment, DH baselines."""
+
+from scara_cpa_ros.identification.adjustment import Adjustment, adjust, express_in_gauge_of
+from scara_cpa_ros.identification.cpa import CpaResult, cpa
+from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
+from scara_cpa_ros.identification.identify import METHODS, Identification, identify
+from scara_cpa_ros.identification.residuals import Residuals, prediction_errors, residuals
+from scara_cpa_ros.identification.sweeps import SweepLimits, fit_sweeps
+
+__all__ = [
+    "METHODS",
+    "Adjustment",
+    "Circle",
+    "CpaResult",
+    "Identification",
+    "Line",
+    "Plane",
+    "Residuals",
+    "SweepLimits",
+    "adjust",
+    "circle_fit",
+    "cpa",
+    "express_in_gauge_of",
+    "fit_sweeps",
+    "identify",
+    "line_fit",
+    "plane_fit",
+    "prediction_errors",
+    "residuals",
+]

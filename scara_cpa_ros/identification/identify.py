@@ -1,0 +1,116 @@
+"""Identification of a robot from its sweeps by one of four models: vector (default), cpa, dh1, dh2."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust
+from scara_cpa_ros.identification.cpa import absorb_dtheta1, cpa
+from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
+from scara_cpa_ros.identification.sweeps import SweepLimits
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
+
+METHODS = ("vector", "cpa", "dh1", "dh2")
+
+_CPA_NOTES = (
+    "dtheta1 = 0 by convention: x1 is x1' at q1 = 0 (paper, section 5).",
+    "O1 is the centre of the joint-1 circle.",
+    "d{n}: signed distance along axis {n} from where it crosses the previous joint's plane to the centre of "
+    "the joint-{r} circle (eq. 13).",
+    "dtheta{r}: mean over the joint-{r} sweep of the angle, about axis {r} from x{r}, of each projected point "
+    "minus its q{r}; the paper takes this angle at the pose q{r} = 0 alone.",
+)
+_NOTES = {
+    "cpa": _CPA_NOTES,
+    "vector": (
+        "cpa, then least squares over all points of every parameter but the two gauge freedoms: dtheta1 = 0 "
+        "(x1 is x1' at q1 = 0) and O1 held in the plane of the joint-1 circle; d{n} and dtheta{r} are the "
+        "least-squares values.",
+        "std: from the Jacobian and the residual variance at the solution.",
+    ),
+    "dh1": (
+        "DH first order (paper, section 6.1): base frame, link lengths a and offset d{n} from cpa; axes "
+        "parallel (I = J = 0) and no joint offsets (dtheta = 0). This reproduces the paper's Table 4 and its "
+        "residuals.",
+    ),
+    "dh2": (
+        "DH first and second order (paper, section 6.2): z1 and O1 from cpa; I = 0 (J is the DH dalpha); x1 "
+        "(as dtheta1), a, d, dtheta and J by least squares on the points of sweeps 2 to {n}; x1 is then put "
+        "in the base frame (dtheta1 = 0).",
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Identification:
+    method: str
+    model: VectorModel
+    std: dict[str, float | None]
+    """Per model parameter and base component: its std, 0 where fixed by the model's definition,
+    None where the method gives none (a geometric construction)."""
+    sigma_m: float | None
+    condition_number: float | None
+    residuals: Residuals
+    forms: dict[int, JointForm]
+    notes: tuple[str, ...]
+
+
+def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> dict[str, float | None]:
+    std: dict[str, float | None] = {}
+    for name in names:
+        if adjustment is not None and name in adjustment.std:
+            std[name] = adjustment.std[name]
+        else:
+            std[name] = 0.0 if name in fixed else None
+    return std
+
+
+def identify(points: PointSet, method: str = "vector", limits: SweepLimits | None = None) -> Identification:
+    """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data."""
+    if method not in METHODS:
+        raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
+    construction = cpa(points, limits)
+    types = points.joint_types
+    n = len(types)
+    model_names = list(parameter_names(types))
+    all_names = model_names + list(BASE_COMPONENTS)
+    later = points.select(points.sweep >= 2)
+    adjustment: Adjustment | None = None
+    fixed = {"dtheta1"}
+    if method == "cpa":
+        model = construction.model
+    elif method == "vector":
+        fixed |= set(GAUGE_FIXED)
+        adjustment = adjust(construction.model, points, [x for x in all_names if x not in GAUGE_FIXED])
+        model = adjustment.model
+    elif method == "dh1":
+        fixed |= {x for x in model_names if x[0] in "IJ" or x.startswith("dtheta")}
+        model = construction.model.with_parameters(**dict.fromkeys(fixed, 0.0))
+    else:
+        fixed = {x for x in model_names if x[0] == "I"} | set(BASE_COMPONENTS)
+        restricted = construction.model.with_parameters(**dict.fromkeys(fixed - set(BASE_COMPONENTS), 0.0))
+        adjustment = adjust(restricted, later, [x for x in model_names if x not in fixed])
+        model = absorb_dtheta1(adjustment.model)
+        # x1 now carries the fitted dtheta1: its uncertainty is that of the base frame's turn about z1.
+        adjustment = Adjustment(
+            model,
+            {**adjustment.std, "base_rz": adjustment.std["dtheta1"], "dtheta1": 0.0},
+            adjustment.sigma_m,
+            adjustment.condition_number,
+            adjustment.dof,
+        )
+        fixed = (fixed - {"base_rz"}) | {"dtheta1"}
+    revolute_joints = [k for k, kind in enumerate(types, start=1) if kind == REVOLUTE]
+    notes = tuple(note.format(n=n, r=revolute_joints[-1]) for note in _NOTES[method])
+    return Identification(
+        method=method,
+        model=model,
+        std=_std(adjustment, fixed, all_names),
+        sigma_m=adjustment.sigma_m if adjustment else None,
+        condition_number=adjustment.condition_number if adjustment else None,
+        residuals=residuals(model, points),
+        forms=joint_forms(construction.sweeps),
+        notes=notes,
+    )

@@ -1,0 +1,216 @@
+"""Checks and fits of the single-joint sweeps: a circle per revolute joint, a line per prismatic one."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import SweepError
+from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
+from scara_cpa_ros.model.vector_model import REVOLUTE
+
+
+@dataclass(frozen=True)
+class SweepLimits:
+    """What a sweep must satisfy before it is fitted; the defaults suit a laser tracker and a SCARA."""
+
+    min_poses_revolute: int = 5
+    min_poses_prismatic: int = 3
+    min_span_rad: float = np.deg2rad(10.0)
+    min_span_m: float = 0.01
+    fixed_joint_tolerance_rad: float = np.deg2rad(0.05)
+    fixed_joint_tolerance_m: float = 1e-4
+    max_form_deviation_m: float = 1e-3
+    """Largest distance of a point to its plane, circle or line before it is called an outlier."""
+    max_phase_deviation_m: float = 1e-3
+    """Largest disagreement, along the path, between a point's place and its joint value."""
+    min_separation_m: float = 1e-6
+    """Points of different poses closer than this coincide."""
+
+
+@dataclass(frozen=True)
+class RevoluteSweep:
+    """A revolute joint's sweep: its plane and circle, oriented so the joint turns counter-clockwise."""
+
+    joint: int
+    points: PointSet
+    plane: Plane
+    circle: Circle
+
+    @property
+    def axis_point(self) -> np.ndarray:
+        return self.circle.centre
+
+    @property
+    def axis_direction(self) -> np.ndarray:
+        return self.circle.normal
+
+
+@dataclass(frozen=True)
+class PrismaticSweep:
+    """A prismatic joint's sweep: its line, oriented so the joint's value grows along it."""
+
+    joint: int
+    points: PointSet
+    line: Line
+
+    @property
+    def axis_direction(self) -> np.ndarray:
+        return self.line.direction
+
+
+Sweep = RevoluteSweep | PrismaticSweep
+
+
+def _rows(points: PointSet, mask: np.ndarray, most: int = 5) -> str:
+    rows = [str(r) for r in points.rows[mask]]
+    return ", ".join(rows[:most]) + (f" and {len(rows) - most} more" if len(rows) > most else "")
+
+
+def _describe(value: float, revolute: bool) -> str:
+    return f"{np.rad2deg(value):.3f} deg" if revolute else f"{value * 1e3:.3f} mm"
+
+
+def _check_labels(points: PointSet) -> None:
+    n = points.n_joints
+    bad = (points.sweep < 1) | (points.sweep > n)
+    if bad.any():
+        raise SweepError(
+            f"rows {_rows(points, bad)} have sweep label {points.sweep[bad][0]}, "
+            f"but the robot has {n} joints: label each point with the joint (1..{n}) its sweep moves"
+        )
+    for joint in range(1, n + 1):
+        if not (points.sweep == joint).any():
+            raise SweepError(f"no sweep for joint {joint}: measure one with only joint {joint} moving (sweep={joint})")
+
+
+def _check_motion(sweep: PointSet, joint: int, limits: SweepLimits) -> np.ndarray:
+    """Checks that only the sweep's joint moved, enough and over enough poses; returns the distinct values."""
+    for other in range(1, sweep.n_joints + 1):
+        if other == joint:
+            continue
+        revolute = sweep.joint_types[other - 1] == REVOLUTE
+        values = sweep.q[:, other - 1]
+        reference = np.median(values)
+        tolerance = limits.fixed_joint_tolerance_rad if revolute else limits.fixed_joint_tolerance_m
+        offset = np.abs(values - reference)
+        moved = offset > tolerance
+        if moved.any():
+            raise SweepError(
+                f"in sweep {joint}, joint {other} moved by up to {_describe(np.max(offset), revolute)}"
+                f" (rows {_rows(sweep, moved)}): a sweep moves only its own joint; check the sweep labels"
+            )
+    revolute = sweep.joint_types[joint - 1] == REVOLUTE
+    values = sweep.q[:, joint - 1]
+    distinct = np.unique(values)
+    needed = limits.min_poses_revolute if revolute else limits.min_poses_prismatic
+    if len(distinct) < needed:
+        raise SweepError(
+            f"sweep {joint} has {len(distinct)} distinct poses, a {sweep.joint_types[joint - 1]} sweep needs at least "
+            f"{needed}: measure more poses of joint {joint}"
+        )
+    span = float(np.ptp(values))
+    min_span = limits.min_span_rad if revolute else limits.min_span_m
+    if span < min_span:
+        raise SweepError(
+            f"sweep {joint} spans {_describe(span, revolute)} of joint {joint}, at least "
+            f"{_describe(min_span, revolute)} is needed: widen the sweep"
+        )
+    return values
+
+
+def _check_spread(sweep: PointSet, joint: int, limits: SweepLimits) -> None:
+    spread = float(np.max(np.linalg.norm(sweep.p_tracker - sweep.p_tracker.mean(axis=0), axis=1)))
+    if spread < limits.max_form_deviation_m:
+        raise SweepError(
+            f"the points of sweep {joint} all lie within {spread * 1e3:.4f} mm of each other: joint {joint} did not "
+            "move the target, or the target sits on its axis; measure with the target off the axis"
+        )
+
+
+def _check_separation(sweep: PointSet, joint: int, expected_m: np.ndarray, limits: SweepLimits) -> None:
+    """Points that coincide though their joint values put them apart (expected_m: where along the path)."""
+    for i, j in sorted(cKDTree(sweep.p_tracker).query_pairs(limits.min_separation_m)):
+        if abs(expected_m[i] - expected_m[j]) > limits.max_phase_deviation_m:
+            distance = np.linalg.norm(sweep.p_tracker[i] - sweep.p_tracker[j])
+            raise SweepError(
+                f"rows {sweep.rows[i]} and {sweep.rows[j]} of sweep {joint} coincide in space "
+                f"({distance * 1e6:.3f} um apart) though their joint {joint} values put them "
+                f"{abs(expected_m[i] - expected_m[j]) * 1e3:.3f} mm apart: a copied point or a joint that did not move"
+            )
+
+
+def _check_form(sweep: PointSet, joint: int, deviations: np.ndarray, feature: str, limits: SweepLimits) -> None:
+    off = np.abs(deviations) > limits.max_form_deviation_m
+    if off.any():
+        raise SweepError(
+            f"rows {_rows(sweep, off)} lie up to {np.max(np.abs(deviations)) * 1e3:.3f} mm off the {feature} of "
+            f"sweep {joint} (limit {limits.max_form_deviation_m * 1e3:.3f} mm): a mislabelled point or a "
+            "moved joint; remove or relabel them"
+        )
+
+
+def _check_phase(sweep: PointSet, joint: int, disagreement_m: np.ndarray, limits: SweepLimits) -> None:
+    off = np.abs(disagreement_m) > limits.max_phase_deviation_m
+    if off.any():
+        raise SweepError(
+            f"rows {_rows(sweep, off)} of sweep {joint} are up to {np.max(np.abs(disagreement_m)) * 1e3:.3f} mm "
+            f"from where their joint {joint} value puts them (limit {limits.max_phase_deviation_m * 1e3:.3f} mm): "
+            "a wrong joint value or sweep label; correct or remove them"
+        )
+
+
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped into (-pi, pi]."""
+    return np.angle(np.exp(1j * np.asarray(angle)))
+
+
+def circular_mean(angles: np.ndarray) -> float:
+    return float(np.angle(np.mean(np.exp(1j * angles))))
+
+
+def _fit_revolute(sweep: PointSet, joint: int, values: np.ndarray, limits: SweepLimits) -> RevoluteSweep:
+    plane = plane_fit(sweep.p_tracker)
+    circle = circle_fit(sweep.p_tracker, plane)
+    # Counter-clockwise about the axis as the joint value grows: the sign of the phase's slope.
+    order = np.argsort(values, kind="stable")
+    turn = np.unwrap(circle.azimuths[order])
+    if np.polyfit(values[order], turn, 1)[0] < 0:
+        plane = plane.flipped()
+        circle = circle_fit(sweep.p_tracker, plane)
+    _check_separation(sweep, joint, values * circle.radius, limits)
+    _check_form(sweep, joint, plane.distances, "plane", limits)
+    _check_form(sweep, joint, circle.radial_deviations, "circle", limits)
+    phase = wrap_angle(circle.azimuths - values)
+    _check_phase(sweep, joint, wrap_angle(phase - circular_mean(phase)) * circle.radius, limits)
+    return RevoluteSweep(joint, sweep, plane, circle)
+
+
+def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: SweepLimits) -> PrismaticSweep:
+    line = line_fit(sweep.p_tracker)
+    if np.polyfit(values, line.positions, 1)[0] < 0:
+        line = Line(line.point, -line.direction, -line.positions, line.deviations)
+    _check_separation(sweep, joint, values, limits)
+    _check_form(sweep, joint, line.deviations, "line", limits)
+    offset = line.positions - values
+    _check_phase(sweep, joint, offset - offset.mean(), limits)
+    return PrismaticSweep(joint, sweep, line)
+
+
+def fit_sweeps(points: PointSet, limits: SweepLimits | None = None) -> dict[int, Sweep]:
+    """Checks every sweep and fits its feature; raises SweepError naming the first problem found."""
+    limits = limits or SweepLimits()
+    _check_labels(points)
+    fits: dict[int, Sweep] = {}
+    for joint in range(1, points.n_joints + 1):
+        sweep = points.of_sweep(joint)
+        values = _check_motion(sweep, joint, limits)
+        _check_spread(sweep, joint, limits)
+        if points.joint_types[joint - 1] == REVOLUTE:
+            fits[joint] = _fit_revolute(sweep, joint, values, limits)
+        else:
+            fits[joint] = _fit_prismatic(sweep, joint, values, limits)
+    return fits

@@ -1,0 +1,28 @@
+"""Geometric models of the robot: the joint-invariant vector model and its inverse kinematics."""
+
+from scara_cpa_ros.model.inverse_kinematics import InverseKinematicsResult, inverse_kinematics
+from scara_cpa_ros.model.vector_model import (
+    PRISMATIC,
+    REVOLUTE,
+    ChainFrames,
+    VectorModel,
+    axis_frame,
+    joint_code,
+    joint_types_from_code,
+    parameter_names,
+    parameter_unit,
+)
+
+__all__ = [
+    "PRISMATIC",
+    "REVOLUTE",
+    "ChainFrames",
+    "InverseKinematicsResult",
+    "VectorModel",
+    "axis_frame",
+    "inverse_kinematics",
+    "joint_code",
+    "joint_types_from_code",
+    "parameter_names",
+    "parameter_unit",
+]

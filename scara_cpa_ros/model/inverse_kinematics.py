@@ -1,0 +1,86 @@
+"""Inverse kinematics with an identified vector model: the joint values that compensate its defects."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scara_cpa_ros.errors import ModelError
+from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
+
+_FD_STEP = 1e-7
+_MAX_ITERATIONS = 30
+_TOLERANCE_M = 1e-10
+
+
+@dataclass(frozen=True)
+class InverseKinematicsResult:
+    q: np.ndarray
+    """(N, n_joints) joint values, SI."""
+    error_m: np.ndarray
+    """(N,) distance between the requested point and the model's target at q."""
+    converged: np.ndarray
+    """(N,) whether Gauss-Newton converged for that point."""
+
+
+def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
+    """Nominal two-link solution for q1, q2 in the base plane, with the model's own link lengths."""
+    q = q_fixed.copy()
+    q[:, 0] = 0.0
+    q[:, 1] = 0.0
+    frames = model.frames(q)
+    L1 = model.parameters["a1"]
+    # The second link as the model sees it: from axis 2 to the target with joint 2 at zero.
+    link2 = frames.p_base_target - frames.p_base_joint[1]
+    L2 = np.hypot(link2[:, 0], link2[:, 1])
+    phase2 = np.arctan2(link2[:, 1], link2[:, 0])
+    r2 = p_base[:, 0] ** 2 + p_base[:, 1] ** 2
+    cos_q2 = np.clip((r2 - L1**2 - L2**2) / (2 * L1 * L2), -1.0, 1.0)
+    q2 = elbow * np.arccos(cos_q2)
+    q1 = np.arctan2(p_base[:, 1], p_base[:, 0]) - np.arctan2(L2 * np.sin(q2), L1 + L2 * np.cos(q2))
+    q[:, 0] = q1
+    q[:, 1] = q2 - phase2
+    return q
+
+
+def inverse_kinematics(
+    model: VectorModel,
+    p_tracker: np.ndarray,
+    q_fixed: np.ndarray | None = None,
+    elbow: int = -1,
+) -> InverseKinematicsResult:
+    """Joint values that put the model's target on each requested point (tracker frame, m).
+
+    Joints 1 and 2 place the target in the plane; a prismatic joint 3 (a 4-axis SCARA's quill)
+    its height. Later joints (the tool roll) are not solved for: their values come from q_fixed
+    (default zero). On a 2R arm the height is not reachable, so the solution is the point of its
+    workspace nearest the request. elbow is the sign of q2 of the branch wanted.
+    """
+    if model.n_joints < 2:
+        raise ModelError("inverse kinematics needs at least two joints")
+    p_tracker = np.atleast_2d(np.asarray(p_tracker, dtype=float))
+    n = model.n_joints
+    q = np.zeros((p_tracker.shape[0], n)) if q_fixed is None else np.array(np.atleast_2d(q_fixed), dtype=float)
+    if q.shape != (p_tracker.shape[0], n):
+        raise ModelError(f"q_fixed must have shape ({p_tracker.shape[0]}, {n})")
+    solved = [0, 1] + ([2] if n > 2 and model.joint_types[2] == PRISMATIC else [])
+    p_base = model.T_tracker_base.inv().apply(p_tracker)
+    q = _planar_seed(model, p_base, q, elbow)
+    converged = np.zeros(p_tracker.shape[0], dtype=bool)
+    for _ in range(_MAX_ITERATIONS):
+        residual = model.target_in_base(q) - p_base
+        jac = np.empty((q.shape[0], 3, len(solved)))
+        for col, j in enumerate(solved):
+            q_step = q.copy()
+            q_step[:, j] += _FD_STEP
+            jac[:, :, col] = (model.target_in_base(q_step) - p_base - residual) / _FD_STEP
+        normal = np.einsum("nij,nik->njk", jac, jac)
+        rhs = np.einsum("nij,ni->nj", jac, residual)
+        step = np.linalg.solve(normal, rhs[..., None])[..., 0]
+        q[:, solved] -= step
+        converged = np.max(np.abs(step), axis=1) < _TOLERANCE_M
+        if converged.all():
+            break
+    error = np.linalg.norm(model.target_in_base(q) - p_base, axis=1)
+    return InverseKinematicsResult(q, error, converged)

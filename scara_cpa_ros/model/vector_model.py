@@ -1,0 +1,172 @@
+"""The vector model: a serial robot as a chain of joint invariants (Chanal et al. 2021, sections 3-4)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import RigidTransform, Rotation
+
+from scara_cpa_ros.errors import ModelError
+
+REVOLUTE = "revolute"
+PRISMATIC = "prismatic"
+_JOINT_CODES = {"R": REVOLUTE, "P": PRISMATIC}
+
+
+def joint_types_from_code(code: str) -> tuple[str, ...]:
+    """Joint types from a code such as "RR" (the paper's arm) or "RRPR" (a 4-axis SCARA)."""
+    try:
+        types = tuple(_JOINT_CODES[c] for c in code.upper())
+    except KeyError:
+        raise ModelError(f"joint code {code!r} has a letter other than R and P: write e.g. RR or RRPR") from None
+    if not types or types[0] != REVOLUTE:
+        raise ModelError(f"joint code {code!r} must start with R: joint 1 carries the base frame")
+    return types
+
+
+def joint_code(joint_types: Sequence[str]) -> str:
+    """The inverse of joint_types_from_code."""
+    return "".join("R" if kind == REVOLUTE else "P" for kind in joint_types)
+
+
+def parameter_names(joint_types: Sequence[str]) -> tuple[str, ...]:
+    """The model's parameters, joint by joint, then the target's offset along the last axis.
+
+    A revolute joint k carries its axis direction (I_k, J_k: coordinates of z_k in the frame
+    R'_{k-1}, absent for joint 1 whose axis is z of the base frame) and the polar position of
+    the next element in its own plane (a_k, dtheta_k): 4 parameters, its joint invariant. A
+    prismatic joint carries only its direction (I_k, J_k). The target point adds d_n, its
+    offset along the last axis (the paper's d2).
+    """
+    names: list[str] = []
+    for k, kind in enumerate(joint_types, start=1):
+        if k > 1:
+            names += [f"I{k}", f"J{k}"]
+        if kind == REVOLUTE:
+            names += [f"a{k}", f"dtheta{k}"]
+    names.append(f"d{len(joint_types)}")
+    return tuple(names)
+
+
+def parameter_unit(name: str) -> str:
+    """SI unit of a model parameter: m for lengths, rad for angles, 1 for direction cosines."""
+    if name.startswith("dtheta"):
+        return "rad"
+    if name[0] in "ad":
+        return "m"
+    return "1"
+
+
+def axis_frame(I: float, J: float) -> np.ndarray:
+    """Orientation of R_i in R'_{i-1} (paper eq. 8): columns x_i, y_i, z_i, with z_i = (I, J, K)."""
+    K2 = 1.0 - I * I - J * J
+    if K2 <= 0.0:
+        raise ModelError(f"axis direction I={I:g}, J={J:g} is not a unit vector with K > 0")
+    K = np.sqrt(K2)
+    s = np.sqrt(J * J + K2)
+    return np.array([[s, 0.0, I], [-I * J / s, K / s, J], [-I * K / s, -J / s, K]])
+
+
+def rotation_z(theta: np.ndarray) -> np.ndarray:
+    """Rotations about z by each angle of theta, shape (N, 3, 3)."""
+    return Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix()
+
+
+@dataclass(frozen=True)
+class ChainFrames:
+    """Frames of every joint for N poses, in the robot base frame R1."""
+
+    R_base_joint: list[np.ndarray]
+    """Per joint, (N, 3, 3): orientation of the joint frame R_k before the joint moves."""
+    p_base_joint: list[np.ndarray]
+    """Per joint, (N, 3): origin O_k of R_k, where axis k crosses the previous joint's plane."""
+    p_base_target: np.ndarray
+    """(N, 3): the target point."""
+
+
+@dataclass(frozen=True)
+class VectorModel:
+    """A serial robot described by its joint invariants, and its base frame R1 in the tracker frame.
+
+    The paper's 2R arm is joint_types ("revolute", "revolute"); a 4-axis SCARA is
+    ("revolute", "revolute", "prismatic", "revolute"). Everything is SI: metres, radians.
+    """
+
+    joint_types: tuple[str, ...]
+    parameters: Mapping[str, float]
+    T_tracker_base: RigidTransform
+
+    def __post_init__(self) -> None:
+        expected = set(parameter_names(self.joint_types))
+        given = set(self.parameters)
+        if expected != given:
+            missing = ", ".join(sorted(expected - given)) or "none"
+            extra = ", ".join(sorted(given - expected)) or "none"
+            raise ModelError(
+                f"parameters do not fit a {joint_code(self.joint_types)} robot: missing {missing}, unexpected {extra}"
+            )
+        for k, kind in enumerate(self.joint_types, start=1):
+            if k > 1:
+                axis_frame(self.parameters[f"I{k}"], self.parameters[f"J{k}"])
+            if kind not in (REVOLUTE, PRISMATIC):
+                raise ModelError(f"joint {k} has unknown type {kind!r}: use revolute or prismatic")
+
+    @classmethod
+    def zero(cls, joint_types: Sequence[str], T_tracker_base: RigidTransform | None = None) -> VectorModel:
+        """A model with every parameter zero (a starting point for a construction)."""
+        return cls(
+            tuple(joint_types),
+            dict.fromkeys(parameter_names(joint_types), 0.0),
+            T_tracker_base if T_tracker_base is not None else RigidTransform.identity(),
+        )
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_types)
+
+    def with_parameters(self, **updates: float) -> VectorModel:
+        """A copy with some parameters replaced."""
+        unknown = set(updates) - set(self.parameters)
+        if unknown:
+            raise ModelError(f"unknown parameters {', '.join(sorted(unknown))}")
+        return VectorModel(self.joint_types, {**self.parameters, **updates}, self.T_tracker_base)
+
+    def with_base(self, T_tracker_base: RigidTransform) -> VectorModel:
+        """A copy with another base frame."""
+        return VectorModel(self.joint_types, dict(self.parameters), T_tracker_base)
+
+    def _joints(self, q: np.ndarray) -> np.ndarray:
+        q = np.atleast_2d(np.asarray(q, dtype=float))
+        if q.shape[1] != self.n_joints:
+            raise ModelError(f"joint values have {q.shape[1]} columns, the model has {self.n_joints} joints")
+        return q
+
+    def frames(self, q: np.ndarray) -> ChainFrames:
+        """Joint frames and target for joint values q, shape (N, n_joints), in the base frame."""
+        q = self._joints(q)
+        P = self.parameters
+        R = np.broadcast_to(np.eye(3), (q.shape[0], 3, 3))
+        p = np.zeros((q.shape[0], 3))
+        R_joint, p_joint = [], []
+        for k, kind in enumerate(self.joint_types, start=1):
+            if k > 1:
+                R = R @ axis_frame(P[f"I{k}"], P[f"J{k}"])
+            R_joint.append(R)
+            p_joint.append(p)
+            if kind == REVOLUTE:
+                R = R @ rotation_z(q[:, k - 1] + P[f"dtheta{k}"])
+                p = p + P[f"a{k}"] * R[:, :, 0]
+            else:
+                p = p + q[:, k - 1 : k] * R[:, :, 2]
+        p_target = p + P[f"d{self.n_joints}"] * R[:, :, 2]
+        return ChainFrames(R_joint, p_joint, p_target)
+
+    def target_in_base(self, q: np.ndarray) -> np.ndarray:
+        """The target point O_{n+1} in the base frame R1 for each pose (paper eq. 12)."""
+        return self.frames(q).p_base_target
+
+    def target_in_tracker(self, q: np.ndarray) -> np.ndarray:
+        """The tracker reading the model predicts for each pose: T_tracker_base applied to eq. 12."""
+        return self.T_tracker_base.apply(self.target_in_base(q))

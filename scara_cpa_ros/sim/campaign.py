@@ -1,0 +1,90 @@
+"""A simulated stopped-robot campaign: true robot, plan, instruments -> tracker points."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import RigidTransform, Rotation
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
+from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
+from scara_cpa_ros.sim.plan import Plan
+
+# The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
+PAPER_T_TRACKER_BASE = RigidTransform.from_components(
+    np.array([-295.393, 2044.593, -413.640]) * 1e-3,
+    Rotation.from_matrix(
+        [[-0.383553, 0.923472, 0.009258], [-0.923519, -0.383539, -0.003396], [0.000415, -0.009853, 0.999951]]
+    ),
+)
+
+
+def paper_truth() -> VectorModel:
+    """A 2R arm with the paper's Table 2 geometry (and a joint-1 zero offset, which the gauge absorbs)."""
+    return VectorModel(
+        (REVOLUTE, REVOLUTE),
+        {
+            "a1": 0.325034,
+            "dtheta1": 2.0e-4,
+            "I2": 1.05e-4,
+            "J2": 1.14e-4,
+            "a2": 0.274199,
+            "dtheta2": 2.79e-4,
+            "d2": 5.6e-5,
+        },
+        PAPER_T_TRACKER_BASE,
+    )
+
+
+def four_axis_truth() -> VectorModel:
+    """A 4-axis SCARA (R-R-P-R): the paper's arm, a slightly tilted quill, a tool 50 mm off the roll axis."""
+    return VectorModel(
+        (REVOLUTE, REVOLUTE, PRISMATIC, REVOLUTE),
+        {
+            "a1": 0.325034,
+            "dtheta1": 2.0e-4,
+            "I2": 1.05e-4,
+            "J2": 1.14e-4,
+            "a2": 0.274199,
+            "dtheta2": 2.79e-4,
+            "I3": -1.5e-4,
+            "J3": 0.8e-4,
+            "I4": 2.0e-4,
+            "J4": -1.2e-4,
+            "a4": 0.05,
+            "dtheta4": 4.0e-4,
+            "d4": -0.08,
+        },
+        PAPER_T_TRACKER_BASE,
+    )
+
+
+def defective(nominal: VectorModel, rng: np.random.Generator) -> VectorModel:
+    """A robot like `nominal` with random geometric defects of a SCARA's size."""
+    spread = {"a": 1e-4, "d": 1e-4, "dtheta": 5e-4, "I": 2e-4, "J": 2e-4}
+    updates = {}
+    for name, value in nominal.parameters.items():
+        kind = "dtheta" if name.startswith("dtheta") else name[0]
+        updates[name] = value + rng.normal(0.0, spread[kind])
+    return nominal.with_parameters(**updates)
+
+
+def simulate_campaign(
+    truth: VectorModel,
+    plan: Plan,
+    rng: np.random.Generator,
+    tracker: TrackerNoise | None = None,
+    robot: RobotRepeatability | None = None,
+) -> PointSet:
+    """The points a campaign of `plan` measures on the robot `truth`, tied to the commanded poses."""
+    tracker = tracker or TrackerNoise()
+    robot = robot or RobotRepeatability()
+    reached = robot.reached(plan.q, truth.joint_types, rng)
+    readings = tracker.measure(truth.target_in_tracker(reached), plan.repeated, rng)
+    return PointSet.from_arrays(plan.sweep, plan.q, readings, truth.joint_types)
+
+
+def validation_plan(plan: Plan, count: int, rng: np.random.Generator) -> Plan:
+    """Random poses within the plan's joint ranges (sweep label 0), for validation away from the sweeps."""
+    low, high = plan.q.min(axis=0), plan.q.max(axis=0)
+    return Plan(plan.joint_types, np.zeros(count, dtype=int), rng.uniform(low, high, (count, plan.q.shape[1])))

@@ -1,0 +1,49 @@
+"""Error models of the instruments: a laser tracker's reading noise, the robot's repeatability."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scara_cpa_ros.model.vector_model import REVOLUTE
+
+
+@dataclass(frozen=True)
+class TrackerNoise:
+    """A laser tracker (Leica AT901 class): noise in range and in its two angles, and the target's
+    re-seating error. At 2 m the defaults give about 15 um RMS in 3D, in line with its
+    10 um + 5 um/m specification."""
+
+    range_std_m: float = 2.5e-6
+    range_std_per_m: float = 1.0e-6
+    angle_std_rad: float = 5.0e-6
+    reseat_std_m: float = 8.0e-6
+    """Per axis: where the target's centre lands after it is taken out of its nest and put back."""
+
+    def measure(self, p_tracker: np.ndarray, reseated: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Readings of the true target positions p_tracker (N, 3), m; reseated (N,) marks re-seated targets."""
+        p = p_tracker + reseated[:, None] * rng.normal(0.0, self.reseat_std_m, p_tracker.shape)
+        r = np.linalg.norm(p, axis=1)
+        azimuth = np.arctan2(p[:, 1], p[:, 0])
+        elevation = np.arcsin(p[:, 2] / r)
+        n = len(p)
+        r = r + rng.normal(0.0, 1.0, n) * (self.range_std_m + self.range_std_per_m * r)
+        azimuth = azimuth + rng.normal(0.0, self.angle_std_rad, n)
+        elevation = elevation + rng.normal(0.0, self.angle_std_rad, n)
+        return np.column_stack(
+            [r * np.cos(elevation) * np.cos(azimuth), r * np.cos(elevation) * np.sin(azimuth), r * np.sin(elevation)]
+        )
+
+
+@dataclass(frozen=True)
+class RobotRepeatability:
+    """Where a stopped joint really is, about its commanded value: a SCARA repeats within about
+    +/-0.01 mm at the tool, so about 1e-5 rad on a revolute joint."""
+
+    revolute_std_rad: float = 1.0e-5
+    prismatic_std_m: float = 2.0e-6
+
+    def reached(self, q: np.ndarray, joint_types: tuple[str, ...], rng: np.random.Generator) -> np.ndarray:
+        std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m for t in joint_types])
+        return q + rng.normal(0.0, 1.0, q.shape) * std

@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "scara_cpa_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    package_data={"scara_cpa_ros.paper": ["*.csv"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/msg_docs", glob("msg_docs/*.md")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="scara_cpa_ros developers",
+    maintainer_email="dev@scara-cpa-ros.invalid",
+    description="SCARA geometric calibration by joint invariants and Circle Point Analysis",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "scara-cpa = scara_cpa_ros.cli.main:main",
+        ],
+    },
+)

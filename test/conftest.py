@@ -1,0 +1,45 @@
+"""Shared fixtures: the paper's points, and a runner of the scara-cpa command in this process."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from scara_cpa_ros.cli.main import main
+from scara_cpa_ros.data.points_csv import read_points_csv
+from scara_cpa_ros.paper import appendix_a_points
+
+
+@pytest.fixture(scope="session")
+def paper_points():
+    return read_points_csv(appendix_a_points())
+
+
+@dataclass
+class Run:
+    code: int
+    out: str
+    err: str
+
+
+@pytest.fixture
+def scara_cpa(capsys):
+    def run(*args: str | Path) -> Run:
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        captured = capsys.readouterr()
+        return Run(code, captured.out, captured.err)
+
+    return run
+
+
+@pytest.fixture
+def write_csv(tmp_path):
+    def write(text: str, name: str = "points.csv") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return write

@@ -1,0 +1,161 @@
+"""Every bad input gets one line on stderr naming the problem and the fix, exit code 2, no output file."""
+
+import io
+import re
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.data.points_csv import write_points_csv
+from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.identification.adjustment import adjust
+from scara_cpa_ros.identification.cpa import cpa
+from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.sim.campaign import paper_truth, simulate_campaign
+from scara_cpa_ros.sim.plan import sweep_plan
+
+PAPER = appendix_a_points().read_text()
+HEADER, *ROWS = PAPER.strip().splitlines()
+
+
+def _with_rows(edit):
+    rows = [row.split(",") for row in ROWS]
+    edit(rows)
+    return "\n".join([HEADER, *(",".join(r) for r in rows)]) + "\n"
+
+
+def _set(line, column, value):
+    """Edit the CSV line numbered `line` (the header is line 1)."""
+
+    def edit(rows):
+        rows[line - 2][column] = value
+
+    return edit
+
+
+def _simulated(sweeps):
+    plan = sweep_plan(("revolute", "revolute"), np.deg2rad([50.0, -30.0]), sweeps)
+    stream = io.StringIO()
+    write_points_csv(stream, simulate_campaign(paper_truth(), plan, np.random.default_rng(0)))
+    return stream.getvalue()
+
+
+CASES = {
+    "empty file": ("", r"points\.csv: the file is empty: it needs a header line and one line per point"),
+    "header only": (HEADER + "\n", r"points\.csv: the file has a header but no points"),
+    "missing column": (
+        PAPER.replace(",z_mm", ",height"),
+        r"points\.csv: missing column z_mm \(or z_m\): the header needs x, y and z",
+    ),
+    "missing sweep column": (
+        PAPER.replace("sweep,", "label,"),
+        r"points\.csv: missing column sweep: it numbers the joint each point's sweep moves",
+    ),
+    "joint column gap": (
+        PAPER.replace("q2_deg", "q3_deg"),
+        r"points\.csv: missing column for joint 2: add q2_deg \(or _rad, _mm, _m\)",
+    ),
+    "text in a number": (_with_rows(_set(5, 3, "abc")), r"points\.csv, line 5, column x_mm: 'abc' is not a number"),
+    "NaN": (_with_rows(_set(7, 5, "nan")), r"points\.csv, line 7, column z_mm: nan is not a finite number: remove"),
+    "infinite": (_with_rows(_set(7, 4, "inf")), r"points\.csv, line 7, column y_mm: inf is not a finite number"),
+    "short line": (
+        _with_rows(lambda rows: rows[3].pop()),
+        r"points\.csv, line 5: no value for column z_mm: every line needs every column",
+    ),
+    "fractional sweep": (_with_rows(_set(3, 0, "1.5")), r"points\.csv, line 3, column sweep: the sweep is a joint"),
+    "sweep label out of range": (
+        _with_rows(_set(10, 0, "3")),
+        r"rows 10 have sweep label 3, but the robot has 2 joints: label each point with the joint \(1\.\.2\)",
+    ),
+    "a joint without a sweep": (
+        "\n".join([HEADER, *ROWS[:26]]) + "\n",
+        r"no sweep for joint 2: measure one with only joint 2 moving \(sweep=2\)",
+    ),
+    "both joints moved": (
+        _with_rows(_set(4, 2, "-25")),
+        r"in sweep 1, joint 2 moved by up to 5\.000 deg \(rows 4\): a sweep moves only its own joint; check the "
+        r"sweep labels",
+    ),
+    "wrong sweep label": (
+        _with_rows(_set(40, 0, "1")),
+        r"in sweep 1, joint 1 moved|in sweep 1, joint 2 moved by up to .* \(rows 40\)",
+    ),
+    "too few poses": (
+        "\n".join([HEADER, *ROWS[:26], *ROWS[26:30]]) + "\n",
+        r"sweep 2 has 4 distinct poses, a revolute sweep needs at least 5: measure more poses of joint 2",
+    ),
+    "too small a span": (
+        _simulated({1: np.deg2rad(np.arange(-15, 91, 5)), 2: np.deg2rad(np.arange(-30, -21.9, 1))}),
+        r"sweep 2 spans 8\.000 deg of joint 2, at least 10\.000 deg is needed: widen the sweep",
+    ),
+    "coincident points": (
+        _with_rows(lambda rows: rows[6].__setitem__(slice(3, 6), rows[7][3:6])),
+        r"rows 8 and 9 of sweep 1 coincide in space \(0\.000 um apart\) though their joint 1 values put them "
+        r"50\.5\d\d mm apart: a copied point",
+    ),
+    "a joint that did not move": (
+        _with_rows(lambda rows: [row.__setitem__(slice(3, 6), rows[30][3:6]) for row in rows[26:]]),
+        r"the points of sweep 2 all lie within 0\.0000 mm of each other: joint 2 did not move the target",
+    ),
+    "a point off the circle": (
+        _with_rows(_set(45, 5, "-410.0")),
+        r"rows 45 lie up to .* mm off the plane of sweep 2 \(limit 1\.000 mm\): a mislabelled point",
+    ),
+    "a wrong joint value": (
+        _with_rows(_set(45, 2, "-22")),
+        r"rows 45 of sweep 2 are up to .* mm from where their joint 2 value puts them \(limit 1\.000 mm\)",
+    ),
+    "a reversed joint": (
+        "\n".join(
+            [HEADER, *ROWS[:26], *(r.replace(",50,", ",50,-", 1).replace(",-,", ",,") for r in ROWS[26:])]
+        ).replace(",50,--", ",50,")
+        + "\n",
+        r"axis 2 points against the previous axis \(K = -1\.000\): the positive direction of joint 2 is reversed",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_points_file(case, scara_cpa, write_csv, tmp_path):
+    text, message = CASES[case]
+    output = tmp_path / "cal.yaml"
+    run = scara_cpa("identify", write_csv(text), "--output", output)
+    assert run.code == 2
+    assert run.out == ""
+    lines = run.err.splitlines()
+    assert len(lines) == 1, run.err
+    assert lines[0].startswith("scara-cpa: error: ")
+    assert re.search(message, lines[0]), lines[0]
+    assert not output.exists()
+
+
+def test_no_such_file(scara_cpa, tmp_path):
+    run = scara_cpa("identify", tmp_path / "nope.csv")
+    assert run.code == 2
+    assert run.err.strip().endswith("nope.csv: no such file: give the path of a CSV file")
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["identify", "x.csv", "--model", "dh3"], "argument --model: invalid choice: 'dh3'"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+        (["predict", "cal.yaml"], "the following arguments are required: joints"),
+    ],
+)
+def test_usage_errors_are_one_line(args, message, capsys):
+    from scara_cpa_ros.cli.main import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(args)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_unidentifiable_parameters_are_named(paper_points):
+    # Joint 1's sweep alone says nothing of axis 2's tilt against the target's height offset.
+    model = cpa(paper_points).model
+    only_joint_1 = paper_points.of_sweep(1)
+    with pytest.raises(IdentifiabilityError, match=r"cannot identify .*(J2|d2|a2).* separately"):
+        adjust(model, only_joint_1, ["a2", "dtheta2", "d2", "I2", "J2", "a1"])

@@ -1,0 +1,151 @@
+"""The scara-cpa command as other tools use it: identify, predict, compare, compensate, simulate."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from scara_cpa_ros.data.calibration_file import read_calibration
+from scara_cpa_ros.paper import appendix_a_points
+
+PAPER = appendix_a_points()
+
+
+def test_identify_prints_a_readable_table(scara_cpa):
+    run = scara_cpa("identify", PAPER)
+    assert run.code == 0 and run.err == ""
+    lines = run.out.splitlines()
+    assert lines[1].split() == ["parameter", "value", "unit", "std"]
+    a1 = next(line for line in lines if line.startswith("a1 "))
+    assert a1.split()[2] == "mm" and float(a1.split()[1]) == pytest.approx(325.03, abs=0.01)
+    assert any(line.startswith("residuals (mm): mean") for line in lines)
+    assert any("joint 1 (mm): flatness" in line for line in lines)
+    assert any("eq. 13" in line or "least-squares values" in line for line in lines)
+
+
+@pytest.mark.parametrize("model", ["vector", "cpa", "dh1", "dh2"])
+def test_identify_json_is_one_object_in_si(model, scara_cpa):
+    run = scara_cpa("identify", PAPER, "--model", model, "--json")
+    assert run.code == 0
+    document = json.loads(run.out)
+    assert document["model"] == model
+    assert set(document["parameters"]) == {"a1", "a2", "d2", "dtheta1", "dtheta2", "I2", "J2"}
+    a1 = document["parameters"]["a1"]
+    assert a1["unit"] == "m" and a1["value"] == pytest.approx(0.325034, abs=1e-5)
+    assert document["parameters"]["dtheta2"]["unit"] == "rad"
+    assert document["parameters"]["I2"]["unit"] == "1"
+    if model == "vector":
+        assert all(entry["std"] is not None for entry in document["parameters"].values())
+    if model == "cpa":
+        assert document["parameters"]["a1"]["std"] is None
+    base = np.array(document["base_in_tracker"])
+    assert base.shape == (4, 4) and base[3].tolist() == [0, 0, 0, 1]
+    assert base[1, 3] == pytest.approx(2.0446, abs=1e-3)  # metres
+    residuals = document["residuals"]
+    assert 0 < residuals["overall"]["mean"] < residuals["overall"]["max"] < 2e-4
+    assert set(residuals["per_sweep"]) == {"1", "2"}
+    assert {"mean", "max"} <= set(residuals["per_sweep"]["2"])
+
+
+def test_units_are_read_column_by_column(scara_cpa, write_csv):
+    rows = [line.split(",") for line in PAPER.read_text().strip().splitlines()[1:]]
+    text = "sweep,q1_rad,q2_deg,x_m,y_mm,z_m\n" + "".join(
+        f"{r[0]},{np.deg2rad(float(r[1])):.12f},{r[2]},{float(r[3]) / 1e3:.9f},{r[4]},{float(r[5]) / 1e3:.9f}\n"
+        for r in rows
+    )
+    mixed = json.loads(scara_cpa("identify", write_csv(text), "--json").out)
+    plain = json.loads(scara_cpa("identify", PAPER, "--json").out)
+    for name, entry in plain["parameters"].items():
+        assert mixed["parameters"][name]["value"] == pytest.approx(entry["value"], abs=1e-10)
+
+
+def test_output_calibration_round_trips_and_is_not_overwritten(scara_cpa, tmp_path):
+    output = tmp_path / "cal.yaml"
+    assert scara_cpa("identify", PAPER, "--output", output).code == 0
+    document = yaml.safe_load(output.read_text())
+    assert document["format"] == "scara_cpa_ros/calibration" and document["format_version"] == 1
+    assert document["frames"] == {"tracker": "laser_tracker", "base": "scara_base"}
+    model = read_calibration(output)
+    assert model.parameters["a2"] == pytest.approx(document["parameters"]["a2"]["value"])
+    before = output.read_bytes()
+    run = scara_cpa("identify", PAPER, "--model", "cpa", "--output", output)
+    assert run.code == 2 and "exists: choose another --output or pass --force" in run.err
+    assert output.read_bytes() == before
+    assert scara_cpa("identify", PAPER, "--model", "cpa", "--output", output, "--force").code == 0
+    assert yaml.safe_load(output.read_text())["model"] == "cpa"
+
+
+def test_predict_reproduces_the_measured_points(scara_cpa, tmp_path):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    run = scara_cpa("predict", output, PAPER)
+    assert run.code == 0
+    lines = run.out.strip().splitlines()
+    assert lines[0] == "x_mm,y_mm,z_mm"
+    predicted = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    measured = np.genfromtxt(PAPER, delimiter=",", names=True)
+    measured = np.column_stack([measured["x_mm"], measured["y_mm"], measured["z_mm"]])
+    assert np.linalg.norm(predicted - measured, axis=1).max() < 0.06  # mm: the vector model's max residual
+
+
+def test_predict_errors(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    joints = write_csv("q1_deg,q2_deg,q3_mm\n0,0,0\n", "joints.csv")
+    run = scara_cpa("predict", output, joints)
+    assert run.code == 2
+    assert "joints are RRP (from the column units), the calibration is of a RR robot" in run.err
+    bad = write_csv("format: something-else\n", "bad.yaml")
+    run = scara_cpa("predict", bad, PAPER)
+    assert run.code == 2 and "not a scara_cpa_ros calibration file" in run.err
+    run = scara_cpa("predict", tmp_path / "missing.yaml", PAPER)
+    assert run.code == 2 and "no such file: give a calibration written by scara-cpa identify --output" in run.err
+    document = yaml.safe_load(output.read_text())
+    document["base_in_tracker"][0][0] = 3.0
+    broken = write_csv(yaml.safe_dump(document), "broken.yaml")
+    run = scara_cpa("predict", broken, PAPER)
+    assert run.code == 2 and "rotation is not orthonormal" in run.err
+
+
+def test_compare_prints_table_6(scara_cpa, tmp_path):
+    points, validation = tmp_path / "points.csv", tmp_path / "validation.csv"
+    run = scara_cpa("simulate", points, "--validation", validation, "--seed", "3")
+    assert run.code == 0 and points.exists() and validation.exists()
+    run = scara_cpa("compare", points, validation)
+    assert run.code == 0
+    lines = run.out.strip().splitlines()
+    assert lines[1].split() == ["model", "max", "error", "(mm)", "mean", "error", "(mm)"]
+    table = {line.split()[0]: (float(line.split()[1]), float(line.split()[2])) for line in lines[2:]}
+    assert set(table) == {"vector", "cpa", "dh1", "dh2"}
+    assert table["vector"][1] < table["dh1"][1]
+
+
+def test_simulate_refuses_to_overwrite(scara_cpa, tmp_path):
+    points = tmp_path / "points.csv"
+    points.write_text("keep")
+    run = scara_cpa("simulate", points)
+    assert run.code == 2 and "exists" in run.err and points.read_text() == "keep"
+
+
+def test_compensate_puts_the_target_on_the_requested_points(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    model = read_calibration(output)
+    q = np.deg2rad([[20.0, -40.0], [60.0, -90.0]])
+    goal_mm = model.target_in_tracker(q) * 1e3
+    targets = write_csv("x_mm,y_mm,z_mm\n" + "".join(",".join(f"{v:.6f}" for v in p) + "\n" for p in goal_mm))
+    run = scara_cpa("compensate", output, targets)
+    assert run.code == 0
+    lines = run.out.strip().splitlines()
+    assert lines[0] == "q1_deg,q2_deg,error_mm"
+    solved = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    np.testing.assert_allclose(solved[:, :2], np.rad2deg(q), atol=1e-6)
+    assert solved[:, 2].max() < 1e-5
+
+
+def test_demo_runs_the_main_job(scara_cpa):
+    run = scara_cpa("demo", "--seed", "2")
+    assert run.code == 0
+    assert "a simulated campaign (seed 2)" in run.out
+    assert "vector model against the true robot" in run.out

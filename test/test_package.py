@@ -1,0 +1,69 @@
+"""The package builds the way a ROS user builds it: colcon, ament_python, executables where ros2 run looks."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from catkin_pkg.package import parse_package
+
+ROOT = Path(__file__).resolve().parents[1]
+VENV_BIN = Path(sys.executable).parent
+
+
+def _copy_sources(destination: Path) -> None:
+    tracked = subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+        cwd=ROOT, capture_output=True, text=True, check=True, timeout=60,
+    ).stdout.split()  # fmt: skip
+    for name in tracked:
+        source = ROOT / name
+        if source.is_file():
+            (destination / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, destination / name)
+
+
+def test_package_xml_is_format_3_with_its_dependencies():
+    package = parse_package(ROOT / "package.xml")
+    assert package.package_format == 3
+    assert package.name == "scara_cpa_ros"
+    assert package.get_build_type() == "ament_python"
+    exec_depends = {d.name for d in package.exec_depends}
+    assert {"python3-numpy", "python3-scipy", "python3-yaml"} <= exec_depends
+    assert (ROOT / "resource" / "scara_cpa_ros").exists()
+
+
+def test_colcon_build_installs_every_executable_where_ros2_run_looks(tmp_path):
+    workspace = tmp_path / "ws"
+    _copy_sources(workspace / "src" / "scara_cpa_ros")
+    env = {**os.environ, "PATH": f"{VENV_BIN}{os.pathsep}{os.environ['PATH']}"}
+    build = subprocess.run(
+        [str(VENV_BIN / "colcon"), "build", "--base-paths", "src", "--event-handlers", "console_cohesion+"],
+        cwd=workspace, env=env, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert build.returncode == 0, build.stdout + build.stderr
+    install = workspace / "install" / "scara_cpa_ros"
+    entry_points = next(install.glob("lib/python*/site-packages/scara_cpa_ros*.egg-info/entry_points.txt"))
+    scripts = [
+        line.split("=")[0].strip()
+        for line in entry_points.read_text().split("[console_scripts]")[1].split("[")[0].splitlines()
+        if "=" in line
+    ]
+    assert "scara-cpa" in scripts
+    for script in scripts:
+        executable = install / "lib" / "scara_cpa_ros" / script
+        assert executable.is_file() and os.access(executable, os.X_OK), script
+    assert (install / "share" / "ament_index" / "resource_index" / "packages" / "scara_cpa_ros").exists()
+    assert (install / "share" / "scara_cpa_ros" / "package.xml").exists()
+    # What `ros2 run scara_cpa_ros scara-cpa` does: the overlay's environment, then the executable.
+    check = subprocess.run(
+        ["bash", "-c", "source install/setup.bash && python -c 'import scara_cpa_ros; print(scara_cpa_ros.__file__)'"
+         " && install/scara_cpa_ros/lib/scara_cpa_ros/scara-cpa identify --model cpa --json "
+         "src/scara_cpa_ros/scara_cpa_ros/paper/appendix_a_identification_points.csv"],
+        cwd=workspace, env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert check.returncode == 0, check.stderr
+    module_path, document = check.stdout.split("\n", 1)
+    assert module_path.startswith(str(install))
+    assert '"model": "cpa"' in document
