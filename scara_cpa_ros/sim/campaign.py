@@ -19,44 +19,23 @@ PAPER_T_TRACKER_BASE = RigidTransform.from_components(
 )
 
 
+# The paper's arm (Table 2), with a joint-1 zero offset, which the gauge absorbs.
+_PAPER_ARM = {"a1": 0.325034, "dtheta1": 2.0e-4, "I2": 1.05e-4, "J2": 1.14e-4, "a2": 0.274199, "dtheta2": 2.79e-4}
+
+
 def paper_truth() -> VectorModel:
-    """A 2R arm with the paper's Table 2 geometry (and a joint-1 zero offset, which the gauge absorbs)."""
-    return VectorModel(
-        (REVOLUTE, REVOLUTE),
-        {
-            "a1": 0.325034,
-            "dtheta1": 2.0e-4,
-            "I2": 1.05e-4,
-            "J2": 1.14e-4,
-            "a2": 0.274199,
-            "dtheta2": 2.79e-4,
-            "d2": 5.6e-5,
-        },
-        PAPER_T_TRACKER_BASE,
-    )
+    """A 2R arm with the paper's Table 2 geometry."""
+    return VectorModel((REVOLUTE, REVOLUTE), {**_PAPER_ARM, "d2": 5.6e-5}, PAPER_T_TRACKER_BASE)
 
 
 def four_axis_truth() -> VectorModel:
     """A 4-axis SCARA (R-R-P-R): the paper's arm, a slightly tilted quill, a tool 50 mm off the roll axis."""
     return VectorModel(
         (REVOLUTE, REVOLUTE, PRISMATIC, REVOLUTE),
-        {
-            "a1": 0.325034,
-            "dtheta1": 2.0e-4,
-            "I2": 1.05e-4,
-            "J2": 1.14e-4,
-            "a2": 0.274199,
-            "dtheta2": 2.79e-4,
-            "I3": -1.5e-4,
-            "J3": 0.8e-4,
-            "I4": 2.0e-4,
-            "J4": -1.2e-4,
-            "a4": 0.05,
-            "dtheta4": 4.0e-4,
-            "d4": -0.08,
-        },
+        {**_PAPER_ARM, "I3": -1.5e-4, "J3": 0.8e-4, "I4": 2.0e-4, "J4": -1.2e-4, "a4": 0.05, "dtheta4": 4.0e-4,
+         "d4": -0.08},
         PAPER_T_TRACKER_BASE,
-    )
+    )  # fmt: skip
 
 
 def defective(nominal: VectorModel, rng: np.random.Generator) -> VectorModel:
