@@ -8,11 +8,12 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
-    package_data={"scara_cpa_ros.paper": ["*.csv"]},
+    package_data={"scara_cpa_ros.paper": ["*.csv"], "scara_cpa_ros.config": ["*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/msg_docs", glob("msg_docs/*.md")),
+        ("share/" + package_name + "/config", glob("scara_cpa_ros/config/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -23,3 +23,11 @@ class IdentifiabilityError(ScaraCpaError):
 
 class ModelError(ScaraCpaError):
     """A robot model is inconsistent (unknown joint type, missing parameter...)."""
+
+
+class PlanFileError(ScaraCpaError):
+    """A campaign plan file is missing or malformed."""
+
+
+class BagError(ScaraCpaError):
+    """A bag cannot be read, written or recovered as asked."""

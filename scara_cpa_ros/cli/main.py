@@ -28,7 +28,7 @@ from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
-from scara_cpa_ros.sim.plan import four_axis_plan, paper_plan
+from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 
 PROG = "scara-cpa"
 _ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}

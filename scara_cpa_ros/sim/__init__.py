@@ -9,7 +9,7 @@ from scara_cpa_ros.sim.campaign import (
     validation_plan,
 )
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
-from scara_cpa_ros.sim.plan import Plan, four_axis_plan, paper_plan, sweep_plan
+from scara_cpa_ros.sim.plan import Plan, sweep_plan
 
 __all__ = [
     "PAPER_T_TRACKER_BASE",
@@ -17,9 +17,7 @@ __all__ = [
     "RobotRepeatability",
     "TrackerNoise",
     "defective",
-    "four_axis_plan",
     "four_axis_truth",
-    "paper_plan",
     "paper_truth",
     "simulate_campaign",
     "sweep_plan",

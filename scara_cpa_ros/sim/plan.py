@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 
 
 @dataclass(frozen=True)
@@ -53,36 +52,3 @@ def sweep_plan(
             labels += [joint] * count
             poses += [pose] * count
     return Plan(tuple(joint_types), np.array(labels), np.array(poses))
-
-
-def _degrees(start: float, stop: float, step: float, skip: tuple[float, ...] = ()) -> np.ndarray:
-    values = np.arange(start, stop + step / 2, step)
-    return np.deg2rad([v for v in values if not any(np.isclose(v, s) for s in skip)])
-
-
-def paper_plan() -> Plan:
-    """The paper's Appendix A poses: joint 1 from -15 to 90 deg by 5 at q2 = -30 deg, joint 2 from
-    -100 to 30 deg by 5 at q1 = 50 deg (its -30 deg pose is joint 1's), and the eight poses that
-    Appendix A lists twice (its text says seven)."""
-    home_sweep1 = np.deg2rad([0.0, -30.0])
-    plan1 = sweep_plan((REVOLUTE, REVOLUTE), home_sweep1, {1: _degrees(-15, 90, 5)}, {1: np.deg2rad([-10, 0, 20, 65])})
-    plan2 = sweep_plan(
-        (REVOLUTE, REVOLUTE),
-        np.deg2rad([50.0, 0.0]),
-        {2: _degrees(-100, 30, 5, skip=(-30,))},
-        {2: np.deg2rad([-75, -50, -20, 5])},
-    )
-    return Plan(plan1.joint_types, np.concatenate([plan1.sweep, plan2.sweep]), np.vstack([plan1.q, plan2.q]))
-
-
-def four_axis_plan() -> Plan:
-    """A 4-axis SCARA (R-R-P-R) campaign: the paper's two sweeps, then the quill and the tool roll."""
-    types = (REVOLUTE, REVOLUTE, PRISMATIC, REVOLUTE)
-    home = np.array([np.deg2rad(50.0), np.deg2rad(-30.0), 0.05, 0.0])
-    sweeps = {
-        1: _degrees(-15, 90, 5),
-        2: _degrees(-100, 30, 5),
-        3: np.arange(0.0, 0.1501, 0.01),
-        4: _degrees(-170, 170, 10),
-    }
-    return sweep_plan(types, home, sweeps)

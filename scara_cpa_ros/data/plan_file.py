@@ -1,0 +1,109 @@
+"""The campaign plan file (YAML): joints, and per sweep the poses to stop at, in degrees and mm."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.errors import PlanFileError
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
+from scara_cpa_ros.sim.plan import Plan
+
+FORMAT = "scara_cpa_ros/plan"
+_ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
+_LENGTH = {"mm": 1e-3, "m": 1.0}
+
+
+def _numbers(value: Any, what: str, path: Path) -> list[float]:
+    values = value if isinstance(value, list) else [value]
+    try:
+        numbers = [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise PlanFileError(f"{path}: {what} must be numbers, got {value!r}") from None
+    if not all(math.isfinite(v) for v in numbers):
+        raise PlanFileError(f"{path}: {what} must be finite numbers, got {value!r}")
+    return numbers
+
+
+def _sweep_values(sweep: dict[str, Any], where: str, path: Path) -> list[float]:
+    if "values" in sweep:
+        return _numbers(sweep["values"], f"{where} values", path)
+    try:
+        start, stop, step = (float(sweep[key]) for key in ("from", "to", "step"))
+    except KeyError as missing:
+        raise PlanFileError(f"{path}: {where} needs values, or from, to and step (missing {missing})") from None
+    except (TypeError, ValueError):
+        raise PlanFileError(f"{path}: {where} from, to and step must be numbers") from None
+    if step <= 0 or stop < start:
+        raise PlanFileError(f"{path}: {where} needs from <= to and a positive step")
+    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    skip = _numbers(sweep.get("skip", []), f"{where} skip", path)
+    values = [start + i * step for i in range(count)]
+    return [v for v in values if not any(math.isclose(v, s, abs_tol=1e-9) for s in skip)]
+
+
+def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]]:
+    """The plan and the joint names of a plan document."""
+    if not isinstance(document, dict) or document.get("format") != FORMAT:
+        raise PlanFileError(f"{path}: not a plan file (format: {FORMAT} is missing)")
+    units = document.get("units", {})
+    angle, length = units.get("angle"), units.get("length")
+    if angle not in _ANGLE or length not in _LENGTH:
+        raise PlanFileError(f"{path}: units must say angle: deg or rad, and length: mm or m")
+    joints = document.get("joints")
+    if not isinstance(joints, list) or not joints:
+        raise PlanFileError(f"{path}: joints must list each joint's name and type")
+    try:
+        names = tuple(str(j["name"]) for j in joints)
+        types = tuple(str(j["type"]) for j in joints)
+    except (TypeError, KeyError):
+        raise PlanFileError(f"{path}: each joint needs a name and a type (revolute or prismatic)") from None
+    if any(t not in (REVOLUTE, PRISMATIC) for t in types) or types[0] != REVOLUTE:
+        raise PlanFileError(f"{path}: joint types must be revolute or prismatic, joint 1 revolute")
+    scale = np.array([_ANGLE[angle] if t == REVOLUTE else _LENGTH[length] for t in types])
+    labels: list[int] = []
+    poses: list[np.ndarray] = []
+    for index, sweep in enumerate(document.get("sweeps") or [], start=1):
+        where = f"sweep {index}"
+        if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
+            raise PlanFileError(f"{path}: {where} needs joint: a joint number from 1 to {len(types)}")
+        joint = int(sweep["joint"])
+        home = _numbers(sweep.get("home"), f"{where} home", path)
+        if len(home) != len(types):
+            raise PlanFileError(f"{path}: {where} home needs {len(types)} values, one per joint")
+        repeats = _numbers(sweep.get("repeat", []), f"{where} repeat", path)
+        for value in _sweep_values(sweep, where, path):
+            pose = np.array(home)
+            pose[joint - 1] = value
+            count = 2 if any(math.isclose(value, r, abs_tol=1e-9) for r in repeats) else 1
+            labels += [joint] * count
+            poses += [pose * scale] * count
+    if not poses:
+        raise PlanFileError(f"{path}: the plan has no sweeps: add at least one sweep per joint")
+    return Plan(types, np.array(labels), np.array(poses)), names
+
+
+def read_plan(path: Path) -> tuple[Plan, tuple[str, ...]]:
+    """Reads a plan file; a PlanFileError names what is wrong."""
+    try:
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise PlanFileError(f"{path}: no such plan file: give the path of a plan YAML") from None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
+        raise PlanFileError(f"{path}: cannot be read as YAML ({type(error).__name__})") from None
+    return plan_from_document(document, path)
+
+
+def paper_plan() -> Plan:
+    """The paper's Appendix A campaign (config/paper_plan.yaml)."""
+    return read_plan(config_file("paper_plan.yaml"))[0]
+
+
+def four_axis_plan() -> Plan:
+    """A 4-axis SCARA campaign (config/four_axis_plan.yaml)."""
+    return read_plan(config_file("four_axis_plan.yaml"))[0]
