@@ -24,6 +24,12 @@ setup(
     entry_points={
         "console_scripts": [
             "scara-cpa = scara_cpa_ros.cli.main:main",
+            "scara_sim = scara_cpa_ros.nodes.scara_sim:main",
+            "tracker_sim = scara_cpa_ros.nodes.tracker_sim:main",
+            "sequencer = scara_cpa_ros.nodes.sequencer:main",
+            "recorder = scara_cpa_ros.nodes.recorder:main",
+            "identification = scara_cpa_ros.nodes.identification:main",
+            "player = scara_cpa_ros.nodes.player:main",
         ],
     },
 )

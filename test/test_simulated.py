@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
+from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, express_in_gauge_of
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 from scara_cpa_ros.sim.instruments import TrackerNoise
-from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 
 SEEDS = range(20)
 

@@ -1,4 +1,4 @@
-"""The `scara-cpa` command: identify, predict, compare, compensate, simulate, demo."""
+"""The `scara-cpa` command: identify, predict, compare, compensate, simulate, demo, and the graph and bag tools."""
 
 from __future__ import annotations
 
@@ -10,8 +10,11 @@ from typing import NoReturn
 
 import numpy as np
 
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.cli import bag_commands, graph_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
 from scara_cpa_ros.data.calibration_file import calibration_document, read_calibration, write_calibration
+from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.data.points_csv import (
     read_joints_csv,
     read_points_csv,
@@ -28,7 +31,6 @@ from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
-from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 
 PROG = "scara-cpa"
 _ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
@@ -43,7 +45,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _identify(args: argparse.Namespace) -> None:
-    points = read_points_csv(args.points)
+    if args.points.is_dir():
+        campaign = read_campaign(args.points)
+        for reason in campaign.rejected:
+            sys.stderr.write(f"{PROG}: warning: {reason}\n")
+        points = campaign.points
+    else:
+        points = read_points_csv(args.points)
     result = identify(points, args.model)
     document = calibration_document(result, str(args.points))
     if args.output:
@@ -128,8 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Identify a SCARA's geometric defects from laser-tracker points (CPA).")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    p = commands.add_parser("identify", help="identify a model from a points CSV")
-    p.add_argument("points", type=Path, help="CSV: sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm")
+    p = commands.add_parser("identify", help="identify a model from a points CSV or a campaign bag")
+    p.add_argument("points", type=Path, help="CSV (sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm) or a bag directory")
     p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
     p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
     p.add_argument("--force", action="store_true", help="replace an existing --output file")
@@ -164,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = commands.add_parser("demo", help="the paper's data and a simulated campaign, identified and checked")
     p.add_argument("--seed", type=int, default=1, help="random seed of the simulated robot's defects and noise")
     p.set_defaults(run=_demo)
+    graph_commands.add_commands(commands)
+    bag_commands.add_commands(commands, _Parser)
     return parser
 
 

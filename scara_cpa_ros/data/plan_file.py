@@ -41,7 +41,7 @@ def _sweep_values(sweep: dict[str, Any], where: str, path: Path) -> list[float]:
         raise PlanFileError(f"{path}: {where} from, to and step must be numbers") from None
     if step <= 0 or stop < start:
         raise PlanFileError(f"{path}: {where} needs from <= to and a positive step")
-    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    count = math.floor((stop - start) / step + 1e-9) + 1
     skip = _numbers(sweep.get("skip", []), f"{where} skip", path)
     values = [start + i * step for i in range(count)]
     return [v for v in values if not any(math.isclose(v, s, abs_tol=1e-9) for s in skip)]
@@ -68,6 +68,15 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     scale = np.array([_ANGLE[angle] if t == REVOLUTE else _LENGTH[length] for t in types])
     labels: list[int] = []
     poses: list[np.ndarray] = []
+    for index, stop in enumerate(document.get("stops") or [], start=1):
+        # The explicit form: one entry per measurement, as exported from recorded points.
+        if not isinstance(stop, dict) or stop.get("sweep") not in range(1, len(types) + 1):
+            raise PlanFileError(f"{path}: stop {index} needs sweep: a joint number from 1 to {len(types)}")
+        q = _numbers(stop.get("q"), f"stop {index} q", path)
+        if len(q) != len(types):
+            raise PlanFileError(f"{path}: stop {index} q needs {len(types)} values, one per joint")
+        labels.append(int(stop["sweep"]))
+        poses.append(np.array(q) * scale)
     for index, sweep in enumerate(document.get("sweeps") or [], start=1):
         where = f"sweep {index}"
         if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
@@ -84,7 +93,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
             labels += [joint] * count
             poses += [pose * scale] * count
     if not poses:
-        raise PlanFileError(f"{path}: the plan has no sweeps: add at least one sweep per joint")
+        raise PlanFileError(f"{path}: the plan has no sweeps and no stops: add at least one sweep per joint")
     return Plan(types, np.array(labels), np.array(poses)), names
 
 
@@ -107,3 +116,18 @@ def paper_plan() -> Plan:
 def four_axis_plan() -> Plan:
     """A 4-axis SCARA campaign (config/four_axis_plan.yaml)."""
     return read_plan(config_file("four_axis_plan.yaml"))[0]
+
+
+def plan_document(plan: Plan, joint_names: tuple[str, ...]) -> dict[str, Any]:
+    """A plan document listing every stop (degrees and mm), e.g. for points imported from a CSV."""
+    human = np.array([180.0 / math.pi if t == REVOLUTE else 1e3 for t in plan.joint_types])
+    return {
+        "format": FORMAT,
+        "format_version": 1,
+        "units": {"angle": "deg", "length": "mm"},
+        "joints": [{"name": n, "type": t} for n, t in zip(joint_names, plan.joint_types, strict=True)],
+        "stops": [
+            {"sweep": int(s), "q": [round(float(v), 9) for v in q * human]}
+            for s, q in zip(plan.sweep, plan.q, strict=True)
+        ],
+    }

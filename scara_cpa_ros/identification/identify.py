@@ -9,7 +9,7 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust
 from scara_cpa_ros.identification.cpa import absorb_dtheta1, cpa
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
-from scara_cpa_ros.identification.sweeps import SweepLimits
+from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 
 METHODS = ("vector", "cpa", "dh1", "dh2")
@@ -55,6 +55,8 @@ class Identification:
     residuals: Residuals
     forms: dict[int, JointForm]
     notes: tuple[str, ...]
+    sweeps: dict[int, Sweep]
+    """The fitted plane and circle (or line) of each sweep."""
 
 
 def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> dict[str, float | None]:
@@ -113,4 +115,5 @@ def identify(points: PointSet, method: str = "vector", limits: SweepLimits | Non
         residuals=residuals(model, points),
         forms=joint_forms(construction.sweeps),
         notes=notes,
+        sweeps=construction.sweeps,
     )

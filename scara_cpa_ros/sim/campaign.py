@@ -32,10 +32,18 @@ def four_axis_truth() -> VectorModel:
     """A 4-axis SCARA (R-R-P-R): the paper's arm, a slightly tilted quill, a tool 50 mm off the roll axis."""
     return VectorModel(
         (REVOLUTE, REVOLUTE, PRISMATIC, REVOLUTE),
-        {**_PAPER_ARM, "I3": -1.5e-4, "J3": 0.8e-4, "I4": 2.0e-4, "J4": -1.2e-4, "a4": 0.05, "dtheta4": 4.0e-4,
-         "d4": -0.08},
+        {
+            **_PAPER_ARM,
+            "I3": -1.5e-4,
+            "J3": 0.8e-4,
+            "I4": 2.0e-4,
+            "J4": -1.2e-4,
+            "a4": 0.05,
+            "dtheta4": 4.0e-4,
+            "d4": -0.08,
+        },
         PAPER_T_TRACKER_BASE,
-    )  # fmt: skip
+    )
 
 
 def defective(nominal: VectorModel, rng: np.random.Generator) -> VectorModel:

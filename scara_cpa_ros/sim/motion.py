@@ -50,8 +50,15 @@ class JointMove:
         distance = np.abs(goal - start)
         # A cubic blend peaks at 1.5 d/T in speed and 6 d/T^2 in acceleration; the slowest joint sets T.
         times = np.maximum(1.5 * distance / limits.max_velocity, np.sqrt(6 * distance / limits.max_acceleration))
-        return cls(t0, start, goal, np.asarray(true_start, float), np.asarray(true_rest, float),
-                   float(times.max(initial=0.0)), limits)  # fmt: skip
+        return cls(
+            t0,
+            start,
+            goal,
+            np.asarray(true_start, float),
+            np.asarray(true_rest, float),
+            float(times.max(initial=0.0)),
+            limits,
+        )
 
     def _state(self, t: float, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         tau = max(0.0, t - self.t0)

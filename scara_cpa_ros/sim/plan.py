@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 
 
-
 @dataclass(frozen=True)
 class Plan:
     """Poses to stop at and measure: sweep labels (the joint that moves) and joint values, SI.

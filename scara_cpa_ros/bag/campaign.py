@@ -1,0 +1,108 @@
+"""A recorded campaign read back from its bag: the plan and every tied point, ready to identify."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.types import decode, jazzy_typestore
+from scara_cpa_ros.bag.writer import BagWriter
+from scara_cpa_ros.data.plan_file import plan_document, plan_from_document
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.data.tied_points import TiedPoints
+from scara_cpa_ros.errors import BagError, PlanFileError
+from scara_cpa_ros.sim.plan import Plan
+from scara_cpa_ros.topics import PLAN, TRACKER_FRAME, TRACKER_POINT, sweep_of_pose_topic, sweep_pose_topic
+
+
+@dataclass(frozen=True)
+class RecordedCampaign:
+    plan: Plan
+    joint_names: tuple[str, ...]
+    points: PointSet
+    rejected: list[str]
+
+
+def _stamp_ns(header: Any) -> int:
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def read_campaign(path: Path) -> RecordedCampaign:
+    """The plan (from /sequencer/plan) and the readings paired with their poses."""
+    bag = BagReader(path)
+    topics = bag.topics
+    if PLAN not in topics:
+        raise BagError(f"{path}: the bag has no {PLAN}: it is not a campaign recording (record {PLAN} too)")
+    pose_topics = {t for t in topics if sweep_of_pose_topic(t) is not None}
+    if TRACKER_POINT not in topics or not pose_topics:
+        raise BagError(f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose: nothing to identify")
+    plan_text = None
+    for message in bag.messages({PLAN}):
+        plan_text = decode(message.data, message.type_name).data
+    try:
+        plan, names = plan_from_document(yaml.safe_load(plan_text or ""), path / PLAN.lstrip("/"))
+    except (yaml.YAMLError, PlanFileError) as error:
+        raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
+    tied = TiedPoints(plan.joint_types)
+    for message in bag.messages({TRACKER_POINT, *pose_topics}):
+        msg = decode(message.data, message.type_name)
+        if message.topic == TRACKER_POINT:
+            tied.add_reading(_stamp_ns(msg.header), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
+        else:
+            tied.add_pose(_stamp_ns(msg.header), sweep_of_pose_topic(message.topic) or 0, msg.position)
+    return RecordedCampaign(plan, names, tied.point_set(), tied.rejected)
+
+
+def _qos(latched: bool) -> list[dict[str, object]]:
+    forever = {"sec": 9223372036, "nsec": 854775807}
+    return [
+        {
+            "history": "keep_last",
+            "depth": 1 if latched else 100,
+            "reliability": "reliable",
+            "durability": "transient_local" if latched else "volatile",
+            "deadline": forever,
+            "lifespan": forever,
+            "liveliness": "automatic",
+            "liveliness_lease_duration": forever,
+            "avoid_ros_namespace_conventions": False,
+        }
+    ]
+
+
+def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...], start_ns: int) -> None:
+    """A campaign bag of points measured elsewhere (a CSV): the plan of their stops, one reading and
+    one tied pose per point, one second apart from start_ns."""
+    store = jazzy_typestore()
+    types = store.types
+    plan = Plan(points.joint_types, points.sweep, points.q)
+    writer = BagWriter(path, {"recorded_by": "scara_cpa_ros bag from-csv"})
+    writer.add_topic(PLAN, "std_msgs/msg/String", _qos(latched=True))
+    writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", _qos(latched=False))
+    for joint in sorted(set(int(s) for s in points.sweep)):
+        writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", _qos(latched=False))
+    plan_text = yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False)
+    writer.write(
+        PLAN, start_ns, store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String")
+    )
+    for i, (sweep, q, p) in enumerate(zip(points.sweep, points.q, points.p_tracker, strict=True)):
+        t = start_ns + (i + 1) * 1_000_000_000
+        header = types["std_msgs/msg/Header"](
+            stamp=types["builtin_interfaces/msg/Time"](sec=t // 1_000_000_000, nanosec=t % 1_000_000_000),
+            frame_id=TRACKER_FRAME,
+        )
+        point = types["geometry_msgs/msg/Point"](x=float(p[0]), y=float(p[1]), z=float(p[2]))
+        reading = types["geometry_msgs/msg/PointStamped"](header=header, point=point)
+        writer.write(TRACKER_POINT, t, store.serialize_cdr(reading, "geometry_msgs/msg/PointStamped"))
+        pose_header = types["std_msgs/msg/Header"](stamp=header.stamp, frame_id="")
+        pose = types["sensor_msgs/msg/JointState"](
+            header=pose_header, name=list(joint_names), position=np.asarray(q, float),
+            velocity=np.zeros(len(q)), effort=np.zeros(0),
+        )  # fmt: skip
+        writer.write(sweep_pose_topic(int(sweep)), t, store.serialize_cdr(pose, "sensor_msgs/msg/JointState"))
+    writer.close()

@@ -1,0 +1,244 @@
+"""`scara-cpa campaign`, `launch` and `replay`: the ROS graph, as processes on an isolated domain."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from scara_cpa_ros.cli.report import parameter_table
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.calibration_file import model_from_document
+from scara_cpa_ros.data.plan_file import read_plan
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph import Graph, default_domain_id, graph_environment
+from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.model.vector_model import VectorModel, joint_code
+from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, validation_plan
+from scara_cpa_ros.topics import JOINT_COMMAND, SEQUENCER_START, TRACKER_POINT, sweep_pose_topic
+
+_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
+
+
+def _sim_parameters(truth: VectorModel, seed: int, time_scale: float, names: tuple[str, ...]) -> dict:
+    return {
+        "scara_sim": {
+            "ros__parameters": {
+                "joint_types": joint_code(truth.joint_types),
+                "joint_names": list(names),
+                **{name: float(value) for name, value in truth.parameters.items()},
+                "base_translation": truth.T_tracker_base.translation.tolist(),
+                "base_rotation_xyzw": truth.T_tracker_base.rotation.as_quat().tolist(),
+                "seed": seed,
+                "time_scale": time_scale,
+            }
+        }
+    }
+
+
+class _Session:
+    """One isolated graph with the campaign's nodes, and a monitor node in this process."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.plan_path = args.plan or config_file("paper_plan.yaml")
+        self.plan, self.names = read_plan(Path(self.plan_path))
+        code = joint_code(self.plan.joint_types)
+        if code not in _TRUTHS:
+            raise ScaraCpaError(f"no simulated robot for a {code} plan: use an RR or RRPR plan")
+        rng = np.random.default_rng(args.seed)
+        self.truth = defective(_TRUTHS[code](), rng)
+        self.rng = rng
+        self.domain = args.domain_id if args.domain_id is not None else default_domain_id()
+        name = args.name or time.strftime("campaign_%Y%m%d_%H%M%S")
+        self.bag = args.bag_directory / name
+        self.calibration = args.bag_directory / f"{name}.calibration.yaml"
+        self.logs = args.bag_directory / f"{name}.logs"
+        for path in (self.bag, self.calibration):
+            if path.exists():
+                raise ScaraCpaError(f"{path} exists: choose another --name; a campaign never replaces one")
+        self.args = args
+        self.graph = Graph(self.domain, self.logs)
+        self.monitor = None
+        self.executor = None
+
+    def start(self) -> None:
+        self.logs.mkdir(parents=True, exist_ok=True)
+        sim_params = self.logs / "scara_sim.params.yaml"
+        sim_params.write_text(
+            yaml.safe_dump(_sim_parameters(self.truth, self.args.seed, self.args.time_scale, self.names))
+        )
+        self.graph.start("recorder", {"bag_directory": str(self.args.bag_directory), "bag_name": self.bag.name})
+        self.graph.start("identification", {"output": str(self.calibration), "model": self.args.model})
+        self.graph.start("scara_sim", params_file=sim_params)
+        self.graph.start("tracker_sim", {"seed": self.args.seed, "beam_break_probability": self.args.beam_breaks})
+        self.graph.start("sequencer", {"plan_file": str(self.plan_path), "autostart": False})
+        # The monitor lives in this process: same isolated domain, localhost discovery.
+        os.environ.update(graph_environment(self.domain))
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        from scara_cpa_ros.nodes.monitor import CampaignMonitor
+
+        rclpy.init()
+        self.monitor = CampaignMonitor()
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.monitor)
+
+    def spin(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+            dead = self.graph.dead()
+            if dead:
+                names = ", ".join(f"{n.name} (exit {n.process.returncode})" for n in dead)
+                raise ScaraCpaError(f"node {names} stopped: see its log in {self.logs}")
+
+    def wait_for_recording(self, timeout_s: float = 30.0) -> None:
+        """Starts the sequencer once the recorder and identification listen to everything it publishes."""
+        from std_srvs.srv import Trigger
+
+        needed = {JOINT_COMMAND: 2, TRACKER_POINT: 3}
+        needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.plan.sweep)}
+        deadline = time.monotonic() + timeout_s
+        while not all(self.monitor.count_subscribers(t) >= n for t, n in needed.items()):
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(f"the graph did not come up within {timeout_s:g} s: see the logs in {self.logs}")
+            self.spin(0.1)
+        client = self.monitor.create_client(Trigger, SEQUENCER_START)
+        while not client.wait_for_service(timeout_sec=0.1):
+            self.spin(0.1)
+        future = client.call_async(Trigger.Request())
+        while not future.done():
+            self.spin(0.05)
+
+    def run_until_result(self, timeout_s: float) -> dict:
+        shown = None
+        deadline = time.monotonic() + timeout_s
+        while self.monitor.result is None:
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(f"no calibration within {timeout_s:g} s: see the logs in {self.logs}")
+            if self.monitor.calibration_error:
+                raise ScaraCpaError(f"identification failed: {self.monitor.calibration_message}")
+            progress = self.monitor.progress
+            line = f"measured {progress.get('stop', '0')} of {progress.get('stops', len(self.plan))} stops"
+            if progress.get("eta_s"):
+                line += f", ETA {float(progress['eta_s']):.0f} s"
+            if self.monitor.sequencer_error:
+                line += f" ({self.monitor.sequencer_message})"
+            if line != shown:
+                print(line, flush=True)
+                shown = line
+            self.spin(0.1)
+        return self.monitor.result
+
+    def close(self) -> None:
+        if self.monitor is not None:
+            import rclpy
+
+            self.executor.shutdown()
+            self.monitor.destroy_node()
+            rclpy.try_shutdown()
+            self.monitor = None
+        self.graph.stop()
+
+
+def _report(session: _Session, document: dict) -> None:
+    model = model_from_document(document, session.calibration)
+    check = validation_plan(session.plan, 500, session.rng)
+    truth_here = express_in_gauge_of(session.truth, model, check.q)
+    std = {name: entry["std"] for name, entry in document["parameters"].items()}
+    print(
+        f"\ncalibration ({document['model']} model, {document['fit']['points']} points) beside the simulator's truth:"
+    )
+    print(parameter_table(model, std, truth_here))
+    errors = np.linalg.norm(model.target_in_tracker(check.q) - session.truth.target_in_tracker(check.q), axis=1)
+    print(f"prediction error at {len(check)} random validation poses against the true robot: "
+          f"mean {errors.mean() * 1e3:.4f} mm, max {errors.max() * 1e3:.4f} mm")  # fmt: skip
+    overall = document["residuals"]["overall"]
+    print(f"residuals on the campaign's points: mean {overall['mean'] * 1e3:.4f} mm, max {overall['max'] * 1e3:.4f} mm")
+
+
+def campaign(args: argparse.Namespace) -> None:
+    session = _Session(args)
+    started = time.monotonic()
+    print(f"campaign on ROS domain {session.domain} (localhost only), plan {session.plan_path}, "
+          f"{len(session.plan)} stops, time scale {args.time_scale:g}, logs in {session.logs}")  # fmt: skip
+    try:
+        session.start()
+        session.wait_for_recording()
+        document = session.run_until_result(args.timeout)
+        session.spin(0.5)  # the recorder takes the latched result too
+    except KeyboardInterrupt:
+        print(f"interrupted: stopping every node; the bag {session.bag} is kept complete", file=sys.stderr)
+        raise
+    finally:
+        session.close()
+    _report(session, document)
+    print(f"bag: {session.bag}\ncalibration: {session.calibration}\nwall time: {time.monotonic() - started:.1f} s")
+
+
+def launch(args: argparse.Namespace) -> None:
+    session = _Session(args)
+    print(f"graph on ROS domain {session.domain} (localhost only); Ctrl-C stops every node")
+    try:
+        session.start()
+        session.wait_for_recording()
+        session.run_until_result(float("inf"))
+        print(f"calibration published on /calibration/result and written to {session.calibration}; Ctrl-C to stop")
+        while True:
+            session.spin(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        session.close()
+        print(f"every node stopped; bag: {session.bag}", file=sys.stderr)
+
+
+def replay(args: argparse.Namespace) -> None:
+    from scara_cpa_ros.nodes.player import main as player_main
+
+    if args.domain_id is not None:
+        os.environ.update(graph_environment(args.domain_id))
+    ros_args = ["--ros-args", "-p", f"bag:={args.bag}", "-p", f"rate:={args.rate!r}",
+                "-p", f"wait_for_subscribers_s:={args.wait_for_subscribers!r}"]  # fmt: skip
+    if args.topics:
+        ros_args += ["-p", f"topics:=[{','.join(args.topics)}]"]
+    code = player_main(ros_args)
+    if code:
+        raise SystemExit(code)
+
+
+def _graph_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
+    p.add_argument("--seed", type=int, default=1, help="seed of the simulated robot's defects and of the noise")
+    p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
+    p.add_argument("--bag-directory", type=Path, default=Path("bags"), help="where the bag goes (default: bags)")
+    p.add_argument("--name", help="bag name (default: campaign_<date>_<time>)")
+    p.add_argument("--domain-id", type=int, help="ROS domain (default: one of 100-199 from the process id)")
+    p.add_argument("--time-scale", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
+    p.add_argument("--beam-breaks", type=float, default=0.02, help="probability of a lost reading (default 0.02)")
+
+
+def add_commands(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("campaign", help="a full simulated calibration campaign on its own ROS graph")
+    _graph_options(p)
+    p.add_argument("--timeout", type=float, default=300.0, help="give up after this many seconds (default 300)")
+    p.set_defaults(run=campaign)
+
+    p = commands.add_parser("launch", help="start the graph (simulators, sequencer, recorder, identification)")
+    _graph_options(p)
+    p.set_defaults(run=launch)
+
+    p = commands.add_parser("replay", help="replay a bag onto the graph, with its original timing")
+    p.add_argument("bag", type=Path, help="bag directory")
+    p.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
+    p.add_argument("--topics", nargs="+", help="replay only these topics")
+    p.add_argument("--domain-id", type=int, help="ROS domain to replay onto (default: ROS_DOMAIN_ID)")
+    p.add_argument("--wait-for-subscribers", type=float, default=0.0,
+                   help="wait up to this many seconds for subscribers before playing")  # fmt: skip
+    p.set_defaults(run=replay)

@@ -1,0 +1,75 @@
+"""Tracker readings paired, by stamp, with the poses the sequencer tied them to; bad ones set aside."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.topics import TRACKER_FRAME
+
+
+class TiedPoints:
+    """Collects readings and poses in any order; `point_set()` gives the pairs, in stamp order."""
+
+    def __init__(self, joint_types: tuple[str, ...], frame_id: str = TRACKER_FRAME) -> None:
+        self.joint_types = joint_types
+        self.frame_id = frame_id
+        self._readings: dict[int, np.ndarray] = {}
+        self._poses: dict[int, tuple[int, np.ndarray]] = {}
+        self.rejected: list[str] = []
+
+    def _reject(self, reason: str) -> str:
+        self.rejected.append(reason)
+        return reason
+
+    def add_reading(self, stamp_ns: int, frame_id: str, p_tracker: Sequence[float]) -> str | None:
+        """Keeps a reading; returns why it was set aside, if it was."""
+        p = np.asarray(p_tracker, dtype=float)
+        if frame_id != self.frame_id:
+            return self._reject(f"reading at {stamp_ns} ns is in frame {frame_id!r}, not {self.frame_id!r}: set aside")
+        if not np.all(np.isfinite(p)):
+            return self._reject(f"reading at {stamp_ns} ns has non-finite coordinates: set aside")
+        if stamp_ns in self._readings:
+            return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
+        self._readings[stamp_ns] = p
+        return None
+
+    def add_pose(self, stamp_ns: int, sweep: int, q: Sequence[float]) -> str | None:
+        """Keeps a pose (joint values, SI) tied to the reading of the same stamp."""
+        q = np.asarray(q, dtype=float)
+        if len(q) != len(self.joint_types):
+            return self._reject(
+                f"pose at {stamp_ns} ns has {len(q)} joint values, the robot {len(self.joint_types)}: set aside"
+            )
+        if not np.all(np.isfinite(q)):
+            return self._reject(f"pose at {stamp_ns} ns has non-finite joint values: set aside")
+        if not 1 <= sweep <= len(self.joint_types):
+            return self._reject(f"pose at {stamp_ns} ns names sweep {sweep}, not a joint of the robot: set aside")
+        if stamp_ns in self._poses:
+            return self._reject(f"a second pose stamped {stamp_ns} ns: the first is kept")
+        self._poses[stamp_ns] = (sweep, q)
+        return None
+
+    @property
+    def paired_stamps(self) -> list[int]:
+        return sorted(set(self._readings) & set(self._poses))
+
+    @property
+    def poses_without_reading(self) -> list[int]:
+        return sorted(set(self._poses) - set(self._readings))
+
+    def __len__(self) -> int:
+        return len(self.paired_stamps)
+
+    def point_set(self) -> PointSet:
+        """The paired points; rows number them 1, 2, ... in stamp order (the order of the stops)."""
+        stamps = self.paired_stamps
+        n = len(self.joint_types)
+        return PointSet.from_arrays(
+            np.array([self._poses[s][0] for s in stamps], dtype=int),
+            np.array([self._poses[s][1] for s in stamps]).reshape(len(stamps), n),
+            np.array([self._readings[s] for s in stamps]).reshape(len(stamps), 3),
+            self.joint_types,
+        )

@@ -1,0 +1,112 @@
+"""Starting the nodes as processes of one isolated graph, and ending them (no rclpy: plain processes)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+NODES = ("scara_sim", "tracker_sim", "sequencer", "recorder", "identification", "player")
+
+
+def graph_environment(domain_id: int) -> dict[str, str]:
+    """The environment of an isolated graph: its own domain, discovery on this machine only."""
+    if not 0 <= domain_id <= 232:
+        raise ValueError(f"ROS domain id {domain_id} is outside 0..232")
+    return {**os.environ, "ROS_DOMAIN_ID": str(domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+def default_domain_id() -> int:
+    """A domain of its own for each campaign started on this machine (from the process id)."""
+    return 100 + os.getpid() % 100
+
+
+@dataclass
+class NodeProcess:
+    name: str
+    process: subprocess.Popen[bytes]
+    log: IO[bytes] | None
+
+    @property
+    def pid(self) -> int:
+        return self.process.pid
+
+
+@dataclass
+class Graph:
+    """Node processes started with `start`, all ended by `stop` (SIGINT, then SIGTERM, then SIGKILL)."""
+
+    domain_id: int
+    log_directory: Path | None = None
+    nodes: list[NodeProcess] = field(default_factory=list)
+
+    def start(self, node: str, parameters: dict[str, object] | None = None, params_file: Path | None = None,
+              name: str | None = None) -> NodeProcess:  # fmt: skip
+        if node not in NODES:
+            raise ValueError(f"unknown node {node}")
+        command = [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args"]
+        if params_file is not None:
+            command += ["--params-file", str(params_file)]
+        for key, value in (parameters or {}).items():
+            command += ["-p", f"{key}:={_parameter_text(value)}"]
+        log = None
+        if self.log_directory is not None:
+            self.log_directory.mkdir(parents=True, exist_ok=True)
+            log = (self.log_directory / f"{name or node}.log").open("ab")
+        process = subprocess.Popen(
+            command,
+            env=graph_environment(self.domain_id),
+            stdout=log if log else subprocess.DEVNULL,
+            stderr=subprocess.STDOUT if log else subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL,
+        )
+        started = NodeProcess(name or node, process, log)
+        self.nodes.append(started)
+        return started
+
+    def stop_node(self, node: NodeProcess, timeout_s: float = 10.0) -> int | None:
+        """Ends one node by its PID: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL."""
+        for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
+            if node.process.poll() is not None:
+                break
+            node.process.send_signal(sig)
+            try:
+                node.process.wait(wait)
+            except subprocess.TimeoutExpired:
+                continue
+        if node.log:
+            node.log.close()
+        return node.process.poll()
+
+    def stop(self) -> None:
+        """Ends every node started, the recorder last so that it records the others' last words."""
+        for node in sorted(self.nodes, key=lambda n: n.name == "recorder"):
+            self.stop_node(node)
+        self.nodes.clear()
+
+    def dead(self) -> list[NodeProcess]:
+        return [n for n in self.nodes if n.process.poll() is not None]
+
+
+def _parameter_text(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(_parameter_text(v) for v in value) + "]"
+    if isinstance(value, str):
+        return value if value else "''"
+    return repr(value)
+
+
+def wait_until(condition: object, timeout_s: float, period_s: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():  # type: ignore[operator]
+            return True
+        time.sleep(period_s)
+    return False

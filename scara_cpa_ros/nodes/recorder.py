@@ -1,0 +1,121 @@
+"""recorder: writes topics to a rosbag2 directory with MCAP storage, passing serialized messages through."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
+from scara_cpa_ros.errors import BagError, ScaraCpaError
+from scara_cpa_ros.nodes.common import message_class, run
+from scara_cpa_ros.topics import (
+    CALIBRATION_AXES,
+    CALIBRATION_BASE,
+    CALIBRATION_RESULT,
+    CALIBRATION_STATUS,
+    JOINT_COMMAND,
+    JOINT_STATES,
+    PLAN,
+    SEQUENCER_STATUS,
+    TRACKER_POINT,
+    TRACKER_STATUS,
+    sweep_pose_topic,
+)
+
+DEFAULT_TOPICS = [
+    PLAN, JOINT_COMMAND, JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
+    *(sweep_pose_topic(k) for k in range(1, 5)),
+    CALIBRATION_RESULT, CALIBRATION_BASE, CALIBRATION_AXES, CALIBRATION_STATUS,
+]  # fmt: skip
+
+
+def _duration(value: Any) -> dict[str, int]:
+    ns = int(value.nanoseconds)
+    return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+
+def qos_v9(profile: QoSProfile) -> dict[str, Any]:
+    """A publisher's offered QoS as rosbag2's metadata version 9 writes it."""
+    return {
+        "history": profile.history.name.lower(),
+        "depth": int(profile.depth),
+        "reliability": profile.reliability.name.lower(),
+        "durability": profile.durability.name.lower(),
+        "deadline": _duration(profile.deadline),
+        "lifespan": _duration(profile.lifespan),
+        "liveliness": profile.liveliness.name.lower(),
+        "liveliness_lease_duration": _duration(profile.liveliness_lease_duration),
+        "avoid_ros_namespace_conventions": bool(profile.avoid_ros_namespace_conventions),
+    }
+
+
+class Recorder(Node):
+    """Subscribes to each requested topic once a publisher offers it, with a QoS that matches them all."""
+
+    def __init__(self) -> None:
+        super().__init__("recorder")
+        defaults = {"bag_directory": "bags", "bag_name": "", "topics": DEFAULT_TOPICS, "discovery_period_s": 0.2}
+        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        name = p["bag_name"] or time.strftime("campaign_%Y%m%d_%H%M%S")
+        self.path = Path(p["bag_directory"]) / name
+        try:
+            self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"})
+        except BagError as error:
+            raise ScaraCpaError(str(error)) from None
+        self.wanted = list(p["topics"])
+        self.subscriptions_by_topic: dict[str, Any] = {}
+        self.received = 0
+        self.create_timer(float(p["discovery_period_s"]), self._discover)
+        self.create_timer(FLUSH_PERIOD_S, self.writer.flush)
+        self.get_logger().info(f"recording {len(self.wanted)} topics into {self.path}")
+
+    def _discover(self) -> None:
+        types = dict(self.get_topic_names_and_types())
+        for topic in self.wanted:
+            if topic in self.subscriptions_by_topic or topic not in types:
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue
+            type_name = types[topic][0]
+            offered = [qos_v9(info.qos_profile) for info in publishers]
+            # Like rosbag2: reliable and transient-local only when every publisher offers them.
+            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in publishers)
+            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in publishers)
+            qos = QoSProfile(
+                depth=1000,
+                reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            )
+            try:
+                self.writer.add_topic(topic, type_name, offered)
+            except BagError as error:
+                self.get_logger().error(f"{topic}: {error}; not recorded")
+                self.subscriptions_by_topic[topic] = None
+                continue
+            self.subscriptions_by_topic[topic] = self.create_subscription(
+                message_class(type_name), topic, lambda data, t=topic: self._write(t, data), qos, raw=True
+            )
+            self.get_logger().info(f"recording {topic} ({type_name})")
+
+    def _write(self, topic: str, data: bytes) -> None:
+        self.writer.write(topic, self.get_clock().now().nanoseconds, data)
+        self.received += 1
+
+    def close(self) -> None:
+        self.writer.close()
+        # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.
+        sys.stderr.write(f"recorder: bag closed: {self.path} ({self.received} messages)\n")
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(Recorder, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

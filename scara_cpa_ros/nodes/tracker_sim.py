@@ -1,0 +1,87 @@
+"""tracker_sim: a simulated laser tracker that measures the target on request, with a real one's errors."""
+
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from scara_cpa_ros.nodes.common import OK, RELIABLE, WARN, diagnostic, run, stamp_ns
+from scara_cpa_ros.sim.instruments import TrackerNoise
+from scara_cpa_ros.topics import SIM_TRUE_TARGET, TRACKER_FRAME, TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
+
+
+class TrackerSim(Node):
+    """Answers /laser_tracker/measure with a reading on /laser_tracker/point, or says why there is none."""
+
+    def __init__(self) -> None:
+        super().__init__("tracker_sim")
+        noise = TrackerNoise()
+        defaults = {
+            "range_std_m": noise.range_std_m,
+            "range_std_per_m": noise.range_std_per_m,
+            "angle_std_rad": noise.angle_std_rad,
+            "reseat_std_m": noise.reseat_std_m,
+            "reseat_radius_m": 1e-3,
+            "beam_break_probability": 0.02,
+            "max_target_age_s": 0.2,
+            "seed": 1,
+        }
+        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
+        self.reseat_radius = float(p["reseat_radius_m"])
+        self.beam_break_probability = float(p["beam_break_probability"])
+        self.max_age_ns = int(float(p["max_target_age_s"]) * 1e9)
+        self.rng = np.random.default_rng(int(p["seed"]))
+        self.target: PointStamped | None = None
+        self.measured: list[np.ndarray] = []
+        self.readings = 0
+        self.lost = 0
+        self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, RELIABLE)
+        self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
+        self.create_subscription(PointStamped, SIM_TRUE_TARGET, self._on_target, RELIABLE)
+        self.create_service(Trigger, TRACKER_MEASURE, self._measure)
+
+    def _on_target(self, target: PointStamped) -> None:
+        self.target = target
+
+    def _status(self, level: bytes, message: str) -> None:
+        self.status_pub.publish(
+            diagnostic(self, "laser_tracker", level, message, {"readings": self.readings, "lost": self.lost})
+        )
+
+    def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        now = self.get_clock().now()
+        if self.target is None or now.nanoseconds - stamp_ns(self.target.header.stamp) > self.max_age_ns:
+            response.success, response.message = False, "no target in view: the target position is not known"
+            self._status(WARN, response.message)
+            return response
+        if self.rng.random() < self.beam_break_probability:
+            self.lost += 1
+            response.success, response.message = False, "beam break: no reading, measure again"
+            self._status(WARN, response.message)
+            return response
+        truth = np.array([self.target.point.x, self.target.point.y, self.target.point.z])
+        # Measuring a pose already measured means the target was taken out and put back in its nest.
+        reseated = any(np.linalg.norm(truth - old) < self.reseat_radius for old in self.measured)
+        self.measured.append(truth)
+        p = self.noise.measure(truth[None, :], np.array([reseated]), self.rng)[0]
+        reading = PointStamped()
+        reading.header.stamp = now.to_msg()
+        reading.header.frame_id = TRACKER_FRAME
+        reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
+        self.point_pub.publish(reading)
+        self.readings += 1
+        response.success, response.message = True, f"measured stamp_ns={now.nanoseconds}"
+        self._status(OK, f"reading {self.readings}")
+        return response
+
+
+def main(args: list[str] | None = None) -> int:
+    return run(TrackerSim, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

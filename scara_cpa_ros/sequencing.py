@@ -1,0 +1,63 @@
+"""The stopped-robot rule and campaign progress, free of ROS: when a pose may be measured, and the ETA."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class StandstillDetector:
+    """Stopped means: every joint within its tolerance of the goal and slower than its threshold,
+    without interruption, for the dwell time; only samples stamped after the command count."""
+
+    def __init__(self, speed_threshold: np.ndarray, position_tolerance: np.ndarray, dwell_ns: int) -> None:
+        self.speed_threshold = np.asarray(speed_threshold, float)
+        self.position_tolerance = np.asarray(position_tolerance, float)
+        self.dwell_ns = int(dwell_ns)
+        self.goal: np.ndarray | None = None
+        self.since_ns = 0
+        self.still_since_ns: int | None = None
+        self.stopped = False
+
+    def reset(self, goal: np.ndarray, command_ns: int) -> None:
+        self.goal = np.asarray(goal, float)
+        self.since_ns = command_ns
+        self.still_since_ns = None
+        self.stopped = False
+
+    def update(self, stamp_ns: int, q: np.ndarray, v: np.ndarray) -> bool:
+        """Feeds one joint state; returns whether the robot is stopped now."""
+        if self.goal is None or stamp_ns < self.since_ns:
+            return False
+        q, v = np.asarray(q, float), np.asarray(v, float)
+        still = (
+            len(q) == len(self.goal)
+            and len(v) == len(self.goal)
+            and bool(np.all(np.abs(v) < self.speed_threshold))
+            and bool(np.all(np.abs(q - self.goal) < self.position_tolerance))
+        )
+        if not still:
+            self.still_since_ns = None
+            self.stopped = False
+            return False
+        if self.still_since_ns is None:
+            self.still_since_ns = stamp_ns
+        self.stopped = stamp_ns - self.still_since_ns >= self.dwell_ns
+        return self.stopped
+
+
+class Progress:
+    """Stops done out of the plan's, and the time left at the pace so far."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.done = 0
+        self.start_s: float | None = None
+
+    def begin(self, now_s: float) -> None:
+        if self.start_s is None:
+            self.start_s = now_s
+
+    def eta_s(self, now_s: float) -> float | None:
+        if self.start_s is None or self.done == 0:
+            return None
+        return (now_s - self.start_s) / self.done * (self.total - self.done)

@@ -1,0 +1,67 @@
+"""Helpers of the tests that start ROS graphs: a domain of their own, processes ended by PID."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+LOCKS = Path("/tmp/scara_cpa_ros_test_domains")
+SCARA_CPA = [sys.executable, "-m", "scara_cpa_ros.cli.main"]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def allocate_domain() -> int:
+    """A ROS domain no other test process on this machine holds (a lock file per domain)."""
+    LOCKS.mkdir(exist_ok=True)
+    for domain in range(1 + os.getpid() % 100, 233):
+        lock = LOCKS / str(domain)
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            try:
+                holder = int(lock.read_text() or 0)
+            except (OSError, ValueError):
+                continue
+            if holder and not _alive(holder):
+                lock.unlink(missing_ok=True)
+            continue
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        return domain
+    raise RuntimeError("no free ROS domain for the test")
+
+
+def release_domain(domain: int) -> None:
+    (LOCKS / str(domain)).unlink(missing_ok=True)
+
+
+def ros_environment(domain: int) -> dict[str, str]:
+    return {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+def run_scara_cpa(*args: object, domain: int, timeout: float) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [*SCARA_CPA, *(str(a) for a in args)],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+
+
+def wait_for(condition, timeout: float, period: float = 0.05) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(period)
+    return False

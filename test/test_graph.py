@@ -1,0 +1,275 @@
+"""The ROS graph end to end: real nodes as processes, real Fast DDS on loopback, real MCAP bags.
+
+Every test holds a ROS domain of its own, with localhost-only discovery, and ends what it started.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from graph_helpers import allocate_domain, release_domain, run_scara_cpa, wait_for
+from mcap.reader import make_reader
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.data.calibration_file import read_calibration
+from scara_cpa_ros.data.plan_file import paper_plan
+from scara_cpa_ros.graph import Graph
+from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
+from scara_cpa_ros.topics import CALIBRATION_RESULT, JOINT_STATES, PLAN, TRACKER_POINT, sweep_pose_topic
+
+SEED = 5
+TIME_SCALE = 3.0
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+@pytest.fixture
+def domain():
+    held = allocate_domain()
+    yield held
+    release_domain(held)
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory):
+    """One full campaign through the user's command: scara-cpa campaign."""
+    directory = tmp_path_factory.mktemp("live")
+    held = allocate_domain()
+    try:
+        run = run_scara_cpa(
+            "campaign", "--bag-directory", directory, "--name", "live", "--seed", SEED,
+            "--time-scale", TIME_SCALE, "--domain-id", held, domain=held, timeout=240,
+        )  # fmt: skip
+    finally:
+        release_domain(held)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return {"run": run, "bag": directory / "live", "calibration": directory / "live.calibration.yaml"}
+
+
+def _bag_messages(bag: Path, topic: str):
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [
+            (timestamp, TYPESTORE.deserialize_cdr(raw, connection.msgtype))
+            for connection, timestamp, raw in reader.messages(connections=connections)
+        ]
+
+
+def _stamp(message) -> int:
+    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+
+
+@pytest.mark.timeout(300)
+def test_campaign_measures_every_planned_stop_exactly_once(live):
+    plan = paper_plan()
+    poses = [m for k in (1, 2) for _, m in _bag_messages(live["bag"], sweep_pose_topic(k))]
+    poses.sort(key=_stamp)
+    assert len(poses) == len(plan)
+    assert len({_stamp(p) for p in poses}) == len(plan)
+    np.testing.assert_allclose(np.array([p.position for p in poses]), plan.q, atol=1e-12)
+    readings = {_stamp(m) for _, m in _bag_messages(live["bag"], TRACKER_POINT)}
+    assert {_stamp(p) for p in poses} <= readings
+    assert "calibration (vector model, 56 points)" in live["run"].stdout
+
+
+@pytest.mark.timeout(300)
+def test_bag_reads_back_with_rosbags_and_mcap(live):
+    bag = live["bag"]
+    metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert metadata["version"] == 9 and metadata["storage_identifier"] == "mcap"
+    expected = {t["topic_metadata"]["name"]: t["message_count"] for t in metadata["topics_with_message_count"]}
+    with Reader(bag) as reader:
+        decoded = {}
+        for connection, _, raw in reader.messages():
+            TYPESTORE.deserialize_cdr(raw, connection.msgtype)
+            decoded[connection.topic] = decoded.get(connection.topic, 0) + 1
+        for connection in reader.connections:
+            assert connection.digest == TYPESTORE.hash_rihs01(connection.msgtype)
+    assert decoded == expected
+    with (bag / "live.mcap").open("rb") as stream:
+        reader = make_reader(stream)
+        schemas = {s.name: s for s in reader.get_summary().schemas.values()}
+        counted = {}
+        for _, channel, _ in reader.iter_messages():
+            counted[channel.topic] = counted.get(channel.topic, 0) + 1
+    assert counted == expected
+    assert schemas["geometry_msgs/msg/PointStamped"].encoding == "ros2msg"
+    assert b"MSG: std_msgs/Header" in schemas["geometry_msgs/msg/PointStamped"].data
+    assert expected[PLAN] == 1 and expected[CALIBRATION_RESULT] == 1
+    assert expected[JOINT_STATES] > 100
+
+
+@pytest.mark.timeout(300)
+def test_identified_model_is_within_the_noise_of_the_truth(live):
+    model = read_calibration(live["calibration"])
+    document = yaml.safe_load(live["calibration"].read_text())
+    truth = defective(paper_truth(), np.random.default_rng(SEED))
+    check = validation_plan(paper_plan(), 300, np.random.default_rng(0))
+    truth_here = express_in_gauge_of(truth, model, check.q)
+    for name, entry in document["parameters"].items():
+        if entry["std"]:
+            assert abs(entry["value"] - truth_here.parameters[name]) < 4 * entry["std"], name
+    errors = np.linalg.norm(model.target_in_tracker(check.q) - truth.target_in_tracker(check.q), axis=1)
+    assert errors.mean() < 10e-6 and errors.max() < 30e-6
+
+
+@pytest.mark.timeout(300)
+def test_identify_bag_and_export_give_the_live_result(live, tmp_path, domain):
+    live_document = yaml.safe_load(live["calibration"].read_text())
+    run = run_scara_cpa("identify", live["bag"], "--json", domain=domain, timeout=60)
+    assert run.returncode == 0, run.stderr
+    from_bag = json.loads(run.stdout)
+    for name, entry in live_document["parameters"].items():
+        assert from_bag["parameters"][name]["value"] == entry["value"]
+    csv = tmp_path / "points.csv"
+    run = run_scara_cpa("export", live["bag"], csv, domain=domain, timeout=60)
+    assert run.returncode == 0, run.stderr
+    run = run_scara_cpa("identify", csv, "--json", domain=domain, timeout=60)
+    from_csv = json.loads(run.stdout)
+    for name, entry in live_document["parameters"].items():
+        # The CSV keeps 1e-6 mm and 1e-6 deg: the same model to far below the noise.
+        assert abs(from_csv["parameters"][name]["value"] - entry["value"]) < 1e-3 * (entry["std"] or 1.0), name
+
+
+@pytest.mark.timeout(300)
+def test_replay_into_identification_equals_live_and_latches_for_late_subscribers(live, tmp_path, domain, monkeypatch):
+    replayed = tmp_path / "replayed.calibration.yaml"
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        graph.start("identification", {"output": str(replayed)})
+        topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
+        run = run_scara_cpa(
+            "replay", live["bag"], "--rate", "5", "--wait-for-subscribers", "20", "--domain-id", domain,
+            "--topics", *topics, domain=domain, timeout=120,
+        )  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        assert wait_for(replayed.exists, 30)
+        live_document = yaml.safe_load(live["calibration"].read_text())
+        document = yaml.safe_load(replayed.read_text())
+        for name, entry in live_document["parameters"].items():
+            assert document["parameters"][name]["value"] == entry["value"], name
+        # A subscriber that starts now, after the result was published, still gets it.
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        received = _late_subscription(domain)
+        assert (
+            received is not None and received["parameters"]["a1"]["value"] == live_document["parameters"]["a1"]["value"]
+        )
+    finally:
+        graph.stop()
+
+
+def _late_subscription(domain: int):
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import String
+
+    from scara_cpa_ros.nodes.common import LATCHED
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("late_subscriber", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    received = []
+    node.create_subscription(String, CALIBRATION_RESULT, lambda m: received.append(json.loads(m.data)), LATCHED)
+    deadline = time.monotonic() + 20
+    try:
+        while not received and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    return received[0] if received else None
+
+
+SHORT_PLAN = """
+format: scara_cpa_ros/plan
+format_version: 1
+units: {angle: deg, length: mm}
+joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
+sweeps:
+  - {joint: 1, home: [0, -30], from: 0, to: 40, step: 10}
+"""
+
+
+@pytest.mark.timeout(300)
+def test_the_sequencer_never_measures_a_moving_robot(tmp_path, domain):
+    """A slowly settling robot and no dwell at all: only the speed guard stands between the
+    sequencer and a measurement on a moving robot."""
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(SHORT_PLAN)
+    threshold = 2e-3
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "guard", "topics": [
+            JOINT_STATES, TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
+        graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant": 0.4, "settle_frequency": 3.0})
+        graph.start("tracker_sim", {"beam_break_probability": 0.0})
+        time.sleep(2.0)
+        sequencer = graph.start(
+            "sequencer", {"plan_file": str(plan_file), "dwell_s": 0.0, "speed_threshold": threshold}
+        )
+        log = tmp_path / "logs" / "sequencer.log"
+        assert wait_for(lambda: log.exists() and b"campaign complete" in log.read_bytes(), 120), log.read_text()
+        graph.stop_node(sequencer)
+    finally:
+        graph.stop()
+    states = _bag_messages(tmp_path / "guard", JOINT_STATES)
+    stamps = np.array([_stamp(m) for _, m in states])
+    speeds = np.array([np.max(np.abs(m.velocity)) for _, m in states])
+    poses = _bag_messages(tmp_path / "guard", sweep_pose_topic(1))
+    assert len(poses) == 5
+    moving_after_arrival = 0
+    for _, pose in poses:
+        t = _stamp(pose)
+        # The joint states on both sides of the reading: below the threshold (the guard held).
+        before, after = np.flatnonzero(stamps <= t)[-1], np.flatnonzero(stamps > t)[0]
+        assert speeds[before] < threshold and speeds[after] < threshold
+        # Within the second before, the robot was still oscillating above it: luck would have failed.
+        recent = (stamps <= t) & (stamps > t - 1_000_000_000)
+        moving_after_arrival += speeds[recent].max() > threshold
+    assert moving_after_arrival == len(poses)
+
+
+@pytest.mark.timeout(300)
+def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain):
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        recorder = graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "killed"})
+        graph.start("scara_sim", {"time_scale": TIME_SCALE})
+        graph.start("tracker_sim")
+        time.sleep(2.0)
+        graph.start("sequencer")
+        log = tmp_path / "logs" / "sequencer.log"
+        assert wait_for(lambda: log.exists() and log.read_bytes().count(b" measured") >= 15, 120)
+        recorder.process.send_signal(signal.SIGKILL)
+        killed_at = time.time_ns()
+        recorder.process.wait(10)
+    finally:
+        graph.stop()
+    bag = tmp_path / "killed"
+    assert not (bag / "metadata.yaml").exists()
+    run = run_scara_cpa("bag", "recover", bag, domain=domain, timeout=60)
+    assert run.returncode == 0, run.stderr
+    with Reader(bag) as reader:
+        last = max(timestamp for _, timestamp, _ in reader.messages())
+        poses = sum(c.msgcount for c in reader.connections if c.topic.startswith("/calibration/sweep_"))
+    lost_s = (killed_at - last) / 1e9
+    print(f"recorder SIGKILLed: the recovered bag ends {lost_s:.3f} s before the kill, {poses} tied poses")
+    assert lost_s < 1.0
+    # Every stop the sequencer measured more than a second before the kill is in the bag.
+    measured_at = [
+        float(line.split("]")[1].strip(" [")) for line in log.read_text().splitlines() if " measured" in line
+    ]
+    assert poses >= sum(t < killed_at / 1e9 - 1.0 for t in measured_at) >= 5
+    campaign = read_campaign(bag)
+    assert len(campaign.points) == poses
