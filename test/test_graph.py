@@ -7,13 +7,15 @@ from __future__ import annotations
 
 import json
 import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from graph_helpers import allocate_domain, release_domain, run_scara_cpa, wait_for
+from graph_helpers import SCARA_CPA, allocate_domain, release_domain, ros_environment, run_scara_cpa, wait_for
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -273,3 +275,88 @@ def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain):
     assert poses >= sum(t < killed_at / 1e9 - 1.0 for t in measured_at) >= 5
     campaign = read_campaign(bag)
     assert len(campaign.points) == poses
+
+
+def _node_processes(domain: int) -> list[int]:
+    """PIDs of node processes on this test's domain (those this test started)."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            command = (proc / "cmdline").read_bytes()
+            environment = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"scara_cpa_ros.nodes." in command and f"ROS_DOMAIN_ID={domain}".encode() in environment:
+            pids.append(int(proc.name))
+    return pids
+
+
+@pytest.mark.timeout(300)
+def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain):
+    process = subprocess.Popen(
+        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "interrupted", "--domain-id", str(domain)],
+        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        for line in process.stdout:
+            if line.startswith("measured 5 of"):
+                break
+        assert len(_node_processes(domain)) == 5
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(10)
+    assert process.returncode == 130
+    assert "interrupted: stopping every node" in err and "Traceback" not in err
+    assert _node_processes(domain) == []
+    with Reader(tmp_path / "interrupted") as reader:
+        assert reader.message_count > 0
+        poses = sum(c.msgcount for c in reader.connections if c.topic.startswith("/calibration/sweep_"))
+    assert poses >= 5
+
+
+def test_a_node_with_a_bad_parameter_says_so_in_one_line(domain):
+    run = subprocess.run(
+        [sys.executable, "-m", "scara_cpa_ros.nodes.scara_sim", "--ros-args", "-p", "time_scale:=-1.0"],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        "scara_sim: error: parameter time_scale is -1.0: it must be positive; see msg_docs/topics.md for its parameters"
+    ]
+
+
+@pytest.mark.timeout(300)
+def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
+    docs = (Path(__file__).resolve().parents[1] / "msg_docs" / "topics.md").read_text()
+    snippet = docs.split("```python\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "listener.py").write_text(snippet)
+    graph = Graph(domain, tmp_path / "logs")
+    bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
+    listener = None
+    try:
+        graph.start("identification", {"bag": str(bag), "model": "cpa"})
+        listener = subprocess.Popen(
+            [sys.executable, str(tmp_path / "listener.py")], env=ros_environment(domain),
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL,
+        )  # fmt: skip
+        lines = []
+        for line in listener.stdout:
+            lines.append(line)
+            if "a2 = " in line:
+                break
+        assert any("a1 = 0.3250" in line and "unit" not in line and " m (std" in line for line in lines), lines
+    finally:
+        if listener is not None:
+            listener.send_signal(signal.SIGINT)
+            try:
+                listener.wait(10)
+            except subprocess.TimeoutExpired:
+                listener.kill()
+                listener.wait(10)
+        graph.stop()

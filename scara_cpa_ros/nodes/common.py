@@ -10,6 +10,7 @@ from typing import Any
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -56,7 +57,7 @@ def message_class(type_name: str) -> type:
     return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
-def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+def run(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own request to stop; always cleans up.
 
     A node that cannot start (a bad parameter) says why in one line on stderr and exits with 2.
@@ -67,8 +68,8 @@ def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     try:
         try:
             node = make_node()
-        except ScaraCpaError as error:
-            sys.stderr.write(f"{make_node.__name__}: error: {error}\n")
+        except (ScaraCpaError, ParameterException) as error:
+            sys.stderr.write(f"{name}: error: {error}; see msg_docs/topics.md for its parameters\n")
             return 2
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):

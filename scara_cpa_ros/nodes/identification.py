@@ -228,7 +228,7 @@ class IdentificationNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(IdentificationNode, args)
+    return run(IdentificationNode, "identification", args)
 
 
 if __name__ == "__main__":

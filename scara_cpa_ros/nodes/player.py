@@ -94,7 +94,7 @@ class Player(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(Player, args)
+    return run(Player, "player", args)
 
 
 if __name__ == "__main__":

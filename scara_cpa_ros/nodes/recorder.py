@@ -114,7 +114,7 @@ class Recorder(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(Recorder, args)
+    return run(Recorder, "recorder", args)
 
 
 if __name__ == "__main__":

@@ -49,6 +49,9 @@ class ScaraSim(Node):
             "seed": 0,
         }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        for positive in ("publish_rate", "time_scale", "settle_time_constant"):
+            if not p[positive] > 0:
+                raise ScaraCpaError(f"parameter {positive} is {p[positive]}: it must be positive")
         translation = np.array(p["base_translation"], dtype=float)
         quaternion = np.array(p["base_rotation_xyzw"], dtype=float)
         if translation.shape != (3,) or quaternion.shape != (4,) or np.linalg.norm(quaternion) == 0:
@@ -118,7 +121,7 @@ class ScaraSim(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(ScaraSim, args)
+    return run(ScaraSim, "scara_sim", args)
 
 
 if __name__ == "__main__":

@@ -261,7 +261,7 @@ class Sequencer(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(Sequencer, args)
+    return run(Sequencer, "sequencer", args)
 
 
 if __name__ == "__main__":

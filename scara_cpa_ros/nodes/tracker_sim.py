@@ -80,7 +80,7 @@ class TrackerSim(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(TrackerSim, args)
+    return run(TrackerSim, "tracker_sim", args)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,100 @@
+"""Bags without a graph: the committed ones, bag tools, and bad bags named as such."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.paper import appendix_a_points
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+@pytest.mark.parametrize("name", ["paper_plan_campaign", "paper_appendix_a"])
+def test_committed_bags_decode_completely(name):
+    with Reader(BAGS / name) as reader:
+        count = 0
+        for connection, _, raw in reader.messages():
+            TYPESTORE.deserialize_cdr(raw, connection.msgtype)
+            count += 1
+        assert count == reader.message_count
+
+
+def test_committed_campaign_identifies_to_its_calibration():
+    campaign = read_campaign(BAGS / "paper_plan_campaign")
+    assert len(campaign.points) == 56 and not campaign.rejected
+    recorded = yaml.safe_load((BAGS / "paper_plan_campaign.calibration.yaml").read_text())
+    result = identify(campaign.points, "vector")
+    for name, value in result.model.parameters.items():
+        assert value == pytest.approx(recorded["parameters"][name]["value"], abs=1e-12)
+
+
+def test_paper_bag_identifies_as_the_csv(scara_cpa, paper_points):
+    run = scara_cpa("identify", BAGS / "paper_appendix_a", "--model", "cpa", "--json")
+    assert run.code == 0
+    from_csv = identify(paper_points, "cpa").model.parameters
+    for name, entry in json.loads(run.out)["parameters"].items():
+        assert entry["value"] == pytest.approx(from_csv[name], abs=1e-12)
+
+
+def test_bag_info_and_from_csv(scara_cpa, tmp_path):
+    bag = tmp_path / "paper"
+    assert scara_cpa("bag", "from-csv", appendix_a_points(), bag).code == 0
+    run = scara_cpa("bag", "info", bag)
+    assert run.code == 0
+    assert "Storage id:        mcap" in run.out and "Messages:          113" in run.out
+    assert "Topic: /laser_tracker/point | Type: geometry_msgs/msg/PointStamped | Count: 56" in run.out
+    run = scara_cpa("bag", "from-csv", appendix_a_points(), bag)
+    assert run.code == 2 and "exists: choose another bag name" in run.err
+
+
+def test_recover_truncated_bag(scara_cpa, tmp_path):
+    bag = tmp_path / "cut"
+    shutil.copytree(BAGS / "paper_plan_campaign", bag)
+    mcap = bag / "paper_plan_campaign.mcap"
+    (bag / "metadata.yaml").unlink()
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[: len(data) * 2 // 3])
+    run = scara_cpa("identify", bag)
+    assert run.code == 2 and "no metadata.yaml" in run.err and "scara-cpa bag recover" in run.err
+    run = scara_cpa("bag", "recover", bag)
+    assert run.code == 0, run.err
+    assert (bag / "paper_plan_campaign.mcap.interrupted").exists()
+    with Reader(bag) as reader:
+        assert 0 < reader.message_count < 3023
+    assert scara_cpa("bag", "recover", bag).code == 2
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: None, "no such bag directory"),
+        (lambda p: p.mkdir(), "no metadata.yaml"),
+        (lambda p: (p.mkdir(), (p / "metadata.yaml").write_text("x: 1\n")), "not a rosbag2 metadata file"),
+    ],
+)
+def test_bad_bags_are_named(make, message, scara_cpa, tmp_path):
+    bag = tmp_path / "bag"
+    make(bag)
+    run = scara_cpa("identify", bag) if bag.exists() else scara_cpa("export", bag, tmp_path / "x.csv")
+    assert run.code == 2 and message in run.err and len(run.err.splitlines()) == 1
+
+
+def test_a_bag_of_another_kind_is_not_identified(scara_cpa, tmp_path):
+    bag = tmp_path / "other"
+    shutil.copytree(BAGS / "paper_appendix_a", bag)
+    metadata = yaml.safe_load((bag / "metadata.yaml").read_text())
+    info = metadata["rosbag2_bagfile_information"]
+    info["topics_with_message_count"] = [
+        t for t in info["topics_with_message_count"] if t["topic_metadata"]["name"] != "/sequencer/plan"
+    ]
+    (bag / "metadata.yaml").write_text(yaml.safe_dump(metadata))
+    run = scara_cpa("identify", bag)
+    assert run.code == 2 and "has no /sequencer/plan: it is not a campaign recording" in run.err
