@@ -23,7 +23,7 @@ from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.identify import METHODS, Identification, identify
 from scara_cpa_ros.identification.sweeps import RevoluteSweep
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, WARN, diagnostic, run, stamp_ns
+from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, TIED, WARN, diagnostic, run, stamp_ns
 from scara_cpa_ros.topics import (
     BASE_FRAME,
     CALIBRATION_AXES,
@@ -81,7 +81,7 @@ class IdentificationNode(Node):
         else:
             self.source = "live campaign"
             self.create_subscription(String, PLAN, self._on_plan, LATCHED)
-            self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE)
+            self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, TIED)
             self._status(OK, "waiting for the campaign's plan and points")
 
     def _status(self, level: bytes, message: str, **values: object) -> None:
@@ -110,7 +110,7 @@ class IdentificationNode(Node):
             return
         self.tied = TiedPoints(self.plan.joint_types)
         for k in sorted(set(int(s) for s in self.plan.sweep)):
-            self.create_subscription(JointState, sweep_pose_topic(k), lambda m, k=k: self._on_pose(k, m), RELIABLE)
+            self.create_subscription(JointState, sweep_pose_topic(k), lambda m, k=k: self._on_pose(k, m), TIED)
         for reading in self.early_readings:
             self._on_reading(reading)
         self.early_readings.clear()

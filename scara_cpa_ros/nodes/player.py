@@ -19,7 +19,7 @@ def _qos(offered: list[dict[str, Any]]) -> QoSProfile:
     reliable = bool(offered) and all(o.get("reliability") == "reliable" for o in offered)
     latched = bool(offered) and all(o.get("durability") == "transient_local" for o in offered)
     return QoSProfile(
-        depth=1000 if not latched else 10,
+        depth=1000,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
     )

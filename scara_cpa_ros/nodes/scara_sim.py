@@ -98,6 +98,8 @@ class ScaraSim(Node):
             self.get_logger().error(reason)
             self.status_pub.publish(diagnostic(self, "scara_sim", ERROR, reason, {}))
             return
+        if np.array_equal(goal, self.move.goal):
+            return  # a repeat of the command under way
         now = self._sim_time()
         q_true, _ = self.move.true_state(now)
         q_seen, _ = self.move.state(now)

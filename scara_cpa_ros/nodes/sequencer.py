@@ -17,7 +17,7 @@ from std_srvs.srv import SetBool, Trigger
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.plan_file import read_plan
 from scara_cpa_ros.model.vector_model import REVOLUTE
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, WARN, diagnostic, run, stamp_ns, to_stamp
+from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns, to_stamp
 from scara_cpa_ros.sequencing import Progress, StandstillDetector
 from scara_cpa_ros.topics import (
     JOINT_COMMAND,
@@ -33,6 +33,7 @@ from scara_cpa_ros.topics import (
 )
 
 _STAMP = re.compile(r"stamp_ns=(\d+)")
+_RESEND_NS = 500_000_000
 
 
 class Sequencer(Node):
@@ -71,6 +72,7 @@ class Sequencer(Node):
         self.lost = 0
         self.progress = Progress(len(self.plan))
         self.command_ns = 0
+        self.sent_ns = 0
         self.request_ns = 0
         self.pending = None
         self.expected_stamp: int | None = None
@@ -83,7 +85,7 @@ class Sequencer(Node):
         self.plan_pub = self.create_publisher(String, PLAN, LATCHED)
         self.status_pub = self.create_publisher(DiagnosticArray, SEQUENCER_STATUS, LATCHED)
         joints = sorted(set(int(s) for s in self.plan.sweep))
-        self.pose_pubs = {k: self.create_publisher(JointState, sweep_pose_topic(k), RELIABLE) for k in joints}
+        self.pose_pubs = {k: self.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in joints}
         self.create_subscription(JointState, JOINT_STATES, self._on_joint_state, RELIABLE)
         self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE)
         self.tracker = self.create_client(Trigger, TRACKER_MEASURE)
@@ -138,15 +140,18 @@ class Sequencer(Node):
         return self.command_pub.get_subscription_count() > 0 and self.tracker.service_is_ready()
 
     def _command(self) -> None:
-        goal = self.plan.q[self.stop]
         self.command_ns = self._now_ns()
-        self.detector.reset(goal, self.command_ns)
-        command = JointState(name=list(self.joint_names), position=goal.tolist())
-        command.header.stamp = to_stamp(self.command_ns)
-        self.command_pub.publish(command)
+        self.detector.reset(self.plan.q[self.stop], self.command_ns)
+        self._send_command()
         self.tries = 0
         self.state = "moving"
         self.message = f"stop {self.stop + 1} of {len(self.plan)} (sweep {self.plan.sweep[self.stop]}): moving"
+
+    def _send_command(self) -> None:
+        self.sent_ns = self._now_ns()
+        command = JointState(name=list(self.joint_names), position=self.plan.q[self.stop].tolist())
+        command.header.stamp = to_stamp(self.sent_ns)
+        self.command_pub.publish(command)
 
     def _request_measure(self) -> None:
         self.tries += 1
@@ -176,6 +181,10 @@ class Sequencer(Node):
                 else:
                     self._command()
         elif self.state == "moving":
+            if now - self.sent_ns > _RESEND_NS:
+                # A command sent while discovery was still under way can be dropped: send it again
+                # (the robot ignores a repeat of the goal it already has).
+                self._send_command()
             if now - self.command_ns > self.settle_timeout_ns:
                 self._set(
                     "paused",

@@ -8,7 +8,7 @@ from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from scara_cpa_ros.nodes.common import OK, RELIABLE, WARN, diagnostic, run, stamp_ns
+from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns
 from scara_cpa_ros.sim.instruments import TrackerNoise
 from scara_cpa_ros.topics import SIM_TRUE_TARGET, TRACKER_FRAME, TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
 
@@ -39,7 +39,7 @@ class TrackerSim(Node):
         self.measured: list[np.ndarray] = []
         self.readings = 0
         self.lost = 0
-        self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, RELIABLE)
+        self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointStamped, SIM_TRUE_TARGET, self._on_target, RELIABLE)
         self.create_service(Trigger, TRACKER_MEASURE, self._measure)
