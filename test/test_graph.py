@@ -107,6 +107,10 @@ def test_bag_reads_back_with_rosbags_and_mcap(live):
     assert b"MSG: std_msgs/Header" in schemas["geometry_msgs/msg/PointStamped"].data
     assert expected[PLAN] == 1 and expected[CALIBRATION_RESULT] == 1
     assert expected[JOINT_STATES] > 100
+    # Every reading the tracker says it published is in the bag.
+    last_status = _bag_messages(bag, "/laser_tracker/status")[-1][1].status[0]
+    published = int({kv.key: kv.value for kv in last_status.values}["readings"])
+    assert expected[TRACKER_POINT] == published >= 56
 
 
 @pytest.mark.timeout(300)
@@ -360,3 +364,51 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
                 listener.kill()
                 listener.wait(10)
         graph.stop()
+
+
+@pytest.mark.timeout(300)
+def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
+    process = subprocess.Popen(
+        [*SCARA_CPA, "launch", "--bag-directory", str(tmp_path), "--name", "launched", "--domain-id", str(domain),
+         "--time-scale", str(TIME_SCALE)],
+        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        for line in process.stdout:
+            if line.startswith("calibration published on /calibration/result"):
+                break
+        assert (tmp_path / "launched.calibration.yaml").exists()
+        assert len(_node_processes(domain)) == 5
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(10)
+    assert process.returncode == 0 and "every node stopped" in err and "Traceback" not in err
+    assert _node_processes(domain) == []
+    assert read_campaign(tmp_path / "launched").points.sweep.size == 56
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("name", ["paper_appendix_a", "paper_plan_campaign"])
+def test_committed_bags_replay_into_identification(name, tmp_path, domain):
+    bag = Path(__file__).resolve().parents[1] / "bags" / name
+    output = tmp_path / "replayed.yaml"
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        graph.start("identification", {"output": str(output), "model": "cpa"})
+        topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
+        run = run_scara_cpa(
+            "replay", bag, "--rate", "50", "--wait-for-subscribers", "20", "--domain-id", domain, "--topics", *topics,
+            domain=domain, timeout=120,
+        )  # fmt: skip
+        assert run.returncode == 0, run.stderr
+        assert wait_for(output.exists, 30)
+    finally:
+        graph.stop()
+    offline = run_scara_cpa("identify", bag, "--model", "cpa", "--json", domain=domain, timeout=60)
+    expected = json.loads(offline.stdout)["parameters"]
+    replayed = yaml.safe_load(output.read_text())["parameters"]
+    assert {k: v["value"] for k, v in replayed.items()} == {k: v["value"] for k, v in expected.items()}

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 56000000000
   starting_time:
-    nanoseconds_since_epoch: 1797268717320206786
+    nanoseconds_since_epoch: 1797269705760141792
   message_count: 113
   topics_with_message_count:
   - topic_metadata:
@@ -31,9 +31,9 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 1000
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline: &id002
           sec: 9223372036
           nsec: 854775807
@@ -49,9 +49,9 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 1000
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline: &id003
           sec: 9223372036
           nsec: 854775807
@@ -67,9 +67,9 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       offered_qos_profiles:
       - history: keep_last
-        depth: 100
+        depth: 1000
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline: &id004
           sec: 9223372036
           nsec: 854775807
@@ -86,7 +86,7 @@ rosbag2_bagfile_information:
   files:
   - path: paper_appendix_a.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797268717320206786
+      nanoseconds_since_epoch: 1797269705760141792
     duration:
       nanoseconds: 56000000000
     message_count: 113

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 23746847942
+    nanoseconds: 23747064575
   starting_time:
-    nanoseconds_since_epoch: 1797268720998118967
-  message_count: 2812
+    nanoseconds_since_epoch: 1797269708420073348
+  message_count: 2798
   topics_with_message_count:
   - topic_metadata:
       name: /sequencer/plan
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 56
+    message_count: 58
   - topic_metadata:
       name: /scara/joint_states
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2366
+    message_count: 2350
   - topic_metadata:
       name: /laser_tracker/point
       type: geometry_msgs/msg/PointStamped
@@ -81,7 +81,7 @@ rosbag2_bagfile_information:
       - history: unknown
         depth: 0
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline:
           sec: 9223372036
           nsec: 854775807
@@ -147,7 +147,7 @@ rosbag2_bagfile_information:
       - history: unknown
         depth: 0
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline:
           sec: 9223372036
           nsec: 854775807
@@ -169,7 +169,7 @@ rosbag2_bagfile_information:
       - history: unknown
         depth: 0
         reliability: reliable
-        durability: volatile
+        durability: transient_local
         deadline:
           sec: 9223372036
           nsec: 854775807
@@ -278,10 +278,10 @@ rosbag2_bagfile_information:
   files:
   - path: paper_plan_campaign.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797268720998118967
+      nanoseconds_since_epoch: 1797269708420073348
     duration:
-      nanoseconds: 23746847942
-    message_count: 2812
+      nanoseconds: 23747064575
+    message_count: 2798
   custom_data:
     recorded_by: scara_cpa_ros recorder
   ros_distro: jazzy

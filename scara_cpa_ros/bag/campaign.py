@@ -58,14 +58,15 @@ def read_campaign(path: Path) -> RecordedCampaign:
     return RecordedCampaign(plan, names, tied.point_set(), tied.rejected)
 
 
-def _qos(latched: bool) -> list[dict[str, object]]:
+def _qos(depth: int) -> list[dict[str, object]]:
+    """The graph's QoS as recorded: latched (depth 1) for the plan, tied (depth 1000) for the data."""
     forever = {"sec": 9223372036, "nsec": 854775807}
     return [
         {
             "history": "keep_last",
-            "depth": 1 if latched else 100,
+            "depth": depth,
             "reliability": "reliable",
-            "durability": "transient_local" if latched else "volatile",
+            "durability": "transient_local",
             "deadline": forever,
             "lifespan": forever,
             "liveliness": "automatic",
@@ -82,10 +83,10 @@ def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...
     types = store.types
     plan = Plan(points.joint_types, points.sweep, points.q)
     writer = BagWriter(path, {"recorded_by": "scara_cpa_ros bag from-csv"})
-    writer.add_topic(PLAN, "std_msgs/msg/String", _qos(latched=True))
-    writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", _qos(latched=False))
+    writer.add_topic(PLAN, "std_msgs/msg/String", _qos(1))
+    writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", _qos(1000))
     for joint in sorted(set(int(s) for s in points.sweep)):
-        writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", _qos(latched=False))
+        writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", _qos(1000))
     plan_text = yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False)
     writer.write(
         PLAN, start_ns, store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String")
