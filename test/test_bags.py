@@ -55,20 +55,22 @@ def test_bag_info_and_from_csv(scara_cpa, tmp_path):
     assert run.code == 2 and "exists: choose another bag name" in run.err
 
 
-def test_recover_truncated_bag(scara_cpa, tmp_path):
+@pytest.mark.parametrize("kept", [0.2, 0.41, 0.5, 0.67, 0.93])
+def test_recover_truncated_bag(kept, scara_cpa, tmp_path):
     bag = tmp_path / "cut"
     shutil.copytree(BAGS / "paper_plan_campaign", bag)
     mcap = bag / "paper_plan_campaign.mcap"
     (bag / "metadata.yaml").unlink()
     data = mcap.read_bytes()
-    mcap.write_bytes(data[: len(data) * 2 // 3])
+    mcap.write_bytes(data[: int(len(data) * kept)])
     run = scara_cpa("identify", bag)
     assert run.code == 2 and "no metadata.yaml" in run.err and "scara-cpa bag recover" in run.err
     run = scara_cpa("bag", "recover", bag)
     assert run.code == 0, run.err
     assert (bag / "paper_plan_campaign.mcap.interrupted").exists()
     with Reader(bag) as reader:
-        assert 0 < reader.message_count < 3023
+        total = yaml.safe_load((BAGS / "paper_plan_campaign" / "metadata.yaml").read_text())
+        assert 0 < reader.message_count < total["rosbag2_bagfile_information"]["message_count"]
     assert scara_cpa("bag", "recover", bag).code == 2
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,6 +55,6 @@ class BagReader:
                 for schema, channel, message in reader.iter_messages(topics=sorted(topics) if topics else None):
                     name = schema.name if schema else ""
                     yield BagMessage(channel.topic, name, message.log_time, message.data)
-        except (McapError, ValueError, EOFError, OSError) as error:
+        except (McapError, ValueError, EOFError, OSError, struct.error) as error:
             raise BagError(f"{self.mcap_path}: unreadable ({type(error).__name__}: {error}): if the recording was "
                            f"interrupted, run scara-cpa bag recover {self.path}") from None  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,7 +48,7 @@ def _salvage(mcap_path: Path) -> _Salvage:
                     channels[record.id] = record
                 elif isinstance(record, Message):
                     messages.append(record)
-        except (McapError, EOFError, ValueError, OSError):
+        except (McapError, EOFError, ValueError, OSError, struct.error):
             pass  # the file ends mid-record: everything before it is kept
     return _Salvage(schemas, channels, messages, custom_data)
 
