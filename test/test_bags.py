@@ -70,7 +70,8 @@ def test_recover_truncated_bag(kept, scara_cpa, tmp_path):
     assert (bag / "paper_plan_campaign.mcap.interrupted").exists()
     with Reader(bag) as reader:
         total = yaml.safe_load((BAGS / "paper_plan_campaign" / "metadata.yaml").read_text())
-        assert 0 < reader.message_count < total["rosbag2_bagfile_information"]["message_count"]
+        # Cut in the summary at the end, nothing is lost; cut earlier, the complete chunks are kept.
+        assert 0 < reader.message_count <= total["rosbag2_bagfile_information"]["message_count"]
     assert scara_cpa("bag", "recover", bag).code == 2
 
 
