@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -163,7 +164,17 @@ def _report(session: _Session, document: dict) -> None:
     print(f"residuals on the campaign's points: mean {overall['mean'] * 1e3:.4f} mm, max {overall['max'] * 1e3:.4f} mm")
 
 
+def _sigterm_as_interrupt() -> None:
+    """SIGTERM ends a campaign as Ctrl-C does: every node stopped, the bag complete."""
+
+    def interrupt(_signum: int, _frame: object) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+
+
 def campaign(args: argparse.Namespace) -> None:
+    _sigterm_as_interrupt()
     session = _Session(args)
     started = time.monotonic()
     print(f"campaign on ROS domain {session.domain} (localhost only), plan {session.plan_path}, "
@@ -183,6 +194,7 @@ def campaign(args: argparse.Namespace) -> None:
 
 
 def launch(args: argparse.Namespace) -> None:
+    _sigterm_as_interrupt()
     session = _Session(args)
     print(f"graph on ROS domain {session.domain} (localhost only); Ctrl-C stops every node")
     try:

@@ -34,6 +34,7 @@ from scara_cpa_ros.topics import (
 
 _STAMP = re.compile(r"stamp_ns=(\d+)")
 _RESEND_NS = 500_000_000
+_TRACKER_PROBE_NS = 2_000_000_000
 
 
 class Sequencer(Node):
@@ -78,6 +79,8 @@ class Sequencer(Node):
         self.expected_stamp: int | None = None
         self.recent_readings: dict[int, PointStamped] = {}
         self.still_after_reading = False
+        self.waiting_for_tracker = False
+        self.paused_ns = 0
         self.velocity = np.zeros(len(self.joint_names))
         self.message = "waiting for start"
 
@@ -134,6 +137,7 @@ class Sequencer(Node):
 
     def _resume(self) -> None:
         self.state = "waiting"
+        self.waiting_for_tracker = False
         self.message = "resuming"
 
     def _ready(self) -> bool:
@@ -164,7 +168,11 @@ class Sequencer(Node):
     def _retry(self, why: str) -> None:
         self.lost += 1
         if self.tries > self.max_retries:
-            self._set("paused", f"stop {self.stop + 1}: {why}, {self.tries} times: paused; resume when fixed", ERROR)
+            # Paused until the tracker answers again: it is asked every few seconds.
+            self.waiting_for_tracker = True
+            self.paused_ns = self._now_ns()
+            self._set("paused", f"stop {self.stop + 1}: {why} ({self.tries} tries): paused until the tracker "
+                      "answers again", WARN)  # fmt: skip
             return
         self.get_logger().warning(f"stop {self.stop + 1}: {why}; measuring again")
         self.state = "moving" if not self.detector.stopped else "measuring"
@@ -173,7 +181,12 @@ class Sequencer(Node):
 
     def _tick(self) -> None:
         now = self._now_ns()
-        if self.state == "waiting":
+        if self.state == "paused" and self.waiting_for_tracker and now - self.paused_ns > _TRACKER_PROBE_NS:
+            self.paused_ns = now
+            if self.tracker.service_is_ready() and self.detector.stopped:
+                self.get_logger().info(f"stop {self.stop + 1}: asking the tracker again")
+                self._request_measure()
+        elif self.state == "waiting":
             if self.autostart and self._ready():
                 self.progress.begin(time.monotonic())
                 if self.stop >= len(self.plan):
@@ -250,6 +263,10 @@ class Sequencer(Node):
             f"stop {self.stop + 1} of {len(self.plan)} (sweep {self.plan.sweep[self.stop]}) measured"
             + (f", ETA {eta:.0f} s" if eta is not None else "")
         )
+        if self.waiting_for_tracker:
+            self.waiting_for_tracker = False
+            self.message = "the tracker answers again: resumed"
+            self.get_logger().info(self.message)
         self.stop += 1
         self.state = "waiting"
         self.expected_stamp = None

@@ -1,0 +1,158 @@
+"""Faults injected into running multi-process campaigns: the campaign survives, or says why it stops."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from graph_helpers import SCARA_CPA, allocate_domain, release_domain, ros_environment, run_scara_cpa, wait_for
+from rosbags.rosbag2 import Reader
+from test_graph import SHORT_PLAN, TIME_SCALE, _node_processes
+
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.graph import Graph
+from scara_cpa_ros.topics import TRACKER_POINT, sweep_pose_topic
+
+
+@pytest.fixture
+def domain():
+    held = allocate_domain()
+    yield held
+    release_domain(held)
+
+
+def _log(directory: Path, node: str) -> str:
+    path = directory / "logs" / f"{node}.log"
+    return path.read_text() if path.exists() else ""
+
+
+@pytest.mark.timeout(300)
+def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_path, domain):
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "outage"})
+        graph.start("scara_sim", {"time_scale": TIME_SCALE})
+        tracker = graph.start("tracker_sim", {"beam_break_probability": 0.05, "seed": 3})
+        time.sleep(2.0)
+        graph.start("sequencer", {"measure_timeout_s": 0.5, "measure_retries": 2})
+        assert wait_for(lambda: _log(tmp_path, "sequencer").count(" measured") >= 10, 120)
+        tracker.process.send_signal(signal.SIGSTOP)
+        stopped_at = time.monotonic()
+        assert wait_for(lambda: "paused until the tracker answers again" in _log(tmp_path, "sequencer"), 60)
+        paused_after = time.monotonic() - stopped_at
+        time.sleep(3.0)
+        tracker.process.send_signal(signal.SIGCONT)
+        assert wait_for(lambda: "campaign complete" in _log(tmp_path, "sequencer"), 120), _log(tmp_path, "sequencer")
+    finally:
+        graph.stop()
+    log = _log(tmp_path, "sequencer")
+    print(f"tracker frozen: the sequencer paused {paused_after:.1f} s later; beam breaks retried "
+          f"{log.count('beam break')} times")  # fmt: skip
+    assert "the tracker answers again: resumed" in log
+    assert log.count("beam break") >= 1
+    campaign = read_campaign(tmp_path / "outage")
+    assert len(campaign.points) == 56
+    assert len(set(campaign.points.rows)) == 56
+
+
+@pytest.mark.timeout(300)
+def test_a_robot_that_never_settles_is_never_measured(tmp_path, domain):
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(SHORT_PLAN)
+    graph = Graph(domain, tmp_path / "logs")
+    try:
+        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "shaking",
+                                 "topics": [TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
+        graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant": 1000.0, "settle_frequency": 2.0})
+        graph.start("tracker_sim")
+        time.sleep(2.0)
+        graph.start("sequencer", {"plan_file": str(plan), "settle_timeout_s": 1.5})
+        assert wait_for(lambda: "did not settle" in _log(tmp_path, "sequencer"), 60)
+        time.sleep(1.0)
+    finally:
+        graph.stop()
+    assert "[ERROR]" in _log(tmp_path, "sequencer")
+    assert "stop 1: the robot did not settle within 1.5 s; nothing measured" in _log(tmp_path, "sequencer")
+    with Reader(tmp_path / "shaking") as reader:
+        assert sum(c.msgcount for c in reader.connections) == 0
+
+
+@pytest.mark.timeout(300)
+def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
+    process = subprocess.Popen(
+        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "terminated", "--domain-id", str(domain)],
+        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        for line in process.stdout:
+            if line.startswith("measured 3 of"):
+                break
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(10)
+    assert process.returncode == 130 and "Traceback" not in err
+    assert _node_processes(domain) == []
+    with Reader(tmp_path / "terminated") as reader:
+        assert reader.message_count > 0
+
+
+@pytest.mark.timeout(400)
+def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
+    domains = [allocate_domain(), allocate_domain()]
+    try:
+        processes = [
+            subprocess.Popen(
+                [
+                    *SCARA_CPA,
+                    "campaign",
+                    "--bag-directory",
+                    str(tmp_path),
+                    "--name",
+                    f"c{i}",
+                    "--seed",
+                    str(10 + i),
+                    "--time-scale",
+                    str(TIME_SCALE),
+                    "--domain-id",
+                    str(d),
+                ],
+                env=ros_environment(d),
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+                stdin=subprocess.DEVNULL,
+            )
+            for i, d in enumerate(domains)
+        ]
+        outputs = [p.communicate(timeout=300) for p in processes]
+    finally:
+        for p in processes:
+            if p.poll() is None:
+                p.kill()
+                p.wait(10)
+        for d in domains:
+            release_domain(d)
+    assert [p.returncode for p in processes] == [0, 0], outputs
+    points = [read_campaign(tmp_path / f"c{i}").points for i in range(2)]
+    assert [len(p) for p in points] == [56, 56]
+    with Reader(tmp_path / "c0") as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/sequencer/plan"] == 1 and counts["/calibration/result"] == 1
+    assert counts[TRACKER_POINT] <= 56 + 10  # its own readings only (a few re-measured), not the other's
+    assert not set(map(tuple, points[0].p_tracker.round(9))) & set(map(tuple, points[1].p_tracker.round(9)))
+
+
+def test_scara_cpa_with_an_unknown_plan_robot_is_refused(tmp_path, domain):
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(SHORT_PLAN.replace("{name: joint2, type: revolute}", "{name: joint2, type: prismatic}"))
+    run = run_scara_cpa("campaign", "--plan", plan, "--domain-id", domain, "--bag-directory", tmp_path,
+                        domain=domain, timeout=60)  # fmt: skip
+    assert run.returncode == 2
+    assert run.stderr.strip() == "scara-cpa: error: no simulated robot for a RP plan: use an RR or RRPR plan"
