@@ -14,7 +14,14 @@ class CalibrationFileError(ScaraCpaError):
 
 
 class SweepError(ScaraCpaError):
-    """A sweep cannot serve for identification (too few points, too small, mislabelled...)."""
+    """A sweep cannot serve for identification (too few points, too small, mislabelled...).
+
+    `rows` names the points at fault when the problem is theirs (not the sweep's as a whole).
+    """
+
+    def __init__(self, message: str, rows: tuple[int, ...] = ()) -> None:
+        super().__init__(message)
+        self.rows = rows
 
 
 class IdentifiabilityError(ScaraCpaError):

@@ -24,8 +24,15 @@ from scara_cpa_ros.topics import PLAN, TRACKER_FRAME, TRACKER_POINT, sweep_of_po
 class RecordedCampaign:
     plan: Plan
     joint_names: tuple[str, ...]
-    points: PointSet
-    rejected: list[str]
+    tied: TiedPoints
+
+    @property
+    def points(self) -> PointSet:
+        return self.tied.point_set()
+
+    @property
+    def rejected(self) -> list[str]:
+        return self.tied.rejected
 
 
 def _stamp_ns(header: Any) -> int:
@@ -55,7 +62,7 @@ def read_campaign(path: Path) -> RecordedCampaign:
             tied.add_reading(_stamp_ns(msg.header), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
         else:
             tied.add_pose(_stamp_ns(msg.header), sweep_of_pose_topic(message.topic) or 0, msg.position)
-    return RecordedCampaign(plan, names, tied.point_set(), tied.rejected)
+    return RecordedCampaign(plan, names, tied)
 
 
 def _qos(depth: int) -> list[dict[str, object]]:

@@ -18,6 +18,8 @@ class TiedPoints:
         self.frame_id = frame_id
         self._readings: dict[int, np.ndarray] = {}
         self._poses: dict[int, tuple[int, np.ndarray]] = {}
+        self._quarantined: dict[int, str] = {}
+        self._latest_reading_ns = 0
         self.rejected: list[str] = []
 
     def _reject(self, reason: str) -> str:
@@ -34,6 +36,9 @@ class TiedPoints:
         if stamp_ns in self._readings:
             return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
         self._readings[stamp_ns] = p
+        if stamp_ns < self._latest_reading_ns:
+            return f"reading at {stamp_ns} ns arrived after a later one: kept (points are paired by stamp)"
+        self._latest_reading_ns = stamp_ns
         return None
 
     def add_pose(self, stamp_ns: int, sweep: int, q: Sequence[float]) -> str | None:
@@ -54,11 +59,27 @@ class TiedPoints:
 
     @property
     def paired_stamps(self) -> list[int]:
-        return sorted(set(self._readings) & set(self._poses))
+        return sorted((set(self._readings) & set(self._poses)) - set(self._quarantined))
 
     @property
     def poses_without_reading(self) -> list[int]:
         return sorted(set(self._poses) - set(self._readings))
+
+    @property
+    def readings_without_pose(self) -> list[int]:
+        return sorted(set(self._readings) - set(self._poses))
+
+    @property
+    def quarantined(self) -> dict[int, str]:
+        """Stamp -> why the pair was set aside."""
+        return dict(self._quarantined)
+
+    def quarantine(self, rows: Sequence[int], reason: str) -> None:
+        """Sets aside the pairs numbered `rows` in the last point_set()."""
+        stamps = self.paired_stamps
+        for row in rows:
+            if 1 <= row <= len(stamps):
+                self._quarantined[stamps[row - 1]] = reason
 
     def __len__(self) -> int:
         return len(self.paired_stamps)

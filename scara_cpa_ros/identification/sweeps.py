@@ -80,7 +80,8 @@ def _check_labels(points: PointSet) -> None:
     if bad.any():
         raise SweepError(
             f"rows {_rows(points, bad)} have sweep label {points.sweep[bad][0]}, "
-            f"but the robot has {n} joints: label each point with the joint (1..{n}) its sweep moves"
+            f"but the robot has {n} joints: label each point with the joint (1..{n}) its sweep moves",
+            tuple(points.rows[bad]),
         )
     for joint in range(1, n + 1):
         if not (points.sweep == joint).any():
@@ -101,7 +102,8 @@ def _check_motion(sweep: PointSet, joint: int, limits: SweepLimits) -> np.ndarra
         if moved.any():
             raise SweepError(
                 f"in sweep {joint}, joint {other} moved by up to {_describe(np.max(offset), revolute)}"
-                f" (rows {_rows(sweep, moved)}): a sweep moves only its own joint; check the sweep labels"
+                f" (rows {_rows(sweep, moved)}): a sweep moves only its own joint; check the sweep labels",
+                tuple(sweep.rows[moved]),
             )
     revolute = sweep.joint_types[joint - 1] == REVOLUTE
     values = sweep.q[:, joint - 1]
@@ -139,7 +141,8 @@ def _check_separation(sweep: PointSet, joint: int, expected_m: np.ndarray, limit
             raise SweepError(
                 f"rows {sweep.rows[i]} and {sweep.rows[j]} of sweep {joint} coincide in space "
                 f"({distance * 1e6:.3f} um apart) though their joint {joint} values put them "
-                f"{abs(expected_m[i] - expected_m[j]) * 1e3:.3f} mm apart: a copied point or a joint that did not move"
+                f"{abs(expected_m[i] - expected_m[j]) * 1e3:.3f} mm apart: a copied point or a joint that did not move",
+                (int(sweep.rows[i]), int(sweep.rows[j])),
             )
 
 
@@ -149,7 +152,8 @@ def _check_form(sweep: PointSet, joint: int, deviations: np.ndarray, feature: st
         raise SweepError(
             f"rows {_rows(sweep, off)} lie up to {np.max(np.abs(deviations)) * 1e3:.3f} mm off the {feature} of "
             f"sweep {joint} (limit {limits.max_form_deviation_m * 1e3:.3f} mm): a mislabelled point or a "
-            "moved joint; remove or relabel them"
+            "moved joint; remove or relabel them",
+            tuple(sweep.rows[off]),
         )
 
 
@@ -159,7 +163,8 @@ def _check_phase(sweep: PointSet, joint: int, disagreement_m: np.ndarray, limits
         raise SweepError(
             f"rows {_rows(sweep, off)} of sweep {joint} are up to {np.max(np.abs(disagreement_m)) * 1e3:.3f} mm "
             f"from where their joint {joint} value puts them (limit {limits.max_phase_deviation_m * 1e3:.3f} mm): "
-            "a wrong joint value or sweep label; correct or remove them"
+            "a wrong joint value or sweep label; correct or remove them",
+            tuple(sweep.rows[off]),
         )
 
 

@@ -20,7 +20,7 @@ from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.data.calibration_file import calibration_document, write_calibration
 from scara_cpa_ros.data.plan_file import plan_from_document
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import ScaraCpaError, SweepError
 from scara_cpa_ros.identification.identify import METHODS, Identification, identify
 from scara_cpa_ros.identification.sweeps import RevoluteSweep
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, TIED, WARN, diagnostic, run, stamp_ns
@@ -50,6 +50,9 @@ def _pose(p: np.ndarray, R: np.ndarray) -> Pose:
         float(w),
     )
     return pose
+
+
+_MAX_QUARANTINE_ROUNDS = 20
 
 
 class IdentificationNode(Node):
@@ -98,7 +101,8 @@ class IdentificationNode(Node):
         for reason in campaign.rejected:
             self._status(WARN, reason)
         self.plan = campaign.plan
-        self._identify(campaign.points)
+        self.tied = campaign.tied
+        self._identify(campaign.tied)
 
     def _on_plan(self, message: String) -> None:
         if self.plan is not None:
@@ -137,8 +141,8 @@ class IdentificationNode(Node):
         if self.tied is None or self.plan is None or self.done:
             return
         count = len(self.tied)
-        if count >= len(self.plan) and self.when_complete:
-            self._identify(self.tied.point_set())
+        if count + len(self.tied.quarantined) >= len(self.plan) and self.when_complete:
+            self._identify(self.tied)
         elif count:
             self._status(OK, f"collecting: {count} of {len(self.plan)} points", points=count)
 
@@ -146,30 +150,47 @@ class IdentificationNode(Node):
         if self.tied is None or not len(self.tied):
             response.success, response.message = False, "no tied points yet: nothing to identify"
             return response
-        response.success = self._identify(self.tied.point_set())
+        response.success = self._identify(self.tied)
         response.message = "identified" if response.success else "identification failed: see /calibration/status"
         return response
 
-    def _identify(self, points: object) -> bool:
-        try:
-            result = identify(points, self.method)  # type: ignore[arg-type]
-            document = calibration_document(result, self.source)
-            if self.output is not None:
-                write_calibration(self.output, document, overwrite=self.overwrite)
-        except ScaraCpaError as error:
-            self._status(ERROR, f"no calibration published: {error}")
+    def _identify(self, tied: TiedPoints) -> bool:
+        """Identifies from the good points: those a sweep check names are quarantined, with the reason."""
+        for _ in range(_MAX_QUARANTINE_ROUNDS):
+            points = tied.point_set()
+            try:
+                result = identify(points, self.method)
+                break
+            except SweepError as error:
+                if not error.rows:
+                    self._status(ERROR, f"no calibration published: {error}")
+                    return False
+                tied.quarantine(error.rows, str(error))
+                self._status(WARN, f"quarantined {len(error.rows)} points: {error}")
+            except ScaraCpaError as error:
+                self._status(ERROR, f"no calibration published: {error}")
+                return False
+        else:
+            self._status(ERROR, f"no calibration published: more than {_MAX_QUARANTINE_ROUNDS} rounds of bad points")
             return False
+        document = calibration_document(result, self.source)
+        document["quarantined"] = list(tied.quarantined.values())
         self.done = True
         self._publish(result, document)
         overall = result.residuals.overall
+        unused = len(tied.readings_without_pose)
+        note = f"; {unused} readings without a pose not used" if unused else ""
         self._status(
-            OK,
-            f"calibrated from {overall.count} points",
-            points=overall.count,
-            mean_residual_mm=f"{overall.mean_m * 1e3:.4f}",
-            max_residual_mm=f"{overall.max_m * 1e3:.4f}",
-        )
+            OK, f"calibrated from {overall.count} points{note}",
+            points=overall.count, quarantined=len(tied.quarantined),
+            mean_residual_mm=f"{overall.mean_m * 1e3:.4f}", max_residual_mm=f"{overall.max_m * 1e3:.4f}",
+        )  # fmt: skip
         self.get_logger().info(f"calibration published ({self.method}, {overall.count} points)")
+        if self.output is not None:
+            try:
+                write_calibration(self.output, document, overwrite=self.overwrite)
+            except ScaraCpaError as error:
+                self._status(ERROR, f"calibration published but not written: {error}")
         return True
 
     def _publish(self, result: Identification, document: dict) -> None:

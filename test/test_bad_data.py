@@ -1,0 +1,108 @@
+"""Bad data fed to a running identification node: set aside with a reason, the good points kept."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+import pytest
+from graph_helpers import allocate_domain, release_domain, wait_for
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.points_csv import read_points_csv
+from scara_cpa_ros.graph import Graph
+from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.topics import CALIBRATION_RESULT, CALIBRATION_STATUS, PLAN, TRACKER_POINT, sweep_pose_topic
+
+
+@pytest.mark.timeout(180)
+def test_the_identification_node_sets_bad_points_aside_and_keeps_running(tmp_path, monkeypatch):
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PointStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import String
+
+    from scara_cpa_ros.nodes.common import LATCHED, RELIABLE, TIED, to_stamp
+
+    domain = allocate_domain()
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    graph = Graph(domain, tmp_path / "logs")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("bad_data_source", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+
+    def spin(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.02)
+
+    try:
+        graph.start("identification", {"model": "cpa"})
+        statuses, results = [], []
+        node.create_subscription(DiagnosticArray, CALIBRATION_STATUS, lambda m: statuses.extend(m.status), RELIABLE)
+        node.create_subscription(String, CALIBRATION_RESULT, lambda m: results.append(json.loads(m.data)), LATCHED)
+        plan_pub = node.create_publisher(String, PLAN, LATCHED)
+        point_pub = node.create_publisher(PointStamped, TRACKER_POINT, TIED)
+        pose_pubs = {k: node.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in (1, 2)}
+        plan_pub.publish(String(data=config_file("paper_plan.yaml").read_text()))
+        assert wait_for(lambda: (spin(0.05), all(p.get_subscription_count() for p in pose_pubs.values()))[1], 30)
+
+        points = read_points_csv(appendix_a_points())
+        t0 = 1_000_000_000_000
+
+        def reading(stamp, p, frame="laser_tracker"):
+            message = PointStamped()
+            message.header.stamp, message.header.frame_id = to_stamp(stamp), frame
+            message.point.x, message.point.y, message.point.z = (float(c) for c in p)
+            point_pub.publish(message)
+
+        def pose(stamp, sweep, q):
+            message = JointState(name=["joint1", "joint2"], position=[float(v) for v in q])
+            message.header.stamp = to_stamp(stamp)
+            pose_pubs[sweep].publish(message)
+
+        moved = 5  # this point's pose says both joints moved: q2 off by 5 deg in joint 1's sweep
+        for i, (sweep, q, p) in enumerate(zip(points.sweep, points.q, points.p_tracker, strict=True)):
+            stamp = t0 + i * 1_000_000
+            q = q + ([0.0, math.radians(5.0)] if i == moved else 0.0)
+            reading(stamp, p)
+            pose(stamp, int(sweep), q)
+            if i == 10:
+                reading(stamp, p + 1.0)  # the same stamp again
+                reading(t0 - 5, [math.nan, 0.0, 0.0])  # a NaN coordinate (and out of order)
+                reading(t0 + 999, p, frame="map")  # another frame
+                pose(t0 + 7, 1, [0.0])  # too few joint values
+                reading(t0 + 11, p)  # a reading no pose ever claims
+        assert wait_for(lambda: (spin(0.05), bool(results))[1], 60), [s.message for s in statuses]
+        spin(0.5)
+        messages = [s.message for s in statuses]
+        result = results[0]
+        assert graph.dead() == []
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        graph.stop()
+        release_domain(domain)
+
+    def said(text):
+        return any(text in m for m in messages)
+
+    assert said("a second reading stamped 1000010000000 ns: the first is kept")
+    assert said("reading at 999999999995 ns has non-finite coordinates: set aside")
+    assert said("is in frame 'map', not 'laser_tracker': set aside")
+    assert said("pose at 1000000000007 ns has 1 joint values, the robot 2: set aside")
+    assert said(f"quarantined 1 points: in sweep 1, joint 2 moved by up to 5.000 deg (rows {moved + 1})")
+    assert said("calibrated from 55 points; 1 readings without a pose not used")
+    assert result["fit"]["points"] == 55 and len(result["quarantined"]) == 1
+    good = points.select(np.arange(len(points)) != moved)
+    expected = identify(good, "cpa").model.parameters
+    for name, entry in result["parameters"].items():
+        assert entry["value"] == pytest.approx(expected[name], abs=1e-12)
