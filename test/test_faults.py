@@ -156,3 +156,42 @@ def test_scara_cpa_with_an_unknown_plan_robot_is_refused(tmp_path, domain):
                         domain=domain, timeout=60)  # fmt: skip
     assert run.returncode == 2
     assert run.stderr.strip() == "scara-cpa: error: no simulated robot for a RP plan: use an RR or RRPR plan"
+
+
+@pytest.mark.timeout(300)
+def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_path, domain):
+    import resource
+
+    def small_disk():
+        # A file-size limit stands in for a full disk: writes past it fail with an OSError.
+        resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+    graph = Graph(domain, tmp_path / "logs")
+    log = (tmp_path / "recorder.log").open("wb")
+    recorder = subprocess.Popen(
+        [*SCARA_CPA[:1], "-m", "scara_cpa_ros.nodes.recorder", "--ros-args", "-p", f"bag_directory:={tmp_path}",
+         "-p", "bag_name:=full"],
+        env=ros_environment(domain), stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+        preexec_fn=small_disk,
+    )  # fmt: skip
+    try:
+        graph.start("scara_sim", {"publish_rate": 500.0})
+        text = lambda: (tmp_path / "recorder.log").read_text()  # noqa: E731
+        assert wait_for(lambda: "recording stopped: cannot write" in text(), 120), text()
+        time.sleep(1.0)
+        assert recorder.poll() is None  # still running, saying why it stopped recording
+        recorder.send_signal(signal.SIGINT)
+        recorder.wait(30)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+            recorder.wait(10)
+        log.close()
+        graph.stop()
+    assert recorder.returncode == 0
+    assert "File too large" in text() and "scara-cpa bag recover" in text()
+    run = run_scara_cpa("bag", "recover", tmp_path / "full", domain=domain, timeout=60)
+    assert run.returncode == 0, run.stderr
+    with Reader(tmp_path / "full") as reader:
+        assert reader.message_count > 100

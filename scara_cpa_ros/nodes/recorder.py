@@ -7,12 +7,13 @@ import time
 from pathlib import Path
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
 from scara_cpa_ros.errors import BagError, ScaraCpaError
-from scara_cpa_ros.nodes.common import message_class, run
+from scara_cpa_ros.nodes.common import ERROR, LATCHED, diagnostic, message_class, run
 from scara_cpa_ros.topics import (
     CALIBRATION_AXES,
     CALIBRATION_BASE,
@@ -26,6 +27,8 @@ from scara_cpa_ros.topics import (
     TRACKER_STATUS,
     sweep_pose_topic,
 )
+
+RECORDER_STATUS = "/recorder/status"
 
 DEFAULT_TOPICS = [
     PLAN, JOINT_COMMAND, JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
@@ -70,8 +73,11 @@ class Recorder(Node):
         self.wanted = list(p["topics"])
         self.subscriptions_by_topic: dict[str, Any] = {}
         self.received = 0
+        self.failure: str | None = None
+        self.dropped = 0
+        self.status_pub = self.create_publisher(DiagnosticArray, RECORDER_STATUS, LATCHED)
         self.create_timer(float(p["discovery_period_s"]), self._discover)
-        self.create_timer(FLUSH_PERIOD_S, self.writer.flush)
+        self.create_timer(FLUSH_PERIOD_S, self._flush)
         self.get_logger().info(f"recording {len(self.wanted)} topics into {self.path}")
 
     def _discover(self) -> None:
@@ -104,12 +110,43 @@ class Recorder(Node):
             self.get_logger().info(f"recording {topic} ({type_name})")
 
     def _write(self, topic: str, data: bytes) -> None:
-        self.writer.write(topic, self.get_clock().now().nanoseconds, data)
+        if self.failure:
+            self.dropped += 1
+            return
+        try:
+            self.writer.write(topic, self.get_clock().now().nanoseconds, data)
+        except OSError as error:
+            self._fail(error)
+            return
         self.received += 1
 
+    def _flush(self) -> None:
+        if self.failure:
+            return
+        try:
+            self.writer.flush()
+        except OSError as error:
+            self._fail(error)
+
+    def _fail(self, error: OSError) -> None:
+        """The disk refused a write: stop recording, say so, keep what is on disk readable."""
+        self.failure = (
+            f"recording stopped: cannot write {self.path} ({error.strerror}): free space; what was written is "
+            f"kept: scara-cpa bag recover {self.path}"
+        )
+        self.get_logger().error(self.failure)
+        self.status_pub.publish(diagnostic(self, "recorder", ERROR, self.failure, {"messages": self.received}))
+
     def close(self) -> None:
-        self.writer.close()
         # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.
+        if self.failure:
+            sys.stderr.write(f"recorder: {self.failure} ({self.received} messages kept, {self.dropped} dropped)\n")
+            return
+        try:
+            self.writer.close()
+        except BagError as error:
+            sys.stderr.write(f"recorder: {error}\n")
+            return
         sys.stderr.write(f"recorder: bag closed: {self.path} ({self.received} messages)\n")
 
 
