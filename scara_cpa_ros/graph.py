@@ -31,6 +31,9 @@ class NodeProcess:
     name: str
     process: subprocess.Popen[bytes]
     log: IO[bytes] | None
+    node: str = ""
+    parameters: dict[str, object] = field(default_factory=dict)
+    params_file: Path | None = None
 
     @property
     def pid(self) -> int:
@@ -65,9 +68,16 @@ class Graph:
             stderr=subprocess.STDOUT if log else subprocess.DEVNULL,
             stdin=subprocess.DEVNULL,
         )
-        started = NodeProcess(name or node, process, log)
+        started = NodeProcess(name or node, process, log, node, dict(parameters or {}), params_file)
         self.nodes.append(started)
         return started
+
+    def restart(self, dead: NodeProcess, parameters: dict[str, object] | None = None) -> NodeProcess:
+        """Starts a node that stopped again, as it was started, with some parameters changed."""
+        if dead.log:
+            dead.log.close()
+        self.nodes.remove(dead)
+        return self.start(dead.node, {**dead.parameters, **(parameters or {})}, dead.params_file, dead.name)
 
     def stop_node(self, node: NodeProcess, timeout_s: float = 10.0) -> int | None:
         """Ends one node by its PID: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL."""

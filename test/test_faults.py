@@ -195,3 +195,66 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
     assert run.returncode == 0, run.stderr
     with Reader(tmp_path / "full") as reader:
         assert reader.message_count > 100
+
+
+def _pid_of(domain: int, node: str) -> int:
+    for pid in _node_processes(domain):
+        if f"scara_cpa_ros.nodes.{node}".encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
+            return pid
+    raise AssertionError(f"no {node} process on domain {domain}")
+
+
+@pytest.mark.timeout(400)
+def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_path, domain):
+    import os
+
+    import numpy as np
+    import yaml
+
+    from scara_cpa_ros.data.calibration_file import read_calibration
+    from scara_cpa_ros.data.plan_file import paper_plan
+    from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+    from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
+
+    kills = {6: "scara_sim", 14: "tracker_sim", 22: "sequencer", 30: "identification", 38: "recorder"}
+    process = subprocess.Popen(
+        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "killed", "--domain-id", str(domain),
+         "--seed", "7", "--time-scale", str(TIME_SCALE)],
+        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    out = []
+    try:
+        for line in process.stdout:
+            out.append(line)
+            if line.startswith("measured "):
+                done = int(line.split()[1])
+                for at in [k for k in kills if k <= done]:
+                    os.kill(_pid_of(domain, kills.pop(at)), signal.SIGKILL)
+        process.wait(60)
+        err = process.stderr.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(10)
+    text = "".join(out)
+    assert process.returncode == 0, text + err
+    assert not kills
+    for node in ("scara_sim", "tracker_sim", "sequencer", "identification", "recorder"):
+        assert f"node {node} stopped (killed by signal 9): started it again" in text
+    plan = paper_plan()
+    campaign = read_campaign(tmp_path / "killed")
+    points = campaign.points
+    assert len(points) == len(plan)
+    np.testing.assert_allclose(points.q, plan.q, atol=1e-12)  # every stop once, in the plan's order
+    assert len(list((tmp_path / "killed").glob("*.mcap"))) == 2  # the recorder continued its bag
+    with Reader(tmp_path / "killed") as reader:
+        assert reader.message_count > 0
+    model = read_calibration(tmp_path / "killed.calibration.yaml")
+    document = yaml.safe_load((tmp_path / "killed.calibration.yaml").read_text())
+    truth = defective(paper_truth(), np.random.default_rng(7))
+    check = validation_plan(plan, 300, np.random.default_rng(0))
+    truth_here = express_in_gauge_of(truth, model, check.q)
+    for name, entry in document["parameters"].items():
+        if entry["std"]:
+            assert abs(entry["value"] - truth_here.parameters[name]) < 4 * entry["std"], name

@@ -10,6 +10,7 @@ import numpy as np
 import yaml
 
 from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.recover import bag_files, recorded_messages
 from scara_cpa_ros.bag.types import decode, jazzy_typestore
 from scara_cpa_ros.bag.writer import BagWriter
 from scara_cpa_ros.data.plan_file import plan_document, plan_from_document
@@ -25,6 +26,8 @@ class RecordedCampaign:
     plan: Plan
     joint_names: tuple[str, ...]
     tied: TiedPoints
+    plan_text: str
+    """The plan as recorded: the campaign's identity."""
 
     @property
     def points(self) -> PointSet:
@@ -39,30 +42,41 @@ def _stamp_ns(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
-def read_campaign(path: Path) -> RecordedCampaign:
-    """The plan (from /sequencer/plan) and the readings paired with their poses."""
-    bag = BagReader(path)
-    topics = bag.topics
+def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
+    """The plan (from /sequencer/plan) and the readings paired with their poses.
+
+    in_progress reads a bag still being recorded (or interrupted): every complete record so far.
+    """
+    if in_progress:
+        if not bag_files(path):
+            raise BagError(f"{path}: no recording there yet")
+        messages = list(recorded_messages(path))
+        topics = {m.topic for m in messages}
+    else:
+        bag = BagReader(path)
+        topics = set(bag.topics)
     if PLAN not in topics:
         raise BagError(f"{path}: the bag has no {PLAN}: it is not a campaign recording (record {PLAN} too)")
     pose_topics = {t for t in topics if sweep_of_pose_topic(t) is not None}
     if TRACKER_POINT not in topics or not pose_topics:
         raise BagError(f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose: nothing to identify")
-    plan_text = None
-    for message in bag.messages({PLAN}):
-        plan_text = decode(message.data, message.type_name).data
+    if not in_progress:
+        messages = list(bag.messages({PLAN, TRACKER_POINT, *pose_topics}))
+    plan_text = next(decode(m.data, m.type_name).data for m in messages if m.topic == PLAN)
     try:
         plan, names = plan_from_document(yaml.safe_load(plan_text or ""), path / PLAN.lstrip("/"))
     except (yaml.YAMLError, PlanFileError) as error:
         raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
     tied = TiedPoints(plan.joint_types)
-    for message in bag.messages({TRACKER_POINT, *pose_topics}):
+    for message in messages:
+        if message.topic == PLAN:
+            continue
         msg = decode(message.data, message.type_name)
         if message.topic == TRACKER_POINT:
             tied.add_reading(_stamp_ns(msg.header), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
-        else:
+        elif message.topic in pose_topics:
             tied.add_pose(_stamp_ns(msg.header), sweep_of_pose_topic(message.topic) or 0, msg.position)
-    return RecordedCampaign(plan, names, tied)
+    return RecordedCampaign(plan, names, tied, plan_text)
 
 
 def _qos(depth: int) -> list[dict[str, object]]:

@@ -1,4 +1,4 @@
-"""rosbag2's metadata.yaml (version 9, as Jazzy writes and `ros2 bag info` reads) for one MCAP file."""
+"""rosbag2's metadata.yaml (version 9, as Jazzy writes and `ros2 bag info` reads) for MCAP files."""
 
 from __future__ import annotations
 
@@ -28,30 +28,55 @@ class TopicRecord:
 
 
 @dataclass
-class BagSummary:
-    file_name: str
-    topics: list[TopicRecord] = field(default_factory=list)
+class FileSummary:
+    name: str
     start_ns: int | None = None
     end_ns: int | None = None
+    message_count: int = 0
+
+
+@dataclass
+class BagSummary:
+    """Topics and counts of a bag's files (a recording resumed after a restart has several)."""
+
+    topics: list[TopicRecord] = field(default_factory=list)
+    files: list[FileSummary] = field(default_factory=list)
     custom_data: dict[str, str] = field(default_factory=dict)
 
     def count(self, log_time_ns: int, topic: TopicRecord) -> None:
         topic.message_count += 1
-        self.start_ns = log_time_ns if self.start_ns is None else min(self.start_ns, log_time_ns)
-        self.end_ns = log_time_ns if self.end_ns is None else max(self.end_ns, log_time_ns)
+        file = self.files[-1]
+        file.message_count += 1
+        file.start_ns = log_time_ns if file.start_ns is None else min(file.start_ns, log_time_ns)
+        file.end_ns = log_time_ns if file.end_ns is None else max(file.end_ns, log_time_ns)
+
+    @property
+    def message_count(self) -> int:
+        return sum(f.message_count for f in self.files)
+
+    @property
+    def start_ns(self) -> int | None:
+        return min((f.start_ns for f in self.files if f.start_ns is not None), default=None)
+
+    @property
+    def end_ns(self) -> int | None:
+        return max((f.end_ns for f in self.files if f.end_ns is not None), default=None)
+
+
+def _span(start: int | None, end: int | None) -> tuple[dict[str, int], dict[str, int]]:
+    start = start or 0
+    return {"nanoseconds_since_epoch": start}, {"nanoseconds": (end or start) - start}
 
 
 def metadata_document(summary: BagSummary) -> dict[str, Any]:
-    start = summary.start_ns or 0
-    duration = (summary.end_ns or start) - start
-    count = sum(t.message_count for t in summary.topics)
+    starting, duration = _span(summary.start_ns, summary.end_ns)
     return {
         "rosbag2_bagfile_information": {
             "version": METADATA_VERSION,
             "storage_identifier": "mcap",
-            "duration": {"nanoseconds": duration},
-            "starting_time": {"nanoseconds_since_epoch": start},
-            "message_count": count,
+            "duration": duration,
+            "starting_time": starting,
+            "message_count": summary.message_count,
             "topics_with_message_count": [
                 {
                     "topic_metadata": {
@@ -67,14 +92,15 @@ def metadata_document(summary: BagSummary) -> dict[str, Any]:
             ],
             "compression_format": "",
             "compression_mode": "",
-            "relative_file_paths": [summary.file_name],
+            "relative_file_paths": [f.name for f in summary.files],
             "files": [
                 {
-                    "path": summary.file_name,
-                    "starting_time": {"nanoseconds_since_epoch": start},
-                    "duration": {"nanoseconds": duration},
-                    "message_count": count,
+                    "path": f.name,
+                    "starting_time": _span(f.start_ns, f.end_ns)[0],
+                    "duration": _span(f.start_ns, f.end_ns)[1],
+                    "message_count": f.message_count,
                 }
+                for f in summary.files
             ],
             "custom_data": summary.custom_data or None,
             "ros_distro": ROS_DISTRO,
@@ -89,8 +115,10 @@ def write_metadata(directory: Path, summary: BagSummary) -> None:
         temporary.write_text(yaml.safe_dump(metadata_document(summary), sort_keys=False), encoding="utf-8")
         os.replace(temporary, directory / "metadata.yaml")
     except OSError as error:
-        raise BagError(f"{directory}: cannot write metadata.yaml ({error.strerror}): free space, then run "
-                       f"scara-cpa bag recover {directory}") from None  # fmt: skip
+        raise BagError(
+            f"{directory}: cannot write metadata.yaml ({error.strerror}): free space, then run "
+            f"scara-cpa bag recover {directory}"
+        ) from None
 
 
 def read_metadata(directory: Path) -> dict[str, Any]:
@@ -105,7 +133,7 @@ def read_metadata(directory: Path) -> dict[str, Any]:
         files = info["relative_file_paths"]
     except (OSError, yaml.YAMLError, TypeError, KeyError):
         raise BagError(f"{path}: not a rosbag2 metadata file: run scara-cpa bag recover {directory}") from None
-    if info.get("storage_identifier") != "mcap" or len(files) != 1:
+    if info.get("storage_identifier") != "mcap" or not files:
         storage = info.get("storage_identifier")
-        raise BagError(f"{directory}: only single-file MCAP bags are read here (storage {storage!r})")
+        raise BagError(f"{directory}: only MCAP bags are read here (storage {storage!r})")
     return info

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import heapq
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -31,9 +32,10 @@ class BagReader:
             raise BagError(f"{path}: no such bag directory: give a directory with metadata.yaml and a .mcap file")
         self.path = path
         self.info = read_metadata(path)
-        self.mcap_path = path / self.info["relative_file_paths"][0]
-        if not self.mcap_path.exists():
-            raise BagError(f"{self.mcap_path}: the bag's MCAP file is missing")
+        self.files = [path / name for name in self.info["relative_file_paths"]]
+        missing = [f.name for f in self.files if not f.exists()]
+        if missing:
+            raise BagError(f"{path}: the bag's file {missing[0]} is missing")
 
     @property
     def topics(self) -> dict[str, dict[str, Any]]:
@@ -48,13 +50,18 @@ class BagReader:
         return dict(self.info.get("custom_data") or {})
 
     def messages(self, topics: set[str] | None = None) -> Iterator[BagMessage]:
-        """Every message (of the topics asked for), in log-time order."""
+        """Every message (of the topics asked for), in log-time order across the bag's files."""
+        yield from heapq.merge(*(self._file_messages(f, topics) for f in self.files), key=lambda m: m.log_time_ns)
+
+    def _file_messages(self, path: Path, topics: set[str] | None) -> Iterator[BagMessage]:
         try:
-            with self.mcap_path.open("rb") as stream:
+            with path.open("rb") as stream:
                 reader = make_reader(stream)
                 for schema, channel, message in reader.iter_messages(topics=sorted(topics) if topics else None):
                     name = schema.name if schema else ""
                     yield BagMessage(channel.topic, name, message.log_time, message.data)
         except (McapError, ValueError, EOFError, OSError, struct.error) as error:
-            raise BagError(f"{self.mcap_path}: unreadable ({type(error).__name__}: {error}): if the recording was "
-                           f"interrupted, run scara-cpa bag recover {self.path}") from None  # fmt: skip
+            raise BagError(
+                f"{path}: unreadable ({type(error).__name__}: {error}): if the recording was "
+                f"interrupted, run scara-cpa bag recover {self.path}"
+            ) from None

@@ -9,47 +9,33 @@ from typing import Any, BinaryIO
 import yaml
 from mcap.writer import CompressionType, Writer
 
-from scara_cpa_ros.bag.metadata import ROS_DISTRO, BagSummary, TopicRecord, write_metadata
+from scara_cpa_ros.bag.metadata import ROS_DISTRO, BagSummary, FileSummary, TopicRecord, write_metadata
+from scara_cpa_ros.bag.recover import CUSTOM_DATA_RECORD, bag_files, complete_file, is_complete, summarize
 from scara_cpa_ros.bag.types import message_definition, type_hash
 from scara_cpa_ros.errors import BagError
 
 # Small chunks, flushed at least this often: a killed recording loses at most this much.
 CHUNK_SIZE = 64 * 1024
 FLUSH_PERIOD_S = 0.5
-CUSTOM_DATA_RECORD = "scara_cpa_ros"
 
 
-class BagWriter:
-    """Writes serialized (CDR) messages to `<path>/<name>.mcap`, and metadata.yaml on close.
-
-    Until close, the MCAP file holds every flushed chunk; `scara-cpa bag recover` rebuilds
-    metadata.yaml (and the MCAP summary) from it, as `ros2 bag reindex` would.
-    """
+class McapFile:
+    """One MCAP file of the ros2 profile: schemas with their definitions, channels with their QoS."""
 
     def __init__(self, path: Path, custom_data: dict[str, str] | None = None) -> None:
-        if path.exists():
-            raise BagError(f"{path} exists: choose another bag name; a recording never replaces one")
         try:
-            path.mkdir(parents=True)
-            self._stream: BinaryIO = (path / f"{path.name}.mcap").open("xb")
+            self._stream: BinaryIO = path.open("xb")
         except OSError as error:
-            raise BagError(f"{path}: cannot create the bag ({error.strerror}): choose a writable place") from None
+            raise BagError(f"{path}: cannot create the file ({error.strerror}): choose a writable place") from None
         self.path = path
-        self.summary = BagSummary(f"{path.name}.mcap", custom_data=dict(custom_data or {}))
         self._writer = Writer(self._stream, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="scara_cpa_ros")
         self._writer.add_metadata("rosbag2", {"ROS_DISTRO": ROS_DISTRO})
         if custom_data:
-            # Kept in the MCAP file too, so that a recovered bag gets its custom_data back.
+            # Kept in the file too, so that a recovered bag gets its custom_data back.
             self._writer.add_metadata(CUSTOM_DATA_RECORD, dict(custom_data))
-        self._channels: dict[str, tuple[int, TopicRecord]] = {}
         self._schemas: dict[str, int] = {}
-        self._last_flush = time.monotonic()
-        self._closed = False
-
-    @property
-    def topics(self) -> list[str]:
-        return list(self._channels)
+        self._channels: dict[str, int] = {}
 
     def add_topic(self, name: str, type_name: str, offered_qos: list[dict[str, Any]]) -> None:
         if name in self._channels:
@@ -58,26 +44,83 @@ class BagWriter:
             self._schemas[type_name] = self._writer.register_schema(
                 type_name, "ros2msg", message_definition(type_name).encode()
             )
-        record = TopicRecord(name, type_name, type_hash(type_name), offered_qos)
-        channel = self._writer.register_channel(
+        self._channels[name] = self._writer.register_channel(
             name,
             "cdr",
             self._schemas[type_name],
-            {"offered_qos_profiles": yaml.safe_dump(offered_qos, sort_keys=False), "topic_type_hash": record.type_hash},
+            {
+                "offered_qos_profiles": yaml.safe_dump(offered_qos, sort_keys=False),
+                "topic_type_hash": type_hash(type_name),
+            },
         )
-        self.summary.topics.append(record)
-        self._channels[name] = (channel, record)
 
     def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int | None = None) -> None:
-        channel, record = self._channels[topic]
-        self._writer.add_message(channel, log_time_ns, bytes(data), publish_time_ns or log_time_ns)
-        self.summary.count(log_time_ns, record)
+        self._writer.add_message(self._channels[topic], log_time_ns, bytes(data), publish_time_ns or log_time_ns)
+
+    def flush(self) -> None:
+        self._writer.flush()
+
+    def close(self) -> None:
+        self._writer.finish()
+        self._stream.close()
+
+    def __enter__(self) -> McapFile:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+
+class BagWriter:
+    """Writes serialized (CDR) messages into a bag directory, and metadata.yaml on close.
+
+    Until close, each MCAP file holds every flushed chunk; `scara-cpa bag recover` rebuilds the
+    rest, as `ros2 bag reindex` would. With resume, an existing bag of the same name is continued:
+    its interrupted file is completed (the original kept as .interrupted) and a new file follows.
+    """
+
+    def __init__(self, path: Path, custom_data: dict[str, str] | None = None, resume: bool = False) -> None:
+        self.path = path
+        self.summary = BagSummary(custom_data=dict(custom_data or {}))
+        earlier = bag_files(path)
+        if path.exists() and not (resume and earlier):
+            raise BagError(f"{path} exists: choose another bag name; a recording never replaces one")
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise BagError(f"{path}: cannot create the bag ({error.strerror}): choose a writable place") from None
+        for file in earlier:
+            if not is_complete(file):
+                complete_file(file)
+            summarize(file, self.summary)
+        name = f"{path.name}.mcap" if not earlier else f"{path.name}_{len(earlier)}.mcap"
+        self._file = McapFile(path / name, custom_data)
+        self.summary.files.append(FileSummary(name))
+        self._topics: dict[str, TopicRecord] = {t.name: t for t in self.summary.topics}
+        self._open: set[str] = set()
+        self._last_flush = time.monotonic()
+        self._closed = False
+
+    @property
+    def topics(self) -> list[str]:
+        return list(self._open)
+
+    def add_topic(self, name: str, type_name: str, offered_qos: list[dict[str, Any]]) -> None:
+        self._file.add_topic(name, type_name, offered_qos)
+        self._open.add(name)
+        if name not in self._topics:
+            self._topics[name] = TopicRecord(name, type_name, type_hash(type_name), offered_qos)
+            self.summary.topics.append(self._topics[name])
+
+    def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int | None = None) -> None:
+        self._file.write(topic, log_time_ns, data, publish_time_ns)
+        self.summary.count(log_time_ns, self._topics[topic])
         if time.monotonic() - self._last_flush > FLUSH_PERIOD_S:
             self.flush()
 
     def flush(self) -> None:
         """Ends the chunk in progress and pushes it to the disk."""
-        self._writer.flush()
+        self._file.flush()
         self._last_flush = time.monotonic()
 
     def close(self) -> None:
@@ -86,9 +129,10 @@ class BagWriter:
             return
         self._closed = True
         try:
-            self._writer.finish()
-            self._stream.close()
+            self._file.close()
         except OSError as error:
-            raise BagError(f"{self.path}: cannot finish the bag ({error.strerror}): free space, then run "
-                           f"scara-cpa bag recover {self.path}") from None  # fmt: skip
+            raise BagError(
+                f"{self.path}: cannot finish the bag ({error.strerror}): free space, then run "
+                f"scara-cpa bag recover {self.path}"
+            ) from None
         write_metadata(self.path, self.summary)

@@ -25,7 +25,7 @@ def bag_info(args: argparse.Namespace) -> None:
     duration = info["duration"]["nanoseconds"]
     size = sum(f.stat().st_size for f in args.bag.iterdir() if f.is_file())
     lines = [
-        f"Files:             {bag.mcap_path.name}",
+        f"Files:             {', '.join(f.name for f in bag.files)}",
         f"Bag size:          {size / 1024:.1f} KiB",
         f"Storage id:        {info['storage_identifier']}",
         f"ROS Distro:        {info.get('ros_distro', '')}",
@@ -46,7 +46,8 @@ def bag_info(args: argparse.Namespace) -> None:
 def bag_recover(args: argparse.Namespace) -> None:
     recovery = recover_bag(args.bag)
     last = f", the last at {_clock(recovery.last_log_time_ns)}" if recovery.last_log_time_ns else ""
-    print(f"recovered {recovery.messages} messages{last}; the interrupted file is kept as {recovery.kept_original}")
+    kept = ", ".join(str(f) for f in recovery.recovered_files) or "none"
+    print(f"recovered {recovery.messages} messages{last}; interrupted files kept as: {kept}")
 
 
 def bag_from_csv(args: argparse.Namespace) -> None:

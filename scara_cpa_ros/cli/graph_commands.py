@@ -17,13 +17,14 @@ from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.calibration_file import model_from_document
 from scara_cpa_ros.data.plan_file import read_plan
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.graph import Graph, default_domain_id, graph_environment
+from scara_cpa_ros.graph import Graph, NodeProcess, default_domain_id, graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, validation_plan
 from scara_cpa_ros.topics import JOINT_COMMAND, SEQUENCER_START, TRACKER_POINT, sweep_pose_topic
 
 _TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
+_MAX_RESTARTS = 3
 
 
 def _sim_parameters(truth: VectorModel, seed: int, time_scale: float, names: tuple[str, ...]) -> dict:
@@ -66,6 +67,7 @@ class _Session:
         self.graph = Graph(self.domain, self.logs)
         self.monitor = None
         self.executor = None
+        self.restarts: dict[str, int] = {}
 
     def start(self) -> None:
         self.logs.mkdir(parents=True, exist_ok=True)
@@ -74,10 +76,16 @@ class _Session:
             yaml.safe_dump(_sim_parameters(self.truth, self.args.seed, self.args.time_scale, self.names))
         )
         self.graph.start("recorder", {"bag_directory": str(self.args.bag_directory), "bag_name": self.bag.name})
-        self.graph.start("identification", {"output": str(self.calibration), "model": self.args.model})
+        self.graph.start(
+            "identification",
+            {"output": str(self.calibration), "model": self.args.model, "recover_from": str(self.bag)},
+        )
         self.graph.start("scara_sim", params_file=sim_params)
         self.graph.start("tracker_sim", {"seed": self.args.seed, "beam_break_probability": self.args.beam_breaks})
-        self.graph.start("sequencer", {"plan_file": str(self.plan_path), "autostart": False})
+        self.graph.start(
+            "sequencer",
+            {"plan_file": str(self.plan_path), "autostart": False, "progress_file": str(self.logs / "progress.yaml")},
+        )
         # The monitor lives in this process: same isolated domain, localhost discovery.
         os.environ.update(graph_environment(self.domain))
         import rclpy
@@ -94,10 +102,21 @@ class _Session:
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
             self.executor.spin_once(timeout_sec=0.05)
-            dead = self.graph.dead()
-            if dead:
-                names = ", ".join(f"{n.name} (exit {n.process.returncode})" for n in dead)
-                raise ScaraCpaError(f"node {names} stopped: see its log in {self.logs}")
+            for dead in self.graph.dead():
+                self._restart(dead)
+
+    def _restart(self, dead: NodeProcess) -> None:
+        """A node that stops mid-campaign is started again, where it can pick up from."""
+        code = dead.process.returncode
+        how = f"killed by signal {-code}" if code < 0 else f"exit code {code}"
+        self.restarts[dead.name] = self.restarts.get(dead.name, 0) + 1
+        if code == 2 or self.restarts[dead.name] > _MAX_RESTARTS:
+            raise ScaraCpaError(f"node {dead.name} stopped ({how}) and cannot go on: see {self.logs / dead.name}.log")
+        # The recorder continues its bag, the sequencer its progress file; the identification
+        # node reads what the bag holds so far; the simulators start afresh.
+        resume = {"recorder": {"resume": True}, "sequencer": {"autostart": True}}.get(dead.name, {})
+        self.graph.restart(dead, resume)
+        print(f"node {dead.name} stopped ({how}): started it again", flush=True)
 
     def wait_for_recording(self, timeout_s: float = 30.0) -> None:
         """Starts the sequencer once the recorder and identification listen to everything it publishes."""

@@ -34,6 +34,8 @@ class TiedPoints:
         if not np.all(np.isfinite(p)):
             return self._reject(f"reading at {stamp_ns} ns has non-finite coordinates: set aside")
         if stamp_ns in self._readings:
+            if np.array_equal(self._readings[stamp_ns], p):
+                return None  # the same reading again (a replayed history, a recovery): nothing new
             return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
         self._readings[stamp_ns] = p
         if stamp_ns < self._latest_reading_ns:
@@ -53,9 +55,18 @@ class TiedPoints:
         if not 1 <= sweep <= len(self.joint_types):
             return self._reject(f"pose at {stamp_ns} ns names sweep {sweep}, not a joint of the robot: set aside")
         if stamp_ns in self._poses:
+            if self._poses[stamp_ns][0] == sweep and np.array_equal(self._poses[stamp_ns][1], q):
+                return None
             return self._reject(f"a second pose stamped {stamp_ns} ns: the first is kept")
         self._poses[stamp_ns] = (sweep, q)
         return None
+
+    def merge(self, other: TiedPoints) -> None:
+        """Adds another collection's readings and poses (e.g. recovered from a bag)."""
+        for stamp, p in other._readings.items():
+            self.add_reading(stamp, self.frame_id, p)
+        for stamp, (sweep, q) in other._poses.items():
+            self.add_pose(stamp, sweep, q)
 
     @property
     def paired_stamps(self) -> list[int]:

@@ -60,7 +60,14 @@ class IdentificationNode(Node):
 
     def __init__(self) -> None:
         super().__init__("identification")
-        defaults = {"bag": "", "model": "vector", "output": "", "overwrite": False, "identify_when_complete": True}
+        defaults = {
+            "bag": "",
+            "model": "vector",
+            "output": "",
+            "overwrite": False,
+            "identify_when_complete": True,
+            "recover_from": "",
+        }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         if p["model"] not in METHODS:
             raise ScaraCpaError(f"parameter model: {p['model']!r} is not one of {', '.join(METHODS)}")
@@ -68,6 +75,7 @@ class IdentificationNode(Node):
         self.output = Path(p["output"]) if p["output"] else None
         self.overwrite = bool(p["overwrite"])
         self.when_complete = bool(p["identify_when_complete"])
+        self.recover_from = Path(p["recover_from"]) if p["recover_from"] else None
         self.plan = None
         self.tied: TiedPoints | None = None
         self.early_readings: list[PointStamped] = []
@@ -113,12 +121,29 @@ class IdentificationNode(Node):
             self._status(ERROR, f"the campaign's plan is unusable: {error}")
             return
         self.tied = TiedPoints(self.plan.joint_types)
+        self._recover(message.data)
         for k in sorted(set(int(s) for s in self.plan.sweep)):
             self.create_subscription(JointState, sweep_pose_topic(k), lambda m, k=k: self._on_pose(k, m), TIED)
         for reading in self.early_readings:
             self._on_reading(reading)
         self.early_readings.clear()
         self._status(OK, f"collecting: 0 of {len(self.plan)} points")
+
+    def _recover(self, plan_text: str) -> None:
+        """After a restart: what the campaign's bag holds so far, if it is this campaign's."""
+        if self.recover_from is None or self.tied is None or not self.recover_from.exists():
+            return
+        try:
+            recorded = read_campaign(self.recover_from, in_progress=True)
+        except ScaraCpaError as error:
+            self._status(WARN, f"nothing recovered from {self.recover_from}: {error}")
+            return
+        if recorded.plan_text != plan_text:
+            self._status(WARN, f"{self.recover_from} is from another campaign (its plan differs): not used")
+            return
+        self.tied.merge(recorded.tied)
+        self._status(OK, f"recovered {len(self.tied)} points from {self.recover_from}", points=len(self.tied))
+        self.get_logger().info(f"recovered {len(self.tied)} tied points from {self.recover_from}")
 
     def _on_reading(self, reading: PointStamped) -> None:
         if self.tied is None:

@@ -62,12 +62,18 @@ class Recorder(Node):
 
     def __init__(self) -> None:
         super().__init__("recorder")
-        defaults = {"bag_directory": "bags", "bag_name": "", "topics": DEFAULT_TOPICS, "discovery_period_s": 0.2}
+        defaults = {
+            "bag_directory": "bags",
+            "bag_name": "",
+            "topics": DEFAULT_TOPICS,
+            "discovery_period_s": 0.2,
+            "resume": False,
+        }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         name = p["bag_name"] or time.strftime("campaign_%Y%m%d_%H%M%S")
         self.path = Path(p["bag_directory"]) / name
         try:
-            self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"})
+            self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"}, resume=bool(p["resume"]))
         except BagError as error:
             raise ScaraCpaError(str(error)) from None
         self.wanted = list(p["topics"])

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 import re
 import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
@@ -16,6 +18,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.plan_file import read_plan
+from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns, to_stamp
 from scara_cpa_ros.sequencing import Progress, StandstillDetector
@@ -53,11 +56,13 @@ class Sequencer(Node):
             "measure_retries": 5,
             "measure_timeout_s": 2.0,
             "autostart": True,
+            "progress_file": "",
         }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
         self.plan, self.joint_names = read_plan(plan_path)
         self.plan_text = plan_path.read_text(encoding="utf-8")
+        self.progress_file = Path(p["progress_file"]) if p["progress_file"] else None
         revolute = np.array([t == REVOLUTE for t in self.plan.joint_types])
         self.detector = StandstillDetector(
             np.where(revolute, p["speed_threshold"], p["speed_threshold_linear"]),
@@ -96,10 +101,43 @@ class Sequencer(Node):
         self.create_service(SetBool, SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, SEQUENCER_ABORT, self._on_abort)
         self.plan_pub.publish(String(data=self.plan_text))
+        self.done: list[dict] = self._load_progress()
+        self.stop = len(self.done)
+        if self.done:
+            # The last tie may not have left before the restart: publish it again (a repeat is harmless).
+            last = self.done[-1]
+            pose = JointState(name=list(self.joint_names), position=list(last["q"]))
+            pose.header.stamp = to_stamp(int(last["stamp_ns"]))
+            self.pose_pubs[int(last["sweep"])].publish(pose)
+            self.progress.done = self.stop
+            self.get_logger().info(f"resuming at stop {self.stop + 1} of {len(self.plan)} ({self.progress_file})")
         self.autostart = bool(p["autostart"])
         self.create_timer(0.02, self._tick)
         self.create_timer(0.5, self._publish_status)
         self.get_logger().info(f"plan {plan_path}: {len(self.plan)} stops")
+
+    # --- progress that survives a restart -------------------------------------------------
+    def _load_progress(self) -> list[dict]:
+        if self.progress_file is None or not self.progress_file.exists():
+            return []
+        try:
+            document = yaml.safe_load(self.progress_file.read_text(encoding="utf-8"))
+            done = list(document["done"])
+            same_plan = document["plan"] == self.plan_text
+        except (OSError, yaml.YAMLError, TypeError, KeyError):
+            raise ScaraCpaError(
+                f"{self.progress_file}: not a sequencer progress file: remove it to start over"
+            ) from None
+        if not same_plan:
+            raise ScaraCpaError(f"{self.progress_file} is the progress of another plan: remove it to start over")
+        return done
+
+    def _save_progress(self) -> None:
+        if self.progress_file is None:
+            return
+        temporary = self.progress_file.with_name(self.progress_file.name + ".tmp")
+        temporary.write_text(yaml.safe_dump({"plan": self.plan_text, "done": self.done}), encoding="utf-8")
+        os.replace(temporary, self.progress_file)
 
     # --- services --------------------------------------------------------------------------
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
@@ -256,7 +294,12 @@ class Sequencer(Node):
             name=list(self.joint_names), position=self.plan.q[self.stop].tolist(), velocity=self.velocity.tolist()
         )
         pose.header.stamp = reading.header.stamp
-        self.pose_pubs[int(self.plan.sweep[self.stop])].publish(pose)
+        sweep = int(self.plan.sweep[self.stop])
+        # Saved before it is published: a restart then re-sends it rather than measures the stop again.
+        self.done.append({"stop": self.stop + 1, "sweep": sweep, "stamp_ns": stamp_ns(reading.header.stamp),
+                          "q": self.plan.q[self.stop].tolist()})  # fmt: skip
+        self._save_progress()
+        self.pose_pubs[sweep].publish(pose)
         self.progress.done += 1
         eta = self.progress.eta_s(time.monotonic())
         self.get_logger().info(
