@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Sequence
 
 import numpy as np
@@ -9,9 +10,16 @@ import numpy as np
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.topics import TRACKER_FRAME
 
+# A reading no pose claims within this time never will (a tracker streaming continuously): dropped.
+UNCLAIMED_HORIZON_NS = 30_000_000_000
+
 
 class TiedPoints:
-    """Collects readings and poses in any order; `point_set()` gives the pairs, in stamp order."""
+    """Collects readings and poses in any order; `point_set()` gives the pairs, in stamp order.
+
+    Readings that no pose claims within UNCLAIMED_HORIZON_NS of the newest are forgotten, so that
+    memory stays flat under a streaming tracker.
+    """
 
     def __init__(self, joint_types: tuple[str, ...], frame_id: str = TRACKER_FRAME) -> None:
         self.joint_types = joint_types
@@ -20,6 +28,8 @@ class TiedPoints:
         self._poses: dict[int, tuple[int, np.ndarray]] = {}
         self._quarantined: dict[int, str] = {}
         self._latest_reading_ns = 0
+        self._arrivals: deque[int] = deque()
+        self.forgotten = 0
         self.rejected: list[str] = []
 
     def _reject(self, reason: str) -> str:
@@ -38,10 +48,18 @@ class TiedPoints:
                 return None  # the same reading again (a replayed history, a recovery): nothing new
             return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
         self._readings[stamp_ns] = p
+        self._arrivals.append(stamp_ns)
+        self._forget_unclaimed(stamp_ns)
         if stamp_ns < self._latest_reading_ns:
             return f"reading at {stamp_ns} ns arrived after a later one: kept (points are paired by stamp)"
         self._latest_reading_ns = stamp_ns
         return None
+
+    def _forget_unclaimed(self, newest_ns: int) -> None:
+        while self._arrivals and newest_ns - self._arrivals[0] > UNCLAIMED_HORIZON_NS:
+            stamp = self._arrivals.popleft()
+            if stamp not in self._poses and self._readings.pop(stamp, None) is not None:
+                self.forgotten += 1
 
     def add_pose(self, stamp_ns: int, sweep: int, q: Sequence[float]) -> str | None:
         """Keeps a pose (joint values, SI) tied to the reading of the same stamp."""
@@ -63,10 +81,11 @@ class TiedPoints:
 
     def merge(self, other: TiedPoints) -> None:
         """Adds another collection's readings and poses (e.g. recovered from a bag)."""
-        for stamp, p in other._readings.items():
-            self.add_reading(stamp, self.frame_id, p)
+        # Poses first: a reading whose pose is already here is never forgotten as unclaimed.
         for stamp, (sweep, q) in other._poses.items():
             self.add_pose(stamp, sweep, q)
+        for stamp, p in other._readings.items():
+            self.add_reading(stamp, self.frame_id, p)
 
     @property
     def paired_stamps(self) -> list[int]:

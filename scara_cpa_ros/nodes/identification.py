@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import sys
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -78,7 +80,10 @@ class IdentificationNode(Node):
         self.recover_from = Path(p["recover_from"]) if p["recover_from"] else None
         self.plan = None
         self.tied: TiedPoints | None = None
-        self.early_readings: list[PointStamped] = []
+        self.early_readings: deque[PointStamped] = deque(maxlen=10_000)
+        self.readings_received = 0
+        self.last_collecting_ns = 0
+        self.last_status: tuple[bytes, str] = (OK, "starting")
         self.done = False
         self.result_pub = self.create_publisher(String, CALIBRATION_RESULT, LATCHED)
         self.base_pub = self.create_publisher(TransformStamped, CALIBRATION_BASE, LATCHED)
@@ -86,6 +91,7 @@ class IdentificationNode(Node):
         self.status_pub = self.create_publisher(DiagnosticArray, CALIBRATION_STATUS, LATCHED)
         self.markers_pub = self.create_publisher(MarkerArray, CALIBRATION_MARKERS, LATCHED)
         self.create_service(Trigger, CALIBRATION_IDENTIFY, self._on_identify)
+        self.create_timer(1.0, lambda: self._status(*self.last_status))
         if p["bag"]:
             self.source = str(p["bag"])
             self._from_bag(Path(p["bag"]))
@@ -98,7 +104,13 @@ class IdentificationNode(Node):
     def _status(self, level: bytes, message: str, **values: object) -> None:
         if level == ERROR:
             self.get_logger().error(message)
-        self.status_pub.publish(diagnostic(self, "identification", level, message, {"model": self.method, **values}))
+        if level != WARN:
+            self.last_status = (level, message)
+        values = {"model": self.method, "readings_received": self.readings_received, **values}
+        self.status_pub.publish(diagnostic(self, "identification", level, message, values))
+
+    def close(self) -> None:
+        sys.stderr.write(f"identification: received {self.readings_received} readings\n")
 
     def _from_bag(self, path: Path) -> None:
         try:
@@ -146,7 +158,9 @@ class IdentificationNode(Node):
         self.get_logger().info(f"recovered {len(self.tied)} tied points from {self.recover_from}")
 
     def _on_reading(self, reading: PointStamped) -> None:
+        self.readings_received += 1
         if self.tied is None:
+            # Before the plan: keep the last ones only (a streaming tracker must not fill memory).
             self.early_readings.append(reading)
             return
         p = reading.point
@@ -168,7 +182,8 @@ class IdentificationNode(Node):
         count = len(self.tied)
         if count + len(self.tied.quarantined) >= len(self.plan) and self.when_complete:
             self._identify(self.tied)
-        elif count:
+        elif count and self.get_clock().now().nanoseconds - self.last_collecting_ns > 500_000_000:
+            self.last_collecting_ns = self.get_clock().now().nanoseconds
             self._status(OK, f"collecting: {count} of {len(self.plan)} points", points=count)
 
     def _on_identify(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns
+from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns, to_stamp
 from scara_cpa_ros.sim.instruments import TrackerNoise
 from scara_cpa_ros.topics import SIM_TRUE_TARGET, TRACKER_FRAME, TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
 
@@ -28,6 +30,8 @@ class TrackerSim(Node):
             "beam_break_probability": 0.02,
             "max_target_age_s": 0.2,
             "seed": 1,
+            "stream_rate_hz": 0.0,
+            "stream_wait_for_subscribers": 0,
         }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
@@ -43,14 +47,43 @@ class TrackerSim(Node):
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointStamped, SIM_TRUE_TARGET, self._on_target, RELIABLE)
         self.create_service(Trigger, TRACKER_MEASURE, self._measure)
+        self.stream_rate = float(p["stream_rate_hz"])
+        self.stream_subscribers = int(p["stream_wait_for_subscribers"])
+        self.streamed = 0
+        self.stream_due = 0.0
+        if self.stream_rate > 0:
+            # Continuous mode: readings at stream_rate_hz, published in batches every 10 ms.
+            self.create_timer(0.01, self._stream)
+            self.create_timer(1.0, lambda: self._status(OK, f"streaming at {self.stream_rate:g} Hz"))
 
     def _on_target(self, target: PointStamped) -> None:
         self.target = target
 
     def _status(self, level: bytes, message: str) -> None:
-        self.status_pub.publish(
-            diagnostic(self, "laser_tracker", level, message, {"readings": self.readings, "lost": self.lost})
-        )
+        values = {"readings": self.readings, "lost": self.lost, "streamed": self.streamed}
+        self.status_pub.publish(diagnostic(self, "laser_tracker", level, message, values))
+
+    def _stream(self) -> None:
+        if self.target is None or (
+            self.streamed == 0 and self.point_pub.get_subscription_count() < self.stream_subscribers
+        ):
+            return
+        self.stream_due += self.stream_rate * 0.01
+        count = int(self.stream_due)
+        self.stream_due -= count
+        if count == 0:
+            return
+        now = self.get_clock().now().nanoseconds
+        truth = np.array([[self.target.point.x, self.target.point.y, self.target.point.z]] * count)
+        readings = self.noise.measure(truth, np.zeros(count, dtype=bool), self.rng)
+        spacing = int(1e9 / self.stream_rate)
+        for k, p in enumerate(readings):
+            reading = PointStamped()
+            reading.header.stamp = to_stamp(now - (count - 1 - k) * spacing)
+            reading.header.frame_id = TRACKER_FRAME
+            reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
+            self.point_pub.publish(reading)
+            self.streamed += 1
 
     def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         now = self.get_clock().now()
@@ -77,6 +110,10 @@ class TrackerSim(Node):
         response.success, response.message = True, f"measured stamp_ns={now.nanoseconds}"
         self._status(OK, f"reading {self.readings}")
         return response
+
+    def close(self) -> None:
+        if self.stream_rate > 0:
+            sys.stderr.write(f"tracker_sim: streamed {self.streamed} readings\n")
 
 
 def main(args: list[str] | None = None) -> int:
