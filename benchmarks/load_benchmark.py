@@ -64,15 +64,17 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
         peer = subprocess.Popen([sys.executable, str(PEER), str(work / "peer")], env=graph_environment(domain),
                                 stdin=subprocess.DEVNULL)  # fmt: skip
         graph.start("scara_sim")
-        tracker = graph.start(
-            "tracker_sim", {"stream_rate_hz": rate, "stream_wait_for_subscribers": 3, "beam_break_probability": 0.0}
-        )
+        tracker_log = work / "logs" / "tracker_sim.log"
+        # A fixed number of readings: the count published is exact, not cut by a signal.
+        stream = {"stream_rate_hz": rate, "stream_wait_for_subscribers": 3, "stream_count": int(rate * seconds)}
+        tracker = graph.start("tracker_sim", {**stream, "beam_break_probability": 0.0})
         time.sleep(5.0)
         start = time.monotonic()
-        while time.monotonic() - start < seconds:
+        while b"stream_count reached" not in tracker_log.read_bytes() and time.monotonic() - start < 3 * seconds:
             samples.append((*_rss_mib(recorder.pid), *_rss_mib(identification.pid)))
             time.sleep(min(sample_s, seconds))
         samples.append((*_rss_mib(recorder.pid), *_rss_mib(identification.pid)))
+        time.sleep(2.0)
         graph.stop_node(tracker)
         time.sleep(2.0)
         graph.stop_node(identification)
@@ -90,10 +92,17 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
                     process.wait(10)
         graph.stop()
     logs = {name: (work / "logs" / f"{name}.log").read_text() for name in ("tracker_sim", "identification")}
+
+    def logged(name: str, pattern: str) -> int:
+        found = re.search(pattern, logs[name])
+        if found is None:
+            raise SystemExit(f"load_benchmark: no count in the {name} log: {logs[name][-400:]}")
+        return int(found.group(1))
+
     return {
-        "published": int(re.search(r"streamed (\d+) readings", logs["tracker_sim"]).group(1)),
+        "published": logged("tracker_sim", r"streamed (\d+) readings"),
         "recorder": _count(work / "ours", TRACKER_POINT),
-        "identification": int(re.search(r"received (\d+) readings", logs["identification"]).group(1)),
+        "identification": logged("identification", r"received (\d+) readings"),
         "peer": _count(work / "peer", TRACKER_POINT),
         "rss": samples,
     }

@@ -6,10 +6,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+from graph_helpers import allocate_domain, release_domain
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.paper import appendix_a_points
+
+
+@pytest.fixture
+def domain():
+    """A ROS domain held by this test alone (graph tests use localhost-only discovery on it)."""
+    held = allocate_domain()
+    yield held
+    release_domain(held)
 
 
 @pytest.fixture(scope="session")

@@ -6,6 +6,8 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 LOCKS = Path("/tmp/scara_cpa_ros_test_domains")
@@ -65,3 +67,29 @@ def wait_for(condition, timeout: float, period: float = 0.05) -> bool:
             return True
         time.sleep(period)
     return False
+
+
+@contextmanager
+def scara_cpa_process(*args: object, domain: int) -> Iterator[subprocess.Popen[str]]:
+    """scara-cpa running in the background on the test's domain; killed by its PID if still running."""
+    process = subprocess.Popen(
+        [*SCARA_CPA, *(str(a) for a in args)],
+        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        yield process
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(10)
+
+
+def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:
+    """The lines the process prints, up to the first that starts with `prefix`."""
+    lines = []
+    for line in process.stdout:
+        lines.append(line)
+        if line.startswith(prefix):
+            break
+    return lines

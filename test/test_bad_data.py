@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -44,14 +45,16 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(tmp_pat
             executor.spin_once(timeout_sec=0.02)
 
     try:
-        graph.start("identification", {"model": "cpa"})
+        # Pointed at another campaign's bag, as a restarted node would be at its own: it must refuse it.
+        other = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+        graph.start("identification", {"model": "cpa", "recover_from": str(other)})
         statuses, results = [], []
         node.create_subscription(DiagnosticArray, CALIBRATION_STATUS, lambda m: statuses.extend(m.status), RELIABLE)
         node.create_subscription(String, CALIBRATION_RESULT, lambda m: results.append(json.loads(m.data)), LATCHED)
         plan_pub = node.create_publisher(String, PLAN, LATCHED)
         point_pub = node.create_publisher(PointStamped, TRACKER_POINT, TIED)
         pose_pubs = {k: node.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in (1, 2)}
-        plan_pub.publish(String(data=config_file("paper_plan.yaml").read_text()))
+        plan_pub.publish(String(data="# campaign_id: test\n" + config_file("paper_plan.yaml").read_text()))
         assert wait_for(lambda: (spin(0.05), all(p.get_subscription_count() for p in pose_pubs.values()))[1], 30)
 
         points = read_points_csv(appendix_a_points())
@@ -95,6 +98,7 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(tmp_pat
     def said(text):
         return any(text in m for m in messages)
 
+    assert said("paper_plan_campaign is from another campaign (its plan differs): not used")
     assert said("a second reading stamped 1000010000000 ns: the first is kept")
     assert said("reading at 999999999995 ns has non-finite coordinates: set aside")
     assert said("is in frame 'map', not 'laser_tracker': set aside")

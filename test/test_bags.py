@@ -101,3 +101,37 @@ def test_a_bag_of_another_kind_is_not_identified(scara_cpa, tmp_path):
     (bag / "metadata.yaml").write_text(yaml.safe_dump(metadata))
     run = scara_cpa("identify", bag)
     assert run.code == 2 and "has no /sequencer/plan: it is not a campaign recording" in run.err
+
+
+def test_a_topic_of_an_unknown_type_is_left_aside(scara_cpa, tmp_path, monkeypatch):
+    from graph_helpers import allocate_domain, release_domain
+    from mcap.writer import Writer
+
+    bag = tmp_path / "mixed"
+    assert scara_cpa("bag", "from-csv", appendix_a_points(), bag).code == 0
+    with (bag / "mixed_1.mcap").open("wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="ros2", library="test")
+        schema = writer.register_schema("my_msgs/msg/Thing", "ros2msg", b"float64 value\n")
+        channel = writer.register_channel("/thing", "cdr", schema, {"offered_qos_profiles": "[]"})
+        writer.add_message(channel, 1, b"\x00\x01\x00\x00" + bytes(8), 1)
+        writer.finish()
+    (bag / "metadata.yaml").unlink()
+    assert scara_cpa("bag", "recover", bag).code == 0
+    run = scara_cpa("bag", "info", bag)
+    assert "Topic: /thing | Type: my_msgs/msg/Thing | Count: 1" in run.out
+    run = scara_cpa("identify", bag, "--model", "cpa", "--json")
+    assert run.code == 0 and json.loads(run.out)["fit"]["points"] == 56
+    domain = allocate_domain()
+    try:
+        # The player runs in this process: on a domain of its own, localhost only (restored after).
+        monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        run = scara_cpa("replay", bag, "--domain-id", domain)
+    finally:
+        release_domain(domain)
+    assert run.code == 2
+    assert run.err.strip().splitlines() == [
+        "player: error: message type my_msgs/msg/Thing is not installed here: leave its topic out; "
+        "see msg_docs/topics.md for its parameters"
+    ]

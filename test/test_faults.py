@@ -8,20 +8,22 @@ import time
 from pathlib import Path
 
 import pytest
-from graph_helpers import SCARA_CPA, allocate_domain, release_domain, ros_environment, run_scara_cpa, wait_for
+from graph_helpers import (
+    SCARA_CPA,
+    allocate_domain,
+    read_until,
+    release_domain,
+    ros_environment,
+    run_scara_cpa,
+    scara_cpa_process,
+    wait_for,
+)
 from rosbags.rosbag2 import Reader
 from test_graph import SHORT_PLAN, TIME_SCALE, _node_processes
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import Graph
 from scara_cpa_ros.topics import TRACKER_POINT, sweep_pose_topic
-
-
-@pytest.fixture
-def domain():
-    held = allocate_domain()
-    yield held
-    release_domain(held)
 
 
 def _log(directory: Path, node: str) -> str:
@@ -82,21 +84,11 @@ def test_a_robot_that_never_settles_is_never_measured(tmp_path, domain):
 
 @pytest.mark.timeout(300)
 def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
-    process = subprocess.Popen(
-        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "terminated", "--domain-id", str(domain)],
-        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        stdin=subprocess.DEVNULL,
-    )  # fmt: skip
-    try:
-        for line in process.stdout:
-            if line.startswith("measured 3 of"):
-                break
+    args = ("campaign", "--bag-directory", tmp_path, "--name", "terminated", "--domain-id", domain)
+    with scara_cpa_process(*args, domain=domain) as process:
+        read_until(process, "measured 3 of")
         process.send_signal(signal.SIGTERM)
         _, err = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait(10)
     assert process.returncode == 130 and "Traceback" not in err
     assert _node_processes(domain) == []
     with Reader(tmp_path / "terminated") as reader:
@@ -107,45 +99,30 @@ def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
 def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
     domains = [allocate_domain(), allocate_domain()]
     try:
-        processes = [
-            subprocess.Popen(
-                [
-                    *SCARA_CPA,
-                    "campaign",
-                    "--bag-directory",
-                    str(tmp_path),
-                    "--name",
-                    f"c{i}",
-                    "--seed",
-                    str(10 + i),
-                    "--time-scale",
-                    str(TIME_SCALE),
-                    "--domain-id",
-                    str(d),
-                ],
-                env=ros_environment(d),
-                stdout=subprocess.PIPE,
-                stderr=subprocess.PIPE,
-                text=True,
-                stdin=subprocess.DEVNULL,
-            )
-            for i, d in enumerate(domains)
-        ]
-        outputs = [p.communicate(timeout=300) for p in processes]
+        with (
+            scara_cpa_process("campaign", "--bag-directory", tmp_path, "--name", "c0", "--seed", 10,
+                              "--time-scale", TIME_SCALE, "--domain-id", domains[0], domain=domains[0]) as first,
+            scara_cpa_process("campaign", "--bag-directory", tmp_path, "--name", "c1", "--seed", 11,
+                              "--time-scale", TIME_SCALE, "--domain-id", domains[1], domain=domains[1]) as second,
+        ):  # fmt: skip
+            processes = [first, second]
+            outputs = [p.communicate(timeout=300) for p in processes]
     finally:
-        for p in processes:
-            if p.poll() is None:
-                p.kill()
-                p.wait(10)
         for d in domains:
             release_domain(d)
     assert [p.returncode for p in processes] == [0, 0], outputs
     points = [read_campaign(tmp_path / f"c{i}").points for i in range(2)]
     assert [len(p) for p in points] == [56, 56]
-    with Reader(tmp_path / "c0") as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
-    assert counts["/sequencer/plan"] == 1 and counts["/calibration/result"] == 1
-    assert counts[TRACKER_POINT] <= 56 + 10  # its own readings only (a few re-measured), not the other's
+    campaigns = [read_campaign(tmp_path / f"c{i}") for i in range(2)]
+    assert campaigns[0].plan_text.splitlines()[0] != campaigns[1].plan_text.splitlines()[0]  # two campaign ids
+    readings = []
+    for i in range(2):
+        with Reader(tmp_path / f"c{i}") as reader:
+            counts = {c.topic: c.msgcount for c in reader.connections}
+            assert counts["/sequencer/plan"] == 1 and counts["/calibration/result"] == 1
+            connections = [c for c in reader.connections if c.topic == TRACKER_POINT]
+            readings.append({timestamp for _, timestamp, _ in reader.messages(connections=connections)})
+    assert not readings[0] & readings[1]  # no reading of one campaign reached the other's recorder
     assert not set(map(tuple, points[0].p_tracker.round(9))) & set(map(tuple, points[1].p_tracker.round(9)))
 
 
@@ -217,14 +194,10 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
 
     kills = {6: "scara_sim", 14: "tracker_sim", 22: "sequencer", 30: "identification", 38: "recorder"}
-    process = subprocess.Popen(
-        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "killed", "--domain-id", str(domain),
-         "--seed", "7", "--time-scale", str(TIME_SCALE)],
-        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        stdin=subprocess.DEVNULL,
-    )  # fmt: skip
+    args = ("campaign", "--bag-directory", tmp_path, "--name", "killed", "--domain-id", domain, "--seed", 7,
+            "--time-scale", TIME_SCALE)  # fmt: skip
     out = []
-    try:
+    with scara_cpa_process(*args, domain=domain) as process:
         for line in process.stdout:
             out.append(line)
             if line.startswith("measured "):
@@ -233,10 +206,6 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
                     os.kill(_pid_of(domain, kills.pop(at)), signal.SIGKILL)
         process.wait(60)
         err = process.stderr.read()
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait(10)
     text = "".join(out)
     assert process.returncode == 0, text + err
     assert not kills
@@ -258,3 +227,17 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     for name, entry in document["parameters"].items():
         if entry["std"]:
             assert abs(entry["value"] - truth_here.parameters[name]) < 4 * entry["std"], name
+
+
+def test_the_recorder_never_replaces_a_bag(tmp_path, domain):
+    (tmp_path / "kept").mkdir()
+    run = subprocess.run(
+        [*SCARA_CPA[:1], "-m", "scara_cpa_ros.nodes.recorder", "--ros-args", "-p", f"bag_directory:={tmp_path}",
+         "-p", "bag_name:=kept"],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL,
+    )  # fmt: skip
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines() == [
+        f"recorder: error: {tmp_path / 'kept'} exists: choose another bag name; a recording never replaces one; "
+        "see msg_docs/topics.md for its parameters"
+    ]

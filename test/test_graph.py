@@ -15,7 +15,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from graph_helpers import SCARA_CPA, allocate_domain, release_domain, ros_environment, run_scara_cpa, wait_for
+from graph_helpers import (
+    allocate_domain,
+    read_until,
+    release_domain,
+    ros_environment,
+    run_scara_cpa,
+    scara_cpa_process,
+    wait_for,
+)
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -31,13 +39,6 @@ from scara_cpa_ros.topics import CALIBRATION_RESULT, JOINT_STATES, PLAN, TRACKER
 SEED = 5
 TIME_SCALE = 3.0
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
-
-
-@pytest.fixture
-def domain():
-    held = allocate_domain()
-    yield held
-    release_domain(held)
 
 
 @pytest.fixture(scope="module")
@@ -299,22 +300,12 @@ def _node_processes(domain: int) -> list[int]:
 
 @pytest.mark.timeout(300)
 def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain):
-    process = subprocess.Popen(
-        [*SCARA_CPA, "campaign", "--bag-directory", str(tmp_path), "--name", "interrupted", "--domain-id", str(domain)],
-        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        stdin=subprocess.DEVNULL,
-    )  # fmt: skip
-    try:
-        for line in process.stdout:
-            if line.startswith("measured 5 of"):
-                break
+    args = ("campaign", "--bag-directory", tmp_path, "--name", "interrupted", "--domain-id", domain)
+    with scara_cpa_process(*args, domain=domain) as process:
+        read_until(process, "measured 5 of")
         assert len(_node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait(10)
     assert process.returncode == 130
     assert "interrupted: stopping every node" in err and "Traceback" not in err
     assert _node_processes(domain) == []
@@ -368,24 +359,23 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
 
 @pytest.mark.timeout(300)
 def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
-    process = subprocess.Popen(
-        [*SCARA_CPA, "launch", "--bag-directory", str(tmp_path), "--name", "launched", "--domain-id", str(domain),
-         "--time-scale", str(TIME_SCALE)],
-        env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        stdin=subprocess.DEVNULL,
-    )  # fmt: skip
-    try:
-        for line in process.stdout:
-            if line.startswith("calibration published on /calibration/result"):
-                break
+    args = (
+        "launch",
+        "--bag-directory",
+        tmp_path,
+        "--name",
+        "launched",
+        "--domain-id",
+        domain,
+        "--time-scale",
+        TIME_SCALE,
+    )
+    with scara_cpa_process(*args, domain=domain) as process:
+        read_until(process, "calibration published on /calibration/result")
         assert (tmp_path / "launched.calibration.yaml").exists()
         assert len(_node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait(10)
     assert process.returncode == 0 and "every node stopped" in err and "Traceback" not in err
     assert _node_processes(domain) == []
     assert read_campaign(tmp_path / "launched").points.sweep.size == 56

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 23747064575
+    nanoseconds: 23237649179
   starting_time:
-    nanoseconds_since_epoch: 1797269708420073348
-  message_count: 2798
+    nanoseconds_since_epoch: 1797272119144118425
+  message_count: 2710
   topics_with_message_count:
   - topic_metadata:
       name: /sequencer/plan
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2350
+    message_count: 2320
   - topic_metadata:
       name: /laser_tracker/point
       type: geometry_msgs/msg/PointStamped
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 105
+    message_count: 104
   - topic_metadata:
       name: /calibration/sweep_1/pose
       type: sensor_msgs/msg/JointState
@@ -270,7 +270,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 112
+    message_count: 55
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -278,10 +278,10 @@ rosbag2_bagfile_information:
   files:
   - path: paper_plan_campaign.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797269708420073348
+      nanoseconds_since_epoch: 1797272119144118425
     duration:
-      nanoseconds: 23747064575
-    message_count: 2798
+      nanoseconds: 23237649179
+    message_count: 2710
   custom_data:
     recorded_by: scara_cpa_ros recorder
   ros_distro: jazzy

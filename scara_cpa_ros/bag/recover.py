@@ -72,7 +72,13 @@ def summarize(mcap_path: Path, summary: BagSummary) -> dict[str, str]:
         schema = found.schemas.get(channel.schema_id)
         if schema is not None and channel.topic not in topics:
             offered = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]")) or []
-            topics[channel.topic] = TopicRecord(channel.topic, schema.name, type_hash(schema.name), offered)
+            # A type this tool does not know keeps the hash its writer gave, or none.
+            known = channel.metadata.get("topic_type_hash", "")
+            try:
+                known = type_hash(schema.name)
+            except BagError:
+                pass
+            topics[channel.topic] = TopicRecord(channel.topic, schema.name, known, offered)
             summary.topics.append(topics[channel.topic])
     file = FileSummary(mcap_path.name)
     summary.files.append(file)

@@ -230,7 +230,7 @@ def launch(args: argparse.Namespace) -> None:
         print(f"every node stopped; bag: {session.bag}", file=sys.stderr)
 
 
-def replay(args: argparse.Namespace) -> None:
+def replay(args: argparse.Namespace) -> int:
     from scara_cpa_ros.nodes.player import main as player_main
 
     if args.domain_id is not None:
@@ -239,9 +239,7 @@ def replay(args: argparse.Namespace) -> None:
                 "-p", f"wait_for_subscribers_s:={args.wait_for_subscribers!r}"]  # fmt: skip
     if args.topics:
         ros_args += ["-p", f"topics:=[{','.join(args.topics)}]"]
-    code = player_main(ros_args)
-    if code:
-        raise SystemExit(code)
+    return player_main(ros_args)  # the player says itself what went wrong
 
 
 def _graph_options(p: argparse.ArgumentParser) -> None:

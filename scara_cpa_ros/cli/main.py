@@ -180,7 +180,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        args.run(args)
+        code = args.run(args)
     except ScaraCpaError as error:
         sys.stderr.write(f"{PROG}: error: {error}\n")
         return 2
@@ -188,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
-    return 0
+    return int(code or 0)
 
 
 if __name__ == "__main__":

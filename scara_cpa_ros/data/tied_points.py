@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Sequence
 
@@ -24,7 +25,7 @@ class TiedPoints:
     def __init__(self, joint_types: tuple[str, ...], frame_id: str = TRACKER_FRAME) -> None:
         self.joint_types = joint_types
         self.frame_id = frame_id
-        self._readings: dict[int, np.ndarray] = {}
+        self._readings: dict[int, tuple[float, ...]] = {}
         self._poses: dict[int, tuple[int, np.ndarray]] = {}
         self._quarantined: dict[int, str] = {}
         self._latest_reading_ns = 0
@@ -37,14 +38,14 @@ class TiedPoints:
         return reason
 
     def add_reading(self, stamp_ns: int, frame_id: str, p_tracker: Sequence[float]) -> str | None:
-        """Keeps a reading; returns why it was set aside, if it was."""
-        p = np.asarray(p_tracker, dtype=float)
+        """Keeps a reading; returns why it was set aside, if it was (kept cheap: a tracker may stream)."""
+        p = tuple(float(c) for c in p_tracker)
         if frame_id != self.frame_id:
             return self._reject(f"reading at {stamp_ns} ns is in frame {frame_id!r}, not {self.frame_id!r}: set aside")
-        if not np.all(np.isfinite(p)):
+        if not all(math.isfinite(c) for c in p):
             return self._reject(f"reading at {stamp_ns} ns has non-finite coordinates: set aside")
         if stamp_ns in self._readings:
-            if np.array_equal(self._readings[stamp_ns], p):
+            if self._readings[stamp_ns] == p:
                 return None  # the same reading again (a replayed history, a recovery): nothing new
             return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
         self._readings[stamp_ns] = p
@@ -54,6 +55,9 @@ class TiedPoints:
             return f"reading at {stamp_ns} ns arrived after a later one: kept (points are paired by stamp)"
         self._latest_reading_ns = stamp_ns
         return None
+
+    def is_paired(self, stamp_ns: int) -> bool:
+        return stamp_ns in self._readings and stamp_ns in self._poses
 
     def _forget_unclaimed(self, newest_ns: int) -> None:
         while self._arrivals and newest_ns - self._arrivals[0] > UNCLAIMED_HORIZON_NS:

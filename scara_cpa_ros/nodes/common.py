@@ -61,9 +61,12 @@ def diagnostic(node: Node, name: str, level: bytes, message: str, values: dict[s
 
 
 def message_class(type_name: str) -> type:
-    """The Python class of a type such as geometry_msgs/msg/PointStamped."""
-    package, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
+    """The Python class of a type such as geometry_msgs/msg/PointStamped; a ScaraCpaError if absent."""
+    try:
+        package, kind, name = type_name.split("/")
+        return getattr(importlib.import_module(f"{package}.{kind}"), name)
+    except (ValueError, ImportError, AttributeError):
+        raise ScaraCpaError(f"message type {type_name} is not installed here: leave its topic out") from None
 
 
 def run(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> int:

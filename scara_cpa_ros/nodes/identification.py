@@ -12,6 +12,7 @@ import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Point, PointStamped, Pose, PoseArray, TransformStamped
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -55,6 +56,9 @@ def _pose(p: np.ndarray, R: np.ndarray) -> Pose:
 
 
 _MAX_QUARANTINE_ROUNDS = 20
+_READINGS_QOS = QoSProfile(
+    depth=20_000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 
 class IdentificationNode(Node):
@@ -98,7 +102,8 @@ class IdentificationNode(Node):
         else:
             self.source = "live campaign"
             self.create_subscription(String, PLAN, self._on_plan, LATCHED)
-            self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, TIED)
+            # A deep queue: a tracker streaming at 1 kHz must not overrun it while a fit runs.
+            self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, _READINGS_QOS)
             self._status(OK, "waiting for the campaign's plan and points")
 
     def _status(self, level: bytes, message: str, **values: object) -> None:
@@ -156,6 +161,7 @@ class IdentificationNode(Node):
         self.tied.merge(recorded.tied)
         self._status(OK, f"recovered {len(self.tied)} points from {self.recover_from}", points=len(self.tied))
         self.get_logger().info(f"recovered {len(self.tied)} tied points from {self.recover_from}")
+        self._check_complete()
 
     def _on_reading(self, reading: PointStamped) -> None:
         self.readings_received += 1
@@ -164,10 +170,12 @@ class IdentificationNode(Node):
             self.early_readings.append(reading)
             return
         p = reading.point
-        reason = self.tied.add_reading(stamp_ns(reading.header.stamp), reading.header.frame_id, (p.x, p.y, p.z))
+        stamp = stamp_ns(reading.header.stamp)
+        reason = self.tied.add_reading(stamp, reading.header.frame_id, (p.x, p.y, p.z))
         if reason:
             self._status(WARN, reason)
-        self._check_complete()
+        elif self.tied.is_paired(stamp):  # its pose came first
+            self._check_complete()
 
     def _on_pose(self, sweep: int, pose: JointState) -> None:
         assert self.tied is not None

@@ -105,13 +105,14 @@ class Recorder(Node):
                 durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
             )
             try:
+                message_type = message_class(type_name)
                 self.writer.add_topic(topic, type_name, offered)
-            except BagError as error:
+            except ScaraCpaError as error:
                 self.get_logger().error(f"{topic}: {error}; not recorded")
                 self.subscriptions_by_topic[topic] = None
                 continue
             self.subscriptions_by_topic[topic] = self.create_subscription(
-                message_class(type_name), topic, lambda data, t=topic: self._write(t, data), qos, raw=True
+                message_type, topic, lambda data, t=topic: self._write(t, data), qos, raw=True
             )
             self.get_logger().info(f"recording {topic} ({type_name})")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import time
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -57,12 +58,17 @@ class Sequencer(Node):
             "measure_timeout_s": 2.0,
             "autostart": True,
             "progress_file": "",
+            "campaign_id": "",
         }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
         self.plan, self.joint_names = read_plan(plan_path)
-        self.plan_text = plan_path.read_text(encoding="utf-8")
         self.progress_file = Path(p["progress_file"]) if p["progress_file"] else None
+        self.plan_file_text = plan_path.read_text(encoding="utf-8")
+        saved = self._load_progress()
+        # The published plan carries the campaign's identity, so that no one mixes two campaigns' points.
+        campaign_id = saved.get("campaign_id") or p["campaign_id"] or uuid.uuid4().hex
+        self.plan_text = f"# campaign_id: {campaign_id}\n{self.plan_file_text}"
         revolute = np.array([t == REVOLUTE for t in self.plan.joint_types])
         self.detector = StandstillDetector(
             np.where(revolute, p["speed_threshold"], p["speed_threshold_linear"]),
@@ -101,7 +107,7 @@ class Sequencer(Node):
         self.create_service(SetBool, SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, SEQUENCER_ABORT, self._on_abort)
         self.plan_pub.publish(String(data=self.plan_text))
-        self.done: list[dict] = self._load_progress()
+        self.done: list[dict] = list(saved.get("done", []))
         self.stop = len(self.done)
         if self.done:
             # The last tie may not have left before the restart: publish it again (a repeat is harmless).
@@ -117,26 +123,27 @@ class Sequencer(Node):
         self.get_logger().info(f"plan {plan_path}: {len(self.plan)} stops")
 
     # --- progress that survives a restart -------------------------------------------------
-    def _load_progress(self) -> list[dict]:
+    def _load_progress(self) -> dict:
         if self.progress_file is None or not self.progress_file.exists():
-            return []
+            return {}
         try:
             document = yaml.safe_load(self.progress_file.read_text(encoding="utf-8"))
-            done = list(document["done"])
-            same_plan = document["plan"] == self.plan_text
+            same_plan = document["plan"] == self.plan_file_text and isinstance(document["done"], list)
         except (OSError, yaml.YAMLError, TypeError, KeyError):
             raise ScaraCpaError(
                 f"{self.progress_file}: not a sequencer progress file: remove it to start over"
             ) from None
         if not same_plan:
             raise ScaraCpaError(f"{self.progress_file} is the progress of another plan: remove it to start over")
-        return done
+        return document
 
     def _save_progress(self) -> None:
         if self.progress_file is None:
             return
         temporary = self.progress_file.with_name(self.progress_file.name + ".tmp")
-        temporary.write_text(yaml.safe_dump({"plan": self.plan_text, "done": self.done}), encoding="utf-8")
+        campaign_id = self.plan_text.split("\n", 1)[0].removeprefix("# campaign_id: ")
+        document = {"plan": self.plan_file_text, "campaign_id": campaign_id, "done": self.done}
+        temporary.write_text(yaml.safe_dump(document), encoding="utf-8")
         os.replace(temporary, self.progress_file)
 
     # --- services --------------------------------------------------------------------------

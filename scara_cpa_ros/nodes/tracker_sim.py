@@ -32,6 +32,7 @@ class TrackerSim(Node):
             "seed": 1,
             "stream_rate_hz": 0.0,
             "stream_wait_for_subscribers": 0,
+            "stream_count": 0,
         }
         p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
         self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
@@ -49,6 +50,7 @@ class TrackerSim(Node):
         self.create_service(Trigger, TRACKER_MEASURE, self._measure)
         self.stream_rate = float(p["stream_rate_hz"])
         self.stream_subscribers = int(p["stream_wait_for_subscribers"])
+        self.stream_count = int(p["stream_count"])
         self.streamed = 0
         self.stream_due = 0.0
         if self.stream_rate > 0:
@@ -71,7 +73,9 @@ class TrackerSim(Node):
         self.stream_due += self.stream_rate * 0.01
         count = int(self.stream_due)
         self.stream_due -= count
-        if count == 0:
+        if self.stream_count:
+            count = min(count, self.stream_count - self.streamed)
+        if count <= 0:
             return
         now = self.get_clock().now().nanoseconds
         truth = np.array([[self.target.point.x, self.target.point.y, self.target.point.z]] * count)
@@ -84,6 +88,9 @@ class TrackerSim(Node):
             reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
             self.point_pub.publish(reading)
             self.streamed += 1
+        if self.stream_count and self.streamed >= self.stream_count:
+            sys.stderr.write(f"tracker_sim: streamed {self.streamed} readings: stream_count reached\n")
+            sys.stderr.flush()
 
     def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         now = self.get_clock().now()
@@ -112,7 +119,7 @@ class TrackerSim(Node):
         return response
 
     def close(self) -> None:
-        if self.stream_rate > 0:
+        if self.stream_rate > 0 and not self.stream_count:
             sys.stderr.write(f"tracker_sim: streamed {self.streamed} readings\n")
 
 
