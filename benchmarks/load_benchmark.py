@@ -66,7 +66,7 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
         graph.start("scara_sim")
         tracker_log = work / "logs" / "tracker_sim.log"
         # A fixed number of readings: the count published is exact, not cut by a signal.
-        stream = {"stream_rate_hz": rate, "stream_wait_for_subscribers": 3, "stream_count": int(rate * seconds)}
+        stream = {"stream_rate_hz": float(rate), "stream_wait_for_subscribers": 3, "stream_count": int(rate * seconds)}
         tracker = graph.start("tracker_sim", {**stream, "beam_break_probability": 0.0})
         time.sleep(5.0)
         start = time.monotonic()
@@ -113,7 +113,7 @@ def main() -> None:
     parser.add_argument("--soak-seconds", type=float, default=600.0)
     parser.add_argument("--soak-rate", type=float, default=1000.0)
     parser.add_argument("--step-seconds", type=float, default=10.0)
-    parser.add_argument("--rates", type=float, nargs="+", default=[1000, 2000, 3000, 4000, 6000, 8000])
+    parser.add_argument("--rates", type=float, nargs="+", default=[1000.0, 2000.0, 3000.0, 4000.0, 6000.0, 8000.0])
     parser.add_argument("--domain-id", type=int, default=150 + os.getpid() % 50)
     args = parser.parse_args()
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
@@ -144,10 +144,13 @@ def main() -> None:
                 # Held: no loss at this rate and at every lower one.
                 if lost[name] == 0 and held[name] == _previous(args.rates, rate):
                     held[name] = rate
-        ours = min(held["recorder"], held["identification"])
-        ratio = f"{ours / held['peer']:.2f}" if held["peer"] else "n/a"
+
+        def ratio(name: str) -> str:
+            return f"{held[name] / held['peer']:.2f}" if held["peer"] else "n/a"
+
         print(f"highest rate held with zero loss: recorder {held['recorder']:g} Hz, identification "
-              f"{held['identification']:g} Hz, plain peer {held['peer']:g} Hz; ours / peer = {ratio}")  # fmt: skip
+              f"{held['identification']:g} Hz, plain peer {held['peer']:g} Hz; as a ratio to the peer: recorder "
+              f"{ratio('recorder')}, identification {ratio('identification')}")  # fmt: skip
 
 
 def _previous(rates: list[float], rate: float) -> float:

@@ -6,7 +6,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -111,12 +110,3 @@ def _parameter_text(value: object) -> str:
     if isinstance(value, str):
         return value if value else "''"
     return repr(value)
-
-
-def wait_until(condition: object, timeout_s: float, period_s: float = 0.05) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():  # type: ignore[operator]
-            return True
-        time.sleep(period_s)
-    return False

@@ -56,6 +56,9 @@ class TiedPoints:
         self._latest_reading_ns = stamp_ns
         return None
 
+    def has_reading(self, stamp_ns: int) -> bool:
+        return stamp_ns in self._readings
+
     def is_paired(self, stamp_ns: int) -> bool:
         return stamp_ns in self._readings and stamp_ns in self._poses
 
@@ -94,10 +97,6 @@ class TiedPoints:
     @property
     def paired_stamps(self) -> list[int]:
         return sorted((set(self._readings) & set(self._poses)) - set(self._quarantined))
-
-    @property
-    def poses_without_reading(self) -> list[int]:
-        return sorted(set(self._poses) - set(self._readings))
 
     @property
     def readings_without_pose(self) -> list[int]:

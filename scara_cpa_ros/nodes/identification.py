@@ -86,6 +86,7 @@ class IdentificationNode(Node):
         self.tied: TiedPoints | None = None
         self.early_readings: deque[PointStamped] = deque(maxlen=10_000)
         self.readings_received = 0
+        self.repeats_received = 0
         self.last_collecting_ns = 0
         self.last_status: tuple[bytes, str] = (OK, "starting")
         self.done = False
@@ -115,7 +116,8 @@ class IdentificationNode(Node):
         self.status_pub.publish(diagnostic(self, "identification", level, message, values))
 
     def close(self) -> None:
-        sys.stderr.write(f"identification: received {self.readings_received} readings\n")
+        distinct = self.readings_received - self.repeats_received
+        sys.stderr.write(f"identification: received {distinct} readings ({self.repeats_received} more were repeats)\n")
 
     def _from_bag(self, path: Path) -> None:
         try:
@@ -171,6 +173,8 @@ class IdentificationNode(Node):
             return
         p = reading.point
         stamp = stamp_ns(reading.header.stamp)
+        if self.tied.has_reading(stamp):
+            self.repeats_received += 1  # DDS may deliver a latched history again: counted apart
         reason = self.tied.add_reading(stamp, reading.header.frame_id, (p.x, p.y, p.z))
         if reason:
             self._status(WARN, reason)
