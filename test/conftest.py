@@ -2,15 +2,24 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from graph_helpers import allocate_domain, release_domain
+from graph_helpers import allocate_domain, release_domain, remove_stale_shm
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.paper import appendix_a_points
+
+
+@pytest.fixture(scope="session", autouse=True)
+def no_stale_shared_memory():
+    """After the session, the Fast DDS segments that SIGKILLed nodes of this session left."""
+    started = time.time()
+    yield
+    remove_stale_shm(started)
 
 
 @pytest.fixture

@@ -93,3 +93,37 @@ def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:
         if line.startswith(prefix):
             break
     return lines
+
+
+def _mapped_shm() -> set[str]:
+    mapped = set()
+    for maps in Path("/proc").glob("[0-9]*/maps"):
+        try:
+            mapped |= {line.split()[-1] for line in maps.read_text().splitlines() if "/dev/shm/" in line}
+        except OSError:
+            continue
+    return mapped
+
+
+def remove_stale_shm(since: float) -> int:
+    """Fast DDS segments (and their lock files) created since `since` that no live process maps:
+    what the nodes a test SIGKILLed left behind. Returns how many were removed."""
+    mapped = {Path(m).name for m in _mapped_shm()}
+    removed = 0
+    for segment in Path("/dev/shm").glob("fastrtps_*"):
+        base = segment.name.removesuffix("_el").removesuffix("_sl")
+        try:
+            if segment.stat().st_mtime < since or base in mapped or segment.name in mapped:
+                continue
+            segment.unlink()
+            removed += 1
+        except OSError:
+            continue
+    for lock in Path("/dev/shm").glob("sem.fastrtps_*"):
+        try:
+            if lock.stat().st_mtime >= since and lock.name.removeprefix("sem.") not in mapped:
+                lock.unlink()
+                removed += 1
+        except OSError:
+            continue
+    return removed
