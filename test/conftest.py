@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from graph_helpers import allocate_domain, release_domain, remove_stale_shm
+from graph_helpers import allocate_domain, end_node_processes, release_domain, remove_stale_shm
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
@@ -27,6 +27,7 @@ def domain():
     """A ROS domain held by this test alone (graph tests use localhost-only discovery on it)."""
     held = allocate_domain()
     yield held
+    end_node_processes(held)
     release_domain(held)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -81,8 +82,40 @@ def scara_cpa_process(*args: object, domain: int) -> Iterator[subprocess.Popen[s
         yield process
     finally:
         if process.poll() is None:
-            process.kill()
-            process.wait(10)
+            # Ctrl-C first, so that it ends its nodes; only then, by force.
+            process.send_signal(signal.SIGINT)
+            try:
+                process.wait(30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(10)
+
+
+def node_processes(domain: int) -> list[int]:
+    """PIDs of node processes on this domain: those the test holding it started."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            command = (proc / "cmdline").read_bytes()
+            environment = (proc / "environ").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"scara_cpa_ros.nodes." in command and f"ROS_DOMAIN_ID={domain}".encode() in environment:
+            pids.append(int(proc.name))
+    return pids
+
+
+def end_node_processes(domain: int) -> list[int]:
+    """Ends, by PID, any node still running on the domain (a test that failed halfway)."""
+    left = node_processes(domain)
+    for pid in left:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            continue
+    return left
 
 
 def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:

@@ -11,6 +11,8 @@ import pytest
 from graph_helpers import (
     SCARA_CPA,
     allocate_domain,
+    end_node_processes,
+    node_processes,
     read_until,
     release_domain,
     ros_environment,
@@ -19,7 +21,7 @@ from graph_helpers import (
     wait_for,
 )
 from rosbags.rosbag2 import Reader
-from test_graph import SHORT_PLAN, TIME_SCALE, _node_processes
+from test_graph import SHORT_PLAN, TIME_SCALE
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import Graph
@@ -90,7 +92,7 @@ def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
         process.send_signal(signal.SIGTERM)
         _, err = process.communicate(timeout=60)
     assert process.returncode == 130 and "Traceback" not in err
-    assert _node_processes(domain) == []
+    assert node_processes(domain) == []
     with Reader(tmp_path / "terminated") as reader:
         assert reader.message_count > 0
 
@@ -109,6 +111,7 @@ def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
             outputs = [p.communicate(timeout=300) for p in processes]
     finally:
         for d in domains:
+            end_node_processes(d)
             release_domain(d)
     assert [p.returncode for p in processes] == [0, 0], outputs
     points = [read_campaign(tmp_path / f"c{i}").points for i in range(2)]
@@ -175,7 +178,7 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
 
 
 def _pid_of(domain: int, node: str) -> int:
-    for pid in _node_processes(domain):
+    for pid in node_processes(domain):
         if f"scara_cpa_ros.nodes.{node}".encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
             return pid
     raise AssertionError(f"no {node} process on domain {domain}")

@@ -17,6 +17,8 @@ import pytest
 import yaml
 from graph_helpers import (
     allocate_domain,
+    end_node_processes,
+    node_processes,
     read_until,
     release_domain,
     ros_environment,
@@ -52,6 +54,7 @@ def live(tmp_path_factory):
             "--time-scale", TIME_SCALE, "--domain-id", held, domain=held, timeout=240,
         )  # fmt: skip
     finally:
+        end_node_processes(held)
         release_domain(held)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     return {"run": run, "bag": directory / "live", "calibration": directory / "live.calibration.yaml"}
@@ -282,33 +285,17 @@ def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain):
     assert len(campaign.points) == poses
 
 
-def _node_processes(domain: int) -> list[int]:
-    """PIDs of node processes on this test's domain (those this test started)."""
-    pids = []
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            command = (proc / "cmdline").read_bytes()
-            environment = (proc / "environ").read_bytes().split(b"\0")
-        except OSError:
-            continue
-        if b"scara_cpa_ros.nodes." in command and f"ROS_DOMAIN_ID={domain}".encode() in environment:
-            pids.append(int(proc.name))
-    return pids
-
-
 @pytest.mark.timeout(300)
 def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain):
     args = ("campaign", "--bag-directory", tmp_path, "--name", "interrupted", "--domain-id", domain)
     with scara_cpa_process(*args, domain=domain) as process:
         read_until(process, "measured 5 of")
-        assert len(_node_processes(domain)) == 5
+        assert len(node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
     assert process.returncode == 130
     assert "interrupted: stopping every node" in err and "Traceback" not in err
-    assert _node_processes(domain) == []
+    assert node_processes(domain) == []
     with Reader(tmp_path / "interrupted") as reader:
         assert reader.message_count > 0
         poses = sum(c.msgcount for c in reader.connections if c.topic.startswith("/calibration/sweep_"))
@@ -373,11 +360,11 @@ def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
     with scara_cpa_process(*args, domain=domain) as process:
         read_until(process, "calibration published on /calibration/result")
         assert (tmp_path / "launched.calibration.yaml").exists()
-        assert len(_node_processes(domain)) == 5
+        assert len(node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
     assert process.returncode == 0 and "every node stopped" in err and "Traceback" not in err
-    assert _node_processes(domain) == []
+    assert node_processes(domain) == []
     assert read_campaign(tmp_path / "launched").points.sweep.size == 56
 
 

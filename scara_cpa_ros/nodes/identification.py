@@ -228,21 +228,24 @@ class IdentificationNode(Node):
         document = calibration_document(result, self.source)
         document["quarantined"] = list(tied.quarantined.values())
         self.done = True
+        not_written = ""
+        if self.output is not None:
+            # Written before it is published: whoever receives the result finds the file too.
+            try:
+                write_calibration(self.output, document, overwrite=self.overwrite)
+            except ScaraCpaError as error:
+                not_written = f"; the calibration file was not written: {error}"
+                self.get_logger().error(not_written.removeprefix("; "))
         self._publish(result, document)
         overall = result.residuals.overall
         unused = len(tied.readings_without_pose)
         note = f"; {unused} readings without a pose not used" if unused else ""
         self._status(
-            OK, f"calibrated from {overall.count} points{note}",
+            WARN if not_written else OK, f"calibrated from {overall.count} points{note}{not_written}",
             points=overall.count, quarantined=len(tied.quarantined),
             mean_residual_mm=f"{overall.mean_m * 1e3:.4f}", max_residual_mm=f"{overall.max_m * 1e3:.4f}",
         )  # fmt: skip
         self.get_logger().info(f"calibration published ({self.method}, {overall.count} points)")
-        if self.output is not None:
-            try:
-                write_calibration(self.output, document, overwrite=self.overwrite)
-            except ScaraCpaError as error:
-                self._status(ERROR, f"calibration published but not written: {error}")
         return True
 
     def _publish(self, result: Identification, document: dict) -> None:
