@@ -95,7 +95,8 @@ class Graph:
     def stop(self) -> None:
         """Ends every node started, the recorder last so that it records the others' last words."""
         for node in sorted(self.nodes, key=lambda n: n.name == "recorder"):
-            self.stop_node(node)
+            # The recorder's clean stop is what completes the bag: it gets more time on a busy machine.
+            self.stop_node(node, 30.0 if node.name == "recorder" else 10.0)
         self.nodes.clear()
 
     def dead(self) -> list[NodeProcess]:

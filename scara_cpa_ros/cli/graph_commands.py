@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from scara_cpa_ros.bag.recover import recover_bag
 from scara_cpa_ros.cli.report import parameter_table
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.calibration_file import model_from_document
@@ -165,6 +166,11 @@ class _Session:
             rclpy.try_shutdown()
             self.monitor = None
         self.graph.stop()
+        if self.bag.exists() and not (self.bag / "metadata.yaml").exists():
+            # The recorder was ended before it finished its bag: complete it from what is on disk.
+            recovery = recover_bag(self.bag)
+            print(f"the recorder did not finish {self.bag} in time: recovered it ({recovery.messages} messages)",
+                  file=sys.stderr)  # fmt: skip
 
 
 def _report(session: _Session, document: dict) -> None:
