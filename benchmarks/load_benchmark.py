@@ -24,7 +24,7 @@ from pathlib import Path
 import yaml
 
 from scara_cpa_ros.config import config_file
-from scara_cpa_ros.graph import Graph, graph_environment
+from scara_cpa_ros.graph import Graph, end_process, graph_environment
 from scara_cpa_ros.topics import PLAN, TRACKER_POINT
 
 PEER = Path(__file__).with_name("plain_peer.py")
@@ -83,13 +83,8 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
         peer.wait(30)
     finally:
         for process in (peer, plan):
-            if process is not None and process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                try:
-                    process.wait(10)
-                except subprocess.TimeoutExpired:
-                    process.kill()
-                    process.wait(10)
+            if process is not None:
+                end_process(process)
         graph.stop()
     logs = {name: (work / "logs" / f"{name}.log").read_text() for name in ("tracker_sim", "identification")}
 

@@ -79,18 +79,11 @@ class Graph:
         return self.start(dead.node, {**dead.parameters, **(parameters or {})}, dead.params_file, dead.name)
 
     def stop_node(self, node: NodeProcess, timeout_s: float = 10.0) -> int | None:
-        """Ends one node by its PID: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL."""
-        for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
-            if node.process.poll() is not None:
-                break
-            node.process.send_signal(sig)
-            try:
-                node.process.wait(wait)
-            except subprocess.TimeoutExpired:
-                continue
+        """Ends one node by its PID (see end_process)."""
+        code = end_process(node.process, timeout_s)
         if node.log:
             node.log.close()
-        return node.process.poll()
+        return code
 
     def stop(self) -> None:
         """Ends every node started, the recorder last so that it records the others' last words."""
@@ -101,6 +94,19 @@ class Graph:
 
     def dead(self) -> list[NodeProcess]:
         return [n for n in self.nodes if n.process.poll() is not None]
+
+
+def end_process(process: subprocess.Popen, timeout_s: float = 10.0) -> int | None:
+    """Ends a process by its PID: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL."""
+    for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
+        if process.poll() is not None:
+            break
+        process.send_signal(sig)
+        try:
+            process.wait(wait)
+        except subprocess.TimeoutExpired:
+            continue
+    return process.poll()
 
 
 def _parameter_text(value: object) -> str:

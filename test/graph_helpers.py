@@ -11,6 +11,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from scara_cpa_ros.graph import end_process
+
 LOCKS = Path("/tmp/scara_cpa_ros_test_domains")
 SCARA_CPA = [sys.executable, "-m", "scara_cpa_ros.cli.main"]
 
@@ -81,14 +83,8 @@ def scara_cpa_process(*args: object, domain: int) -> Iterator[subprocess.Popen[s
     try:
         yield process
     finally:
-        if process.poll() is None:
-            # Ctrl-C first, so that it ends its nodes; only then, by force.
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait(10)
+        # Ctrl-C first, so that it ends its nodes; only then, by force.
+        end_process(process, 30.0)
 
 
 def node_processes(domain: int) -> list[int]:

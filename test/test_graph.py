@@ -33,7 +33,7 @@ from rosbags.typesys import Stores, get_typestore
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.data.calibration_file import read_calibration
 from scara_cpa_ros.data.plan_file import paper_plan
-from scara_cpa_ros.graph import Graph
+from scara_cpa_ros.graph import Graph, end_process
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
 from scara_cpa_ros.topics import CALIBRATION_RESULT, JOINT_STATES, PLAN, TRACKER_POINT, sweep_pose_topic
@@ -335,12 +335,7 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
         assert any("a1 = 0.3250" in line and "unit" not in line and " m (std" in line for line in lines), lines
     finally:
         if listener is not None:
-            listener.send_signal(signal.SIGINT)
-            try:
-                listener.wait(10)
-            except subprocess.TimeoutExpired:
-                listener.kill()
-                listener.wait(10)
+            end_process(listener)
         graph.stop()
 
 
