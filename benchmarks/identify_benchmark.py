@@ -12,10 +12,10 @@ import time
 import numpy as np
 import scipy
 
-from scara_cpa_ros.data.plan_file import paper_plan
 from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.sequencing.plan import sweep_plan
+from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
-from scara_cpa_ros.sim.plan import sweep_plan
 
 
 def _plan(count: int):

@@ -38,3 +38,7 @@ class PlanFileError(ScaraCpaError):
 
 class BagError(ScaraCpaError):
     """A bag cannot be read, written or recovered as asked."""
+
+
+class ProgressFileError(ScaraCpaError):
+    """A sequencer progress file is unreadable, of another plan, or cannot be written."""

@@ -1,10 +1,12 @@
-"""Names every node and tool agree on: topics, services, frames (documented in msg_docs/topics.md)."""
+"""Names and contracts every node and tool agree on: topics, services, the measure reply (msg_docs/topics.md)."""
 
-TRACKER_FRAME = "laser_tracker"
-BASE_FRAME = "scara_base"
+from __future__ import annotations
+
+import re
 
 JOINT_STATES = "/scara/joint_states"
 JOINT_COMMAND = "/scara/joint_command"
+SCARA_STATUS = "/scara/status"
 SIM_TRUE_TARGET = "/sim/true_target"
 """Simulation only: the target's true position, from the simulated robot to the simulated tracker."""
 
@@ -18,6 +20,8 @@ SEQUENCER_START = "/sequencer/start"
 SEQUENCER_PAUSE = "/sequencer/pause"
 SEQUENCER_ABORT = "/sequencer/abort"
 
+RECORDER_STATUS = "/recorder/status"
+
 CALIBRATION_RESULT = "/calibration/result"
 CALIBRATION_BASE = "/calibration/base_in_tracker"
 CALIBRATION_AXES = "/calibration/joint_axes"
@@ -25,14 +29,32 @@ CALIBRATION_STATUS = "/calibration/status"
 CALIBRATION_MARKERS = "/calibration/markers"
 CALIBRATION_IDENTIFY = "/calibration/identify"
 
+MAX_JOINTS = 4
+"""A SCARA's joints at most: the sweep topics a recorder or an identification node takes by default."""
+
+_SWEEP_PREFIX, _SWEEP_SUFFIX = "/calibration/sweep_", "/pose"
+_MEASURED = re.compile(r"^measured stamp_ns=(\d+)$")
+
 
 def sweep_pose_topic(joint: int) -> str:
     """Where the sequencer ties each accepted reading of joint `joint`'s sweep to its pose."""
-    return f"/calibration/sweep_{joint}/pose"
+    return f"{_SWEEP_PREFIX}{joint}{_SWEEP_SUFFIX}"
 
 
 def sweep_of_pose_topic(topic: str) -> int | None:
-    prefix, suffix = "/calibration/sweep_", "/pose"
-    if topic.startswith(prefix) and topic.endswith(suffix) and topic[len(prefix) : -len(suffix)].isdigit():
-        return int(topic[len(prefix) : -len(suffix)])
+    """The joint k of /calibration/sweep_<k>/pose; None for any other topic."""
+    number = topic.removeprefix(_SWEEP_PREFIX).removesuffix(_SWEEP_SUFFIX)
+    if topic.startswith(_SWEEP_PREFIX) and topic.endswith(_SWEEP_SUFFIX) and number.isdigit():
+        return int(number)
     return None
+
+
+def measure_reply(stamp_ns: int) -> str:
+    """The message of a successful /laser_tracker/measure: the stamp of the reading it published."""
+    return f"measured stamp_ns={stamp_ns}"
+
+
+def measured_stamp_ns(message: str) -> int | None:
+    """The reading's stamp in a successful measure reply; None if the message is not one."""
+    match = _MEASURED.match(message)
+    return int(match.group(1)) if match else None

@@ -1,4 +1,5 @@
-"""Shared fixtures: the paper's points, and a runner of the scara-cpa command in this process."""
+"""Shared fixtures: the paper's points, a ROS domain and a graph of the test's own, a runner of the scara-cpa
+command in this process."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from graph_helpers import allocate_domain, end_node_processes, release_domain, r
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
+from scara_cpa_ros.graph import Graph
 from scara_cpa_ros.paper import appendix_a_points
 
 
@@ -29,6 +31,14 @@ def domain():
     yield held
     end_node_processes(held)
     release_domain(held)
+
+
+@pytest.fixture
+def graph(domain, tmp_path):
+    """Node processes on the test's domain, logging to tmp_path/logs; every one ended after the test."""
+    started = Graph(domain, tmp_path / "logs")
+    yield started
+    started.stop()
 
 
 @pytest.fixture(scope="session")

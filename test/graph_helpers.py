@@ -1,4 +1,4 @@
-"""Helpers of the tests that start ROS graphs: a domain of their own, processes ended by PID."""
+"""Helpers of the tests: a ROS domain of their own, processes ended by PID, a test node, truth checks."""
 
 from __future__ import annotations
 
@@ -7,14 +7,35 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from scara_cpa_ros.graph import end_process
+from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.identification.calibration_file import model_from_document
+from scara_cpa_ros.model.vector_model import VectorModel
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sim.campaign import validation_plan
 
 LOCKS = Path("/tmp/scara_cpa_ros_test_domains")
 SCARA_CPA = [sys.executable, "-m", "scara_cpa_ros.cli.main"]
+
+TIME_SCALE = 3.0
+"""Simulated seconds per wall second in graph tests: shorter moves, the same logic."""
+SHORT_PLAN = """
+format: scara_cpa_ros/plan
+format_version: 1
+units: {angle: deg, length: mm}
+joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
+sweeps:
+  - {joint: 1, home: [0, -30], from: 0, to: 40, step: 10}
+"""
+"""Five stops of joint 1: a campaign of a few seconds (not identifiable: no joint-2 sweep)."""
 
 
 def _alive(pid: int) -> bool:
@@ -63,13 +84,92 @@ def run_scara_cpa(*args: object, domain: int, timeout: float) -> subprocess.Comp
     )  # fmt: skip
 
 
-def wait_for(condition, timeout: float, period: float = 0.05) -> bool:
+def wait_for(condition: Callable[[], bool], timeout: float, period: float = 0.05) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if condition():
             return True
         time.sleep(period)
     return False
+
+
+def log_text(path: Path) -> str:
+    return path.read_text() if path.exists() else ""
+
+
+def wait_for_log(path: Path, text: str, timeout: float, count: int = 1) -> bool:
+    """Whether `text` appears `count` times in the log file within `timeout` s."""
+    return wait_for(lambda: log_text(path).count(text) >= count, timeout)
+
+
+def wait_for_recorder(logs: Path, topics: list[str], timeout: float = 60.0) -> None:
+    """Until the recorder of the graph logging to `logs` has subscribed to every one of these topics."""
+    for topic in topics:
+        assert wait_for_log(logs / "recorder.log", f"recording {topic} (", timeout), log_text(logs / "recorder.log")
+
+
+def assert_within_std(parameters: Mapping[str, float], std: Mapping[str, float | None], truth: VectorModel,
+                      k: float) -> None:  # fmt: skip
+    """Every parameter that has a std lies within k std of the true robot's (expressed in the same gauge)."""
+    z = {name: (value - truth.parameters[name]) / std[name] for name, value in parameters.items() if std.get(name)}
+    assert z, "no parameter has a standard deviation"
+    beyond = {name: round(score, 2) for name, score in z.items() if abs(score) >= k}
+    assert not beyond, f"beyond {k} std of the truth: {beyond}"
+
+
+def assert_calibration_near_truth(document: Mapping[str, Any], truth: VectorModel, plan: Plan, k: float = 4.0,
+                                  mean_m: float | None = None, max_m: float | None = None) -> None:  # fmt: skip
+    """A calibration document against the simulator's truth: parameters within k std, and the
+    prediction error at random poses of the plan's ranges below mean_m / max_m (when given)."""
+    model = model_from_document(dict(document), Path("calibration"))
+    check = validation_plan(plan, 300, np.random.default_rng(0))
+    truth_here = express_in_gauge_of(truth, model, check.q)
+    values = {name: entry["value"] for name, entry in document["parameters"].items()}
+    assert_within_std(values, {name: entry["std"] for name, entry in document["parameters"].items()}, truth_here, k)
+    errors = np.linalg.norm(model.target_in_tracker(check.q) - truth.target_in_tracker(check.q), axis=1)
+    assert mean_m is None or errors.mean() < mean_m, errors.mean()
+    assert max_m is None or errors.max() < max_m, errors.max()
+
+
+@dataclass
+class ProbeNode:
+    """An rclpy node of the test's own, in a context of its own, on the test's domain."""
+
+    node: Any
+    executor: Any
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            self.executor.spin_once(timeout_sec=0.02)
+        return condition()
+
+
+@contextmanager
+def probe_node(domain: int, name: str = "test_node") -> Iterator[ProbeNode]:
+    """A node for publishing to, and subscribing from, the graph under test (localhost discovery)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        yield ProbeNode(node, executor)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
 
 
 @contextmanager

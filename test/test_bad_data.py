@@ -4,58 +4,42 @@ from __future__ import annotations
 
 import json
 import math
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-from graph_helpers import allocate_domain, release_domain, wait_for
+from graph_helpers import probe_node
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import read_points_csv
-from scara_cpa_ros.graph import Graph
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.sequencing.plan_file import with_campaign_id
 from scara_cpa_ros.topics import CALIBRATION_RESULT, CALIBRATION_STATUS, PLAN, TRACKER_POINT, sweep_pose_topic
 
 
 @pytest.mark.timeout(180)
-def test_the_identification_node_sets_bad_points_aside_and_keeps_running(tmp_path, monkeypatch):
-    import rclpy
+def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain, graph):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped
-    from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
     from scara_cpa_ros.nodes.common import LATCHED, RELIABLE, TIED, to_stamp
 
-    domain = allocate_domain()
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    graph = Graph(domain, tmp_path / "logs")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node("bad_data_source", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-
-    def spin(seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.02)
-
-    try:
-        # Pointed at another campaign's bag, as a restarted node would be at its own: it must refuse it.
-        other = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
-        graph.start("identification", {"model": "cpa", "recover_from": str(other)})
+    # Pointed at another campaign's bag, as a restarted node would be at its own: it must refuse it.
+    other = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+    graph.start("identification", {"model": "cpa", "recover_from": str(other)})
+    with probe_node(domain, "bad_data_source") as probe:
+        node = probe.node
         statuses, results = [], []
         node.create_subscription(DiagnosticArray, CALIBRATION_STATUS, lambda m: statuses.extend(m.status), RELIABLE)
         node.create_subscription(String, CALIBRATION_RESULT, lambda m: results.append(json.loads(m.data)), LATCHED)
         plan_pub = node.create_publisher(String, PLAN, LATCHED)
         point_pub = node.create_publisher(PointStamped, TRACKER_POINT, TIED)
         pose_pubs = {k: node.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in (1, 2)}
-        plan_pub.publish(String(data="# campaign_id: test\n" + config_file("paper_plan.yaml").read_text()))
-        assert wait_for(lambda: (spin(0.05), all(p.get_subscription_count() for p in pose_pubs.values()))[1], 30)
+        plan_pub.publish(String(data=with_campaign_id(config_file("paper_plan.yaml").read_text(), "test")))
+        assert probe.spin_until(lambda: all(p.get_subscription_count() for p in pose_pubs.values()), 30)
 
         points = read_points_csv(appendix_a_points())
         t0 = 1_000_000_000_000
@@ -83,17 +67,11 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(tmp_pat
                 reading(t0 + 999, p, frame="map")  # another frame
                 pose(t0 + 7, 1, [0.0])  # too few joint values
                 reading(t0 + 11, p)  # a reading no pose ever claims
-        assert wait_for(lambda: (spin(0.05), bool(results))[1], 60), [s.message for s in statuses]
-        spin(0.5)
+        assert probe.spin_until(lambda: bool(results), 60), [s.message for s in statuses]
+        probe.spin(0.5)
         messages = [s.message for s in statuses]
         result = results[0]
         assert graph.dead() == []
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        graph.stop()
-        release_domain(domain)
 
     def said(text):
         return any(text in m for m in messages)

@@ -11,8 +11,8 @@ from scara_cpa_ros.errors import IdentifiabilityError
 from scara_cpa_ros.identification.adjustment import adjust
 from scara_cpa_ros.identification.cpa import cpa
 from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.sequencing.plan import sweep_plan
 from scara_cpa_ros.sim.campaign import paper_truth, simulate_campaign
-from scara_cpa_ros.sim.plan import sweep_plan
 
 PAPER = appendix_a_points().read_text()
 HEADER, *ROWS = PAPER.strip().splitlines()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from scara_cpa_ros.data.calibration_file import read_calibration
+from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.paper import appendix_a_points
 
 PAPER = appendix_a_points()

@@ -10,7 +10,10 @@ from pathlib import Path
 import pytest
 from graph_helpers import (
     SCARA_CPA,
+    SHORT_PLAN,
+    TIME_SCALE,
     allocate_domain,
+    assert_calibration_near_truth,
     end_node_processes,
     node_processes,
     read_until,
@@ -19,13 +22,12 @@ from graph_helpers import (
     run_scara_cpa,
     scara_cpa_process,
     wait_for,
+    wait_for_recorder,
 )
 from rosbags.rosbag2 import Reader
-from test_graph import SHORT_PLAN, TIME_SCALE
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.graph import Graph
-from scara_cpa_ros.topics import TRACKER_POINT, sweep_pose_topic
+from scara_cpa_ros.topics import JOINT_STATES, TRACKER_POINT, sweep_pose_topic
 
 
 def _log(directory: Path, node: str) -> str:
@@ -34,24 +36,21 @@ def _log(directory: Path, node: str) -> str:
 
 
 @pytest.mark.timeout(300)
-def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_path, domain):
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "outage"})
-        graph.start("scara_sim", {"time_scale": TIME_SCALE})
-        tracker = graph.start("tracker_sim", {"beam_break_probability": 0.05, "seed": 3})
-        time.sleep(2.0)
-        graph.start("sequencer", {"measure_timeout_s": 0.5, "measure_retries": 2})
-        assert wait_for(lambda: _log(tmp_path, "sequencer").count(" measured") >= 10, 120)
-        tracker.process.send_signal(signal.SIGSTOP)
-        stopped_at = time.monotonic()
-        assert wait_for(lambda: "paused until the tracker answers again" in _log(tmp_path, "sequencer"), 60)
-        paused_after = time.monotonic() - stopped_at
-        time.sleep(3.0)
-        tracker.process.send_signal(signal.SIGCONT)
-        assert wait_for(lambda: "campaign complete" in _log(tmp_path, "sequencer"), 120), _log(tmp_path, "sequencer")
-    finally:
-        graph.stop()
+def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_path, graph):
+    graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "outage"})
+    graph.start("scara_sim", {"time_scale": TIME_SCALE})
+    tracker = graph.start("tracker_sim", {"beam_break_probability": 0.05, "seed": 3})
+    wait_for_recorder(tmp_path / "logs", [JOINT_STATES, TRACKER_POINT])
+    graph.start("sequencer", {"measure_timeout_s": 0.5, "measure_retries": 2})
+    assert wait_for(lambda: _log(tmp_path, "sequencer").count(" measured") >= 10, 120)
+    tracker.process.send_signal(signal.SIGSTOP)
+    stopped_at = time.monotonic()
+    assert wait_for(lambda: "paused until the tracker answers again" in _log(tmp_path, "sequencer"), 60)
+    paused_after = time.monotonic() - stopped_at
+    time.sleep(3.0)  # the outage lasts on: the sequencer keeps asking
+    tracker.process.send_signal(signal.SIGCONT)
+    assert wait_for(lambda: "campaign complete" in _log(tmp_path, "sequencer"), 120), _log(tmp_path, "sequencer")
+    graph.stop()
     log = _log(tmp_path, "sequencer")
     print(f"tracker frozen: the sequencer paused {paused_after:.1f} s later; beam breaks retried "
           f"{log.count('beam break')} times")  # fmt: skip
@@ -63,21 +62,18 @@ def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_pat
 
 
 @pytest.mark.timeout(300)
-def test_a_robot_that_never_settles_is_never_measured(tmp_path, domain):
+def test_a_robot_that_never_settles_is_never_measured(tmp_path, graph):
     plan = tmp_path / "plan.yaml"
     plan.write_text(SHORT_PLAN)
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "shaking",
-                                 "topics": [TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
-        graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant": 1000.0, "settle_frequency": 2.0})
-        graph.start("tracker_sim")
-        time.sleep(2.0)
-        graph.start("sequencer", {"plan_file": str(plan), "settle_timeout_s": 1.5})
-        assert wait_for(lambda: "did not settle" in _log(tmp_path, "sequencer"), 60)
-        time.sleep(1.0)
-    finally:
-        graph.stop()
+    graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "shaking",
+                             "topics": [TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
+    graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant_s": 1000.0, "settle_frequency_hz": 2.0})
+    graph.start("tracker_sim")
+    wait_for_recorder(tmp_path / "logs", [TRACKER_POINT])
+    graph.start("sequencer", {"plan_file": str(plan), "settle_timeout_s": 1.5})
+    assert wait_for(lambda: "did not settle" in _log(tmp_path, "sequencer"), 60)
+    time.sleep(1.0)  # time for a wrong measurement to show, if the sequencer made one
+    graph.stop()
     assert "[ERROR]" in _log(tmp_path, "sequencer")
     assert "stop 1: the robot did not settle within 1.5 s; nothing measured" in _log(tmp_path, "sequencer")
     with Reader(tmp_path / "shaking") as reader:
@@ -139,7 +135,7 @@ def test_scara_cpa_with_an_unknown_plan_robot_is_refused(tmp_path, domain):
 
 
 @pytest.mark.timeout(300)
-def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_path, domain):
+def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_path, domain, graph):
     import resource
 
     def small_disk():
@@ -147,7 +143,6 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
         resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 
-    graph = Graph(domain, tmp_path / "logs")
     log = (tmp_path / "recorder.log").open("wb")
     recorder = subprocess.Popen(
         [*SCARA_CPA[:1], "-m", "scara_cpa_ros.nodes.recorder", "--ros-args", "-p", f"bag_directory:={tmp_path}",
@@ -156,7 +151,7 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
         preexec_fn=small_disk,
     )  # fmt: skip
     try:
-        graph.start("scara_sim", {"publish_rate": 500.0})
+        graph.start("scara_sim", {"publish_rate_hz": 500.0})
         text = lambda: (tmp_path / "recorder.log").read_text()  # noqa: E731
         assert wait_for(lambda: "recording stopped: cannot write" in text(), 120), text()
         time.sleep(1.0)
@@ -168,7 +163,6 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
             recorder.kill()
             recorder.wait(10)
         log.close()
-        graph.stop()
     assert recorder.returncode == 0
     assert "File too large" in text() and "scara-cpa bag recover" in text()
     run = run_scara_cpa("bag", "recover", tmp_path / "full", domain=domain, timeout=60)
@@ -191,10 +185,8 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     import numpy as np
     import yaml
 
-    from scara_cpa_ros.data.calibration_file import read_calibration
-    from scara_cpa_ros.data.plan_file import paper_plan
-    from scara_cpa_ros.identification.adjustment import express_in_gauge_of
-    from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
+    from scara_cpa_ros.sequencing.plan_file import paper_plan
+    from scara_cpa_ros.sim.campaign import defective, paper_truth
 
     kills = {6: "scara_sim", 14: "tracker_sim", 22: "sequencer", 30: "identification", 38: "recorder"}
     args = ("campaign", "--bag-directory", tmp_path, "--name", "killed", "--domain-id", domain, "--seed", 7,
@@ -222,14 +214,8 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     assert len(list((tmp_path / "killed").glob("*.mcap"))) == 2  # the recorder continued its bag
     with Reader(tmp_path / "killed") as reader:
         assert reader.message_count > 0
-    model = read_calibration(tmp_path / "killed.calibration.yaml")
     document = yaml.safe_load((tmp_path / "killed.calibration.yaml").read_text())
-    truth = defective(paper_truth(), np.random.default_rng(7))
-    check = validation_plan(plan, 300, np.random.default_rng(0))
-    truth_here = express_in_gauge_of(truth, model, check.q)
-    for name, entry in document["parameters"].items():
-        if entry["std"]:
-            assert abs(entry["value"] - truth_here.parameters[name]) < 4 * entry["std"], name
+    assert_calibration_near_truth(document, defective(paper_truth(), np.random.default_rng(7)), plan, k=4.0)
 
 
 def test_the_recorder_never_replaces_a_bag(tmp_path, domain):

@@ -9,37 +9,40 @@ import json
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 from graph_helpers import (
+    SHORT_PLAN,
+    TIME_SCALE,
     allocate_domain,
+    assert_calibration_near_truth,
     end_node_processes,
     node_processes,
+    probe_node,
     read_until,
     release_domain,
     ros_environment,
     run_scara_cpa,
     scara_cpa_process,
     wait_for,
+    wait_for_log,
+    wait_for_recorder,
 )
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.data.calibration_file import read_calibration
-from scara_cpa_ros.data.plan_file import paper_plan
-from scara_cpa_ros.graph import Graph, end_process
-from scara_cpa_ros.identification.adjustment import express_in_gauge_of
-from scara_cpa_ros.sim.campaign import defective, paper_truth, validation_plan
+from scara_cpa_ros.graph import end_process
+from scara_cpa_ros.sequencing.plan_file import paper_plan
+from scara_cpa_ros.sim.campaign import defective, paper_truth
+from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import CALIBRATION_RESULT, JOINT_STATES, PLAN, TRACKER_POINT, sweep_pose_topic
 
 SEED = 5
-TIME_SCALE = 3.0
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -70,7 +73,7 @@ def _bag_messages(bag: Path, topic: str):
 
 
 def _stamp(message) -> int:
-    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+    return stamp_ns(message.header.stamp)
 
 
 @pytest.mark.timeout(300)
@@ -119,16 +122,9 @@ def test_bag_reads_back_with_rosbags_and_mcap(live):
 
 @pytest.mark.timeout(300)
 def test_identified_model_is_within_the_noise_of_the_truth(live):
-    model = read_calibration(live["calibration"])
     document = yaml.safe_load(live["calibration"].read_text())
     truth = defective(paper_truth(), np.random.default_rng(SEED))
-    check = validation_plan(paper_plan(), 300, np.random.default_rng(0))
-    truth_here = express_in_gauge_of(truth, model, check.q)
-    for name, entry in document["parameters"].items():
-        if entry["std"]:
-            assert abs(entry["value"] - truth_here.parameters[name]) < 4 * entry["std"], name
-    errors = np.linalg.norm(model.target_in_tracker(check.q) - truth.target_in_tracker(check.q), axis=1)
-    assert errors.mean() < 10e-6 and errors.max() < 30e-6
+    assert_calibration_near_truth(document, truth, paper_plan(), k=4.0, mean_m=10e-6, max_m=30e-6)
 
 
 @pytest.mark.timeout(300)
@@ -150,89 +146,51 @@ def test_identify_bag_and_export_give_the_live_result(live, tmp_path, domain):
 
 
 @pytest.mark.timeout(300)
-def test_replay_into_identification_equals_live_and_latches_for_late_subscribers(live, tmp_path, domain, monkeypatch):
-    replayed = tmp_path / "replayed.calibration.yaml"
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        graph.start("identification", {"output": str(replayed)})
-        topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
-        run = run_scara_cpa(
-            "replay", live["bag"], "--rate", "5", "--wait-for-subscribers", "20", "--domain-id", domain,
-            "--topics", *topics, domain=domain, timeout=120,
-        )  # fmt: skip
-        assert run.returncode == 0, run.stderr
-        assert wait_for(replayed.exists, 30)
-        live_document = yaml.safe_load(live["calibration"].read_text())
-        document = yaml.safe_load(replayed.read_text())
-        for name, entry in live_document["parameters"].items():
-            assert document["parameters"][name]["value"] == entry["value"], name
-        # A subscriber that starts now, after the result was published, still gets it.
-        monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        received = _late_subscription(domain)
-        assert (
-            received is not None and received["parameters"]["a1"]["value"] == live_document["parameters"]["a1"]["value"]
-        )
-    finally:
-        graph.stop()
-
-
-def _late_subscription(domain: int):
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+def test_replay_into_identification_equals_live_and_latches_for_late_subscribers(live, tmp_path, domain, graph):
     from std_msgs.msg import String
 
     from scara_cpa_ros.nodes.common import LATCHED
 
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node("late_subscriber", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    replayed = tmp_path / "replayed.calibration.yaml"
+    graph.start("identification", {"output": str(replayed)})
+    topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
+    run = run_scara_cpa(
+        "replay", live["bag"], "--rate", "5", "--wait-for-subscribers", "20", "--domain-id", domain,
+        "--topics", *topics, domain=domain, timeout=120,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    assert wait_for(replayed.exists, 30)
+    live_document = yaml.safe_load(live["calibration"].read_text())
+    document = yaml.safe_load(replayed.read_text())
+    for name, entry in live_document["parameters"].items():
+        assert document["parameters"][name]["value"] == entry["value"], name
+    # A subscriber that starts now, after the result was published, still gets it.
     received = []
-    node.create_subscription(String, CALIBRATION_RESULT, lambda m: received.append(json.loads(m.data)), LATCHED)
-    deadline = time.monotonic() + 20
-    try:
-        while not received and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-    return received[0] if received else None
-
-
-SHORT_PLAN = """
-format: scara_cpa_ros/plan
-format_version: 1
-units: {angle: deg, length: mm}
-joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
-sweeps:
-  - {joint: 1, home: [0, -30], from: 0, to: 40, step: 10}
-"""
+    with probe_node(domain, "late_subscriber") as probe:
+        on_result = lambda m: received.append(json.loads(m.data))  # noqa: E731
+        probe.node.create_subscription(String, CALIBRATION_RESULT, on_result, LATCHED)
+        assert probe.spin_until(lambda: bool(received), 20)
+    assert received[0]["parameters"]["a1"]["value"] == live_document["parameters"]["a1"]["value"]
 
 
 @pytest.mark.timeout(300)
-def test_the_sequencer_never_measures_a_moving_robot(tmp_path, domain):
+def test_the_sequencer_never_measures_a_moving_robot(tmp_path, graph):
     """A slowly settling robot and no dwell at all: only the speed guard stands between the
     sequencer and a measurement on a moving robot."""
     plan_file = tmp_path / "plan.yaml"
     plan_file.write_text(SHORT_PLAN)
     threshold = 2e-3
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "guard", "topics": [
-            JOINT_STATES, TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
-        graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant": 0.4, "settle_frequency": 3.0})
-        graph.start("tracker_sim", {"beam_break_probability": 0.0})
-        time.sleep(2.0)
-        sequencer = graph.start(
-            "sequencer", {"plan_file": str(plan_file), "dwell_s": 0.0, "speed_threshold": threshold}
-        )
-        log = tmp_path / "logs" / "sequencer.log"
-        assert wait_for(lambda: log.exists() and b"campaign complete" in log.read_bytes(), 120), log.read_text()
-        graph.stop_node(sequencer)
-    finally:
-        graph.stop()
+    recorded = [JOINT_STATES, TRACKER_POINT, sweep_pose_topic(1)]
+    graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "guard", "topics": recorded})
+    graph.start("scara_sim", {"settle_ratio": 0.05, "settle_time_constant_s": 0.4, "settle_frequency_hz": 3.0})
+    graph.start("tracker_sim", {"beam_break_probability": 0.0})
+    wait_for_recorder(tmp_path / "logs", [JOINT_STATES, TRACKER_POINT])
+    parameters = {"plan_file": str(plan_file), "dwell_s": 0.0, "speed_threshold_rad_s": threshold}
+    sequencer = graph.start("sequencer", parameters)
+    log = tmp_path / "logs" / "sequencer.log"
+    assert wait_for_log(log, "campaign complete", 120), log.read_text()
+    graph.stop_node(sequencer)
+    graph.stop()
     states = _bag_messages(tmp_path / "guard", JOINT_STATES)
     stamps = np.array([_stamp(m) for _, m in states])
     speeds = np.array([np.max(np.abs(m.velocity)) for _, m in states])
@@ -251,21 +209,20 @@ def test_the_sequencer_never_measures_a_moving_robot(tmp_path, domain):
 
 
 @pytest.mark.timeout(300)
-def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain):
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        recorder = graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "killed"})
-        graph.start("scara_sim", {"time_scale": TIME_SCALE})
-        graph.start("tracker_sim")
-        time.sleep(2.0)
-        graph.start("sequencer")
-        log = tmp_path / "logs" / "sequencer.log"
-        assert wait_for(lambda: log.exists() and log.read_bytes().count(b" measured") >= 15, 120)
-        recorder.process.send_signal(signal.SIGKILL)
-        killed_at = time.time_ns()
-        recorder.process.wait(10)
-    finally:
-        graph.stop()
+def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain, graph):
+    import time
+
+    recorder = graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "killed"})
+    graph.start("scara_sim", {"time_scale": TIME_SCALE})
+    graph.start("tracker_sim")
+    wait_for_recorder(tmp_path / "logs", [JOINT_STATES, TRACKER_POINT])
+    graph.start("sequencer")
+    log = tmp_path / "logs" / "sequencer.log"
+    assert wait_for_log(log, " measured", 120, count=15)
+    recorder.process.send_signal(signal.SIGKILL)
+    killed_at = time.time_ns()
+    recorder.process.wait(10)
+    graph.stop()
     bag = tmp_path / "killed"
     assert not (bag / "metadata.yaml").exists()
     run = run_scara_cpa("bag", "recover", bag, domain=domain, timeout=60)
@@ -314,11 +271,10 @@ def test_a_node_with_a_bad_parameter_says_so_in_one_line(domain):
 
 
 @pytest.mark.timeout(300)
-def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
+def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain, graph):
     docs = (Path(__file__).resolve().parents[1] / "msg_docs" / "topics.md").read_text()
     snippet = docs.split("```python\n", 1)[1].split("```", 1)[0]
     (tmp_path / "listener.py").write_text(snippet)
-    graph = Graph(domain, tmp_path / "logs")
     bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
     listener = None
     try:
@@ -336,7 +292,6 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain):
     finally:
         if listener is not None:
             end_process(listener)
-        graph.stop()
 
 
 @pytest.mark.timeout(300)
@@ -365,22 +320,83 @@ def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
 
 @pytest.mark.timeout(300)
 @pytest.mark.parametrize("name", ["paper_appendix_a", "paper_plan_campaign"])
-def test_committed_bags_replay_into_identification(name, tmp_path, domain):
+def test_committed_bags_replay_into_identification(name, tmp_path, domain, graph):
     bag = Path(__file__).resolve().parents[1] / "bags" / name
     output = tmp_path / "replayed.yaml"
-    graph = Graph(domain, tmp_path / "logs")
-    try:
-        graph.start("identification", {"output": str(output), "model": "cpa"})
-        topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
-        run = run_scara_cpa(
-            "replay", bag, "--rate", "50", "--wait-for-subscribers", "20", "--domain-id", domain, "--topics", *topics,
-            domain=domain, timeout=120,
-        )  # fmt: skip
-        assert run.returncode == 0, run.stderr
-        assert wait_for(output.exists, 30)
-    finally:
-        graph.stop()
+    graph.start("identification", {"output": str(output), "model": "cpa"})
+    topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
+    run = run_scara_cpa(
+        "replay", bag, "--rate", "50", "--wait-for-subscribers", "20", "--domain-id", domain, "--topics", *topics,
+        domain=domain, timeout=120,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    # The identification node subscribes to every topic at start: the replay did not wait its 20 s.
+    assert "4 subscribers matched after" in run.stderr, run.stderr
+    assert wait_for(output.exists, 30)
+    graph.stop()
     offline = run_scara_cpa("identify", bag, "--model", "cpa", "--json", domain=domain, timeout=60)
     expected = json.loads(offline.stdout)["parameters"]
     replayed = yaml.safe_load(output.read_text())["parameters"]
     assert {k: v["value"] for k, v in replayed.items()} == {k: v["value"] for k, v in expected.items()}
+
+
+@pytest.mark.timeout(300)
+def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, graph):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_srvs.srv import Trigger
+
+    from scara_cpa_ros.topics import SEQUENCER_START, SEQUENCER_STATUS
+
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(SHORT_PLAN)
+    graph.start("scara_sim", {"time_scale": TIME_SCALE})
+    graph.start("tracker_sim", {"beam_break_probability": 0.0})
+    statuses = []
+    every = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    with probe_node(domain, "status_client") as probe:
+        probe.node.create_subscription(DiagnosticArray, SEQUENCER_STATUS, lambda m: statuses.extend(m.status), every)
+        graph.start("sequencer", {"plan_file": str(plan_file), "autostart": False})
+        # Matched once its latched status is in: only then started, so that no status is missed.
+        assert probe.spin_until(lambda: bool(statuses), 60)
+        start = probe.node.create_client(Trigger, SEQUENCER_START)
+        assert probe.spin_until(start.service_is_ready, 30)
+        answer = start.call_async(Trigger.Request())
+        assert probe.spin_until(answer.done, 30) and answer.result().success
+        done = lambda: any(kv.key == "state" and kv.value == "done" for s in statuses for kv in s.values)  # noqa: E731
+        assert probe.spin_until(done, 120), [s.message for s in statuses]
+    states = []
+    for status in statuses:
+        values = {kv.key: kv.value for kv in status.values}
+        assert set(values) == {"state", "stop", "stops", "lost_readings", "eta_s"}
+        assert status.message.startswith(values["state"] + ": "), (status.message, values)
+        states.append(values["state"])
+    changes = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
+    # Every stop shows each of its states once at least: one status per change of state.
+    assert changes.count("measuring") >= 5 and changes.count("reading") >= 5 and changes.count("moving") >= 5
+    assert changes[-1] == "done"
+
+
+@pytest.mark.timeout(300)
+def test_every_calibration_status_carries_the_documented_values(domain, graph):
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    from scara_cpa_ros.nodes.common import LATCHED
+    from scara_cpa_ros.topics import CALIBRATION_STATUS
+
+    bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
+    graph.start("identification", {"bag": str(bag), "model": "cpa"})
+    statuses = []
+    with probe_node(domain, "late_status_client") as probe:
+        # A late subscriber: the latched status first, then the periodic ones (every second).
+        probe.node.create_subscription(
+            DiagnosticArray, CALIBRATION_STATUS, lambda m: statuses.extend(m.status), LATCHED
+        )
+        assert probe.spin_until(lambda: len(statuses) >= 3, 30)
+    for status in statuses:
+        values = {kv.key: kv.value for kv in status.values}
+        assert set(values) == {"model", "points", "quarantined", "readings_received", "mean_residual_mm",
+                               "max_residual_mm"}, values  # fmt: skip
+        assert status.message == "calibrated from 56 points"
+        assert values["points"] == "56" and values["quarantined"] == "0"
+        assert 0.0 < float(values["mean_residual_mm"]) < float(values["max_residual_mm"]) < 0.2

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.errors import PlanFileError
+from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 
 

@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
+from graph_helpers import assert_within_std
 
-from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, express_in_gauge_of
 from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 from scara_cpa_ros.sim.instruments import TrackerNoise
 
@@ -93,7 +94,7 @@ def test_the_four_axis_scara_is_identified_joint_by_joint():
     truth, points, check = _campaign(7, four_axis_truth, four_axis_plan())
     result = identify(points, "vector")
     true_here = express_in_gauge_of(truth, result.model, check.q)
-    for name in ("I3", "J3", "I4", "J4", "a4", "dtheta4", "d4", "a2", "dtheta2"):
-        assert abs(result.model.parameters[name] - true_here.parameters[name]) < 4 * result.std[name], name
+    names = ("I3", "J3", "I4", "J4", "a4", "dtheta4", "d4", "a2", "dtheta2")
+    assert_within_std({n: result.model.parameters[n] for n in names}, result.std, true_here, k=4.0)
     assert set(result.forms) == {1, 2, 3, 4}
     assert result.forms[3].straightness_m is not None and result.forms[3].flatness_m is None

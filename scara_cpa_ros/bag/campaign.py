@@ -4,21 +4,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
 
+from scara_cpa_ros.bag.qos import offered_qos
 from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.recover import bag_files, recorded_messages
 from scara_cpa_ros.bag.types import decode, jazzy_typestore
 from scara_cpa_ros.bag.writer import BagWriter
-from scara_cpa_ros.data.plan_file import plan_document, plan_from_document
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.errors import BagError, PlanFileError
-from scara_cpa_ros.sim.plan import Plan
-from scara_cpa_ros.topics import PLAN, TRACKER_FRAME, TRACKER_POINT, sweep_of_pose_topic, sweep_pose_topic
+from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_document, plan_from_document
+from scara_cpa_ros.stamps import stamp_ns, stamp_parts
+from scara_cpa_ros.topics import PLAN, TRACKER_POINT, sweep_of_pose_topic, sweep_pose_topic
 
 
 @dataclass(frozen=True)
@@ -37,9 +39,9 @@ class RecordedCampaign:
     def rejected(self) -> list[str]:
         return self.tied.rejected
 
-
-def _stamp_ns(header: Any) -> int:
-    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    @property
+    def campaign_id(self) -> str | None:
+        return campaign_id_of(self.plan_text)
 
 
 def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
@@ -73,28 +75,10 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             continue
         msg = decode(message.data, message.type_name)
         if message.topic == TRACKER_POINT:
-            tied.add_reading(_stamp_ns(msg.header), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
+            tied.add_reading(stamp_ns(msg.header.stamp), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
         elif message.topic in pose_topics:
-            tied.add_pose(_stamp_ns(msg.header), sweep_of_pose_topic(message.topic) or 0, msg.position)
+            tied.add_pose(stamp_ns(msg.header.stamp), sweep_of_pose_topic(message.topic) or 0, msg.position)
     return RecordedCampaign(plan, names, tied, plan_text)
-
-
-def _qos(depth: int) -> list[dict[str, object]]:
-    """The graph's QoS as recorded: latched (depth 1) for the plan, tied (depth 1000) for the data."""
-    forever = {"sec": 9223372036, "nsec": 854775807}
-    return [
-        {
-            "history": "keep_last",
-            "depth": depth,
-            "reliability": "reliable",
-            "durability": "transient_local",
-            "deadline": forever,
-            "lifespan": forever,
-            "liveliness": "automatic",
-            "liveliness_lease_duration": forever,
-            "avoid_ros_namespace_conventions": False,
-        }
-    ]
 
 
 def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...], start_ns: int) -> None:
@@ -104,18 +88,20 @@ def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...
     types = store.types
     plan = Plan(points.joint_types, points.sweep, points.q)
     writer = BagWriter(path, {"recorded_by": "scara_cpa_ros bag from-csv"})
-    writer.add_topic(PLAN, "std_msgs/msg/String", _qos(1))
-    writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", _qos(1000))
+    # The graph's QoS: latched (depth 1) for the plan, tied (depth 1000) for the data.
+    writer.add_topic(PLAN, "std_msgs/msg/String", [offered_qos(1)])
+    writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", [offered_qos(1000)])
     for joint in sorted(set(int(s) for s in points.sweep)):
-        writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", _qos(1000))
+        writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", [offered_qos(1000)])
     plan_text = yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False)
     writer.write(
         PLAN, start_ns, store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String")
     )
     for i, (sweep, q, p) in enumerate(zip(points.sweep, points.q, points.p_tracker, strict=True)):
         t = start_ns + (i + 1) * 1_000_000_000
+        sec, nanosec = stamp_parts(t)
         header = types["std_msgs/msg/Header"](
-            stamp=types["builtin_interfaces/msg/Time"](sec=t // 1_000_000_000, nanosec=t % 1_000_000_000),
+            stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
             frame_id=TRACKER_FRAME,
         )
         point = types["geometry_msgs/msg/Point"](x=float(p[0]), y=float(p[1]), z=float(p[2]))

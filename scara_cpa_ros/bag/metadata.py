@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -10,6 +9,7 @@ from typing import Any
 import yaml
 
 from scara_cpa_ros.errors import BagError
+from scara_cpa_ros.files import write_atomically
 
 METADATA_VERSION = 9
 ROS_DISTRO = "jazzy"
@@ -110,10 +110,8 @@ def metadata_document(summary: BagSummary) -> dict[str, Any]:
 
 def write_metadata(directory: Path, summary: BagSummary) -> None:
     """Writes metadata.yaml whole (temporary file, then rename)."""
-    temporary = directory / "metadata.yaml.tmp"
     try:
-        temporary.write_text(yaml.safe_dump(metadata_document(summary), sort_keys=False), encoding="utf-8")
-        os.replace(temporary, directory / "metadata.yaml")
+        write_atomically(directory / "metadata.yaml", yaml.safe_dump(metadata_document(summary), sort_keys=False))
     except OSError as error:
         raise BagError(
             f"{directory}: cannot write metadata.yaml ({error.strerror}): free space, then run "

@@ -14,12 +14,11 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
+from scara_cpa_ros.bag.mcap_file import CUSTOM_DATA_RECORD, McapFile
 from scara_cpa_ros.bag.metadata import BagSummary, FileSummary, TopicRecord, write_metadata
 from scara_cpa_ros.bag.reader import BagMessage
 from scara_cpa_ros.bag.types import type_hash
 from scara_cpa_ros.errors import BagError
-
-CUSTOM_DATA_RECORD = "scara_cpa_ros"
 
 
 @dataclass
@@ -91,8 +90,6 @@ def summarize(mcap_path: Path, summary: BagSummary) -> dict[str, str]:
 
 def complete_file(mcap_path: Path) -> None:
     """Rewrites an interrupted file from its complete records; the original is kept as .interrupted."""
-    from scara_cpa_ros.bag.writer import McapFile
-
     kept = mcap_path.with_name(mcap_path.name + ".interrupted")
     if kept.exists():
         raise BagError(f"{mcap_path.parent}: already recovered ({kept.name} is there): the bag is complete")

@@ -15,12 +15,12 @@ import yaml
 from scara_cpa_ros.bag.recover import recover_bag
 from scara_cpa_ros.cli.report import parameter_table
 from scara_cpa_ros.config import config_file
-from scara_cpa_ros.data.calibration_file import model_from_document
-from scara_cpa_ros.data.plan_file import read_plan
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph import Graph, NodeProcess, default_domain_id, graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.identification.calibration_file import model_from_document
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
+from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, validation_plan
 from scara_cpa_ros.topics import JOINT_COMMAND, SEQUENCER_START, TRACKER_POINT, sweep_pose_topic
 

@@ -13,8 +13,6 @@ import numpy as np
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli import bag_commands, graph_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
-from scara_cpa_ros.data.calibration_file import calibration_document, read_calibration, write_calibration
-from scara_cpa_ros.data.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.data.points_csv import (
     read_joints_csv,
     read_points_csv,
@@ -25,11 +23,13 @@ from scara_cpa_ros.data.points_csv import (
 )
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
+from scara_cpa_ros.identification.calibration_file import calibration_document, read_calibration, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 
 PROG = "scara-cpa"

@@ -8,14 +8,13 @@ import numpy as np
 
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
-
-_HUMAN = {"m": ("mm", 1e3), "rad": ("rad", 1.0), "1": ("-", 1.0)}
+from scara_cpa_ros.units import PARAMETER_DISPLAY
 
 
 def _value(name: str, value: float | None) -> str:
     if value is None:
         return "-"
-    unit, scale = _HUMAN[parameter_unit(name)]
+    unit, scale = PARAMETER_DISPLAY[parameter_unit(name)]
     return f"{value * scale:.6f}" if unit == "mm" else f"{value * scale:.9f}"
 
 
@@ -26,7 +25,7 @@ def parameter_table(model: VectorModel, std: Mapping[str, float | None], truth: 
     )
     lines = [header]
     for name, value in model.parameters.items():
-        unit = _HUMAN[parameter_unit(name)][0]
+        unit = PARAMETER_DISPLAY[parameter_unit(name)][0]
         line = f"{name:<10} {_value(name, value):>16} {unit:<4} {_value(name, std.get(name)):>14}"
         if truth is not None:
             true_value = truth.parameters[name]

@@ -13,10 +13,9 @@ import numpy as np
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import PointsFileError
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
+from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 # Revolute joints are read in deg or rad, prismatic joints and coordinates in mm or m.
-_ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
-_LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 
 
@@ -54,11 +53,11 @@ def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float
     for joint in sorted(found):
         index, unit = found[joint]
         indices.append(index)
-        if unit in _ANGLE_UNITS:
-            scales.append(_ANGLE_UNITS[unit])
+        if unit in ANGLE_UNITS:
+            scales.append(ANGLE_UNITS[unit])
             types.append(REVOLUTE)
         else:
-            scales.append(_LENGTH_UNITS[unit])
+            scales.append(LENGTH_UNITS[unit])
             types.append(PRISMATIC)
     return indices, scales, tuple(types)
 
@@ -66,14 +65,14 @@ def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float
 def _coordinate_columns(path: Path, header: list[str]) -> tuple[list[int], list[float]]:
     indices, scales = [], []
     for axis in "xyz":
-        names = [f"{axis}_{unit}" for unit in _LENGTH_UNITS]
+        names = [f"{axis}_{unit}" for unit in LENGTH_UNITS]
         present = [name for name in names if name in header]
         if not present:
             raise PointsFileError(f"{path}: missing column {axis}_mm (or {axis}_m): the header needs x, y and z")
         if len(present) > 1:
             raise PointsFileError(f"{path}: {axis} has two columns ({', '.join(present)}): keep one")
         indices.append(header.index(present[0]))
-        scales.append(_LENGTH_UNITS[present[0].split("_", 1)[1]])
+        scales.append(LENGTH_UNITS[present[0].split("_", 1)[1]])
     return indices, scales
 
 
@@ -148,9 +147,9 @@ def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.nda
     return _table(path, header, rows, xyz_indices) * xyz_scales, q
 
 
-def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], list[float]]:
-    names = [f"q{k}_{'deg' if t == REVOLUTE else 'mm'}" for k, t in enumerate(joint_types, start=1)]
-    return names, [180.0 / math.pi if t == REVOLUTE else 1e3 for t in joint_types]
+def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.ndarray]:
+    names = [f"q{k}_{joint_unit(t)}" for k, t in enumerate(joint_types, start=1)]
+    return names, display_scales(joint_types)
 
 
 def write_joints_csv(stream: TextIO, q: np.ndarray, joint_types: tuple[str, ...], error_m: np.ndarray) -> None:

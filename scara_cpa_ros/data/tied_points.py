@@ -9,7 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.topics import TRACKER_FRAME
+from scara_cpa_ros.frames import TRACKER_FRAME
 
 # A reading no pose claims within this time never will (a tracker streaming continuously): dropped.
 UNCLAIMED_HORIZON_NS = 30_000_000_000

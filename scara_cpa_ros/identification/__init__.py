@@ -1,9 +1,17 @@
-"""Identification of the vector model: sweep fits, CPA, least-squares adjustment, DH baselines."""
+"""Identification of the vector model: sweep fits, CPA, least-squares adjustment, DH baselines, the
+calibration document."""
 
 from scara_cpa_ros.identification.adjustment import Adjustment, adjust, express_in_gauge_of
+from scara_cpa_ros.identification.calibration_file import (
+    calibration_document,
+    model_from_document,
+    read_calibration,
+    write_calibration,
+)
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
 from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
 from scara_cpa_ros.identification.identify import METHODS, Identification, identify
+from scara_cpa_ros.identification.quarantine import QuarantinedFit, identify_setting_aside
 from scara_cpa_ros.identification.residuals import Residuals, prediction_errors, residuals
 from scara_cpa_ros.identification.sweeps import SweepLimits, fit_sweeps
 
@@ -15,16 +23,22 @@ __all__ = [
     "Identification",
     "Line",
     "Plane",
+    "QuarantinedFit",
     "Residuals",
     "SweepLimits",
     "adjust",
+    "calibration_document",
     "circle_fit",
     "cpa",
     "express_in_gauge_of",
     "fit_sweeps",
     "identify",
+    "identify_setting_aside",
     "line_fit",
+    "model_from_document",
     "plane_fit",
     "prediction_errors",
+    "read_calibration",
     "residuals",
+    "write_calibration",
 ]

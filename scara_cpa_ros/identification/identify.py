@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust
-from scara_cpa_ros.identification.cpa import absorb_dtheta1, cpa
+from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
-
-METHODS = ("vector", "cpa", "dh1", "dh2")
 
 _CPA_NOTES = (
     "dtheta1 = 0 by convention: x1 is x1' at q1 = 0 (paper, section 5).",
@@ -69,50 +68,66 @@ def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> di
     return std
 
 
+@dataclass(frozen=True)
+class _Fit:
+    model: VectorModel
+    adjustment: Adjustment | None
+    fixed: set[str]
+    """Parameters and base components held by the method's definition (std 0)."""
+
+
+def _cpa(construction: CpaResult, points: PointSet) -> _Fit:
+    return _Fit(construction.model, None, {"dtheta1"})
+
+
+def _vector(construction: CpaResult, points: PointSet) -> _Fit:
+    free = [x for x in (*parameter_names(points.joint_types), *BASE_COMPONENTS) if x not in GAUGE_FIXED]
+    adjustment = adjust(construction.model, points, free)
+    return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED})
+
+
+def _dh1(construction: CpaResult, points: PointSet) -> _Fit:
+    fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
+    return _Fit(construction.model.with_parameters(**dict.fromkeys(fixed, 0.0)), None, fixed)
+
+
+def _dh2(construction: CpaResult, points: PointSet) -> _Fit:
+    model_names = parameter_names(points.joint_types)
+    axes = {x for x in model_names if x[0] == "I"}
+    restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))
+    adjustment = adjust(restricted, points.select(points.sweep >= 2), [x for x in model_names if x not in axes])
+    model = absorb_dtheta1(adjustment.model)
+    # x1 now carries the fitted dtheta1: its uncertainty is that of the base frame's turn about z1.
+    adjustment = Adjustment(
+        model,
+        {**adjustment.std, "base_rz": adjustment.std["dtheta1"], "dtheta1": 0.0},
+        adjustment.sigma_m,
+        adjustment.condition_number,
+        adjustment.dof,
+    )
+    return _Fit(model, adjustment, axes | (set(BASE_COMPONENTS) - {"base_rz"}) | {"dtheta1"})
+
+
+_METHODS: dict[str, Callable[[CpaResult, PointSet], _Fit]] = {"vector": _vector, "cpa": _cpa, "dh1": _dh1, "dh2": _dh2}
+METHODS = tuple(_METHODS)
+
+
 def identify(points: PointSet, method: str = "vector", limits: SweepLimits | None = None) -> Identification:
     """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data."""
-    if method not in METHODS:
+    if method not in _METHODS:
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
     construction = cpa(points, limits)
-    types = points.joint_types
-    n = len(types)
-    model_names = list(parameter_names(types))
-    all_names = model_names + list(BASE_COMPONENTS)
-    later = points.select(points.sweep >= 2)
-    adjustment: Adjustment | None = None
-    fixed = {"dtheta1"}
-    if method == "cpa":
-        model = construction.model
-    elif method == "vector":
-        fixed |= set(GAUGE_FIXED)
-        adjustment = adjust(construction.model, points, [x for x in all_names if x not in GAUGE_FIXED])
-        model = adjustment.model
-    elif method == "dh1":
-        fixed |= {x for x in model_names if x[0] in "IJ" or x.startswith("dtheta")}
-        model = construction.model.with_parameters(**dict.fromkeys(fixed, 0.0))
-    else:
-        fixed = {x for x in model_names if x[0] == "I"} | set(BASE_COMPONENTS)
-        restricted = construction.model.with_parameters(**dict.fromkeys(fixed - set(BASE_COMPONENTS), 0.0))
-        adjustment = adjust(restricted, later, [x for x in model_names if x not in fixed])
-        model = absorb_dtheta1(adjustment.model)
-        # x1 now carries the fitted dtheta1: its uncertainty is that of the base frame's turn about z1.
-        adjustment = Adjustment(
-            model,
-            {**adjustment.std, "base_rz": adjustment.std["dtheta1"], "dtheta1": 0.0},
-            adjustment.sigma_m,
-            adjustment.condition_number,
-            adjustment.dof,
-        )
-        fixed = (fixed - {"base_rz"}) | {"dtheta1"}
-    revolute_joints = [k for k, kind in enumerate(types, start=1) if kind == REVOLUTE]
-    notes = tuple(note.format(n=n, r=revolute_joints[-1]) for note in _NOTES[method])
+    fit = _METHODS[method](construction, points)
+    revolute_joints = [k for k, kind in enumerate(points.joint_types, start=1) if kind == REVOLUTE]
+    notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
+    all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]
     return Identification(
         method=method,
-        model=model,
-        std=_std(adjustment, fixed, all_names),
-        sigma_m=adjustment.sigma_m if adjustment else None,
-        condition_number=adjustment.condition_number if adjustment else None,
-        residuals=residuals(model, points),
+        model=fit.model,
+        std=_std(fit.adjustment, fit.fixed, all_names),
+        sigma_m=fit.adjustment.sigma_m if fit.adjustment else None,
+        condition_number=fit.adjustment.condition_number if fit.adjustment else None,
+        residuals=residuals(fit.model, points),
         forms=joint_forms(construction.sweeps),
         notes=notes,
         sweeps=construction.sweeps,

@@ -11,6 +11,7 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import SweepError
 from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
 from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.units import describe_joint_value
 
 
 @dataclass(frozen=True)
@@ -70,10 +71,6 @@ def _rows(points: PointSet, mask: np.ndarray, most: int = 5) -> str:
     return ", ".join(rows[:most]) + (f" and {len(rows) - most} more" if len(rows) > most else "")
 
 
-def _describe(value: float, revolute: bool) -> str:
-    return f"{np.rad2deg(value):.3f} deg" if revolute else f"{value * 1e3:.3f} mm"
-
-
 def _check_labels(points: PointSet) -> None:
     n = points.n_joints
     bad = (points.sweep < 1) | (points.sweep > n)
@@ -93,33 +90,34 @@ def _check_motion(sweep: PointSet, joint: int, limits: SweepLimits) -> np.ndarra
     for other in range(1, sweep.n_joints + 1):
         if other == joint:
             continue
-        revolute = sweep.joint_types[other - 1] == REVOLUTE
+        kind = sweep.joint_types[other - 1]
         values = sweep.q[:, other - 1]
         reference = np.median(values)
-        tolerance = limits.fixed_joint_tolerance_rad if revolute else limits.fixed_joint_tolerance_m
+        tolerance = limits.fixed_joint_tolerance_rad if kind == REVOLUTE else limits.fixed_joint_tolerance_m
         offset = np.abs(values - reference)
         moved = offset > tolerance
         if moved.any():
             raise SweepError(
-                f"in sweep {joint}, joint {other} moved by up to {_describe(np.max(offset), revolute)}"
+                f"in sweep {joint}, joint {other} moved by up to {describe_joint_value(np.max(offset), kind)}"
                 f" (rows {_rows(sweep, moved)}): a sweep moves only its own joint; check the sweep labels",
                 tuple(sweep.rows[moved]),
             )
-    revolute = sweep.joint_types[joint - 1] == REVOLUTE
+    kind = sweep.joint_types[joint - 1]
+    revolute = kind == REVOLUTE
     values = sweep.q[:, joint - 1]
     distinct = np.unique(values)
     needed = limits.min_poses_revolute if revolute else limits.min_poses_prismatic
     if len(distinct) < needed:
         raise SweepError(
-            f"sweep {joint} has {len(distinct)} distinct poses, a {sweep.joint_types[joint - 1]} sweep needs at least "
+            f"sweep {joint} has {len(distinct)} distinct poses, a {kind} sweep needs at least "
             f"{needed}: measure more poses of joint {joint}"
         )
     span = float(np.ptp(values))
     min_span = limits.min_span_rad if revolute else limits.min_span_m
     if span < min_span:
         raise SweepError(
-            f"sweep {joint} spans {_describe(span, revolute)} of joint {joint}, at least "
-            f"{_describe(min_span, revolute)} is needed: widen the sweep"
+            f"sweep {joint} spans {describe_joint_value(span, kind)} of joint {joint}, at least "
+            f"{describe_joint_value(min_span, kind)} is needed: widen the sweep"
         )
     return values
 

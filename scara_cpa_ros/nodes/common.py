@@ -1,21 +1,18 @@
-"""What every node shares: QoS profiles, stamps, the spin of main(), parameter helpers."""
+"""What the nodes share: QoS profiles, stamps as messages, diagnostics, message classes by name."""
 
 from __future__ import annotations
 
 import importlib
-import sys
-from collections.abc import Callable
 from typing import Any
 
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from scara_cpa_ros.bag.qos import offered_qos
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.stamps import stamp_parts
 
 # Reliable and volatile: data and commands.
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
@@ -39,12 +36,9 @@ TIED = QoSProfile(
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 
 
-def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
-
-
 def to_stamp(ns: int) -> Time:
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    sec, nanosec = stamp_parts(ns)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def diagnostic(node: Node, name: str, level: bytes, message: str, values: dict[str, Any]) -> DiagnosticArray:
@@ -69,31 +63,25 @@ def message_class(type_name: str) -> type:
         raise ScaraCpaError(f"message type {type_name} is not installed here: leave its topic out") from None
 
 
-def run(make_node: Callable[[], Node], name: str, args: list[str] | None = None) -> int:
-    """Spins a node until Ctrl-C, SIGTERM or its own request to stop; always cleans up.
+def offered_qos_of(profile: QoSProfile) -> dict[str, Any]:
+    """A publisher's QoS (from the graph) as rosbag2's metadata version 9 records it."""
+    return offered_qos(
+        depth=profile.depth,
+        reliability=profile.reliability.name.lower(),
+        durability=profile.durability.name.lower(),
+        history=profile.history.name.lower(),
+        deadline_ns=profile.deadline.nanoseconds,
+        lifespan_ns=profile.lifespan.nanoseconds,
+        liveliness=profile.liveliness.name.lower(),
+        liveliness_lease_duration_ns=profile.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions,
+    )
 
-    A node that cannot start (a bad parameter) says why in one line on stderr and exits with 2.
-    """
-    rclpy.init(args=args)
-    node = None
-    executor = SingleThreadedExecutor()
-    try:
-        try:
-            node = make_node()
-        except (ScaraCpaError, ParameterException) as error:
-            sys.stderr.write(f"{name}: error: {error}; see msg_docs/topics.md for its parameters\n")
-            return 2
-        executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "finished", False):
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        if node is not None:
-            close = getattr(node, "close", None)
-            if close is not None:
-                close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return int(getattr(node, "exit_code", 0))
+
+def subscription_qos(reliable: bool, transient_local: bool, depth: int = 1000) -> QoSProfile:
+    """A subscription's (or replaying publisher's) QoS from bag.qos.matching_policies."""
+    return QoSProfile(
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE,
+    )

@@ -4,34 +4,26 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
-from typing import Any
 
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
+from scara_cpa_ros.bag.qos import matching_policies
 from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.nodes.common import message_class, run
+from scara_cpa_ros.nodes.base import ScaraCpaNode, run
+from scara_cpa_ros.nodes.common import message_class, subscription_qos
+
+DEFAULTS = {"bag": "", "rate": 1.0, "topics": [""], "wait_for_subscribers_s": 0.0, "linger_s": 1.0}
+_MATCHED_FOR_S = 0.5
+"""The subscribers found must stay matched this long: a node's endpoints are discovered one by one."""
 
 
-def _qos(offered: list[dict[str, Any]]) -> QoSProfile:
-    """The recorded publishers' QoS: reliable and transient-local when they all were."""
-    reliable = bool(offered) and all(o.get("reliability") == "reliable" for o in offered)
-    latched = bool(offered) and all(o.get("durability") == "transient_local" for o in offered)
-    return QoSProfile(
-        depth=1000,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-    )
-
-
-class Player(Node):
+class Player(ScaraCpaNode):
     """Publishes each recorded message as recorded (serialized), at its log time's offset / rate."""
 
+    NODE_NAME = "player"
+
     def __init__(self) -> None:
-        super().__init__("player")
-        defaults = {"bag": "", "rate": 1.0, "topics": [""], "wait_for_subscribers_s": 0.0, "linger_s": 1.0}
-        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        super().__init__()
+        p = self.declare_defaults(DEFAULTS)
         if not p["bag"]:
             raise ScaraCpaError("parameter bag is empty: give the bag directory to replay (-p bag:=PATH)")
         if float(p["rate"]) <= 0:
@@ -46,7 +38,9 @@ class Player(Node):
             )
         self.selected = wanted or set(topics)
         self.publishers_by_topic = {
-            name: self.create_publisher(message_class(meta["type"]), name, _qos(meta["offered_qos_profiles"]))
+            name: self.create_publisher(
+                message_class(meta["type"]), name, subscription_qos(*matching_policies(meta["offered_qos_profiles"]))
+            )
             for name, meta in topics.items()
             if name in self.selected
         }
@@ -55,10 +49,10 @@ class Player(Node):
         self.linger_s = float(p["linger_s"])
         self.messages = self.bag.messages(self.selected)
         self.started = time.monotonic()
+        self.matched_since: float | None = None
         self.first_log_ns: int | None = None
         self.next_message = None
         self.published = 0
-        self.finished = False
         self.end_time: float | None = None
         self.create_timer(0.001, self._tick)
         self.get_logger().info(f"replaying {self.bag.path} at rate {self.rate:g}: {', '.join(sorted(self.selected))}")
@@ -66,8 +60,7 @@ class Player(Node):
     def _tick(self) -> None:
         now = time.monotonic()
         if self.first_log_ns is None:
-            matched = all(pub.get_subscription_count() > 0 for pub in self.publishers_by_topic.values())
-            if not matched and now - self.started < self.wait_s:
+            if not self._ready_to_play(now):
                 return
             self.started = now
         while True:
@@ -85,6 +78,26 @@ class Player(Node):
             self.published += 1
             self.next_message = None
 
+    def _ready_to_play(self, now: float) -> bool:
+        """At once without wait_for_subscribers_s; else once every subscriber that the graph shows on
+        the replayed topics (at least one) is matched, or when the wait is over."""
+        if self.wait_s <= 0:
+            return True
+        subscribers = [len(self.get_subscriptions_info_by_topic(t)) for t in self.publishers_by_topic]
+        matched = [pub.get_subscription_count() for pub in self.publishers_by_topic.values()]
+        if sum(subscribers) and all(m >= s for m, s in zip(matched, subscribers, strict=True)):
+            self.matched_since = self.matched_since or now
+        else:
+            self.matched_since = None
+        waited = now - self.started
+        if self.matched_since is not None and now - self.matched_since >= _MATCHED_FOR_S:
+            self.get_logger().info(f"{sum(matched)} subscribers matched after {waited:.1f} s: replaying")
+            return True
+        if waited >= self.wait_s:
+            self.get_logger().warning(f"waited {waited:.1f} s; {sum(matched)} subscribers matched: replaying")
+            return True
+        return False
+
     def _finish(self, now: float) -> None:
         if self.end_time is None:
             self.end_time = now
@@ -94,7 +107,7 @@ class Player(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(Player, "player", args)
+    return run(Player, args)
 
 
 if __name__ == "__main__":

@@ -8,12 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from scara_cpa_ros.bag.qos import matching_policies
 from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
 from scara_cpa_ros.errors import BagError, ScaraCpaError
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, diagnostic, message_class, run
+from scara_cpa_ros.nodes.base import ScaraCpaNode, run
+from scara_cpa_ros.nodes.common import ERROR, LATCHED, diagnostic, message_class, offered_qos_of, subscription_qos
 from scara_cpa_ros.topics import (
     CALIBRATION_AXES,
     CALIBRATION_BASE,
@@ -21,55 +21,37 @@ from scara_cpa_ros.topics import (
     CALIBRATION_STATUS,
     JOINT_COMMAND,
     JOINT_STATES,
+    MAX_JOINTS,
     PLAN,
+    RECORDER_STATUS,
     SEQUENCER_STATUS,
     TRACKER_POINT,
     TRACKER_STATUS,
     sweep_pose_topic,
 )
 
-RECORDER_STATUS = "/recorder/status"
-
 DEFAULT_TOPICS = [
     PLAN, JOINT_COMMAND, JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
-    *(sweep_pose_topic(k) for k in range(1, 5)),
+    *(sweep_pose_topic(k) for k in range(1, MAX_JOINTS + 1)),
     CALIBRATION_RESULT, CALIBRATION_BASE, CALIBRATION_AXES, CALIBRATION_STATUS,
 ]  # fmt: skip
+DEFAULTS = {
+    "bag_directory": "bags",
+    "bag_name": "",
+    "topics": DEFAULT_TOPICS,
+    "discovery_period_s": 0.2,
+    "resume": False,
+}
 
 
-def _duration(value: Any) -> dict[str, int]:
-    ns = int(value.nanoseconds)
-    return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
-
-
-def qos_v9(profile: QoSProfile) -> dict[str, Any]:
-    """A publisher's offered QoS as rosbag2's metadata version 9 writes it."""
-    return {
-        "history": profile.history.name.lower(),
-        "depth": int(profile.depth),
-        "reliability": profile.reliability.name.lower(),
-        "durability": profile.durability.name.lower(),
-        "deadline": _duration(profile.deadline),
-        "lifespan": _duration(profile.lifespan),
-        "liveliness": profile.liveliness.name.lower(),
-        "liveliness_lease_duration": _duration(profile.liveliness_lease_duration),
-        "avoid_ros_namespace_conventions": bool(profile.avoid_ros_namespace_conventions),
-    }
-
-
-class Recorder(Node):
+class Recorder(ScaraCpaNode):
     """Subscribes to each requested topic once a publisher offers it, with a QoS that matches them all."""
 
+    NODE_NAME = "recorder"
+
     def __init__(self) -> None:
-        super().__init__("recorder")
-        defaults = {
-            "bag_directory": "bags",
-            "bag_name": "",
-            "topics": DEFAULT_TOPICS,
-            "discovery_period_s": 0.2,
-            "resume": False,
-        }
-        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        super().__init__()
+        p = self.declare_defaults(DEFAULTS)
         name = p["bag_name"] or time.strftime("campaign_%Y%m%d_%H%M%S")
         self.path = Path(p["bag_directory"]) / name
         try:
@@ -95,15 +77,8 @@ class Recorder(Node):
             if not publishers:
                 continue
             type_name = types[topic][0]
-            offered = [qos_v9(info.qos_profile) for info in publishers]
-            # Like rosbag2: reliable and transient-local only when every publisher offers them.
-            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in publishers)
-            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in publishers)
-            qos = QoSProfile(
-                depth=1000,
-                reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-            )
+            offered = [offered_qos_of(info.qos_profile) for info in publishers]
+            qos = subscription_qos(*matching_policies(offered))
             try:
                 message_type = message_class(type_name)
                 self.writer.add_topic(topic, type_name, offered)
@@ -158,7 +133,7 @@ class Recorder(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(Recorder, "recorder", args)
+    return run(Recorder, args)
 
 
 if __name__ == "__main__":

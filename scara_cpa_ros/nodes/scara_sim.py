@@ -5,25 +5,26 @@ from __future__ import annotations
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
-from rclpy.node import Node
 from scipy.spatial.transform import RigidTransform, Rotation
 from sensor_msgs.msg import JointState
 
 from scara_cpa_ros.errors import ModelError, ScaraCpaError
+from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, joint_types_from_code, parameter_names
-from scara_cpa_ros.nodes.common import ERROR, RELIABLE, diagnostic, run
+from scara_cpa_ros.nodes.base import ScaraCpaNode, run
+from scara_cpa_ros.nodes.common import ERROR, RELIABLE, diagnostic
 from scara_cpa_ros.sim.campaign import paper_truth
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.topics import JOINT_COMMAND, JOINT_STATES, SIM_TRUE_TARGET, TRACKER_FRAME
-
-STATUS = "/scara/status"
+from scara_cpa_ros.topics import JOINT_COMMAND, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET
 
 
-class ScaraSim(Node):
+class ScaraSim(ScaraCpaNode):
     """Publishes the joint states it moves through and, for the tracker simulation, the true target."""
 
+    NODE_NAME = "scara_sim"
+
     def __init__(self) -> None:
-        super().__init__("scara_sim")
+        super().__init__()
         joints = self.declare_parameter("joint_types", "RR").value
         try:
             types = joint_types_from_code(joints)
@@ -40,16 +41,16 @@ class ScaraSim(Node):
             "max_velocity": [3.0 if t == REVOLUTE else 0.5 for t in types],
             "max_acceleration": [20.0 if t == REVOLUTE else 5.0 for t in types],
             "settle_ratio": 0.003,
-            "settle_time_constant": 0.04,
-            "settle_frequency": 12.0,
+            "settle_time_constant_s": 0.04,
+            "settle_frequency_hz": 12.0,
             "repeatability_rad": 1.0e-5,
             "repeatability_m": 2.0e-6,
-            "publish_rate": 100.0,
+            "publish_rate_hz": 100.0,
             "time_scale": 1.0,
             "seed": 0,
         }
-        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
-        for positive in ("publish_rate", "time_scale", "settle_time_constant"):
+        p = self.declare_defaults(defaults)
+        for positive in ("publish_rate_hz", "time_scale", "settle_time_constant_s"):
             if not p[positive] > 0:
                 raise ScaraCpaError(f"parameter {positive} is {p[positive]}: it must be positive")
         translation = np.array(p["base_translation"], dtype=float)
@@ -72,8 +73,8 @@ class ScaraSim(Node):
             np.array(p["max_velocity"], float),
             np.array(p["max_acceleration"], float),
             p["settle_ratio"],
-            p["settle_time_constant"],
-            p["settle_frequency"],
+            p["settle_time_constant_s"],
+            p["settle_frequency_hz"],
         )
         per_joint = [p["repeatability_rad"] if t == REVOLUTE else p["repeatability_m"] for t in types]
         self.repeatability = np.array(per_joint)
@@ -83,9 +84,9 @@ class ScaraSim(Node):
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
         self.target_pub = self.create_publisher(PointStamped, SIM_TRUE_TARGET, RELIABLE)
-        self.status_pub = self.create_publisher(DiagnosticArray, STATUS, RELIABLE)
+        self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
         self.create_subscription(JointState, JOINT_COMMAND, self._on_command, RELIABLE)
-        self.create_timer(1.0 / float(p["publish_rate"]), self._publish)
+        self.create_timer(1.0 / float(p["publish_rate_hz"]), self._publish)
         self.get_logger().info(f"simulating a {joints} SCARA, time scale {self.time_scale:g}")
 
     def _sim_time(self) -> float:
@@ -123,7 +124,7 @@ class ScaraSim(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(ScaraSim, "scara_sim", args)
+    return run(ScaraSim, args)
 
 
 if __name__ == "__main__":

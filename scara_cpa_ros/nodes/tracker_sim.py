@@ -7,19 +7,29 @@ import sys
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
-from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, run, stamp_ns, to_stamp
+from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.nodes.base import ScaraCpaNode, run
+from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, to_stamp
 from scara_cpa_ros.sim.instruments import TrackerNoise
-from scara_cpa_ros.topics import SIM_TRUE_TARGET, TRACKER_FRAME, TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
+from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
+from scara_cpa_ros.topics import (
+    SIM_TRUE_TARGET,
+    TRACKER_MEASURE,
+    TRACKER_POINT,
+    TRACKER_STATUS,
+    measure_reply,
+)
 
 
-class TrackerSim(Node):
+class TrackerSim(ScaraCpaNode):
     """Answers /laser_tracker/measure with a reading on /laser_tracker/point, or says why there is none."""
 
+    NODE_NAME = "tracker_sim"
+
     def __init__(self) -> None:
-        super().__init__("tracker_sim")
+        super().__init__()
         noise = TrackerNoise()
         defaults = {
             "range_std_m": noise.range_std_m,
@@ -34,11 +44,11 @@ class TrackerSim(Node):
             "stream_wait_for_subscribers": 0,
             "stream_count": 0,
         }
-        p = {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+        p = self.declare_defaults(defaults)
         self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
         self.reseat_radius = float(p["reseat_radius_m"])
         self.beam_break_probability = float(p["beam_break_probability"])
-        self.max_age_ns = int(float(p["max_target_age_s"]) * 1e9)
+        self.max_age_ns = int(float(p["max_target_age_s"]) * NS_PER_S)
         self.rng = np.random.default_rng(int(p["seed"]))
         self.target: PointStamped | None = None
         self.measured: list[np.ndarray] = []
@@ -80,7 +90,7 @@ class TrackerSim(Node):
         now = self.get_clock().now().nanoseconds
         truth = np.array([[self.target.point.x, self.target.point.y, self.target.point.z]] * count)
         readings = self.noise.measure(truth, np.zeros(count, dtype=bool), self.rng)
-        spacing = int(1e9 / self.stream_rate)
+        spacing = int(NS_PER_S / self.stream_rate)
         for k, p in enumerate(readings):
             reading = PointStamped()
             reading.header.stamp = to_stamp(now - (count - 1 - k) * spacing)
@@ -114,7 +124,7 @@ class TrackerSim(Node):
         reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
         self.point_pub.publish(reading)
         self.readings += 1
-        response.success, response.message = True, f"measured stamp_ns={now.nanoseconds}"
+        response.success, response.message = True, measure_reply(now.nanoseconds)
         self._status(OK, f"reading {self.readings}")
         return response
 
@@ -124,7 +134,7 @@ class TrackerSim(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run(TrackerSim, "tracker_sim", args)
+    return run(TrackerSim, args)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Simulation numerics: campaign plans, instrument errors, defective robots (no ROS)."""
+"""Simulation numerics: instrument errors, joint motion, defective robots, simulated campaigns (no ROS)."""
 
 from scara_cpa_ros.sim.campaign import (
     PAPER_T_TRACKER_BASE,
@@ -9,17 +9,14 @@ from scara_cpa_ros.sim.campaign import (
     validation_plan,
 )
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
-from scara_cpa_ros.sim.plan import Plan, sweep_plan
 
 __all__ = [
     "PAPER_T_TRACKER_BASE",
-    "Plan",
     "RobotRepeatability",
     "TrackerNoise",
     "defective",
     "four_axis_truth",
     "paper_truth",
     "simulate_campaign",
-    "sweep_plan",
     "validation_plan",
 ]

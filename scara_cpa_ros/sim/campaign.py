@@ -7,8 +7,8 @@ from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
+from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
-from scara_cpa_ros.sim.plan import Plan
 
 # The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
 PAPER_T_TRACKER_BASE = RigidTransform.from_components(

@@ -1,4 +1,5 @@
-"""The campaign plan file (YAML): joints, and per sweep the poses to stop at, in degrees and mm."""
+"""The campaign plan file (YAML): joints, and per sweep the poses to stop at; and the campaign-id header
+the sequencer puts before it on /sequencer/plan."""
 
 from __future__ import annotations
 
@@ -12,11 +13,11 @@ import yaml
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import PlanFileError
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
-from scara_cpa_ros.sim.plan import Plan
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 FORMAT = "scara_cpa_ros/plan"
-_ANGLE = {"deg": math.pi / 180.0, "rad": 1.0}
-_LENGTH = {"mm": 1e-3, "m": 1.0}
+_CAMPAIGN_ID = "# campaign_id: "
 
 
 def _numbers(value: Any, what: str, path: Path) -> list[float]:
@@ -53,7 +54,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         raise PlanFileError(f"{path}: not a plan file (format: {FORMAT} is missing)")
     units = document.get("units", {})
     angle, length = units.get("angle"), units.get("length")
-    if angle not in _ANGLE or length not in _LENGTH:
+    if angle not in ANGLE_UNITS or length not in LENGTH_UNITS:
         raise PlanFileError(f"{path}: units must say angle: deg or rad, and length: mm or m")
     joints = document.get("joints")
     if not isinstance(joints, list) or not joints:
@@ -65,7 +66,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         raise PlanFileError(f"{path}: each joint needs a name and a type (revolute or prismatic)") from None
     if any(t not in (REVOLUTE, PRISMATIC) for t in types) or types[0] != REVOLUTE:
         raise PlanFileError(f"{path}: joint types must be revolute or prismatic, joint 1 revolute")
-    scale = np.array([_ANGLE[angle] if t == REVOLUTE else _LENGTH[length] for t in types])
+    scale = np.array([ANGLE_UNITS[angle] if t == REVOLUTE else LENGTH_UNITS[length] for t in types])
     labels: list[int] = []
     poses: list[np.ndarray] = []
     for index, stop in enumerate(document.get("stops") or [], start=1):
@@ -120,14 +121,28 @@ def four_axis_plan() -> Plan:
 
 def plan_document(plan: Plan, joint_names: tuple[str, ...]) -> dict[str, Any]:
     """A plan document listing every stop (degrees and mm), e.g. for points imported from a CSV."""
-    human = np.array([180.0 / math.pi if t == REVOLUTE else 1e3 for t in plan.joint_types])
+    scales = display_scales(plan.joint_types)
     return {
         "format": FORMAT,
         "format_version": 1,
-        "units": {"angle": "deg", "length": "mm"},
+        "units": {"angle": joint_unit(REVOLUTE), "length": joint_unit(PRISMATIC)},
         "joints": [{"name": n, "type": t} for n, t in zip(joint_names, plan.joint_types, strict=True)],
         "stops": [
-            {"sweep": int(s), "q": [round(float(v), 9) for v in q * human]}
+            {"sweep": int(s), "q": [round(float(v), 9) for v in q * scales]}
             for s, q in zip(plan.sweep, plan.q, strict=True)
         ],
     }
+
+
+def with_campaign_id(plan_text: str, campaign_id: str) -> str:
+    """The plan as the sequencer publishes it: a first line `# campaign_id: <id>`, then the file verbatim.
+
+    The header is a YAML comment: the published text still reads as the plan file.
+    """
+    return f"{_CAMPAIGN_ID}{campaign_id}\n{plan_text}"
+
+
+def campaign_id_of(published_text: str) -> str | None:
+    """The campaign id of a published plan; None when it has no header (e.g. a plan made from a CSV)."""
+    first = published_text.split("\n", 1)[0]
+    return first.removeprefix(_CAMPAIGN_ID) if first.startswith(_CAMPAIGN_ID) else None

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +11,8 @@ import yaml
 from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.errors import CalibrationFileError, ModelError
+from scara_cpa_ros.files import write_atomically
+from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.identification.residuals import ErrorFigures
@@ -19,16 +20,19 @@ from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 
 FORMAT = "scara_cpa_ros/calibration"
 FORMAT_VERSION = 1
-TRACKER_FRAME = "laser_tracker"
-BASE_FRAME = "scara_base"
 
 
 def _figures(figures: ErrorFigures) -> dict[str, float | int]:
     return {"mean": figures.mean_m, "max": figures.max_m, "rms": figures.rms_m, "count": figures.count}
 
 
-def calibration_document(identification: Identification, source: str) -> dict[str, Any]:
-    """The document of msg_docs/calibration_file.md: every length in m, every angle in rad."""
+def calibration_document(
+    identification: Identification, source: str, quarantined: Sequence[str] | None = None
+) -> dict[str, Any]:
+    """The document of msg_docs/calibration_file.md: every length in m, every angle in rad.
+
+    quarantined: why each point set aside was set aside (the identification node's list).
+    """
     model = identification.model
     std = identification.std
     return {
@@ -65,6 +69,7 @@ def calibration_document(identification: Identification, source: str) -> dict[st
         },
         "notes": list(identification.notes),
         "source": source,
+        **({"quarantined": list(quarantined)} if quarantined is not None else {}),
     }
 
 
@@ -76,15 +81,9 @@ def write_calibration(path: Path, document: dict[str, Any], overwrite: bool = Fa
     if not directory.is_dir():
         raise CalibrationFileError(f"{directory}: no such directory: create it or choose another --output")
     text = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=120)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
+        write_atomically(path, text)
     except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
         raise CalibrationFileError(
             f"{path}: cannot be written ({error.strerror}): free space or choose another path"
         ) from None

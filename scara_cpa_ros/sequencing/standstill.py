@@ -1,4 +1,4 @@
-"""The stopped-robot rule and campaign progress, free of ROS: when a pose may be measured, and the ETA."""
+"""The stopped-robot rule: when a commanded pose may be measured."""
 
 from __future__ import annotations
 
@@ -43,21 +43,3 @@ class StandstillDetector:
             self.still_since_ns = stamp_ns
         self.stopped = stamp_ns - self.still_since_ns >= self.dwell_ns
         return self.stopped
-
-
-class Progress:
-    """Stops done out of the plan's, and the time left at the pace so far."""
-
-    def __init__(self, total: int) -> None:
-        self.total = total
-        self.done = 0
-        self.start_s: float | None = None
-
-    def begin(self, now_s: float) -> None:
-        if self.start_s is None:
-            self.start_s = now_s
-
-    def eta_s(self, now_s: float) -> float | None:
-        if self.start_s is None or self.done == 0:
-            return None
-        return (now_s - self.start_s) / self.done * (self.total - self.done)

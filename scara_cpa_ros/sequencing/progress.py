@@ -1,0 +1,71 @@
+"""The sequencer's progress file: the stops measured so far with their ties, so that a restart resumes."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from scara_cpa_ros.errors import ProgressFileError
+from scara_cpa_ros.files import write_atomically
+
+
+@dataclass(frozen=True)
+class TiedStop:
+    """A measured stop: its reading's stamp is the key that ties the reading to the commanded pose."""
+
+    stop: int
+    """1-based, in plan order."""
+    sweep: int
+    stamp_ns: int
+    q: tuple[float, ...]
+    """The commanded pose, SI."""
+
+
+@dataclass(frozen=True)
+class SavedProgress:
+    campaign_id: str
+    done: tuple[TiedStop, ...]
+
+
+def _tied_stop(record: Any) -> TiedStop:
+    q = record["q"]
+    if not isinstance(q, list) or not all(isinstance(v, (int, float)) for v in q):
+        raise TypeError("q")
+    return TiedStop(int(record["stop"]), int(record["sweep"]), int(record["stamp_ns"]), tuple(float(v) for v in q))
+
+
+class ProgressFile:
+    """YAML: `plan` (the plan file's text), `campaign_id`, `done` (one entry per tied stop)."""
+
+    def __init__(self, path: Path, plan_text: str) -> None:
+        self.path = path
+        self.plan_text = plan_text
+
+    def load(self) -> SavedProgress | None:
+        """What an earlier sequencer of this plan saved; None when there is no file yet."""
+        if not self.path.exists():
+            return None
+        try:
+            document = yaml.safe_load(self.path.read_text(encoding="utf-8"))
+            same_plan = document["plan"] == self.plan_text
+            progress = SavedProgress(str(document["campaign_id"]), tuple(_tied_stop(r) for r in document["done"]))
+        except (OSError, UnicodeDecodeError, yaml.YAMLError, TypeError, KeyError, ValueError):
+            raise ProgressFileError(f"{self.path}: not a sequencer progress file: remove it to start over") from None
+        if not same_plan:
+            raise ProgressFileError(f"{self.path} is the progress of another plan: remove it to start over")
+        return progress
+
+    def save(self, campaign_id: str, done: Sequence[TiedStop]) -> None:
+        document = {
+            "plan": self.plan_text,
+            "campaign_id": campaign_id,
+            "done": [{"stop": s.stop, "sweep": s.sweep, "stamp_ns": s.stamp_ns, "q": list(s.q)} for s in done],
+        }
+        try:
+            write_atomically(self.path, yaml.safe_dump(document))
+        except OSError as error:
+            raise ProgressFileError(f"{self.path}: cannot save the progress ({error.strerror}): free space") from None

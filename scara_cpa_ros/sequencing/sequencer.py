@@ -1,0 +1,376 @@
+"""The stopped-robot campaign as a state machine, free of ROS: events in, actions out.
+
+Its node feeds it joint states, the tracker's measure replies, readings, ticks (with the time) and
+the operator's start, pause, resume and abort; each returns the actions to take: command a pose,
+ask the tracker to measure, tie a reading to its pose, publish the status, log a line, answer.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from enum import Enum, IntEnum
+
+import numpy as np
+
+from scara_cpa_ros.errors import ProgressFileError
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.progress import TiedStop
+from scara_cpa_ros.sequencing.standstill import StandstillDetector
+from scara_cpa_ros.stamps import NS_PER_S
+
+_RECENT_READINGS = 20
+
+
+class State(Enum):
+    WAITING = "waiting"
+    """For the start, or (after a resume) for the robot and tracker to be there."""
+    MOVING = "moving"
+    """Commanded to the stop's pose, not yet still there."""
+    MEASURING = "measuring"
+    """Still; the tracker was asked to measure."""
+    READING = "reading"
+    """The tracker measured; waiting for its reading and for a still joint state after it."""
+    PAUSED = "paused"
+    DONE = "done"
+    ABORTED = "aborted"
+
+
+_RUNNING = (State.MOVING, State.MEASURING, State.READING)
+
+
+class Level(IntEnum):
+    """The levels of diagnostic_msgs/DiagnosticStatus."""
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+
+
+@dataclass(frozen=True)
+class CommandPose:
+    q: tuple[float, ...]
+    """SI, in the plan's joint order."""
+
+
+@dataclass(frozen=True)
+class RequestMeasurement:
+    request: int
+    """Hand it back with the reply: a reply to an older request is ignored."""
+
+
+@dataclass(frozen=True)
+class TiePose:
+    tied: TiedStop
+    velocity: tuple[float, ...]
+    """The joints' speed in the last joint state before the tie."""
+
+
+@dataclass(frozen=True)
+class PublishStatus:
+    level: Level
+    message: str
+    """Always `<state>: <what>`."""
+    values: dict[str, str]
+
+
+@dataclass(frozen=True)
+class Log:
+    level: Level
+    text: str
+
+
+@dataclass(frozen=True)
+class Answer:
+    """The reply to an operator's request."""
+
+    success: bool
+    message: str
+
+
+Action = CommandPose | RequestMeasurement | TiePose | PublishStatus | Log | Answer
+
+
+@dataclass(frozen=True)
+class Timing:
+    settle_timeout_ns: int = 5 * NS_PER_S
+    measure_timeout_ns: int = 2 * NS_PER_S
+    max_retries: int = 5
+    """Lost readings in a row at one stop before the campaign pauses for the tracker."""
+    resend_ns: int = NS_PER_S // 2
+    """A command not yet followed is sent again this often (one sent during discovery can be lost)."""
+    tracker_probe_ns: int = 2 * NS_PER_S
+    """While paused for a silent tracker, it is asked again this often."""
+    status_period_ns: int = NS_PER_S // 2
+
+
+class Sequencer:
+    """Commands each stop of the plan, waits until the robot is still, measures, ties, goes on."""
+
+    def __init__(
+        self,
+        plan: Plan,
+        detector: StandstillDetector,
+        timing: Timing | None = None,
+        done: Sequence[TiedStop] = (),
+        save_progress: Callable[[Sequence[TiedStop]], None] | None = None,
+    ) -> None:
+        self.plan = plan
+        self.detector = detector
+        self.timing = timing or Timing()
+        self.done = list(done)
+        self._save_progress = save_progress
+        self.state = State.WAITING
+        self.level = Level.OK
+        self.detail = "waiting for the start"
+        self.started = False
+        self.lost_readings = 0
+        self._tries = 0
+        self._request = 0
+        self._command_ns = 0
+        self._sent_ns = 0
+        self._request_ns = 0
+        self._probe_ns = 0
+        self._status_ns: int | None = None
+        self._reading_stamp: int | None = None
+        self._still_after_reading = False
+        self._tracker_lost = False
+        self._readings: OrderedDict[int, None] = OrderedDict()
+        self._velocity: tuple[float, ...] = (0.0,) * plan.q.shape[1]
+        # The ETA counts only the time spent on stops (not paused), of the stops measured by this run.
+        self._clock_ns: int | None = None
+        self._active_ns = 0
+        self._active_at_last_tie_ns = 0
+        self._active_at_command_ns = 0
+        self._measured_here = 0
+
+    # --- what it is at --------------------------------------------------------------------
+    @property
+    def stop(self) -> int:
+        """Stops done: the index of the stop under way."""
+        return len(self.done)
+
+    def eta_s(self) -> float | None:
+        """Time left at the pace so far: the mean time of a stop times the stops left, less the
+        time already spent on the current one. None before the first stop of this run is done."""
+        if not self._measured_here:
+            return None
+        mean_ns = self._active_at_last_tie_ns / self._measured_here
+        spent_ns = self._active_ns - self._active_at_command_ns  # frozen while paused
+        return max(0.0, (mean_ns * (len(self.plan) - self.stop) - spent_ns) / NS_PER_S)
+
+    def status(self) -> PublishStatus:
+        eta = self.eta_s()
+        values = {
+            "state": self.state.value,
+            "stop": str(self.stop),
+            "stops": str(len(self.plan)),
+            "lost_readings": str(self.lost_readings),
+            "eta_s": f"{eta:.1f}" if eta is not None else "",
+        }
+        return PublishStatus(self.level, f"{self.state.value}: {self.detail}", values)
+
+    def _where(self) -> str:
+        if self.stop >= len(self.plan):
+            return f"all {len(self.plan)} stops measured"
+        return f"stop {self.stop + 1} of {len(self.plan)} (sweep {self.plan.sweep[self.stop]})"
+
+    # --- events ---------------------------------------------------------------------------
+    def startup(self, now_ns: int) -> list[Action]:
+        """Once, before any other event: after a restart, the last tie again (it may not have left)."""
+        self._status_ns = now_ns
+        out: list[Action] = []
+        if self.done:
+            out.append(TiePose(self.done[-1], self._velocity))
+            out.append(Log(Level.OK, f"resuming at stop {self.stop + 1} of {len(self.plan)}"))
+            self.detail = f"waiting for the start (stop {self.stop + 1} of {len(self.plan)} next)"
+        return [*out, self.status()]
+
+    def start(self, now_ns: int) -> list[Action]:
+        self._advance_clock(now_ns)
+        if self.state in (State.DONE, State.ABORTED):
+            return [Answer(False, f"the campaign is {self.state.value}: start a new sequencer")]
+        self.started = True
+        out: list[Action] = [Answer(True, "started")]
+        if self.state == State.PAUSED:
+            out += self._resume(now_ns)
+        return out
+
+    def pause(self, now_ns: int) -> list[Action]:
+        """Pauses after the current move; the stop under way is commanded and measured again on resume."""
+        self._advance_clock(now_ns)
+        if self.state in (State.DONE, State.ABORTED):
+            return [Answer(False, f"the campaign is {self.state.value}: nothing to pause")]
+        self._tracker_lost = False  # the operator resumes now, not the tracker's return
+        self._request += 1
+        out = self._set(State.PAUSED, f"{self._where()}: paused by request")
+        return [Answer(True, self.state.value), *out]
+
+    def resume(self, now_ns: int) -> list[Action]:
+        self._advance_clock(now_ns)
+        if self.state != State.PAUSED:
+            return [Answer(True, self.state.value)]
+        out = self._resume(now_ns)
+        return [Answer(True, self.state.value), *out]
+
+    def abort(self, now_ns: int) -> list[Action]:
+        self._advance_clock(now_ns)
+        if self.state in (State.DONE, State.ABORTED):
+            return [Answer(False, f"the campaign is {self.state.value}: nothing to abort")]
+        stop = min(self.stop + 1, len(self.plan))
+        out = self._set(State.ABORTED, f"aborted by request at stop {stop} of {len(self.plan)}", Level.ERROR)
+        return [Answer(True, "aborted"), *out]
+
+    def tick(self, now_ns: int, robot_ready: bool, tracker_ready: bool) -> list[Action]:
+        """The passing of time: robot_ready when the robot listens to commands, tracker_ready when
+        the tracker's measure service is there."""
+        self._advance_clock(now_ns)
+        out: list[Action] = []
+        timing = self.timing
+        if self.state == State.WAITING and self.started and robot_ready and tracker_ready:
+            out += self._command_or_finish(now_ns)
+        elif self.state == State.MOVING:
+            if now_ns - self._sent_ns > timing.resend_ns:
+                out += self._send_command(now_ns)  # the robot ignores a repeat of its current goal
+            if now_ns - self._command_ns > timing.settle_timeout_ns:
+                out += self._set(
+                    State.PAUSED,
+                    f"stop {self.stop + 1}: the robot did not settle within {timing.settle_timeout_ns / NS_PER_S:g} s; "
+                    "nothing measured; resume to try again",
+                    Level.ERROR,
+                )
+        elif self.state == State.MEASURING and now_ns - self._request_ns > timing.measure_timeout_ns:
+            out += self._retry(now_ns, f"the tracker did not answer within {timing.measure_timeout_ns / NS_PER_S:g} s")
+        elif self.state == State.READING and now_ns - self._request_ns > timing.measure_timeout_ns:
+            out += self._retry(now_ns, "the tracker's reading did not arrive")
+        elif self.state == State.PAUSED and self._tracker_lost and now_ns - self._probe_ns > timing.tracker_probe_ns:
+            self._probe_ns = now_ns
+            if tracker_ready and self.detector.stopped:
+                out.append(Log(Level.OK, f"stop {self.stop + 1}: asking the tracker again"))
+                out += self._measure(now_ns)
+        if self._status_ns is None or now_ns - self._status_ns >= timing.status_period_ns:
+            out.append(self._publish_status(now_ns))
+        return out
+
+    def joint_state(
+        self, now_ns: int, stamp_ns: int, position: Sequence[float], velocity: Sequence[float]
+    ) -> list[Action]:
+        """A joint state of the plan's joints, in the plan's order."""
+        self._advance_clock(now_ns)
+        self._velocity = tuple(float(v) for v in velocity)
+        stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
+        if self.state == State.MOVING and stopped:
+            return self._measure(now_ns)
+        if self.state in (State.MEASURING, State.READING) and not stopped:
+            # Moving again while the tracker measures: its reading, if any, is not taken.
+            self._request += 1
+            warning = Log(Level.WARN, f"stop {self.stop + 1}: the robot moved during the measurement; waiting again")
+            return [warning, *self._set(State.MOVING, f"{self._where()}: moved again during the measurement")]
+        if self.state == State.READING and self._reading_stamp is not None and stamp_ns > self._reading_stamp:
+            # Still on both sides of the reading: only now is it known that the robot stood still.
+            self._still_after_reading = True
+            return self._tie(now_ns)
+        return []
+
+    def measure_reply(self, now_ns: int, request: int, reading_stamp_ns: int | None, reason: str) -> list[Action]:
+        """The tracker's answer to `request`: the stamp of its reading, or None and why there is none."""
+        self._advance_clock(now_ns)
+        if request != self._request or self.state != State.MEASURING:
+            return []
+        if reading_stamp_ns is None:
+            return self._retry(now_ns, reason)
+        self._reading_stamp = reading_stamp_ns
+        detail = f"{self._where()}: reading at {reading_stamp_ns} ns"
+        return [*self._set(State.READING, detail, log=False), *self._tie(now_ns)]
+
+    def reading(self, now_ns: int, stamp_ns: int) -> list[Action]:
+        """A reading on the tracker's topic (it may come before the measure reply)."""
+        self._advance_clock(now_ns)
+        self._readings[stamp_ns] = None
+        while len(self._readings) > _RECENT_READINGS:
+            self._readings.popitem(last=False)
+        return self._tie(now_ns)
+
+    # --- transitions ----------------------------------------------------------------------
+    def _advance_clock(self, now_ns: int) -> None:
+        if self._clock_ns is not None and self.state in _RUNNING:
+            self._active_ns += max(0, now_ns - self._clock_ns)
+        self._clock_ns = now_ns
+
+    def _publish_status(self, now_ns: int) -> PublishStatus:
+        self._status_ns = now_ns
+        return self.status()
+
+    def _set(self, state: State, detail: str, level: Level = Level.OK, log: bool = True) -> list[Action]:
+        """A change of state (or of what it is waiting for): one status, and the line in the log."""
+        self.state, self.detail, self.level = state, detail, level
+        out: list[Action] = [Log(level, detail)] if log else []
+        return [*out, self._publish_status(self._clock_ns or 0)]
+
+    def _resume(self, now_ns: int) -> list[Action]:
+        self._tracker_lost = False
+        self._request += 1
+        return self._set(State.WAITING, f"resumed: {self._where()} next", log=True)
+
+    def _command_or_finish(self, now_ns: int) -> list[Action]:
+        if self.stop >= len(self.plan):
+            return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured")
+        self._command_ns = now_ns
+        self._active_at_command_ns = self._active_ns
+        self._tries = 0
+        self.detector.reset(self.plan.q[self.stop], now_ns)
+        return [*self._send_command(now_ns), *self._set(State.MOVING, self._where(), log=False)]
+
+    def _send_command(self, now_ns: int) -> list[Action]:
+        self._sent_ns = now_ns
+        return [CommandPose(tuple(float(v) for v in self.plan.q[self.stop]))]
+
+    def _measure(self, now_ns: int) -> list[Action]:
+        self._tries += 1
+        self._request += 1
+        self._request_ns = now_ns
+        self._reading_stamp = None
+        self._still_after_reading = False
+        detail = f"{self._where()}: try {self._tries}"
+        return [RequestMeasurement(self._request), *self._set(State.MEASURING, detail, log=False)]
+
+    def _retry(self, now_ns: int, why: str) -> list[Action]:
+        self.lost_readings += 1
+        self._request += 1
+        if self._tries > self.timing.max_retries:
+            # Paused until the tracker answers again: it is asked every tracker_probe_ns.
+            self._tracker_lost = True
+            self._probe_ns = now_ns
+            detail = f"stop {self.stop + 1}: {why} ({self._tries} tries): paused until the tracker answers again"
+            return self._set(State.PAUSED, detail, Level.WARN)
+        out: list[Action] = [Log(Level.WARN, f"stop {self.stop + 1}: {why}; measuring again")]
+        if self.detector.stopped:
+            return out + self._measure(now_ns)
+        return out + self._set(State.MOVING, f"{self._where()}: {why}; waiting for the robot to be still", log=False)
+
+    def _tie(self, now_ns: int) -> list[Action]:
+        """The pose of the stop, stamped as its reading, once the reading is in and the robot was still after it."""
+        stamp = self._reading_stamp
+        if self.state != State.READING or stamp not in self._readings or not self._still_after_reading:
+            return []
+        tied = TiedStop(
+            self.stop + 1, int(self.plan.sweep[self.stop]), stamp, tuple(map(float, self.plan.q[self.stop]))
+        )
+        # Saved before it is published: a restart then re-sends it rather than measures the stop again.
+        if self._save_progress is not None:
+            try:
+                self._save_progress([*self.done, tied])
+            except ProgressFileError as error:
+                return self._set(State.PAUSED, f"stop {self.stop + 1}: not tied: {error}", Level.ERROR)
+        where = self._where()
+        self.done.append(tied)
+        self._measured_here += 1
+        self._active_at_last_tie_ns = self._active_ns
+        out: list[Action] = [TiePose(tied, self._velocity)]
+        eta = self.eta_s()
+        out.append(Log(Level.OK, f"{where} measured" + (f", ETA {eta:.0f} s" if eta is not None else "")))
+        if self._tracker_lost:
+            self._tracker_lost = False
+            out.append(Log(Level.OK, "the tracker answers again: resumed"))
+        return out + self._command_or_finish(now_ns)

@@ -1,0 +1,316 @@
+"""The campaign's state machine without ROS: a fake robot and tracker around it, on a fake clock."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.errors import ProgressFileError
+from scara_cpa_ros.sequencing import (
+    Answer,
+    CommandPose,
+    Level,
+    Log,
+    ProgressFile,
+    PublishStatus,
+    RequestMeasurement,
+    Sequencer,
+    StandstillDetector,
+    State,
+    TiePose,
+    Timing,
+    sweep_plan,
+)
+
+STEP_NS = 10_000_000
+PLAN = sweep_plan(("revolute", "revolute"), np.array([0.0, -0.5]), {1: np.deg2rad([0.0, 10.0, 20.0, 30.0])})
+TIMING = Timing(settle_timeout_ns=2_000_000_000, measure_timeout_ns=500_000_000, max_retries=2)
+
+
+def _sequencer(done=(), save=None, timing=TIMING) -> Sequencer:
+    detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
+    return Sequencer(PLAN, detector, timing, done, save)
+
+
+class FakeCell:
+    """The robot and the tracker around a Sequencer, stepping a fake clock 10 ms at a time.
+
+    The robot is at its goal as soon as it is commanded (still unless `shaking`); the tracker
+    answers each request at the next step with a reading, or a beam break, or not at all.
+    """
+
+    def __init__(self, sequencer: Sequencer, started: bool = True) -> None:
+        self.core = sequencer
+        self.now = 0
+        self.goal: tuple[float, ...] | None = None
+        self.requests: list[int] = []
+        self.beam_breaks = 0
+        self.tracker_silent = False
+        self.tracker_ready = True
+        self.shaking = False
+        self.robot_ready = True
+        self.robot_follows = True
+        self.actions = []
+        self.take(sequencer.startup(0))
+        if started:
+            self.take(sequencer.start(0))
+
+    def take(self, actions: list) -> list:
+        for action in actions:
+            if isinstance(action, CommandPose) and self.robot_follows:
+                self.goal = action.q
+            elif isinstance(action, RequestMeasurement):
+                self.requests.append(action.request)
+        self.actions += actions
+        return actions
+
+    def step(self) -> None:
+        self.now += STEP_NS
+        core, now = self.core, self.now
+        if self.goal is not None:
+            speed = np.full(2, 0.05 if self.shaking else 0.0)
+            self.take(core.joint_state(now, now, self.goal, speed))
+        requests, self.requests = self.requests, []
+        for request in requests:
+            if self.tracker_silent:
+                continue
+            if self.beam_breaks:
+                self.beam_breaks -= 1
+                self.take(core.measure_reply(now, request, None, "beam break: no reading, measure again"))
+            else:
+                self.take(core.reading(now, now))
+                self.take(core.measure_reply(now, request, now, ""))
+        self.take(core.tick(now, self.robot_ready, self.tracker_ready))
+
+    def run_until(self, condition: Callable[[], bool], seconds: float = 30.0) -> bool:
+        for _ in range(int(seconds * 1e9 / STEP_NS)):
+            if condition():
+                return True
+            self.step()
+        return condition()
+
+    def of(self, kind: type) -> list:
+        return [a for a in self.actions if isinstance(a, kind)]
+
+    def logged(self, text: str) -> bool:
+        return any(text in log.text for log in self.of(Log))
+
+
+def _done(cell: FakeCell) -> bool:
+    return cell.core.state == State.DONE
+
+
+def test_a_campaign_goes_through_every_state_and_ties_every_stop_once():
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: _done(cell))
+    ties = cell.of(TiePose)
+    assert [t.tied.stop for t in ties] == [1, 2, 3, 4]
+    np.testing.assert_allclose([t.tied.q for t in ties], PLAN.q)
+    assert len({t.tied.stamp_ns for t in ties}) == 4
+    states = [s.values["state"] for s in cell.of(PublishStatus)]
+    changes = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
+    assert changes == ["waiting"] + ["moving", "measuring", "reading"] * 4 + ["done"]
+    assert cell.logged("campaign complete: 4 stops measured")
+    assert cell.core.status().values == {
+        "state": "done",
+        "stop": "4",
+        "stops": "4",
+        "lost_readings": "0",
+        "eta_s": "0.0",
+    }
+
+
+def test_every_status_message_names_its_state():
+    cell = FakeCell(_sequencer())
+    cell.beam_breaks = 1
+    cell.run_until(lambda: cell.core.stop == 2)
+    cell.take(cell.core.pause(cell.now))
+    cell.run_until(lambda: False, 1.0)
+    cell.take(cell.core.resume(cell.now))
+    cell.run_until(lambda: _done(cell))
+    statuses = cell.of(PublishStatus)
+    assert {s.values["state"] for s in statuses} == {"waiting", "moving", "measuring", "reading", "paused", "done"}
+    for status in statuses:
+        assert status.message.startswith(status.values["state"] + ": "), status
+
+
+def test_nothing_is_commanded_before_the_start_and_the_robot():
+    cell = FakeCell(_sequencer(), started=False)
+    cell.run_until(lambda: False, 1.0)
+    assert cell.of(CommandPose) == [] and cell.core.state == State.WAITING
+    cell.robot_ready = False
+    assert cell.take(cell.core.start(cell.now)) == [Answer(True, "started")]
+    cell.run_until(lambda: False, 1.0)
+    assert cell.of(CommandPose) == []
+    cell.robot_ready, cell.robot_follows = True, False
+    assert cell.run_until(lambda: bool(cell.of(CommandPose)), 1.0)
+    # A command that is not followed is sent again (one sent during discovery may be lost).
+    cell.run_until(lambda: False, 1.2)
+    assert cell.of(CommandPose) == [CommandPose((0.0, -0.5))] * 3 and cell.core.state == State.MOVING
+
+
+def test_a_beam_break_is_measured_again_and_costs_no_point():
+    cell = FakeCell(_sequencer())
+    cell.beam_breaks = 2
+    assert cell.run_until(lambda: _done(cell))
+    assert cell.core.lost_readings == 2 and len(cell.of(TiePose)) == 4
+    assert cell.logged("stop 1: beam break: no reading, measure again; measuring again")
+
+
+def test_a_robot_that_moves_during_the_measurement_is_measured_again():
+    cell = FakeCell(_sequencer())
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.MEASURING)
+    stale = cell.of(RequestMeasurement)[-1].request
+    cell.shaking = True
+    cell.step()
+    assert cell.core.state == State.MOVING and cell.logged("the robot moved during the measurement")
+    # The answer to the request made before the robot moved is not taken.
+    assert cell.core.measure_reply(cell.now, stale, cell.now, "") == []
+    cell.shaking, cell.tracker_silent = False, False
+    assert cell.run_until(lambda: _done(cell))
+    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+
+
+def test_a_stop_that_does_not_settle_pauses_with_an_error_and_resumes_at_the_same_stop():
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: cell.core.stop == 1)
+    cell.shaking = True
+    assert cell.run_until(lambda: cell.core.state == State.PAUSED, 3.0)
+    status = cell.core.status()
+    assert status.level == Level.ERROR
+    assert (
+        status.message == "paused: stop 2: the robot did not settle within 2 s; nothing measured; resume to try again"
+    )
+    cell.shaking = False
+    commands = len(cell.of(CommandPose))
+    cell.take(cell.core.resume(cell.now))
+    assert cell.run_until(lambda: _done(cell))
+    assert len(cell.of(CommandPose)) > commands
+    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+
+
+def test_a_silent_tracker_pauses_the_campaign_until_it_answers_again():
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: cell.core.stop == 1)
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.PAUSED, 5.0)
+    cell.tracker_ready = False  # and then gone from the graph
+    status = cell.core.status()
+    assert status.level == Level.WARN and "paused until the tracker answers again" in status.message
+    assert "the tracker did not answer within 0.5 s (3 tries)" in status.message
+    cell.run_until(lambda: False, 5.0)
+    assert cell.core.state == State.PAUSED  # not asked while it is not there
+    cell.tracker_silent, cell.tracker_ready = False, True
+    assert cell.run_until(lambda: cell.core.stop == 2, 5.0)
+    assert cell.logged("stop 2: asking the tracker again") and cell.logged("the tracker answers again: resumed")
+    assert cell.run_until(lambda: _done(cell))
+    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+
+
+def test_pause_and_resume_measure_the_same_stop_and_ignore_the_old_request():
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: cell.core.stop == 1)
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.MEASURING)
+    request = cell.of(RequestMeasurement)[-1].request
+    assert cell.take(cell.core.pause(cell.now))[0] == Answer(True, "paused")
+    assert cell.core.measure_reply(cell.now, request, cell.now, "") == []
+    cell.tracker_silent = False
+    cell.run_until(lambda: False, 2.0)
+    assert cell.core.state == State.PAUSED and cell.core.stop == 1
+    assert cell.core.status().message == "paused: stop 2 of 4 (sweep 1): paused by request"
+    cell.take(cell.core.resume(cell.now))
+    assert cell.run_until(lambda: _done(cell))
+    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+
+
+def test_abort_ends_the_campaign_for_good():
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: cell.core.stop == 2)
+    assert cell.take(cell.core.abort(cell.now))[0] == Answer(True, "aborted")
+    assert cell.core.status().level == Level.ERROR
+    assert cell.core.status().message == "aborted: aborted by request at stop 3 of 4"
+    ties = len(cell.of(TiePose))
+    cell.run_until(lambda: False, 3.0)
+    assert len(cell.of(TiePose)) == ties and cell.core.state == State.ABORTED
+    assert cell.core.start(cell.now) == [Answer(False, "the campaign is aborted: start a new sequencer")]
+    assert cell.core.abort(cell.now) == [Answer(False, "the campaign is aborted: nothing to abort")]
+
+
+def test_a_restart_resumes_from_the_progress_file(tmp_path):
+    progress = ProgressFile(tmp_path / "progress.yaml", "the plan's text")
+    assert progress.load() is None
+
+    def save(done):
+        progress.save("campaign-1", done)
+
+    first = FakeCell(_sequencer(save=save))
+    assert first.run_until(lambda: first.core.stop == 2)
+    saved = progress.load()
+    assert saved.campaign_id == "campaign-1" and [s.stop for s in saved.done] == [1, 2]
+    assert saved.done == tuple(t.tied for t in first.of(TiePose))
+    second = FakeCell(_sequencer(done=saved.done, save=save))
+    # The last tie again (it may not have left before the restart), then the next stop.
+    assert second.of(TiePose)[0].tied == saved.done[-1]
+    assert second.logged("resuming at stop 3 of 4")
+    assert second.run_until(lambda: _done(second))
+    assert [t.tied.stop for t in second.of(TiePose)] == [2, 3, 4]
+    assert [s.stop for s in progress.load().done] == [1, 2, 3, 4]
+    with pytest.raises(ProgressFileError, match="is the progress of another plan: remove it to start over"):
+        ProgressFile(tmp_path / "progress.yaml", "another plan").load()
+    (tmp_path / "progress.yaml").write_text("done: [1, 2]\n")
+    with pytest.raises(ProgressFileError, match="not a sequencer progress file: remove it to start over"):
+        progress.load()
+
+
+def test_a_progress_file_that_cannot_be_written_pauses_before_the_tie():
+    def refuse(_done):
+        raise ProgressFileError("progress.yaml: cannot save the progress (No space left on device): free space")
+
+    cell = FakeCell(_sequencer(save=refuse))
+    assert cell.run_until(lambda: cell.core.state == State.PAUSED)
+    assert cell.of(TiePose) == [] and cell.core.status().level == Level.ERROR
+    assert "not tied: progress.yaml: cannot save the progress" in cell.core.status().message
+
+
+def test_the_eta_is_the_remaining_stops_time_and_does_not_grow_while_paused():
+    cell = FakeCell(_sequencer())
+    assert cell.core.eta_s() is None
+    assert cell.run_until(lambda: cell.core.stop == 1)
+    per_stop_s = cell.now / 1e9
+    assert cell.core.eta_s() == pytest.approx(3 * per_stop_s, abs=0.05)
+    eta = cell.core.eta_s()
+    cell.run_until(lambda: False, 0.05)
+    assert cell.core.eta_s() == pytest.approx(eta - 0.05, abs=1e-9)  # counting down while it works
+    cell.take(cell.core.pause(cell.now))
+    paused_eta = cell.core.eta_s()
+    etas = []
+    for _ in range(100):
+        cell.step()
+        etas.append(cell.core.eta_s())
+    assert etas == [paused_eta] * 100
+    cell.take(cell.core.resume(cell.now))
+    assert cell.run_until(lambda: cell.core.stop == 2)
+    # The time spent paused is not a stop's time: the pace is that of the stops themselves.
+    assert cell.core.eta_s() == pytest.approx(2 * per_stop_s, rel=0.3)
+    assert cell.run_until(lambda: _done(cell))
+    assert cell.core.eta_s() == 0.0
+
+
+def test_a_reading_is_tied_only_once_the_robot_was_still_after_it():
+    cell = FakeCell(_sequencer())
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.MEASURING)
+    request = cell.of(RequestMeasurement)[-1].request
+    stamp = cell.now + 1
+    # The reply before the reading: READING until the reading comes, and a joint state after it.
+    cell.take(cell.core.measure_reply(cell.now, request, stamp, ""))
+    assert cell.core.state == State.READING and cell.of(TiePose) == []
+    cell.take(cell.core.reading(cell.now, stamp))
+    assert cell.of(TiePose) == []
+    cell.take(cell.core.joint_state(cell.now + 2, stamp + 1, cell.goal, (0.0, 0.0)))
+    assert [t.tied.stamp_ns for t in cell.of(TiePose)] == [stamp]
+    assert cell.core.state == State.MOVING
