@@ -76,7 +76,8 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
     def said(text):
         return any(text in m for m in messages)
 
-    assert said("paper_plan_campaign is from another campaign (its plan differs): not used")
+    assert said("paper_plan_campaign is from another campaign (its plan differs; campaign ")
+    assert said(", not test): not used")
     assert said("a second reading stamped 1000010000000 ns: the first is kept")
     assert said("reading at 999999999995 ns has non-finite coordinates: set aside")
     assert said("is in frame 'map', not 'laser_tracker': set aside")

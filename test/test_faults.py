@@ -113,7 +113,8 @@ def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
     points = [read_campaign(tmp_path / f"c{i}").points for i in range(2)]
     assert [len(p) for p in points] == [56, 56]
     campaigns = [read_campaign(tmp_path / f"c{i}") for i in range(2)]
-    assert campaigns[0].plan_text.splitlines()[0] != campaigns[1].plan_text.splitlines()[0]  # two campaign ids
+    ids = [c.campaign_id for c in campaigns]
+    assert None not in ids and ids[0] != ids[1]  # two campaigns, two identities
     readings = []
     for i in range(2):
         with Reader(tmp_path / f"c{i}") as reader:

@@ -43,12 +43,14 @@ class _JointFrame:
         return R_tracker_F, p_tracker_F
 
     def point(self, q: np.ndarray, p_tracker: np.ndarray) -> np.ndarray:
-        R, p = self._frame(q)
-        return np.einsum("nji,nj->ni", R, np.atleast_2d(p_tracker) - p)
+        """(N, 3) p_F: tracker-frame points in F_joint."""
+        R_tracker_F, p_tracker_F = self._frame(q)
+        return np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(p_tracker) - p_tracker_F)
 
     def vector(self, q: np.ndarray, v_tracker: np.ndarray) -> np.ndarray:
-        R, _ = self._frame(q)
-        return np.einsum("nji,nj->ni", R, np.atleast_2d(v_tracker))
+        """(N, 3) v_F: tracker-frame directions in F_joint."""
+        R_tracker_F, _ = self._frame(q)
+        return np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(v_tracker))
 
 
 def _pose(sweep: Sweep) -> np.ndarray:
@@ -56,29 +58,33 @@ def _pose(sweep: Sweep) -> np.ndarray:
     return np.median(sweep.points.q, axis=0)
 
 
-def _crossing(point: np.ndarray, direction: np.ndarray, joint: int, nxt: int) -> np.ndarray:
-    """Where a line crosses the plane z = 0 of F_joint."""
-    if abs(direction[2]) < 0.5:
+def _crossing(p_F_axis: np.ndarray, axis_F: np.ndarray, joint: int, next_joint: int) -> np.ndarray:
+    """Where the axis of next_joint (a point and direction in F_joint) crosses the plane z = 0 of F_joint."""
+    if abs(axis_F[2]) < 0.5:
         raise SweepError(
-            f"axis {nxt} is more than 60 deg from axis {joint}: this model is for nominally parallel SCARA axes"
+            f"axis {next_joint} is more than 60 deg from axis {joint}: this model is for nominally parallel SCARA axes"
         )
-    return point - point[2] / direction[2] * direction
+    return p_F_axis - p_F_axis[2] / axis_F[2] * axis_F
 
 
-def _directions(model: VectorModel, joint: int, dtheta: float, z_F: dict[int, np.ndarray]) -> VectorModel:
-    """I and J of the axes after revolute joint `joint`, from their directions in F_joint."""
-    R_frame = rotation_z(np.array([dtheta]))[0]  # F_joint -> R'_joint
+def _directions(model: VectorModel, joint: int, dtheta: float, axes_F: dict[int, np.ndarray]) -> VectorModel:
+    """I and J of the axes after revolute joint `joint`, from their directions in F_joint.
+
+    Each later axis's I, J are its coordinates in the frame before it, R'_joint for the first (F_joint
+    turned by dtheta), then the frame of each prismatic joint in between (which does not turn).
+    """
+    R_F_parent = rotation_z(np.array([dtheta]))[0]
     updates: dict[str, float] = {}
-    for later, z in sorted(z_F.items()):
-        local = R_frame.T @ z
-        if local[2] <= 0:
+    for later, axis_F in sorted(axes_F.items()):
+        axis_parent = R_F_parent.T @ axis_F
+        if axis_parent[2] <= 0:
             raise SweepError(
-                f"axis {later} points against the previous axis (K = {local[2]:.3f}): the positive direction of "
-                f"joint {later} is reversed in the data; flip the sign of its values"
+                f"axis {later} points against the previous axis (K = {axis_parent[2]:.3f}): the positive direction "
+                f"of joint {later} is reversed in the data; flip the sign of its values"
             )
-        local /= np.linalg.norm(local)
-        updates[f"I{later}"], updates[f"J{later}"] = float(local[0]), float(local[1])
-        R_frame = R_frame @ axis_frame(local[0], local[1])
+        axis_parent /= np.linalg.norm(axis_parent)
+        updates[f"I{later}"], updates[f"J{later}"] = float(axis_parent[0]), float(axis_parent[1])
+        R_F_parent = R_F_parent @ axis_frame(axis_parent[0], axis_parent[1])
     return model.with_parameters(**updates)
 
 
@@ -98,41 +104,41 @@ def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
         raise SweepError(
             "joint 1 is prismatic: CPA takes the base frame from joint 1's circle, so joint 1 must be revolute"
         )
-    z1, u = first.circle.normal, first.circle.u
-    R_tracker_base = Rotation.from_matrix(np.column_stack([u, np.cross(z1, u), z1]))
+    # The base frame: z1 along axis 1, x1 along the joint-1 circle's in-plane axis (turned later, by dtheta1).
+    z1_tracker, x1_tracker = first.circle.normal, first.circle.u
+    R_tracker_base = Rotation.from_matrix(np.column_stack([x1_tracker, np.cross(z1_tracker, x1_tracker), z1_tracker]))
     model = VectorModel.zero(types, RigidTransform.from_components(first.circle.centre, R_tracker_base))
     revolutes = [k for k, kind in enumerate(types, start=1) if kind == REVOLUTE]
     for index, joint in enumerate(revolutes):
-        nxt = revolutes[index + 1] if index + 1 < len(revolutes) else None
-        frame = _JointFrame(model, joint)
-        between = range(joint + 1, nxt if nxt is not None else n + 1)
-        z_F = {p: frame.vector(_pose(sweeps[p]), sweeps[p].axis_direction)[0] for p in between}
-        if nxt is not None:
-            pose = _pose(sweeps[nxt])
-            axis_point = frame.point(pose, sweeps[nxt].axis_point)[0]
-            z_F[nxt] = frame.vector(pose, sweeps[nxt].axis_direction)[0]
+        next_revolute = revolutes[index + 1] if index + 1 < len(revolutes) else None
+        F_joint = _JointFrame(model, joint)
+        between = range(joint + 1, next_revolute if next_revolute is not None else n + 1)
+        axes_F = {p: F_joint.vector(_pose(sweeps[p]), sweeps[p].axis_direction)[0] for p in between}
+        if next_revolute is not None:
+            pose = _pose(sweeps[next_revolute])
+            p_F_next_axis = F_joint.point(pose, sweeps[next_revolute].axis_point)[0]
+            axes_F[next_revolute] = F_joint.vector(pose, sweeps[next_revolute].axis_direction)[0]
             # The next axis as it is with the prismatic joints in between at zero.
-            axis_point -= sum((pose[p - 1] * z_F[p] for p in between), np.zeros(3))
-            crossing = _crossing(axis_point, z_F[nxt], joint, nxt)
+            p_F_next_axis -= sum((pose[p - 1] * axes_F[p] for p in between), np.zeros(3))
+            p_F_crossing = _crossing(p_F_next_axis, axes_F[next_revolute], joint, next_revolute)
         else:
             sweep = sweeps[joint]
             pose = _pose(sweep)
-            # Target in F_joint: the circle's radius (a), height of its centre (d, eq. 13), and the
-            # mean angle of the projected points about the axis (dtheta, the paper's angle at q = 0
+            # The target in F_joint: the circle's radius (a), the height of its centre (d, eq. 13), and
+            # the mean angle of the projected points about the axis (dtheta, the paper's angle at q = 0
             # averaged over the sweep).
-            height = frame.point(pose, sweep.circle.centre)[0, 2]
-            in_frame = frame.point(sweep.points.q, sweep.points.p_tracker)
-            angle = circular_mean(np.arctan2(in_frame[:, 1], in_frame[:, 0]))
+            height = F_joint.point(pose, sweep.circle.centre)[0, 2]
+            p_F_sweep = F_joint.point(sweep.points.q, sweep.points.p_tracker)
+            angle = circular_mean(np.arctan2(p_F_sweep[:, 1], p_F_sweep[:, 0]))
             radius = sweep.circle.radius
-            target = np.array([radius * np.cos(angle), radius * np.sin(angle), height])
-            target -= sum((pose[p - 1] * z_F[p] for p in between), np.zeros(3))
-            z_last = z_F[n] if types[-1] == PRISMATIC else np.array([0.0, 0.0, 1.0])
-            offset_z = target[2] / z_last[2]
-            crossing = target - offset_z * z_last
-            model = model.with_parameters(**{f"d{n}": float(offset_z)})
-        dtheta = float(np.arctan2(crossing[1], crossing[0]))
-        model = model.with_parameters(
-            **{f"a{joint}": float(np.hypot(crossing[0], crossing[1])), f"dtheta{joint}": dtheta}
-        )
-        model = _directions(model, joint, dtheta, z_F)
+            p_F_target = np.array([radius * np.cos(angle), radius * np.sin(angle), height])
+            p_F_target -= sum((pose[p - 1] * axes_F[p] for p in between), np.zeros(3))
+            last_axis_F = axes_F[n] if types[-1] == PRISMATIC else np.array([0.0, 0.0, 1.0])
+            offset = p_F_target[2] / last_axis_F[2]
+            p_F_crossing = p_F_target - offset * last_axis_F
+            model = model.with_parameters(**{f"d{n}": float(offset)})
+        dtheta = float(np.arctan2(p_F_crossing[1], p_F_crossing[0]))
+        a = float(np.hypot(p_F_crossing[0], p_F_crossing[1]))
+        model = model.with_parameters(**{f"a{joint}": a, f"dtheta{joint}": dtheta})
+        model = _directions(model, joint, dtheta, axes_F)
     return CpaResult(absorb_dtheta1(model), sweeps)

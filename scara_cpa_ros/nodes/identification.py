@@ -33,7 +33,7 @@ from scara_cpa_ros.identification.markers import feature_polyline, joint_axes
 from scara_cpa_ros.identification.sweeps import RevoluteSweep
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, TIED, WARN, diagnostic
-from scara_cpa_ros.sequencing import plan_from_document
+from scara_cpa_ros.sequencing import campaign_id_of, plan_from_document
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
     CALIBRATION_AXES,
@@ -185,7 +185,8 @@ class IdentificationNode(ScaraCpaNode):
             self._status(WARN, f"nothing recovered from {self.recover_from}: {error}")
             return
         if recorded.plan_text != plan_text:
-            self._status(WARN, f"{self.recover_from} is from another campaign (its plan differs): not used")
+            ids = f"campaign {recorded.campaign_id}, not {campaign_id_of(plan_text)}"
+            self._status(WARN, f"{self.recover_from} is from another campaign (its plan differs; {ids}): not used")
             return
         self.tied.merge(recorded.tied)
         self._status(OK, f"recovered {len(self.tied)} points from {self.recover_from}")
