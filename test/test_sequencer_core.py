@@ -91,6 +91,11 @@ class FakeCell:
             self.step()
         return condition()
 
+    def finish(self) -> None:
+        """Runs the campaign to its end: every stop is then tied exactly once, in plan order."""
+        assert self.run_until(lambda: self.core.state == State.DONE)
+        assert [t.tied.stop for t in self.of(TiePose)] == list(range(1, len(PLAN) + 1))
+
     def of(self, kind: type) -> list:
         return [a for a in self.actions if isinstance(a, kind)]
 
@@ -141,7 +146,8 @@ def test_nothing_is_commanded_before_the_start_and_the_robot():
     cell.run_until(lambda: False, 1.0)
     assert cell.of(CommandPose) == [] and cell.core.state == State.WAITING
     cell.robot_ready = False
-    assert cell.take(cell.core.start(cell.now)) == [Answer(True, "started")]
+    assert cell.take(cell.core.start(cell.now))[0] == Answer(True, "started")
+    assert cell.core.status().message == "waiting: for the robot and the tracker; stop 1 of 4 (sweep 1) next"
     cell.run_until(lambda: False, 1.0)
     assert cell.of(CommandPose) == []
     cell.robot_ready, cell.robot_follows = True, False
@@ -170,8 +176,7 @@ def test_a_robot_that_moves_during_the_measurement_is_measured_again():
     # The answer to the request made before the robot moved is not taken.
     assert cell.core.measure_reply(cell.now, stale, cell.now, "") == []
     cell.shaking, cell.tracker_silent = False, False
-    assert cell.run_until(lambda: _done(cell))
-    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+    cell.finish()
 
 
 def test_a_stop_that_does_not_settle_pauses_with_an_error_and_resumes_at_the_same_stop():
@@ -206,8 +211,7 @@ def test_a_silent_tracker_pauses_the_campaign_until_it_answers_again():
     cell.tracker_silent, cell.tracker_ready = False, True
     assert cell.run_until(lambda: cell.core.stop == 2, 5.0)
     assert cell.logged("stop 2: asking the tracker again") and cell.logged("the tracker answers again: resumed")
-    assert cell.run_until(lambda: _done(cell))
-    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+    cell.finish()
 
 
 def test_pause_and_resume_measure_the_same_stop_and_ignore_the_old_request():
@@ -223,8 +227,7 @@ def test_pause_and_resume_measure_the_same_stop_and_ignore_the_old_request():
     assert cell.core.state == State.PAUSED and cell.core.stop == 1
     assert cell.core.status().message == "paused: stop 2 of 4 (sweep 1): paused by request"
     cell.take(cell.core.resume(cell.now))
-    assert cell.run_until(lambda: _done(cell))
-    assert [t.tied.stop for t in cell.of(TiePose)] == [1, 2, 3, 4]
+    cell.finish()
 
 
 def test_abort_ends_the_campaign_for_good():

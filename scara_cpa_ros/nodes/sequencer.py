@@ -14,40 +14,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
+from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, TIED, WARN, diagnostic, to_stamp
-from scara_cpa_ros.sequencing import (
-    Action,
-    Answer,
-    CommandPose,
-    Level,
-    Log,
-    ProgressFile,
-    PublishStatus,
-    RequestMeasurement,
-    Sequencer,
-    StandstillDetector,
-    TiePose,
-    Timing,
-    read_plan,
-    with_campaign_id,
-)
+from scara_cpa_ros.sequencing import Action, Answer, CommandPose, Level, Log, PublishStatus, RequestMeasurement, TiePose
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
-from scara_cpa_ros.topics import (
-    JOINT_COMMAND,
-    JOINT_STATES,
-    PLAN,
-    SEQUENCER_ABORT,
-    SEQUENCER_PAUSE,
-    SEQUENCER_START,
-    SEQUENCER_STATUS,
-    TRACKER_MEASURE,
-    TRACKER_POINT,
-    measured_stamp_ns,
-    sweep_pose_topic,
-)
 
 DEFAULTS = {
     "plan_file": "",
@@ -76,38 +49,38 @@ class SequencerNode(ScaraCpaNode):
         super().__init__()
         p = self.declare_defaults(DEFAULTS)
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
-        plan, self.joint_names = read_plan(plan_path)
+        plan, self.joint_names = sequencing.read_plan(plan_path)
         plan_text = plan_path.read_text(encoding="utf-8")
-        progress = ProgressFile(Path(p["progress_file"]), plan_text) if p["progress_file"] else None
+        progress = sequencing.ProgressFile(Path(p["progress_file"]), plan_text) if p["progress_file"] else None
         saved = progress.load() if progress else None
         # The published plan carries the campaign's identity, so that no one mixes two campaigns' points.
         campaign_id = saved.campaign_id if saved else (p["campaign_id"] or uuid.uuid4().hex)
         revolute = np.array([t == REVOLUTE for t in plan.joint_types])
-        detector = StandstillDetector(
+        detector = sequencing.StandstillDetector(
             np.where(revolute, p["speed_threshold_rad_s"], p["speed_threshold_m_s"]),
             np.where(revolute, p["position_tolerance_rad"], p["position_tolerance_m"]),
             int(float(p["dwell_s"]) * NS_PER_S),
         )
-        timing = Timing(
+        timing = sequencing.Timing(
             settle_timeout_ns=int(float(p["settle_timeout_s"]) * NS_PER_S),
             measure_timeout_ns=int(float(p["measure_timeout_s"]) * NS_PER_S),
             max_retries=int(p["measure_retries"]),
         )
         save = partial(progress.save, campaign_id) if progress else None
-        self.core = Sequencer(plan, detector, timing, saved.done if saved else (), save)
+        self.core = sequencing.Sequencer(plan, detector, timing, saved.done if saved else (), save)
         self.pending: tuple[int, Future] | None = None
-        self.command_pub = self.create_publisher(JointState, JOINT_COMMAND, RELIABLE)
-        plan_pub = self.create_publisher(String, PLAN, LATCHED)
-        self.status_pub = self.create_publisher(DiagnosticArray, SEQUENCER_STATUS, LATCHED)
+        self.command_pub = self.create_publisher(JointState, topics.JOINT_COMMAND, RELIABLE)
+        plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
+        self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
-        self.pose_pubs = {k: self.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in sweeps}
-        self.create_subscription(JointState, JOINT_STATES, self._on_joint_state, RELIABLE)
-        self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE)
-        self.tracker = self.create_client(Trigger, TRACKER_MEASURE)
-        self.create_service(Trigger, SEQUENCER_START, self._on_start)
-        self.create_service(SetBool, SEQUENCER_PAUSE, self._on_pause)
-        self.create_service(Trigger, SEQUENCER_ABORT, self._on_abort)
-        plan_pub.publish(String(data=with_campaign_id(plan_text, campaign_id)))
+        self.pose_pubs = {k: self.create_publisher(JointState, topics.sweep_pose_topic(k), TIED) for k in sweeps}
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, RELIABLE)
+        self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
+        self.tracker = self.create_client(Trigger, topics.TRACKER_MEASURE)
+        self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
+        self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
+        self.create_service(Trigger, topics.SEQUENCER_ABORT, self._on_abort)
+        plan_pub.publish(String(data=sequencing.with_campaign_id(plan_text, campaign_id)))
         self.get_logger().info(f"plan {plan_path}: {len(plan)} stops")
         self._perform(self.core.startup(self._now()))
         if p["autostart"]:
@@ -148,7 +121,7 @@ class SequencerNode(ScaraCpaNode):
             request, future = self.pending
             self.pending = None
             result = future.result()
-            stamp = measured_stamp_ns(result.message) if result is not None and result.success else None
+            stamp = topics.measured_stamp_ns(result.message) if result is not None and result.success else None
             reason = result.message if result is not None else "the tracker gave no answer"
             self._perform(self.core.measure_reply(self._now(), request, stamp, reason))
         robot_ready = self.command_pub.get_subscription_count() > 0

@@ -64,7 +64,7 @@ class RequestMeasurement:
 class TiePose:
     tied: TiedStop
     velocity: tuple[float, ...]
-    """The joints' speed in the last joint state before the tie."""
+    """The joints' speed in the last joint state before the tie; empty for a tie sent again after a restart."""
 
 
 @dataclass(frozen=True)
@@ -123,7 +123,7 @@ class Sequencer:
         self._save_progress = save_progress
         self.state = State.WAITING
         self.level = Level.OK
-        self.detail = "waiting for the start"
+        self.detail = f"for the start; {self._where()} next"
         self.started = False
         self.lost_readings = 0
         self._tries = 0
@@ -182,9 +182,8 @@ class Sequencer:
         self._status_ns = now_ns
         out: list[Action] = []
         if self.done:
-            out.append(TiePose(self.done[-1], self._velocity))
+            out.append(TiePose(self.done[-1], ()))
             out.append(Log(Level.OK, f"resuming at stop {self.stop + 1} of {len(self.plan)}"))
-            self.detail = f"waiting for the start (stop {self.stop + 1} of {len(self.plan)} next)"
         return [*out, self.status()]
 
     def start(self, now_ns: int) -> list[Action]:
@@ -195,6 +194,8 @@ class Sequencer:
         out: list[Action] = [Answer(True, "started")]
         if self.state == State.PAUSED:
             out += self._resume(now_ns)
+        elif self.state == State.WAITING:
+            out += self._set(State.WAITING, f"for the robot and the tracker; {self._where()} next", log=False)
         return out
 
     def pause(self, now_ns: int) -> list[Action]:
@@ -311,7 +312,7 @@ class Sequencer:
     def _resume(self, now_ns: int) -> list[Action]:
         self._tracker_lost = False
         self._request += 1
-        return self._set(State.WAITING, f"resumed: {self._where()} next", log=True)
+        return self._set(State.WAITING, f"resumed: {self._where()} next")
 
     def _command_or_finish(self, now_ns: int) -> list[Action]:
         if self.stop >= len(self.plan):
