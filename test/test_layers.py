@@ -38,7 +38,7 @@ def _imports(path: Path, modules: dict[str, Path]) -> tuple[set[str], set[str]]:
         for name in names:
             if name.split(".")[0] != "scara_cpa_ros":
                 others.add(name.split(".")[0])
-            elif name in modules:
+            elif name in modules and name != "scara_cpa_ros":  # the root runs before any of its modules
                 ours.add(name)
     return ours, others
 

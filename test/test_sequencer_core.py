@@ -47,6 +47,7 @@ class FakeCell:
         self.goal: tuple[float, ...] | None = None
         self.requests: list[int] = []
         self.beam_breaks = 0
+        self.readings_lost = 0
         self.tracker_silent = False
         self.tracker_ready = True
         self.shaking = False
@@ -79,6 +80,9 @@ class FakeCell:
             if self.beam_breaks:
                 self.beam_breaks -= 1
                 self.take(core.measure_reply(now, request, None, "beam break: no reading, measure again"))
+            elif self.readings_lost:
+                self.readings_lost -= 1
+                self.take(core.measure_reply(now, request, now, ""))  # measured, but its reading never comes
             else:
                 self.take(core.reading(now, now))
                 self.take(core.measure_reply(now, request, now, ""))
@@ -165,6 +169,16 @@ def test_a_beam_break_is_measured_again_and_costs_no_point():
     assert cell.logged("stop 1: beam break: no reading, measure again; measuring again")
 
 
+def test_a_reading_that_never_arrives_is_measured_again():
+    cell = FakeCell(_sequencer())
+    cell.readings_lost = 1
+    assert cell.run_until(lambda: cell.core.state == State.READING)
+    assert cell.run_until(lambda: cell.core.state != State.READING, 1.0)
+    assert cell.core.state == State.MEASURING and cell.core.lost_readings == 1
+    assert cell.logged("stop 1: the tracker's reading did not arrive; measuring again")
+    cell.finish()
+
+
 def test_a_robot_that_moves_during_the_measurement_is_measured_again():
     cell = FakeCell(_sequencer())
     cell.tracker_silent = True
@@ -241,6 +255,8 @@ def test_abort_ends_the_campaign_for_good():
     assert len(cell.of(TiePose)) == ties and cell.core.state == State.ABORTED
     assert cell.core.start(cell.now) == [Answer(False, "the campaign is aborted: start a new sequencer")]
     assert cell.core.abort(cell.now) == [Answer(False, "the campaign is aborted: nothing to abort")]
+    assert cell.core.pause(cell.now) == [Answer(False, "the campaign is aborted: nothing to pause")]
+    assert cell.core.resume(cell.now) == [Answer(True, "aborted")] and cell.core.state == State.ABORTED
 
 
 def test_a_restart_resumes_from_the_progress_file(tmp_path):

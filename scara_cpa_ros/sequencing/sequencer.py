@@ -193,13 +193,13 @@ class Sequencer:
         self.started = True
         out: list[Action] = [Answer(True, "started")]
         if self.state == State.PAUSED:
-            out += self._resume(now_ns)
+            out += self._resume()
         elif self.state == State.WAITING:
             out += self._set(State.WAITING, f"for the robot and the tracker; {self._where()} next", log=False)
         return out
 
     def pause(self, now_ns: int) -> list[Action]:
-        """Pauses after the current move; the stop under way is commanded and measured again on resume."""
+        """Pauses now; the stop under way is commanded and measured again on resume."""
         self._advance_clock(now_ns)
         if self.state in (State.DONE, State.ABORTED):
             return [Answer(False, f"the campaign is {self.state.value}: nothing to pause")]
@@ -212,7 +212,7 @@ class Sequencer:
         self._advance_clock(now_ns)
         if self.state != State.PAUSED:
             return [Answer(True, self.state.value)]
-        out = self._resume(now_ns)
+        out = self._resume()
         return [Answer(True, self.state.value), *out]
 
     def abort(self, now_ns: int) -> list[Action]:
@@ -309,7 +309,7 @@ class Sequencer:
         out: list[Action] = [Log(level, detail)] if log else []
         return [*out, self._publish_status(self._clock_ns or 0)]
 
-    def _resume(self, now_ns: int) -> list[Action]:
+    def _resume(self) -> list[Action]:
         self._tracker_lost = False
         self._request += 1
         return self._set(State.WAITING, f"resumed: {self._where()} next")
