@@ -96,7 +96,8 @@ class TiedPoints:
 
     @property
     def paired_stamps(self) -> list[int]:
-        return sorted((set(self._readings) & set(self._poses)) - set(self._quarantined))
+        # From the poses' side: a streaming tracker holds far more readings than there are poses.
+        return sorted(s for s in self._poses if s in self._readings and s not in self._quarantined)
 
     @property
     def readings_without_pose(self) -> list[int]:
