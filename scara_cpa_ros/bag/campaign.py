@@ -44,6 +44,14 @@ class RecordedCampaign:
         return campaign_id_of(self.plan_text)
 
 
+_CAMPAIGN_TYPES = {
+    PLAN: "std_msgs/msg/String",
+    TRACKER_POINT: "geometry_msgs/msg/PointStamped",
+    "pose": "sensor_msgs/msg/JointState",
+}
+"""The message type of each campaign topic (every /calibration/sweep_<k>/pose is a "pose")."""
+
+
 def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     """The plan (from /sequencer/plan) and the readings paired with their poses.
 
@@ -64,6 +72,13 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
         raise BagError(f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose: nothing to identify")
     if not in_progress:
         messages = list(bag.messages({PLAN, TRACKER_POINT, *pose_topics}))
+    for message in messages:
+        expected = _CAMPAIGN_TYPES.get(message.topic) or _CAMPAIGN_TYPES["pose"]
+        if message.topic in (PLAN, TRACKER_POINT, *pose_topics) and message.type_name != expected:
+            raise BagError(
+                f"{path}: {message.topic} carries {message.type_name or 'an unknown type'}, a campaign records "
+                f"{expected} there: not a campaign bag of this package"
+            )
     plan_text = next(decode(m.data, m.type_name).data for m in messages if m.topic == PLAN)
     try:
         plan, names = plan_from_document(yaml.safe_load(plan_text or ""), path / PLAN.lstrip("/"))

@@ -1,17 +1,14 @@
-"""Reading a rosbag2 MCAP directory: its topics and messages, in log-time order."""
+"""Reading a rosbag2 MCAP directory: its topics and messages, in log-time order, every chunk's CRC checked."""
 
 from __future__ import annotations
 
 import heapq
-import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-
+from scara_cpa_ros.bag.mcap_records import FileRecords, read_records
 from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.errors import BagError
 
@@ -24,8 +21,19 @@ class BagMessage:
     data: bytes
 
 
+def file_messages(records: FileRecords) -> list[BagMessage]:
+    """A file's messages with their topic and type, in log-time order."""
+    messages = []
+    for message in records.messages:
+        topic_type = records.topic_type(message.channel_id)
+        if topic_type is not None:
+            messages.append(BagMessage(*topic_type, message.log_time, message.data))
+    return sorted(messages, key=lambda m: m.log_time_ns)
+
+
 class BagReader:
-    """A bag as rosbag2 lays it out: metadata.yaml and one MCAP file."""
+    """A bag as rosbag2 lays it out: metadata.yaml and its MCAP files, each read and checked whole
+    when the bag is opened (a damaged bag is refused before anything is done with it)."""
 
     def __init__(self, path: Path) -> None:
         if not path.is_dir():
@@ -36,6 +44,11 @@ class BagReader:
         missing = [f.name for f in self.files if not f.exists()]
         if missing:
             raise BagError(f"{path}: the bag's file {missing[0]} is missing")
+        self._messages = []
+        for file in self.files:
+            records = read_records(file)
+            records.check_intact(path)
+            self._messages.append(file_messages(records))
 
     @property
     def topics(self) -> dict[str, dict[str, Any]]:
@@ -51,17 +64,5 @@ class BagReader:
 
     def messages(self, topics: set[str] | None = None) -> Iterator[BagMessage]:
         """Every message (of the topics asked for), in log-time order across the bag's files."""
-        yield from heapq.merge(*(self._file_messages(f, topics) for f in self.files), key=lambda m: m.log_time_ns)
-
-    def _file_messages(self, path: Path, topics: set[str] | None) -> Iterator[BagMessage]:
-        try:
-            with path.open("rb") as stream:
-                reader = make_reader(stream)
-                for schema, channel, message in reader.iter_messages(topics=sorted(topics) if topics else None):
-                    name = schema.name if schema else ""
-                    yield BagMessage(channel.topic, name, message.log_time, message.data)
-        except (McapError, ValueError, EOFError, OSError, struct.error) as error:
-            raise BagError(
-                f"{path}: unreadable ({type(error).__name__}: {error}): if the recording was "
-                f"interrupted, run scara-cpa bag recover {self.path}"
-            ) from None
+        selected = [[m for m in file if topics is None or m.topic in topics] for file in self._messages]
+        yield from heapq.merge(*selected, key=lambda m: m.log_time_ns)

@@ -1,74 +1,32 @@
-"""Interrupted recordings: every complete record of an MCAP file, made a complete file again."""
+"""Interrupted or damaged recordings: every complete, intact record of an MCAP file, made a complete file again."""
 
 from __future__ import annotations
 
 import os
-import struct
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap.records import Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 
-from scara_cpa_ros.bag.mcap_file import CUSTOM_DATA_RECORD, McapFile
+from scara_cpa_ros.bag.mcap_file import McapFile
+from scara_cpa_ros.bag.mcap_records import FileRecords, read_records
 from scara_cpa_ros.bag.metadata import BagSummary, FileSummary, TopicRecord, write_metadata
-from scara_cpa_ros.bag.reader import BagMessage
+from scara_cpa_ros.bag.reader import BagMessage, file_messages
 from scara_cpa_ros.bag.types import type_hash
 from scara_cpa_ros.errors import BagError
 
 
-@dataclass
-class Salvage:
-    """What an MCAP file holds up to its first incomplete record."""
-
-    schemas: dict[int, Schema] = field(default_factory=dict)
-    channels: dict[int, Channel] = field(default_factory=dict)
-    messages: list[Message] = field(default_factory=list)
-    custom_data: dict[str, str] = field(default_factory=dict)
-
-    def topic_type(self, channel_id: int) -> tuple[str, str] | None:
-        channel = self.channels.get(channel_id)
-        schema = self.schemas.get(channel.schema_id) if channel else None
-        return (channel.topic, schema.name) if channel and schema else None
+def needs_recovery(records: FileRecords) -> bool:
+    """Whether a file must be rewritten: it does not end with its summary, or a chunk is corrupt."""
+    return not records.complete or bool(records.corrupt)
 
 
-def salvage(mcap_path: Path) -> Salvage:
-    found = Salvage()
-    with mcap_path.open("rb") as stream:
-        try:
-            for record in StreamReader(stream, emit_chunks=False).records:
-                if isinstance(record, Metadata) and record.name == CUSTOM_DATA_RECORD:
-                    found.custom_data = dict(record.metadata)
-                elif isinstance(record, Schema):
-                    found.schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    found.channels[record.id] = record
-                elif isinstance(record, Message):
-                    found.messages.append(record)
-        except (McapError, EOFError, ValueError, OSError, struct.error):
-            pass  # the file ends mid-record: everything before it is kept
-    return found
-
-
-def is_complete(mcap_path: Path) -> bool:
-    """Whether the file ends with its summary (the writer finished it)."""
-    try:
-        with mcap_path.open("rb") as stream:
-            return make_reader(stream).get_summary() is not None
-    except (McapError, EOFError, ValueError, OSError, struct.error):
-        return False
-
-
-def summarize(mcap_path: Path, summary: BagSummary) -> dict[str, str]:
+def summarize(records: FileRecords, summary: BagSummary) -> dict[str, str]:
     """Adds a file's topics and message counts to `summary`; returns the file's custom data."""
-    found = salvage(mcap_path)
     topics = {t.name: t for t in summary.topics}
-    for channel in found.channels.values():
-        schema = found.schemas.get(channel.schema_id)
+    for channel in records.channels.values():
+        schema = records.schemas.get(channel.schema_id)
         if schema is not None and channel.topic not in topics:
             offered = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]")) or []
             # A type this tool does not know keeps the hash its writer gave, or none.
@@ -79,37 +37,38 @@ def summarize(mcap_path: Path, summary: BagSummary) -> dict[str, str]:
                 pass
             topics[channel.topic] = TopicRecord(channel.topic, schema.name, known, offered)
             summary.topics.append(topics[channel.topic])
-    file = FileSummary(mcap_path.name)
-    summary.files.append(file)
-    for message in found.messages:
-        channel = found.channels.get(message.channel_id)
+    summary.files.append(FileSummary(records.path.name))
+    for message in records.messages:
+        channel = records.channels.get(message.channel_id)
         if channel is not None and channel.topic in topics:
             summary.count(message.log_time, topics[channel.topic])
-    return found.custom_data
+    return records.custom_data
 
 
-def complete_file(mcap_path: Path) -> None:
-    """Rewrites an interrupted file from its complete records; the original is kept as .interrupted."""
+def complete_file(records: FileRecords) -> FileRecords:
+    """Rewrites a file from its complete, intact records (the corrupt chunks left out); the original
+    is kept as .interrupted. Returns the records of the rewritten file."""
+    mcap_path = records.path
     kept = mcap_path.with_name(mcap_path.name + ".interrupted")
     if kept.exists():
         raise BagError(f"{mcap_path.parent}: already recovered ({kept.name} is there): the bag is complete")
-    found = salvage(mcap_path)
-    if not found.channels:
+    if not records.channels:
         raise BagError(f"{mcap_path}: no complete record in the file: nothing can be recovered")
     staging = mcap_path.with_name(f".{mcap_path.name}.recovering")
     staging.unlink(missing_ok=True)
-    with McapFile(staging, found.custom_data) as rewritten:
-        for channel in found.channels.values():
-            schema = found.schemas.get(channel.schema_id)
+    with McapFile(staging, records.custom_data) as rewritten:
+        for channel in records.channels.values():
+            schema = records.schemas.get(channel.schema_id)
             if schema is not None:
                 offered = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]")) or []
                 rewritten.add_topic(channel.topic, schema.name, offered)
-        for message in sorted(found.messages, key=lambda m: m.log_time):
-            topic_type = found.topic_type(message.channel_id)
+        for message in sorted(records.messages, key=lambda m: m.log_time):
+            topic_type = records.topic_type(message.channel_id)
             if topic_type is not None:
                 rewritten.write(topic_type[0], message.log_time, message.data, message.publish_time)
     os.replace(mcap_path, kept)
     os.replace(staging, mcap_path)
+    return read_records(mcap_path)
 
 
 def bag_files(path: Path) -> list[Path]:
@@ -128,32 +87,38 @@ class Recovery:
     messages: int
     last_log_time_ns: int | None
     recovered_files: list[Path]
+    dropped: int
+    """Messages of the corrupt chunks left out."""
+    corrupt_chunks: int
 
 
 def recover_bag(path: Path) -> Recovery:
-    """Completes every interrupted file of the bag and writes metadata.yaml (as ros2 bag reindex)."""
+    """Completes every interrupted file of the bag, leaving out the chunks whose CRC does not hold,
+    and writes metadata.yaml (as ros2 bag reindex)."""
     files = bag_files(path)
     if not files:
         raise BagError(f"{path}: no .mcap file to recover: give the bag directory the recorder wrote")
-    interrupted = [f for f in files if not is_complete(f)]
-    if not interrupted and (path / "metadata.yaml").exists():
+    records = [read_records(f) for f in files]
+    damaged = [r for r in records if needs_recovery(r)]
+    if not damaged and (path / "metadata.yaml").exists():
         raise BagError(f"{path}: the bag is complete: nothing to recover")
-    for file in interrupted:
-        complete_file(file)
+    dropped = sum(r.dropped for r in damaged)
+    corrupt_chunks = sum(len(r.corrupt) for r in damaged)
+    rewritten = {r.path: complete_file(r) for r in damaged}
     summary = BagSummary()
-    for file in files:
-        summary.custom_data |= summarize(file, summary)
+    for file_records in records:
+        summary.custom_data |= summarize(rewritten.get(file_records.path, file_records), summary)
     write_metadata(path, summary)
-    return Recovery(summary.message_count, summary.end_ns, [f.with_name(f.name + ".interrupted") for f in interrupted])
+    kept = [r.path.with_name(r.path.name + ".interrupted") for r in damaged]
+    return Recovery(summary.message_count, summary.end_ns, kept, dropped, corrupt_chunks)
 
 
 def recorded_messages(path: Path) -> Iterator[BagMessage]:
-    """Every complete record of every file, even of a bag still being recorded, in log-time order."""
+    """Every complete record of every file, even of a bag still being recorded, in log-time order;
+    a corrupt chunk is a BagError (a recording cut short is not)."""
     messages = []
     for file in bag_files(path):
-        found = salvage(file)
-        for message in found.messages:
-            topic_type = found.topic_type(message.channel_id)
-            if topic_type is not None:
-                messages.append(BagMessage(*topic_type, message.log_time, message.data))
+        records = read_records(file)
+        records.check_intact(path, in_progress=True)
+        messages += file_messages(records)
     yield from sorted(messages, key=lambda m: m.log_time_ns)

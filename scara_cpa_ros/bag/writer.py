@@ -7,8 +7,9 @@ from pathlib import Path
 from typing import Any
 
 from scara_cpa_ros.bag.mcap_file import McapFile
+from scara_cpa_ros.bag.mcap_records import read_records
 from scara_cpa_ros.bag.metadata import BagSummary, FileSummary, TopicRecord, write_metadata
-from scara_cpa_ros.bag.recover import bag_files, complete_file, is_complete, summarize
+from scara_cpa_ros.bag.recover import bag_files, complete_file, needs_recovery, summarize
 from scara_cpa_ros.bag.types import type_hash
 from scara_cpa_ros.errors import BagError
 
@@ -34,10 +35,14 @@ class BagWriter:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             raise BagError(f"{path}: cannot create the bag ({error.strerror}): choose a writable place") from None
+        self.dropped_on_resume = 0
+        """Messages of corrupt chunks left out of the earlier files when they were completed."""
         for file in earlier:
-            if not is_complete(file):
-                complete_file(file)
-            summarize(file, self.summary)
+            records = read_records(file)
+            if needs_recovery(records):
+                self.dropped_on_resume += records.dropped
+                records = complete_file(records)
+            summarize(records, self.summary)
         name = f"{path.name}.mcap" if not earlier else f"{path.name}_{len(earlier)}.mcap"
         self._file = McapFile(path / name, custom_data)
         self.summary.files.append(FileSummary(name))

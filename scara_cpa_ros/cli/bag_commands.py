@@ -47,7 +47,12 @@ def bag_recover(args: argparse.Namespace) -> None:
     recovery = recover_bag(args.bag)
     last = f", the last at {_clock(recovery.last_log_time_ns)}" if recovery.last_log_time_ns else ""
     kept = ", ".join(str(f) for f in recovery.recovered_files) or "none"
-    print(f"recovered {recovery.messages} messages{last}; interrupted files kept as: {kept}")
+    dropped = (
+        f"; {recovery.corrupt_chunks} corrupt chunks left out ({recovery.dropped} messages dropped)"
+        if recovery.corrupt_chunks
+        else "; no corrupt chunk, no message dropped"
+    )
+    print(f"recovered {recovery.messages} messages{last}{dropped}; the original files kept as: {kept}")
 
 
 def bag_from_csv(args: argparse.Namespace) -> None:

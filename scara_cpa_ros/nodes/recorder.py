@@ -58,6 +58,10 @@ class Recorder(ScaraCpaNode):
             self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"}, resume=bool(p["resume"]))
         except BagError as error:
             raise ScaraCpaError(str(error)) from None
+        if self.writer.dropped_on_resume:
+            self.get_logger().warning(
+                f"{self.path}: {self.writer.dropped_on_resume} messages of corrupt chunks left out of the earlier files"
+            )
         self.wanted = list(p["topics"])
         self.subscriptions_by_topic: dict[str, Any] = {}
         self.received = 0
