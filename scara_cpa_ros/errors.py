@@ -42,3 +42,7 @@ class BagError(ScaraCpaError):
 
 class ProgressFileError(ScaraCpaError):
     """A sequencer progress file is unreadable, of another plan, or cannot be written."""
+
+
+class OutputError(ScaraCpaError):
+    """An output path that must not be written: not a regular file, an input, existing without --force."""

@@ -1,17 +1,17 @@
-"""Writing a file whole: a temporary file beside it, flushed to disk, then renamed over it."""
+"""Writing files whole: each output checked first, written to a temporary file beside it, then renamed."""
 
 from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
+from scara_cpa_ros.errors import OutputError
 
-def write_atomically(path: Path, text: str) -> None:
-    """Replaces `path` with `text` all at once: a reader sees the old file or the new, never a part.
 
-    Raises OSError (the temporary file removed) when the directory refuses the write.
-    """
+def _staged(path: Path, text: str) -> Path:
+    """A temporary file beside `path` holding `text`, flushed to disk; OSError if the directory refuses it."""
     directory = path.parent if str(path.parent) else Path(".")
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
     try:
@@ -19,7 +19,50 @@ def write_atomically(path: Path, text: str) -> None:
             stream.write(text)
             stream.flush()
             os.fsync(stream.fileno())
-        os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+    return Path(temporary)
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Replaces `path` with `text` all at once: a reader sees the old file or the new, never a part.
+
+    Raises OSError (the temporary file removed) when the directory refuses the write.
+    """
+    os.replace(_staged(path, text), path)
+
+
+def check_output(path: Path, inputs: Sequence[Path] = (), force: bool = False) -> None:
+    """Refuses, with an OutputError, an output that exists and is not a regular file, is one of the
+    command's inputs, exists without force, or lies in a directory that does not exist."""
+    if path.exists():
+        if not path.is_file():
+            raise OutputError(f"{path} exists and is not a regular file (a directory, a device...): choose a file path")
+        if any(other.exists() and os.path.samefile(path, other) for other in inputs):
+            raise OutputError(f"{path} is an input of this command: write the output to another path")
+        if not force:
+            raise OutputError(f"{path} exists: choose another path or pass --force to replace it")
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise OutputError(f"{directory}: no such directory: create it or choose another path")
+
+
+def write_outputs(outputs: Sequence[tuple[Path, str]], inputs: Sequence[Path] = (), force: bool = False) -> None:
+    """Writes every output, or none: all are checked (check_output, and two outputs are never one
+    file), staged beside their paths, and only then renamed into place."""
+    paths = [path for path, _ in outputs]
+    if len({p.resolve() for p in paths}) < len(paths):
+        raise OutputError(f"{', '.join(map(str, paths))}: two outputs are the same file: give each its own path")
+    for path in paths:
+        check_output(path, inputs, force)
+    staged: list[tuple[Path, Path]] = []
+    try:
+        for path, text in outputs:
+            staged.append((_staged(path, text), path))
+    except OSError as error:
+        for temporary, _ in staged:
+            temporary.unlink(missing_ok=True)
+        raise OutputError(f"{path}: cannot be written ({error.strerror}): free space or choose another path") from None
+    for temporary, path in staged:
+        os.replace(temporary, path)

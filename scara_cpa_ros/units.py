@@ -14,6 +14,8 @@ ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
 LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
 """Length units a file may use, each as its size in m."""
 
+PARAMETER_UNITS = {"m": LENGTH_UNITS, "rad": ANGLE_UNITS, "1": {"1": 1.0}}
+"""SI unit of a model parameter -> the units a calibration file may give it in, each as its size in SI."""
 PARAMETER_DISPLAY = {"m": ("mm", 1e3), "rad": ("rad", 1.0), "1": ("-", 1.0)}
 """SI unit of a model parameter -> the unit a table shows it in, and the factor to it."""
 

@@ -70,7 +70,7 @@ def test_output_calibration_round_trips_and_is_not_overwritten(scara_cpa, tmp_pa
     assert model.parameters["a2"] == pytest.approx(document["parameters"]["a2"]["value"])
     before = output.read_bytes()
     run = scara_cpa("identify", PAPER, "--model", "cpa", "--output", output)
-    assert run.code == 2 and "exists: choose another --output or pass --force" in run.err
+    assert run.code == 2 and "exists: choose another path or pass --force to replace it" in run.err
     assert output.read_bytes() == before
     assert scara_cpa("identify", PAPER, "--model", "cpa", "--output", output, "--force").code == 0
     assert yaml.safe_load(output.read_text())["model"] == "cpa"
@@ -149,3 +149,25 @@ def test_demo_runs_the_main_job(scara_cpa):
     assert run.code == 0
     assert "a simulated campaign (seed 2)" in run.out
     assert "vector model against the true robot" in run.out
+
+
+def test_a_calibration_in_mm_and_degrees_is_converted_not_ignored(scara_cpa, tmp_path):
+    si = tmp_path / "si.yaml"
+    assert scara_cpa("identify", appendix_a_points(), "--output", si).code == 0
+    document = yaml.safe_load(si.read_text())
+    for entry in document["parameters"].values():
+        if entry["unit"] == "m":
+            entry.update(value=entry["value"] * 1e3, unit="mm")
+        elif entry["unit"] == "rad":
+            entry.update(value=float(np.rad2deg(entry["value"])), unit="deg")
+    human = tmp_path / "human.yaml"
+    human.write_text(yaml.safe_dump(document))
+    joints = tmp_path / "joints.csv"
+    joints.write_text("q1_deg,q2_deg\n10,-20\n45,60\n")
+    from_si, from_human = scara_cpa("predict", si, joints), scara_cpa("predict", human, joints)
+    assert from_si.code == from_human.code == 0
+    np.testing.assert_allclose(
+        np.loadtxt(from_human.out.splitlines()[1:], delimiter=","),
+        np.loadtxt(from_si.out.splitlines()[1:], delimiter=","),
+        atol=1e-6,
+    )

@@ -22,24 +22,33 @@ def test_four_axis_plan():
     assert plan.q[plan.sweep == 3, 2].max() == pytest.approx(0.15)
 
 
+HEAD = "format: scara_cpa_ros/plan\nformat_version: 1\n"
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [
         ("format: other\n", "not a plan file"),
-        ("format: scara_cpa_ros/plan\nunits: {angle: grad, length: mm}\n", "units must say angle: deg or rad"),
-        ("format: scara_cpa_ros/plan\nunits: {angle: deg, length: mm}\njoints: []\n", "joints must list"),
         (
-            "format: scara_cpa_ros/plan\nunits: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            HEAD + "units: {angle: grad, length: mm}\n",
+            "units must say angle: deg or rad",
+        ),
+        (
+            HEAD + "units: {angle: deg, length: mm}\njoints: []\n",
+            "joints must list",
+        ),
+        (
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
             "sweeps: [{joint: 2, home: [0]}]\n",
             "sweep 1 needs joint: a joint number from 1 to 1",
         ),
         (
-            "format: scara_cpa_ros/plan\nunits: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
             "sweeps: [{joint: 1, home: [0], from: 0, to: 10}]\n",
             "sweep 1 needs values, or from, to and step",
         ),
         (
-            "format: scara_cpa_ros/plan\nunits: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
             "sweeps: [{joint: 1, home: [0, 1], values: [1, 2]}]\n",
             "sweep 1 home needs 1 values",
         ),

@@ -10,8 +10,8 @@ from pathlib import Path
 from scara_cpa_ros.bag.campaign import read_campaign, write_campaign_bag
 from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.recover import recover_bag
-from scara_cpa_ros.data.points_csv import read_points_csv, write_points_csv
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
+from scara_cpa_ros.files import check_output, write_outputs
 
 
 def _clock(ns: int) -> str:
@@ -63,13 +63,12 @@ def bag_from_csv(args: argparse.Namespace) -> None:
 
 
 def export(args: argparse.Namespace) -> None:
-    if args.points.exists() and not args.force:
-        raise ScaraCpaError(f"{args.points} exists: choose another path or pass --force to replace it")
+    inputs = list(args.bag.iterdir()) if args.bag.is_dir() else []
+    check_output(args.points, inputs, args.force)  # before the bag is read, not after
     campaign = read_campaign(args.bag)
     for reason in campaign.rejected:
         sys.stderr.write(f"scara-cpa: warning: {reason}\n")
-    with args.points.open("w", encoding="utf-8") as stream:
-        write_points_csv(stream, campaign.points)
+    write_outputs([(args.points, points_csv_text(campaign.points))], inputs, args.force)
     print(f"exported {len(campaign.points)} tied points of {args.bag} to {args.points}")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -19,6 +20,7 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph import Graph, NodeProcess, default_domain_id, graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import model_from_document
+from scara_cpa_ros.identification.identify import METHODS
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
 from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, validation_plan
@@ -44,10 +46,25 @@ def _sim_parameters(truth: VectorModel, seed: int, time_scale: float, names: tup
     }
 
 
+def _check_options(args: argparse.Namespace) -> None:
+    """Every option refused before anything is started, each in one line."""
+    if args.model not in METHODS:
+        raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise ScaraCpaError(f"--domain-id {args.domain_id} is outside 0-232, the ROS domains of one machine")
+    if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 100):
+        raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
+    if not 0 <= args.beam_breaks < 1:
+        raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
+
+
 class _Session:
     """One isolated graph with the campaign's nodes, and a monitor node in this process."""
 
     def __init__(self, args: argparse.Namespace) -> None:
+        _check_options(args)
         self.plan_path = args.plan or config_file("paper_plan.yaml")
         self.plan, self.names = read_plan(Path(self.plan_path))
         code = joint_code(self.plan.joint_types)
@@ -199,8 +216,10 @@ def _sigterm_as_interrupt() -> None:
 
 
 def campaign(args: argparse.Namespace) -> None:
-    _sigterm_as_interrupt()
+    if not (math.isfinite(args.timeout) and args.timeout > 0):
+        raise ScaraCpaError(f"--timeout {args.timeout:g}: give a positive number of seconds")
     session = _Session(args)
+    _sigterm_as_interrupt()
     started = time.monotonic()
     print(f"campaign on ROS domain {session.domain} (localhost only), plan {session.plan_path}, "
           f"{len(session.plan)} stops, time scale {args.time_scale:g}, logs in {session.logs}")  # fmt: skip
@@ -219,8 +238,8 @@ def campaign(args: argparse.Namespace) -> None:
 
 
 def launch(args: argparse.Namespace) -> None:
-    _sigterm_as_interrupt()
     session = _Session(args)
+    _sigterm_as_interrupt()
     print(f"graph on ROS domain {session.domain} (localhost only); Ctrl-C stops every node")
     try:
         session.start()

@@ -14,14 +14,15 @@ from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli import bag_commands, graph_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
 from scara_cpa_ros.data.points_csv import (
+    points_csv_text,
     read_joints_csv,
     read_points_csv,
     read_positions_csv,
     write_joints_csv,
-    write_points_csv,
     write_positions_csv,
 )
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import calibration_document, read_calibration, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
@@ -55,7 +56,8 @@ def _identify(args: argparse.Namespace) -> None:
     result = identify(points, args.model)
     document = calibration_document(result, str(args.points))
     if args.output:
-        write_calibration(args.output, document, overwrite=args.force)
+        inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
+        write_calibration(args.output, document, overwrite=args.force, inputs=inputs)
     if args.json:
         print(json.dumps(document, indent=2))
     else:
@@ -96,22 +98,27 @@ def _compensate(args: argparse.Namespace) -> None:
 
 
 def _simulate(args: argparse.Namespace) -> None:
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     truth_of, plan_of = _ROBOTS[args.robot]
     rng = np.random.default_rng(args.seed)
     truth = defective(truth_of(), rng)
     plan = plan_of()
-    if args.output.exists() and not args.force:
-        raise ScaraCpaError(f"{args.output} exists: choose another path or pass --force to replace it")
+    if args.validation_count < 1:
+        raise ScaraCpaError(f"--validation-count {args.validation_count}: give a count of at least 1")
+    outputs = [args.output, *([args.validation] if args.validation else [])]
+    for path in outputs:
+        check_output(path, force=args.force)  # before the work, not after
     points = simulate_campaign(truth, plan, rng)
     validation = simulate_campaign(truth, validation_plan(plan, args.validation_count, rng), rng)
-    for path, data in ((args.output, points), (args.validation, validation)):
-        if path is not None:
-            with path.open("w", encoding="utf-8") as stream:
-                write_points_csv(stream, data)
+    texts = [points_csv_text(points), *([points_csv_text(validation)] if args.validation else [])]
+    write_outputs(list(zip(outputs, texts, strict=True)), force=args.force)
     print(f"simulated {len(points)} points of a {args.robot} robot (seed {args.seed}) into {args.output}")
 
 
 def _demo(args: argparse.Namespace) -> None:
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     paper = appendix_a_points()
     print("== the paper's Appendix A points: Table 2 by CPA, then the vector model")
     for method in ("cpa", "vector"):

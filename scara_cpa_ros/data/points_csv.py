@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from pathlib import Path
@@ -16,6 +17,10 @@ from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 # Revolute joints are read in deg or rad, prismatic joints and coordinates in mm or m.
+_MAX_LENGTH_M = 1000.0
+"""Beyond any tracker's range or SCARA's stroke: a unit slip or a corrupt value."""
+_MAX_ANGLE_RAD = 100.0
+"""Sixteen turns: no SCARA joint turns that far."""
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 
 
@@ -30,6 +35,9 @@ def _open_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     if not rows:
         raise PointsFileError(f"{path}: the file is empty: it needs a header line and one line per point")
     header = [cell.strip() for cell in rows[0][1]]
+    repeated = sorted({name for name in header if name and header.count(name) > 1})
+    if repeated:
+        raise PointsFileError(f"{path}: column {repeated[0]} appears {header.count(repeated[0])} times: keep one")
     return header, rows[1:]
 
 
@@ -89,10 +97,21 @@ def _number(path: Path, line: int, row: list[str], index: int, column: str) -> f
     return value
 
 
-def _table(path: Path, header: list[str], rows: list[tuple[int, list[str]]], indices: list[int]) -> np.ndarray:
-    return np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in rows]).reshape(
-        len(rows), len(indices)
-    )
+def _table(
+    path: Path, header: list[str], rows: list[tuple[int, list[str]]], indices: list[int], scales: list[float]
+) -> np.ndarray:
+    """The columns' values in SI; a value beyond what a tracker or a SCARA gives names its line."""
+    values = np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in rows])
+    table = values.reshape(len(rows), len(indices)) * np.asarray(scales)
+    for column, (index, scale) in enumerate(zip(indices, scales, strict=True)):
+        limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
+        beyond = np.flatnonzero(np.abs(table[:, column]) > limit)
+        if beyond.size:
+            raise PointsFileError(
+                f"{path}, line {rows[beyond[0]][0]}, column {header[index]}: {table[beyond[0], column] / scale:g} "
+                f"is beyond what a laser tracker or a SCARA gives ({limit / scale:g}): check the column's unit"
+            )
+    return table
 
 
 def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -101,7 +120,7 @@ def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
     indices, scales, types = _joint_columns(path, header)
     if not rows:
         raise PointsFileError(f"{path}: the file has a header but no lines of joint values")
-    return _table(path, header, rows, indices) * scales, types
+    return _table(path, header, rows, indices, scales), types
 
 
 def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
@@ -118,15 +137,15 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
         raise PointsFileError(f"{path}: the file has a header but no points")
     sweep_values = np.zeros(len(rows))
     if with_sweeps:
-        sweep_values = _table(path, header, rows, [header.index("sweep")])[:, 0]
+        sweep_values = _table(path, header, rows, [header.index("sweep")], [1.0])[:, 0]
     fractional = sweep_values != np.round(sweep_values)
     if fractional.any():
         line = rows[int(np.argmax(fractional))][0]
         raise PointsFileError(f"{path}, line {line}, column sweep: the sweep is a joint number, a whole number")
     return PointSet.from_arrays(
         sweep_values.astype(int),
-        _table(path, header, rows, joint_indices) * joint_scales,
-        _table(path, header, rows, xyz_indices) * xyz_scales,
+        _table(path, header, rows, joint_indices, joint_scales),
+        _table(path, header, rows, xyz_indices, xyz_scales),
         types,
         rows=np.array([line for line, _ in rows]),
     )
@@ -143,8 +162,8 @@ def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.nda
         joint_indices, joint_scales, types = _joint_columns(path, header)
         if types != joint_types[: len(types)]:
             raise PointsFileError(f"{path}: the joint columns' units do not fit the calibration's joint types")
-        q[:, : len(types)] = _table(path, header, rows, joint_indices) * joint_scales
-    return _table(path, header, rows, xyz_indices) * xyz_scales, q
+        q[:, : len(types)] = _table(path, header, rows, joint_indices, joint_scales)
+    return _table(path, header, rows, xyz_indices, xyz_scales), q
 
 
 def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.ndarray]:
@@ -169,6 +188,13 @@ def write_points_csv(stream: TextIO, points: PointSet) -> None:
     writer.writerow(["sweep", *joint_columns, "x_mm", "y_mm", "z_mm"])
     for sweep, q, p in zip(points.sweep, q_human, points.p_tracker * 1e3, strict=True):
         writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p)])
+
+
+def points_csv_text(points: PointSet) -> str:
+    """The points CSV as text (write_points_csv into a string), for files.write_outputs."""
+    stream = io.StringIO()
+    write_points_csv(stream, points)
+    return stream.getvalue()
 
 
 def write_positions_csv(stream: TextIO, p_tracker: np.ndarray) -> None:

@@ -17,32 +17,41 @@ from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 FORMAT = "scara_cpa_ros/plan"
+FORMAT_VERSION = 1
+MAX_STOPS = 100_000
+"""More stops than a campaign can measure (a day at a stop a second): refused before anything is expanded."""
 _CAMPAIGN_ID = "# campaign_id: "
 
 
-def _numbers(value: Any, what: str, path: Path) -> list[float]:
-    values = value if isinstance(value, list) else [value]
-    try:
-        numbers = [float(v) for v in values]
-    except (TypeError, ValueError):
-        raise PlanFileError(f"{path}: {what} must be numbers, got {value!r}") from None
-    if not all(math.isfinite(v) for v in numbers):
-        raise PlanFileError(f"{path}: {what} must be finite numbers, got {value!r}")
-    return numbers
+def _numbers(value: Any, what: str, path: Path, one: bool = False) -> list[float]:
+    """The number, or list of numbers, of a field; `one` refuses a list."""
+    values = value if isinstance(value, list) and not one else [value]
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        raise PlanFileError(f"{path}: {what} must be {'a number' if one else 'numbers'}, got {value!r}")
+    if not all(math.isfinite(v) for v in values):
+        raise PlanFileError(f"{path}: {what} must be finite, got {value!r}")
+    return [float(v) for v in values]
+
+
+def _entries(document: dict[str, Any], key: str, path: Path) -> list[Any]:
+    entries = document.get(key) or []
+    if not isinstance(entries, list):
+        raise PlanFileError(f"{path}: {key} must be a list, got {type(entries).__name__}")
+    return entries
 
 
 def _sweep_values(sweep: dict[str, Any], where: str, path: Path) -> list[float]:
     if "values" in sweep:
         return _numbers(sweep["values"], f"{where} values", path)
-    try:
-        start, stop, step = (float(sweep[key]) for key in ("from", "to", "step"))
-    except KeyError as missing:
-        raise PlanFileError(f"{path}: {where} needs values, or from, to and step (missing {missing})") from None
-    except (TypeError, ValueError):
-        raise PlanFileError(f"{path}: {where} from, to and step must be numbers") from None
+    missing = [key for key in ("from", "to", "step") if key not in sweep]
+    if missing:
+        raise PlanFileError(f"{path}: {where} needs values, or from, to and step (missing {missing[0]!r})")
+    start, stop, step = (_numbers(sweep[key], f"{where} {key}", path, one=True)[0] for key in ("from", "to", "step"))
     if step <= 0 or stop < start:
         raise PlanFileError(f"{path}: {where} needs from <= to and a positive step")
     count = math.floor((stop - start) / step + 1e-9) + 1
+    if count > MAX_STOPS:
+        raise PlanFileError(f"{path}: {where} has {count} stops, more than {MAX_STOPS}: widen the step")
     skip = _numbers(sweep.get("skip", []), f"{where} skip", path)
     values = [start + i * step for i in range(count)]
     return [v for v in values if not any(math.isclose(v, s, abs_tol=1e-9) for s in skip)]
@@ -52,16 +61,21 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     """The plan and the joint names of a plan document."""
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise PlanFileError(f"{path}: not a plan file (format: {FORMAT} is missing)")
-    units = document.get("units", {})
-    angle, length = units.get("angle"), units.get("length")
+    version = document.get("format_version")
+    if isinstance(version, bool) or version != FORMAT_VERSION:
+        raise PlanFileError(f"{path}: format_version is {version!r}, this version reads {FORMAT_VERSION}")
+    units = document.get("units")
+    angle, length = (units.get("angle"), units.get("length")) if isinstance(units, dict) else (None, None)
     if angle not in ANGLE_UNITS or length not in LENGTH_UNITS:
         raise PlanFileError(f"{path}: units must say angle: deg or rad, and length: mm or m")
     joints = document.get("joints")
     if not isinstance(joints, list) or not joints:
         raise PlanFileError(f"{path}: joints must list each joint's name and type")
     try:
-        names = tuple(str(j["name"]) for j in joints)
-        types = tuple(str(j["type"]) for j in joints)
+        names = tuple(j["name"] for j in joints)
+        types = tuple(j["type"] for j in joints)
+        if not all(isinstance(n, str) and n for n in names):
+            raise TypeError
     except (TypeError, KeyError):
         raise PlanFileError(f"{path}: each joint needs a name and a type (revolute or prismatic)") from None
     if any(t not in (REVOLUTE, PRISMATIC) for t in types) or types[0] != REVOLUTE:
@@ -69,7 +83,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     scale = np.array([ANGLE_UNITS[angle] if t == REVOLUTE else LENGTH_UNITS[length] for t in types])
     labels: list[int] = []
     poses: list[np.ndarray] = []
-    for index, stop in enumerate(document.get("stops") or [], start=1):
+    for index, stop in enumerate(_entries(document, "stops", path), start=1):
         # The explicit form: one entry per measurement, as exported from recorded points.
         if not isinstance(stop, dict) or stop.get("sweep") not in range(1, len(types) + 1):
             raise PlanFileError(f"{path}: stop {index} needs sweep: a joint number from 1 to {len(types)}")
@@ -78,7 +92,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
             raise PlanFileError(f"{path}: stop {index} q needs {len(types)} values, one per joint")
         labels.append(int(stop["sweep"]))
         poses.append(np.array(q) * scale)
-    for index, sweep in enumerate(document.get("sweeps") or [], start=1):
+    for index, sweep in enumerate(_entries(document, "sweeps", path), start=1):
         where = f"sweep {index}"
         if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
             raise PlanFileError(f"{path}: {where} needs joint: a joint number from 1 to {len(types)}")
@@ -93,6 +107,8 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
             count = 2 if any(math.isclose(value, r, abs_tol=1e-9) for r in repeats) else 1
             labels += [joint] * count
             poses += [pose * scale] * count
+        if len(poses) > MAX_STOPS:
+            raise PlanFileError(f"{path}: the plan has more than {MAX_STOPS} stops: measure fewer")
     if not poses:
         raise PlanFileError(f"{path}: the plan has no sweeps and no stops: add at least one sweep per joint")
     return Plan(types, np.array(labels), np.array(poses)), names

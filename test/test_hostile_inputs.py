@@ -1,0 +1,283 @@
+"""A corpus of bad inputs through the command line: each gets exit 2, one line on stderr, no traceback,
+and no file written or changed."""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from scara_cpa_ros.cli.main import main
+from scara_cpa_ros.paper import appendix_a_points
+
+HEADER = "sweep,q1_deg,q2_deg,x_mm,y_mm,z_mm\n"
+ROW = "1,0,-30,100,200,300\n"
+PLAN_HEAD = "format: scara_cpa_ros/plan\nformat_version: 1\nunits: {angle: deg, length: mm}\n"
+JOINTS = "joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]\n"
+BAG = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
+
+
+def _paper_lines() -> list[str]:
+    return appendix_a_points().read_text().splitlines(keepends=True)
+
+
+def _csv(edit) -> str:
+    lines = _paper_lines()
+    return "".join(edit(lines))
+
+
+def _set_cell(lines: list[str], line: int, column: int, value: str) -> list[str]:
+    cells = lines[line].rstrip("\n").split(",")
+    cells[column] = value
+    lines[line] = ",".join(cells) + "\n"
+    return lines
+
+
+def _sweep_1_only(lines: list[str]) -> list[str]:
+    return [line for line in lines if not line.startswith("2,")]
+
+
+def _two_poses_in_sweep_2(lines: list[str]) -> list[str]:
+    return _sweep_1_only(lines) + [line for line in lines if line.startswith("2,")][:2]
+
+
+def _joint_2_moving_in_sweep_1(lines: list[str]) -> list[str]:
+    for number, line in enumerate(lines):
+        if line.startswith("1,"):
+            _set_cell(lines, number, 2, str(float(line.split(",")[2]) + 5 * number))
+    return lines
+
+
+POINTS = {
+    "empty": "",
+    "header only": HEADER,
+    "no sweep column": "q1_deg,q2_deg,x_mm,y_mm,z_mm\n0,0,1,2,3\n",
+    "no joint column": "sweep,x_mm,y_mm,z_mm\n1,1,2,3\n",
+    "joint 1 missing": "sweep,q2_deg,x_mm,y_mm,z_mm\n1,0,1,2,3\n",
+    "no z": "sweep,q1_deg,q2_deg,x_mm,y_mm\n1,0,0,1,2\n",
+    "duplicated column": "sweep,q1_deg,q2_deg,x_mm,x_mm,y_mm,z_mm\n1,0,0,1,1,2,3\n",
+    "x twice in two units": "sweep,q1_deg,q2_deg,x_mm,x_m,y_mm,z_mm\n1,0,0,1,0.001,2,3\n",
+    "joint in grad": "sweep,q1_grad,q2_deg,x_mm,y_mm,z_mm\n1,0,0,1,2,3\n",
+    "text in a cell": _csv(lambda lines: _set_cell(lines, 3, 3, "abc")),
+    "nan in a cell": _csv(lambda lines: _set_cell(lines, 3, 4, "nan")),
+    "inf in a cell": _csv(lambda lines: _set_cell(lines, 3, 5, "-inf")),
+    "1e400 in a cell": _csv(lambda lines: _set_cell(lines, 3, 3, "1e400")),
+    "1e300 in a cell": _csv(lambda lines: _set_cell(lines, 3, 3, "1e300")),
+    "a joint 1e6 deg": _csv(lambda lines: _set_cell(lines, 3, 1, "1e6")),
+    "fractional sweep": _csv(lambda lines: _set_cell(lines, 3, 0, "1.5")),
+    "sweep of joint 7": _csv(lambda lines: _set_cell(lines, 3, 0, "7")),
+    "short row": _csv(lambda lines: [*lines[:5], "1,0,0\n", *lines[5:]]),
+    "only sweep 1": _csv(_sweep_1_only),
+    "two poses in sweep 2": _csv(_two_poses_in_sweep_2),
+    "every point the same": HEADER + ROW * 12 + ROW.replace("1,", "2,", 1) * 12,
+    "joint 2 moved in all of sweep 1": _csv(_joint_2_moving_in_sweep_1),
+}
+LATIN_1 = "sweep,q1_deg,q2_deg,x_mm,y_mm,z_mm\n1,0,0,\xe9,2,3\n".encode("latin-1")
+POINTS_BYTES = {"binary": bytes(range(256)) * 4, "latin-1": LATIN_1}
+
+
+def _calibration() -> dict:
+    return yaml.safe_load((BAG.parent / "paper_plan_campaign.calibration.yaml").read_text())
+
+
+def _edited(edit) -> dict:
+    document = _calibration()
+    edit(document)
+    return document
+
+
+def _param(name: str, **entry):
+    return lambda d: d["parameters"][name].update(entry)
+
+
+def _edit_base_rows(document: dict, edit) -> None:
+    rows = document["base_in_tracker"]
+    document["base_in_tracker"] = [edit(row) for row in rows[:3]] + [rows[3]]
+
+
+def _set(key: str, value):
+    return lambda d: d.update({key: value})
+
+
+CALIBRATIONS = {
+    "format other": _set("format", "other"),
+    "format_version 2": _set("format_version", 2),
+    "format_version as text": _set("format_version", "1"),
+    "format_version true": _set("format_version", True),
+    "model neural": _set("model", "neural"),
+    "no model": lambda d: d.pop("model"),
+    "a spherical joint": _set("joint_types", ["revolute", "spherical"]),
+    "joint 1 prismatic": _set("joint_types", ["prismatic", "revolute"]),
+    "joint types as text": _set("joint_types", "RR"),
+    "a1 missing": lambda d: d["parameters"].pop("a1"),
+    "an extra parameter": lambda d: d["parameters"].update(zz={"value": 0.0, "unit": "m", "std": None}),
+    "a1 nan": _param("a1", value=float("nan")),
+    "a1 inf": _param("a1", value=float("inf")),
+    "a1 as text": _param("a1", value="0.325"),
+    "a1 true": _param("a1", value=True),
+    "a1 in km": _param("a1", unit="km"),
+    "a1 in rad": _param("a1", unit="rad"),
+    "a1 without unit": lambda d: d["parameters"]["a1"].pop("unit"),
+    "dtheta2 of 1000 deg": _param("dtheta2", value=1000.0, unit="deg"),
+    "a1 of 100 km": _param("a1", value=1e5),
+    "a negative std": _param("a2", std=-1e-6),
+    "a nan std": _param("a2", std=float("nan")),
+    "axis 2 not a unit vector": lambda d: (_param("I2", value=0.9)(d), _param("J2", value=0.9)(d)),
+    "parameters as a list": _set("parameters", [1, 2]),
+    "a parameter as a bare number": lambda d: d["parameters"].update(a1=0.325),
+    "base 3x3": _set("base_in_tracker", [[1, 0, 0], [0, 1, 0], [0, 0, 1]]),
+    "base last row wrong": lambda d: d["base_in_tracker"].__setitem__(3, [0, 0, 1, 1]),
+    "base scaled by 2": lambda d: _edit_base_rows(d, lambda row: [2 * v for v in row[:3]] + row[3:]),
+    "base mirrored": lambda d: _edit_base_rows(d, lambda row: [-row[0], *row[1:]]),
+    "base with nan": lambda d: d["base_in_tracker"][0].__setitem__(3, float("nan")),
+    "base 1000 km away": lambda d: d["base_in_tracker"][0].__setitem__(3, 1e6),
+    "base as text": _set("base_in_tracker", "identity"),
+}
+CALIBRATION_TEXTS = {"a list": "- 1\n- 2\n", "empty": "", "not yaml": "a: [\n", "binary": "\x00\x01\x02"}
+
+PLANS = {
+    "not yaml": "a: [\n",
+    "format other": "format: other\n",
+    "format_version missing": "format: scara_cpa_ros/plan\nunits: {angle: deg, length: mm}\n" + JOINTS,
+    "format_version 2": "format: scara_cpa_ros/plan\nformat_version: 2\nunits: {angle: deg, length: mm}\n" + JOINTS,
+    "units as a list": "format: scara_cpa_ros/plan\nformat_version: 1\nunits: [deg, mm]\n" + JOINTS,
+    "no joints": PLAN_HEAD + "joints: []\n",
+    "a spherical joint": PLAN_HEAD + "joints: [{name: j1, type: revolute}, {name: j2, type: spherical}]\n",
+    "a joint named 5": PLAN_HEAD + "joints: [{name: 5, type: revolute}]\n",
+    "an infinite step": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], from: 0, to: 10, step: .inf}]\n",
+    "from nan": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], from: .nan, to: 10, step: 1}]\n",
+    "to as text": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], from: 0, to: abc, step: 1}]\n",
+    "two billion stops": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], from: 0, to: 2.0e9, step: 1}]\n",
+    "values as text": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], values: [a, b]}]\n",
+    "home too short": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0], values: [1, 2]}]\n",
+    "repeat as text": PLAN_HEAD + JOINTS + "sweeps: [{joint: 1, home: [0, 0], values: [1, 2], repeat: [x]}]\n",
+    "a stop too short": PLAN_HEAD + JOINTS + "stops: [{sweep: 1, q: [0]}]\n",
+    "stops as a mapping": PLAN_HEAD + JOINTS + "stops: {sweep: 1, q: [0, 0]}\n",
+    "sweeps as a number": PLAN_HEAD + JOINTS + "sweeps: 3\n",
+    "nothing to measure": PLAN_HEAD + JOINTS,
+}
+
+
+def _cases(tmp: Path) -> dict[str, list]:
+    """Each case's command line, its files made under tmp."""
+    cases: dict[str, list] = {}
+    calibration = tmp / "good.calibration.yaml"
+    calibration.write_text(yaml.safe_dump(_calibration()))
+    joints = tmp / "joints.csv"
+    joints.write_text("q1_deg,q2_deg\n10,-20\n")
+    for name, text in POINTS.items():
+        path = tmp / f"points {name}.csv"
+        path.write_text(text)
+        cases[f"identify: {name}"] = ["identify", path]
+    for name, data in POINTS_BYTES.items():
+        path = tmp / f"points {name}.csv"
+        path.write_bytes(data)
+        cases[f"identify: {name}"] = ["identify", path]
+    for name, edit in CALIBRATIONS.items():
+        path = tmp / f"calibration {name}.yaml"
+        path.write_text(yaml.safe_dump(_edited(edit)))
+        cases[f"predict: {name}"] = ["predict", path, joints]
+    for name, text in CALIBRATION_TEXTS.items():
+        path = tmp / f"calibration {name}.yaml"
+        path.write_text(text)
+        cases[f"predict: {name}"] = ["predict", path, joints]
+        cases[f"compensate: {name}"] = ["compensate", path, joints]
+    for name, text in {
+        "a prismatic joint 2": "q1_deg,q2_mm\n1,2\n",
+        "three joints": "q1_deg,q2_deg,q3_deg\n1,2,3\n",
+        "nan": "q1_deg,q2_deg\nnan,2\n",
+        "header only": "q1_deg,q2_deg\n",
+    }.items():
+        path = tmp / f"joints {name}.csv"
+        path.write_text(text)
+        cases[f"predict joints: {name}"] = ["predict", calibration, path]
+    for name, text in PLANS.items():
+        path = tmp / f"plan {name}.yaml"
+        path.write_text(text)
+        cases[f"campaign plan: {name}"] = ["campaign", "--plan", path, "--bag-directory", tmp / "bags"]
+    existing = tmp / "existing.csv"
+    existing.write_text("kept\n")
+    points = tmp / "paper.csv"
+    shutil.copy(appendix_a_points(), points)
+    bag = tmp / "bag"
+    shutil.copytree(BAG, bag)
+    (tmp / "a directory.csv").mkdir()
+    cases |= {
+        "no such points file": ["identify", tmp / "missing.csv"],
+        "points: a directory": ["identify", tmp / "a directory.csv"],
+        "no such calibration": ["predict", tmp / "missing.yaml", joints],
+        "calibration: a directory": ["predict", tmp / "a directory.csv", joints],
+        "no such joints file": ["predict", calibration, tmp / "missing.csv"],
+        "compensate: targets without z": ["compensate", calibration, joints],
+        "unknown command": ["calibrate"],
+        "identify without points": ["identify"],
+        "identify --model neural": ["identify", points, "--model", "neural"],
+        "identify --output onto its input": ["identify", points, "--output", points, "--force"],
+        "identify --output into a missing directory": ["identify", points, "--output", tmp / "no" / "cal.yaml"],
+        "identify --output onto a directory": ["identify", points, "--output", tmp / "a directory.csv", "--force"],
+        "identify --output onto a device": ["identify", points, "--output", "/dev/null", "--force"],
+        "identify --output under /proc": ["identify", points, "--output", "/proc/cal.yaml"],
+        "identify --output onto a file without --force": ["identify", points, "--output", existing],
+        "simulate --seed -1": ["simulate", tmp / "sim.csv", "--seed", "-1"],
+        "simulate --validation-count 0": ["simulate", tmp / "sim.csv", "--validation-count", "0"],
+        "simulate into a missing directory": ["simulate", tmp / "no" / "sim.csv"],
+        "simulate onto a device": ["simulate", "/dev/null", "--force"],
+        "simulate both outputs into one file": ["simulate", tmp / "sim.csv", "--validation", tmp / "sim.csv"],
+        "simulate onto a file without --force": ["simulate", existing],
+        "simulate --validation onto a file without --force": ["simulate", tmp / "sim.csv", "--validation", existing],
+        "export onto the bag's own file": ["export", bag, bag / "paper_appendix_a.mcap", "--force"],
+        "export onto a file without --force": ["export", bag, existing],
+        "export of no bag": ["export", tmp / "missing", tmp / "out.csv"],
+        "bag info of a directory that is no bag": ["bag", "info", tmp / "a directory.csv"],
+        "bag recover of a directory without mcap": ["bag", "recover", tmp / "a directory.csv"],
+        "bag recover of a complete bag": ["bag", "recover", bag],
+        "bag from-csv onto an existing bag": ["bag", "from-csv", points, bag],
+        "campaign --domain-id 500": ["campaign", "--domain-id", "500", "--bag-directory", tmp / "bags"],
+        "campaign --time-scale 0": ["campaign", "--time-scale", "0", "--bag-directory", tmp / "bags"],
+        "campaign --time-scale nan": ["campaign", "--time-scale", "nan", "--bag-directory", tmp / "bags"],
+        "campaign --model neural": ["campaign", "--model", "neural", "--bag-directory", tmp / "bags"],
+        "campaign --beam-breaks 1.5": ["campaign", "--beam-breaks", "1.5", "--bag-directory", tmp / "bags"],
+        "campaign --seed -3": ["campaign", "--seed", "-3", "--bag-directory", tmp / "bags"],
+        "campaign --timeout -1": ["campaign", "--timeout", "-1", "--bag-directory", tmp / "bags"],
+    }
+    return cases
+
+
+def _snapshot(directory: Path) -> dict[str, str]:
+    state = {}
+    for path in sorted(directory.rglob("*")):
+        state[str(path)] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else "directory"
+    return state
+
+
+@pytest.fixture(scope="module")
+def corpus(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("corpus")
+    return tmp, _cases(tmp)
+
+
+def test_the_corpus_is_large(corpus):
+    assert len(corpus[1]) >= 80
+
+
+def test_every_bad_input_is_one_line_exit_2_and_touches_nothing(corpus, capsys):
+    tmp, cases = corpus
+    failures = []
+    for name, args in cases.items():
+        before = _snapshot(tmp)
+        null = Path("/dev/null").stat()
+        capsys.readouterr()
+        try:
+            code = main([str(a) for a in args])
+        except SystemExit as exit_:  # argparse's usage errors
+            code = exit_.code
+        captured = capsys.readouterr()
+        lines = captured.err.splitlines()
+        if code != 2 or len(lines) != 1 or "Traceback" in captured.err or captured.out:
+            failures.append(f"{name}: exit {code}, stderr {captured.err!r}, stdout {captured.out[:200]!r}")
+        elif _snapshot(tmp) != before or not Path("/dev/null").is_char_device() or Path("/dev/null").stat() != null:
+            failures.append(f"{name}: a file was written or changed")
+    assert not failures, "\n".join(failures)
