@@ -400,3 +400,27 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
         assert status.message == "calibrated from 56 points"
         assert values["points"] == "56" and values["quarantined"] == "0"
         assert 0.0 < float(values["mean_residual_mm"]) < float(values["max_residual_mm"]) < 0.2
+
+
+@pytest.mark.parametrize(
+    ("node", "parameter"),
+    [
+        ("sequencer", "dwell_s:=-1.0"),
+        ("sequencer", "measure_retries:=-2"),
+        ("tracker_sim", "beam_break_probability:=1.5"),
+        ("scara_sim", "max_velocity:=[3.0,-1.0]"),
+        ("recorder", "discovery_period_s:=0.0"),
+        ("player", "rate:=0.0"),
+    ],
+)
+def test_an_out_of_range_parameter_stops_the_node_in_one_line(node, parameter, domain, tmp_path):
+    run = subprocess.run(
+        [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args", "-p", parameter,
+         "-p", f"bag_directory:={tmp_path}", "-p", "bag:=none"] if node in ("recorder", "player") else
+        [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args", "-p", parameter],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=60, cwd=tmp_path,
+    )  # fmt: skip
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1, run.stderr
+    assert lines[0].startswith(f"{node}: error: ") and parameter.split(":=")[0] in lines[0]
+    assert list(tmp_path.iterdir()) == []

@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -24,9 +25,24 @@ class ScaraCpaNode(Node):
         self.finished = False
         """Set by the node when its work is done: run() then returns."""
 
-    def declare_defaults(self, defaults: Mapping[str, Any]) -> dict[str, Any]:
-        """Declares each parameter with its default; returns the values given (or the defaults)."""
-        return {name: self.declare_parameter(name, value).value for name, value in defaults.items()}
+    def declare_defaults(
+        self, defaults: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]] | None = None
+    ) -> dict[str, Any]:
+        """Declares each parameter with its default and, where `ranges` gives one, its range (inclusive:
+        a value outside it stops the node with one line, and `ros2 param describe` shows it); returns
+        the values given (or the defaults)."""
+        ranges = ranges or {}
+        values = {}
+        for name, value in defaults.items():
+            descriptor = ParameterDescriptor()
+            if name in ranges:
+                low, high = ranges[name]
+                if isinstance(value, int) and not isinstance(value, bool):
+                    descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+                else:
+                    descriptor.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
+            values[name] = self.declare_parameter(name, value, descriptor).value
+        return values
 
     def close(self) -> None:
         """Called once when the node stops, before it is destroyed; the ROS context may be gone."""

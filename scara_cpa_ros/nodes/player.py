@@ -12,6 +12,7 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import message_class, subscription_qos
 
 DEFAULTS = {"bag": "", "rate": 1.0, "topics": [""], "wait_for_subscribers_s": 0.0, "linger_s": 1.0}
+RANGES = {"rate": (0.001, 1000.0), "wait_for_subscribers_s": (0.0, 3600.0), "linger_s": (0.0, 3600.0)}
 _MATCHED_FOR_S = 0.5
 """The subscribers found must stay matched this long: a node's endpoints are discovered one by one."""
 
@@ -23,7 +24,7 @@ class Player(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS)
+        p = self.declare_defaults(DEFAULTS, RANGES)
         if not p["bag"]:
             raise ScaraCpaError("parameter bag is empty: give the bag directory to replay (-p bag:=PATH)")
         if float(p["rate"]) <= 0:

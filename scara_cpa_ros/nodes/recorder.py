@@ -51,7 +51,7 @@ class Recorder(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS)
+        p = self.declare_defaults(DEFAULTS, {"discovery_period_s": (0.01, 60.0)})
         name = p["bag_name"] or time.strftime("campaign_%Y%m%d_%H%M%S")
         self.path = Path(p["bag_directory"]) / name
         try:

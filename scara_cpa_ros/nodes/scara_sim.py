@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
@@ -16,6 +18,15 @@ from scara_cpa_ros.nodes.common import ERROR, RELIABLE, diagnostic
 from scara_cpa_ros.sim.campaign import paper_truth
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 from scara_cpa_ros.topics import JOINT_COMMAND, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET
+
+RANGES = {
+    "settle_ratio": (0.0, 1.0),
+    "settle_frequency_hz": (0.0, 1000.0),
+    "repeatability_rad": (0.0, 0.01),
+    "repeatability_m": (0.0, 0.01),
+    "seed": (0, 2**31 - 1),
+}
+"""time_scale, publish_rate_hz and settle_time_constant_s are checked positive in the node."""
 
 
 class ScaraSim(ScaraCpaNode):
@@ -49,7 +60,7 @@ class ScaraSim(ScaraCpaNode):
             "time_scale": 1.0,
             "seed": 0,
         }
-        p = self.declare_defaults(defaults)
+        p = self.declare_defaults(defaults, RANGES)
         for positive in ("publish_rate_hz", "time_scale", "settle_time_constant_s"):
             if not p[positive] > 0:
                 raise ScaraCpaError(f"parameter {positive} is {p[positive]}: it must be positive")
@@ -69,6 +80,9 @@ class ScaraSim(ScaraCpaNode):
         for key in ("joint_names", "initial_positions", "max_velocity", "max_acceleration"):
             if len(p[key]) != n:
                 raise ScaraCpaError(f"parameter {key} needs {n} values, one per joint")
+        for key in ("max_velocity", "max_acceleration"):
+            if not all(math.isfinite(v) and v > 0 for v in p[key]):
+                raise ScaraCpaError(f"parameter {key} is {list(p[key])}: every joint's must be positive")
         self.limits = MotionLimits(
             np.array(p["max_velocity"], float),
             np.array(p["max_acceleration"], float),

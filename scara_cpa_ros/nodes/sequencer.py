@@ -36,6 +36,16 @@ DEFAULTS = {
     "progress_file": "",
     "campaign_id": "",
 }
+RANGES = {
+    "speed_threshold_rad_s": (1e-9, 10.0),
+    "speed_threshold_m_s": (1e-9, 10.0),
+    "position_tolerance_rad": (1e-9, 1.0),
+    "position_tolerance_m": (1e-9, 1.0),
+    "dwell_s": (0.0, 60.0),
+    "settle_timeout_s": (0.01, 3600.0),
+    "measure_retries": (0, 100),
+    "measure_timeout_s": (0.01, 600.0),
+}
 _LEVELS = {Level.OK: OK, Level.WARN: WARN, Level.ERROR: ERROR}
 
 
@@ -47,7 +57,7 @@ class SequencerNode(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS)
+        p = self.declare_defaults(DEFAULTS, RANGES)
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
         plan, self.joint_names = sequencing.read_plan(plan_path)
         plan_text = plan_path.read_text(encoding="utf-8")

@@ -22,6 +22,20 @@ from scara_cpa_ros.topics import (
     measure_reply,
 )
 
+RANGES = {
+    "range_std_m": (0.0, 0.01),
+    "range_std_per_m": (0.0, 0.001),
+    "angle_std_rad": (0.0, 0.01),
+    "reseat_std_m": (0.0, 0.01),
+    "reseat_radius_m": (0.0, 1.0),
+    "beam_break_probability": (0.0, 0.99),
+    "max_target_age_s": (0.001, 60.0),
+    "seed": (0, 2**31 - 1),
+    "stream_rate_hz": (0.0, 100_000.0),
+    "stream_wait_for_subscribers": (0, 1000),
+    "stream_count": (0, 10**12),
+}
+
 
 class TrackerSim(ScaraCpaNode):
     """Answers /laser_tracker/measure with a reading on /laser_tracker/point, or says why there is none."""
@@ -44,7 +58,7 @@ class TrackerSim(ScaraCpaNode):
             "stream_wait_for_subscribers": 0,
             "stream_count": 0,
         }
-        p = self.declare_defaults(defaults)
+        p = self.declare_defaults(defaults, RANGES)
         self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
         self.reseat_radius = float(p["reseat_radius_m"])
         self.beam_break_probability = float(p["beam_break_probability"])
