@@ -5,6 +5,7 @@ import re
 
 import numpy as np
 import pytest
+import yaml
 
 from scara_cpa_ros.data.points_csv import write_points_csv
 from scara_cpa_ros.errors import IdentifiabilityError
@@ -63,13 +64,36 @@ CASES = {
         r"points\.csv, line 5: no value for column z_mm: every line needs every column",
     ),
     "fractional sweep": (_with_rows(_set(3, 0, "1.5")), r"points\.csv, line 3, column sweep: the sweep is a joint"),
-    "sweep label out of range": (
-        _with_rows(_set(10, 0, "3")),
-        r"rows 10 have sweep label 3, but the robot has 2 joints: label each point with the joint \(1\.\.2\)",
-    ),
     "a joint without a sweep": (
         "\n".join([HEADER, *ROWS[:26]]) + "\n",
         r"no sweep for joint 2: measure one with only joint 2 moving \(sweep=2\)",
+    ),
+    "too few poses": (
+        "\n".join([HEADER, *ROWS[:26], *ROWS[26:30]]) + "\n",
+        r"sweep 2 has 4 distinct poses, a revolute sweep needs at least 5: measure more poses of joint 2",
+    ),
+    "too small a span": (
+        _simulated({1: np.deg2rad(np.arange(-15, 91, 5)), 2: np.deg2rad(np.arange(-30, -21.9, 1))}),
+        r"sweep 2 spans 8\.000 deg of joint 2, at least 10\.000 deg is needed: widen the sweep",
+    ),
+    "a joint that did not move": (
+        _with_rows(lambda rows: [row.__setitem__(slice(3, 6), rows[30][3:6]) for row in rows[26:]]),
+        r"the points of sweep 2 all lie within 0\.0000 mm of each other: joint 2 did not move the target",
+    ),
+    "a reversed joint": (
+        "\n".join(
+            [HEADER, *ROWS[:26], *(r.replace(",50,", ",50,-", 1).replace(",-,", ",,") for r in ROWS[26:])]
+        ).replace(",50,--", ",50,")
+        + "\n",
+        r"axis 2 points against the previous axis \(K = -1\.000\): the positive direction of joint 2 is reversed",
+    ),
+}
+
+
+SET_ASIDE = {
+    "sweep label out of range": (
+        _with_rows(_set(10, 0, "3")),
+        r"rows 10 have sweep label 3, but the robot has 2 joints: label each point with the joint \(1\.\.2\)",
     ),
     "both joints moved": (
         _with_rows(_set(4, 2, "-25")),
@@ -80,22 +104,10 @@ CASES = {
         _with_rows(_set(40, 0, "1")),
         r"in sweep 1, joint 1 moved|in sweep 1, joint 2 moved by up to .* \(rows 40\)",
     ),
-    "too few poses": (
-        "\n".join([HEADER, *ROWS[:26], *ROWS[26:30]]) + "\n",
-        r"sweep 2 has 4 distinct poses, a revolute sweep needs at least 5: measure more poses of joint 2",
-    ),
-    "too small a span": (
-        _simulated({1: np.deg2rad(np.arange(-15, 91, 5)), 2: np.deg2rad(np.arange(-30, -21.9, 1))}),
-        r"sweep 2 spans 8\.000 deg of joint 2, at least 10\.000 deg is needed: widen the sweep",
-    ),
     "coincident points": (
         _with_rows(lambda rows: rows[6].__setitem__(slice(3, 6), rows[7][3:6])),
         r"rows 8 and 9 of sweep 1 coincide in space \(0\.000 um apart\) though their joint 1 values put them "
         r"50\.5\d\d mm apart: a copied point",
-    ),
-    "a joint that did not move": (
-        _with_rows(lambda rows: [row.__setitem__(slice(3, 6), rows[30][3:6]) for row in rows[26:]]),
-        r"the points of sweep 2 all lie within 0\.0000 mm of each other: joint 2 did not move the target",
     ),
     "a point off the circle": (
         _with_rows(_set(45, 5, "-410.0")),
@@ -105,14 +117,8 @@ CASES = {
         _with_rows(_set(45, 2, "-22")),
         r"rows 45 of sweep 2 are up to .* mm from where their joint 2 value puts them \(limit 1\.000 mm\)",
     ),
-    "a reversed joint": (
-        "\n".join(
-            [HEADER, *ROWS[:26], *(r.replace(",50,", ",50,-", 1).replace(",-,", ",,") for r in ROWS[26:])]
-        ).replace(",50,--", ",50,")
-        + "\n",
-        r"axis 2 points against the previous axis \(K = -1\.000\): the positive direction of joint 2 is reversed",
-    ),
 }
+"""Points a sweep check names: set aside with a warning naming their line, the rest identified."""
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -159,3 +165,17 @@ def test_unidentifiable_parameters_are_named(paper_points):
     only_joint_1 = paper_points.of_sweep(1)
     with pytest.raises(IdentifiabilityError, match=r"cannot identify .*(J2|d2|a2).* separately"):
         adjust(model, only_joint_1, ["a2", "dtheta2", "d2", "I2", "J2", "a1"])
+
+
+@pytest.mark.parametrize("case", sorted(SET_ASIDE))
+def test_a_bad_point_is_set_aside_by_line_and_listed_in_the_calibration(case, scara_cpa, write_csv, tmp_path):
+    text, message = SET_ASIDE[case]
+    output = tmp_path / "cal.yaml"
+    run = scara_cpa("identify", write_csv(text), "--output", output)
+    assert run.code == 0, run.err
+    warnings = run.err.splitlines()
+    assert warnings and all(w.startswith("scara-cpa: warning: line ") and " set aside: " in w for w in warnings)
+    assert re.search(message, warnings[0]), warnings[0]
+    quarantined = yaml.safe_load(output.read_text())["quarantined"]
+    assert [f"line {q['line']}" for q in quarantined] == [w.split(" (sweep")[0].split("warning: ")[1] for w in warnings]
+    assert all(q["reason"] and q["sweep"] >= 1 and q["residual_m"] is None for q in quarantined)

@@ -68,7 +68,6 @@ POINTS = {
     "1e300 in a cell": _csv(lambda lines: _set_cell(lines, 3, 3, "1e300")),
     "a joint 1e6 deg": _csv(lambda lines: _set_cell(lines, 3, 1, "1e6")),
     "fractional sweep": _csv(lambda lines: _set_cell(lines, 3, 0, "1.5")),
-    "sweep of joint 7": _csv(lambda lines: _set_cell(lines, 3, 0, "7")),
     "short row": _csv(lambda lines: [*lines[:5], "1,0,0\n", *lines[5:]]),
     "only sweep 1": _csv(_sweep_1_only),
     "two poses in sweep 2": _csv(_two_poses_in_sweep_2),

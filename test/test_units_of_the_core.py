@@ -6,12 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.tied_points import UNCLAIMED_HORIZON_NS, TiedPoints
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.geometry import circle_fit, plane_fit
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.markers import AXIS_ARROW_LENGTH_M, feature_polyline, joint_axes
-from scara_cpa_ros.identification.quarantine import identify_setting_aside
+from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.sequencing.standstill import StandstillDetector
 
 MS = 1_000_000
@@ -122,34 +123,20 @@ def test_identify_dispatches_on_its_method_and_refuses_others(paper_points):
         identify(paper_points, "neural")
 
 
-def _tied_paper_points(paper_points, moved_row: int | None = None) -> TiedPoints:
-    tied = TiedPoints(paper_points.joint_types)
-    for i, (sweep, q, p) in enumerate(zip(paper_points.sweep, paper_points.q, paper_points.p_tracker, strict=True)):
-        q = q + ([0.0, np.deg2rad(5.0)] if i + 1 == moved_row else 0.0)
-        tied.add_pose(i, int(sweep), q)
-        tied.add_reading(i, "laser_tracker", p)
-    return tied
-
-
 def test_the_quarantine_loop_sets_aside_what_a_sweep_check_names_and_fits_again(paper_points):
-    clean = identify_setting_aside(_tied_paper_points(paper_points), "cpa")
+    clean = identify_robustly(paper_points, "cpa")
     assert clean.set_aside == () and clean.failure is None
-    tied = _tied_paper_points(paper_points, moved_row=6)
-    outcome = identify_setting_aside(tied, "cpa")
-    assert outcome.failure is None and len(outcome.set_aside) == 1
-    assert outcome.set_aside[0].startswith(
-        "quarantined 1 points: in sweep 1, joint 2 moved by up to 5.000 deg (rows 6)"
-    )
-    assert list(tied.quarantined) == [5] and outcome.identification.residuals.overall.count == 55
+    moved = paper_points.q.copy()
+    moved[5, 1] += np.deg2rad(5.0)
+    outcome = identify_robustly(PointSet.from_arrays(paper_points.sweep, moved, paper_points.p_tracker, R2), "cpa")
+    assert outcome.failure is None and [s.row for s in outcome.set_aside] == [6]
+    expected = "in sweep 1, joint 2 moved by up to 5.000 deg (rows 6)"
+    assert outcome.set_aside[0].reason.startswith(expected) and outcome.set_aside[0].residual_m is None
+    assert outcome.identification.residuals.overall.count == 55
 
 
 def test_the_quarantine_loop_gives_up_on_a_sweep_that_cannot_serve(paper_points):
-    tied = TiedPoints(paper_points.joint_types)
-    for i, (sweep, q, p) in enumerate(zip(paper_points.sweep, paper_points.q, paper_points.p_tracker, strict=True)):
-        if sweep == 1:
-            tied.add_pose(i, 1, q)
-            tied.add_reading(i, "laser_tracker", p)
-    outcome = identify_setting_aside(tied, "vector")
+    outcome = identify_robustly(paper_points.select(paper_points.sweep == 1), "vector")
     assert outcome.identification is None and outcome.failure.startswith("no sweep for joint 2")
 
 

@@ -26,6 +26,7 @@ from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import calibration_document, read_calibration, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
 from scara_cpa_ros.model.vector_model import joint_code
@@ -46,15 +47,26 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _identify(args: argparse.Namespace) -> None:
+    stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
     if args.points.is_dir():
         campaign = read_campaign(args.points)
         for reason in campaign.rejected:
             sys.stderr.write(f"{PROG}: warning: {reason}\n")
-        points = campaign.points
+        points, stamps = campaign.points, campaign.tied.paired_stamps
     else:
         points = read_points_csv(args.points)
-    result = identify(points, args.model)
-    document = calibration_document(result, str(args.points))
+    outcome = identify_robustly(points, args.model)
+    if outcome.identification is None:
+        first = f" ({len(outcome.set_aside)} points were set aside first)" if outcome.set_aside else ""
+        raise ScaraCpaError(f"{outcome.failure}{first}")
+    result = outcome.identification
+    quarantined = []
+    for s in outcome.set_aside:
+        where = {"stamp_ns": stamps[s.row - 1]} if stamps else {"line": s.row}
+        quarantined.append({**where, "sweep": s.sweep, "residual_m": s.residual_m, "reason": s.reason})
+        named = f"the point stamped {stamps[s.row - 1]} ns" if stamps else f"line {s.row}"
+        sys.stderr.write(f"{PROG}: warning: {named} (sweep {s.sweep}) set aside: {s.reason}\n")
+    document = calibration_document(result, str(args.points), quarantined)
     if args.output:
         inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
         write_calibration(args.output, document, overwrite=args.force, inputs=inputs)

@@ -111,9 +111,12 @@ class TiedPoints:
     def quarantine(self, rows: Sequence[int], reason: str) -> None:
         """Sets aside the pairs numbered `rows` in the last point_set()."""
         stamps = self.paired_stamps
-        for row in rows:
-            if 1 <= row <= len(stamps):
-                self._quarantined[stamps[row - 1]] = reason
+        self.quarantine_stamps([stamps[row - 1] for row in rows if 1 <= row <= len(stamps)], reason)
+
+    def quarantine_stamps(self, stamps: Sequence[int], reason: str) -> None:
+        """Sets aside the pairs of these stamps."""
+        for stamp in stamps:
+            self._quarantined[stamp] = reason
 
     def __len__(self) -> int:
         return len(self.paired_stamps)

@@ -11,7 +11,8 @@ from scara_cpa_ros.identification.calibration_file import (
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
 from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
 from scara_cpa_ros.identification.identify import METHODS, Identification, identify
-from scara_cpa_ros.identification.quarantine import QuarantinedFit, identify_setting_aside
+from scara_cpa_ros.identification.outliers import Outlier, largest_outlier
+from scara_cpa_ros.identification.quarantine import RobustFit, SetAside, identify_robustly
 from scara_cpa_ros.identification.residuals import Residuals, prediction_errors, residuals
 from scara_cpa_ros.identification.sweeps import SweepLimits, fit_sweeps
 
@@ -22,9 +23,11 @@ __all__ = [
     "CpaResult",
     "Identification",
     "Line",
+    "Outlier",
     "Plane",
-    "QuarantinedFit",
     "Residuals",
+    "RobustFit",
+    "SetAside",
     "SweepLimits",
     "adjust",
     "calibration_document",
@@ -33,7 +36,8 @@ __all__ = [
     "express_in_gauge_of",
     "fit_sweeps",
     "identify",
-    "identify_setting_aside",
+    "identify_robustly",
+    "largest_outlier",
     "line_fit",
     "model_from_document",
     "plane_fit",

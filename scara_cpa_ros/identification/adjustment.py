@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +51,31 @@ def _perturbed(model: VectorModel, names: list[str], x: np.ndarray) -> VectorMod
     return VectorModel(model.joint_types, values, model.T_tracker_base * turn)
 
 
+def _start(model: VectorModel, names: list[str]) -> np.ndarray:
+    return np.array([0.0 if n in BASE_COMPONENTS else model.parameters[n] for n in names])
+
+
+def _residual_function(model: VectorModel, points: PointSet, names: list[str]) -> Callable[[np.ndarray], np.ndarray]:
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return (_perturbed(model, names, x).target_in_tracker(points.q) - points.p_tracker).ravel()
+
+    return residuals
+
+
+def _jacobian(residuals: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
+    steps = _JACOBIAN_STEP * np.eye(len(x))
+    return np.column_stack([(residuals(x + h) - residuals(x - h)) / (2 * _JACOBIAN_STEP) for h in steps])
+
+
+def design_matrix(model: VectorModel, points: PointSet, free: Collection[str]) -> tuple[np.ndarray, np.ndarray]:
+    """The residuals (3N,) of the points under the model, and their Jacobian (3N, free) with respect to
+    the free parameters (model parameters and BASE_COMPONENTS), at the model."""
+    names = [n for n in (*parameter_names(model.joint_types), *BASE_COMPONENTS) if n in free]
+    residuals = _residual_function(model, points, names)
+    x = _start(model, names)
+    return residuals(x), _jacobian(residuals, x)
+
+
 def _refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
     scale = np.linalg.norm(jac, axis=0)
     dead = [name for name, s in zip(names, scale, strict=True) if s == 0.0]
@@ -82,14 +107,11 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
         raise IdentifiabilityError(
             f"{len(points)} points give {n_equations} equations for {len(names)} parameters: measure more points"
         )
-    x0 = np.array([0.0 if n in BASE_COMPONENTS else model.parameters[n] for n in names])
-
-    def residuals(x: np.ndarray) -> np.ndarray:
-        return (_perturbed(model, names, x).target_in_tracker(points.q) - points.p_tracker).ravel()
+    x0 = _start(model, names)
+    residuals = _residual_function(model, points, names)
 
     def jacobian(x: np.ndarray) -> np.ndarray:
-        steps = _JACOBIAN_STEP * np.eye(len(x))
-        return np.column_stack([(residuals(x + h) - residuals(x - h)) / (2 * _JACOBIAN_STEP) for h in steps])
+        return _jacobian(residuals, x)
 
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     _refuse_if_unidentifiable(jacobian(x0), names)

@@ -40,11 +40,11 @@ def _figures(figures: ErrorFigures) -> dict[str, float | int]:
 
 
 def calibration_document(
-    identification: Identification, source: str, quarantined: Sequence[str] | None = None
+    identification: Identification, source: str, quarantined: Sequence[dict[str, Any]] = ()
 ) -> dict[str, Any]:
     """The document of msg_docs/calibration_file.md: every length in m, every angle in rad.
 
-    quarantined: why each point set aside was set aside (the identification node's list).
+    quarantined: each point set aside (its `line` or `stamp_ns`, `sweep`, `residual_m`, `reason`).
     """
     model = identification.model
     std = identification.std
@@ -82,7 +82,7 @@ def calibration_document(
         },
         "notes": list(identification.notes),
         "source": source,
-        **({"quarantined": list(quarantined)} if quarantined is not None else {}),
+        "quarantined": list(quarantined),
     }
 
 

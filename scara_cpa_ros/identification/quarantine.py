@@ -1,37 +1,73 @@
-"""Identification that sets aside the points a sweep check names, one round at a time, and fits again."""
+"""Identification that sets aside, one at a time, the points a sweep check names or the data-snooping
+test rejects, and fits again without them."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.errors import ScaraCpaError, SweepError
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError, SweepError
 from scara_cpa_ros.identification.identify import Identification, identify
+from scara_cpa_ros.identification.outliers import Outlier, largest_outlier
 
 MAX_ROUNDS = 20
 
 
 @dataclass(frozen=True)
-class QuarantinedFit:
+class SetAside:
+    row: int
+    """The point's row in the PointSet identified: its CSV line, or its place (1, 2, ...) among tied points."""
+    sweep: int
+    residual_m: float | None
+    """Its distance to the vector model fitted with it; None when a sweep check named it."""
+    reason: str
+
+
+@dataclass(frozen=True)
+class RobustFit:
     identification: Identification | None
     """None when the data cannot give a calibration (then `failure` says why)."""
-    set_aside: tuple[str, ...]
-    """One line per round that set points aside: how many, and the check that named them."""
+    set_aside: tuple[SetAside, ...]
     failure: str | None
 
 
-def identify_setting_aside(tied: TiedPoints, method: str, max_rounds: int = MAX_ROUNDS) -> QuarantinedFit:
-    """Fits the paired points; the points a sweep check names are quarantined in `tied` (with the
-    check's reason) and the fit is run again without them, up to max_rounds times."""
-    set_aside: list[str] = []
+def _outlier(points: PointSet) -> Outlier | None:
+    try:
+        return largest_outlier(points)
+    except IdentifiabilityError:
+        return None  # no test without a vector fit: the method's own fit says what it can
+
+
+def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS) -> RobustFit:
+    """Identifies with `method` from the points that pass every check: the points a sweep check names,
+    then the largest outlier of the vector adjustment (outliers.largest_outlier), are set aside one
+    round at a time and the fit is run again."""
+    set_aside: list[SetAside] = []
+    kept = points
     for _ in range(max_rounds):
         try:
-            return QuarantinedFit(identify(tied.point_set(), method), tuple(set_aside), None)
+            outlier = _outlier(kept)
+            if outlier is None:
+                return RobustFit(identify(kept, method), tuple(set_aside), None)
         except SweepError as error:
             if not error.rows:
-                return QuarantinedFit(None, tuple(set_aside), str(error))
-            tied.quarantine(error.rows, str(error))
-            set_aside.append(f"quarantined {len(error.rows)} points: {error}")
+                return RobustFit(None, tuple(set_aside), str(error))
+            named = np.isin(kept.rows, error.rows)
+            set_aside += [
+                SetAside(int(r), int(s), None, str(error))
+                for r, s in zip(kept.rows[named], kept.sweep[named], strict=True)
+            ]
+            kept = kept.select(~named)
+            continue
         except ScaraCpaError as error:
-            return QuarantinedFit(None, tuple(set_aside), str(error))
-    return QuarantinedFit(None, tuple(set_aside), f"more than {max_rounds} rounds of bad points")
+            return RobustFit(None, tuple(set_aside), str(error))
+        reason = (
+            f"its residual, {outlier.residual_m * 1e3:.3f} mm, is {outlier.ratio:.1f} times the noise that the fit "
+            f"without it estimates (set aside beyond {outlier.critical_ratio:.1f})"
+        )
+        index = outlier.index
+        set_aside.append(SetAside(int(kept.rows[index]), int(kept.sweep[index]), outlier.residual_m, reason))
+        kept = kept.select(np.arange(len(kept)) != index)
+    return RobustFit(None, tuple(set_aside), f"more than {max_rounds} rounds of bad points")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from collections import deque
+from itertools import groupby
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ from scara_cpa_ros.identification import (
     METHODS,
     Identification,
     calibration_document,
-    identify_setting_aside,
+    identify_robustly,
     write_calibration,
 )
 from scara_cpa_ros.identification.markers import feature_polyline, joint_axes
@@ -93,6 +94,8 @@ class IdentificationNode(ScaraCpaNode):
         self.plan = None
         self.tied: TiedPoints | None = None
         self.identification: Identification | None = None
+        self.set_aside: dict[int, dict[str, object]] = {}
+        """Stamp -> the calibration document's entry of each point quarantined."""
         self.early_readings: deque[PointStamped] = deque(maxlen=_EARLY)
         self.early_poses: deque[tuple[int, JointState]] = deque(maxlen=_EARLY)
         self.readings_received = 0
@@ -238,16 +241,24 @@ class IdentificationNode(ScaraCpaNode):
         return response
 
     def _identify(self) -> bool:
-        """Identifies from the good points: those a sweep check names are quarantined, with the reason."""
+        """Identifies from the good points: those a sweep check names, and the outliers the fit finds,
+        are quarantined with the reason."""
         assert self.tied is not None
-        outcome = identify_setting_aside(self.tied, self.method)
-        for line in outcome.set_aside:
-            self._status(WARN, line)
+        stamps = self.tied.paired_stamps  # row k of the point set is stamps[k - 1]
+        outcome = identify_robustly(self.tied.point_set(), self.method)
+        for reason, group in groupby(outcome.set_aside, key=lambda s: s.reason):
+            aside = list(group)
+            self.tied.quarantine_stamps([stamps[s.row - 1] for s in aside], reason)
+            self._status(WARN, f"quarantined {len(aside)} points: {reason}")
+            for s in aside:
+                self.set_aside[stamps[s.row - 1]] = {
+                    "stamp_ns": stamps[s.row - 1], "sweep": s.sweep, "residual_m": s.residual_m, "reason": reason,
+                }  # fmt: skip
         if outcome.identification is None:
             self._status(ERROR, f"no calibration published: {outcome.failure}")
             return False
         self.identification = result = outcome.identification
-        document = calibration_document(result, self.source, list(self.tied.quarantined.values()))
+        document = calibration_document(result, self.source, list(self.set_aside.values()))
         not_written = ""
         if self.output is not None:
             # Written before it is published: whoever receives the result finds the file too.

@@ -1,0 +1,56 @@
+"""Outliers found from the adjustment itself: each point's residual against the noise the fit estimates
+without it (data snooping), the largest set aside first, then the fit again."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import f as fisher
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, adjust, design_matrix
+from scara_cpa_ros.identification.cpa import cpa
+from scara_cpa_ros.model.vector_model import parameter_names
+
+FALSE_ALARM = 1e-4
+"""The chance that a campaign of clean points has one set aside (Bonferroni over its points)."""
+
+
+@dataclass(frozen=True)
+class Outlier:
+    index: int
+    """In the PointSet tested."""
+    residual_m: float
+    """Its distance to the vector model fitted with it."""
+    ratio: float
+    """Its residual over the noise that the fit without it estimates (sqrt of the test's F)."""
+    critical_ratio: float
+
+
+def largest_outlier(points: PointSet) -> Outlier | None:
+    """The point whose residual the noise explains least, if the test rejects it; else None.
+
+    Each point's residual vector r_i (3 coordinates) is tested with its cofactor Q_i = I - H_ii of
+    the vector adjustment and the residual variance of the fit without it:
+    F_i = (r_i' Q_i^-1 r_i / 3) / (SSE_(i) / (dof - 3)), an F(3, dof - 3) variate for a clean point.
+    """
+    free = [n for n in (*parameter_names(points.joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
+    model = adjust(cpa(points).model, points, free).model
+    residuals, jacobian = design_matrix(model, points, free)
+    n = len(points)
+    dof = 3 * n - jacobian.shape[1]
+    if dof <= 3:
+        return None
+    r = residuals.reshape(n, 3)
+    J = jacobian.reshape(n, 3, -1)
+    normal_inverse = np.linalg.pinv(jacobian.T @ jacobian)
+    Q = np.eye(3) - np.einsum("nik,kl,njl->nij", J, normal_inverse, J)
+    quadratic = np.einsum("ni,nij,nj->n", r, np.linalg.pinv(Q, hermitian=True), r)
+    sse_without = np.maximum(residuals @ residuals - quadratic, 1e-300)
+    statistic = (quadratic / 3) / (sse_without / (dof - 3))
+    worst = int(np.argmax(statistic))
+    critical = float(fisher.ppf(1 - FALSE_ALARM / n, 3, dof - 3))
+    if statistic[worst] <= critical:
+        return None
+    return Outlier(worst, float(np.linalg.norm(r[worst])), float(np.sqrt(statistic[worst])), float(np.sqrt(critical)))
