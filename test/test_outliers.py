@@ -3,8 +3,11 @@ error on one point is caught (data snooping, outliers.FALSE_ALARM)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
+from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.outliers import largest_outlier
@@ -58,3 +61,44 @@ def test_an_error_the_sweep_limits_let_through_is_set_aside_and_named(paper_poin
 
 def test_the_papers_points_are_all_kept(paper_points):
     assert identify_robustly(paper_points, "vector").set_aside == ()
+
+
+def test_repeated_lines_are_merged_once_with_a_warning(scara_cpa, tmp_path, paper_points):
+    from scara_cpa_ros.paper import appendix_a_points
+
+    lines = appendix_a_points().read_text().splitlines(keepends=True)
+    doubled = tmp_path / "doubled.csv"
+    doubled.write_text("".join([lines[0], *lines[1:], *lines[1:]]))
+    output = tmp_path / "cal.yaml"
+    run = scara_cpa("identify", doubled, "--output", output)
+    assert run.code == 0, run.err
+    assert run.err.count("exactly: kept once") == len(lines) - 1
+    assert "scara-cpa: warning: line 58 repeats line 2 exactly: kept once" in run.err
+    single = identify_robustly(paper_points, "vector").identification
+    import yaml
+
+    document = yaml.safe_load(output.read_text())
+    assert document["fit"]["points"] == len(paper_points)
+    for name, entry in document["parameters"].items():
+        assert entry["std"] == pytest.approx(single.std[name], rel=1e-9, abs=1e-15), name  # not shrunk
+
+
+def test_implausible_calibrations_are_warned_about(paper_points):
+    from scara_cpa_ros.identification.identify import identify
+    from scara_cpa_ros.identification.plausibility import plausibility_warnings
+    from scara_cpa_ros.sim.campaign import defective
+
+    assert plausibility_warnings(identify(paper_points, "vector")) == []
+    rng = np.random.default_rng(0)
+    truth, plan = defective(paper_truth(), rng), paper_plan()
+    exact = PointSet.from_arrays(plan.sweep, plan.q, truth.target_in_tracker(plan.q), plan.joint_types)
+    warnings = plausibility_warnings(identify(exact, "vector"))
+    assert len(warnings) == 1 and "below a laser tracker's noise floor" in warnings[0]
+    base = identify(paper_points, "vector")
+    weak = dataclasses.replace(base, std={**base.std, "a2": 2e-3}, condition_number=5e4)
+    warnings = plausibility_warnings(weak)
+    assert any(w.startswith("a2 is poorly determined (std 0.002 m") and "sweep of joint 2" in w for w in warnings)
+    assert any(w.startswith("the fit is ill-conditioned (condition number 5e+04)") for w in warnings)
+    upside_down = base.model.T_tracker_base * RigidTransform.from_rotation(Rotation.from_euler("x", np.pi))
+    flipped = dataclasses.replace(base, model=base.model.with_base(upside_down))
+    assert any(w.startswith("axis 1 points down in the tracker frame") for w in plausibility_warnings(flipped))

@@ -13,6 +13,7 @@ import numpy as np
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli import bag_commands, graph_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
+from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import (
     points_csv_text,
     read_joints_csv,
@@ -50,23 +51,24 @@ def _identify(args: argparse.Namespace) -> None:
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
     if args.points.is_dir():
         campaign = read_campaign(args.points)
-        for reason in campaign.rejected:
-            sys.stderr.write(f"{PROG}: warning: {reason}\n")
-        points, stamps = campaign.points, campaign.tied.paired_stamps
+        points, stamps, notes = campaign.points, campaign.tied.paired_stamps, list(campaign.rejected)
     else:
-        points = read_points_csv(args.points)
+        points, notes = merge_repeats(read_points_csv(args.points))
     outcome = identify_robustly(points, args.model)
     if outcome.identification is None:
         first = f" ({len(outcome.set_aside)} points were set aside first)" if outcome.set_aside else ""
         raise ScaraCpaError(f"{outcome.failure}{first}")
-    result = outcome.identification
-    quarantined = []
+    quarantined, set_aside = [], []
     for s in outcome.set_aside:
         where = {"stamp_ns": stamps[s.row - 1]} if stamps else {"line": s.row}
         quarantined.append({**where, "sweep": s.sweep, "residual_m": s.residual_m, "reason": s.reason})
         named = f"the point stamped {stamps[s.row - 1]} ns" if stamps else f"line {s.row}"
-        sys.stderr.write(f"{PROG}: warning: {named} (sweep {s.sweep}) set aside: {s.reason}\n")
-    document = calibration_document(result, str(args.points), quarantined)
+        set_aside.append(f"{named} (sweep {s.sweep}) set aside: {s.reason}")
+    document = calibration_document(outcome.identification, str(args.points), quarantined, notes)
+    result = outcome.identification
+    # Said only once a calibration comes: a refused input gets its one line.
+    for warning in [*set_aside, *document["warnings"]]:
+        sys.stderr.write(f"{PROG}: warning: {warning}\n")
     if args.output:
         inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
         write_calibration(args.output, document, overwrite=args.force, inputs=inputs)

@@ -54,3 +54,14 @@ class PointSet:
 
     def of_sweep(self, joint: int) -> PointSet:
         return self.select(self.sweep == joint)
+
+
+def merge_repeats(points: PointSet) -> tuple[PointSet, list[str]]:
+    """Exact repeats of a point (same sweep, joint values and reading: a copied line, which would
+    shrink the reported std) kept once; one note per repeat, naming both rows."""
+    keys = np.column_stack([points.sweep, points.q, points.p_tracker])
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    original = first[np.ravel(inverse)]
+    repeats = np.flatnonzero(original != np.arange(len(points)))
+    notes = [f"line {points.rows[i]} repeats line {points.rows[original[i]]} exactly: kept once" for i in repeats]
+    return points.select(original == np.arange(len(points))), notes

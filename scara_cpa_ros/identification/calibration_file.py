@@ -16,6 +16,7 @@ from scara_cpa_ros.files import write_outputs
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, Identification
+from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.residuals import ErrorFigures
 from scara_cpa_ros.model.vector_model import (
     PRISMATIC,
@@ -40,11 +41,16 @@ def _figures(figures: ErrorFigures) -> dict[str, float | int]:
 
 
 def calibration_document(
-    identification: Identification, source: str, quarantined: Sequence[dict[str, Any]] = ()
+    identification: Identification,
+    source: str,
+    quarantined: Sequence[dict[str, Any]] = (),
+    notes: Sequence[str] = (),
 ) -> dict[str, Any]:
     """The document of msg_docs/calibration_file.md: every length in m, every angle in rad.
 
-    quarantined: each point set aside (its `line` or `stamp_ns`, `sweep`, `residual_m`, `reason`).
+    quarantined: each point set aside (its `line` or `stamp_ns`, `sweep`, `residual_m`, `reason`);
+    notes: what was done to the input before (e.g. repeated lines merged). The document's `warnings`
+    are these notes and the plausibility warnings of the identification.
     """
     model = identification.model
     std = identification.std
@@ -83,6 +89,7 @@ def calibration_document(
         "notes": list(identification.notes),
         "source": source,
         "quarantined": list(quarantined),
+        "warnings": [*notes, *plausibility_warnings(identification)],
     }
 
 

@@ -268,6 +268,8 @@ class IdentificationNode(ScaraCpaNode):
                 not_written = f"; the calibration file was not written: {error}"
                 self.get_logger().error(not_written.removeprefix("; "))
         self._publish(result, document)
+        for warning in document["warnings"]:
+            self._status(WARN, warning)
         unused = len(self.tied.readings_without_pose)
         note = f"; {unused} readings without a pose not used" if unused else ""
         count = result.residuals.overall.count

@@ -1,0 +1,59 @@
+"""Warnings on a calibration the data allow but a metrologist would question: implausible figures and
+weak geometry, each naming the likely cause and the check to make."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.model.vector_model import parameter_unit
+
+TRACKER_NOISE_FLOOR_M = 2e-6
+"""A laser tracker's reading is never better than a few micrometres: a fit closer than this is suspect."""
+SCARA_LINK_M = (0.05, 2.0)
+"""The link lengths a SCARA has."""
+WEAK_STD = {"m": 0.5e-3, "rad": 1e-3, "1": 1e-3}
+"""A parameter's std above this is larger than the defect it is meant to find."""
+WEAK_CONDITION = 1e4
+
+
+def plausibility_warnings(identification: Identification) -> list[str]:
+    """One line per doubt, each with its likely cause and what to check or measure."""
+    model = identification.model
+    warnings = []
+    sigma = identification.sigma_m
+    if sigma is not None and sigma < TRACKER_NOISE_FLOOR_M:
+        warnings.append(
+            f"the fit's sigma, {sigma * 1e6:.3f} um, is below a laser tracker's noise floor "
+            f"({TRACKER_NOISE_FLOOR_M * 1e6:.0f} um): the points look computed or copied, not measured; "
+            "check their origin"
+        )
+    low, high = SCARA_LINK_M
+    for k, kind in enumerate(model.joint_types, start=1):
+        a = model.parameters.get(f"a{k}")
+        if kind == "revolute" and k < model.n_joints and a is not None and not low <= a <= high:
+            warnings.append(
+                f"link a{k} is {a * 1e3:.3f} mm, outside a SCARA's {low * 1e3:.0f}-{high * 1e3:.0f} mm: check the unit "
+                "of the coordinates (x_mm or x_m) and of the joint values"
+            )
+    z1_tracker = model.T_tracker_base.rotation.apply([0.0, 0.0, 1.0])
+    if z1_tracker[2] < 0:
+        warnings.append(
+            f"axis 1 points down in the tracker frame (z1 = {np.round(z1_tracker, 3).tolist()}): the joint values' "
+            "sign may be reversed, or the tracker's frame upside down; check the joints' positive direction"
+        )
+    for name, std in identification.std.items():
+        unit = parameter_unit(name) if name in model.parameters else ("rad" if name.startswith("base_r") else "m")
+        if std is not None and std > WEAK_STD[unit]:
+            joint = "".join(c for c in name if c.isdigit()) or "1"
+            warnings.append(
+                f"{name} is poorly determined (std {std:.3g} {unit}, more than the {WEAK_STD[unit]:g} {unit} of a "
+                f"defect it should find): measure a wider sweep of joint {joint}, with more poses"
+            )
+    condition = identification.condition_number
+    if condition is not None and condition > WEAK_CONDITION:
+        warnings.append(
+            f"the fit is ill-conditioned (condition number {condition:.3g}): its parameters trade against each "
+            "other; widen the sweeps and add poses"
+        )
+    return warnings
