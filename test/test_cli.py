@@ -171,3 +171,35 @@ def test_a_calibration_in_mm_and_degrees_is_converted_not_ignored(scara_cpa, tmp
         np.loadtxt(from_si.out.splitlines()[1:], delimiter=","),
         atol=1e-6,
     )
+
+
+def test_compensate_refuses_targets_out_of_reach_naming_their_lines(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    model = read_calibration(output)
+    reachable = model.target_in_tracker(np.deg2rad([[20.0, -40.0]]))[0]
+    far = model.T_tracker_base.apply([2.0, 0.0, 0.0])
+    on_axis = model.T_tracker_base.apply([0.0, 0.0, 0.0])
+    folded = model.T_tracker_base.apply([0.02, 0.0, 0.0])
+    rows = [reachable, far, on_axis, folded]
+    targets = write_csv("x_mm,y_mm,z_mm\n" + "".join(",".join(f"{v * 1e3:.6f}" for v in p) + "\n" for p in rows))
+    run = scara_cpa("compensate", output, targets)
+    assert run.code == 2 and run.out == ""
+    (line,) = run.err.splitlines()
+    assert "3 targets out of reach: line 3 is 2000.000 mm from axis 1, the arm reaches" in line
+    assert "line 4 is on axis 1 (a singularity" in line and "line 5 is 20.000 mm from axis 1, the arm folded" in line
+
+
+def test_compensate_gives_each_angle_within_half_a_turn(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    model = read_calibration(output)
+    q = np.deg2rad([[170.0, -150.0], [-175.0, 160.0], [90.0, -179.0]])
+    goal_mm = model.target_in_tracker(q) * 1e3
+    targets = write_csv("x_mm,y_mm,z_mm\n" + "".join(",".join(f"{v:.6f}" for v in p) + "\n" for p in goal_mm))
+    for elbow in ("negative", "positive"):
+        run = scara_cpa("compensate", output, targets, "--elbow", elbow)
+        assert run.code == 0, run.err
+        solved = np.array([[float(v) for v in line.split(",")] for line in run.out.strip().splitlines()[1:]])
+        # Within half a turn; the other elbow leaves the 2R arm's small height difference (error_mm).
+        assert np.all(np.abs(solved[:, :2]) <= 180.0) and solved[:, 2].max() < 0.05

@@ -29,7 +29,7 @@ from scara_cpa_ros.identification.calibration_file import calibration_document, 
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
-from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics
+from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
@@ -106,8 +106,16 @@ def _compare(args: argparse.Namespace) -> None:
 
 def _compensate(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
-    p_tracker, q_fixed = read_positions_csv(args.targets, model.joint_types)
+    p_tracker, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
+    problems = reach_problems(model, p_tracker)
+    if problems:
+        named = "; ".join(f"line {lines[i]} is {why}" for i, why in sorted(problems.items())[:3])
+        more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""
+        raise ScaraCpaError(f"{args.targets}: {len(problems)} targets out of reach: {named}{more}: remove them")
     result = inverse_kinematics(model, p_tracker, q_fixed, elbow=-1 if args.elbow == "negative" else 1)
+    if not result.converged.all():
+        stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
+        raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
     write_joints_csv(sys.stdout, result.q, model.joint_types, result.error_m)
 
 

@@ -151,8 +151,9 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
     )
 
 
-def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Requested target positions (m) and the joint values given beside them (SI, zero where absent)."""
+def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Requested target positions (m), the joint values given beside them (SI, zero where absent),
+    and each one's line number."""
     header, rows = _open_rows(path)
     xyz_indices, xyz_scales = _coordinate_columns(path, header)
     if not rows:
@@ -163,7 +164,7 @@ def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.nda
         if types != joint_types[: len(types)]:
             raise PointsFileError(f"{path}: the joint columns' units do not fit the calibration's joint types")
         q[:, : len(types)] = _table(path, header, rows, joint_indices, joint_scales)
-    return _table(path, header, rows, xyz_indices, xyz_scales), q
+    return _table(path, header, rows, xyz_indices, xyz_scales), q, np.array([line for line, _ in rows])
 
 
 def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.ndarray]:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scara_cpa_ros.errors import ModelError
-from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
 
 _FD_STEP = 1e-7
 _MAX_ITERATIONS = 30
@@ -42,6 +42,26 @@ def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, el
     q[:, 0] = q1
     q[:, 1] = q2 - phase2
     return q
+
+
+def reach_problems(model: VectorModel, p_tracker: np.ndarray, margin_m: float = 1e-6) -> dict[int, str]:
+    """Targets the arm cannot reach, or only at a singularity, by index: farther from axis 1 than the
+    two links stretched, nearer than them folded, or on axis 1 itself (where q1 is undetermined)."""
+    p_base = model.T_tracker_base.inv().apply(np.atleast_2d(p_tracker))
+    frames = model.frames(np.zeros((1, model.n_joints)))
+    link2 = frames.p_base_target[0] - frames.p_base_joint[1][0]
+    L1, L2 = model.parameters["a1"], float(np.hypot(link2[0], link2[1]))
+    r = np.hypot(p_base[:, 0], p_base[:, 1])
+    problems = {}
+    for i in np.flatnonzero(r < margin_m):
+        problems[int(i)] = "on axis 1 (a singularity: q1 is undetermined)"
+    for i in np.flatnonzero(r > L1 + L2 - margin_m):
+        problems[int(i)] = f"{r[i] * 1e3:.3f} mm from axis 1, the arm reaches {(L1 + L2) * 1e3:.3f} mm at most"
+    for i in np.flatnonzero((r < abs(L1 - L2) + margin_m) & (r >= margin_m)):
+        problems[int(i)] = (
+            f"{r[i] * 1e3:.3f} mm from axis 1, the arm folded comes no nearer than {abs(L1 - L2) * 1e3:.3f} mm"
+        )
+    return problems
 
 
 def inverse_kinematics(
@@ -82,5 +102,8 @@ def inverse_kinematics(
         converged = np.max(np.abs(step), axis=1) < _TOLERANCE_M
         if converged.all():
             break
+    # Each revolute angle in (-pi, pi]: the same pose, not one hundreds of turns away.
+    revolute = [j for j, kind in enumerate(model.joint_types) if kind == REVOLUTE]
+    q[:, revolute] = np.angle(np.exp(1j * q[:, revolute]))
     error = np.linalg.norm(model.target_in_base(q) - p_base, axis=1)
     return InverseKinematicsResult(q, error, converged)
