@@ -113,3 +113,21 @@ def test_inverse_kinematics_compensates_the_defects():
     miss_nominal = np.linalg.norm(truth.target_in_tracker(inverse_kinematics(nominal, goal).q) - goal)
     miss_identified = np.linalg.norm(truth.target_in_tracker(inverse_kinematics(truth, goal).q) - goal)
     assert miss_nominal > 1e-4 and miss_identified < 1e-9
+
+
+def test_the_reach_of_a_four_axis_arm_depends_on_its_tool_roll():
+    from scara_cpa_ros.model.inverse_kinematics import reach_problems
+
+    model = four_axis_truth()
+    # Just inside the stretched arm with the tool (50 mm off the roll axis) pointing outwards; with the
+    # tool turned inwards (q4 + pi) the same point is out of reach.
+    q = np.array([[0.3, 0.0, 0.05, -model.parameters["dtheta4"]]])
+    q_fixed = np.zeros_like(q)
+    q_fixed[:, 3] = q[:, 3]
+    target = model.target_in_tracker(q) * 0.999 + model.T_tracker_base.translation * 0.001  # 0.999 of the way out
+    assert reach_problems(model, target, q_fixed) == {}
+    turned_in = q_fixed.copy()
+    turned_in[:, 3] += np.pi
+    assert list(reach_problems(model, target, turned_in)) == [0]
+    result = inverse_kinematics(model, target, q_fixed)
+    assert result.converged.all() and result.error_m.max() < 1e-9

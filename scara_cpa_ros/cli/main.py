@@ -58,14 +58,14 @@ def _identify(args: argparse.Namespace) -> None:
     if outcome.identification is None:
         first = f" ({len(outcome.set_aside)} points were set aside first)" if outcome.set_aside else ""
         raise ScaraCpaError(f"{outcome.failure}{first}")
+    result = outcome.identification
     quarantined, set_aside = [], []
     for s in outcome.set_aside:
         where = {"stamp_ns": stamps[s.row - 1]} if stamps else {"line": s.row}
         quarantined.append({**where, "sweep": s.sweep, "residual_m": s.residual_m, "reason": s.reason})
         named = f"the point stamped {stamps[s.row - 1]} ns" if stamps else f"line {s.row}"
         set_aside.append(f"{named} (sweep {s.sweep}) set aside: {s.reason}")
-    document = calibration_document(outcome.identification, str(args.points), quarantined, notes)
-    result = outcome.identification
+    document = calibration_document(result, str(args.points), quarantined, notes)
     # Said only once a calibration comes: a refused input gets its one line.
     for warning in [*set_aside, *document["warnings"]]:
         sys.stderr.write(f"{PROG}: warning: {warning}\n")
@@ -107,7 +107,7 @@ def _compare(args: argparse.Namespace) -> None:
 def _compensate(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
     p_tracker, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
-    problems = reach_problems(model, p_tracker)
+    problems = reach_problems(model, p_tracker, q_fixed)
     if problems:
         named = "; ".join(f"line {lines[i]} is {why}" for i, why in sorted(problems.items())[:3])
         more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""

@@ -24,17 +24,21 @@ class InverseKinematicsResult:
     """(N,) whether Gauss-Newton converged for that point."""
 
 
-def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
-    """Nominal two-link solution for q1, q2 in the base plane, with the model's own link lengths."""
+def _planar_links(model: VectorModel, q_fixed: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """Link 1's length, and per pose link 2's length and phase as the model sees it: from axis 2 to
+    the target, joints 1 and 2 at zero, the others at q_fixed (a tool off the roll axis changes it)."""
     q = q_fixed.copy()
     q[:, 0] = 0.0
     q[:, 1] = 0.0
     frames = model.frames(q)
-    L1 = model.parameters["a1"]
-    # The second link as the model sees it: from axis 2 to the target with joint 2 at zero.
     link2 = frames.p_base_target - frames.p_base_joint[1]
-    L2 = np.hypot(link2[:, 0], link2[:, 1])
-    phase2 = np.arctan2(link2[:, 1], link2[:, 0])
+    return model.parameters["a1"], np.hypot(link2[:, 0], link2[:, 1]), np.arctan2(link2[:, 1], link2[:, 0])
+
+
+def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
+    """Nominal two-link solution for q1, q2 in the base plane, with the model's own link lengths."""
+    q = q_fixed.copy()
+    L1, L2, phase2 = _planar_links(model, q_fixed)
     r2 = p_base[:, 0] ** 2 + p_base[:, 1] ** 2
     cos_q2 = np.clip((r2 - L1**2 - L2**2) / (2 * L1 * L2), -1.0, 1.0)
     q2 = elbow * np.arccos(cos_q2)
@@ -44,22 +48,23 @@ def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, el
     return q
 
 
-def reach_problems(model: VectorModel, p_tracker: np.ndarray, margin_m: float = 1e-6) -> dict[int, str]:
+def reach_problems(
+    model: VectorModel, p_tracker: np.ndarray, q_fixed: np.ndarray, margin_m: float = 1e-6
+) -> dict[int, str]:
     """Targets the arm cannot reach, or only at a singularity, by index: farther from axis 1 than the
-    two links stretched, nearer than them folded, or on axis 1 itself (where q1 is undetermined)."""
+    two links stretched, nearer than them folded, or on axis 1 itself (where q1 is undetermined).
+    q_fixed gives the joints not solved for, as to inverse_kinematics."""
     p_base = model.T_tracker_base.inv().apply(np.atleast_2d(p_tracker))
-    frames = model.frames(np.zeros((1, model.n_joints)))
-    link2 = frames.p_base_target[0] - frames.p_base_joint[1][0]
-    L1, L2 = model.parameters["a1"], float(np.hypot(link2[0], link2[1]))
+    L1, L2, _ = _planar_links(model, np.array(np.atleast_2d(q_fixed), dtype=float))
     r = np.hypot(p_base[:, 0], p_base[:, 1])
     problems = {}
     for i in np.flatnonzero(r < margin_m):
         problems[int(i)] = "on axis 1 (a singularity: q1 is undetermined)"
     for i in np.flatnonzero(r > L1 + L2 - margin_m):
-        problems[int(i)] = f"{r[i] * 1e3:.3f} mm from axis 1, the arm reaches {(L1 + L2) * 1e3:.3f} mm at most"
+        problems[int(i)] = f"{r[i] * 1e3:.3f} mm from axis 1, the arm reaches {(L1 + L2[i]) * 1e3:.3f} mm at most"
     for i in np.flatnonzero((r < abs(L1 - L2) + margin_m) & (r >= margin_m)):
         problems[int(i)] = (
-            f"{r[i] * 1e3:.3f} mm from axis 1, the arm folded comes no nearer than {abs(L1 - L2) * 1e3:.3f} mm"
+            f"{r[i] * 1e3:.3f} mm from axis 1, the arm folded comes no nearer than {abs(L1 - L2[i]) * 1e3:.3f} mm"
         )
     return problems
 
