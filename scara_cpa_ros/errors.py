@@ -36,6 +36,10 @@ class PlanFileError(ScaraCpaError):
     """A campaign plan file is missing or malformed."""
 
 
+class RobotFileError(ScaraCpaError):
+    """A robot description file is missing or malformed, or a plan does not fit its robot."""
+
+
 class BagError(ScaraCpaError):
     """A bag cannot be read, written or recovered as asked."""
 

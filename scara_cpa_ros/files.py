@@ -1,4 +1,5 @@
-"""Writing files whole: each output checked first, written to a temporary file beside it, then renamed."""
+"""Files whole: YAML documents read with one-line errors; outputs checked first, written to a temporary
+file beside them, then renamed."""
 
 from __future__ import annotations
 
@@ -6,8 +7,22 @@ import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from scara_cpa_ros.errors import OutputError
+import yaml
+
+from scara_cpa_ros.errors import OutputError, ScaraCpaError
+
+
+def read_yaml(path: Path, error: type[ScaraCpaError], missing: str, unreadable: str = "") -> Any:
+    """The YAML document of a file; `error` says in one line that it is missing (with the hint `missing`)
+    or not YAML (with `unreadable`)."""
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"{path}: {missing}") from None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as caught:
+        raise error(f"{path}: cannot be read as YAML ({type(caught).__name__}){unreadable}") from None
 
 
 def _staged(path: Path, text: str) -> Path:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
+from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.paper import appendix_a_points
 
@@ -203,3 +204,39 @@ def test_compensate_gives_each_angle_within_half_a_turn(scara_cpa, tmp_path, wri
         solved = np.array([[float(v) for v in line.split(",")] for line in run.out.strip().splitlines()[1:]])
         # Within half a turn; the other elbow leaves the 2R arm's small height difference (error_mm).
         assert np.all(np.abs(solved[:, :2]) <= 180.0) and solved[:, 2].max() < 0.05
+
+
+def test_compensate_with_a_robot_turns_angles_into_its_limits_and_refuses_beyond(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    model = read_calibration(output)
+    robot = tmp_path / "robot.yaml"
+    # Joint 1 from 90 to 400 deg: 20 deg is reached as 380 deg; joint 2 within +-145 deg.
+    robot.write_text(
+        config_file("paper_robot.yaml").read_text().replace("lower: -2.6179938780, upper: 2.6179938780",
+                                                             "lower: 1.5707963268, upper: 6.9813170080")
+    )  # fmt: skip
+    q = np.deg2rad([[20.0, -40.0], [120.0, -100.0]])
+    goal_mm = model.target_in_tracker(q) * 1e3
+    targets = write_csv("x_mm,y_mm,z_mm\n" + "".join(",".join(f"{v:.6f}" for v in p) + "\n" for p in goal_mm))
+    run = scara_cpa("compensate", output, targets, "--robot", robot)
+    assert run.code == 0, run.err
+    solved = np.loadtxt(run.out.splitlines()[1:], delimiter=",")
+    np.testing.assert_allclose(solved[:, :2], [[380.0, -40.0], [120.0, -100.0]], atol=1e-6)
+    # The other elbow puts joint 2 at +150 deg for the second target: beyond its +-145 deg.
+    far = np.deg2rad([[120.0, -150.0]])
+    targets = write_csv("x_mm,y_mm,z_mm\n" + ",".join(f"{v:.6f}" for v in model.target_in_tracker(far)[0] * 1e3))
+    run = scara_cpa("compensate", output, targets, "--robot", config_file("paper_robot.yaml"))
+    assert run.code == 2 and run.out == ""
+    assert run.err.strip().endswith(
+        "1 targets need a joint beyond the limits of the robot paper_scara: line 2 needs joint2 at -150.000 deg: "
+        "try the other --elbow, or remove them"
+    )
+
+
+def test_compensate_refuses_a_robot_of_other_joints(scara_cpa, tmp_path, write_csv):
+    output = tmp_path / "cal.yaml"
+    scara_cpa("identify", PAPER, "--output", output)
+    targets = write_csv("x_mm,y_mm,z_mm\n1,2,3\n")
+    run = scara_cpa("compensate", output, targets, "--robot", config_file("four_axis_robot.yaml"))
+    assert run.code == 2 and "the robot four_axis_scara has RRPR joints, the calibration" in run.err

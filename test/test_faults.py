@@ -132,7 +132,10 @@ def test_scara_cpa_with_an_unknown_plan_robot_is_refused(tmp_path, domain):
     run = run_scara_cpa("campaign", "--plan", plan, "--domain-id", domain, "--bag-directory", tmp_path,
                         domain=domain, timeout=60)  # fmt: skip
     assert run.returncode == 2
-    assert run.stderr.strip() == "scara-cpa: error: no simulated robot for a RP plan: use an RR or RRPR plan"
+    assert run.stderr.strip() == (
+        "scara-cpa: error: no shipped robot description for a RP robot: give its description file "
+        "(format: scara_cpa_ros/robot, see msg_docs/robot_file.md)"
+    )
 
 
 @pytest.mark.timeout(300)

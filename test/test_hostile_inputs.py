@@ -157,6 +157,49 @@ PLANS = {
     "stops as a mapping": PLAN_HEAD + JOINTS + "stops: {sweep: 1, q: [0, 0]}\n",
     "sweeps as a number": PLAN_HEAD + JOINTS + "sweeps: 3\n",
     "nothing to measure": PLAN_HEAD + JOINTS,
+    "joint 2 beyond its limit": PLAN_HEAD
+    + JOINTS
+    + "sweeps: [{joint: 2, home: [0, 0], from: 100, to: 170, step: 10}]\n",
+    "joint 1 at -200 deg": PLAN_HEAD + JOINTS + "stops: [{sweep: 1, q: [-200, 0]}]\n",
+    "joints the robot does not have": PLAN_HEAD
+    + "joints: [{name: shoulder, type: revolute}, {name: elbow, type: revolute}]\n"
+    + "sweeps: [{joint: 1, home: [0, 0], values: [1, 2]}]\n",
+    "a robot of no shipped kind": PLAN_HEAD
+    + "joints: [{name: joint1, type: revolute}, {name: joint2, type: prismatic}]\n"
+    + "sweeps: [{joint: 1, home: [0, 0], values: [1, 2]}]\n",
+}
+ROBOT_HEAD = "format: scara_cpa_ros/robot\nformat_version: 1\n"
+JOINT_1 = "  - {name: joint1, type: revolute, lower: -2.6, upper: 2.6, velocity: 3, acceleration: 20}\n"
+JOINT_2 = "  - {name: joint2, type: revolute, lower: -2.5, upper: 2.5, velocity: 3, acceleration: 20}\n"
+ROBOTS = {
+    "not yaml": "joints: [\n",
+    "format other": "format: scara_cpa_ros/plan\nformat_version: 1\n",
+    "format_version 2": "format: scara_cpa_ros/robot\nformat_version: 2\njoints:\n" + JOINT_1 + JOINT_2,
+    "an unknown field": ROBOT_HEAD + "limits: {}\njoints:\n" + JOINT_1 + JOINT_2,
+    "no joints": ROBOT_HEAD + "joints: []\n",
+    "a joint without velocity": ROBOT_HEAD
+    + "joints:\n"
+    + JOINT_1
+    + "  - {name: joint2, type: revolute, lower: -2.5, upper: 2.5, acceleration: 20}\n",
+    "limits in degrees": ROBOT_HEAD
+    + "joints:\n"
+    + JOINT_1
+    + "  - {name: joint2, type: revolute, lower: -145, upper: 145, velocity: 3, acceleration: 20}\n",
+    "lower above upper": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2.replace("-2.5", "2.6"),
+    "a negative velocity": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2.replace("velocity: 3", "velocity: -3"),
+    "an infinite acceleration": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2.replace("20}", ".inf}"),
+    "a spherical joint": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2.replace("revolute", "spherical"),
+    "joint 1 prismatic": ROBOT_HEAD + "joints:\n" + JOINT_1.replace("revolute", "prismatic") + JOINT_2,
+    "two joints of one name": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_1,
+    "a nominal a1 in mm": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2 + "nominal: {a1: 325, a2: 0.275}\n",
+    "a nominal of another robot": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2 + "nominal: {a4: 0.05}\n",
+    "a nominal nan": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2 + "nominal: {a1: .nan}\n",
+    "a nominal as a list": ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2 + "nominal: [0.325, 0.275]\n",
+    "three joints for a 2-joint plan": ROBOT_HEAD
+    + "joints:\n"
+    + JOINT_1
+    + JOINT_2
+    + "  - {name: joint3, type: prismatic, lower: 0, upper: 0.2, velocity: 0.5, acceleration: 5}\n",
 }
 
 
@@ -197,6 +240,10 @@ def _cases(tmp: Path) -> dict[str, list]:
         path = tmp / f"plan {name}.yaml"
         path.write_text(text)
         cases[f"campaign plan: {name}"] = ["campaign", "--plan", path, "--bag-directory", tmp / "bags"]
+    for name, text in ROBOTS.items():
+        path = tmp / f"robot {name}.yaml"
+        path.write_text(text)
+        cases[f"campaign --check robot: {name}"] = ["campaign", "--check", "--robot", path]
     existing = tmp / "existing.csv"
     existing.write_text("kept\n")
     points = tmp / "paper.csv"
@@ -211,6 +258,20 @@ def _cases(tmp: Path) -> dict[str, list]:
         "calibration: a directory": ["predict", tmp / "a directory.csv", joints],
         "no such joints file": ["predict", calibration, tmp / "missing.csv"],
         "compensate: targets without z": ["compensate", calibration, joints],
+        "compensate --robot of other joints": [
+            "compensate",
+            calibration,
+            joints,
+            "--robot",
+            tmp / "robot three joints for a 2-joint plan.yaml",
+        ],
+        "compensate --robot with limits in degrees": [
+            "compensate",
+            calibration,
+            joints,
+            "--robot",
+            tmp / "robot limits in degrees.yaml",
+        ],
         "unknown command": ["calibrate"],
         "identify without points": ["identify"],
         "identify --model neural": ["identify", points, "--model", "neural"],
@@ -241,6 +302,9 @@ def _cases(tmp: Path) -> dict[str, list]:
         "campaign --beam-breaks 1.5": ["campaign", "--beam-breaks", "1.5", "--bag-directory", tmp / "bags"],
         "campaign --seed -3": ["campaign", "--seed", "-3", "--bag-directory", tmp / "bags"],
         "campaign --timeout -1": ["campaign", "--timeout", "-1", "--bag-directory", tmp / "bags"],
+        "campaign --timeout shorter than the plan": ["campaign", "--timeout", "5", "--bag-directory", tmp / "bags"],
+        "campaign --check --timeout shorter than the plan": ["campaign", "--check", "--timeout", "5"],
+        "campaign --check of no robot file": ["campaign", "--check", "--robot", tmp / "missing.yaml"],
     }
     return cases
 

@@ -14,6 +14,7 @@ import numpy as np
 import yaml
 
 from scara_cpa_ros.bag.recover import recover_bag
+from scara_cpa_ros.cli.progress import CampaignProgress
 from scara_cpa_ros.cli.report import parameter_table
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import ScaraCpaError
@@ -22,20 +23,27 @@ from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import model_from_document
 from scara_cpa_ros.identification.identify import METHODS
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
-from scara_cpa_ros.sequencing.plan_file import read_plan
-from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, validation_plan
+from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
+from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
+from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth, validation_plan
 from scara_cpa_ros.topics import JOINT_COMMAND, SEQUENCER_START, TRACKER_POINT, sweep_pose_topic
+from scara_cpa_ros.units import describe_joint_value
 
-_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
+_SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
+"""The shipped robots simulate the paper's measured arm (its Table 2), not just their nominal drawing."""
 _MAX_RESTARTS = 3
+STARTUP_S = 10.0
+"""Wall time a campaign takes beside its stops: the graph coming up, the identification, the bag closed."""
 
 
-def _sim_parameters(truth: VectorModel, seed: int, time_scale: float, names: tuple[str, ...]) -> dict:
+def _sim_parameters(truth: VectorModel, robot: RobotDescription, seed: int, time_scale: float) -> dict:
     return {
         "scara_sim": {
             "ros__parameters": {
                 "joint_types": joint_code(truth.joint_types),
-                "joint_names": list(names),
+                "joint_names": list(robot.joint_names),
+                "max_velocity": robot.velocity.tolist(),
+                "max_acceleration": robot.acceleration.tolist(),
                 **{name: float(value) for name, value in truth.parameters.items()},
                 "base_translation": truth.T_tracker_base.translation.tolist(),
                 "base_rotation_xyzw": truth.T_tracker_base.rotation.as_quat().tolist(),
@@ -58,6 +66,17 @@ def _check_options(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
+    timeout = getattr(args, "timeout", None)
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise ScaraCpaError(f"--timeout {timeout:g}: give a positive number of seconds")
+
+
+def _simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Generator) -> VectorModel:
+    """A robot like the description with random defects (the paper's measured arm for a shipped one)."""
+    code = joint_code(robot.joint_types)
+    shipped = code in _SHIPPED_TRUTHS and robot_path.resolve() == shipped_robot_file(robot.joint_types).resolve()
+    nominal = _SHIPPED_TRUTHS[code]() if shipped else robot.nominal_model(PAPER_T_TRACKER_BASE)
+    return defective(nominal, rng)
 
 
 class _Session:
@@ -66,12 +85,11 @@ class _Session:
     def __init__(self, args: argparse.Namespace) -> None:
         _check_options(args)
         self.plan_path = args.plan or config_file("paper_plan.yaml")
-        self.plan, self.names = read_plan(Path(self.plan_path))
-        code = joint_code(self.plan.joint_types)
-        if code not in _TRUTHS:
-            raise ScaraCpaError(f"no simulated robot for a {code} plan: use an RR or RRPR plan")
+        self.plan, _, self.robot, self.robot_path = read_plan_for_robot(Path(self.plan_path), args.robot)
+        self.estimate_s = _estimate_s(self.plan, self.robot, args.time_scale)
+        self.timeout_s = _timeout_s(args, self.estimate_s)
         rng = np.random.default_rng(args.seed)
-        self.truth = defective(_TRUTHS[code](), rng)
+        self.truth = _simulated_truth(self.robot, self.robot_path, rng)
         self.rng = rng
         self.domain = args.domain_id if args.domain_id is not None else default_domain_id()
         name = args.name or time.strftime("campaign_%Y%m%d_%H%M%S")
@@ -91,7 +109,7 @@ class _Session:
         self.logs.mkdir(parents=True, exist_ok=True)
         sim_params = self.logs / "scara_sim.params.yaml"
         sim_params.write_text(
-            yaml.safe_dump(_sim_parameters(self.truth, self.args.seed, self.args.time_scale, self.names))
+            yaml.safe_dump(_sim_parameters(self.truth, self.robot, self.args.seed, self.args.time_scale))
         )
         self.graph.start("recorder", {"bag_directory": str(self.args.bag_directory), "bag_name": self.bag.name})
         self.graph.start(
@@ -102,7 +120,12 @@ class _Session:
         self.graph.start("tracker_sim", {"seed": self.args.seed, "beam_break_probability": self.args.beam_breaks})
         self.graph.start(
             "sequencer",
-            {"plan_file": str(self.plan_path), "autostart": False, "progress_file": str(self.logs / "progress.yaml")},
+            {
+                "plan_file": str(self.plan_path),
+                "robot_file": str(self.robot_path),
+                "autostart": False,
+                "progress_file": str(self.logs / "progress.yaml"),
+            },
         )
         # The monitor lives in this process: same isolated domain, localhost discovery.
         os.environ.update(graph_environment(self.domain))
@@ -155,23 +178,23 @@ class _Session:
             self.spin(0.05)
 
     def run_until_result(self, timeout_s: float) -> dict:
-        shown = None
         deadline = time.monotonic() + timeout_s
-        while self.monitor.result is None:
-            if time.monotonic() > deadline:
-                raise ScaraCpaError(f"no calibration within {timeout_s:g} s: see the logs in {self.logs}")
-            if self.monitor.calibration_error:
-                raise ScaraCpaError(f"identification failed: {self.monitor.calibration_message}")
-            progress = self.monitor.progress
-            line = f"measured {progress.get('stop', '0')} of {progress.get('stops', len(self.plan))} stops"
-            if progress.get("eta_s"):
-                line += f", ETA {float(progress['eta_s']):.0f} s"
-            if self.monitor.sequencer_error:
-                line += f" ({self.monitor.sequencer_message})"
-            if line != shown:
-                print(line, flush=True)
-                shown = line
-            self.spin(0.1)
+        progress = CampaignProgress(len(self.plan))
+        try:
+            while self.monitor.result is None:
+                if time.monotonic() > deadline:
+                    raise ScaraCpaError(f"no calibration within {timeout_s:g} s: see the logs in {self.logs}")
+                if self.monitor.calibration_error:
+                    raise ScaraCpaError(f"identification failed: {self.monitor.calibration_message}")
+                for level, message in self.monitor.problems:
+                    progress.problem(level, message)
+                self.monitor.problems.clear()
+                status = self.monitor.progress
+                eta = float(status["eta_s"]) if status.get("eta_s") else None
+                progress.update(int(status.get("stop", 0)), int(status.get("stops", len(self.plan))), eta)
+                self.spin(0.1)
+        finally:
+            progress.close()
         return self.monitor.result
 
     def close(self) -> None:
@@ -215,18 +238,55 @@ def _sigterm_as_interrupt() -> None:
     signal.signal(signal.SIGTERM, interrupt)
 
 
+def _estimate_s(plan: Plan, robot: RobotDescription, time_scale: float) -> float:
+    """The campaign's estimated wall time, s: its stops at the sequencer's default dwell, and the start-up."""
+    return campaign_duration_s(plan, robot, StopTiming(), time_scale) + STARTUP_S
+
+
+def _timeout_s(args: argparse.Namespace, estimate_s: float) -> float:
+    """--timeout, refused when shorter than the plan's estimate; by default twice the estimate and a minute."""
+    timeout = getattr(args, "timeout", None)
+    if timeout is None:
+        return 2 * estimate_s + 60.0
+    if timeout < estimate_s:
+        raise ScaraCpaError(
+            f"--timeout {timeout:g} s is shorter than the plan's estimated {estimate_s:.0f} s: give a longer "
+            "--timeout, a larger --time-scale, or a shorter plan (see scara-cpa campaign --check)"
+        )
+    return float(timeout)
+
+
+def _print_check(session: _Session) -> None:
+    """What the campaign would do, without a graph: the plan's sweeps, its robot, the time it takes."""
+    plan, robot = session.plan, session.robot
+    print(f"plan {session.plan_path}: {len(plan)} stops for the robot {robot.name} ({session.robot_path}), "
+          "every stop within the joint limits")  # fmt: skip
+    for sweep in sorted(set(int(k) for k in plan.sweep)):
+        rows = plan.sweep == sweep
+        joint = robot.joints[sweep - 1]
+        values = plan.q[rows, sweep - 1]
+        low, high = (describe_joint_value(v, joint.type) for v in (values.min(), values.max()))
+        print(f"  sweep {sweep} ({joint.name}): {int(rows.sum())} stops from {low} to {high}, "
+              f"{int(plan.repeated[rows].sum())} measured twice")  # fmt: skip
+    print(f"estimated wall time at time scale {session.args.time_scale:g}: {session.estimate_s:.0f} s "
+          f"(start-up {STARTUP_S:.0f} s included); timeout {session.timeout_s:.0f} s")  # fmt: skip
+    print("check passed; no graph started")
+
+
 def campaign(args: argparse.Namespace) -> None:
-    if not (math.isfinite(args.timeout) and args.timeout > 0):
-        raise ScaraCpaError(f"--timeout {args.timeout:g}: give a positive number of seconds")
     session = _Session(args)
+    if args.check:
+        _print_check(session)
+        return
     _sigterm_as_interrupt()
     started = time.monotonic()
     print(f"campaign on ROS domain {session.domain} (localhost only), plan {session.plan_path}, "
-          f"{len(session.plan)} stops, time scale {args.time_scale:g}, logs in {session.logs}")  # fmt: skip
+          f"{len(session.plan)} stops, time scale {args.time_scale:g}, about {session.estimate_s:.0f} s, "
+          f"logs in {session.logs}")  # fmt: skip
     try:
         session.start()
         session.wait_for_recording()
-        document = session.run_until_result(args.timeout)
+        document = session.run_until_result(session.timeout_s)
         session.spin(0.5)  # the recorder takes the latched result too
     except KeyboardInterrupt:
         print(f"interrupted: stopping every node; the bag {session.bag} is kept complete", file=sys.stderr)
@@ -269,6 +329,8 @@ def replay(args: argparse.Namespace) -> int:
 
 def _graph_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
+    p.add_argument("--robot", type=Path,
+                   help="robot description YAML (default: the shipped one for the plan's joints)")  # fmt: skip
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated robot's defects and of the noise")
     p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
     p.add_argument("--bag-directory", type=Path, default=Path("bags"), help="where the bag goes (default: bags)")
@@ -281,7 +343,13 @@ def _graph_options(p: argparse.ArgumentParser) -> None:
 def add_commands(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser("campaign", help="a full simulated calibration campaign on its own ROS graph")
     _graph_options(p)
-    p.add_argument("--timeout", type=float, default=300.0, help="give up after this many seconds (default 300)")
+    p.add_argument(
+        "--timeout",
+        type=float,
+        help="give up after this many seconds (default: twice the plan's estimate, and a minute)",
+    )
+    p.add_argument("--check", action="store_true",
+                   help="check the plan and options, print its sweeps and estimated time, start nothing")  # fmt: skip
     p.set_defaults(run=campaign)
 
     p = commands.add_parser("launch", help="start the graph (simulators, sequencer, recorder, identification)")

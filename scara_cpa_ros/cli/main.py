@@ -32,8 +32,10 @@ from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.robot import RobotDescription, read_robot
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
+from scara_cpa_ros.units import describe_joint_value
 
 PROG = "scara-cpa"
 _ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
@@ -106,6 +108,12 @@ def _compare(args: argparse.Namespace) -> None:
 
 def _compensate(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
+    robot = read_robot(args.robot) if args.robot else None
+    if robot is not None and robot.joint_types != model.joint_types:
+        raise ScaraCpaError(
+            f"{args.robot}: the robot {robot.name} has {joint_code(robot.joint_types)} joints, the calibration "
+            f"{args.calibration} {joint_code(model.joint_types)}: give the description of the calibrated robot"
+        )
     p_tracker, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
     problems = reach_problems(model, p_tracker, q_fixed)
     if problems:
@@ -116,7 +124,25 @@ def _compensate(args: argparse.Namespace) -> None:
     if not result.converged.all():
         stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
         raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
-    write_joints_csv(sys.stdout, result.q, model.joint_types, result.error_m)
+    q = result.q if robot is None else _within_limits(robot, result.q, lines, args)
+    write_joints_csv(sys.stdout, q, model.joint_types, result.error_m)
+
+
+def _within_limits(robot: RobotDescription, q: np.ndarray, lines: list[int], args: argparse.Namespace) -> np.ndarray:
+    """The joint values turned into the robot's limits; targets that need a joint beyond them refused."""
+    turned, outside = robot.into_limits(q)
+    if outside.any():
+        named = []
+        for i in np.flatnonzero(outside.any(axis=1))[:3]:
+            j = int(np.flatnonzero(outside[i])[0])
+            joint = robot.joints[j]
+            named.append(f"line {lines[i]} needs {joint.name} at {describe_joint_value(q[i, j], joint.type)}")
+        count = int(outside.any(axis=1).sum())
+        raise ScaraCpaError(
+            f"{args.targets}: {count} targets need a joint beyond the limits of the robot {robot.name}: "
+            f"{'; '.join(named)}{' and more' if count > 3 else ''}: try the other --elbow, or remove them"
+        )
+    return turned
 
 
 def _simulate(args: argparse.Namespace) -> None:
@@ -187,6 +213,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
     p.add_argument("targets", type=Path, help="CSV: x_mm,y_mm,z_mm, and values of joints not solved for (q4_deg)")
     p.add_argument("--elbow", choices=("negative", "positive"), default="negative", help="sign of q2 wanted")
+    p.add_argument("--robot", type=Path,
+                   help="robot description: angles turned into its limits, targets beyond them refused")  # fmt: skip
     p.set_defaults(run=_compensate)
 
     p = commands.add_parser("simulate", help="write the points of a simulated campaign on a defective robot")

@@ -1,4 +1,4 @@
-"""Configuration files shipped with the package: campaign plans."""
+"""Configuration files shipped with the package: campaign plans and robot descriptions."""
 
 from importlib.resources import files
 from pathlib import Path

@@ -12,7 +12,7 @@ import yaml
 from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.errors import CalibrationFileError, ModelError
-from scara_cpa_ros.files import write_outputs
+from scara_cpa_ros.files import read_yaml, write_outputs
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, Identification
@@ -26,12 +26,10 @@ from scara_cpa_ros.model.vector_model import (
     parameter_names,
     parameter_unit,
 )
-from scara_cpa_ros.units import PARAMETER_UNITS
+from scara_cpa_ros.units import PARAMETER_LIMITS, PARAMETER_UNITS
 
 FORMAT = "scara_cpa_ros/calibration"
 FORMAT_VERSION = 1
-PARAMETER_LIMITS = {"m": 10.0, "rad": math.pi, "1": 1.0}
-"""The largest a SCARA's parameter can be, per SI unit: a 10 m link is a unit slip, not a robot."""
 MAX_BASE_DISTANCE_M = 200.0
 """Farther than a laser tracker measures."""
 
@@ -205,14 +203,10 @@ def model_from_document(document: Any, path: Path) -> VectorModel:
 
 
 def read_calibration(path: Path) -> VectorModel:
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CalibrationFileError(
-            f"{path}: no such file: give a calibration written by scara-cpa identify --output"
-        ) from None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
-        raise CalibrationFileError(
-            f"{path}: cannot be read as YAML ({type(error).__name__}): give a calibration file"
-        ) from None
+    document = read_yaml(
+        path,
+        CalibrationFileError,
+        "no such file: give a calibration written by scara-cpa identify --output",
+        ": give a calibration file",
+    )
     return model_from_document(document, path)

@@ -8,18 +8,19 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from scara_cpa_ros.nodes.common import ERROR, LATCHED
+from scara_cpa_ros.nodes.common import ERROR, LATCHED, WARN
 from scara_cpa_ros.topics import CALIBRATION_RESULT, CALIBRATION_STATUS, SEQUENCER_STATUS
 
 
 class CampaignMonitor(Node):
-    """Keeps the last sequencer status, calibration status and calibration document it received."""
+    """Keeps the last sequencer status, calibration status and calibration document it received, and
+    every sequencer WARN or ERROR in order (`problems`), so that none is lost between two looks."""
 
     def __init__(self) -> None:
         super().__init__("campaign_monitor")
         self.progress: dict[str, str] = {}
-        self.sequencer_message = ""
-        self.sequencer_error = False
+        self.problems: list[tuple[str, str]] = []
+        """(WARN or ERROR, message) of each sequencer status of that level, oldest first; the reader empties it."""
         self.calibration_message = ""
         self.calibration_error = False
         self.result: dict | None = None
@@ -30,8 +31,8 @@ class CampaignMonitor(Node):
     def _on_sequencer(self, array: DiagnosticArray) -> None:
         for status in array.status:
             self.progress = {kv.key: kv.value for kv in status.values}
-            self.sequencer_message = status.message
-            self.sequencer_error = status.level == ERROR
+            if status.level in (WARN, ERROR):
+                self.problems.append(("ERROR" if status.level == ERROR else "WARN", status.message))
 
     def _on_calibration_status(self, array: DiagnosticArray) -> None:
         for status in array.status:

@@ -24,11 +24,12 @@ from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 
 DEFAULTS = {
     "plan_file": "",
+    "robot_file": "",
     "speed_threshold_rad_s": 2e-3,
     "speed_threshold_m_s": 1e-3,
     "position_tolerance_rad": 1e-4,
     "position_tolerance_m": 1e-4,
-    "dwell_s": 0.1,
+    "dwell_s": sequencing.DEFAULT_DWELL_S,
     "settle_timeout_s": 5.0,
     "measure_retries": 5,
     "measure_timeout_s": 2.0,
@@ -59,7 +60,8 @@ class SequencerNode(ScaraCpaNode):
         super().__init__()
         p = self.declare_defaults(DEFAULTS, RANGES)
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
-        plan, self.joint_names = sequencing.read_plan(plan_path)
+        robot_path = Path(p["robot_file"]) if p["robot_file"] else None
+        plan, self.joint_names, _, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
         plan_text = plan_path.read_text(encoding="utf-8")
         progress = sequencing.ProgressFile(Path(p["progress_file"]), plan_text) if p["progress_file"] else None
         saved = progress.load() if progress else None

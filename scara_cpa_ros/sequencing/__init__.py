@@ -1,5 +1,12 @@
 """The campaign's sequence, free of ROS: the plan, the stopped-robot rule, the sequencer's state machine."""
 
+from scara_cpa_ros.sequencing.feasibility import (
+    DEFAULT_DWELL_S,
+    StopTiming,
+    campaign_duration_s,
+    check_plan_fits,
+    read_plan_for_robot,
+)
 from scara_cpa_ros.sequencing.plan import Plan, sweep_plan
 from scara_cpa_ros.sequencing.plan_file import (
     campaign_id_of,
@@ -27,6 +34,7 @@ from scara_cpa_ros.sequencing.sequencer import (
 from scara_cpa_ros.sequencing.standstill import StandstillDetector
 
 __all__ = [
+    "DEFAULT_DWELL_S",
     "Action",
     "Answer",
     "CommandPose",
@@ -40,15 +48,19 @@ __all__ = [
     "Sequencer",
     "StandstillDetector",
     "State",
+    "StopTiming",
     "TiePose",
     "TiedStop",
     "Timing",
+    "campaign_duration_s",
     "campaign_id_of",
+    "check_plan_fits",
     "four_axis_plan",
     "paper_plan",
     "plan_document",
     "plan_from_document",
     "read_plan",
+    "read_plan_for_robot",
     "sweep_plan",
     "with_campaign_id",
 ]

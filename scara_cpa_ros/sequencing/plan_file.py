@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import PlanFileError
+from scara_cpa_ros.files import read_yaml
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
@@ -116,12 +116,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
 
 def read_plan(path: Path) -> tuple[Plan, tuple[str, ...]]:
     """Reads a plan file; a PlanFileError names what is wrong."""
-    try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise PlanFileError(f"{path}: no such plan file: give the path of a plan YAML") from None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
-        raise PlanFileError(f"{path}: cannot be read as YAML ({type(error).__name__})") from None
+    document = read_yaml(path, PlanFileError, "no such plan file: give the path of a plan YAML")
     return plan_from_document(document, path)
 
 

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from scara_cpa_ros.robot.description import move_duration
+
 
 @dataclass(frozen=True)
 class MotionLimits:
@@ -47,16 +49,13 @@ class JointMove:
         limits: MotionLimits,
     ) -> JointMove:  # fmt: skip
         start, goal = np.asarray(start, float), np.asarray(goal, float)
-        distance = np.abs(goal - start)
-        # A cubic blend peaks at 1.5 d/T in speed and 6 d/T^2 in acceleration; the slowest joint sets T.
-        times = np.maximum(1.5 * distance / limits.max_velocity, np.sqrt(6 * distance / limits.max_acceleration))
         return cls(
             t0,
             start,
             goal,
             np.asarray(true_start, float),
             np.asarray(true_rest, float),
-            float(times.max(initial=0.0)),
+            move_duration(np.abs(goal - start), limits.max_velocity, limits.max_acceleration),
             limits,
         )
 

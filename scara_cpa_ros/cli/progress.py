@@ -1,0 +1,59 @@
+"""The campaign's progress on a terminal: one line updated in place (tqdm), plain lines when not a terminal."""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+from typing import TextIO
+
+from tqdm import tqdm
+
+_BAR_FORMAT = "measured {n_fmt} of {total_fmt} stops |{bar}| {elapsed}{postfix}"
+"""The sequencer's ETA (its postfix) rather than tqdm's rate: a stop's pace varies with its move."""
+
+
+def _columns(stream: TextIO) -> int:
+    try:
+        return os.get_terminal_size(stream.fileno()).columns
+    except (OSError, ValueError, io.UnsupportedOperation):
+        return 0
+
+
+class CampaignProgress:
+    """Stops measured and ETA; each sequencer WARN or ERROR on a line of its own that stays."""
+
+    def __init__(self, total: int, stream: TextIO | None = None) -> None:
+        self.stream = stream or sys.stdout
+        self.total = total
+        self._bar = None
+        if self.stream.isatty():
+            # A terminal that reports no width (some pseudo-terminals) gets a fixed one, not an empty bar.
+            size = {} if _columns(self.stream) else {"ncols": 100, "nrows": 24}
+            self._bar = tqdm(total=total, file=self.stream, dynamic_ncols=not size, bar_format=_BAR_FORMAT, **size)
+        self._shown = ""
+
+    def problem(self, level: str, message: str) -> None:
+        """A sequencer WARN or ERROR: written above the progress line, never overwritten by it."""
+        line = f"sequencer {level}: {message}"
+        if self._bar is not None:
+            self._bar.write(line, file=self.stream)
+        else:
+            print(line, file=self.stream, flush=True)
+
+    def update(self, stop: int, total: int, eta_s: float | None) -> None:
+        if self._bar is not None:
+            self._bar.total = total
+            self._bar.n = stop
+            self._bar.set_postfix_str(f"ETA {eta_s:.0f} s" if eta_s is not None else "", refresh=False)
+            self._bar.refresh()
+            return
+        line = f"measured {stop} of {total} stops" + (f", ETA {eta_s:.0f} s" if eta_s is not None else "")
+        if line != self._shown:
+            print(line, file=self.stream, flush=True)
+            self._shown = line
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None

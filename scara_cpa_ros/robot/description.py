@@ -1,0 +1,86 @@
+"""The robot description: each joint's name, type and limits, and the robot's nominal geometry (SI)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import RigidTransform
+
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
+
+
+@dataclass(frozen=True)
+class RobotJoint:
+    """One joint as ros2_control's joint limits give it: rad, rad/s, rad/s^2 (m... for a prismatic one)."""
+
+    name: str
+    type: str
+    lower: float
+    upper: float
+    velocity: float
+    acceleration: float
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """A robot's joints, in the order of its joint values, and its nominal vector-model parameters."""
+
+    name: str
+    joints: tuple[RobotJoint, ...]
+    nominal: dict[str, float]
+    """Every parameter of the vector model, SI (those the file leaves out are 0)."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        return tuple(j.type for j in self.joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([j.lower for j in self.joints])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([j.upper for j in self.joints])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return np.array([j.velocity for j in self.joints])
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        return np.array([j.acceleration for j in self.joints])
+
+    def nominal_model(self, T_tracker_base: RigidTransform | None = None) -> VectorModel:
+        """The vector model with the nominal parameters (base frame: identity unless given)."""
+        return VectorModel.zero(self.joint_types, T_tracker_base).with_parameters(**self.nominal)
+
+    def into_limits(self, q: np.ndarray, tolerance: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+        """Joint values (N, n) with each revolute angle outside its joint's limits turned by the fewest
+        whole turns that bring it inside, and which values are outside the limits even so."""
+        q = np.array(np.atleast_2d(q), dtype=float)
+        lower, upper = self.lower - tolerance, self.upper + tolerance
+        for j, joint in enumerate(self.joints):
+            if joint.type == REVOLUTE:
+                fewest = np.ceil((lower[j] - q[:, j]) / (2 * np.pi))
+                most = np.floor((upper[j] - q[:, j]) / (2 * np.pi))
+                turns = np.where(fewest <= most, np.clip(0.0, fewest, most), 0.0)
+                q[:, j] += 2 * np.pi * turns
+        return q, (q < lower) | (q > upper)
+
+    def move_duration(self, start: np.ndarray, goal: np.ndarray) -> float:
+        """The time of a move from start to goal within the joints' velocity and acceleration limits."""
+        return move_duration(np.abs(np.asarray(goal, float) - start), self.velocity, self.acceleration)
+
+
+def move_duration(distance: np.ndarray, max_velocity: np.ndarray, max_acceleration: np.ndarray) -> float:
+    """The duration of the synchronised cubic blend that moves each joint by distance (SI), s.
+
+    A cubic blend peaks at 1.5 d/T in speed and 6 d/T^2 in acceleration: the slowest joint sets T.
+    """
+    times = np.maximum(1.5 * distance / max_velocity, np.sqrt(6 * distance / max_acceleration))
+    return float(times.max(initial=0.0))

@@ -1,0 +1,73 @@
+"""Whether a plan fits its robot (its joints, their limits) and how long its campaign takes."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scara_cpa_ros.errors import PlanFileError
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan_file import read_plan
+from scara_cpa_ros.units import describe_joint_value
+
+DEFAULT_DWELL_S = 0.1
+"""How long the robot must be seen still before a reading, s (the sequencer's dwell_s)."""
+LIMIT_TOLERANCE = 1e-9
+"""Rad or m: a stop written at a limit in degrees stays at it once converted."""
+
+
+def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescription, plan_path: Path) -> None:
+    """Refuses a plan whose joints are not the robot's, or with a stop outside the joints' limits."""
+    if joint_names != robot.joint_names or plan.joint_types != robot.joint_types:
+        ours = ", ".join(f"{n} ({t})" for n, t in zip(joint_names, plan.joint_types, strict=True))
+        theirs = ", ".join(f"{j.name} ({j.type})" for j in robot.joints)
+        raise PlanFileError(
+            f"{plan_path}: its joints {ours} are not those of the robot {robot.name}, {theirs}: "
+            "give this robot's plan, or the plan's robot description"
+        )
+    outside = (plan.q < robot.lower - LIMIT_TOLERANCE) | (plan.q > robot.upper + LIMIT_TOLERANCE)
+    if outside.any():
+        stop, joint = np.argwhere(outside)[0]
+        j = robot.joints[joint]
+        raise PlanFileError(
+            f"{plan_path}: stop {stop + 1} puts {j.name} at {describe_joint_value(plan.q[stop, joint], j.type)}, "
+            f"outside its limits {describe_joint_value(j.lower, j.type)} to {describe_joint_value(j.upper, j.type)} "
+            f"(robot {robot.name}; {int(outside.any(axis=1).sum())} stops outside): change the plan"
+        )
+
+
+def read_plan_for_robot(
+    plan_path: Path, robot_path: Path | None = None
+) -> tuple[Plan, tuple[str, ...], RobotDescription, Path]:
+    """The plan, its joint names, and its robot (the shipped one for its joints unless a description is
+    given), the plan checked against the robot; and the robot description's path."""
+    plan, names = read_plan(plan_path)
+    robot_path = robot_path or shipped_robot_file(plan.joint_types)
+    robot = read_robot(robot_path)
+    check_plan_fits(plan, names, robot, plan_path)
+    return plan, names, robot, robot_path
+
+
+@dataclass(frozen=True)
+class StopTiming:
+    """What a stop takes beside the move: the sequencer's dwell (wall time), before and after the reading,
+    and the robot's settling (robot time; the simulator's is about 0.06 s, a real robot's may be longer)."""
+
+    dwell_s: float = DEFAULT_DWELL_S
+    settle_s: float = 0.06
+
+
+def campaign_duration_s(
+    plan: Plan, robot: RobotDescription, timing: StopTiming, time_scale: float = 1.0, start: np.ndarray | None = None
+) -> float:
+    """The stops' estimated wall time, s: each move within the joint limits, from `start` (default: every
+    joint at 0) to the first stop and then stop to stop, and each stop's settling, at `time_scale` robot
+    seconds a wall second; and each stop's dwell."""
+    poses = np.vstack([np.zeros(plan.q.shape[1]) if start is None else start, plan.q])
+    moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
+    return (moves + len(plan) * timing.settle_s) / time_scale + len(plan) * 2 * timing.dwell_s
