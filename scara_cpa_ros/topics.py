@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import re
 
-JOINT_STATES = "/scara/joint_states"
-JOINT_COMMAND = "/scara/joint_command"
+JOINT_STATES = "/joint_states"
+"""sensor_msgs/JointState, as ros2_control's joint_state_broadcaster publishes it."""
+DEFAULT_CONTROLLER = "scara_controller"
+"""The JointTrajectoryController's name: it takes trajectories on /<controller>/joint_trajectory."""
 SCARA_STATUS = "/scara/status"
 SIM_TRUE_TARGET = "/sim/true_target"
 """Simulation only: the target's true position, from the simulated robot to the simulated tracker."""
@@ -34,6 +36,11 @@ MAX_JOINTS = 4
 
 _SWEEP_PREFIX, _SWEEP_SUFFIX = "/calibration/sweep_", "/pose"
 _MEASURED = re.compile(r"^measured stamp_ns=(\d+)$")
+
+
+def joint_trajectory_topic(controller: str) -> str:
+    """Where a JointTrajectoryController named `controller` takes trajectory_msgs/JointTrajectory."""
+    return f"/{controller.strip('/')}/joint_trajectory"
 
 
 def sweep_pose_topic(joint: int) -> str:

@@ -408,7 +408,7 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
         ("sequencer", "dwell_s:=-1.0"),
         ("sequencer", "measure_retries:=-2"),
         ("tracker_sim", "beam_break_probability:=1.5"),
-        ("scara_sim", "max_velocity:=[3.0,-1.0]"),
+        ("scara_sim", "settle_ratio:=2.0"),
         ("recorder", "discovery_period_s:=0.0"),
         ("player", "rate:=0.0"),
     ],

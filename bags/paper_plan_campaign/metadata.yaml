@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 23237649179
+    nanoseconds: 24714873795
   starting_time:
-    nanoseconds_since_epoch: 1797272119144118425
-  message_count: 2710
+    nanoseconds_since_epoch: 1797295153915211573
+  message_count: 2887
   topics_with_message_count:
   - topic_metadata:
       name: /sequencer/plan
@@ -30,8 +30,8 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 1
   - topic_metadata:
-      name: /scara/joint_command
-      type: sensor_msgs/msg/JointState
+      name: /scara_controller/joint_trajectory
+      type: trajectory_msgs/msg/JointTrajectory
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -49,10 +49,10 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
+      type_description_hash: RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
     message_count: 58
   - topic_metadata:
-      name: /scara/joint_states
+      name: /joint_states
       type: sensor_msgs/msg/JointState
       serialization_format: cdr
       offered_qos_profiles:
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2320
+    message_count: 2419
   - topic_metadata:
       name: /laser_tracker/point
       type: geometry_msgs/msg/PointStamped
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 104
+    message_count: 183
   - topic_metadata:
       name: /calibration/sweep_1/pose
       type: sensor_msgs/msg/JointState
@@ -270,7 +270,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 55
+    message_count: 54
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -278,10 +278,10 @@ rosbag2_bagfile_information:
   files:
   - path: paper_plan_campaign.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797272119144118425
+      nanoseconds_since_epoch: 1797295153915211573
     duration:
-      nanoseconds: 23237649179
-    message_count: 2710
+      nanoseconds: 24714873795
+    message_count: 2887
   custom_data:
     recorded_by: scara_cpa_ros recorder
   ros_distro: jazzy

@@ -26,7 +26,13 @@ from scara_cpa_ros.model.vector_model import VectorModel, joint_code
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
 from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth, validation_plan
-from scara_cpa_ros.topics import JOINT_COMMAND, SEQUENCER_START, TRACKER_POINT, sweep_pose_topic
+from scara_cpa_ros.topics import (
+    DEFAULT_CONTROLLER,
+    SEQUENCER_START,
+    TRACKER_POINT,
+    joint_trajectory_topic,
+    sweep_pose_topic,
+)
 from scara_cpa_ros.units import describe_joint_value
 
 _SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
@@ -36,14 +42,11 @@ STARTUP_S = 10.0
 """Wall time a campaign takes beside its stops: the graph coming up, the identification, the bag closed."""
 
 
-def _sim_parameters(truth: VectorModel, robot: RobotDescription, seed: int, time_scale: float) -> dict:
+def _sim_parameters(truth: VectorModel, robot_path: Path, seed: int, time_scale: float) -> dict:
     return {
         "scara_sim": {
             "ros__parameters": {
-                "joint_types": joint_code(truth.joint_types),
-                "joint_names": list(robot.joint_names),
-                "max_velocity": robot.velocity.tolist(),
-                "max_acceleration": robot.acceleration.tolist(),
+                "robot_file": str(robot_path),
                 **{name: float(value) for name, value in truth.parameters.items()},
                 "base_translation": truth.T_tracker_base.translation.tolist(),
                 "base_rotation_xyzw": truth.T_tracker_base.rotation.as_quat().tolist(),
@@ -109,7 +112,7 @@ class _Session:
         self.logs.mkdir(parents=True, exist_ok=True)
         sim_params = self.logs / "scara_sim.params.yaml"
         sim_params.write_text(
-            yaml.safe_dump(_sim_parameters(self.truth, self.robot, self.args.seed, self.args.time_scale))
+            yaml.safe_dump(_sim_parameters(self.truth, self.robot_path, self.args.seed, self.args.time_scale))
         )
         self.graph.start("recorder", {"bag_directory": str(self.args.bag_directory), "bag_name": self.bag.name})
         self.graph.start(
@@ -163,7 +166,7 @@ class _Session:
         """Starts the sequencer once the recorder and identification listen to everything it publishes."""
         from std_srvs.srv import Trigger
 
-        needed = {JOINT_COMMAND: 2, TRACKER_POINT: 3}
+        needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
         needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.plan.sweep)}
         deadline = time.monotonic() + timeout_s
         while not all(self.monitor.count_subscribers(t) >= n for t, n in needed.items()):

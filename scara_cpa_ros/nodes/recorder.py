@@ -19,7 +19,7 @@ from scara_cpa_ros.topics import (
     CALIBRATION_BASE,
     CALIBRATION_RESULT,
     CALIBRATION_STATUS,
-    JOINT_COMMAND,
+    DEFAULT_CONTROLLER,
     JOINT_STATES,
     MAX_JOINTS,
     PLAN,
@@ -27,11 +27,12 @@ from scara_cpa_ros.topics import (
     SEQUENCER_STATUS,
     TRACKER_POINT,
     TRACKER_STATUS,
+    joint_trajectory_topic,
     sweep_pose_topic,
 )
 
 DEFAULT_TOPICS = [
-    PLAN, JOINT_COMMAND, JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
+    PLAN, joint_trajectory_topic(DEFAULT_CONTROLLER), JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
     *(sweep_pose_topic(k) for k in range(1, MAX_JOINTS + 1)),
     CALIBRATION_RESULT, CALIBRATION_BASE, CALIBRATION_AXES, CALIBRATION_STATUS,
 ]  # fmt: skip

@@ -1,23 +1,28 @@
-"""scara_sim: a simulated SCARA with true geometric defects, driven by joint commands."""
+"""scara_sim: a simulated SCARA with true geometric defects that follows joint trajectories as
+ros2_control's JointTrajectoryController does, and publishes its joint states."""
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from scipy.spatial.transform import RigidTransform, Rotation
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.errors import ModelError, ScaraCpaError
 from scara_cpa_ros.frames import TRACKER_FRAME
-from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, joint_types_from_code, parameter_names
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import ERROR, RELIABLE, diagnostic
-from scara_cpa_ros.sim.campaign import paper_truth
+from scara_cpa_ros.nodes.common import ERROR, OK, RELIABLE, WARN, diagnostic
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.topics import JOINT_COMMAND, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET
+from scara_cpa_ros.sim.trajectory import TrajectoryError, trajectory_points
+from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
 RANGES = {
     "settle_ratio": (0.0, 1.0),
@@ -30,27 +35,23 @@ RANGES = {
 
 
 class ScaraSim(ScaraCpaNode):
-    """Publishes the joint states it moves through and, for the tracker simulation, the true target."""
+    """Follows each JointTrajectory within the robot description's limits; publishes the joint states
+    it moves through and, for the tracker simulation, the true target."""
 
     NODE_NAME = "scara_sim"
 
     def __init__(self) -> None:
         super().__init__()
-        joints = self.declare_parameter("joint_types", "RR").value
-        try:
-            types = joint_types_from_code(joints)
-        except ModelError as error:
-            raise ScaraCpaError(f"parameter joint_types: {error}") from None
-        n = len(types)
-        nominal = paper_truth()
+        robot_file = self.declare_parameter("robot_file", "").value
+        self.robot = read_robot(Path(robot_file) if robot_file else shipped_robot_file(("revolute", "revolute")))
+        types = self.robot.joint_types
+        nominal = self.robot.nominal_model(PAPER_T_TRACKER_BASE)
         defaults = {name: float(nominal.parameters.get(name, 0.0)) for name in parameter_names(types)}
         defaults |= {
             "base_translation": nominal.T_tracker_base.translation.tolist(),
             "base_rotation_xyzw": nominal.T_tracker_base.rotation.as_quat().tolist(),
-            "joint_names": [f"joint{k}" for k in range(1, n + 1)],
-            "initial_positions": [0.0] * n,
-            "max_velocity": [3.0 if t == REVOLUTE else 0.5 for t in types],
-            "max_acceleration": [20.0 if t == REVOLUTE else 5.0 for t in types],
+            "controller": DEFAULT_CONTROLLER,
+            "initial_positions": [0.0] * len(types),
             "settle_ratio": 0.003,
             "settle_time_constant_s": 0.04,
             "settle_frequency_hz": 12.0,
@@ -76,16 +77,12 @@ class ScaraSim(ScaraCpaNode):
             )
         except ModelError as error:
             raise ScaraCpaError(f"true geometry: {error}") from None
-        self.names = list(p["joint_names"])
-        for key in ("joint_names", "initial_positions", "max_velocity", "max_acceleration"):
-            if len(p[key]) != n:
-                raise ScaraCpaError(f"parameter {key} needs {n} values, one per joint")
-        for key in ("max_velocity", "max_acceleration"):
-            if not all(math.isfinite(v) and v > 0 for v in p[key]):
-                raise ScaraCpaError(f"parameter {key} is {list(p[key])}: every joint's must be positive")
+        start = np.array(p["initial_positions"], float)
+        if start.shape != (len(types),) or self.robot.outside_limits(start).any():
+            raise ScaraCpaError(f"parameter initial_positions needs {len(types)} values within the joint limits")
         self.limits = MotionLimits(
-            np.array(p["max_velocity"], float),
-            np.array(p["max_acceleration"], float),
+            self.robot.velocity,
+            self.robot.acceleration,
             p["settle_ratio"],
             p["settle_time_constant_s"],
             p["settle_frequency_hz"],
@@ -94,38 +91,51 @@ class ScaraSim(ScaraCpaNode):
         self.repeatability = np.array(per_joint)
         self.time_scale = float(p["time_scale"])
         self.rng = np.random.default_rng(int(p["seed"]))
-        start = np.array(p["initial_positions"], float)
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
         self.target_pub = self.create_publisher(PointStamped, SIM_TRUE_TARGET, RELIABLE)
         self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
-        self.create_subscription(JointState, JOINT_COMMAND, self._on_command, RELIABLE)
+        topic = joint_trajectory_topic(p["controller"])
+        self.create_subscription(JointTrajectory, topic, self._on_trajectory, RELIABLE)
         self.create_timer(1.0 / float(p["publish_rate_hz"]), self._publish)
-        self.get_logger().info(f"simulating a {joints} SCARA, time scale {self.time_scale:g}")
+        self.get_logger().info(f"simulating {self.robot.name}, trajectories on {topic}, time scale {self.time_scale:g}")
 
     def _sim_time(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9 * self.time_scale
 
-    def _on_command(self, command: JointState) -> None:
-        goal = np.array(command.position, dtype=float)
-        if list(command.name) != self.names or len(goal) != len(self.names) or not np.all(np.isfinite(goal)):
-            reason = f"joint command for {list(command.name)} with {len(goal)} finite values ignored: send {self.names}"
-            self.get_logger().error(reason)
-            self.status_pub.publish(diagnostic(self, "scara_sim", ERROR, reason, {}))
+    def _status(self, level: bytes, message: str) -> None:
+        self.status_pub.publish(diagnostic(self, "scara_sim", level, message, {}))
+
+    def _on_trajectory(self, trajectory: JointTrajectory) -> None:
+        try:
+            points = trajectory_points(trajectory, self.robot)
+        except TrajectoryError as error:
+            self.get_logger().error(f"trajectory refused: {error}")
+            self._status(ERROR, f"trajectory refused: {error}")
             return
-        if np.array_equal(goal, self.move.goal):
-            return  # a repeat of the command under way
+        if len(points) == 1 and np.array_equal(points[0][1], self.move.goal):
+            return  # a repeat of the goal under way (the sequencer re-sends its command)
         now = self._sim_time()
+        # Trajectory times run on the robot's clock; a header stamp in the future delays the start.
+        start_ns = trajectory.header.stamp.sec * NS_PER_S + trajectory.header.stamp.nanosec
+        delay = max(0.0, (start_ns - self.get_clock().now().nanoseconds) * 1e-9 * self.time_scale) if start_ns else 0.0
         q_true, _ = self.move.true_state(now)
-        q_seen, _ = self.move.state(now)
-        rest = goal + self.rng.normal(0.0, 1.0, len(goal)) * self.repeatability
-        self.move = JointMove.plan(now, q_seen, goal, q_true, rest, self.limits)
+        q_seen, v_seen = self.move.state(now)
+        rest = points[-1][1] + self.rng.normal(0.0, 1.0, len(q_seen)) * self.repeatability
+        timed = [(t + delay, q, v) for t, q, v in points]
+        if delay:
+            timed.insert(0, (delay, q_seen, np.zeros_like(q_seen)))
+        self.move = JointMove.follow(now, q_seen, v_seen, timed, q_true, rest, self.limits)
+        if self.move.stretched:
+            self._status(WARN, "trajectory slowed down to stay within the joint limits")
+        else:
+            self._status(OK, f"following a trajectory of {len(points)} points, {self.move.duration:.3f} s")
 
     def _publish(self) -> None:
         now = self._sim_time()
         stamp = self.get_clock().now().to_msg()
         q, v = self.move.state(now)
-        state = JointState(name=self.names, position=q.tolist(), velocity=v.tolist())
+        state = JointState(name=list(self.robot.joint_names), position=q.tolist(), velocity=v.tolist())
         state.header.stamp = stamp
         self.joint_pub.publish(state)
         q_true, _ = self.move.true_state(now)

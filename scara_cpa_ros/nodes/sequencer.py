@@ -7,12 +7,14 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
@@ -20,11 +22,12 @@ from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, TIED, WARN, diagnostic, to_stamp
 from scara_cpa_ros.sequencing import Action, Answer, CommandPose, Level, Log, PublishStatus, RequestMeasurement, TiePose
-from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
+from scara_cpa_ros.stamps import NS_PER_S, stamp_ns, stamp_parts
 
 DEFAULTS = {
     "plan_file": "",
     "robot_file": "",
+    "controller": topics.DEFAULT_CONTROLLER,
     "speed_threshold_rad_s": 2e-3,
     "speed_threshold_m_s": 1e-3,
     "position_tolerance_rad": 1e-4,
@@ -47,6 +50,8 @@ RANGES = {
     "measure_retries": (0, 100),
     "measure_timeout_s": (0.01, 600.0),
 }
+MIN_MOVE_S = 0.05
+"""The shortest time_from_start commanded: a controller takes a point due now as a jump."""
 _LEVELS = {Level.OK: OK, Level.WARN: WARN, Level.ERROR: ERROR}
 
 
@@ -61,7 +66,9 @@ class SequencerNode(ScaraCpaNode):
         p = self.declare_defaults(DEFAULTS, RANGES)
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
         robot_path = Path(p["robot_file"]) if p["robot_file"] else None
-        plan, self.joint_names, _, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
+        plan, self.joint_names, self.robot, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
+        self.position: np.ndarray | None = None
+        """The joints' last reported positions, in the plan's order (where a commanded move starts)."""
         plan_text = plan_path.read_text(encoding="utf-8")
         progress = sequencing.ProgressFile(Path(p["progress_file"]), plan_text) if p["progress_file"] else None
         saved = progress.load() if progress else None
@@ -81,7 +88,8 @@ class SequencerNode(ScaraCpaNode):
         save = partial(progress.save, campaign_id) if progress else None
         self.core = sequencing.Sequencer(plan, detector, timing, saved.done if saved else (), save)
         self.pending: tuple[int, Future] | None = None
-        self.command_pub = self.create_publisher(JointState, topics.JOINT_COMMAND, RELIABLE)
+        command_topic = topics.joint_trajectory_topic(p["controller"])
+        self.command_pub = self.create_publisher(JointTrajectory, command_topic, RELIABLE)
         plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
@@ -107,9 +115,7 @@ class SequencerNode(ScaraCpaNode):
         for action in actions:
             match action:
                 case CommandPose(q=q):
-                    command = JointState(name=list(self.joint_names), position=list(q))
-                    command.header.stamp = self.get_clock().now().to_msg()
-                    self.command_pub.publish(command)
+                    self.command_pub.publish(self._trajectory(np.array(q)))
                 case RequestMeasurement(request=request):
                     self.pending = (request, self.tracker.call_async(Trigger.Request()))
                 case TiePose(tied=tied, velocity=velocity):
@@ -128,6 +134,16 @@ class SequencerNode(ScaraCpaNode):
                     answer = action
         return answer
 
+    def _trajectory(self, goal: np.ndarray) -> JointTrajectory:
+        """One point, at rest, reached in the time the joint limits allow from where the joints are
+        (header stamp 0: start on receipt, as JointTrajectoryController reads it)."""
+        start = self.position if self.position is not None else goal
+        seconds = max(self.robot.move_duration(start, goal), MIN_MOVE_S)
+        point = JointTrajectoryPoint(positions=goal.tolist(), velocities=[0.0] * len(goal))
+        sec, nanosec = stamp_parts(round(seconds * NS_PER_S))
+        point.time_from_start = Duration(sec=sec, nanosec=nanosec)
+        return JointTrajectory(joint_names=list(self.joint_names), points=[point])
+
     def _tick(self) -> None:
         if self.pending is not None and self.pending[1].done():
             request, future = self.pending
@@ -140,9 +156,15 @@ class SequencerNode(ScaraCpaNode):
         self._perform(self.core.tick(self._now(), robot_ready, self.tracker.service_is_ready()))
 
     def _on_joint_state(self, state: JointState) -> None:
-        if list(state.name) == list(self.joint_names):
-            now = self._now()
-            self._perform(self.core.joint_state(now, stamp_ns(state.header.stamp), state.position, state.velocity))
+        """Matched by name, in any order; other joints ignored; a state without every plan joint skipped."""
+        names = list(state.name)
+        if not all(name in names for name in self.joint_names) or len(state.position) != len(names):
+            return
+        order = [names.index(name) for name in self.joint_names]
+        self.position = np.array(state.position)[order]
+        velocity = np.array(state.velocity)[order] if len(state.velocity) == len(names) else np.zeros(0)
+        now = self._now()
+        self._perform(self.core.joint_state(now, stamp_ns(state.header.stamp), self.position, velocity))
 
     def _on_reading(self, reading: PointStamped) -> None:
         self._perform(self.core.reading(self._now(), stamp_ns(reading.header.stamp)))

@@ -9,6 +9,9 @@ from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
 
+LIMIT_TOLERANCE = 1e-9
+"""Rad or m: a value written at a limit in degrees stays at it once converted."""
+
 
 @dataclass(frozen=True)
 class RobotJoint:
@@ -59,7 +62,12 @@ class RobotDescription:
         """The vector model with the nominal parameters (base frame: identity unless given)."""
         return VectorModel.zero(self.joint_types, T_tracker_base).with_parameters(**self.nominal)
 
-    def into_limits(self, q: np.ndarray, tolerance: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    def outside_limits(self, q: np.ndarray, tolerance: float = LIMIT_TOLERANCE) -> np.ndarray:
+        """(N, n) whether each joint value is beyond its joint's limits."""
+        q = np.atleast_2d(q)
+        return (q < self.lower - tolerance) | (q > self.upper + tolerance)
+
+    def into_limits(self, q: np.ndarray, tolerance: float = LIMIT_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
         """Joint values (N, n) with each revolute angle outside its joint's limits turned by the fewest
         whole turns that bring it inside, and which values are outside the limits even so."""
         q = np.array(np.atleast_2d(q), dtype=float)
@@ -70,7 +78,7 @@ class RobotDescription:
                 most = np.floor((upper[j] - q[:, j]) / (2 * np.pi))
                 turns = np.where(fewest <= most, np.clip(0.0, fewest, most), 0.0)
                 q[:, j] += 2 * np.pi * turns
-        return q, (q < lower) | (q > upper)
+        return q, self.outside_limits(q, tolerance)
 
     def move_duration(self, start: np.ndarray, goal: np.ndarray) -> float:
         """The time of a move from start to goal within the joints' velocity and acceleration limits."""

@@ -17,8 +17,6 @@ from scara_cpa_ros.units import describe_joint_value
 
 DEFAULT_DWELL_S = 0.1
 """How long the robot must be seen still before a reading, s (the sequencer's dwell_s)."""
-LIMIT_TOLERANCE = 1e-9
-"""Rad or m: a stop written at a limit in degrees stays at it once converted."""
 
 
 def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescription, plan_path: Path) -> None:
@@ -30,7 +28,7 @@ def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescri
             f"{plan_path}: its joints {ours} are not those of the robot {robot.name}, {theirs}: "
             "give this robot's plan, or the plan's robot description"
         )
-    outside = (plan.q < robot.lower - LIMIT_TOLERANCE) | (plan.q > robot.upper + LIMIT_TOLERANCE)
+    outside = robot.outside_limits(plan.q)
     if outside.any():
         stop, joint = np.argwhere(outside)[0]
         j = robot.joints[joint]

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scara_cpa_ros.stamps import NS_PER_S
+
 
 class StandstillDetector:
     """Stopped means: every joint within its tolerance of the goal and slower than its threshold,
@@ -17,6 +19,7 @@ class StandstillDetector:
         self.since_ns = 0
         self.still_since_ns: int | None = None
         self.stopped = False
+        self._last: tuple[int, np.ndarray] | None = None
 
     def reset(self, goal: np.ndarray, command_ns: int) -> None:
         self.goal = np.asarray(goal, float)
@@ -25,10 +28,15 @@ class StandstillDetector:
         self.stopped = False
 
     def update(self, stamp_ns: int, q: np.ndarray, v: np.ndarray) -> bool:
-        """Feeds one joint state; returns whether the robot is stopped now."""
+        """Feeds one joint state (v empty when the robot reports no velocities); returns whether the
+        robot is stopped now."""
+        q, v = np.asarray(q, float), np.asarray(v, float)
+        last, self._last = self._last, (stamp_ns, q)
+        if len(v) == 0 and last is not None and stamp_ns > last[0] and len(last[1]) == len(q):
+            # A driver that publishes no velocities: the speed between two samples stands in for it.
+            v = (q - last[1]) / ((stamp_ns - last[0]) / NS_PER_S)
         if self.goal is None or stamp_ns < self.since_ns:
             return False
-        q, v = np.asarray(q, float), np.asarray(v, float)
         still = (
             len(q) == len(self.goal)
             and len(v) == len(self.goal)

@@ -1,7 +1,8 @@
-"""Joint motion of the simulated robot: a smooth move, then a decaying oscillation as it settles."""
+"""Joint motion of the simulated robot: a trajectory followed in time, then a decaying oscillation as it settles."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,54 +23,112 @@ class MotionLimits:
 
 
 @dataclass(frozen=True)
-class JointMove:
-    """One commanded move of every joint at once, the joints synchronised to end together.
+class Waypoint:
+    """A trajectory point as JointTrajectoryController takes it: reached at `time` after the start."""
 
-    The encoders see the joints go from the previous command to this one; the joints really go
-    from where they last came to rest to where they come to rest now (the command plus the robot's
-    repeatability error). Both then oscillate, decaying, about their end.
+    time: float
+    """s after the move's start."""
+    q: np.ndarray
+    v: np.ndarray
+
+
+def _hermite(s: float, duration: float, a: Waypoint, b: Waypoint) -> tuple[np.ndarray, np.ndarray]:
+    """The cubic through a and b with their velocities, at fraction s of the segment."""
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+    q = h00 * a.q + h10 * duration * a.v + h01 * b.q + h11 * duration * b.v
+    v = (d00 * a.q + d01 * b.q) / duration + d10 * a.v + d11 * b.v
+    return q, v
+
+
+@dataclass(frozen=True)
+class JointMove:
+    """A commanded trajectory of every joint, then the settling about its last point.
+
+    The encoders see the joints go from where they were commanded last through the trajectory's
+    points; the joints really go from where they last came to rest to where they come to rest now
+    (the last point plus the robot's repeatability error). Both then oscillate, decaying, about their end.
     """
 
     t0: float
     """Start time, s."""
-    start: np.ndarray
-    """(n,) the previous commanded joint values."""
-    goal: np.ndarray
-    """(n,) the commanded joint values."""
+    waypoints: tuple[Waypoint, ...]
+    """The start (time 0) and each point, times increasing."""
     true_start: np.ndarray
     """(n,) where the joints really were at t0."""
     true_rest: np.ndarray
     """(n,) where the joints really come to rest."""
-    duration: float
     limits: MotionLimits
+    stretched: bool = False
+    """Whether a segment was slowed to stay within the limits."""
+
+    @property
+    def start(self) -> np.ndarray:
+        return self.waypoints[0].q
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self.waypoints[-1].q
+
+    @property
+    def duration(self) -> float:
+        return self.waypoints[-1].time
 
     @classmethod
     def plan(
         cls, t0: float, start: np.ndarray, goal: np.ndarray, true_start: np.ndarray, true_rest: np.ndarray,
         limits: MotionLimits,
     ) -> JointMove:  # fmt: skip
-        start, goal = np.asarray(start, float), np.asarray(goal, float)
-        return cls(
-            t0,
-            start,
-            goal,
-            np.asarray(true_start, float),
-            np.asarray(true_rest, float),
-            move_duration(np.abs(goal - start), limits.max_velocity, limits.max_acceleration),
-            limits,
-        )
+        """A move from rest to rest in the least time the limits allow."""
+        start = np.asarray(start, float)
+        return cls.follow(t0, start, np.zeros_like(start), [(0.0, goal, None)], true_start, true_rest, limits)
 
-    def _state(self, t: float, start: np.ndarray, end: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    @classmethod
+    def follow(
+        cls, t0: float, start: np.ndarray, v_start: np.ndarray,
+        points: Sequence[tuple[float, np.ndarray, np.ndarray | None]], true_start: np.ndarray,
+        true_rest: np.ndarray, limits: MotionLimits,
+    ) -> JointMove:  # fmt: skip
+        """Through `points` (time from the start, positions, velocities or None: passed at rest), each
+        segment no faster than a move from rest to rest within the limits takes; time 0 for a point
+        means as soon as the limits allow."""
+        waypoints, stretched = [Waypoint(0.0, np.asarray(start, float), np.asarray(v_start, float))], False
+        given_before = 0.0
+        for time, q, velocity in points:
+            q = np.asarray(q, float)
+            least = move_duration(np.abs(q - waypoints[-1].q), limits.max_velocity, limits.max_acceleration)
+            given = time - given_before
+            stretched |= 0 < given < least - 1e-12
+            v = np.zeros_like(q) if velocity is None else np.asarray(velocity, float)
+            waypoints.append(Waypoint(waypoints[-1].time + max(given, least), q, v))
+            given_before = time
+        return cls(t0, tuple(waypoints), np.asarray(true_start, float), np.asarray(true_rest, float), limits,
+                   stretched)  # fmt: skip
+
+    def _along(self, tau: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """Commanded positions and velocities tau after the start, and the fraction of the move done."""
+        for a, b in zip(self.waypoints[:-1], self.waypoints[1:], strict=True):
+            if tau < b.time:
+                length = b.time - a.time
+                q, v = _hermite((tau - a.time) / length, length, a, b)
+                s = tau / self.duration
+                return q, v, 3 * s * s - 2 * s**3
+        return self.goal, np.zeros_like(self.goal), 1.0
+
+    def _state(self, t: float, true: bool) -> tuple[np.ndarray, np.ndarray]:
         tau = max(0.0, t - self.t0)
-        if self.duration > 0 and tau < self.duration:
-            s = tau / self.duration
-            fraction, rate = 3 * s * s - 2 * s**3, (6 * s - 6 * s * s) / self.duration
-            return start + fraction * (end - start), rate * (end - start)
+        offset_start, offset_rest = self.true_start - self.start, self.true_rest - self.goal
+        if tau < self.duration:
+            q, v, fraction = self._along(tau)
+            if true:
+                q = q + offset_start + fraction * (offset_rest - offset_start)
+            return q, v
         lim = self.limits
         settling = tau - self.duration
         omega = 2 * np.pi * lim.settle_frequency_hz
         decay = np.exp(-settling / lim.settle_time_constant_s)
         amplitude = lim.settle_ratio * (self.goal - self.start)
+        end = self.true_rest if true else self.goal
         position = end + amplitude * decay * np.cos(omega * settling)
         velocity = (
             amplitude
@@ -80,8 +139,8 @@ class JointMove:
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions and velocities at time t (s) as the encoders see them."""
-        return self._state(t, self.start, self.goal)
+        return self._state(t, true=False)
 
     def true_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Where the joints really are, and how fast they move, at time t (s)."""
-        return self._state(t, self.true_start, self.true_rest)
+        return self._state(t, true=True)

@@ -1,0 +1,108 @@
+"""The simulated controller: JointTrajectory in, as JointTrajectoryController takes it; joint states out."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Duration
+from diagnostic_msgs.msg import DiagnosticArray
+from graph_helpers import probe_node
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.nodes.common import ERROR, RELIABLE
+from scara_cpa_ros.robot import read_robot
+from scara_cpa_ros.sequencing import StandstillDetector
+from scara_cpa_ros.sim.motion import JointMove, MotionLimits
+from scara_cpa_ros.sim.trajectory import TrajectoryError, trajectory_points
+from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, joint_trajectory_topic
+
+ROBOT = read_robot(config_file("paper_robot.yaml"))
+
+
+def _trajectory(names, points) -> JointTrajectory:
+    trajectory = JointTrajectory(joint_names=list(names))
+    for seconds, positions, *velocities in points:
+        point = JointTrajectoryPoint(positions=[float(v) for v in positions])
+        if velocities:
+            point.velocities = [float(v) for v in velocities[0]]
+        point.time_from_start = Duration(sec=int(seconds), nanosec=round(seconds % 1 * 1e9))
+        trajectory.points.append(point)
+    return trajectory
+
+
+def test_a_trajectory_is_read_in_the_robots_joint_order():
+    points = trajectory_points(_trajectory(["joint2", "joint1"], [(0.5, [0.2, 0.1]), (1.5, [-0.3, 0.4], [0, 0])]),
+                               ROBOT)  # fmt: skip
+    assert [t for t, _, _ in points] == [0.5, 1.5]
+    np.testing.assert_array_equal(points[0][1], [0.1, 0.2])
+    np.testing.assert_array_equal(points[1][1], [0.4, -0.3])
+    assert points[0][2] is None and points[1][2].tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("names", "points", "reason"),
+    [
+        (["joint1", "wrist"], [(1, [0, 0])], "joints ['joint1', 'wrist']: ['wrist'] are not this robot's"),
+        (["joint1"], [(1, [0])], "joints ['joint2'] missing"),
+        (["joint1", "joint1"], [(1, [0, 0])], "a name repeated"),
+        (["joint1", "joint2"], [], "no points"),
+        (["joint1", "joint2"], [(1, [0])], "point 1: 1 positions, 0 velocities for 2 joints"),
+        (["joint1", "joint2"], [(1, [0, float("nan")])], "point 1: a value is not finite"),
+        (["joint1", "joint2"], [(1, [0, 0]), (1, [0.1, 0])], "point 2: time_from_start 1 s does not increase"),
+        (["joint1", "joint2"], [(1, [0, 2.6])], "point 1: joint2 at 148.969 deg is beyond its limits"),
+    ],
+)
+def test_a_trajectory_the_controller_cannot_follow_is_refused_saying_why(names, points, reason):
+    with pytest.raises(TrajectoryError, match=reason.replace("[", r"\[").replace("]", r"\]")):
+        trajectory_points(_trajectory(names, points), ROBOT)
+
+
+def test_the_motion_passes_each_point_at_its_time_and_never_beyond_the_limits():
+    limits = MotionLimits(ROBOT.velocity, ROBOT.acceleration)
+    start = np.zeros(2)
+    points = [(1.0, np.array([0.3, -0.2]), None), (2.5, np.array([0.5, 0.4]), None)]
+    move = JointMove.follow(10.0, start, np.zeros(2), points, start, points[-1][1], limits)
+    assert not move.stretched
+    np.testing.assert_allclose(move.state(11.0)[0], [0.3, -0.2], atol=1e-12)
+    np.testing.assert_allclose(move.state(12.5 - 1e-9)[0], [0.5, 0.4], atol=1e-8)
+    np.testing.assert_allclose(move.state(14.0)[0], [0.5, 0.4], atol=1e-8)  # settled
+    # Asked to go faster than the limits allow, the controller slows the segment down, and says so.
+    fast = JointMove.follow(0.0, start, np.zeros(2), [(0.05, np.array([2.0, 0.0]), None)], start, start, limits)
+    assert fast.stretched and fast.duration == pytest.approx(ROBOT.move_duration(start, np.array([2.0, 0.0])))
+    speeds = np.abs([fast.state(t)[1] for t in np.linspace(0, fast.duration, 500)])
+    assert np.all(speeds <= ROBOT.velocity * (1 + 1e-9))
+
+
+def test_a_robot_that_reports_no_velocities_is_seen_still_from_its_positions():
+    detector = StandstillDetector(np.array([1e-3, 1e-3]), np.array([1e-4, 1e-4]), dwell_ns=100_000_000)
+    detector.reset(np.array([0.5, 0.5]), 0)
+    moving = [detector.update(k * 10_000_000, np.array([0.5 - 0.01 / (k + 1), 0.5]), np.zeros(0)) for k in range(5)]
+    still = [detector.update(k * 10_000_000, np.array([0.5, 0.5]), np.zeros(0)) for k in range(5, 25)]
+    assert not any(moving) and still[-1] and not still[0]
+
+
+@pytest.mark.timeout(120)
+def test_scara_sim_follows_a_trajectory_in_time_and_refuses_a_bad_one(domain, graph):
+    graph.start("scara_sim", {"publish_rate_hz": 200.0})
+    with probe_node(domain, "planner") as probe:
+        node = probe.node
+        states, statuses = [], []
+        node.create_subscription(JointState, JOINT_STATES, lambda m: states.append((time.monotonic(), m)), RELIABLE)
+        node.create_subscription(DiagnosticArray, SCARA_STATUS, lambda m: statuses.extend(m.status), RELIABLE)
+        publisher = node.create_publisher(JointTrajectory, joint_trajectory_topic("scara_controller"), RELIABLE)
+        assert probe.spin_until(lambda: publisher.get_subscription_count() > 0 and states, 30)
+        publisher.publish(_trajectory(["joint1", "wrist"], [(1.0, [0.1, 0.2])]))
+        assert probe.spin_until(lambda: any(s.level == ERROR for s in statuses), 10)
+        assert statuses[-1].message.startswith("trajectory refused: joints ['joint1', 'wrist']: ['wrist'] are not")
+        sent = time.monotonic()
+        publisher.publish(_trajectory(["joint2", "joint1"], [(0.6, [-0.4, 0.3]), (1.2, [0.2, 0.5])]))
+        probe.spin(2.0)
+    by_time = [(t - sent, dict(zip(m.name, m.position, strict=True))) for t, m in states if t > sent]
+    first = min(by_time, key=lambda s: abs(s[0] - 0.6))[1]
+    last = by_time[-1][1]
+    assert first["joint1"] == pytest.approx(0.3, abs=0.02) and first["joint2"] == pytest.approx(-0.4, abs=0.02)
+    assert last["joint1"] == pytest.approx(0.5, abs=1e-3) and last["joint2"] == pytest.approx(0.2, abs=1e-3)
