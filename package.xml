@@ -27,6 +27,7 @@
   <!-- mcap and rosbags have no rosdep keys: pip install mcap rosbags (pinned in requirements.lock). -->
 
   <test_depend>python3-pytest</test_depend>
+  <!-- yourdfpy (the independent URDF reader of test/test_urdf.py) has no rosdep key: pip install yourdfpy. -->
 
   <export>
     <build_type>ament_python</build_type>

@@ -29,6 +29,8 @@ CALIBRATION_BASE = "/calibration/base_in_tracker"
 CALIBRATION_AXES = "/calibration/joint_axes"
 CALIBRATION_STATUS = "/calibration/status"
 CALIBRATION_MARKERS = "/calibration/markers"
+CALIBRATION_ROBOT_DESCRIPTION = "/calibration/robot_description"
+"""The calibrated URDF, latched, as robot_state_publisher shares robot_description."""
 CALIBRATION_IDENTIFY = "/calibration/identify"
 
 MAX_JOINTS = 4

@@ -37,10 +37,20 @@ from rosbags.typesys import Stores, get_typestore
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import end_process
+from scara_cpa_ros.identification.calibration_file import model_from_document
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.topics import CALIBRATION_RESULT, JOINT_STATES, PLAN, TRACKER_POINT, sweep_pose_topic
+from scara_cpa_ros.topics import (
+    CALIBRATION_RESULT,
+    CALIBRATION_ROBOT_DESCRIPTION,
+    DEFAULT_CONTROLLER,
+    JOINT_STATES,
+    PLAN,
+    TRACKER_POINT,
+    joint_trajectory_topic,
+    sweep_pose_topic,
+)
 
 SEED = 5
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
@@ -118,6 +128,26 @@ def test_bag_reads_back_with_rosbags_and_mcap(live):
     last_status = _bag_messages(bag, "/laser_tracker/status")[-1][1].status[0]
     published = int({kv.key: kv.value for kv in last_status.values}["readings"])
     assert expected[TRACKER_POINT] == published >= 56
+
+
+@pytest.mark.timeout(300)
+def test_the_campaign_commands_trajectories_and_publishes_the_calibrated_urdf(live, tmp_path):
+    import yourdfpy
+
+    trajectories = _bag_messages(live["bag"], joint_trajectory_topic(DEFAULT_CONTROLLER))
+    assert len(trajectories) >= len(paper_plan())
+    for _, trajectory in trajectories:
+        (point,) = trajectory.points
+        assert list(trajectory.joint_names) == ["joint1", "joint2"] and list(point.velocities) == [0.0, 0.0]
+        assert point.time_from_start.sec * 1e9 + point.time_from_start.nanosec >= 0.05e9
+    ((_, description),) = _bag_messages(live["bag"], CALIBRATION_ROBOT_DESCRIPTION)
+    (tmp_path / "robot.urdf").write_text(description.data)
+    urdf = yourdfpy.URDF.load(str(tmp_path / "robot.urdf"), load_meshes=False, build_scene_graph=True)
+    model = model_from_document(yaml.safe_load(live["calibration"].read_text()), live["calibration"])
+    for q in np.deg2rad([[10.0, -40.0], [75.0, 20.0]]):
+        urdf.update_cfg({"joint1": q[0], "joint2": q[1]})
+        p_tracker_target = urdf.get_transform(frame_to="target", frame_from="laser_tracker")[:3, 3]
+        np.testing.assert_allclose(p_tracker_target, model.target_in_tracker(q[None])[0], atol=1e-11)
 
 
 @pytest.mark.timeout(300)

@@ -117,7 +117,12 @@ class _Session:
         self.graph.start("recorder", {"bag_directory": str(self.args.bag_directory), "bag_name": self.bag.name})
         self.graph.start(
             "identification",
-            {"output": str(self.calibration), "model": self.args.model, "recover_from": str(self.bag)},
+            {
+                "output": str(self.calibration),
+                "model": self.args.model,
+                "recover_from": str(self.bag),
+                "robot_file": str(self.robot_path),
+            },
         )
         self.graph.start("scara_sim", params_file=sim_params)
         self.graph.start("tracker_sim", {"seed": self.args.seed, "beam_break_probability": self.args.beam_breaks})

@@ -11,7 +11,7 @@ from typing import NoReturn
 import numpy as np
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.cli import bag_commands, graph_commands
+from scara_cpa_ros.cli import bag_commands, graph_commands, urdf_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import (
@@ -32,7 +32,7 @@ from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
-from scara_cpa_ros.robot import RobotDescription, read_robot
+from scara_cpa_ros.robot import RobotDescription, robot_for_joints
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 from scara_cpa_ros.units import describe_joint_value
@@ -108,12 +108,11 @@ def _compare(args: argparse.Namespace) -> None:
 
 def _compensate(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
-    robot = read_robot(args.robot) if args.robot else None
-    if robot is not None and robot.joint_types != model.joint_types:
-        raise ScaraCpaError(
-            f"{args.robot}: the robot {robot.name} has {joint_code(robot.joint_types)} joints, the calibration "
-            f"{args.calibration} {joint_code(model.joint_types)}: give the description of the calibrated robot"
-        )
+    robot = (
+        robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")[0]
+        if args.robot
+        else None
+    )
     p_tracker, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
     problems = reach_problems(model, p_tracker, q_fixed)
     if problems:
@@ -231,6 +230,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_demo)
     graph_commands.add_commands(commands)
     bag_commands.add_commands(commands, _Parser)
+    urdf_commands.add_commands(commands)
     return parser
 
 

@@ -32,8 +32,10 @@ from scara_cpa_ros.identification import (
 )
 from scara_cpa_ros.identification.markers import feature_polyline, joint_axes
 from scara_cpa_ros.identification.sweeps import RevoluteSweep
+from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, TIED, WARN, diagnostic
+from scara_cpa_ros.robot import read_robot, robot_for_joints
 from scara_cpa_ros.sequencing import campaign_id_of, plan_from_document
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
@@ -42,12 +44,14 @@ from scara_cpa_ros.topics import (
     CALIBRATION_IDENTIFY,
     CALIBRATION_MARKERS,
     CALIBRATION_RESULT,
+    CALIBRATION_ROBOT_DESCRIPTION,
     CALIBRATION_STATUS,
     MAX_JOINTS,
     PLAN,
     TRACKER_POINT,
     sweep_pose_topic,
 )
+from scara_cpa_ros.urdf import urdf_text
 
 DEFAULTS = {
     "bag": "",
@@ -56,6 +60,7 @@ DEFAULTS = {
     "overwrite": False,
     "identify_when_complete": True,
     "recover_from": "",
+    "robot_file": "",
 }
 # A deep queue: a tracker streaming at 1 kHz must not overrun it while a fit runs.
 _READINGS_QOS = QoSProfile(
@@ -91,6 +96,9 @@ class IdentificationNode(ScaraCpaNode):
         self.overwrite = bool(p["overwrite"])
         self.when_complete = bool(p["identify_when_complete"])
         self.recover_from = Path(p["recover_from"]) if p["recover_from"] else None
+        self.robot_file = Path(p["robot_file"]) if p["robot_file"] else None
+        if self.robot_file is not None:
+            read_robot(self.robot_file)  # a bad description is refused at start, not after the campaign
         self.plan = None
         self.tied: TiedPoints | None = None
         self.identification: Identification | None = None
@@ -107,6 +115,7 @@ class IdentificationNode(ScaraCpaNode):
         self.axes_pub = self.create_publisher(PoseArray, CALIBRATION_AXES, LATCHED)
         self.status_pub = self.create_publisher(DiagnosticArray, CALIBRATION_STATUS, LATCHED)
         self.markers_pub = self.create_publisher(MarkerArray, CALIBRATION_MARKERS, LATCHED)
+        self.description_pub = self.create_publisher(String, CALIBRATION_ROBOT_DESCRIPTION, LATCHED)
         self.create_service(Trigger, CALIBRATION_IDENTIFY, self._on_identify)
         self.create_timer(1.0, lambda: self._status(*self.last_status))
         self.sweeps_subscribed: set[int] = set()
@@ -268,6 +277,7 @@ class IdentificationNode(ScaraCpaNode):
                 not_written = f"; the calibration file was not written: {error}"
                 self.get_logger().error(not_written.removeprefix("; "))
         self._publish(result, document)
+        self._publish_robot_description(result.model)
         for warning in document["warnings"]:
             self._status(WARN, warning)
         unused = len(self.tied.readings_without_pose)
@@ -311,6 +321,14 @@ class IdentificationNode(ScaraCpaNode):
             marker.header.stamp, marker.header.frame_id = stamp, TRACKER_FRAME
             marker.pose.orientation.w = 1.0
         self.markers_pub.publish(markers)
+
+    def _publish_robot_description(self, model: VectorModel) -> None:
+        try:
+            robot, _ = robot_for_joints(model.joint_types, self.robot_file, "the calibration")
+        except ScaraCpaError as error:
+            self._status(WARN, f"no robot_description published: {error}")
+            return
+        self.description_pub.publish(String(data=urdf_text(model, robot, self.source)))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,7 +1,14 @@
 """The robot description: joints with their limits and the nominal geometry, read from a YAML file."""
 
 from scara_cpa_ros.robot.description import RobotDescription, RobotJoint, move_duration
-from scara_cpa_ros.robot.robot_file import FORMAT, FORMAT_VERSION, read_robot, robot_from_document, shipped_robot_file
+from scara_cpa_ros.robot.robot_file import (
+    FORMAT,
+    FORMAT_VERSION,
+    read_robot,
+    robot_for_joints,
+    robot_from_document,
+    shipped_robot_file,
+)
 
 __all__ = [
     "FORMAT",
@@ -10,6 +17,7 @@ __all__ = [
     "RobotJoint",
     "move_duration",
     "read_robot",
+    "robot_for_joints",
     "robot_from_document",
     "shipped_robot_file",
 ]

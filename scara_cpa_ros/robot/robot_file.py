@@ -102,3 +102,16 @@ def shipped_robot_file(joint_types: tuple[str, ...]) -> Path:
             f"(format: {FORMAT}, see msg_docs/robot_file.md)"
         )
     return config_file(SHIPPED[code])
+
+
+def robot_for_joints(joint_types: tuple[str, ...], path: Path | None, what: str) -> tuple[RobotDescription, Path]:
+    """The robot description at `path` (or the shipped one for these joints) and its path; a
+    RobotFileError when its joints are not of these types (those of `what`, e.g. a calibration)."""
+    path = path or shipped_robot_file(joint_types)
+    robot = read_robot(path)
+    if robot.joint_types != tuple(joint_types):
+        raise RobotFileError(
+            f"{path}: the robot {robot.name} has {joint_code(robot.joint_types)} joints, {what} "
+            f"{joint_code(joint_types)}: give the description of that robot"
+        )
+    return robot, path
