@@ -244,6 +244,8 @@ def _cases(tmp: Path) -> dict[str, list]:
         path = tmp / f"robot {name}.yaml"
         path.write_text(text)
         cases[f"campaign --check robot: {name}"] = ["campaign", "--check", "--robot", path]
+    beyond = tmp / "joints beyond the limits.csv"
+    beyond.write_text("q1_deg,q2_deg\n10,-20\n0,175\n")
     existing = tmp / "existing.csv"
     existing.write_text("kept\n")
     points = tmp / "paper.csv"
@@ -258,6 +260,17 @@ def _cases(tmp: Path) -> dict[str, list]:
         "calibration: a directory": ["predict", tmp / "a directory.csv", joints],
         "no such joints file": ["predict", calibration, tmp / "missing.csv"],
         "compensate: targets without z": ["compensate", calibration, joints],
+        "correct-joints of three joints": ["correct-joints", calibration, tmp / "joints three joints.csv"],
+        "correct-joints with nan": ["correct-joints", calibration, tmp / "joints nan.csv"],
+        "correct-joints --robot of other joints": [
+            "correct-joints",
+            calibration,
+            joints,
+            "--robot",
+            tmp / "robot three joints for a 2-joint plan.yaml",
+        ],
+        "correct-joints of a pose beyond the limits": ["correct-joints", calibration, beyond],
+        "compensate --frame world": ["compensate", calibration, joints, "--frame", "world"],
         "compensate --robot of other joints": [
             "compensate",
             calibration,

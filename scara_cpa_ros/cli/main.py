@@ -11,15 +11,14 @@ from typing import NoReturn
 import numpy as np
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.cli import bag_commands, graph_commands, urdf_commands
+from scara_cpa_ros.cli import bag_commands, compensation_commands, graph_commands, urdf_commands
 from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import (
+    check_joint_types,
     points_csv_text,
     read_joints_csv,
     read_points_csv,
-    read_positions_csv,
-    write_joints_csv,
     write_positions_csv,
 )
 from scara_cpa_ros.errors import ScaraCpaError
@@ -29,13 +28,9 @@ from scara_cpa_ros.identification.calibration_file import calibration_document, 
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
-from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
-from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
-from scara_cpa_ros.robot import RobotDescription, robot_for_joints
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
-from scara_cpa_ros.units import describe_joint_value
 
 PROG = "scara-cpa"
 _ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
@@ -82,66 +77,20 @@ def _identify(args: argparse.Namespace) -> None:
             print(f"calibration written to {args.output}")
 
 
-def _check_joints(model_types: tuple[str, ...], types: tuple[str, ...], path: Path) -> None:
-    if types != model_types:
-        raise ScaraCpaError(
-            f"{path}: joints are {joint_code(types)} (from the column units), the calibration is of a "
-            f"{joint_code(model_types)} robot: give one value per joint, deg or rad for R, mm or m for P"
-        )
-
-
 def _predict(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
-    q, types = read_joints_csv(args.joints)
-    _check_joints(model.joint_types, types, args.joints)
+    q, types, _ = read_joints_csv(args.joints)
+    check_joint_types(model.joint_types, types, args.joints)
     write_positions_csv(sys.stdout, model.target_in_tracker(q))
 
 
 def _compare(args: argparse.Namespace) -> None:
     points = read_points_csv(args.points)
     validation = read_points_csv(args.validation, with_sweeps=False)
-    _check_joints(points.joint_types, validation.joint_types, args.validation)
+    check_joint_types(points.joint_types, validation.joint_types, args.validation)
     errors = {method: prediction_errors(identify(points, method).model, validation) for method in METHODS}
     print(f"identified on {args.points} ({len(points)} points), errors on {args.validation} ({len(validation)} points)")
     print(comparison_table(errors))
-
-
-def _compensate(args: argparse.Namespace) -> None:
-    model = read_calibration(args.calibration)
-    robot = (
-        robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")[0]
-        if args.robot
-        else None
-    )
-    p_tracker, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
-    problems = reach_problems(model, p_tracker, q_fixed)
-    if problems:
-        named = "; ".join(f"line {lines[i]} is {why}" for i, why in sorted(problems.items())[:3])
-        more = f" and {len(problems) - 3} more" if len(problems) > 3 else ""
-        raise ScaraCpaError(f"{args.targets}: {len(problems)} targets out of reach: {named}{more}: remove them")
-    result = inverse_kinematics(model, p_tracker, q_fixed, elbow=-1 if args.elbow == "negative" else 1)
-    if not result.converged.all():
-        stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
-        raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
-    q = result.q if robot is None else _within_limits(robot, result.q, lines, args)
-    write_joints_csv(sys.stdout, q, model.joint_types, result.error_m)
-
-
-def _within_limits(robot: RobotDescription, q: np.ndarray, lines: list[int], args: argparse.Namespace) -> np.ndarray:
-    """The joint values turned into the robot's limits; targets that need a joint beyond them refused."""
-    turned, outside = robot.into_limits(q)
-    if outside.any():
-        named = []
-        for i in np.flatnonzero(outside.any(axis=1))[:3]:
-            j = int(np.flatnonzero(outside[i])[0])
-            joint = robot.joints[j]
-            named.append(f"line {lines[i]} needs {joint.name} at {describe_joint_value(q[i, j], joint.type)}")
-        count = int(outside.any(axis=1).sum())
-        raise ScaraCpaError(
-            f"{args.targets}: {count} targets need a joint beyond the limits of the robot {robot.name}: "
-            f"{'; '.join(named)}{' and more' if count > 3 else ''}: try the other --elbow, or remove them"
-        )
-    return turned
 
 
 def _simulate(args: argparse.Namespace) -> None:
@@ -208,14 +157,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("validation", type=Path, help="validation points CSV (q and x, y, z columns)")
     p.set_defaults(run=_compare)
 
-    p = commands.add_parser("compensate", help="joint values that put the target on requested points")
-    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
-    p.add_argument("targets", type=Path, help="CSV: x_mm,y_mm,z_mm, and values of joints not solved for (q4_deg)")
-    p.add_argument("--elbow", choices=("negative", "positive"), default="negative", help="sign of q2 wanted")
-    p.add_argument("--robot", type=Path,
-                   help="robot description: angles turned into its limits, targets beyond them refused")  # fmt: skip
-    p.set_defaults(run=_compensate)
-
     p = commands.add_parser("simulate", help="write the points of a simulated campaign on a defective robot")
     p.add_argument("output", type=Path, help="points CSV to write")
     p.add_argument("--robot", choices=sorted(_ROBOTS), default="paper", help="robot and plan (default: paper)")
@@ -231,6 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph_commands.add_commands(commands)
     bag_commands.add_commands(commands, _Parser)
     urdf_commands.add_commands(commands)
+    compensation_commands.add_commands(commands)
     return parser
 
 

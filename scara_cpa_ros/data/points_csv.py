@@ -6,6 +6,7 @@ import csv
 import io
 import math
 import re
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TextIO
 
@@ -13,7 +14,7 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import PointsFileError
-from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, joint_code
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 # Revolute joints are read in deg or rad, prismatic joints and coordinates in mm or m.
@@ -114,13 +115,23 @@ def _table(
     return table
 
 
-def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...]]:
-    """Joint values (SI) and joint types from the q columns of a CSV; other columns are ignored."""
+def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
+    """Joint values (SI), joint types and each row's line number, from the q columns of a CSV; other
+    columns are ignored."""
     header, rows = _open_rows(path)
     indices, scales, types = _joint_columns(path, header)
     if not rows:
         raise PointsFileError(f"{path}: the file has a header but no lines of joint values")
-    return _table(path, header, rows, indices, scales), types
+    return _table(path, header, rows, indices, scales), types, np.array([line for line, _ in rows])
+
+
+def check_joint_types(expected: tuple[str, ...], types: tuple[str, ...], path: Path) -> None:
+    """Refuses joint columns whose units say other joints than a calibration's."""
+    if types != expected:
+        raise PointsFileError(
+            f"{path}: joints are {joint_code(types)} (from the column units), the calibration is of a "
+            f"{joint_code(expected)} robot: give one value per joint, deg or rad for R, mm or m for P"
+        )
 
 
 def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
@@ -172,13 +183,17 @@ def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.nd
     return names, display_scales(joint_types)
 
 
-def write_joints_csv(stream: TextIO, q: np.ndarray, joint_types: tuple[str, ...], error_m: np.ndarray) -> None:
-    """Joint values in degrees (mm for prismatic joints), with the remaining position error, mm."""
+def write_joints_csv(
+    stream: TextIO, q: np.ndarray, joint_types: tuple[str, ...], columns: Mapping[str, np.ndarray]
+) -> None:
+    """Joint values in degrees (mm for prismatic joints), then each of `columns` (named with their unit,
+    e.g. error_mm, and given in it)."""
     names, scales = _human_joint_columns(joint_types)
     writer = csv.writer(stream, lineterminator="\n")
-    writer.writerow([*names, "error_mm"])
-    for values, error in zip(q * scales, error_m * 1e3, strict=True):
-        writer.writerow([*(f"{v:.6f}" for v in values), f"{error:.6f}"])
+    writer.writerow([*names, *columns])
+    extra = np.column_stack(list(columns.values())) if columns else np.zeros((len(q), 0))
+    for values, more in zip(q * scales, extra, strict=True):
+        writer.writerow([*(f"{v:.6f}" for v in values), *(f"{v:.6f}" for v in more)])
 
 
 def write_points_csv(stream: TextIO, points: PointSet) -> None:

@@ -1,0 +1,108 @@
+"""`scara-cpa compensate` and `correct-joints`: joint values with which the identified robot reaches
+what was asked, refused by line where it cannot."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_positions_csv, write_joints_csv
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
+from scara_cpa_ros.model.joint_correction import correct_joints, task_names
+from scara_cpa_ros.robot import RobotDescription, robot_for_joints
+from scara_cpa_ros.units import describe_joint_value
+
+
+def _named(lines: Sequence[int], problems: dict[int, str]) -> str:
+    """The first three problems by line, and how many more."""
+    named = "; ".join(f"line {lines[i]} {why}" for i, why in sorted(problems.items())[:3])
+    return named + (f" and {len(problems) - 3} more" if len(problems) > 3 else "")
+
+
+def _within_limits(robot: RobotDescription, q: np.ndarray, lines: Sequence[int], path: Path, hint: str) -> np.ndarray:
+    """The joint values turned into the robot's limits; rows that need a joint beyond them refused."""
+    turned, outside = robot.into_limits(q)
+    problems = {}
+    for i in np.flatnonzero(outside.any(axis=1)):
+        joint = robot.joints[int(np.flatnonzero(outside[i])[0])]
+        problems[int(i)] = f"needs {joint.name} at {describe_joint_value(q[i, robot.joints.index(joint)], joint.type)}"
+    if problems:
+        raise ScaraCpaError(
+            f"{path}: {len(problems)} targets need a joint beyond the limits of the robot {robot.name}: "
+            f"{_named(lines, problems)}: {hint}"
+        )
+    return turned
+
+
+def compensate(args: argparse.Namespace) -> None:
+    model = read_calibration(args.calibration)
+    what = f"the calibration {args.calibration}"
+    robot = robot_for_joints(model.joint_types, args.robot, what)[0] if args.robot else None
+    p_given, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
+    p_tracker = model.T_tracker_base.apply(p_given) if args.frame == "base" else p_given
+    problems = {i: f"is {why}" for i, why in reach_problems(model, p_tracker, q_fixed).items()}
+    if problems:
+        raise ScaraCpaError(
+            f"{args.targets}: {len(problems)} targets out of reach: {_named(lines, problems)}: remove them"
+        )
+    result = inverse_kinematics(model, p_tracker, q_fixed, elbow=-1 if args.elbow == "negative" else 1)
+    if not result.converged.all():
+        stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
+        raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
+    q = result.q
+    if robot is not None:
+        q = _within_limits(robot, q, lines, args.targets, "try the other --elbow, or remove them")
+    write_joints_csv(sys.stdout, q, model.joint_types, {"error_mm": result.error_m * 1e3})
+
+
+def correct(args: argparse.Namespace) -> None:
+    model = read_calibration(args.calibration)
+    robot, _ = robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")
+    q_nominal, types, lines = read_joints_csv(args.joints)
+    check_joint_types(model.joint_types, types, args.joints)
+    names = task_names(model.joint_types)
+    outside = robot.outside_limits(q_nominal).any(axis=1)
+    if outside.any():
+        problems = {int(i): "is beyond the joint limits" for i in np.flatnonzero(outside)}
+        raise ScaraCpaError(f"{args.joints}: {len(problems)} poses {_named(lines, problems)} of the robot {robot.name}")
+    correction = correct_joints(model, robot.nominal_model(), q_nominal)
+    problems = {int(i): "is at a singularity of the identified robot" for i in np.flatnonzero(correction.singular)}
+    problems |= {
+        int(i): "has no correction: its target is out of the identified robot's reach"
+        for i in np.flatnonzero(~correction.converged & ~correction.singular)
+    }
+    if problems:
+        raise ScaraCpaError(f"{args.joints}: {len(problems)} poses cannot be corrected: {_named(lines, problems)}")
+    q = _within_limits(robot, correction.q, lines, args.joints, "plan those poses away from the limits")
+    position = [k for k, name in enumerate(names) if name != "turn"]
+    columns = {"error_mm": np.linalg.norm(correction.error[:, position], axis=1) * 1e3}
+    if "z" not in names:
+        columns["height_mm"] = correction.height_m * 1e3  # the 2R arm's joints cannot change it
+    if "turn" in names:
+        columns["turn_error_deg"] = np.rad2deg(correction.error[:, names.index("turn")])
+    write_joints_csv(sys.stdout, q, model.joint_types, columns)
+
+
+def add_commands(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("compensate", help="joint values that put the target on requested points")
+    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
+    p.add_argument("targets", type=Path, help="CSV: x_mm,y_mm,z_mm, and values of joints not solved for (q4_deg)")
+    p.add_argument("--frame", choices=("tracker", "base"), default="tracker",
+                   help="frame of the targets: the tracker's (default) or the robot base frame scara_base")  # fmt: skip
+    p.add_argument("--elbow", choices=("negative", "positive"), default="negative", help="sign of q2 wanted")
+    p.add_argument("--robot", type=Path,
+                   help="robot description: angles turned into its limits, targets beyond them refused")  # fmt: skip
+    p.set_defaults(run=compensate)
+
+    p = commands.add_parser("correct-joints", help="joint values planned on the nominal robot, corrected")
+    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
+    p.add_argument("joints", type=Path, help="CSV with q1_deg,q2_deg,... computed with the nominal geometry")
+    p.add_argument("--robot", type=Path,
+                   help="robot description: nominal geometry, limits (default: shipped for its joints)")  # fmt: skip
+    p.set_defaults(run=correct)
