@@ -30,6 +30,7 @@ setup(
             "recorder = scara_cpa_ros.nodes.recorder:main",
             "identification = scara_cpa_ros.nodes.identification:main",
             "player = scara_cpa_ros.nodes.player:main",
+            "compensator = scara_cpa_ros.nodes.compensator:main",
         ],
     },
 )

@@ -29,7 +29,7 @@ def _plan(count: int):
     )
 
 
-def _machine() -> str:
+def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo") as info:
@@ -41,7 +41,7 @@ def _machine() -> str:
 
 
 def main() -> None:
-    print(f"machine: {_machine()}")
+    print(f"machine: {machine()}")
     print(f"{'points':>8} {'model':<7} {'best of runs (s)':>17} {'runs':>5}")
     rng = np.random.default_rng(0)
     truth = defective(paper_truth(), rng)

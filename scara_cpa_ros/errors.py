@@ -40,6 +40,11 @@ class RobotFileError(ScaraCpaError):
     """A robot description file is missing or malformed, or a plan does not fit its robot."""
 
 
+class TrajectoryError(ScaraCpaError):
+    """A joint trajectory that is refused: unknown joints, non-finite values, beyond the limits, or one
+    that cannot be corrected."""
+
+
 class BagError(ScaraCpaError):
     """A bag cannot be read, written or recovered as asked."""
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
-NODES = ("scara_sim", "tracker_sim", "sequencer", "recorder", "identification", "player")
+NODES = ("scara_sim", "tracker_sim", "sequencer", "recorder", "identification", "player", "compensator")
 
 
 def graph_environment(domain_id: int) -> dict[str, str]:

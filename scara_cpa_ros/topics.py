@@ -24,6 +24,10 @@ SEQUENCER_ABORT = "/sequencer/abort"
 
 RECORDER_STATUS = "/recorder/status"
 
+COMPENSATOR_TRAJECTORY = "/compensator/joint_trajectory"
+"""Where a planner sends trajectories made with the robot's nominal geometry, to be corrected."""
+COMPENSATOR_STATUS = "/compensator/status"
+
 CALIBRATION_RESULT = "/calibration/result"
 CALIBRATION_BASE = "/calibration/base_in_tracker"
 CALIBRATION_AXES = "/calibration/joint_axes"

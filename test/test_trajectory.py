@@ -13,11 +13,12 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.errors import TrajectoryError
 from scara_cpa_ros.nodes.common import ERROR, RELIABLE
 from scara_cpa_ros.robot import read_robot
+from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sequencing import StandstillDetector
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.sim.trajectory import TrajectoryError, trajectory_points
 from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, joint_trajectory_topic
 
 ROBOT = read_robot(config_file("paper_robot.yaml"))
@@ -37,10 +38,10 @@ def _trajectory(names, points) -> JointTrajectory:
 def test_a_trajectory_is_read_in_the_robots_joint_order():
     points = trajectory_points(_trajectory(["joint2", "joint1"], [(0.5, [0.2, 0.1]), (1.5, [-0.3, 0.4], [0, 0])]),
                                ROBOT)  # fmt: skip
-    assert [t for t, _, _ in points] == [0.5, 1.5]
+    assert [t for t, *_ in points] == [0.5, 1.5]
     np.testing.assert_array_equal(points[0][1], [0.1, 0.2])
     np.testing.assert_array_equal(points[1][1], [0.4, -0.3])
-    assert points[0][2] is None and points[1][2].tolist() == [0.0, 0.0]
+    assert points[0][2] is None and points[1][2].tolist() == [0.0, 0.0] and points[1][3] is None
 
 
 @pytest.mark.parametrize(
@@ -50,7 +51,7 @@ def test_a_trajectory_is_read_in_the_robots_joint_order():
         (["joint1"], [(1, [0])], "joints ['joint2'] missing"),
         (["joint1", "joint1"], [(1, [0, 0])], "a name repeated"),
         (["joint1", "joint2"], [], "no points"),
-        (["joint1", "joint2"], [(1, [0])], "point 1: 1 positions, 0 velocities for 2 joints"),
+        (["joint1", "joint2"], [(1, [0])], "point 1: 1 positions, 0 velocities, 0 accelerations for 2 joints"),
         (["joint1", "joint2"], [(1, [0, float("nan")])], "point 1: a value is not finite"),
         (["joint1", "joint2"], [(1, [0, 0]), (1, [0.1, 0])], "point 2: time_from_start 1 s does not increase"),
         (["joint1", "joint2"], [(1, [0, 2.6])], "point 1: joint2 at 148.969 deg is beyond its limits"),

@@ -12,15 +12,15 @@ from scipy.spatial.transform import RigidTransform, Rotation
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from scara_cpa_ros.errors import ModelError, ScaraCpaError
+from scara_cpa_ros.errors import ModelError, ScaraCpaError, TrajectoryError
 from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.common import ERROR, OK, RELIABLE, WARN, diagnostic
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.sim.trajectory import TrajectoryError, trajectory_points
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
@@ -122,7 +122,7 @@ class ScaraSim(ScaraCpaNode):
         q_true, _ = self.move.true_state(now)
         q_seen, v_seen = self.move.state(now)
         rest = points[-1][1] + self.rng.normal(0.0, 1.0, len(q_seen)) * self.repeatability
-        timed = [(t + delay, q, v) for t, q, v in points]
+        timed = [(t + delay, q, v) for t, q, v, _ in points]
         if delay:
             timed.insert(0, (delay, q_seen, np.zeros_like(q_seen)))
         self.move = JointMove.follow(now, q_seen, v_seen, timed, q_true, rest, self.limits)

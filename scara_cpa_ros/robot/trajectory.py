@@ -1,0 +1,87 @@
+"""Joint trajectories on the robot's terms: what a controller accepts of one (in the robot description's
+joint order), and a trajectory planned on the nominal robot corrected for the identified one."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from scara_cpa_ros.errors import TrajectoryError
+from scara_cpa_ros.model.joint_correction import correct_joints, velocity_map
+from scara_cpa_ros.model.vector_model import VectorModel
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.units import describe_joint_value
+
+Point = tuple[float, np.ndarray, np.ndarray | None, np.ndarray | None]
+"""A trajectory point: time from the start (s), positions, velocities and accelerations (None: not given)."""
+
+
+def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:
+    """Each point of a trajectory_msgs/JointTrajectory, in the robot's joint order; a TrajectoryError
+    says why the trajectory is refused."""
+    names = list(trajectory.joint_names)
+    unknown = [n for n in names if n not in robot.joint_names]
+    if unknown or len(set(names)) != len(names):
+        what = f"{unknown} are not" if unknown else "a name repeated: they are not"
+        raise TrajectoryError(f"joints {names}: {what} this robot's {list(robot.joint_names)}")
+    missing = [n for n in robot.joint_names if n not in names]
+    if missing:
+        raise TrajectoryError(f"joints {missing} missing: give every joint of {list(robot.joint_names)}")
+    if not trajectory.points:
+        raise TrajectoryError("no points")
+    order = [names.index(n) for n in robot.joint_names]
+    points, before = [], -1.0
+    for index, point in enumerate(trajectory.points, start=1):
+        time = point.time_from_start.sec + point.time_from_start.nanosec / NS_PER_S
+        q = np.array(point.positions, dtype=float)
+        v = np.array(point.velocities, dtype=float)
+        a = np.array(point.accelerations, dtype=float)
+        if len(q) != len(names) or len(v) not in (0, len(names)) or len(a) not in (0, len(names)):
+            counts = f"{len(q)} positions, {len(v)} velocities, {len(a)} accelerations"
+            raise TrajectoryError(f"point {index}: {counts} for {len(names)} joints")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a)) and math.isfinite(time)):
+            raise TrajectoryError(f"point {index}: a value is not finite")
+        if time <= before or time < 0:
+            raise TrajectoryError(f"point {index}: time_from_start {time:g} s does not increase")
+        before = time
+        q = q[order]
+        outside = robot.outside_limits(q)[0]
+        if outside.any():
+            j = int(np.flatnonzero(outside)[0])
+            joint, value = robot.joints[j], q[j]
+            raise TrajectoryError(
+                f"point {index}: {joint.name} at {describe_joint_value(value, joint.type)} is beyond its limits "
+                f"{describe_joint_value(joint.lower, joint.type)} to {describe_joint_value(joint.upper, joint.type)}"
+            )
+        points.append((time, q, v[order] if len(v) else None, a[order] if len(a) else None))
+    return points
+
+
+def correct_trajectory(points: list[Point], identified: VectorModel, robot: RobotDescription) -> list[Point]:
+    """The trajectory with which the identified robot does what the robot's nominal geometry would do with
+    `points`: positions corrected (correct_joints), velocities and accelerations through the Jacobians
+    (velocity_map). A TrajectoryError names the first point that cannot be corrected; nothing is
+    half-corrected."""
+    nominal = robot.nominal_model()
+    q_nominal = np.array([q for _, q, _, _ in points])
+    correction = correct_joints(identified, nominal, q_nominal)
+    for index in range(len(points)):
+        if correction.singular[index] or not correction.converged[index]:
+            why = "at a singularity" if correction.singular[index] else "out of reach"
+            raise TrajectoryError(f"point {index + 1}: {why} of the identified robot: trajectory not forwarded")
+    beyond = robot.outside_limits(correction.q)
+    if beyond.any():
+        index, j = (int(v) for v in np.argwhere(beyond)[0])
+        joint = robot.joints[j]
+        value = describe_joint_value(correction.q[index, j], joint.type)
+        raise TrajectoryError(
+            f"point {index + 1}: corrected, {joint.name} is at {value}, beyond its limits: trajectory not forwarded"
+        )
+    M = velocity_map(identified, nominal, q_nominal, correction.q)
+    return [
+        (time, q, None if v is None else M[i] @ v, None if a is None else M[i] @ a)
+        for i, ((time, _, v, a), q) in enumerate(zip(points, correction.q, strict=True))
+    ]
