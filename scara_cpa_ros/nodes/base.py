@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping
-from typing import Any, ClassVar
+from collections.abc import Callable, Mapping
+from typing import Any, ClassVar, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -13,6 +13,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from scara_cpa_ros.errors import ScaraCpaError
+
+T = TypeVar("T")
 
 
 class ScaraCpaNode(Node):
@@ -74,3 +76,18 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def in_this_process(make: Callable[[], Node], work: Callable[[Node, SingleThreadedExecutor], T]) -> T:
+    """Runs `work(node, executor)` on a node made by `make` in this process (a command's probe), then
+    ends the node and the ROS context whatever happens."""
+    rclpy.init()
+    node = make()
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        return work(node, executor)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,76 @@
+"""tracker_probe: calls a tracker driver's measure service and keeps everything it sees (for check-tracker)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped
+from rclpy.executors import Executor
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from scara_cpa_ros.checks import Exchange, Reading, Status, TrackerObservation
+from scara_cpa_ros.nodes.common import RELIABLE
+from scara_cpa_ros.stamps import stamp_ns
+from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
+
+SERVICE_WAIT_S = 10.0
+REPLY_WAIT_S = 3.0
+AFTER_S = 2.5
+"""How long readings and statuses are collected after the last reply."""
+
+
+class TrackerProbe(Node):
+    """A client of /laser_tracker/measure that records the replies, readings and statuses it sees."""
+
+    def __init__(self) -> None:
+        super().__init__("tracker_probe")
+        self.client = self.create_client(Trigger, TRACKER_MEASURE)
+        self.observation = TrackerObservation(service_found=False)
+        self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE)
+        self.create_subscription(DiagnosticArray, TRACKER_STATUS, self._on_status, RELIABLE)
+
+    def _now(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _on_reading(self, reading: PointStamped) -> None:
+        p = np.array([reading.point.x, reading.point.y, reading.point.z])
+        self.observation.readings.append(Reading(self._now(), stamp_ns(reading.header.stamp),
+                                                 reading.header.frame_id, p))  # fmt: skip
+
+    def _on_status(self, array: DiagnosticArray) -> None:
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            self.observation.statuses.append(Status(self._now(), int.from_bytes(status.level, "big"),
+                                                    status.message, values))  # fmt: skip
+
+    def probe(self, executor: Executor, samples: int) -> TrackerObservation:
+        """Waits for the service, then measures `samples` times, one after another."""
+        deadline = time.monotonic() + SERVICE_WAIT_S
+        while not self.client.service_is_ready() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        self.observation.service_found = self.client.service_is_ready()
+        if not self.observation.service_found:
+            return self.observation
+        _spin(executor, 0.5)  # the reading and status topics match too
+        for _ in range(samples):
+            exchange = Exchange(self._now())
+            self.observation.exchanges.append(exchange)
+            future = self.client.call_async(Trigger.Request())
+            end = time.monotonic() + REPLY_WAIT_S
+            while not future.done() and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.01)
+            if future.done() and future.result() is not None:
+                exchange.replied_ns = self._now()
+                exchange.success, exchange.message = future.result().success, future.result().message
+            _spin(executor, 0.05)
+        _spin(executor, AFTER_S)
+        return self.observation
+
+
+def _spin(executor: Executor, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
