@@ -45,6 +45,10 @@ class TrajectoryError(ScaraCpaError):
     that cannot be corrected."""
 
 
+class UrdfError(ScaraCpaError):
+    """A URDF or xacro file that cannot take the calibration: unreadable, or its joints do not fit."""
+
+
 class BagError(ScaraCpaError):
     """A bag cannot be read, written or recovered as asked."""
 

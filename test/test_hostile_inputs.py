@@ -271,6 +271,17 @@ def _cases(tmp: Path) -> dict[str, list]:
         ],
         "correct-joints of a pose beyond the limits": ["correct-joints", calibration, beyond],
         "compensate --frame world": ["compensate", calibration, joints, "--frame", "world"],
+        "urdf --into without --joints": ["urdf", calibration, tmp / "out.urdf", "--into", points],
+        "urdf --into a CSV": ["urdf", calibration, tmp / "out.urdf", "--into", points, "--joints", "a,b"],
+        "urdf --joints without --into": ["urdf", calibration, tmp / "out.urdf", "--joints", "a,b"],
+        "urdf onto the calibration": ["urdf", calibration, calibration, "--force"],
+        "urdf --robot of other joints": [
+            "urdf",
+            calibration,
+            tmp / "out.urdf",
+            "--robot",
+            tmp / "robot three joints for a 2-joint plan.yaml",
+        ],
         "compensate --robot of other joints": [
             "compensate",
             calibration,

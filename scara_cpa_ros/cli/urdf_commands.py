@@ -1,18 +1,31 @@
-"""`scara-cpa urdf`: the calibrated kinematics as a URDF that robot_state_publisher, MoveIt or a viewer reads."""
+"""`scara-cpa urdf`: the calibrated kinematics as a URDF that robot_state_publisher, MoveIt or a viewer
+reads, on its own or put into the user's URDF."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import write_outputs
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.robot import robot_for_joints
-from scara_cpa_ros.urdf import urdf_text
+from scara_cpa_ros.urdf import merged_urdf, read_robot_xml, urdf_text
 
 
 def urdf(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
+    if args.into is not None:
+        if not args.joints:
+            raise ScaraCpaError("--into needs --joints: the URDF's joints of the calibrated chain, joint 1 first")
+        names = [name.strip() for name in args.joints.split(",")]
+        text = merged_urdf(read_robot_xml(args.into), args.into, model, names, str(args.calibration))
+        write_outputs([(args.output, text)], [args.calibration, args.into], force=args.force)
+        print(f"wrote {args.output}: {args.into} with joints {', '.join(names)} on the calibrated chain, "
+              f"and the link target")  # fmt: skip
+        return
+    if args.joints:
+        raise ScaraCpaError("--joints goes with --into: the joints of your URDF that the calibration replaces")
     robot, robot_path = robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")
     text = urdf_text(model, robot, str(args.calibration))
     write_outputs([(args.output, text)], [args.calibration, robot_path], force=args.force)
@@ -26,5 +39,7 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("output", type=Path, help="URDF file to write")
     p.add_argument("--robot", type=Path,
                    help="robot description: joint names, limits (default: the shipped one for its joints)")  # fmt: skip
+    p.add_argument("--into", type=Path, help="your URDF (or .xacro): a copy of it with the calibrated chain")
+    p.add_argument("--joints", help="with --into: its joints of the chain, joint 1 first, e.g. joint1,joint2")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
     p.set_defaults(run=urdf)

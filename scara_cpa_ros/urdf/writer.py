@@ -44,17 +44,25 @@ def _numbers(values: np.ndarray) -> str:
     return " ".join(repr(float(v)) for v in values)
 
 
-def _origin(parent: ET.Element, T: RigidTransform) -> None:
+def comment(text: str) -> ET.Comment:
+    """An XML comment of `text` (which may hold a file name): XML forbids "--" inside one."""
+    return ET.Comment(" " + text.replace("--", "- -") + " ")
+
+
+def set_origin(joint: ET.Element, T: RigidTransform) -> None:
+    """Gives a joint element the origin T, replacing the one it has."""
+    origin = joint.find("origin")
+    if origin is None:
+        origin = ET.SubElement(joint, "origin")
     # URDF's rpy is roll, pitch, yaw about the fixed x, y, z axes: scipy's extrinsic "xyz".
-    rpy = T.rotation.as_euler("xyz")
-    ET.SubElement(parent, "origin", xyz=_numbers(T.translation), rpy=_numbers(rpy))
+    origin.attrib = {"xyz": _numbers(T.translation), "rpy": _numbers(T.rotation.as_euler("xyz"))}
 
 
 def _joint(robot_xml: ET.Element, name: str, kind: str, parent: str, child: str, T: RigidTransform) -> ET.Element:
     joint = ET.SubElement(robot_xml, "joint", name=name, type=kind)
     ET.SubElement(joint, "parent", link=parent)
     ET.SubElement(joint, "child", link=child)
-    _origin(joint, T)
+    set_origin(joint, T)
     return joint
 
 
@@ -63,7 +71,7 @@ def urdf_text(model: VectorModel, robot: RobotDescription, source: str) -> str:
     the robot's joints under their names (links <joint>_link), and the link `target` at the target
     point; limits from the robot description (effort 0: not known to it)."""
     robot_xml = ET.Element("robot", name=f"{robot.name}_calibrated")
-    robot_xml.append(ET.Comment(f" written by scara-cpa urdf from {source}: the identified vector model "))
+    robot_xml.append(comment(f"written by scara-cpa urdf from {source}: the identified vector model"))
     ET.SubElement(robot_xml, "link", name=TRACKER_FRAME)
     _joint(robot_xml, f"{BASE_FRAME}_joint", "fixed", TRACKER_FRAME, BASE_FRAME, model.T_tracker_base)
     ET.SubElement(robot_xml, "link", name=BASE_FRAME)
