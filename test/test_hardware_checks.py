@@ -70,17 +70,17 @@ def test_check_robot_passes_the_simulated_robot_and_gives_its_settle_times(domai
 def test_check_robot_fails_a_robot_that_never_settles_and_one_of_other_joints(domain, graph, tmp_path):
     never_still = {"settle_ratio": 0.05, "settle_time_constant_s": 1000.0, "settle_frequency_hz": 2.0}
     shaky = graph.start("scara_sim", never_still)
-    run = run_scara_cpa("check-robot", "--domain-id", domain, domain=domain, timeout=90)
+    run = run_scara_cpa("check-robot", "--domain-id", domain, "--settle-timeout", 1, domain=domain, timeout=90)
     assert run.returncode == 1, run.stdout + run.stderr
     failed = [line.split(".")[0] for line in run.stdout.splitlines() if line.startswith("FAIL")]
     # Joint 1 never settles: joint 2's moves see it move too.
     assert failed == ["FAIL 6", "FAIL 7", "FAIL 8"], run.stdout
-    assert "did not hold within 5 s after the moves of ['joint1', 'joint2']" in run.stdout
+    assert "did not hold within 1 s after the moves of ['joint1', 'joint2']" in run.stdout
     graph.stop_node(shaky)
     graph.nodes.remove(shaky)
     other = tmp_path / "robot.yaml"
     other.write_text(config_file("paper_robot.yaml").read_text().replace("joint1", "shoulder"))
-    graph.start("scara_sim", {"robot_file": str(other)})
+    graph.start("scara_sim", {"robot": str(other)})
     run = run_scara_cpa("check-robot", "--domain-id", domain, domain=domain, timeout=90)
     assert run.returncode == 1
     assert "FAIL 2. joint names: missing ['joint1'], repeated none, other joints (ignored) ['shoulder']" in run.stdout

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 24714873795
+    nanoseconds: 22625810951
   starting_time:
-    nanoseconds_since_epoch: 1797295153915211573
-  message_count: 2887
+    nanoseconds_since_epoch: 1797298808264779004
+  message_count: 2687
   topics_with_message_count:
   - topic_metadata:
       name: /sequencer/plan
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 2419
+    message_count: 2224
   - topic_metadata:
       name: /laser_tracker/point
       type: geometry_msgs/msg/PointStamped
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 183
+    message_count: 179
   - topic_metadata:
       name: /calibration/sweep_1/pose
       type: sensor_msgs/msg/JointState
@@ -206,6 +206,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 1
   - topic_metadata:
+      name: /calibration/status
+      type: diagnostic_msgs/msg/DiagnosticArray
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
+    message_count: 52
+  - topic_metadata:
       name: /calibration/base_in_tracker
       type: geometry_msgs/msg/TransformStamped
       serialization_format: cdr
@@ -250,8 +272,8 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0
     message_count: 1
   - topic_metadata:
-      name: /calibration/status
-      type: diagnostic_msgs/msg/DiagnosticArray
+      name: /calibration/robot_description
+      type: std_msgs/msg/String
       serialization_format: cdr
       offered_qos_profiles:
       - history: unknown
@@ -269,8 +291,8 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 54
+      type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+    message_count: 1
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -278,10 +300,10 @@ rosbag2_bagfile_information:
   files:
   - path: paper_plan_campaign.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797295153915211573
+      nanoseconds_since_epoch: 1797298808264779004
     duration:
-      nanoseconds: 24714873795
-    message_count: 2887
+      nanoseconds: 22625810951
+    message_count: 2687
   custom_data:
     recorded_by: scara_cpa_ros recorder
   ros_distro: jazzy

@@ -13,7 +13,7 @@ from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.units import describe_joint_value
 
 SETTLE_TIMEOUT_S = 5.0
-"""How long after a planned move the robot has to stand still (the sequencer's settle_timeout_s)."""
+"""How long after a planned move the robot has, by default, to stand still (the sequencer's settle_timeout_s)."""
 MIN_RATE_HZ = 20.0
 """Joint states a second, at least: the stopped-robot rule needs several within its 0.1 s dwell."""
 
@@ -51,6 +51,8 @@ class RobotObservation:
     """Per joint, the position tolerance of the stopped-robot rule."""
     dwell_ns: int = 0
     """How long the rule wants the robot still."""
+    settle_timeout_s: float = SETTLE_TIMEOUT_S
+    """How long after a planned move it may take."""
 
 
 def _ordered(sample: JointSample, robot: RobotDescription) -> np.ndarray | None:
@@ -115,9 +117,8 @@ def _stands_still(obs: RobotObservation, robot: RobotDescription) -> Clause:
     never = sorted({robot.joints[m.joint].name for m in obs.moves if m.stopped_ns is None})
     if obs.moves and not never:
         return Clause(7, "standstill", True, "the stopped-robot rule held after every move")
-    seen = (
-        f"the stopped-robot rule did not hold within {SETTLE_TIMEOUT_S:g} s after the moves of {never or 'any joint'}"
-    )
+    moves = f"the moves of {never}" if never else "any move"
+    seen = f"the stopped-robot rule did not hold within {obs.settle_timeout_s:g} s after {moves}"
     return Clause(7, "standstill", False, seen)
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from scara_cpa_ros.checks import all_passed, robot_clauses, settle_times, tracker_clauses, tracker_figures
+from scara_cpa_ros.checks.robot_check import SETTLE_TIMEOUT_S
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES
@@ -58,6 +59,8 @@ def check_tracker(args: argparse.Namespace) -> int:
 
 
 def check_robot(args: argparse.Namespace) -> int:
+    if not 0.1 <= args.settle_timeout <= 600:
+        raise ScaraCpaError(f"--settle-timeout {args.settle_timeout:g}: give 0.1 to 600 s")
     robot_path = args.robot or shipped_robot_file(("revolute", "revolute"))
     robot = read_robot(robot_path)
     from scara_cpa_ros.nodes.robot_probe import STATES_WAIT_S, RobotProbe
@@ -81,7 +84,7 @@ def check_robot(args: argparse.Namespace) -> int:
               else "the robot does not meet what a campaign needs: see FAIL above")  # fmt: skip
         return 0 if passed else 1
 
-    return _on_graph(args, lambda: RobotProbe(robot, args.controller), work)
+    return _on_graph(args, lambda: RobotProbe(robot, args.controller, args.settle_timeout), work)
 
 
 def add_commands(commands: argparse._SubParsersAction) -> None:
@@ -95,4 +98,6 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--robot", type=Path, help="robot description (default: config/paper_robot.yaml)")
     p.add_argument("--controller", default=DEFAULT_CONTROLLER,
                    help="its JointTrajectoryController (default: scara_controller)")  # fmt: skip
+    p.add_argument("--settle-timeout", type=float, default=SETTLE_TIMEOUT_S,
+                   help=f"seconds it has to stand still after each move (default {SETTLE_TIMEOUT_S:g})")  # fmt: skip
     p.set_defaults(run=check_robot)

@@ -46,7 +46,7 @@ def _sim_parameters(truth: VectorModel, robot_path: Path, seed: int, time_scale:
     return {
         "scara_sim": {
             "ros__parameters": {
-                "robot_file": str(robot_path),
+                "robot": str(robot_path),
                 **{name: float(value) for name, value in truth.parameters.items()},
                 "base_translation": truth.T_tracker_base.translation.tolist(),
                 "base_rotation_xyzw": truth.T_tracker_base.rotation.as_quat().tolist(),
@@ -121,7 +121,7 @@ class _Session:
                 "output": str(self.calibration),
                 "model": self.args.model,
                 "recover_from": str(self.bag),
-                "robot_file": str(self.robot_path),
+                "robot": str(self.robot_path),
             },
         )
         self.graph.start("scara_sim", params_file=sim_params)
@@ -130,7 +130,7 @@ class _Session:
             "sequencer",
             {
                 "plan_file": str(self.plan_path),
-                "robot_file": str(self.robot_path),
+                "robot": str(self.robot_path),
                 "autostart": False,
                 "progress_file": str(self.logs / "progress.yaml"),
             },

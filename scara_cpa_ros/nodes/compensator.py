@@ -26,7 +26,7 @@ from scara_cpa_ros.topics import (
     joint_trajectory_topic,
 )
 
-DEFAULTS = {"calibration": "", "robot_file": "", "controller": DEFAULT_CONTROLLER}
+DEFAULTS = {"calibration": "", "robot": "", "controller": DEFAULT_CONTROLLER}
 
 
 class CompensatorNode(ScaraCpaNode):
@@ -38,7 +38,7 @@ class CompensatorNode(ScaraCpaNode):
     def __init__(self) -> None:
         super().__init__()
         p = self.declare_defaults(DEFAULTS)
-        self.robot_file = Path(p["robot_file"]) if p["robot_file"] else None
+        self.robot_path = Path(p["robot"]) if p["robot"] else None
         self.model: VectorModel | None = None
         self.robot: RobotDescription | None = None
         self.status_pub = self.create_publisher(DiagnosticArray, COMPENSATOR_STATUS, LATCHED)
@@ -58,7 +58,7 @@ class CompensatorNode(ScaraCpaNode):
             self.get_logger().info(message)
 
     def _use(self, model: VectorModel, source: str) -> None:
-        self.robot, _ = robot_for_joints(model.joint_types, self.robot_file, f"the calibration {source}")
+        self.robot, _ = robot_for_joints(model.joint_types, self.robot_path, f"the calibration {source}")
         self.model = model
         self._status(OK, f"compensating with the calibration {source} (robot {self.robot.name})")
 

@@ -60,7 +60,7 @@ DEFAULTS = {
     "overwrite": False,
     "identify_when_complete": True,
     "recover_from": "",
-    "robot_file": "",
+    "robot": "",
 }
 # A deep queue: a tracker streaming at 1 kHz must not overrun it while a fit runs.
 _READINGS_QOS = QoSProfile(
@@ -96,9 +96,9 @@ class IdentificationNode(ScaraCpaNode):
         self.overwrite = bool(p["overwrite"])
         self.when_complete = bool(p["identify_when_complete"])
         self.recover_from = Path(p["recover_from"]) if p["recover_from"] else None
-        self.robot_file = Path(p["robot_file"]) if p["robot_file"] else None
-        if self.robot_file is not None:
-            read_robot(self.robot_file)  # a bad description is refused at start, not after the campaign
+        self.robot_path = Path(p["robot"]) if p["robot"] else None
+        if self.robot_path is not None:
+            read_robot(self.robot_path)  # a bad description is refused at start, not after the campaign
         self.plan = None
         self.tied: TiedPoints | None = None
         self.identification: Identification | None = None
@@ -324,7 +324,7 @@ class IdentificationNode(ScaraCpaNode):
 
     def _publish_robot_description(self, model: VectorModel) -> None:
         try:
-            robot, _ = robot_for_joints(model.joint_types, self.robot_file, "the calibration")
+            robot, _ = robot_for_joints(model.joint_types, self.robot_path, "the calibration")
         except ScaraCpaError as error:
             self._status(WARN, f"no robot_description published: {error}")
             return

@@ -11,7 +11,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from scara_cpa_ros.checks.robot_check import SETTLE_TIMEOUT_S, JointSample, Move, RobotObservation
+from scara_cpa_ros.checks.robot_check import JointSample, Move, RobotObservation
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.nodes.common import RELIABLE
 from scara_cpa_ros.robot import RobotDescription
@@ -29,11 +29,13 @@ POSITION_TOLERANCE = 1e-4
 class RobotProbe(Node):
     """Subscribes to /joint_states and commands /<controller>/joint_trajectory."""
 
-    def __init__(self, robot: RobotDescription, controller: str) -> None:
+    def __init__(self, robot: RobotDescription, controller: str, settle_timeout_s: float) -> None:
         super().__init__("robot_probe")
         self.robot = robot
         self.observation = RobotObservation(
-            tolerance=np.full(len(robot.joints), POSITION_TOLERANCE), dwell_ns=int(DEFAULT_DWELL_S * NS_PER_S)
+            tolerance=np.full(len(robot.joints), POSITION_TOLERANCE),
+            dwell_ns=int(DEFAULT_DWELL_S * NS_PER_S),
+            settle_timeout_s=settle_timeout_s,
         )
         self.detector = StandstillDetector(
             np.array([SPEED_THRESHOLD[j.type] for j in robot.joints]),
@@ -95,7 +97,7 @@ class RobotProbe(Node):
         self.observation.moves.append(self.move)
         self.detector.reset(goal, self.move.sent_ns)
         self.command.publish(JointTrajectory(joint_names=list(self.robot.joint_names), points=[point]))
-        end = time.monotonic() + planned + SETTLE_TIMEOUT_S
+        end = time.monotonic() + planned + self.observation.settle_timeout_s
         while self.move.stopped_ns is None and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
         self.move = None

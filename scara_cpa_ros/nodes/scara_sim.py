@@ -42,8 +42,8 @@ class ScaraSim(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        robot_file = self.declare_parameter("robot_file", "").value
-        self.robot = read_robot(Path(robot_file) if robot_file else shipped_robot_file(("revolute", "revolute")))
+        robot_path = self.declare_parameter("robot", "").value
+        self.robot = read_robot(Path(robot_path) if robot_path else shipped_robot_file(("revolute", "revolute")))
         types = self.robot.joint_types
         nominal = self.robot.nominal_model(PAPER_T_TRACKER_BASE)
         defaults = {name: float(nominal.parameters.get(name, 0.0)) for name in parameter_names(types)}

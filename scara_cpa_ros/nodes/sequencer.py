@@ -26,7 +26,7 @@ from scara_cpa_ros.stamps import NS_PER_S, stamp_ns, stamp_parts
 
 DEFAULTS = {
     "plan_file": "",
-    "robot_file": "",
+    "robot": "",
     "controller": topics.DEFAULT_CONTROLLER,
     "speed_threshold_rad_s": 2e-3,
     "speed_threshold_m_s": 1e-3,
@@ -65,7 +65,7 @@ class SequencerNode(ScaraCpaNode):
         super().__init__()
         p = self.declare_defaults(DEFAULTS, RANGES)
         plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
-        robot_path = Path(p["robot_file"]) if p["robot_file"] else None
+        robot_path = Path(p["robot"]) if p["robot"] else None
         plan, self.joint_names, self.robot, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the plan's order (where a commanded move starts)."""
