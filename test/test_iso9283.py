@@ -1,0 +1,44 @@
+"""ISO 9283 pose characteristics: AP, RP, overshoot and stabilisation time on cases worked by hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.verification import pose_characteristics, stabilisation
+
+
+def test_accuracy_is_the_barycentre_offset_and_repeatability_the_mean_distance_plus_three_std():
+    commanded = np.array([0.3, 0.1, 0.0])
+    offsets = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0]]) * 1e-5
+    attained = commanded + np.array([2e-5, 0, 0]) + offsets
+    result = pose_characteristics(commanded, attained)
+    assert result.ap_m == pytest.approx(2e-5)
+    # Every attained position is 1e-5 from the barycentre: mean 1e-5, std 0.
+    assert result.rp_m == pytest.approx(1e-5)
+    assert result.cycles == 4
+
+
+def test_repeatability_counts_the_spread_of_the_distances():
+    attained = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 3.0]]) * 1e-5  # in the arm's plane
+    result = pose_characteristics(np.zeros(2), attained)
+    distances = np.linalg.norm(attained - attained.mean(axis=0), axis=1)
+    assert result.rp_m == pytest.approx(distances.mean() + 3 * distances.std(ddof=1))
+    with pytest.raises(ValueError, match="at least two cycles"):
+        pose_characteristics(np.zeros(2), attained[:1])
+
+
+def test_a_damped_approach_has_its_overshoot_and_stabilisation_time():
+    t = np.linspace(0.0, 1.0, 1001)  # 1 kHz
+    # From 1 mm away, a damped oscillation about the rest position: 10 Hz, decaying in 0.1 s.
+    tau, period = 0.1, 0.1
+    x = 1e-3 * np.exp(-t / tau) * np.cos(2 * np.pi * t / period)
+    p = np.column_stack([x, np.zeros_like(t), np.zeros_like(t)])
+    result = stabilisation(t, p, np.zeros(3), band_m=1e-5)
+    # It enters the band first as it crosses the rest position; the swing beyond is the overshoot.
+    assert result.overshoot_m == pytest.approx(-x.min())
+    # The envelope falls below the band at tau ln(100) = 0.46 s: the last exit is within half a period of it.
+    enters, envelope_in = period / 4, tau * np.log(100)
+    assert envelope_in - period / 2 - enters < result.time_s < envelope_in - enters
+    with pytest.raises(ValueError, match="does not end inside the band"):
+        stabilisation(t, p, np.array([1.0, 0.0, 0.0]), band_m=1e-5)
