@@ -1,11 +1,14 @@
-"""ISO 9283 pose characteristics: AP, RP, overshoot and stabilisation time on cases worked by hand."""
+"""ISO 9283: the test positions of a robot, and AP, RP, overshoot and stabilisation time on cases worked
+by hand."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from scara_cpa_ros.verification import pose_characteristics, stabilisation
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.robot import read_robot
+from scara_cpa_ros.verification import iso_positions, pose_characteristics, stabilisation
 
 
 def test_accuracy_is_the_barycentre_offset_and_repeatability_the_mean_distance_plus_three_std():
@@ -42,3 +45,21 @@ def test_a_damped_approach_has_its_overshoot_and_stabilisation_time():
     assert envelope_in - period / 2 - enters < result.time_s < envelope_in - enters
     with pytest.raises(ValueError, match="does not end inside the band"):
         stabilisation(t, p, np.array([1.0, 0.0, 0.0]), band_m=1e-5)
+
+
+@pytest.mark.parametrize("robot_file", ["paper_robot.yaml", "four_axis_robot.yaml"])
+def test_the_test_positions_lie_in_the_largest_reachable_square_or_cube(robot_file):
+    robot = read_robot(config_file(robot_file))
+    positions = iso_positions(robot)
+    assert positions.names == ("P1", "P2", "P3", "P4", "P5")
+    # Reached by the nominal robot, within the joint limits.
+    np.testing.assert_allclose(robot.nominal_model().target_in_base(positions.q), positions.p_base, atol=1e-9)
+    assert not robot.outside_limits(positions.q).any()
+    # P2-P5 on the test plane's diagonals, 10 % of a diagonal in from the corners, about P1.
+    offsets = positions.p_base[1:] - positions.p_base[0]
+    np.testing.assert_allclose(np.abs(offsets[:, :2]), 0.8 * positions.half_size_m, atol=1e-12)
+    np.testing.assert_allclose(offsets.sum(axis=0), 0.0, atol=1e-12)
+    quill = "prismatic" in robot.joint_types
+    assert np.ptp(positions.p_base[:, 2]) == pytest.approx(1.6 * positions.half_size_m if quill else 0.0)
+    # Larger than a token square: 180 mm across or more, on arms that reach 600 mm.
+    assert positions.half_size_m > 0.09

@@ -24,7 +24,7 @@ class InverseKinematicsResult:
     """(N,) whether Gauss-Newton converged for that point."""
 
 
-def _planar_links(model: VectorModel, q_fixed: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+def planar_links(model: VectorModel, q_fixed: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     """Link 1's length, and per pose link 2's length and phase as the model sees it: from axis 2 to
     the target, joints 1 and 2 at zero, the others at q_fixed (a tool off the roll axis changes it)."""
     q = q_fixed.copy()
@@ -35,10 +35,12 @@ def _planar_links(model: VectorModel, q_fixed: np.ndarray) -> tuple[float, np.nd
     return model.parameters["a1"], np.hypot(link2[:, 0], link2[:, 1]), np.arctan2(link2[:, 1], link2[:, 0])
 
 
-def _planar_seed(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
-    """Nominal two-link solution for q1, q2 in the base plane, with the model's own link lengths."""
-    q = q_fixed.copy()
-    L1, L2, phase2 = _planar_links(model, q_fixed)
+def planar_solution(model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
+    """The two-link solution for q1, q2 in the base plane, with the model's own link lengths: exact for a
+    robot whose axes are parallel, the seed of inverse_kinematics otherwise; the other joints at q_fixed,
+    (N, n) per point or (1, n) for all of them."""
+    L1, L2, phase2 = planar_links(model, q_fixed)
+    q = np.broadcast_to(q_fixed, (len(p_base), q_fixed.shape[1])).copy()
     r2 = p_base[:, 0] ** 2 + p_base[:, 1] ** 2
     cos_q2 = np.clip((r2 - L1**2 - L2**2) / (2 * L1 * L2), -1.0, 1.0)
     q2 = elbow * np.arccos(cos_q2)
@@ -55,7 +57,7 @@ def reach_problems(
     two links stretched, nearer than them folded, or on axis 1 itself (where q1 is undetermined).
     q_fixed gives the joints not solved for, as to inverse_kinematics."""
     p_base = model.T_tracker_base.inv().apply(np.atleast_2d(p_tracker))
-    L1, L2, _ = _planar_links(model, np.array(np.atleast_2d(q_fixed), dtype=float))
+    L1, L2, _ = planar_links(model, np.array(np.atleast_2d(q_fixed), dtype=float))
     r = np.hypot(p_base[:, 0], p_base[:, 1])
     problems = {}
     for i in np.flatnonzero(r < margin_m):
@@ -91,7 +93,7 @@ def inverse_kinematics(
         raise ModelError(f"q_fixed must have shape ({p_tracker.shape[0]}, {n})")
     solved = [0, 1] + ([2] if n > 2 and model.joint_types[2] == PRISMATIC else [])
     p_base = model.T_tracker_base.inv().apply(p_tracker)
-    q = _planar_seed(model, p_base, q, elbow)
+    q = planar_solution(model, p_base, q, elbow)
     converged = np.zeros(p_tracker.shape[0], dtype=bool)
     for _ in range(_MAX_ITERATIONS):
         residual = model.target_in_base(q) - p_base
