@@ -10,13 +10,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
+from scara_cpa_ros.errors import ScaraCpaError
+
 NODES = ("scara_sim", "tracker_sim", "sequencer", "recorder", "identification", "player", "compensator")
+
+
+def check_domain_id(domain_id: int) -> int:
+    """The domain id, or a ScaraCpaError when it is not one of the ROS domains of one machine."""
+    if not 0 <= domain_id <= 232:
+        raise ScaraCpaError(f"--domain-id {domain_id} is outside 0-232, the ROS domains of one machine")
+    return domain_id
 
 
 def graph_environment(domain_id: int) -> dict[str, str]:
     """The environment of an isolated graph: its own domain, discovery on this machine only."""
-    if not 0 <= domain_id <= 232:
-        raise ValueError(f"ROS domain id {domain_id} is outside 0..232")
+    check_domain_id(domain_id)
     return {**os.environ, "ROS_DOMAIN_ID": str(domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 
 

@@ -320,6 +320,8 @@ def _cases(tmp: Path) -> dict[str, list]:
         "bag recover of a complete bag": ["bag", "recover", bag],
         "bag from-csv onto an existing bag": ["bag", "from-csv", points, bag],
         "campaign --domain-id 500": ["campaign", "--domain-id", "500", "--bag-directory", tmp / "bags"],
+        "replay --domain-id 500": ["replay", bag, "--domain-id", "500"],
+        "check-tracker --domain-id 500": ["check-tracker", "--domain-id", "500"],
         "campaign --time-scale 0": ["campaign", "--time-scale", "0", "--bag-directory", tmp / "bags"],
         "campaign --time-scale nan": ["campaign", "--time-scale", "nan", "--bag-directory", tmp / "bags"],
         "campaign --model neural": ["campaign", "--model", "neural", "--bag-directory", tmp / "bags"],

@@ -11,6 +11,7 @@ from typing import Any
 from scara_cpa_ros.checks import all_passed, robot_clauses, settle_times, tracker_clauses, tracker_figures
 from scara_cpa_ros.checks.robot_check import SETTLE_TIMEOUT_S
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph import check_domain_id
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES
 
@@ -19,9 +20,7 @@ def _on_graph(args: argparse.Namespace, make: Callable[[], Any], work: Callable[
     """Runs `work(node, executor)` with a node made by `make` on the domain asked for (ROS_DOMAIN_ID by
     default), with the discovery range of the environment: a real device is usually on another host."""
     if args.domain_id is not None:
-        if not 0 <= args.domain_id <= 232:
-            raise ScaraCpaError(f"--domain-id {args.domain_id} is outside 0-232, the ROS domains of one machine")
-        os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+        os.environ["ROS_DOMAIN_ID"] = str(check_domain_id(args.domain_id))
     from scara_cpa_ros.nodes.base import in_this_process
 
     return in_this_process(make, work)

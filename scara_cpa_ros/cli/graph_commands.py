@@ -18,7 +18,7 @@ from scara_cpa_ros.cli.progress import CampaignProgress
 from scara_cpa_ros.cli.report import parameter_table
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.graph import Graph, NodeProcess, default_domain_id, graph_environment
+from scara_cpa_ros.graph import Graph, NodeProcess, check_domain_id, default_domain_id, graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import model_from_document
 from scara_cpa_ros.identification.identify import METHODS
@@ -61,8 +61,8 @@ def _check_options(args: argparse.Namespace) -> None:
     """Every option refused before anything is started, each in one line."""
     if args.model not in METHODS:
         raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
-    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
-        raise ScaraCpaError(f"--domain-id {args.domain_id} is outside 0-232, the ROS domains of one machine")
+    if args.domain_id is not None:
+        check_domain_id(args.domain_id)
     if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 100):
         raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
     if not 0 <= args.beam_breaks < 1:
