@@ -5,14 +5,17 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from builtin_interfaces.msg import Time
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from scara_cpa_ros.bag.qos import offered_qos
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.stamps import stamp_parts
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.stamps import NS_PER_S, stamp_parts
 
 # Reliable and volatile: data and commands.
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
@@ -85,3 +88,19 @@ def subscription_qos(reliable: bool, transient_local: bool, depth: int = 1000) -
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if transient_local else DurabilityPolicy.VOLATILE,
     )
+
+
+MIN_MOVE_S = 0.05
+"""The shortest time_from_start commanded: a controller takes a point due now as a jump."""
+
+
+def rest_to_rest_trajectory(
+    robot: RobotDescription, joint_names: list[str], start: np.ndarray, goal: np.ndarray
+) -> tuple[JointTrajectory, float]:
+    """One point, at rest, reached in the time the joint limits allow from `start` (at least MIN_MOVE_S;
+    header stamp 0: start on receipt, as JointTrajectoryController reads it); and that time, s."""
+    seconds = max(robot.move_duration(start, goal), MIN_MOVE_S)
+    point = JointTrajectoryPoint(positions=goal.tolist(), velocities=[0.0] * len(goal))
+    sec, nanosec = stamp_parts(round(seconds * NS_PER_S))
+    point.time_from_start = Duration(sec=sec, nanosec=nanosec)
+    return JointTrajectory(joint_names=list(joint_names), points=[point]), seconds

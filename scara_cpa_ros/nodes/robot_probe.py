@@ -5,18 +5,17 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from builtin_interfaces.msg import Duration
 from rclpy.executors import Executor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.checks.robot_check import JointSample, Move, RobotObservation
 from scara_cpa_ros.model.vector_model import REVOLUTE
-from scara_cpa_ros.nodes.common import RELIABLE
+from scara_cpa_ros.nodes.common import RELIABLE, rest_to_rest_trajectory
 from scara_cpa_ros.robot import RobotDescription
 from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, StandstillDetector
-from scara_cpa_ros.stamps import NS_PER_S, stamp_parts
+from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.topics import JOINT_STATES, joint_trajectory_topic
 
 STATES_WAIT_S = 10.0
@@ -89,14 +88,11 @@ class RobotProbe(Node):
         return self.observation
 
     def _move(self, executor: Executor, joint: int, start: np.ndarray, goal: np.ndarray) -> None:
-        planned = max(self.robot.move_duration(start, goal), 0.05)
-        sec, nanosec = stamp_parts(round(planned * NS_PER_S))
-        point = JointTrajectoryPoint(positions=goal.tolist(), velocities=[0.0] * len(goal))
-        point.time_from_start = Duration(sec=sec, nanosec=nanosec)
+        trajectory, planned = rest_to_rest_trajectory(self.robot, list(self.robot.joint_names), start, goal)
         self.move = Move(joint, start, goal, self._now(), planned)
         self.observation.moves.append(self.move)
         self.detector.reset(goal, self.move.sent_ns)
-        self.command.publish(JointTrajectory(joint_names=list(self.robot.joint_names), points=[point]))
+        self.command.publish(trajectory)
         end = time.monotonic() + planned + self.observation.settle_timeout_s
         while self.move.stopped_ns is None and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)

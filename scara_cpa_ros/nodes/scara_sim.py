@@ -21,7 +21,7 @@ from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
 RANGES = {
@@ -117,7 +117,7 @@ class ScaraSim(ScaraCpaNode):
             return  # a repeat of the goal under way (the sequencer re-sends its command)
         now = self._sim_time()
         # Trajectory times run on the robot's clock; a header stamp in the future delays the start.
-        start_ns = trajectory.header.stamp.sec * NS_PER_S + trajectory.header.stamp.nanosec
+        start_ns = stamp_ns(trajectory.header.stamp)
         delay = max(0.0, (start_ns - self.get_clock().now().nanoseconds) * 1e-9 * self.time_scale) if start_ns else 0.0
         q_true, _ = self.move.true_state(now)
         q_seen, v_seen = self.move.state(now)

@@ -7,22 +7,31 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
-from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, TIED, WARN, diagnostic, to_stamp
+from scara_cpa_ros.nodes.common import (
+    ERROR,
+    LATCHED,
+    OK,
+    RELIABLE,
+    TIED,
+    WARN,
+    diagnostic,
+    rest_to_rest_trajectory,
+    to_stamp,
+)
 from scara_cpa_ros.sequencing import Action, Answer, CommandPose, Level, Log, PublishStatus, RequestMeasurement, TiePose
-from scara_cpa_ros.stamps import NS_PER_S, stamp_ns, stamp_parts
+from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 
 DEFAULTS = {
     "plan_file": "",
@@ -50,8 +59,6 @@ RANGES = {
     "measure_retries": (0, 100),
     "measure_timeout_s": (0.01, 600.0),
 }
-MIN_MOVE_S = 0.05
-"""The shortest time_from_start commanded: a controller takes a point due now as a jump."""
 _LEVELS = {Level.OK: OK, Level.WARN: WARN, Level.ERROR: ERROR}
 
 
@@ -115,7 +122,10 @@ class SequencerNode(ScaraCpaNode):
         for action in actions:
             match action:
                 case CommandPose(q=q):
-                    self.command_pub.publish(self._trajectory(np.array(q)))
+                    # From where the joints are: a command re-sent mid-move is timed from there.
+                    goal = np.array(q)
+                    start = self.position if self.position is not None else goal
+                    self.command_pub.publish(rest_to_rest_trajectory(self.robot, self.joint_names, start, goal)[0])
                 case RequestMeasurement(request=request):
                     self.pending = (request, self.tracker.call_async(Trigger.Request()))
                 case TiePose(tied=tied, velocity=velocity):
@@ -133,16 +143,6 @@ class SequencerNode(ScaraCpaNode):
                 case Answer():
                     answer = action
         return answer
-
-    def _trajectory(self, goal: np.ndarray) -> JointTrajectory:
-        """One point, at rest, reached in the time the joint limits allow from where the joints are
-        (header stamp 0: start on receipt, as JointTrajectoryController reads it)."""
-        start = self.position if self.position is not None else goal
-        seconds = max(self.robot.move_duration(start, goal), MIN_MOVE_S)
-        point = JointTrajectoryPoint(positions=goal.tolist(), velocities=[0.0] * len(goal))
-        sec, nanosec = stamp_parts(round(seconds * NS_PER_S))
-        point.time_from_start = Duration(sec=sec, nanosec=nanosec)
-        return JointTrajectory(joint_names=list(self.joint_names), points=[point])
 
     def _tick(self) -> None:
         if self.pending is not None and self.pending[1].done():

@@ -12,7 +12,7 @@ from scara_cpa_ros.errors import TrajectoryError
 from scara_cpa_ros.model.joint_correction import correct_joints, velocity_map
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.units import describe_joint_value
 
 Point = tuple[float, np.ndarray, np.ndarray | None, np.ndarray | None]
@@ -35,7 +35,7 @@ def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:
     order = [names.index(n) for n in robot.joint_names]
     points, before = [], -1.0
     for index, point in enumerate(trajectory.points, start=1):
-        time = point.time_from_start.sec + point.time_from_start.nanosec / NS_PER_S
+        time = stamp_ns(point.time_from_start) / NS_PER_S
         q = np.array(point.positions, dtype=float)
         v = np.array(point.velocities, dtype=float)
         a = np.array(point.accelerations, dtype=float)
