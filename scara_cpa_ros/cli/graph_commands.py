@@ -69,9 +69,8 @@ def _check_options(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
-    timeout = getattr(args, "timeout", None)
-    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
-        raise ScaraCpaError(f"--timeout {timeout:g}: give a positive number of seconds")
+    if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
+        raise ScaraCpaError(f"--timeout {args.timeout:g}: give a positive number of seconds")
 
 
 def _simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Generator) -> VectorModel:
@@ -253,7 +252,7 @@ def _estimate_s(plan: Plan, robot: RobotDescription, time_scale: float) -> float
 
 def _timeout_s(args: argparse.Namespace, estimate_s: float) -> float:
     """--timeout, refused when shorter than the plan's estimate; by default twice the estimate and a minute."""
-    timeout = getattr(args, "timeout", None)
+    timeout = args.timeout
     if timeout is None:
         return 2 * estimate_s + 60.0
     if timeout < estimate_s:
@@ -362,7 +361,7 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
 
     p = commands.add_parser("launch", help="start the graph (simulators, sequencer, recorder, identification)")
     _graph_options(p)
-    p.set_defaults(run=launch)
+    p.set_defaults(run=launch, timeout=None)  # runs until Ctrl-C
 
     p = commands.add_parser("replay", help="replay a bag onto the graph, with its original timing")
     p.add_argument("bag", type=Path, help="bag directory")

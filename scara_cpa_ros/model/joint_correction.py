@@ -101,16 +101,19 @@ def correct_joints(identified: VectorModel, nominal: VectorModel, q_nominal: np.
     if "z" in names:
         goal[:, names.index("z")] -= offset
     q = q_nominal.copy()
-    singular = np.linalg.cond(task_jacobian(identified, q)) > _SINGULAR_CONDITION
+    jacobian = task_jacobian(identified, q)
+    singular = np.linalg.cond(jacobian) > _SINGULAR_CONDITION
     active = ~singular
+    jacobian = jacobian[active]  # the first step's, at the nominal joint values
     converged = np.zeros(len(q), dtype=bool)
     for _ in range(_MAX_ITERATIONS):
         residual = _difference(task(identified, q[active]), goal[active], names)
-        step = np.linalg.solve(task_jacobian(identified, q[active]), residual[..., None])[..., 0]
+        step = np.linalg.solve(jacobian, residual[..., None])[..., 0]
         q[active] -= step
         converged[active] = np.max(np.abs(step), axis=1) < _TOLERANCE
         if converged[active].all():
             break
+        jacobian = task_jacobian(identified, q[active])
     error = _difference(task(identified, q), goal, names)
     height = identified.target_in_base(q)[:, 2] + offset - nominal.target_in_base(q_nominal)[:, 2]
     return JointCorrection(q, error, height, converged & ~singular, singular)
