@@ -36,6 +36,12 @@ def _rss_mib(pid: int) -> tuple[float, float]:
     return int(fields["VmRSS"].split()[0]) / 1024, int(fields["VmHWM"].split()[0]) / 1024
 
 
+def _cpu_s(pid: int) -> float:
+    """User + system CPU time of a process so far, s (/proc/PID/stat fields 14 and 15)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _count(bag: Path, topic: str) -> int:
     info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     return sum(t["message_count"] for t in info["topics_with_message_count"] if t["topic_metadata"]["name"] == topic)
@@ -64,6 +70,9 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
         peer = subprocess.Popen([sys.executable, str(PEER), str(work / "peer")], env=graph_environment(domain),
                                 stdin=subprocess.DEVNULL)  # fmt: skip
         graph.start("scara_sim")
+        time.sleep(3.0)  # every subscriber past its start-up before the stream's CPU is counted
+        subscribers = {"recorder": recorder.pid, "identification": identification.pid, "peer": peer.pid}
+        cpu_before = {name: _cpu_s(pid) for name, pid in subscribers.items()}
         tracker_log = work / "logs" / "tracker_sim.log"
         # A fixed number of readings: the count published is exact, not cut by a signal.
         stream = {"stream_rate_hz": float(rate), "stream_wait_for_subscribers": 3, "stream_count": int(rate * seconds)}
@@ -75,6 +84,7 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
             time.sleep(min(sample_s, seconds))
         samples.append((*_rss_mib(recorder.pid), *_rss_mib(identification.pid)))
         time.sleep(2.0)
+        cpu = {name: _cpu_s(pid) - cpu_before[name] for name, pid in subscribers.items()}
         graph.stop_node(tracker)
         time.sleep(2.0)
         graph.stop_node(identification)
@@ -100,6 +110,7 @@ def run(rate: float, seconds: float, domain: int, work: Path, sample_s: float = 
         "identification": logged("identification", r"received (\d+) readings"),
         "peer": _count(work / "peer", TRACKER_POINT),
         "rss": samples,
+        "cpu_s": cpu,
     }
 
 
@@ -120,6 +131,7 @@ def main() -> None:
             print(f"soak: {args.soak_rate:g} Hz for {args.soak_seconds:g} s, {r['published']} readings published")
             for name in ("recorder", "identification", "peer"):
                 print(f"  {name:<15} received {r[name]:>8} ({r['published'] - r[name]} lost)")
+            print("  " + _cpu_line(r))
             # At start, after a minute (the identification node's 30 s of unclaimed readings filled), at end.
             rss = r["rss"]
             minute = rss[min(6, len(rss) - 1)]
@@ -135,6 +147,7 @@ def main() -> None:
             lost = {name: r["published"] - r[name] for name in held}
             print(f"  {rate:>6g} Hz: published {r['published']:>7}, lost: "
                   + ", ".join(f"{name} {lost[name]}" for name in held))  # fmt: skip
+            print("    " + _cpu_line(r))
             for name in held:
                 # Held: no loss at this rate and at every lower one.
                 if lost[name] == 0 and held[name] == _previous(args.rates, rate):
@@ -146,6 +159,15 @@ def main() -> None:
         print(f"highest rate held with zero loss: recorder {held['recorder']:g} Hz, identification "
               f"{held['identification']:g} Hz, plain peer {held['peer']:g} Hz; as a ratio to the peer: recorder "
               f"{ratio('recorder')}, identification {ratio('identification')}")  # fmt: skip
+
+
+def _cpu_line(r: dict) -> str:
+    """CPU time (user + system) per received message of each subscriber, and ours as a ratio to the peer's."""
+    per = {name: r["cpu_s"][name] / max(r[name], 1) * 1e6 for name in ("recorder", "identification", "peer")}
+    return "CPU per received message: " + ", ".join(
+        f"{name} {us:.1f} us" + (f" ({us / per['peer']:.2f} of the peer's)" if name != "peer" else "")
+        for name, us in per.items()
+    )
 
 
 def _previous(rates: list[float], rate: float) -> float:

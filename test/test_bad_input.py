@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
-from scara_cpa_ros.data.points_csv import write_points_csv
+from scara_cpa_ros.data.points_csv import read_points_csv, write_points_csv
 from scara_cpa_ros.errors import IdentifiabilityError
 from scara_cpa_ros.identification.adjustment import adjust
 from scara_cpa_ros.identification.cpa import cpa
@@ -179,3 +179,16 @@ def test_a_bad_point_is_set_aside_by_line_and_listed_in_the_calibration(case, sc
     quarantined = yaml.safe_load(output.read_text())["quarantined"]
     assert [f"line {q['line']}" for q in quarantined] == [w.split(" (sweep")[0].split("warning: ")[1] for w in warnings]
     assert all(q["reason"] and q["sweep"] >= 1 and q["residual_m"] is None for q in quarantined)
+
+
+def test_a_plain_csv_read_at_once_gives_what_the_line_by_line_reading_gives(tmp_path):
+    """numpy's C reader for a plain file, the csv module for one with quotes: the same points, lines and units."""
+    plain = tmp_path / "plain.csv"
+    plain.write_text("sweep,q1_deg,q2_rad,x_m,y_mm,z_mm\n1,0,-0.5,0.1,200,300\n1,5,-0.5,0.2,201,301\n")
+    quoted = tmp_path / "quoted.csv"
+    quoted.write_text('sweep,q1_deg,q2_rad,x_m,y_mm,z_mm\n\n"1",0,-0.5,0.1,200,300\n1,5,-0.5,0.2,"201",301\n')
+    a, b = read_points_csv(plain), read_points_csv(quoted)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.p_tracker, b.p_tracker)
+    assert a.rows.tolist() == [2, 3] and b.rows.tolist() == [3, 4]
+    assert a.q.flags.c_contiguous and a.p_tracker[0, 0] == pytest.approx(0.1)

@@ -83,8 +83,8 @@ def test_predict_reproduces_the_measured_points(scara_cpa, tmp_path):
     run = scara_cpa("predict", output, PAPER)
     assert run.code == 0
     lines = run.out.strip().splitlines()
-    assert lines[0] == "x_mm,y_mm,z_mm"
-    predicted = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert lines[0] == "x_mm,y_mm,z_mm,u_x_mm,u_y_mm,u_z_mm"
+    predicted = np.array([[float(v) for v in line.split(",")[:3]] for line in lines[1:]])
     measured = np.genfromtxt(PAPER, delimiter=",", names=True)
     measured = np.column_stack([measured["x_mm"], measured["y_mm"], measured["z_mm"]])
     assert np.linalg.norm(predicted - measured, axis=1).max() < 0.06  # mm: the vector model's max residual
@@ -139,7 +139,7 @@ def test_compensate_puts_the_target_on_the_requested_points(scara_cpa, tmp_path,
     run = scara_cpa("compensate", output, targets)
     assert run.code == 0
     lines = run.out.strip().splitlines()
-    assert lines[0] == "q1_deg,q2_deg,error_mm"
+    assert lines[0] == "q1_deg,q2_deg,error_mm,u_x_mm,u_y_mm,u_z_mm"
     solved = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
     np.testing.assert_allclose(solved[:, :2], np.rad2deg(q), atol=1e-6)
     assert solved[:, 2].max() < 1e-5

@@ -66,7 +66,7 @@ def test_corrected_joints_make_the_real_robot_do_what_the_nominal_one_would(kind
         print(f"tool turn error at the corrected joints: {np.abs(after[:, -1]).max():.2e} rad")
         assert np.abs(after[:, -1]).max() < 2e-4 < np.abs(before[:, -1]).max()
     else:
-        assert header.endswith(",error_mm,height_mm")
+        assert header.endswith(",error_mm,height_mm,u_x_mm,u_y_mm,u_z_mm")
 
 
 def test_velocities_map_through_the_jacobians():

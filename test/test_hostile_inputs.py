@@ -101,6 +101,13 @@ def _set(key: str, value):
     return lambda d: d.update({key: value})
 
 
+def _indefinite_covariance(document: dict) -> None:
+    """Symmetric, its diagonal the stated stds squared, a correlation beyond 1 between a1 and a2."""
+    matrix, names = document["covariance"]["matrix"], document["covariance"]["names"]
+    i, j = names.index("a1"), names.index("a2")
+    matrix[i][j] = matrix[j][i] = 2 * (matrix[i][i] * matrix[j][j]) ** 0.5
+
+
 CALIBRATIONS = {
     "format other": _set("format", "other"),
     "format_version 2": _set("format_version", 2),
@@ -134,6 +141,19 @@ CALIBRATIONS = {
     "base with nan": lambda d: d["base_in_tracker"][0].__setitem__(3, float("nan")),
     "base 1000 km away": lambda d: d["base_in_tracker"][0].__setitem__(3, 1e6),
     "base as text": _set("base_in_tracker", "identity"),
+    "covariance as a list": _set("covariance", [1, 2]),
+    "covariance without units": lambda d: d["covariance"].pop("units"),
+    "covariance of an unknown name": lambda d: d["covariance"]["names"].__setitem__(0, "a9"),
+    "covariance of a name twice": lambda d: d["covariance"]["names"].__setitem__(1, "a1"),
+    "covariance in mm": lambda d: d["covariance"]["units"].__setitem__(0, "mm"),
+    "covariance 3x3": lambda d: d["covariance"].update(matrix=[[1e-12, 0, 0], [0, 1e-12, 0], [0, 0, 1e-12]]),
+    "covariance with text": lambda d: d["covariance"]["matrix"][0].__setitem__(1, "small"),
+    "covariance with nan": lambda d: d["covariance"]["matrix"][2].__setitem__(2, float("nan")),
+    "covariance not symmetric": lambda d: d["covariance"]["matrix"][0].__setitem__(1, 1e-9),
+    "covariance with a negative variance": lambda d: d["covariance"]["matrix"][0].__setitem__(0, -1e-12),
+    "covariance not positive definite": _indefinite_covariance,
+    "covariance disagreeing with std": _param("a1", std=1e-3),
+    "covariance with base std as text": lambda d: d["base_in_tracker_std"].update(rotation_rad=["a", "b", "c"]),
 }
 CALIBRATION_TEXTS = {"a list": "- 1\n- 2\n", "empty": "", "not yaml": "a: [\n", "binary": "\x00\x01\x02"}
 

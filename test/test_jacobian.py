@@ -6,12 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from scara_cpa_ros.identification.adjustment import (
-    BASE_COMPONENTS,
-    GAUGE_FIXED,
-    jacobian_function,
-    residual_function,
-)
+from scara_cpa_ros.identification.adjustment import TrackerResiduals, vector_free
 from scara_cpa_ros.model.jacobian import rotated_point_jacobian, target_jacobian
 from scara_cpa_ros.model.vector_model import parameter_names
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
@@ -46,7 +41,7 @@ def test_the_rotation_vector_jacobian_holds_away_from_and_at_zero():
     for rotvec in (np.array([0.4, -0.3, 1.1]), np.zeros(3), np.array([1e-10, 0.0, 0.0])):
         numeric = np.stack(
             [(Rotation.from_rotvec(rotvec + h).apply(p) - Rotation.from_rotvec(rotvec - h).apply(p)) / (2 * STEP)
-             for h in STEP * np.eye(3)], axis=2,
+             for h in STEP * np.eye(3)]
         )  # fmt: skip
         np.testing.assert_allclose(rotated_point_jacobian(rotvec, p), numeric, rtol=0, atol=1e-8)
 
@@ -57,10 +52,8 @@ def test_the_adjustment_jacobian_is_the_derivative_of_its_residuals(truth, plan)
     rng = np.random.default_rng(4)
     model = defective(truth(), rng)
     points = simulate_campaign(model, plan(), rng)
-    names = [n for n in (*parameter_names(model.joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
-    residuals = residual_function(model, points, names)
-    jacobian = jacobian_function(model, points, names)
-    x = np.array([0.0 if n in BASE_COMPONENTS else model.parameters[n] for n in names])
-    x = x + rng.normal(0.0, 1e-3, len(x))
+    problem = TrackerResiduals(model, vector_free(model.joint_types), points.q, points.p_tracker)
+    residuals, jacobian = problem.residuals, problem.jacobian
+    x = problem.start() + rng.normal(0.0, 1e-3, len(problem.names))
     numeric = np.column_stack([(residuals(x + h) - residuals(x - h)) / (2 * STEP) for h in STEP * np.eye(len(x))])
     np.testing.assert_allclose(jacobian(x), numeric, rtol=0, atol=1e-8)

@@ -10,7 +10,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
 # Lowest first: a module may import from its own part and from the parts before it, never after.
 LAYERS = [
     "errors", "frames", "stamps", "files", "config", "paper", "topics",
-    "model", "units", "robot", "urdf", "data", "identification", "sequencing", "verification", "checks", "sim",
+    "model", "units", "robot", "urdf", "data", "identification", "sequencing", "planning", "verification", "checks",
+    "sim",
     "bag", "report", "graph", "nodes", "cli",
 ]  # fmt: skip
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs",

@@ -29,7 +29,7 @@ def test_the_urdf_from_tracker_to_target_is_what_predict_gives(kind, robot_file,
     joints.write_text(header + "\n" + "".join(row + "\n" for row in rows))
     predicted = scara_cpa("predict", calibration, joints)
     assert predicted.code == 0, predicted.err
-    p_mm = np.loadtxt(predicted.out.splitlines()[1:], delimiter=",")
+    p_mm = np.loadtxt(predicted.out.splitlines()[1:], delimiter=",", usecols=(0, 1, 2))
 
     model = yourdfpy.URDF.load(str(urdf), load_meshes=False, build_scene_graph=True)
     assert model.base_link == "laser_tracker"

@@ -12,9 +12,11 @@ import numpy as np
 
 from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_positions_csv, write_joints_csv
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_covariance
+from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
 from scara_cpa_ros.model.joint_correction import correct_joints, task_names
+from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.robot import RobotDescription, robot_for_joints
 from scara_cpa_ros.units import describe_joint_value
 
@@ -40,8 +42,19 @@ def _within_limits(robot: RobotDescription, q: np.ndarray, lines: Sequence[int],
     return turned
 
 
+def _uncertainty_columns(
+    model: VectorModel, covariance: ParameterCovariance | None, q: np.ndarray, frame: str, path: Path
+) -> dict[str, np.ndarray]:
+    """u_x_mm, u_y_mm, u_z_mm: the standard uncertainty of the position the joints q reach, in `frame`."""
+    if covariance is None:
+        sys.stderr.write(f"scara-cpa: warning: {no_covariance(path)}\n")
+        return {}
+    u = position_std(model, covariance, q, frame) * 1e3
+    return {f"u_{axis}_mm": u[:, k] for k, axis in enumerate("xyz")}
+
+
 def compensate(args: argparse.Namespace) -> None:
-    model = read_calibration(args.calibration)
+    model, covariance = read_calibration_covariance(args.calibration)
     what = f"the calibration {args.calibration}"
     robot = robot_for_joints(model.joint_types, args.robot, what)[0] if args.robot else None
     p_given, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
@@ -58,11 +71,13 @@ def compensate(args: argparse.Namespace) -> None:
     q = result.q
     if robot is not None:
         q = _within_limits(robot, q, lines, args.targets, "try the other --elbow, or remove them")
-    write_joints_csv(sys.stdout, q, model.joint_types, {"error_mm": result.error_m * 1e3})
+    columns = {"error_mm": result.error_m * 1e3}
+    columns |= _uncertainty_columns(model, covariance, q, args.frame, args.calibration)
+    write_joints_csv(sys.stdout, q, model.joint_types, columns)
 
 
 def correct(args: argparse.Namespace) -> None:
-    model = read_calibration(args.calibration)
+    model, covariance = read_calibration_covariance(args.calibration)
     robot, _ = robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")
     q_nominal, types, lines = read_joints_csv(args.joints)
     check_joint_types(model.joint_types, types, args.joints)
@@ -86,6 +101,7 @@ def correct(args: argparse.Namespace) -> None:
         columns["height_mm"] = correction.height_m * 1e3  # the 2R arm's joints cannot change it
     if "turn" in names:
         columns["turn_error_deg"] = np.rad2deg(correction.error[:, names.index("turn")])
+    columns |= _uncertainty_columns(model, covariance, q, "base", args.calibration)
     write_joints_csv(sys.stdout, q, model.joint_types, columns)
 
 

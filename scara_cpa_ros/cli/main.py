@@ -16,10 +16,11 @@ from scara_cpa_ros.cli import (
     check_commands,
     compensation_commands,
     graph_commands,
+    plan_commands,
     report_commands,
     urdf_commands,
 )
-from scara_cpa_ros.cli.report import comparison_table, identification_report, parameter_table
+from scara_cpa_ros.cli.report import comparison_table, identification_report, monte_carlo_table, parameter_table
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import (
     check_joint_types,
@@ -31,12 +32,22 @@ from scara_cpa_ros.data.points_csv import (
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
-from scara_cpa_ros.identification.calibration_file import calibration_document, read_calibration, write_calibration
+from scara_cpa_ros.identification.calibration_file import (
+    calibration_document,
+    no_covariance,
+    read_calibration_covariance,
+    write_calibration,
+)
 from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.identification.monte_carlo import MAX_RUNS, TrackerMpe, monte_carlo, monte_carlo_field
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
+from scara_cpa_ros.identification.uncertainty import position_std
+from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
-from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
+from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing.feasibility import check_plan_fits
+from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 
 PROG = "scara-cpa"
@@ -52,6 +63,12 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _identify(args: argparse.Namespace) -> None:
+    constant_mm = _positive(args.mpe_mm, "--mpe-mm")
+    noise = TrackerMpe(constant_mm * 1e-3, _positive(args.mpe_mm_per_m, "--mpe-mm-per-m", 0) * 1e-3)
+    if args.monte_carlo is not None and (args.model != "vector" or not 2 <= args.monte_carlo <= MAX_RUNS):
+        raise ScaraCpaError(f"--monte-carlo {args.monte_carlo}: give 2 to {MAX_RUNS} runs, with --model vector")
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
     if args.points.is_dir():
         campaign = read_campaign(args.points)
@@ -70,6 +87,11 @@ def _identify(args: argparse.Namespace) -> None:
         named = f"the point stamped {stamps[s.row - 1]} ns" if stamps else f"line {s.row}"
         set_aside.append(f"{named} (sweep {s.sweep}) set aside: {s.reason}")
     document = calibration_document(result, str(args.points), quarantined, notes)
+    spread = None
+    if args.monte_carlo is not None:
+        kept = points.select(np.isin(points.rows, [s.row for s in outcome.set_aside], invert=True))
+        spread = monte_carlo(result, kept, args.monte_carlo, noise, np.random.default_rng(args.seed))
+        document["monte_carlo"] = monte_carlo_field(spread, noise, args.seed)
     # Said only once a calibration comes: a refused input gets its one line.
     for warning in [*set_aside, *document["warnings"]]:
         sys.stderr.write(f"{PROG}: warning: {warning}\n")
@@ -80,15 +102,26 @@ def _identify(args: argparse.Namespace) -> None:
         print(json.dumps(document, indent=2))
     else:
         print(identification_report(result, str(args.points)))
+        if spread is not None:
+            print(monte_carlo_table(spread, document["monte_carlo"]["noise"]))
         if args.output:
             print(f"calibration written to {args.output}")
 
 
+def _positive(value: float, flag: str, least: float = 1e-9) -> float:
+    if not np.isfinite(value) or value < least:
+        raise ScaraCpaError(f"{flag} {value:g}: give a finite value of at least {least:g} (mm)")
+    return value
+
+
 def _predict(args: argparse.Namespace) -> None:
-    model = read_calibration(args.calibration)
+    model, covariance = read_calibration_covariance(args.calibration)
     q, types, _ = read_joints_csv(args.joints)
     check_joint_types(model.joint_types, types, args.joints)
-    write_positions_csv(sys.stdout, model.target_in_tracker(q))
+    if covariance is None:
+        sys.stderr.write(f"{PROG}: warning: {no_covariance(args.calibration)}\n")
+    u = position_std(model, covariance, q) if covariance is not None else None
+    write_positions_csv(sys.stdout, model.target_in_tracker(q), u)
 
 
 def _compare(args: argparse.Namespace) -> None:
@@ -103,10 +136,23 @@ def _compare(args: argparse.Namespace) -> None:
 def _simulate(args: argparse.Namespace) -> None:
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
-    truth_of, plan_of = _ROBOTS[args.robot]
+    robot = args.robot or "paper"
+    plan = _ROBOTS[robot][1]()
+    if args.plan:
+        plan, names = read_plan(args.plan)
+        code = joint_code(plan.joint_types)
+        by_code = {joint_code(plan_of().joint_types): name for name, (_, plan_of) in _ROBOTS.items()}
+        if code not in by_code or (args.robot and by_code[code] != args.robot):
+            robots = ", ".join(f"{name} ({c})" for c, name in by_code.items())
+            raise ScaraCpaError(
+                f"{args.plan}: a {code} plan; the simulated robots are {robots}: give a plan for one of them "
+                "(and the matching --robot)"
+            )
+        robot = by_code[code]
+        described = read_robot(shipped_robot_file(plan.joint_types))
+        check_plan_fits(plan, names, described, args.plan)
     rng = np.random.default_rng(args.seed)
-    truth = defective(truth_of(), rng)
-    plan = plan_of()
+    truth = defective(_ROBOTS[robot][0](), rng)
     if args.validation_count < 1:
         raise ScaraCpaError(f"--validation-count {args.validation_count}: give a count of at least 1")
     outputs = [args.output, *([args.validation] if args.validation else [])]
@@ -116,7 +162,7 @@ def _simulate(args: argparse.Namespace) -> None:
     validation = simulate_campaign(truth, validation_plan(plan, args.validation_count, rng), rng)
     texts = [points_csv_text(points), *([points_csv_text(validation)] if args.validation else [])]
     write_outputs(list(zip(outputs, texts, strict=True)), force=args.force)
-    print(f"simulated {len(points)} points of a {args.robot} robot (seed {args.seed}) into {args.output}")
+    print(f"simulated {len(points)} points of a {robot} robot (seed {args.seed}) into {args.output}")
 
 
 def _demo(args: argparse.Namespace) -> None:
@@ -152,6 +198,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
     p.add_argument("--force", action="store_true", help="replace an existing --output file")
     p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")
+    p.add_argument("--monte-carlo", type=int, metavar="N",
+                   help="N re-identifications of the points re-measured with the tracker noise model")  # fmt: skip
+    p.add_argument("--mpe-mm", type=float, default=0.015,
+                   help="tracker MPE, constant part, mm (95 %% bound per coordinate; default 0.015)")  # fmt: skip
+    p.add_argument("--mpe-mm-per-m", type=float, default=0.006,
+                   help="tracker MPE, part per metre of distance to the tracker, mm/m (default 0.006)")  # fmt: skip
+    p.add_argument("--seed", type=int, default=1, help="random seed of the Monte Carlo noise (default 1)")
     p.set_defaults(run=_identify)
 
     p = commands.add_parser("predict", help="predict target positions for joint values")
@@ -166,7 +219,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("simulate", help="write the points of a simulated campaign on a defective robot")
     p.add_argument("output", type=Path, help="points CSV to write")
-    p.add_argument("--robot", choices=sorted(_ROBOTS), default="paper", help="robot and plan (default: paper)")
+    p.add_argument("--robot", choices=sorted(_ROBOTS), help="robot and plan (default: paper, or the --plan's robot)")
+    p.add_argument(
+        "--plan", type=Path, help="plan YAML to simulate (e.g. from scara-cpa plan) instead of the robot's own"
+    )
     p.add_argument("--seed", type=int, default=1, help="random seed of defects and noise")
     p.add_argument("--validation", type=Path, help="also write random validation poses' points here")
     p.add_argument("--validation-count", type=int, default=50, help="number of validation points")
@@ -182,6 +238,7 @@ def build_parser() -> argparse.ArgumentParser:
     compensation_commands.add_commands(commands)
     check_commands.add_commands(commands)
     report_commands.add_commands(commands)
+    plan_commands.add_commands(commands)
     return parser
 
 

@@ -7,6 +7,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.identification.monte_carlo import MonteCarlo
+from scara_cpa_ros.identification.uncertainty import component_unit
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
 from scara_cpa_ros.units import PARAMETER_DISPLAY
 
@@ -78,4 +80,18 @@ def comparison_table(errors: Mapping[str, np.ndarray]) -> str:
     lines = [f"{'model':<8} {'max error (mm)':>15} {'mean error (mm)':>16}"]
     for method, distances in errors.items():
         lines.append(f"{method:<8} {distances.max() * 1e3:>15.4f} {distances.mean() * 1e3:>16.4f}")
+    return "\n".join(lines)
+
+
+def monte_carlo_table(result: MonteCarlo, noise: Mapping[str, float]) -> str:
+    """Per free parameter and base component: the Monte Carlo std beside the linearised one (mm, rad, 1)."""
+    lines = [
+        f"Monte Carlo: {result.runs} re-identifications, tracker noise {noise['mpe_m'] * 1e3:g} mm + "
+        f"{noise['mpe_per_m'] * 1e3:g} mm/m (95 %, per coordinate)",
+        f"{'parameter':<10} {'unit':<4} {'linearised std':>15} {'Monte Carlo std':>16} {'ratio':>6}",
+    ]
+    for name in result.names:
+        unit, scale = PARAMETER_DISPLAY[component_unit(name)]
+        linear, spread = result.linearised_std[name], result.monte_carlo_std[name]
+        lines.append(f"{name:<10} {unit:<4} {linear * scale:>15.9f} {spread * scale:>16.9f} {spread / linear:>6.3f}")
     return "\n".join(lines)

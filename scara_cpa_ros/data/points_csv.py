@@ -7,6 +7,7 @@ import io
 import math
 import re
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
@@ -25,21 +26,62 @@ _MAX_ANGLE_RAD = 100.0
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 
 
-def _open_rows(path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
+@dataclass
+class _Rows:
+    """A CSV's header and lines. Every column is read at once by numpy's C reader when the file is plain
+    (no quotes, no blank lines, every cell a number); otherwise, or where a value is bad, line by line."""
+
+    text: str
+    header: list[str]
+    lines: np.ndarray
+    """Each row's line number in the file."""
+    numbers: np.ndarray | None
+    """(rows, columns) every cell as a float, when the plain reading succeeded."""
+    _cells: list[list[str]] | None = None
+
+    @property
+    def cells(self) -> list[list[str]]:
+        if self._cells is None:
+            self._cells = [row for row in csv.reader(self.text.splitlines()) if row][1:]
+        return self._cells
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+
+def _plain_numbers(text: str, width: int) -> np.ndarray | None:
+    lines = text.splitlines()
+    if '"' in text or not all(lines) or len(lines) < 2:
+        return None
+    try:
+        numbers = np.loadtxt(lines[1:], delimiter=",", comments=None, dtype=float, ndmin=2)
+    except ValueError:
+        return None
+    return numbers if numbers.shape[1] == width else None
+
+
+def _open_rows(path: Path) -> _Rows:
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise PointsFileError(f"{path}: no such file: give the path of a CSV file") from None
     except (OSError, UnicodeDecodeError) as error:
         raise PointsFileError(f"{path}: cannot be read ({error}): give a readable UTF-8 CSV file") from None
-    rows = [(number, row) for number, row in enumerate(csv.reader(text.splitlines()), start=1) if row]
-    if not rows:
-        raise PointsFileError(f"{path}: the file is empty: it needs a header line and one line per point")
-    header = [cell.strip() for cell in rows[0][1]]
-    repeated = sorted({name for name in header if name and header.count(name) > 1})
+    first = next(csv.reader([text.split("\n", 1)[0]]), []) if text.strip() else []
+    numbers = _plain_numbers(text, len(first)) if first else None
+    if numbers is not None:
+        rows = _Rows(text, [cell.strip() for cell in first], np.arange(2, len(numbers) + 2), numbers)
+    else:
+        numbered = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1) if row]
+        if not numbered:
+            raise PointsFileError(f"{path}: the file is empty: it needs a header line and one line per point")
+        header = [cell.strip() for cell in numbered[0][1]]
+        rows = _Rows(text, header, np.array([n for n, _ in numbered[1:]], dtype=int), None,
+                     [row for _, row in numbered[1:]])  # fmt: skip
+    repeated = sorted({name for name in rows.header if name and rows.header.count(name) > 1})
     if repeated:
-        raise PointsFileError(f"{path}: column {repeated[0]} appears {header.count(repeated[0])} times: keep one")
-    return header, rows[1:]
+        raise PointsFileError(f"{path}: column {repeated[0]} appears {rows.header.count(repeated[0])} times: keep one")
+    return rows
 
 
 def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float], tuple[str, ...]]:
@@ -98,18 +140,20 @@ def _number(path: Path, line: int, row: list[str], index: int, column: str) -> f
     return value
 
 
-def _table(
-    path: Path, header: list[str], rows: list[tuple[int, list[str]]], indices: list[int], scales: list[float]
-) -> np.ndarray:
+def _table(path: Path, rows: _Rows, indices: list[int], scales: list[float]) -> np.ndarray:
     """The columns' values in SI; a value beyond what a tracker or a SCARA gives names its line."""
-    values = np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in rows])
+    header = rows.header
+    values = np.ascontiguousarray(rows.numbers[:, indices]) if rows.numbers is not None else None
+    if values is None or not np.isfinite(values).all():
+        lined = zip(rows.lines, rows.cells, strict=True)
+        values = np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in lined])
     table = values.reshape(len(rows), len(indices)) * np.asarray(scales)
     for column, (index, scale) in enumerate(zip(indices, scales, strict=True)):
         limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
         beyond = np.flatnonzero(np.abs(table[:, column]) > limit)
         if beyond.size:
             raise PointsFileError(
-                f"{path}, line {rows[beyond[0]][0]}, column {header[index]}: {table[beyond[0], column] / scale:g} "
+                f"{path}, line {rows.lines[beyond[0]]}, column {header[index]}: {table[beyond[0], column] / scale:g} "
                 f"is beyond what a laser tracker or a SCARA gives ({limit / scale:g}): check the column's unit"
             )
     return table
@@ -118,11 +162,11 @@ def _table(
 def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
     """Joint values (SI), joint types and each row's line number, from the q columns of a CSV; other
     columns are ignored."""
-    header, rows = _open_rows(path)
-    indices, scales, types = _joint_columns(path, header)
-    if not rows:
+    rows = _open_rows(path)
+    indices, scales, types = _joint_columns(path, rows.header)
+    if not len(rows):
         raise PointsFileError(f"{path}: the file has a header but no lines of joint values")
-    return _table(path, header, rows, indices, scales), types, np.array([line for line, _ in rows])
+    return _table(path, rows, indices, scales), types, rows.lines
 
 
 def check_joint_types(expected: tuple[str, ...], types: tuple[str, ...], path: Path) -> None:
@@ -139,43 +183,44 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
 
     Without with_sweeps (validation points) the sweep column is not needed and every label is 0.
     """
-    header, rows = _open_rows(path)
+    rows = _open_rows(path)
+    header = rows.header
     if with_sweeps and "sweep" not in header:
         raise PointsFileError(f"{path}: missing column sweep: it numbers the joint each point's sweep moves")
     joint_indices, joint_scales, types = _joint_columns(path, header)
     xyz_indices, xyz_scales = _coordinate_columns(path, header)
-    if not rows:
+    if not len(rows):
         raise PointsFileError(f"{path}: the file has a header but no points")
     sweep_values = np.zeros(len(rows))
     if with_sweeps:
-        sweep_values = _table(path, header, rows, [header.index("sweep")], [1.0])[:, 0]
+        sweep_values = _table(path, rows, [header.index("sweep")], [1.0])[:, 0]
     fractional = sweep_values != np.round(sweep_values)
     if fractional.any():
-        line = rows[int(np.argmax(fractional))][0]
+        line = rows.lines[int(np.argmax(fractional))]
         raise PointsFileError(f"{path}, line {line}, column sweep: the sweep is a joint number, a whole number")
     return PointSet.from_arrays(
         sweep_values.astype(int),
-        _table(path, header, rows, joint_indices, joint_scales),
-        _table(path, header, rows, xyz_indices, xyz_scales),
+        _table(path, rows, joint_indices, joint_scales),
+        _table(path, rows, xyz_indices, xyz_scales),
         types,
-        rows=np.array([line for line, _ in rows]),
+        rows=rows.lines,
     )
 
 
 def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Requested target positions (m), the joint values given beside them (SI, zero where absent),
     and each one's line number."""
-    header, rows = _open_rows(path)
-    xyz_indices, xyz_scales = _coordinate_columns(path, header)
-    if not rows:
+    rows = _open_rows(path)
+    xyz_indices, xyz_scales = _coordinate_columns(path, rows.header)
+    if not len(rows):
         raise PointsFileError(f"{path}: the file has a header but no positions")
     q = np.zeros((len(rows), len(joint_types)))
-    if any(_JOINT_COLUMN.match(name) for name in header):
-        joint_indices, joint_scales, types = _joint_columns(path, header)
+    if any(_JOINT_COLUMN.match(name) for name in rows.header):
+        joint_indices, joint_scales, types = _joint_columns(path, rows.header)
         if types != joint_types[: len(types)]:
             raise PointsFileError(f"{path}: the joint columns' units do not fit the calibration's joint types")
-        q[:, : len(types)] = _table(path, header, rows, joint_indices, joint_scales)
-    return _table(path, header, rows, xyz_indices, xyz_scales), q, np.array([line for line, _ in rows])
+        q[:, : len(types)] = _table(path, rows, joint_indices, joint_scales)
+    return _table(path, rows, xyz_indices, xyz_scales), q, rows.lines
 
 
 def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.ndarray]:
@@ -213,9 +258,11 @@ def points_csv_text(points: PointSet) -> str:
     return stream.getvalue()
 
 
-def write_positions_csv(stream: TextIO, p_tracker: np.ndarray) -> None:
-    """Predicted target positions, `x_mm,y_mm,z_mm`, 6 decimals (nanometres)."""
+def write_positions_csv(stream: TextIO, p: np.ndarray, u: np.ndarray | None = None) -> None:
+    """Target positions, `x_mm,y_mm,z_mm`, and their standard uncertainties `u_x_mm,u_y_mm,u_z_mm` when
+    given, 6 decimals (nanometres)."""
     writer = csv.writer(stream, lineterminator="\n")
-    writer.writerow(["x_mm", "y_mm", "z_mm"])
-    for p in p_tracker * 1e3:
-        writer.writerow([f"{v:.6f}" for v in p])
+    columns = [p] if u is None else [p, u]
+    writer.writerow(["x_mm", "y_mm", "z_mm", *(["u_x_mm", "u_y_mm", "u_z_mm"] if u is not None else [])])
+    for row in np.hstack(columns) * 1e3:
+        writer.writerow([f"{v:.6f}" for v in row])

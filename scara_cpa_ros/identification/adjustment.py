@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Collection
+from collections.abc import Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,8 +11,8 @@ from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
-from scara_cpa_ros.model.jacobian import rotated_point_jacobian, target_jacobian
-from scara_cpa_ros.model.vector_model import VectorModel, parameter_names
+from scara_cpa_ros.model.jacobian import rotated_point_jacobian, target_columns
+from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, parameter_names
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
 """Small rotation (rad) about, and translation (m) along, the base frame's own axes x1, y1, z1."""
@@ -21,6 +21,12 @@ GAUGE_FIXED = ("dtheta1", "base_tz")
 """The vector model's two gauge freedoms, fixed: dtheta1 trades with the base frame's turn about
 z1, and O1 may slide along axis 1. With them held, O1 stays where axis 1 crosses the plane of the
 starting base frame (CPA: the plane of the joint-1 circle) and x1 is x1' at q1 = 0."""
+
+
+def vector_free(joint_types: tuple[str, ...]) -> list[str]:
+    """What the vector model's adjustment fits: every model parameter and base component but GAUGE_FIXED."""
+    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
+
 
 # Healthy campaigns give condition numbers of 10 to 1e4; an exact rank deficiency shows as 1e9 or more.
 _CONDITION_LIMIT = 1e8
@@ -36,82 +42,117 @@ class Adjustment:
     condition_number: float
     """Of the Jacobian with columns scaled to unit norm."""
     dof: int
+    names: tuple[str, ...] = ()
+    """The free parameters and base components, in the order of `covariance`."""
+    covariance: np.ndarray | None = None
+    """(free, free) of the free parameters and base components together, SI, a posteriori."""
 
 
 def _perturbed(model: VectorModel, names: list[str], x: np.ndarray) -> VectorModel:
     values = dict(model.parameters)
-    delta = np.zeros(6)
-    for name, value in zip(names, x, strict=True):
-        if name in BASE_COMPONENTS:
-            delta[BASE_COMPONENTS.index(name)] = value
-        else:
-            values[name] = float(value)
+    values.update({name: float(value) for name, value in zip(names, x, strict=True) if name not in BASE_COMPONENTS})
+    delta = _base_delta(names, x)
     turn = RigidTransform.from_components(delta[3:], Rotation.from_rotvec(delta[:3]))
     return VectorModel(model.joint_types, values, model.T_tracker_base * turn)
 
 
-def _start(model: VectorModel, names: list[str]) -> np.ndarray:
-    return np.array([0.0 if n in BASE_COMPONENTS else model.parameters[n] for n in names])
+def _base_delta(names: list[str], x: np.ndarray) -> np.ndarray:
+    delta = np.zeros(6)
+    for name, value in zip(names, x, strict=True):
+        if name in BASE_COMPONENTS:
+            delta[BASE_COMPONENTS.index(name)] = value
+    return delta
 
 
-def residual_function(model: VectorModel, points: PointSet, names: list[str]) -> Callable[[np.ndarray], np.ndarray]:
-    """The residuals (3N,) at x: predicted minus measured tracker points, x holding the values of the free
-    `names` (a base component as a turn or shift of the model's base frame, 0 at the model)."""
+class TrackerResiduals:
+    """Predicted minus measured tracker points (3N,), and their Jacobian (3N, free), at x: the values of
+    the free `names` (a base component as a turn or shift of the model's base frame, 0 at the model).
 
-    def residuals(x: np.ndarray) -> np.ndarray:
-        return (_perturbed(model, names, x).target_in_tracker(points.q) - points.p_tracker).ravel()
+    The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
+    moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
+    the base frame before T_tracker_base. It is column-major, as MINPACK works on it, and written into
+    the same array at each call (copy it to keep it). The chain's frames at the last x are kept: the
+    solver asks for the residuals and the Jacobian at the same x.
+    """
 
-    return residuals
+    def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None):
+        self.model, self.names, self.q = model, names, np.atleast_2d(q)
+        self.p_tracker = p_tracker
+        self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
+        self._last: tuple[bytes, VectorModel, ChainFrames] | None = None
+        self._jacobian: tuple[bytes, np.ndarray] | None = None
+        self._buffer: np.ndarray | None = None
 
+    def start(self) -> np.ndarray:
+        """x at the model: its parameters' values, 0 for the base components."""
+        return np.array([0.0 if n in BASE_COMPONENTS else self.model.parameters[n] for n in self.names])
 
-def jacobian_function(model: VectorModel, points: PointSet, names: list[str]) -> Callable[[np.ndarray], np.ndarray]:
-    """The residuals' Jacobian (3N, free) at x, from the chain's analytic one (model.jacobian): a model
-    parameter moves the base-frame target, turned into the tracker frame; a base component turns or
-    shifts it in the base frame before T_tracker_base."""
-    all_names = parameter_names(model.joint_types)
-    chain_columns = [all_names.index(n) for n in names if n not in BASE_COMPONENTS]
-    R_tracker_base = model.T_tracker_base.rotation.as_matrix()
+    def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._last is None or self._last[0] != key:
+            perturbed = _perturbed(self.model, self.names, x)
+            self._last = (key, perturbed, perturbed.frames(self.q))
+        return self._last[1], self._last[2]
 
-    def jacobian(x: np.ndarray) -> np.ndarray:
-        perturbed = _perturbed(model, names, x)
-        delta = np.zeros(6)
-        for name, value in zip(names, x, strict=True):
-            if name in BASE_COMPONENTS:
-                delta[BASE_COMPONENTS.index(name)] = value
-        R_turn = Rotation.from_rotvec(delta[:3]).as_matrix()
-        d_base = target_jacobian(perturbed, points.q)[:, :, chain_columns]
-        columns = []
-        chain = iter(range(len(chain_columns)))
-        p_base = perturbed.target_in_base(points.q)
-        d_rotation = R_tracker_base @ rotated_point_jacobian(delta[:3], p_base)
-        for name in names:
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        perturbed, chain = self._chain(x)
+        return (perturbed.T_tracker_base.apply(chain.p_base_target) - self.p_tracker).ravel()
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._jacobian is not None and self._jacobian[0] == key:
+            jacobian, self._jacobian = self._jacobian[1], None  # kept for one call: at 10^6 points it is 264 MB
+            return jacobian
+        perturbed, chain = self._chain(x)
+        delta = _base_delta(self.names, x)
+        R_tracker_base = self._R_tracker_base
+        R_turned = R_tracker_base @ Rotation.from_rotvec(delta[:3]).as_matrix()
+        d_rotation = rotated_point_jacobian(delta[:3], chain.p_base_target)
+        # One buffer, written again at each call: the solver copies what it keeps (at 10^6 points, 264 MB).
+        if self._buffer is None:
+            self._buffer = np.empty((len(self.names), len(self.q), 3))
+        out = self._buffer
+        for column, name in enumerate(self.names):
             if name in BASE_COMPONENTS[:3]:
-                columns.append(d_rotation[:, :, BASE_COMPONENTS.index(name)])
+                np.matmul(d_rotation[BASE_COMPONENTS.index(name)], R_tracker_base.T, out=out[column])
             elif name in BASE_COMPONENTS:
-                columns.append(np.broadcast_to(R_tracker_base[:, BASE_COMPONENTS.index(name) - 3], p_base.shape))
-            else:
-                columns.append(d_base[:, :, next(chain)] @ (R_tracker_base @ R_turn).T)
-        return np.stack(columns, axis=2).reshape(3 * len(points), len(names))
+                out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
+        chain_columns = {name: column for column, name in enumerate(self.names) if name not in BASE_COMPONENTS}
+        for name, derivative in target_columns(perturbed, self.q, chain):
+            if name in chain_columns:
+                np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
+        return out.reshape(len(self.names), 3 * len(self.q)).T
 
-    return jacobian
+    def keep_jacobian(self, x: np.ndarray, jacobian: np.ndarray) -> None:
+        """Hands `jacobian` (at x) to the next call at the same x: the solver's first call is at the start."""
+        self._jacobian = (np.asarray(x, dtype=float).tobytes(), jacobian)
+
+
+def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
+    """The free parameters and base components, in the adjustment's order."""
+    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n in free]
 
 
 def design_matrix(model: VectorModel, points: PointSet, free: Collection[str]) -> tuple[np.ndarray, np.ndarray]:
     """The residuals (3N,) of the points under the model, and their Jacobian (3N, free) with respect to
     the free parameters (model parameters and BASE_COMPONENTS), at the model."""
-    names = [n for n in (*parameter_names(model.joint_types), *BASE_COMPONENTS) if n in free]
-    x = _start(model, names)
-    return residual_function(model, points, names)(x), jacobian_function(model, points, names)(x)
+    problem = TrackerResiduals(model, free_names(model.joint_types, free), points.q, points.p_tracker)
+    x = problem.start()
+    return problem.residuals(x), problem.jacobian(x)
 
 
-def _refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
+def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
+    """The condition number of the column-scaled Jacobian; an IdentifiabilityError naming the parameters
+    involved when a column is zero or the condition number is beyond what a campaign can identify."""
     scale = np.linalg.norm(jac, axis=0)
     dead = [name for name, s in zip(names, scale, strict=True) if s == 0.0]
     if dead:
         raise IdentifiabilityError(
             f"the points carry no information on {', '.join(dead)}: add sweeps that move the joints involved"
         )
-    singular_vectors = np.linalg.svd(jac / scale, full_matrices=False)
+    # J = Q R: the scaled J's singular values and vectors are those of R scaled, without an (3N, P) copy.
+    triangle = np.linalg.qr(jac, mode="r")
+    singular_vectors = np.linalg.svd(triangle / scale, full_matrices=False)
     s, vt = singular_vectors.S, singular_vectors.Vh
     condition = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
     if condition > _CONDITION_LIMIT:
@@ -129,17 +170,20 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
 
     `free` names model parameters and BASE_COMPONENTS; the others keep their values.
     """
-    names = [n for n in (*parameter_names(model.joint_types), *BASE_COMPONENTS) if n in free]
+    names = free_names(model.joint_types, free)
     n_equations = 3 * len(points)
     if n_equations <= len(names):
         raise IdentifiabilityError(
             f"{len(points)} points give {n_equations} equations for {len(names)} parameters: measure more points"
         )
-    x0 = _start(model, names)
-    residuals = residual_function(model, points, names)
-    jacobian = jacobian_function(model, points, names)
+    problem = TrackerResiduals(model, names, points.q, points.p_tracker)
+    x0 = problem.start()
+    residuals, jacobian = problem.residuals, problem.jacobian
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
-    _refuse_if_unidentifiable(jacobian(x0), names)
+    start_jacobian = jacobian(x0)
+    refuse_if_unidentifiable(start_jacobian, names)
+    problem.keep_jacobian(x0, start_jacobian)
+    del start_jacobian
     try:
         fit = least_squares(residuals, x0, jac=jacobian, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-14,
                             gtol=1e-14)  # fmt: skip
@@ -148,13 +192,13 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
             f"the least-squares adjustment of {', '.join(names)} diverged (an axis turned over): check the "
             "sweeps' joint values and labels"
         ) from None
-    jac = jacobian(fit.x)
-    condition = _refuse_if_unidentifiable(jac, names)
+    jac = fit.jac
+    condition = refuse_if_unidentifiable(jac, names)
     dof = n_equations - len(names)
     sigma = float(np.sqrt(2.0 * fit.cost / dof))
     covariance = sigma**2 * np.linalg.inv(jac.T @ jac)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
-    return Adjustment(_perturbed(model, names, fit.x), std, sigma, condition, dof)
+    return Adjustment(_perturbed(model, names, fit.x), std, sigma, condition, dof, tuple(names), covariance)
 
 
 def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarray) -> VectorModel:
@@ -164,5 +208,4 @@ def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarra
     simulator's truth is compared, parameter by parameter, with an identified model.
     """
     exact = PointSet.from_arrays(np.ones(len(q)), q, model.target_in_tracker(q), model.joint_types)
-    free = [n for n in (*parameter_names(model.joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
-    return adjust(reference, exact, free).model
+    return adjust(reference, exact, vector_free(model.joint_types)).model

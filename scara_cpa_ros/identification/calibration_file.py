@@ -18,6 +18,7 @@ from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, Identification
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.residuals import ErrorFigures
+from scara_cpa_ros.identification.uncertainty import ParameterCovariance, component_unit
 from scara_cpa_ros.model.vector_model import (
     PRISMATIC,
     REVOLUTE,
@@ -36,6 +37,16 @@ MAX_BASE_DISTANCE_M = 200.0
 
 def _figures(figures: ErrorFigures) -> dict[str, float | int]:
     return {"mean": figures.mean_m, "max": figures.max_m, "rms": figures.rms_m, "count": figures.count}
+
+
+def _covariance_field(covariance: ParameterCovariance | None) -> dict[str, Any] | None:
+    if covariance is None:
+        return None
+    return {
+        "names": list(covariance.names),
+        "units": [component_unit(name) for name in covariance.names],
+        "matrix": covariance.matrix.tolist(),
+    }
 
 
 def calibration_document(
@@ -67,6 +78,7 @@ def calibration_document(
             "rotation_rad": [std[name] for name in BASE_COMPONENTS[:3]],
             "translation_m": [std[name] for name in BASE_COMPONENTS[3:]],
         },
+        "covariance": _covariance_field(identification.covariance),
         "residuals": {
             "overall": _figures(identification.residuals.overall),
             "per_sweep": {str(k): _figures(v) for k, v in identification.residuals.per_sweep.items()},
@@ -180,8 +192,79 @@ def _base(document: dict[str, Any], path: Path) -> RigidTransform:
     return RigidTransform.from_matrix(matrix)
 
 
+_COVARIANCE_HINT = "identify again, or remove the field (predictions then have no uncertainty)"
+
+
+def _covariance(document: dict[str, Any], types: tuple[str, ...], path: Path) -> ParameterCovariance | None:
+    """The document's covariance, refused unless it is a symmetric, positive semi-definite SI matrix over
+    known names whose diagonal is the square of the stds the document states."""
+    field = document.get("covariance")
+    if field is None:
+        return None
+    known = (*parameter_names(types), *BASE_COMPONENTS)
+    if not isinstance(field, dict) or set(field) != {"names", "units", "matrix"}:
+        raise CalibrationFileError(f"{path}: covariance needs exactly names, units and matrix: {_COVARIANCE_HINT}")
+    names, units = field["names"], field["units"]
+    if not isinstance(names, list) or not names or any(n not in known for n in names) or len(set(names)) < len(names):
+        raise CalibrationFileError(
+            f"{path}: covariance.names must list distinct names among {', '.join(known)}: {_COVARIANCE_HINT}"
+        )
+    if units != [component_unit(n) for n in names]:
+        raise CalibrationFileError(
+            f"{path}: covariance.units must be the SI unit of each name ({', '.join(component_unit(n) for n in names)})"
+        )
+    rows = field["matrix"]
+    if (
+        not isinstance(rows, list)
+        or len(rows) != len(names)
+        or any(not isinstance(row, list) or len(row) != len(names) for row in rows)
+    ):
+        raise CalibrationFileError(f"{path}: covariance.matrix must be {len(names)}x{len(names)}, one row per name")
+    matrix = np.array(
+        [[_number(v, f"covariance.matrix[{i}][{j}]", path) for j, v in enumerate(row)] for i, row in enumerate(rows)]
+    )
+    scale = np.sqrt(np.abs(np.diag(matrix)))
+    if not np.allclose(matrix, matrix.T, rtol=0, atol=1e-9 * float(np.outer(scale, scale).max() or 1.0)):
+        raise CalibrationFileError(f"{path}: covariance.matrix is not symmetric: {_COVARIANCE_HINT}")
+    unit = np.where(scale > 0, scale, 1.0)
+    if np.diag(matrix).min() <= 0 or np.linalg.eigvalsh(matrix / np.outer(unit, unit)).min() < -1e-9:
+        raise CalibrationFileError(f"{path}: covariance.matrix is not positive definite: {_COVARIANCE_HINT}")
+    stated = _stated_std(document)
+    for name, variance in zip(names, np.diag(matrix), strict=True):
+        std = stated.get(name)
+        if not _is_number(std) or not math.isclose(math.sqrt(variance), std, rel_tol=1e-6):
+            raise CalibrationFileError(
+                f"{path}: covariance gives {name} a std of {math.sqrt(variance):g}, the document states {std}: "
+                "the two come from one identification"
+            )
+    return ParameterCovariance(tuple(names), matrix)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _stated_std(document: dict[str, Any]) -> dict[str, float | None]:
+    """The std the document states for each parameter and base component (None where it states none)."""
+    stated: dict[str, float | None] = {}
+    for name, entry in (document.get("parameters") or {}).items():
+        stated[str(name)] = entry.get("std") if isinstance(entry, dict) else None
+    base = document.get("base_in_tracker_std") or {}
+    for key, components in (("rotation_rad", BASE_COMPONENTS[:3]), ("translation_m", BASE_COMPONENTS[3:])):
+        values = base.get(key) if isinstance(base, dict) else None
+        if isinstance(values, list) and len(values) == 3:
+            stated.update(zip(components, values, strict=True))
+    return stated
+
+
 def model_from_document(document: Any, path: Path) -> VectorModel:
     """The identified model of a calibration document; errors name the field at fault."""
+    return calibration_from_document(document, path)[0]
+
+
+def calibration_from_document(document: Any, path: Path) -> tuple[VectorModel, ParameterCovariance | None]:
+    """The identified model of a calibration document and its covariance (None when it carries none);
+    errors name the field at fault."""
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise CalibrationFileError(f"{path}: not a scara_cpa_ros calibration file (format: {FORMAT} is missing)")
     version = _field(document, "format_version", path)
@@ -197,16 +280,31 @@ def model_from_document(document: Any, path: Path) -> VectorModel:
     parameters = _parameters(document, types, path)
     base = _base(document, path)
     try:
-        return VectorModel(types, parameters, base)
+        model = VectorModel(types, parameters, base)
     except ModelError as error:
         raise CalibrationFileError(f"{path}: {error}") from None
+    return model, _covariance(document, types, path)
+
+
+def no_covariance(path: Path) -> str:
+    """What is said of a calibration without a covariance: its predictions come without uncertainties."""
+    return (
+        f"{path} carries no covariance (its model gives none, or an older version wrote it): no uncertainty "
+        "columns; identify with --model vector for them"
+    )
 
 
 def read_calibration(path: Path) -> VectorModel:
+    """The identified model of a calibration file (read_calibration_covariance, without the covariance)."""
+    return read_calibration_covariance(path)[0]
+
+
+def read_calibration_covariance(path: Path) -> tuple[VectorModel, ParameterCovariance | None]:
+    """The identified model of a calibration file and its covariance, every field checked."""
     document = read_yaml(
         path,
         CalibrationFileError,
         "no such file: give a calibration written by scara-cpa identify --output",
         ": give a calibration file",
     )
-    return model_from_document(document, path)
+    return calibration_from_document(document, path)

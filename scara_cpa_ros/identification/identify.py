@@ -7,10 +7,11 @@ from dataclasses import dataclass
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust, vector_free
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
+from scara_cpa_ros.identification.uncertainty import ParameterCovariance
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 
 _CPA_NOTES = (
@@ -56,6 +57,8 @@ class Identification:
     notes: tuple[str, ...]
     sweeps: dict[int, Sweep]
     """The fitted plane and circle (or line) of each sweep."""
+    covariance: ParameterCovariance | None = None
+    """The free parameters' and base components' joint covariance, where the method gives it whole (vector)."""
 
 
 def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> dict[str, float | None]:
@@ -68,6 +71,12 @@ def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> di
     return std
 
 
+def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
+    if adjustment is None or adjustment.covariance is None:
+        return None
+    return ParameterCovariance(adjustment.names, adjustment.covariance)
+
+
 @dataclass(frozen=True)
 class _Fit:
     model: VectorModel
@@ -76,22 +85,21 @@ class _Fit:
     """Parameters and base components held by the method's definition (std 0)."""
 
 
-def _cpa(construction: CpaResult, points: PointSet) -> _Fit:
+def _cpa(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
     return _Fit(construction.model, None, {"dtheta1"})
 
 
-def _vector(construction: CpaResult, points: PointSet) -> _Fit:
-    free = [x for x in (*parameter_names(points.joint_types), *BASE_COMPONENTS) if x not in GAUGE_FIXED]
-    adjustment = adjust(construction.model, points, free)
+def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
+    adjustment = vector or adjust(construction.model, points, vector_free(points.joint_types))
     return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED})
 
 
-def _dh1(construction: CpaResult, points: PointSet) -> _Fit:
+def _dh1(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
     fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
     return _Fit(construction.model.with_parameters(**dict.fromkeys(fixed, 0.0)), None, fixed)
 
 
-def _dh2(construction: CpaResult, points: PointSet) -> _Fit:
+def _dh2(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
     model_names = parameter_names(points.joint_types)
     axes = {x for x in model_names if x[0] == "I"}
     restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))
@@ -108,16 +116,26 @@ def _dh2(construction: CpaResult, points: PointSet) -> _Fit:
     return _Fit(model, adjustment, axes | (set(BASE_COMPONENTS) - {"base_rz"}) | {"dtheta1"})
 
 
-_METHODS: dict[str, Callable[[CpaResult, PointSet], _Fit]] = {"vector": _vector, "cpa": _cpa, "dh1": _dh1, "dh2": _dh2}
+_Method = Callable[[CpaResult, PointSet, Adjustment | None], _Fit]
+_METHODS: dict[str, _Method] = {"vector": _vector, "cpa": _cpa, "dh1": _dh1, "dh2": _dh2}
 METHODS = tuple(_METHODS)
 
 
-def identify(points: PointSet, method: str = "vector", limits: SweepLimits | None = None) -> Identification:
-    """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data."""
+def identify(
+    points: PointSet,
+    method: str = "vector",
+    limits: SweepLimits | None = None,
+    construction: CpaResult | None = None,
+    vector: Adjustment | None = None,
+) -> Identification:
+    """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data.
+
+    construction, vector: the points' CPA and vector adjustment when they were already computed.
+    """
     if method not in _METHODS:
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
-    construction = cpa(points, limits)
-    fit = _METHODS[method](construction, points)
+    construction = construction or cpa(points, limits)
+    fit = _METHODS[method](construction, points, vector)
     revolute_joints = [k for k, kind in enumerate(points.joint_types, start=1) if kind == REVOLUTE]
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
     all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]
@@ -131,4 +149,5 @@ def identify(points: PointSet, method: str = "vector", limits: SweepLimits | Non
         forms=joint_forms(construction.sweeps),
         notes=notes,
         sweeps=construction.sweeps,
+        covariance=_covariance(fit.adjustment) if method == "vector" else None,
     )

@@ -9,9 +9,9 @@ import numpy as np
 from scipy.stats import f as fisher
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, adjust, design_matrix
+from scara_cpa_ros.identification.adjustment import adjust, design_matrix, vector_free
 from scara_cpa_ros.identification.cpa import cpa
-from scara_cpa_ros.model.vector_model import parameter_names
+from scara_cpa_ros.model.vector_model import VectorModel
 
 FALSE_ALARM = 1e-4
 """The chance that a campaign of clean points has one set aside (Bonferroni over its points)."""
@@ -28,15 +28,16 @@ class Outlier:
     critical_ratio: float
 
 
-def largest_outlier(points: PointSet) -> Outlier | None:
+def largest_outlier(points: PointSet, fitted: VectorModel | None = None) -> Outlier | None:
     """The point whose residual the noise explains least, if the test rejects it; else None.
 
     Each point's residual vector r_i (3 coordinates) is tested with its cofactor Q_i = I - H_ii of
     the vector adjustment and the residual variance of the fit without it:
     F_i = (r_i' Q_i^-1 r_i / 3) / (SSE_(i) / (dof - 3)), an F(3, dof - 3) variate for a clean point.
+    `fitted`: the vector model already adjusted to these points, if there is one (else it is fitted here).
     """
-    free = [n for n in (*parameter_names(points.joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
-    model = adjust(cpa(points).model, points, free).model
+    free = vector_free(points.joint_types)
+    model = fitted or adjust(cpa(points).model, points, free).model
     residuals, jacobian = design_matrix(model, points, free)
     n = len(points)
     dof = 3 * n - jacobian.shape[1]
@@ -45,8 +46,11 @@ def largest_outlier(points: PointSet) -> Outlier | None:
     r = residuals.reshape(n, 3)
     J = jacobian.reshape(n, 3, -1)
     normal_inverse = np.linalg.pinv(jacobian.T @ jacobian)
-    Q = np.eye(3) - np.einsum("nik,kl,njl->nij", J, normal_inverse, J)
-    quadratic = np.einsum("ni,nij,nj->n", r, np.linalg.pinv(Q, hermitian=True), r)
+    Q = np.eye(3) - np.einsum("nik,njk->nij", J @ normal_inverse, J)
+    try:
+        quadratic = np.einsum("ni,ni->n", r, np.linalg.solve(Q, r[:, :, None])[:, :, 0])
+    except np.linalg.LinAlgError:  # a point the fit passes through exactly (leverage 1): no test of its own
+        quadratic = np.einsum("ni,nij,nj->n", r, np.linalg.pinv(Q, hermitian=True), r)
     sse_without = np.maximum(residuals @ residuals - quadratic, 1e-300)
     statistic = (quadratic / 3) / (sse_without / (dof - 3))
     worst = int(np.argmax(statistic))

@@ -9,8 +9,10 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError, SweepError
+from scara_cpa_ros.identification.adjustment import Adjustment, adjust, vector_free
+from scara_cpa_ros.identification.cpa import CpaResult, cpa
 from scara_cpa_ros.identification.identify import Identification, identify
-from scara_cpa_ros.identification.outliers import Outlier, largest_outlier
+from scara_cpa_ros.identification.outliers import largest_outlier
 
 MAX_ROUNDS = 20
 
@@ -33,9 +35,9 @@ class RobustFit:
     failure: str | None
 
 
-def _outlier(points: PointSet) -> Outlier | None:
+def _vector_fit(construction: CpaResult, points: PointSet) -> Adjustment | None:
     try:
-        return largest_outlier(points)
+        return adjust(construction.model, points, vector_free(points.joint_types))
     except IdentifiabilityError:
         return None  # no test without a vector fit: the method's own fit says what it can
 
@@ -48,9 +50,12 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
     kept = points
     for _ in range(max_rounds):
         try:
-            outlier = _outlier(kept)
+            construction = cpa(kept)
+            vector = _vector_fit(construction, kept)
+            outlier = largest_outlier(kept, vector.model) if vector else None
             if outlier is None:
-                return RobustFit(identify(kept, method), tuple(set_aside), None)
+                result = identify(kept, method, construction=construction, vector=vector)
+                return RobustFit(result, tuple(set_aside), None)
         except SweepError as error:
             if not error.rows:
                 return RobustFit(None, tuple(set_aside), str(error))

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, axis_frame, parameter_names
+from scara_cpa_ros.model.vector_model import REVOLUTE, ChainFrames, VectorModel, axis_frame, parameter_names
 
 
 def _axis_frame_derivatives(I: float, J: float) -> tuple[np.ndarray, np.ndarray]:
@@ -31,13 +33,22 @@ def _axis_frame_derivatives(I: float, J: float) -> tuple[np.ndarray, np.ndarray]
 
 def target_jacobian(model: VectorModel, q: np.ndarray) -> np.ndarray:
     """(N, 3, P) derivative of model.target_in_base(q) with respect to its parameters, in the order of
-    parameter_names: a turn (dtheta_k) moves the target about axis k through O_k, a length (a_k, d_n)
-    along its own direction, an axis direction (I_k, J_k) turns everything after O_k."""
+    parameter_names."""
+    columns = dict(target_columns(model, q))
+    return np.stack([columns[name] for name in parameter_names(model.joint_types)], axis=2)
+
+
+def target_columns(
+    model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None
+) -> Iterator[tuple[str, np.ndarray]]:
+    """Parameter by parameter (one at a time: at 10^6 poses each is 24 MB), its name and the (N, 3)
+    derivative of model.target_in_base(q): a turn (dtheta_k) moves the target
+    about axis k through O_k, a length (a_k, d_n) along its own direction, an axis direction (I_k, J_k)
+    turns everything after O_k. `chain`: model.frames(q), when it is at hand."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     P = model.parameters
-    chain = model.frames(q)
+    chain = chain or model.frames(q)
     p = chain.p_base_target
-    columns: dict[str, np.ndarray] = {}
     for k, kind in enumerate(model.joint_types, start=1):
         R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
         if k > 1:
@@ -46,13 +57,12 @@ def target_jacobian(model: VectorModel, q: np.ndarray) -> np.ndarray:
             M = R_k @ A.T
             u = np.einsum("nji,nj->ni", M, p - O_k)
             for name, dA in zip((f"I{k}", f"J{k}"), _axis_frame_derivatives(P[f"I{k}"], P[f"J{k}"]), strict=True):
-                columns[name] = np.einsum("nij,nj->ni", M, u @ (dA @ A.T).T)
+                yield name, np.einsum("nij,nj->ni", M, u @ (dA @ A.T).T)
         if kind == REVOLUTE:
             theta = q[:, k - 1] + P[f"dtheta{k}"]
-            columns[f"dtheta{k}"] = np.cross(R_k[:, :, 2], p - O_k)
-            columns[f"a{k}"] = np.cos(theta)[:, None] * R_k[:, :, 0] + np.sin(theta)[:, None] * R_k[:, :, 1]
-    columns[f"d{model.n_joints}"] = chain.R_base_joint[-1][:, :, 2]
-    return np.stack([columns[name] for name in parameter_names(model.joint_types)], axis=2)
+            yield f"dtheta{k}", np.cross(R_k[:, :, 2], p - O_k)
+            yield f"a{k}", np.cos(theta)[:, None] * R_k[:, :, 0] + np.sin(theta)[:, None] * R_k[:, :, 1]
+    yield f"d{model.n_joints}", chain.R_base_joint[-1][:, :, 2]
 
 
 def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
@@ -65,10 +75,8 @@ def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
 
 
 def rotated_point_jacobian(rotvec: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to rotvec, for points p (N, 3):
-    -R [p]x J_r."""
+    """(3, N, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to each component of
+    rotvec, for points p (N, 3): -R [p]x J_r, whose column j is R (J_r e_j x p)."""
     R = Rotation.from_rotvec(rotvec).as_matrix()
-    skew = np.zeros((len(p), 3, 3))
-    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -p[:, 2], p[:, 1], -p[:, 0]
-    skew[:, 1, 0], skew[:, 2, 0], skew[:, 2, 1] = p[:, 2], -p[:, 1], p[:, 0]
-    return -R @ skew @ rotvec_jacobian(rotvec)
+    J_r = rotvec_jacobian(rotvec)
+    return np.stack([np.cross(J_r[:, j], p) @ R.T for j in range(3)])

@@ -74,6 +74,18 @@ def rotation_z(theta: np.ndarray) -> np.ndarray:
     return Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix()
 
 
+def turned_about_z(R: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """R @ rotation_z(theta) for frames R (N, 3, 3): x and y turn in their plane, z stays. Written out
+    because it runs on every pose of every fit, at a fraction of a general rotation product's cost."""
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    x, y = R[:, :, 0], R[:, :, 1]
+    turned = np.empty((len(theta), 3, 3))
+    turned[:, :, 0] = c * x + s * y
+    turned[:, :, 1] = c * y - s * x
+    turned[:, :, 2] = R[:, :, 2]
+    return turned
+
+
 @dataclass(frozen=True)
 class ChainFrames:
     """Frames of every joint for N poses, in the robot base frame R1."""
@@ -156,7 +168,7 @@ class VectorModel:
             R_joint.append(R)
             p_joint.append(p)
             if kind == REVOLUTE:
-                R = R @ rotation_z(q[:, k - 1] + P[f"dtheta{k}"])
+                R = turned_about_z(R, q[:, k - 1] + P[f"dtheta{k}"])
                 p = p + P[f"a{k}"] * R[:, :, 0]
             else:
                 p = p + q[:, k - 1 : k] * R[:, :, 2]

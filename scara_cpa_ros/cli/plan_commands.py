@@ -1,0 +1,104 @@
+"""`scara-cpa plan`: a campaign designed for a robot, or an existing plan evaluated, before anything is measured."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import check_output, write_outputs
+from scara_cpa_ros.identification.uncertainty import component_unit
+from scara_cpa_ros.planning.design import Spacing, design, designed_plan, plan_text
+from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures
+from scara_cpa_ros.robot.robot_file import read_robot
+from scara_cpa_ros.sequencing.feasibility import check_plan_fits
+from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
+from scara_cpa_ros.units import PARAMETER_DISPLAY
+
+
+def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
+    """The figures as --json prints them: SI std, mm position uncertainties."""
+    return {
+        "stops": figures.stops,
+        "noise_mm": noise_m * 1e3,
+        "predicted_std": figures.predicted_std,
+        "condition_number": figures.condition_number,
+        "position_u_max_mm": figures.position_u_max_m * 1e3,
+        "position_u_mean_mm": figures.position_u_mean_m * 1e3,
+    }
+
+
+def figures_text(figures: PlanFigures, noise_m: float) -> str:
+    lines = [
+        f"{figures.stops} stops, tracker noise {noise_m * 1e3:g} mm per coordinate (1 std)",
+        f"condition number {figures.condition_number:.1f}",
+        f"predicted position uncertainty over the joint ranges (k = 1): worst {figures.position_u_max_m * 1e3:.4f} mm,"
+        f" mean {figures.position_u_mean_m * 1e3:.4f} mm",
+        f"{'parameter':<10} {'unit':<4} {'predicted std':>14}",
+    ]
+    for name, std in figures.predicted_std.items():
+        unit, scale = PARAMETER_DISPLAY[component_unit(name)]
+        lines.append(f"{name:<10} {unit:<4} {std * scale:>14.9f}")
+    return "\n".join(lines)
+
+
+def plan(args: argparse.Namespace) -> None:
+    if not np.isfinite(args.noise_mm) or not 1e-6 <= args.noise_mm <= 10.0:
+        raise ScaraCpaError(f"--noise-mm {args.noise_mm:g}: give a tracker noise of 1e-6 to 10 mm per coordinate")
+    robot = read_robot(args.robot)
+    evaluator = PlanEvaluator(robot, args.noise_mm * 1e-3)
+    if args.evaluate:
+        if args.output:
+            raise ScaraCpaError("--evaluate reads a plan and writes none: leave out -o")
+        given, names = read_plan(args.evaluate)
+        check_plan_fits(given, names, robot, args.evaluate)
+        figures = evaluator.figures(given)
+        if args.json:
+            print(json.dumps(figures_document(figures, evaluator.noise_m), indent=2))
+        else:
+            print(f"plan {args.evaluate} on the robot {robot.name}:\n" + figures_text(figures, evaluator.noise_m))
+        return
+    if args.output is None:
+        raise ScaraCpaError("give -o PLAN.yaml for the designed plan (or --evaluate PLAN.yaml to evaluate one)")
+    stops = args.stops if args.stops is not None else 28 * len(robot.joints)
+    if not 1 <= stops <= MAX_STOPS:
+        raise ScaraCpaError(f"--stops {stops}: give 1 to {MAX_STOPS} stops")
+    if (
+        not (np.isfinite(args.min_spacing_deg) and np.isfinite(args.min_spacing_mm))
+        or min(args.min_spacing_deg, args.min_spacing_mm) <= 0
+    ):
+        raise ScaraCpaError("--min-spacing-deg and --min-spacing-mm must be positive")
+    check_output(args.output, force=args.force)
+    started = time.monotonic()
+    spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
+    sweeps = design(robot, evaluator, stops, spacing)
+    figures = evaluator.figures(designed_plan(robot.joint_types, sweeps))
+    header = (
+        f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}) in {time.monotonic() - started:.1f} s:\n"
+        + figures_text(figures, evaluator.noise_m)
+    )
+    write_outputs([(args.output, plan_text(robot, sweeps, header))], [args.robot], force=args.force)
+    if args.json:
+        print(json.dumps({**figures_document(figures, evaluator.noise_m), "plan": str(args.output)}, indent=2))
+    else:
+        print(header + f"\nplan written to {args.output}")
+
+
+def add_commands(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("plan", help="design a campaign plan for a robot, or evaluate one, before measuring")
+    p.add_argument("robot", type=Path, help="robot description YAML (joint limits, nominal geometry)")
+    p.add_argument("-o", "--output", type=Path, help="plan YAML to write")
+    p.add_argument("--evaluate", type=Path, metavar="PLAN", help="evaluate this plan instead of designing one")
+    p.add_argument("--stops", type=int, help="measurements in all, repeats included (default: 28 per joint)")
+    p.add_argument("--noise-mm", type=float, default=DEFAULT_NOISE_M * 1e3,
+                   help=f"tracker noise per coordinate, 1 std, mm (default {DEFAULT_NOISE_M * 1e3:g})")  # fmt: skip
+    p.add_argument("--min-spacing-deg", type=float, default=1.0, help="least step between revolute stops, deg")
+    p.add_argument("--min-spacing-mm", type=float, default=1.0, help="least step between prismatic stops, mm")
+    p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    p.add_argument("--force", action="store_true", help="replace an existing output file")
+    p.set_defaults(run=plan)

@@ -1,0 +1,93 @@
+"""Monte Carlo uncertainty of an identification: the points re-measured by a tracker noise model, fitted again."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResiduals, adjust
+from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.model.vector_model import VectorModel
+
+MAX_RUNS = 100_000
+
+
+@dataclass(frozen=True)
+class TrackerMpe:
+    """A laser tracker's maximum permissible error, A + B * distance to the tracker, per coordinate, taken
+    as a bound holding 95 % of the readings (normal: 1.96 standard deviations). A Leica AT960 class
+    tracker: 15 um + 6 um/m."""
+
+    constant_m: float = 15e-6
+    per_m: float = 6e-6
+    coverage_factor: float = 1.96
+
+    def std(self, p_tracker: np.ndarray) -> np.ndarray:
+        """(N,) standard deviation of each coordinate of a reading at p_tracker (N, 3), m."""
+        return (self.constant_m + self.per_m * np.linalg.norm(p_tracker, axis=1)) / self.coverage_factor
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    runs: int
+    names: tuple[str, ...]
+    """The free parameters and base components, as in the identification's covariance."""
+    monte_carlo_std: dict[str, float]
+    """The std of each over the runs."""
+    linearised_std: dict[str, float]
+    """Each one's std from the Jacobian at the solution under the same noise model."""
+
+
+def _components(reference: VectorModel, fitted: VectorModel, names: tuple[str, ...]) -> np.ndarray:
+    """The fitted values of `names`: parameters as they are, base components as the turn and shift of the
+    fitted base frame in the reference's (the covariance's convention)."""
+    relative = reference.T_tracker_base.inv() * fitted.T_tracker_base
+    delta = np.concatenate([relative.rotation.as_rotvec(), relative.translation])
+    return np.array([delta[BASE_COMPONENTS.index(n)] if n in BASE_COMPONENTS else fitted.parameters[n] for n in names])
+
+
+def monte_carlo(
+    identification: Identification, points: PointSet, runs: int, noise: TrackerMpe, rng: np.random.Generator
+) -> MonteCarlo:
+    """`runs` re-identifications of the identified robot's exact points with noise of the model added,
+    each fitted from the identification (the vector model's adjustment; the gauge stays fixed)."""
+    if identification.covariance is None:
+        raise ScaraCpaError(f"--monte-carlo needs the vector model (the {identification.method} model has no fit)")
+    if not 2 <= runs <= MAX_RUNS:
+        raise ScaraCpaError(f"--monte-carlo {runs}: give 2 to {MAX_RUNS} runs")
+    model, names = identification.model, identification.covariance.names
+    exact = model.target_in_tracker(points.q)
+    std = noise.std(exact)
+    problem = TrackerResiduals(model, list(names), points.q)
+    J = problem.jacobian(problem.start()) / np.repeat(std, 3)[:, None]
+    linearised = np.sqrt(np.diag(np.linalg.inv(J.T @ J)))
+    start = _components(model, model, names)
+    values = np.empty((runs, len(names)))
+    for run in range(runs):
+        measured = exact + rng.normal(0.0, 1.0, exact.shape) * std[:, None]
+        remeasured = PointSet.from_arrays(points.sweep, points.q, measured, points.joint_types)
+        values[run] = _components(model, adjust(model, remeasured, names).model, names)
+    spread = np.std(values - start, axis=0, ddof=1)
+    return MonteCarlo(
+        runs,
+        names,
+        dict(zip(names, map(float, spread), strict=True)),
+        dict(zip(names, map(float, linearised), strict=True)),
+    )
+
+
+def monte_carlo_field(result: MonteCarlo, noise: TrackerMpe, seed: int) -> dict[str, Any]:
+    """The calibration document's `monte_carlo` field (msg_docs/calibration_file.md), SI."""
+    return {
+        "runs": result.runs,
+        "seed": seed,
+        "noise": {"mpe_m": noise.constant_m, "mpe_per_m": noise.per_m, "confidence": 0.95},
+        "std": {
+            name: {"monte_carlo": result.monte_carlo_std[name], "linearised": result.linearised_std[name]}
+            for name in result.names
+        },
+    }

@@ -1,0 +1,67 @@
+"""The uncertainty of what an identified model predicts: its parameters' covariance carried to the positions."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResiduals
+from scara_cpa_ros.model.jacobian import target_columns
+from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
+
+FRAMES = ("tracker", "base")
+
+
+def component_unit(name: str) -> str:
+    """SI unit of a model parameter or a base component (BASE_COMPONENTS: rad for the turns, m for the shifts)."""
+    if name in BASE_COMPONENTS:
+        return "rad" if name in BASE_COMPONENTS[:3] else "m"
+    return parameter_unit(name)
+
+
+@dataclass(frozen=True)
+class ParameterCovariance:
+    """The joint covariance of the free parameters and base components of an identification, SI.
+
+    A base component is a small turn (rad) about, or shift (m) along, the identified base frame's own
+    axes: the true T_tracker_base is T_tracker_base * exp(turn, shift). What is not named is fixed (its
+    variance 0): the gauge (dtheta1, base_tz).
+    """
+
+    names: tuple[str, ...]
+    matrix: np.ndarray
+
+    def std(self) -> dict[str, float]:
+        return {name: float(np.sqrt(self.matrix[i, i])) for i, name in enumerate(self.names)}
+
+
+def position_jacobian(model: VectorModel, names: tuple[str, ...], q: np.ndarray, frame: str) -> np.ndarray:
+    """(N, 3, len(names)) derivative of the predicted target at poses q with respect to the named
+    parameters and base components: in the tracker frame, or in the identified base frame (where the
+    base components do not move it)."""
+    q = np.atleast_2d(q)
+    if frame == "tracker":
+        problem = TrackerResiduals(model, list(names), q)
+        return problem.jacobian(problem.start()).reshape(len(q), 3, len(names))
+    out = np.zeros((len(q), 3, len(names)))
+    for name, derivative in target_columns(model, q):
+        if name in names:
+            out[:, :, names.index(name)] = derivative
+    return out
+
+
+def position_covariance(
+    model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
+) -> np.ndarray:
+    """(N, 3, 3) covariance of the predicted target at each pose q, in `frame` (FRAMES), m^2."""
+    J = position_jacobian(model, covariance.names, q, frame)
+    return np.einsum("nik,kl,njl->nij", J, covariance.matrix, J, optimize=True)
+
+
+def position_std(
+    model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
+) -> np.ndarray:
+    """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m."""
+    J = position_jacobian(model, covariance.names, q, frame)
+    return np.sqrt(np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True))

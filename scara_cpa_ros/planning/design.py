@@ -1,0 +1,168 @@
+"""Campaign design: one sweep per joint, each sweep's home pose, range and stops chosen to minimise the worst
+predicted position uncertainty over the joint ranges (planning.observability)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import yaml
+from scipy.optimize import differential_evolution
+
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.sweeps import SweepLimits
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
+from scara_cpa_ros.planning.observability import PlanEvaluator, check_poses
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan_file import FORMAT as PLAN_FORMAT
+from scara_cpa_ros.sequencing.plan_file import FORMAT_VERSION as PLAN_FORMAT_VERSION
+from scara_cpa_ros.units import display_scales, joint_unit
+
+REPEATS_PER_SWEEP = 4
+"""Poses measured twice, the target re-seated between: as the paper's plan, 4 per sweep."""
+_SEARCH_POSES = 500
+"""Check poses while searching; the plan's figures are then taken over planning.observability's full set."""
+
+
+@dataclass(frozen=True)
+class DesignedSweep:
+    joint: int
+    """1-based: the joint that moves."""
+    home: np.ndarray
+    """(n,) SI: the other joints' values (this joint's entry is unused)."""
+    values: np.ndarray
+    """SI: the stops of the moving joint, in order."""
+    repeat: np.ndarray
+    """The values measured a second time."""
+
+
+@dataclass(frozen=True)
+class Spacing:
+    """The least distance between two stops of a sweep: rad for a revolute joint, m for a prismatic one."""
+
+    revolute_rad: float = np.deg2rad(1.0)
+    prismatic_m: float = 1e-3
+
+
+def designed_plan(joint_types: tuple[str, ...], sweeps: list[DesignedSweep]) -> Plan:
+    """The plan of the designed sweeps: each stop, and each repeated stop twice in a row."""
+    labels, poses = [], []
+    for sweep in sweeps:
+        for value in sweep.values:
+            pose = sweep.home.copy()
+            pose[sweep.joint - 1] = value
+            count = 2 if np.any(np.isclose(sweep.repeat, value, rtol=0, atol=1e-12)) else 1
+            labels += [sweep.joint] * count
+            poses += [pose] * count
+    return Plan(tuple(joint_types), np.array(labels), np.array(poses))
+
+
+class _Layout:
+    """Maps the search's unit-cube variables to sweeps: per sweep, the other joints' home values, then where
+    the range starts and how wide it is (between the least the stops' spacing and CPA allow, and the joint's
+    travel: at most one turn less a step for a revolute joint, so no two stops coincide)."""
+
+    def __init__(self, robot: RobotDescription, stops: int, spacing: Spacing, repeats: int) -> None:
+        n = len(robot.joints)
+        distinct = stops - repeats * n
+        self.counts = [distinct // n + (1 if k < distinct % n else 0) for k in range(n)]
+        self.repeats = repeats
+        self.lower, self.upper = robot.lower, robot.upper
+        self.types = robot.joint_types
+        limits = SweepLimits()
+        self.width_min, self.width_max = [], []
+        for k, kind in enumerate(self.types):
+            step = spacing.revolute_rad if kind == REVOLUTE else spacing.prismatic_m
+            least = max((self.counts[k] - 1) * step, limits.min_span_rad if kind == REVOLUTE else limits.min_span_m)
+            travel = self.upper[k] - self.lower[k]
+            if kind == REVOLUTE:
+                travel = min(travel, 2 * np.pi * (self.counts[k] - 1) / self.counts[k])
+            if least > travel:
+                raise ScaraCpaError(
+                    f"joint {k + 1} cannot hold {self.counts[k]} stops at the least spacing within its travel: "
+                    "ask for fewer stops, or a smaller spacing"
+                )
+            self.width_min.append(least)
+            self.width_max.append(travel)
+        self.size = n * (n + 1)
+
+    def sweeps(self, x: np.ndarray) -> list[DesignedSweep]:
+        n = len(self.types)
+        span = self.upper - self.lower
+        home_range = np.where(np.array(self.types) == PRISMATIC, span, np.minimum(span, 2 * np.pi))
+        sweeps = []
+        for k in range(n):
+            chunk = x[k * (n + 1) : (k + 1) * (n + 1)]
+            home = self.lower + chunk[:n] * home_range
+            width = self.width_min[k] + chunk[n] * (self.width_max[k] - self.width_min[k])
+            start = self.lower[k] + chunk[k] * (span[k] - width)  # the moving joint's home slot places its range
+            values = np.linspace(start, start + width, self.counts[k])
+            home[k] = values[0]  # where the sweep starts: the file's home is a pose the robot takes
+            picks = np.round(np.linspace(0, self.counts[k] - 1, self.repeats + 2)[1:-1]).astype(int)
+            sweeps.append(DesignedSweep(k + 1, home, values, values[np.unique(picks)]))
+        return sweeps
+
+
+def design(
+    robot: RobotDescription,
+    evaluator: PlanEvaluator,
+    stops: int,
+    spacing: Spacing | None = None,
+    repeats: int = REPEATS_PER_SWEEP,
+    seed: int = 0,
+) -> list[DesignedSweep]:
+    """The sweeps that minimise the worst predicted position uncertainty over the joint ranges, found by
+    differential evolution (seeded: the same plan each run)."""
+    spacing = spacing or Spacing()
+    n = len(robot.joints)
+    limits = SweepLimits()
+    least = sum(
+        (limits.min_poses_revolute if t == REVOLUTE else limits.min_poses_prismatic) + repeats
+        for t in robot.joint_types
+    )
+    if stops < least:
+        raise ScaraCpaError(f"--stops {stops}: a sweep per joint with {repeats} repeats needs at least {least}")
+    layout = _Layout(robot, stops, spacing, repeats)
+    search = PlanEvaluator(robot, evaluator.noise_m, check_poses(robot, _SEARCH_POSES, seed=1))
+
+    def worst(x: np.ndarray) -> float:
+        return search.worst_u(designed_plan(robot.joint_types, layout.sweeps(x)))
+
+    start = np.full(layout.size, 0.5)
+    for k in range(n):
+        start[k * (n + 1) + n] = 1.0  # every range as wide as it may be: the paper's practice
+    found = differential_evolution(
+        worst,
+        [(0.0, 1.0)] * layout.size,
+        x0=start,
+        seed=seed,
+        popsize=max(4, 40 // layout.size),
+        maxiter=40 if n <= 2 else 25,
+        tol=1e-3,
+        polish=False,
+    )
+    return layout.sweeps(found.x)
+
+
+def plan_text(robot: RobotDescription, sweeps: list[DesignedSweep], header: str) -> str:
+    """The plan file (msg_docs/plan_file.md: degrees and mm) of the designed sweeps, after `header` (comment
+    lines)."""
+    scales = display_scales(robot.joint_types)
+    document = {
+        "format": PLAN_FORMAT,
+        "format_version": PLAN_FORMAT_VERSION,
+        "units": {"angle": joint_unit(REVOLUTE), "length": joint_unit(PRISMATIC)},
+        "joints": [{"name": j.name, "type": j.type} for j in robot.joints],
+        "sweeps": [
+            {
+                "joint": sweep.joint,
+                "home": [round(float(v), 6) for v in sweep.home * scales],
+                "values": [round(float(v), 6) for v in sweep.values * scales[sweep.joint - 1]],
+                "repeat": [round(float(v), 6) for v in sweep.repeat * scales[sweep.joint - 1]],
+            }
+            for sweep in sweeps
+        ],
+    }
+    body = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=120)
+    return "".join(f"# {line}\n" for line in header.splitlines()) + body

@@ -1,0 +1,82 @@
+"""What a plan buys before it is measured: the vector model's predicted covariance, its condition number and
+the predicted position uncertainty over the robot's joint ranges, for a tracker of a given noise."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.identification.adjustment import TrackerResiduals, refuse_if_unidentifiable, vector_free
+from scara_cpa_ros.identification.uncertainty import position_jacobian
+from scara_cpa_ros.model.vector_model import PRISMATIC
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.sequencing.plan import Plan
+
+DEFAULT_NOISE_M = 1e-5
+"""Per coordinate, one standard deviation: a laser tracker at 2-3 m (15 um + 6 um/m as a 95 % bound)."""
+CHECK_POSES = 2000
+"""Poses drawn over the joint ranges where the position uncertainty is taken (seeded: the same each run)."""
+
+
+@dataclass(frozen=True)
+class PlanFigures:
+    stops: int
+    predicted_std: dict[str, float]
+    """Per free parameter and base component, SI."""
+    condition_number: float
+    """Of the column-scaled Jacobian at the nominal robot."""
+    position_u_max_m: float
+    position_u_mean_m: float
+    """The standard uncertainty of the predicted position (root of the trace of its covariance) over the
+    check poses: the largest and the mean, m."""
+
+
+def check_poses(robot: RobotDescription, count: int = CHECK_POSES, seed: int = 0) -> np.ndarray:
+    """(count, n) poses uniform over the joint limits; revolute joints over at most one turn (a tool roll of
+    two turns repeats itself)."""
+    lower, upper = robot.lower, robot.upper.copy()
+    revolute = np.array([j.type != PRISMATIC for j in robot.joints])
+    upper[revolute] = np.minimum(upper[revolute], lower[revolute] + 2 * np.pi)
+    return np.random.default_rng(seed).uniform(lower, upper, (count, len(lower)))
+
+
+class PlanEvaluator:
+    """Evaluates plans for one robot and tracker noise: the nominal robot's Jacobian at the plan's stops."""
+
+    def __init__(self, robot: RobotDescription, noise_m: float = DEFAULT_NOISE_M, check: np.ndarray | None = None):
+        self.robot, self.noise_m = robot, noise_m
+        self.model = robot.nominal_model()
+        self.names = vector_free(robot.joint_types)
+        self.check = check_poses(robot) if check is None else check
+        # The nominal base frame is the tracker's: the position's uncertainty is the same in either.
+        self._check_jacobian = position_jacobian(self.model, tuple(self.names), self.check, "tracker")
+
+    def covariance(self, plan: Plan) -> tuple[np.ndarray, float]:
+        """The free parameters' predicted covariance, and the condition number; an IdentifiabilityError when
+        the plan cannot identify them."""
+        problem = TrackerResiduals(self.model, self.names, plan.q)
+        J = problem.jacobian(problem.start())
+        condition = refuse_if_unidentifiable(J, self.names)
+        return self.noise_m**2 * np.linalg.inv(J.T @ J), condition
+
+    def position_u(self, covariance: np.ndarray) -> np.ndarray:
+        """(check poses,) standard uncertainty of the predicted position at each check pose, m."""
+        J = self._check_jacobian
+        return np.sqrt(np.einsum("nik,kl,nil->n", J, covariance, J, optimize=True))
+
+    def worst_u(self, plan: Plan) -> float:
+        """The largest predicted position uncertainty over the check poses (inf for a plan that cannot
+        identify): the planner's criterion."""
+        try:
+            covariance, _ = self.covariance(plan)
+        except IdentifiabilityError:
+            return np.inf
+        return float(self.position_u(covariance).max())
+
+    def figures(self, plan: Plan) -> PlanFigures:
+        covariance, condition = self.covariance(plan)
+        u = self.position_u(covariance)
+        std = dict(zip(self.names, map(float, np.sqrt(np.diag(covariance))), strict=True))
+        return PlanFigures(len(plan), std, condition, float(u.max()), float(u.mean()))

@@ -1,0 +1,111 @@
+"""Campaign planning: predicted figures of a plan, a designed plan against the paper's, and the plan command."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.cli.main import main
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.points_csv import read_points_csv
+from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.planning.design import design, designed_plan
+from scara_cpa_ros.planning.observability import PlanEvaluator
+from scara_cpa_ros.robot.robot_file import read_robot
+from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
+from scara_cpa_ros.sim.campaign import defective, four_axis_truth, simulate_campaign
+
+PAPER_ROBOT = config_file("paper_robot.yaml")
+FOUR_AXIS_ROBOT = config_file("four_axis_robot.yaml")
+
+
+@pytest.fixture(scope="module")
+def designed(tmp_path_factory):
+    path = tmp_path_factory.mktemp("plan") / "designed.yaml"
+    assert main(["plan", str(PAPER_ROBOT), "-o", str(path), "--stops", "56"]) == 0
+    return path
+
+
+def test_a_designed_56_stop_plan_beats_the_papers_on_the_worst_position_uncertainty(designed):
+    evaluator = PlanEvaluator(read_robot(PAPER_ROBOT))
+    plan, _ = read_plan(designed)
+    ours, papers = evaluator.figures(plan), evaluator.figures(paper_plan())
+    assert ours.stops == papers.stops == 56
+    assert ours.position_u_max_m < 0.5 * papers.position_u_max_m  # measured: 0.0073 mm against 0.0282 mm
+    assert ours.condition_number < papers.condition_number
+
+
+def test_the_designed_plan_keeps_its_spacing_repeats_and_limits(designed):
+    robot = read_robot(PAPER_ROBOT)
+    plan, names = read_plan(designed)
+    assert names == robot.joint_names and not robot.outside_limits(plan.q).any()
+    for joint in (1, 2):
+        values = np.unique(plan.q[plan.sweep == joint, joint - 1])
+        assert np.diff(values).min() >= np.deg2rad(1.0) - 1e-9
+    assert plan.repeated.sum() == 8  # 4 re-seated poses per sweep, as the paper's
+
+
+def test_predicted_std_matches_what_a_simulated_campaign_of_the_plan_finds(scara_cpa, designed, tmp_path):
+    """The plan's predicted std (at 0.01 mm per coordinate) against the std identified from its simulation."""
+    points = tmp_path / "designed.csv"
+    assert scara_cpa("simulate", points, "--plan", designed).code == 0
+    result = identify(read_points_csv(points), "vector")
+    predicted = PlanEvaluator(read_robot(PAPER_ROBOT)).figures(read_plan(designed)[0]).predicted_std
+    for name, std in predicted.items():
+        assert 0.4 < result.std[name] / std < 2.5, name  # the simulator's tracker is not isotropic
+
+
+def test_evaluate_prints_the_figures_as_json(scara_cpa):
+    run = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("paper_plan.yaml"), "--json")
+    assert run.code == 0, run.err
+    figures = json.loads(run.out)
+    assert {"stops", "predicted_std", "condition_number", "position_u_max_mm", "position_u_mean_mm"} <= set(figures)
+    assert figures["stops"] == 56 and 0.01 < figures["position_u_max_mm"] < 0.1
+    assert figures["position_u_mean_mm"] < figures["position_u_max_mm"]
+    assert set(figures["predicted_std"]) == {"a1", "I2", "J2", "a2", "dtheta2", "d2", "base_rx", "base_ry", "base_rz",
+                                             "base_tx", "base_ty"}  # fmt: skip
+
+
+def test_a_four_axis_plan_is_designed_and_identifies():
+    robot = read_robot(FOUR_AXIS_ROBOT)
+    evaluator = PlanEvaluator(robot)
+    plan = designed_plan(robot.joint_types, design(robot, evaluator, 100))
+    shipped = read_plan(config_file("four_axis_plan.yaml"))[0]
+    assert evaluator.figures(plan).position_u_max_m < evaluator.figures(shipped).position_u_max_m
+    rng = np.random.default_rng(3)
+    assert identify(simulate_campaign(defective(four_axis_truth(), rng), plan, rng), "vector").sigma_m < 3e-5
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["--stops", "10"], "needs at least"),
+        (["--noise-mm", "0"], "--noise-mm"),
+        (["--noise-mm", "nan"], "--noise-mm"),
+        (["--min-spacing-deg", "-1"], "must be positive"),
+        (["--stops", "2000", "--min-spacing-deg", "1"], "cannot hold"),
+    ],
+)
+def test_bad_plan_requests_are_refused_in_one_line(scara_cpa, tmp_path, args, says):
+    out = tmp_path / "plan.yaml"
+    run = scara_cpa("plan", PAPER_ROBOT, "-o", out, *args)
+    assert run.code == 2 and says in run.err and len(run.err.splitlines()) == 1
+    assert not out.exists()
+
+
+def test_evaluating_another_robots_plan_is_refused(scara_cpa):
+    run = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("four_axis_plan.yaml"))
+    assert run.code == 2 and "not those of the robot" in run.err
+
+
+def test_simulating_a_plan_of_no_simulated_robot_is_refused(scara_cpa, tmp_path):
+    plan = tmp_path / "rp.yaml"
+    plan.write_text(
+        "format: scara_cpa_ros/plan\nformat_version: 1\nunits: {angle: deg, length: mm}\n"
+        "joints: [{name: j1, type: revolute}, {name: j2, type: prismatic}]\n"
+        "sweeps: [{joint: 1, home: [0, 0], values: [0, 10, 20, 30, 40]}]\n"
+    )
+    run = scara_cpa("simulate", tmp_path / "out.csv", "--plan", plan)
+    assert run.code == 2 and "a RP plan" in run.err and not (tmp_path / "out.csv").exists()
