@@ -11,7 +11,7 @@ from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
-from scara_cpa_ros.model.jacobian import rotated_point_jacobian, target_columns
+from scara_cpa_ros.model.jacobian import rotated_point_columns, target_columns
 from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, parameter_names
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
@@ -46,6 +46,10 @@ class Adjustment:
     """The free parameters and base components, in the order of `covariance`."""
     covariance: np.ndarray | None = None
     """(free, free) of the free parameters and base components together, SI, a posteriori."""
+    residuals: np.ndarray | None = None
+    """(3N,) at the solution, point by point."""
+    jacobian: np.ndarray | None = None
+    """(3N, free) of the residuals at the solution."""
 
 
 def _perturbed(model: VectorModel, names: list[str], x: np.ndarray) -> VectorModel:
@@ -70,8 +74,8 @@ class TrackerResiduals:
 
     The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
     moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
-    the base frame before T_tracker_base. It is column-major, as MINPACK works on it, and written into
-    the same array at each call (copy it to keep it). The chain's frames at the last x are kept: the
+    the base frame before T_tracker_base. It is written into the same array at each call (copy it to
+    keep it). The chain's frames at the last x are kept: the
     solver asks for the residuals and the Jacobian at the same x.
     """
 
@@ -90,6 +94,7 @@ class TrackerResiduals:
     def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
         key = np.asarray(x, dtype=float).tobytes()
         if self._last is None or self._last[0] != key:
+            self._last = None  # the old frames go before the new ones come (at 10^6 poses, 150 MB)
             perturbed = _perturbed(self.model, self.names, x)
             self._last = (key, perturbed, perturbed.frames(self.q))
         return self._last[1], self._last[2]
@@ -107,21 +112,23 @@ class TrackerResiduals:
         delta = _base_delta(self.names, x)
         R_tracker_base = self._R_tracker_base
         R_turned = R_tracker_base @ Rotation.from_rotvec(delta[:3]).as_matrix()
-        d_rotation = rotated_point_jacobian(delta[:3], chain.p_base_target)
         # One buffer, written again at each call: the solver copies what it keeps (at 10^6 points, 264 MB).
+        # Row-major, as MINPACK's wrapper takes it without a copy of its own.
         if self._buffer is None:
-            self._buffer = np.empty((len(self.names), len(self.q), 3))
+            self._buffer = np.empty((len(self.q), 3, len(self.names)))
         out = self._buffer
+        turns = rotated_point_columns(delta[:3], chain.p_base_target)
+        for component, turn in zip(BASE_COMPONENTS[:3], turns, strict=True):
+            if component in self.names:
+                out[:, :, self.names.index(component)] = turn @ R_tracker_base.T
         for column, name in enumerate(self.names):
-            if name in BASE_COMPONENTS[:3]:
-                np.matmul(d_rotation[BASE_COMPONENTS.index(name)], R_tracker_base.T, out=out[column])
-            elif name in BASE_COMPONENTS:
-                out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
+            if name in BASE_COMPONENTS[3:]:
+                out[:, :, column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
         chain_columns = {name: column for column, name in enumerate(self.names) if name not in BASE_COMPONENTS}
         for name, derivative in target_columns(perturbed, self.q, chain):
             if name in chain_columns:
-                np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
-        return out.reshape(len(self.names), 3 * len(self.q)).T
+                out[:, :, chain_columns[name]] = derivative @ R_turned.T
+        return out.reshape(3 * len(self.q), len(self.names))
 
     def keep_jacobian(self, x: np.ndarray, jacobian: np.ndarray) -> None:
         """Hands `jacobian` (at x) to the next call at the same x: the solver's first call is at the start."""
@@ -133,14 +140,6 @@ def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]
     return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n in free]
 
 
-def design_matrix(model: VectorModel, points: PointSet, free: Collection[str]) -> tuple[np.ndarray, np.ndarray]:
-    """The residuals (3N,) of the points under the model, and their Jacobian (3N, free) with respect to
-    the free parameters (model parameters and BASE_COMPONENTS), at the model."""
-    problem = TrackerResiduals(model, free_names(model.joint_types, free), points.q, points.p_tracker)
-    x = problem.start()
-    return problem.residuals(x), problem.jacobian(x)
-
-
 def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
     """The condition number of the column-scaled Jacobian; an IdentifiabilityError naming the parameters
     involved when a column is zero or the condition number is beyond what a campaign can identify."""
@@ -150,13 +149,17 @@ def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
         raise IdentifiabilityError(
             f"the points carry no information on {', '.join(dead)}: add sweeps that move the joints involved"
         )
-    # J = Q R: the scaled J's singular values and vectors are those of R scaled, without an (3N, P) copy.
-    triangle = np.linalg.qr(jac, mode="r")
-    singular_vectors = np.linalg.svd(triangle / scale, full_matrices=False)
-    s, vt = singular_vectors.S, singular_vectors.Vh
-    condition = float(s[0] / s[-1]) if s[-1] > 0 else np.inf
+    # The scaled normal matrix gives the singular values in one pass over J, exactly enough while the
+    # condition number is below 1e6; nearer the limit its square loses them, and J = Q R decides.
+    eigenvalues, eigenvectors = np.linalg.eigh((jac.T @ jac) / np.outer(scale, scale))
+    if eigenvalues[0] > 1e-12 * eigenvalues[-1]:
+        condition, weakest = float(np.sqrt(eigenvalues[-1] / eigenvalues[0])), eigenvectors[:, 0]
+    else:
+        singular = np.linalg.svd(np.linalg.qr(jac, mode="r") / scale)
+        s = singular.S
+        condition, weakest = (float(s[0] / s[-1]) if s[-1] > 0 else np.inf), singular.Vh[-1]
     if condition > _CONDITION_LIMIT:
-        weights = np.abs(vt[-1])
+        weights = np.abs(weakest)
         involved = [name for name, w in zip(names, weights, strict=True) if w > 0.2 * weights.max()]
         raise IdentifiabilityError(
             f"the points cannot identify {', '.join(involved)} separately (condition number {condition:.2g}): "
@@ -198,7 +201,8 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
     sigma = float(np.sqrt(2.0 * fit.cost / dof))
     covariance = sigma**2 * np.linalg.inv(jac.T @ jac)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
-    return Adjustment(_perturbed(model, names, fit.x), std, sigma, condition, dof, tuple(names), covariance)
+    solved = _perturbed(model, names, fit.x)
+    return Adjustment(solved, std, sigma, condition, dof, tuple(names), covariance, fit.fun, jac)
 
 
 def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarray) -> VectorModel:

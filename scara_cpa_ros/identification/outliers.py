@@ -6,12 +6,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import f as fisher
+from scipy.special import fdtri
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import adjust, design_matrix, vector_free
+from scara_cpa_ros.identification.adjustment import Adjustment, adjust, vector_free
 from scara_cpa_ros.identification.cpa import cpa
-from scara_cpa_ros.model.vector_model import VectorModel
 
 FALSE_ALARM = 1e-4
 """The chance that a campaign of clean points has one set aside (Bonferroni over its points)."""
@@ -28,17 +27,17 @@ class Outlier:
     critical_ratio: float
 
 
-def largest_outlier(points: PointSet, fitted: VectorModel | None = None) -> Outlier | None:
+def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier | None:
     """The point whose residual the noise explains least, if the test rejects it; else None.
 
     Each point's residual vector r_i (3 coordinates) is tested with its cofactor Q_i = I - H_ii of
     the vector adjustment and the residual variance of the fit without it:
     F_i = (r_i' Q_i^-1 r_i / 3) / (SSE_(i) / (dof - 3)), an F(3, dof - 3) variate for a clean point.
-    `fitted`: the vector model already adjusted to these points, if there is one (else it is fitted here).
+    `fit`: the vector adjustment of these points, when it was already made (else it is made here). The
+    test's figures do not depend on how the base frame's turn is parametrised, so its Jacobian serves.
     """
-    free = vector_free(points.joint_types)
-    model = fitted or adjust(cpa(points).model, points, free).model
-    residuals, jacobian = design_matrix(model, points, free)
+    fit = fit or adjust(cpa(points).model, points, vector_free(points.joint_types))
+    residuals, jacobian = fit.residuals, fit.jacobian
     n = len(points)
     dof = 3 * n - jacobian.shape[1]
     if dof <= 3:
@@ -54,7 +53,7 @@ def largest_outlier(points: PointSet, fitted: VectorModel | None = None) -> Outl
     sse_without = np.maximum(residuals @ residuals - quadratic, 1e-300)
     statistic = (quadratic / 3) / (sse_without / (dof - 3))
     worst = int(np.argmax(statistic))
-    critical = float(fisher.ppf(1 - FALSE_ALARM / n, 3, dof - 3))
+    critical = float(fdtri(3, dof - 3, 1 - FALSE_ALARM / n))  # the F(3, dof - 3) quantile
     if statistic[worst] <= critical:
         return None
     return Outlier(worst, float(np.linalg.norm(r[worst])), float(np.sqrt(statistic[worst])), float(np.sqrt(critical)))

@@ -52,7 +52,7 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
         try:
             construction = cpa(kept)
             vector = _vector_fit(construction, kept)
-            outlier = largest_outlier(kept, vector.model) if vector else None
+            outlier = largest_outlier(kept, vector) if vector else None
             if outlier is None:
                 result = identify(kept, method, construction=construction, vector=vector)
                 return RobustFit(result, tuple(set_aside), None)

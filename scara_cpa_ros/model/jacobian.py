@@ -77,6 +77,12 @@ def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
 def rotated_point_jacobian(rotvec: np.ndarray, p: np.ndarray) -> np.ndarray:
     """(3, N, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to each component of
     rotvec, for points p (N, 3): -R [p]x J_r, whose column j is R (J_r e_j x p)."""
+    return np.stack(list(rotated_point_columns(rotvec, p)))
+
+
+def rotated_point_columns(rotvec: np.ndarray, p: np.ndarray) -> Iterator[np.ndarray]:
+    """rotated_point_jacobian one component at a time (at 10^6 points each is 24 MB)."""
     R = Rotation.from_rotvec(rotvec).as_matrix()
     J_r = rotvec_jacobian(rotvec)
-    return np.stack([np.cross(J_r[:, j], p) @ R.T for j in range(3)])
+    for j in range(3):
+        yield np.cross(J_r[:, j], p) @ R.T

@@ -160,7 +160,7 @@ class VectorModel:
         q = self._joints(q)
         P = self.parameters
         R = np.broadcast_to(np.eye(3), (q.shape[0], 3, 3))
-        p = np.zeros((q.shape[0], 3))
+        p = np.broadcast_to(np.zeros(3), (q.shape[0], 3))  # O1, the origin: no memory per pose
         R_joint, p_joint = [], []
         for k, kind in enumerate(self.joint_types, start=1):
             if k > 1:

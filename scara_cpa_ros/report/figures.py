@@ -3,24 +3,31 @@
 from __future__ import annotations
 
 import io
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 _PASS_STYLE = {"before": ("tab:red", "before (nominal commands)"), "after": ("tab:blue", "after (compensated)")}
 
 
 def png(figure: Figure) -> bytes:
     """The figure as PNG (96 dpi), drawn by Agg (no display, no pyplot state)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     buffer = io.BytesIO()
     FigureCanvasAgg(figure).print_png(buffer, metadata={"Software": None})
     return buffer.getvalue()
 
 
 def _figure(width: float, height: float) -> Figure:
+    # Imported when a figure is drawn: matplotlib takes half a second, which every other command would pay.
+    from matplotlib.figure import Figure
+
     return Figure(figsize=(width, height), layout="constrained")
 
 
