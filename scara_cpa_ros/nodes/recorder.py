@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 
 from scara_cpa_ros.bag.qos import matching_policies
@@ -46,6 +47,9 @@ DEFAULT_TOPICS = [
     TRACKER_STREAM, COMPENSATOR_TRAJECTORY, COMPENSATOR_STATUS, VERIFICATION_STATUS, VERIFICATION_RESULT,
     *(verification_pose_topic(name) for name in PASSES),
 ]  # fmt: skip
+DRAIN_PERIOD_S = 0.01
+"""How often the subscriptions' queues (depth 1000) are emptied into the bag. The executor then wakes
+100 times a second however fast messages come: it costs about 0.2 ms a wake-up, the bag 5 us a message."""
 DEFAULTS = {
     "bag_directory": "bags",
     "bag_name": "",
@@ -79,6 +83,16 @@ class Recorder(ScaraCpaNode):
         self.failure: str | None = None
         self.dropped = 0
         self.status_pub = self.create_publisher(DiagnosticArray, RECORDER_STATUS, LATCHED)
+        # The subscriptions live on a node no executor spins: the drain timer takes their messages.
+        self.reader = rclpy.create_node(
+            f"{self.get_name()}_reader",
+            namespace=self.get_namespace(),
+            context=self.context,
+            use_global_arguments=False,
+            enable_rosout=False,
+            start_parameter_services=False,
+        )
+        self.create_timer(DRAIN_PERIOD_S, self._drain)
         self.create_timer(float(p["discovery_period_s"]), self._discover)
         self.create_timer(FLUSH_PERIOD_S, self._flush)
         self.get_logger().info(f"recording {len(self.wanted)} topics into {self.path}")
@@ -101,17 +115,27 @@ class Recorder(ScaraCpaNode):
                 self.get_logger().error(f"{topic}: {error}; not recorded")
                 self.subscriptions_by_topic[topic] = None
                 continue
-            self.subscriptions_by_topic[topic] = self.create_subscription(
-                message_type, topic, lambda data, t=topic: self._write(t, data), qos, raw=True
+            self.subscriptions_by_topic[topic] = self.reader.create_subscription(
+                message_type, topic, lambda _: None, qos, raw=True
             )
             self.get_logger().info(f"recording {topic} ({type_name})")
 
-    def _write(self, topic: str, data: bytes) -> None:
+    def _drain(self) -> None:
+        """Every message waiting on every subscription into the bag, stamped with its reception time."""
+        for topic, subscription in self.subscriptions_by_topic.items():
+            if subscription is None:
+                continue
+            with subscription.handle:
+                while (taken := subscription.handle.take_message(subscription.msg_type, True)) is not None:
+                    data, info = taken
+                    self._write(topic, data, info.get("received_timestamp") or self.get_clock().now().nanoseconds)
+
+    def _write(self, topic: str, data: bytes, log_time_ns: int) -> None:
         if self.failure:
             self.dropped += 1
             return
         try:
-            self.writer.write(topic, self.get_clock().now().nanoseconds, data)
+            self.writer.write(topic, log_time_ns, data)
         except OSError as error:
             self._fail(error)
             return
@@ -136,6 +160,8 @@ class Recorder(ScaraCpaNode):
 
     def close(self) -> None:
         # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.
+        self._drain()  # what came since the last drain (nothing once the context is gone)
+        self.reader.destroy_node()
         if self.failure:
             sys.stderr.write(f"recorder: {self.failure} ({self.received} messages kept, {self.dropped} dropped)\n")
             return
