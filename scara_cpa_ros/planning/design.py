@@ -30,7 +30,7 @@ class DesignedSweep:
     joint: int
     """1-based: the joint that moves."""
     home: np.ndarray
-    """(n,) SI: the other joints' values (this joint's entry is unused)."""
+    """(n,) SI: the sweep's first pose (the other joints' values, and this joint's first stop)."""
     values: np.ndarray
     """SI: the stops of the moving joint, in order."""
     repeat: np.ndarray
