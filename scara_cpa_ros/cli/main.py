@@ -39,13 +39,13 @@ from scara_cpa_ros.identification.calibration_file import (
     write_calibration,
 )
 from scara_cpa_ros.identification.identify import METHODS, identify
-from scara_cpa_ros.identification.monte_carlo import MAX_RUNS, TrackerMpe, monte_carlo, monte_carlo_field
+from scara_cpa_ros.identification.monte_carlo import TrackerMpe, check_request, monte_carlo, monte_carlo_field
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
-from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
+from scara_cpa_ros.robot.robot_file import robot_for_joints
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
@@ -65,8 +65,8 @@ class _Parser(argparse.ArgumentParser):
 def _identify(args: argparse.Namespace) -> None:
     constant_mm = _positive(args.mpe_mm, "--mpe-mm")
     noise = TrackerMpe(constant_mm * 1e-3, _positive(args.mpe_mm_per_m, "--mpe-mm-per-m", 0) * 1e-3)
-    if args.monte_carlo is not None and (args.model != "vector" or not 2 <= args.monte_carlo <= MAX_RUNS):
-        raise ScaraCpaError(f"--monte-carlo {args.monte_carlo}: give 2 to {MAX_RUNS} runs, with --model vector")
+    if args.monte_carlo is not None:
+        check_request(args.monte_carlo, args.model)  # before the identification, not after
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
@@ -149,7 +149,7 @@ def _simulate(args: argparse.Namespace) -> None:
                 "(and the matching --robot)"
             )
         robot = by_code[code]
-        described = read_robot(shipped_robot_file(plan.joint_types))
+        described, _ = robot_for_joints(plan.joint_types, None, f"the plan {args.plan}")
         check_plan_fits(plan, names, described, args.plan)
     rng = np.random.default_rng(args.seed)
     truth = defective(_ROBOTS[robot][0](), rng)

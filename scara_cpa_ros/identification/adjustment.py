@@ -75,8 +75,8 @@ class TrackerResiduals:
     The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
     moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
     the base frame before T_tracker_base. It is written into the same array at each call (copy it to
-    keep it). The chain's frames at the last x are kept: the
-    solver asks for the residuals and the Jacobian at the same x.
+    keep it). The chain's frames at the last x are kept: the solver asks for the residuals and the
+    Jacobian at the same x.
     """
 
     def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None):

@@ -50,15 +50,18 @@ def _components(reference: VectorModel, fitted: VectorModel, names: tuple[str, .
     return np.array([delta[BASE_COMPONENTS.index(n)] if n in BASE_COMPONENTS else fitted.parameters[n] for n in names])
 
 
+def check_request(runs: int, method: str) -> None:
+    """Refuses a Monte Carlo of other than 2 to MAX_RUNS runs, or of a model without a fit (not vector)."""
+    if method != "vector" or not 2 <= runs <= MAX_RUNS:
+        raise ScaraCpaError(f"--monte-carlo {runs}: give 2 to {MAX_RUNS} runs, with --model vector")
+
+
 def monte_carlo(
     identification: Identification, points: PointSet, runs: int, noise: TrackerMpe, rng: np.random.Generator
 ) -> MonteCarlo:
     """`runs` re-identifications of the identified robot's exact points with noise of the model added,
     each fitted from the identification (the vector model's adjustment; the gauge stays fixed)."""
-    if identification.covariance is None:
-        raise ScaraCpaError(f"--monte-carlo needs the vector model (the {identification.method} model has no fit)")
-    if not 2 <= runs <= MAX_RUNS:
-        raise ScaraCpaError(f"--monte-carlo {runs}: give 2 to {MAX_RUNS} runs")
+    check_request(runs, identification.method)
     model, names = identification.model, identification.covariance.names
     exact = model.target_in_tracker(points.q)
     std = noise.std(exact)

@@ -14,7 +14,7 @@ from scara_cpa_ros.identification.sweeps import SweepLimits
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.planning.observability import PlanEvaluator, check_poses
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan import Plan, sweep_plan
 from scara_cpa_ros.sequencing.plan_file import FORMAT as PLAN_FORMAT
 from scara_cpa_ros.sequencing.plan_file import FORMAT_VERSION as PLAN_FORMAT_VERSION
 from scara_cpa_ros.units import display_scales, joint_unit
@@ -46,16 +46,9 @@ class Spacing:
 
 
 def designed_plan(joint_types: tuple[str, ...], sweeps: list[DesignedSweep]) -> Plan:
-    """The plan of the designed sweeps: each stop, and each repeated stop twice in a row."""
-    labels, poses = [], []
-    for sweep in sweeps:
-        for value in sweep.values:
-            pose = sweep.home.copy()
-            pose[sweep.joint - 1] = value
-            count = 2 if np.any(np.isclose(sweep.repeat, value, rtol=0, atol=1e-12)) else 1
-            labels += [sweep.joint] * count
-            poses += [pose] * count
-    return Plan(tuple(joint_types), np.array(labels), np.array(poses))
+    """The plan of the designed sweeps, in order: each stop, and each repeated stop twice in a row."""
+    plans = [sweep_plan(joint_types, s.home, {s.joint: s.values}, {s.joint: s.repeat}) for s in sweeps]
+    return Plan(tuple(joint_types), np.concatenate([p.sweep for p in plans]), np.concatenate([p.q for p in plans]))
 
 
 class _Layout:
