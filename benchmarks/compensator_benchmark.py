@@ -35,7 +35,7 @@ POINTS = 100
 RELAY = """
 import rclpy, sys
 from trajectory_msgs.msg import JointTrajectory
-from scara_cpa_ros.nodes.common import RELIABLE
+from scara_cpa_ros.nodes.qos import RELIABLE
 rclpy.init()
 node = rclpy.create_node("relay")
 out = node.create_publisher(JointTrajectory, sys.argv[2], RELIABLE)
@@ -59,7 +59,7 @@ def _round_trips(domain: int, into: str, out: str, count: int) -> np.ndarray:
     from builtin_interfaces.msg import Duration
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-    from scara_cpa_ros.nodes.common import RELIABLE
+    from scara_cpa_ros.nodes.qos import RELIABLE
 
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)

@@ -50,7 +50,7 @@ def _count(bag: Path, topic: str) -> int:
 def _publish_plan(domain: int) -> subprocess.Popen:
     """A latched plan, so that the identification node collects as in a campaign."""
     code = (
-        "import rclpy,sys;from std_msgs.msg import String;from scara_cpa_ros.nodes.common import LATCHED\n"
+        "import rclpy,sys;from std_msgs.msg import String;from scara_cpa_ros.nodes.qos import LATCHED\n"
         "rclpy.init();n=rclpy.create_node('plan');p=n.create_publisher(String,sys.argv[1],LATCHED)\n"
         "p.publish(String(data=open(sys.argv[2]).read()))\n"
         "try:\n rclpy.spin(n)\nexcept BaseException:\n pass\n"

@@ -63,3 +63,11 @@ class OutputError(ScaraCpaError):
 
 class ReportError(ScaraCpaError):
     """A report that cannot be made from what a bag holds."""
+
+
+class StatusError(ScaraCpaError):
+    """A status (diagnostic_msgs/DiagnosticStatus) that is not what its node documents."""
+
+
+class VerificationFileError(ScaraCpaError):
+    """A verification document (a pose test's figures) that is missing a field or has one of the wrong type."""

@@ -25,11 +25,20 @@ def read_yaml(path: Path, error: type[ScaraCpaError], missing: str, unreadable: 
         raise error(f"{path}: cannot be read as YAML ({type(caught).__name__}){unreadable}") from None
 
 
+def _new_file_mode() -> int:
+    """The permissions of an ordinary new file under the process's umask (0644 under the common 022)."""
+    mask = os.umask(0)  # the umask can only be read by setting it
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def _staged(path: Path, text: str) -> Path:
-    """A temporary file beside `path` holding `text`, flushed to disk; OSError if the directory refuses it."""
+    """A temporary file beside `path` holding `text`, flushed to disk, with the permissions of an ordinary new
+    file (mkstemp makes it 0600); OSError if the directory refuses it."""
     directory = path.parent if str(path.parent) else Path(".")
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
     try:
+        os.fchmod(handle, _new_file_mode())
         with os.fdopen(handle, "w", encoding="utf-8") as stream:
             stream.write(text)
             stream.flush()

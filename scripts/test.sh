@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The test suite: lint, then every test (ROS tests included), from a fresh .venv if needed.
+# The test suite: lint and type checks, then every test (ROS tests included), from a fresh .venv if needed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/venv.sh"
 cd "$root"
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
+.venv/bin/mypy
 exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 "$@" test

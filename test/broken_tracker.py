@@ -5,7 +5,7 @@ import rclpy
 from geometry_msgs.msg import PointStamped
 from std_srvs.srv import Trigger
 
-from scara_cpa_ros.nodes.common import TIED
+from scara_cpa_ros.nodes.qos import TIED
 
 
 def main() -> None:

@@ -25,7 +25,8 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
     from sensor_msgs.msg import JointState
     from std_msgs.msg import String
 
-    from scara_cpa_ros.nodes.common import LATCHED, RELIABLE, TIED, to_stamp
+    from scara_cpa_ros.nodes.messages import to_stamp
+    from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
 
     # Pointed at another campaign's bag, as a restarted node would be at its own: it must refuse it.
     other = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"

@@ -1,6 +1,8 @@
 """The scara-cpa command as other tools use it: identify, predict, compare, compensate, simulate."""
 
 import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -240,3 +242,23 @@ def test_compensate_refuses_a_robot_of_other_joints(scara_cpa, tmp_path, write_c
     targets = write_csv("x_mm,y_mm,z_mm\n1,2,3\n")
     run = scara_cpa("compensate", output, targets, "--robot", config_file("four_axis_robot.yaml"))
     assert run.code == 2 and "the robot four_axis_scara has RRPR joints, the calibration" in run.err
+
+
+@pytest.mark.parametrize(("umask", "mode"), [(0o022, 0o644), (0o027, 0o640)])
+def test_every_file_written_is_an_ordinary_file_under_the_umask(umask, mode, scara_cpa, tmp_path):
+    """A calibration, an exported CSV, a URDF, a report and a bag's files, as any new file of the user's:
+    readable by the robot controller's account or a web server where the umask lets them."""
+    bag = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+    calibration = tmp_path / "cal.yaml"
+    previous = os.umask(umask)
+    try:
+        assert scara_cpa("identify", appendix_a_points(), "--output", calibration).code == 0
+        assert scara_cpa("export", bag, tmp_path / "points.csv").code == 0
+        assert scara_cpa("urdf", calibration, tmp_path / "robot.urdf").code == 0
+        assert scara_cpa("report", bag, "-o", tmp_path / "report.html").code == 0
+        assert scara_cpa("bag", "from-csv", appendix_a_points(), tmp_path / "bag").code == 0
+    finally:
+        os.umask(previous)
+    written = [p for p in tmp_path.rglob("*") if p.is_file()]
+    assert len(written) == 6  # the bag: its metadata.yaml and one MCAP file
+    assert {p.name: oct(p.stat().st_mode & 0o777) for p in written} == {p.name: oct(mode) for p in written}

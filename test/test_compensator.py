@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 from builtin_interfaces.msg import Duration
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_helpers import probe_node
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -17,7 +17,7 @@ from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.model.joint_correction import correct_joints, velocity_map
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, RELIABLE
+from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.robot import read_robot
 from scara_cpa_ros.topics import CALIBRATION_RESULT, COMPENSATOR_STATUS, COMPENSATOR_TRAJECTORY, joint_trajectory_topic
@@ -69,7 +69,7 @@ def test_the_compensator_forwards_corrected_trajectories_and_refuses_what_it_can
         assert probe.spin_until(lambda: forwarded, 10)
         # The arm stretched: beyond the identified (shorter) arm's reach. Nothing of it is forwarded.
         planner.publish(_trajectory(np.array([[10.0, -40.0], [30.0, 0.2]])))
-        assert probe.spin_until(lambda: statuses[-1].level == ERROR, 10)
+        assert probe.spin_until(lambda: statuses[-1].level == DiagnosticStatus.ERROR, 10)
         probe.spin(0.5)
     assert len(forwarded) == 1
     assert statuses[-1].message == (

@@ -14,7 +14,7 @@ import yaml
 from scara_cpa_ros.bag.qos import INFINITE_NS, matching_policies, offered_qos
 from scara_cpa_ros.files import write_atomically
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
-from scara_cpa_ros.identification.calibration_file import calibration_document
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.sequencing.plan_file import campaign_id_of, paper_plan, plan_from_document, with_campaign_id
@@ -44,7 +44,7 @@ def test_stamps_of_rclpy_and_rosbags_messages():
 
 
 def test_frames_are_those_of_the_calibration_document(paper_points):
-    document = calibration_document(identify(paper_points, "cpa"), "test")
+    document = CalibrationDocument.of(identify(paper_points, "cpa"), "test").encode()
     assert (
         document["frames"]
         == {"tracker": TRACKER_FRAME, "base": BASE_FRAME}
@@ -110,7 +110,7 @@ def test_qos_is_reliable_or_latched_only_when_every_publisher_offers_it():
 
 
 def test_qos_of_an_rclpy_publisher():
-    from scara_cpa_ros.nodes.common import LATCHED, RELIABLE, offered_qos_of
+    from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, offered_qos_of
 
     assert offered_qos_of(LATCHED)["durability"] == "transient_local"
     assert offered_qos_of(LATCHED)["depth"] == 1

@@ -36,12 +36,12 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.graph import end_process
-from scara_cpa_ros.identification.calibration_file import model_from_document
+from scara_cpa_ros.graph import NODES, end_process
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth
-from scara_cpa_ros.sim.pose_test import simulated_repeatability
+from scara_cpa_ros.sim.repeatability import simulated_repeatability
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
@@ -152,7 +152,7 @@ def test_the_campaign_commands_trajectories_and_publishes_the_calibrated_urdf(li
     ((_, description),) = _bag_messages(live["bag"], CALIBRATION_ROBOT_DESCRIPTION)
     (tmp_path / "robot.urdf").write_text(description.data)
     urdf = yourdfpy.URDF.load(str(tmp_path / "robot.urdf"), load_meshes=False, build_scene_graph=True)
-    model = model_from_document(yaml.safe_load(live["calibration"].read_text()), live["calibration"])
+    model = CalibrationDocument.decode(yaml.safe_load(live["calibration"].read_text()), live["calibration"]).model
     for q in np.deg2rad([[10.0, -40.0], [75.0, 20.0]]):
         urdf.update_cfg({"joint1": q[0], "joint2": q[1]})
         p_tracker_target = urdf.get_transform(frame_to="target", frame_from="laser_tracker")[:3, 3]
@@ -188,7 +188,7 @@ def test_identify_bag_and_export_give_the_live_result(live, tmp_path, domain):
 def test_replay_into_identification_equals_live_and_latches_for_late_subscribers(live, tmp_path, domain, graph):
     from std_msgs.msg import String
 
-    from scara_cpa_ros.nodes.common import LATCHED
+    from scara_cpa_ros.nodes.qos import LATCHED
 
     replayed = tmp_path / "replayed.calibration.yaml"
     graph.start("identification", {"output": str(replayed)})
@@ -305,7 +305,8 @@ def test_a_node_with_a_bad_parameter_says_so_in_one_line(domain):
     )  # fmt: skip
     assert run.returncode == 2
     assert run.stderr.strip().splitlines() == [
-        "scara_sim: error: parameter time_scale is -1.0: it must be positive; see msg_docs/topics.md for its parameters"
+        "scara_sim: error: parameter time_scale is -1.0, outside its range 0.001 to 1000; see msg_docs/topics.md for "
+        "its parameters"
     ]
 
 
@@ -421,7 +422,7 @@ def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, g
 def test_every_calibration_status_carries_the_documented_values(domain, graph):
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from scara_cpa_ros.nodes.common import LATCHED
+    from scara_cpa_ros.nodes.qos import LATCHED
     from scara_cpa_ros.topics import CALIBRATION_STATUS
 
     bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
@@ -435,8 +436,8 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
         assert probe.spin_until(lambda: len(statuses) >= 3, 30)
     for status in statuses:
         values = {kv.key: kv.value for kv in status.values}
-        assert set(values) == {"model", "points", "quarantined", "readings_received", "mean_residual_mm",
-                               "max_residual_mm"}, values  # fmt: skip
+        assert set(values) == {"model", "state", "points", "stops", "quarantined", "readings_received",
+                               "mean_residual_mm", "max_residual_mm"}, values  # fmt: skip
         assert status.message == "calibrated from 56 points"
         assert values["points"] == "56" and values["quarantined"] == "0"
         assert 0.0 < float(values["mean_residual_mm"]) < float(values["max_residual_mm"]) < 0.2
@@ -465,6 +466,41 @@ def test_an_out_of_range_parameter_stops_the_node_in_one_line(node, parameter, d
     assert run.returncode == 2 and len(lines) == 1, run.stderr
     assert lines[0].startswith(f"{node}: error: ") and parameter.split(":=")[0] in lines[0]
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("node", NODES)
+def test_a_parameter_the_node_does_not_declare_stops_it_in_one_line(node, domain, tmp_path):
+    """rclpy would ignore it: a misspelt key of a launch file would go unnoticed."""
+    run = subprocess.run(
+        [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args", "-p", "no_such_parameter:=1"],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=60, cwd=tmp_path,
+    )  # fmt: skip
+    lines = run.stderr.strip().splitlines()
+    assert run.returncode == 2 and len(lines) == 1, run.stderr
+    assert lines[0].startswith(f"{node}: error: parameter no_such_parameter is not one of this node's"), lines
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.timeout(120)
+def test_the_sequencer_s_campaign_id_parameter_is_the_id_its_plan_carries(tmp_path, domain, graph):
+    from rcl_interfaces.srv import GetParameters
+    from std_msgs.msg import String
+
+    from scara_cpa_ros.nodes.qos import LATCHED
+    from scara_cpa_ros.sequencing import campaign_id_of
+
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(SHORT_PLAN)
+    graph.start("sequencer", {"plan_file": str(plan_file), "autostart": False})
+    plans = []
+    with probe_node(domain) as probe:
+        probe.node.create_subscription(String, PLAN, lambda m: plans.append(m.data), LATCHED)
+        client = probe.node.create_client(GetParameters, "/sequencer/get_parameters")
+        assert probe.spin_until(lambda: plans and client.service_is_ready(), 60)
+        future = client.call_async(GetParameters.Request(names=["campaign_id"]))
+        assert probe.spin_until(future.done, 30)
+    given = future.result().values[0].string_value
+    assert given and given == campaign_id_of(plans[0])
 
 
 @pytest.mark.timeout(300)

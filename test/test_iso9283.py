@@ -66,7 +66,7 @@ def test_the_test_positions_lie_in_the_largest_reachable_square_or_cube(robot_fi
 
 
 def _paper_test(cycles: int = 4):
-    from scara_cpa_ros.verification.pose_test import PoseTest
+    from scara_cpa_ros.verification.procedure import PoseTest
 
     return PoseTest(iso_positions(read_robot(config_file("paper_robot.yaml"))), cycles)
 
@@ -84,7 +84,7 @@ def test_the_pose_test_leads_in_at_p5_then_runs_its_cycles_p1_to_p5():
 
 
 def test_the_evaluation_gives_each_pass_its_accuracy_repeatability_and_settling():
-    from scara_cpa_ros.verification.pose_test import Approach, evaluate, summary_table
+    from scara_cpa_ros.verification import Approach, evaluate, summary_table
 
     test = _paper_test(cycles=3)
     rng = np.random.default_rng(0)
@@ -98,7 +98,8 @@ def test_the_evaluation_gives_each_pass_its_accuracy_repeatability_and_settling(
             x = 1e-3 * np.exp(-t / 0.05) * np.cos(2 * np.pi * 12 * t)
             stream = attained + np.column_stack([x, np.zeros_like(t), np.zeros_like(t)])
             approaches.append(Approach(pass_name, k, 0, 1, attained, t, stream))
-    document = evaluate(test, approaches, planar=True, band_m=1e-4)
+    evaluated = evaluate(test, approaches, planar=True, band_m=1e-4)
+    document = evaluated.encode()
     assert document["standard"] == "ISO 9283:1998" and document["cycles"] == 3 and document["plane"] == "xy"
     assert len(document["approaches"]) == 2 * len(test)
     for entry in document["positions"]:
@@ -109,7 +110,7 @@ def test_the_evaluation_gives_each_pass_its_accuracy_repeatability_and_settling(
         assert before["overshoot_mm"] == pytest.approx(after["overshoot_mm"], rel=1e-6)
         assert 0 < before["stabilization_time_s"] < 0.5 and before["streamed_cycles"] == 3
         assert len(before["attained_base_m"]) == 3  # the lead-in is not a cycle
-    table = summary_table(document)
+    table = summary_table(evaluated)
     assert "P3" in table and "before" in table and "0.5" in table
 
 

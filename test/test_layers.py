@@ -9,8 +9,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
 
 # Lowest first: a module may import from its own part and from the parts before it, never after.
 LAYERS = [
-    "errors", "frames", "stamps", "files", "config", "paper", "topics",
-    "model", "units", "robot", "urdf", "data", "identification", "sequencing", "planning", "verification", "checks",
+    "errors", "frames", "stamps", "status", "parameters", "files", "config", "paper", "topics",
+    "model", "units", "robot", "urdf", "data", "sequencing", "identification", "planning", "verification", "checks",
     "sim",
     "bag", "report", "graph", "nodes", "cli",
 ]  # fmt: skip
@@ -123,7 +123,7 @@ def test_only_the_nodes_and_the_graph_commands_use_ros():
     modules = _modules()
     users = {module for module, path in modules.items() if _imports(path, modules)[1] & ROS_PACKAGES}
     assert {_part(m) for m in users} == {"nodes", "cli"}
-    assert {m for m in users if _part(m) == "cli"} == {"scara_cpa_ros.cli.graph_commands"}
+    assert {m for m in users if _part(m) == "cli"} == {"scara_cpa_ros.cli.campaign_session"}
 
 
 def test_the_cycle_finder_finds_cycles():

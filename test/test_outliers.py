@@ -49,8 +49,8 @@ def test_an_error_the_sweep_limits_let_through_is_set_aside_and_named(paper_poin
     points = PointSet.from_arrays(paper_points.sweep, paper_points.q, p_tracker, paper_points.joint_types,
                                   paper_points.rows)  # fmt: skip
     outcome = identify_robustly(points, "vector")
-    assert [s.row for s in outcome.set_aside] == [int(paper_points.rows[40])]
-    aside = outcome.set_aside[0]
+    assert [s.row for s in outcome.quarantined] == [int(paper_points.rows[40])]
+    aside = outcome.quarantined[0]
     assert aside.sweep == 2 and 0.4e-3 < aside.residual_m < 0.7e-3
     assert "times the noise that the fit without it estimates" in aside.reason
     clean = identify_robustly(paper_points, "vector").identification
@@ -60,7 +60,7 @@ def test_an_error_the_sweep_limits_let_through_is_set_aside_and_named(paper_poin
 
 
 def test_the_papers_points_are_all_kept(paper_points):
-    assert identify_robustly(paper_points, "vector").set_aside == ()
+    assert identify_robustly(paper_points, "vector").quarantined == ()
 
 
 def test_repeated_lines_are_merged_once_with_a_warning(scara_cpa, tmp_path, paper_points):

@@ -6,6 +6,7 @@ import io
 import re
 
 from scara_cpa_ros.cli.progress import CampaignProgress
+from scara_cpa_ros.status import Level
 
 
 class Terminal(io.StringIO):
@@ -23,9 +24,9 @@ def _run(stream: io.StringIO) -> None:
     progress = CampaignProgress(5, stream)
     progress.update(1, 5, None)
     progress.update(2, 5, 12.0)
-    progress.problem("ERROR", "stopped: stop 3: the robot did not stop within 5 s")
+    progress.problem(Level.ERROR, "stopped: stop 3: the robot did not stop within 5 s")
     progress.update(2, 5, 12.0)
-    progress.problem("WARN", "measuring: stop 3: the tracker gave no answer; measuring again")
+    progress.problem(Level.WARN, "measuring: stop 3: the tracker gave no answer; measuring again")
     progress.update(5, 5, 0.0)
     progress.close()
 

@@ -11,18 +11,17 @@ from scara_cpa_ros.errors import ProgressFileError
 from scara_cpa_ros.sequencing import (
     Answer,
     CommandPose,
-    Level,
-    Log,
     ProgressFile,
-    PublishStatus,
     RequestMeasurement,
     Sequencer,
+    SequencerStatus,
     StandstillDetector,
     State,
     TiePose,
     Timing,
     sweep_plan,
 )
+from scara_cpa_ros.status import Level, Log
 
 STEP_NS = 10_000_000
 PLAN = sweep_plan(("revolute", "revolute"), np.array([0.0, -0.5]), {1: np.deg2rad([0.0, 10.0, 20.0, 30.0])})
@@ -118,7 +117,7 @@ def test_a_campaign_goes_through_every_state_and_ties_every_stop_once():
     assert [t.tied.stop for t in ties] == [1, 2, 3, 4]
     np.testing.assert_allclose([t.tied.q for t in ties], PLAN.q)
     assert len({t.tied.stamp_ns for t in ties}) == 4
-    states = [s.values["state"] for s in cell.of(PublishStatus)]
+    states = [s.values["state"] for s in cell.of(SequencerStatus)]
     changes = [s for i, s in enumerate(states) if i == 0 or s != states[i - 1]]
     assert changes == ["waiting"] + ["moving", "measuring", "reading"] * 4 + ["done"]
     assert cell.logged("campaign complete: 4 stops measured")
@@ -139,7 +138,7 @@ def test_every_status_message_names_its_state():
     cell.run_until(lambda: False, 1.0)
     cell.take(cell.core.resume(cell.now))
     cell.run_until(lambda: _done(cell))
-    statuses = cell.of(PublishStatus)
+    statuses = cell.of(SequencerStatus)
     assert {s.values["state"] for s in statuses} == {"waiting", "moving", "measuring", "reading", "paused", "done"}
     for status in statuses:
         assert status.message.startswith(status.values["state"] + ": "), status

@@ -7,18 +7,20 @@ import time
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Duration
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_helpers import probe_node
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import TrajectoryError
-from scara_cpa_ros.nodes.common import ERROR, RELIABLE
+from scara_cpa_ros.nodes.messages import joint_trajectory
+from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot
-from scara_cpa_ros.robot.trajectory import trajectory_points
+from scara_cpa_ros.robot.trajectory import rest_to_rest, trajectory_points
 from scara_cpa_ros.sequencing import StandstillDetector
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
+from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, joint_trajectory_topic
 
 ROBOT = read_robot(config_file("paper_robot.yaml"))
@@ -78,6 +80,19 @@ def test_the_motion_passes_each_point_at_its_time_and_never_beyond_the_limits():
     assert np.all(speeds <= ROBOT.velocity * (1 + 1e-9))
 
 
+def test_a_trajectory_timed_at_the_limits_is_followed_without_a_warning():
+    """The sequencer times each stop's move at the limits, from the last joint state it saw (rounded to the
+    nanosecond); the robot, settling, has moved within its tolerance since: that is at the limit, not beyond."""
+    limits = MotionLimits(ROBOT.velocity, ROBOT.acceleration)
+    for goal in (np.array([0.7, -0.4]), np.array([0.01, 0.0]), np.array([2.0, 1.5])):
+        seen = np.array([1e-5, -2e-5])  # where the planner last saw the joints
+        point = rest_to_rest(ROBOT, seen, goal)
+        timed = stamp_ns(joint_trajectory(ROBOT.joint_names, [point]).points[0].time_from_start) / 1e9
+        now = seen + np.array([-4e-5, 3e-5])  # where they are when the command arrives
+        move = JointMove.follow(0.0, now, np.zeros(2), [(timed, goal, None)], now, goal, limits)
+        assert not move.stretched, goal
+
+
 def test_a_robot_that_reports_no_velocities_is_seen_still_from_its_positions():
     detector = StandstillDetector(np.array([1e-3, 1e-3]), np.array([1e-4, 1e-4]), dwell_ns=100_000_000)
     detector.reset(np.array([0.5, 0.5]), 0)
@@ -97,7 +112,7 @@ def test_scara_sim_follows_a_trajectory_in_time_and_refuses_a_bad_one(domain, gr
         publisher = node.create_publisher(JointTrajectory, joint_trajectory_topic("scara_controller"), RELIABLE)
         assert probe.spin_until(lambda: publisher.get_subscription_count() > 0 and states, 30)
         publisher.publish(_trajectory(["joint1", "wrist"], [(1.0, [0.1, 0.2])]))
-        assert probe.spin_until(lambda: any(s.level == ERROR for s in statuses), 10)
+        assert probe.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR for s in statuses), 10)
         assert statuses[-1].message.startswith("trajectory refused: joints ['joint1', 'wrist']: ['wrist'] are not")
         sent = time.monotonic()
         publisher.publish(_trajectory(["joint2", "joint1"], [(0.6, [-0.4, 0.3]), (1.2, [0.2, 0.5])]))

@@ -125,13 +125,13 @@ def test_identify_dispatches_on_its_method_and_refuses_others(paper_points):
 
 def test_the_quarantine_loop_sets_aside_what_a_sweep_check_names_and_fits_again(paper_points):
     clean = identify_robustly(paper_points, "cpa")
-    assert clean.set_aside == () and clean.failure is None
+    assert clean.quarantined == () and clean.failure is None
     moved = paper_points.q.copy()
     moved[5, 1] += np.deg2rad(5.0)
     outcome = identify_robustly(PointSet.from_arrays(paper_points.sweep, moved, paper_points.p_tracker, R2), "cpa")
-    assert outcome.failure is None and [s.row for s in outcome.set_aside] == [6]
+    assert outcome.failure is None and [s.row for s in outcome.quarantined] == [6]
     expected = "in sweep 1, joint 2 moved by up to 5.000 deg (rows 6)"
-    assert outcome.set_aside[0].reason.startswith(expected) and outcome.set_aside[0].residual_m is None
+    assert outcome.quarantined[0].reason.startswith(expected) and outcome.quarantined[0].residual_m is None
     assert outcome.identification.residuals.overall.count == 55
 
 

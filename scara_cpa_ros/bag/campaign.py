@@ -110,7 +110,7 @@ def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...
         writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", [offered_qos(1000)])
     plan_text = yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False)
     writer.write(
-        PLAN, start_ns, store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String")
+        PLAN, start_ns, bytes(store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String"))
     )
     for i, (sweep, q, p) in enumerate(zip(points.sweep, points.q, points.p_tracker, strict=True)):
         t = start_ns + (i + 1) * 1_000_000_000
@@ -121,11 +121,12 @@ def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...
         )
         point = types["geometry_msgs/msg/Point"](x=float(p[0]), y=float(p[1]), z=float(p[2]))
         reading = types["geometry_msgs/msg/PointStamped"](header=header, point=point)
-        writer.write(TRACKER_POINT, t, store.serialize_cdr(reading, "geometry_msgs/msg/PointStamped"))
-        pose_header = types["std_msgs/msg/Header"](stamp=header.stamp, frame_id="")
+        writer.write(TRACKER_POINT, t, bytes(store.serialize_cdr(reading, "geometry_msgs/msg/PointStamped")))
+        pose_header = types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
+                                                    frame_id="")  # fmt: skip
         pose = types["sensor_msgs/msg/JointState"](
             header=pose_header, name=list(joint_names), position=np.asarray(q, float),
             velocity=np.zeros(len(q)), effort=np.zeros(0),
         )  # fmt: skip
-        writer.write(sweep_pose_topic(int(sweep)), t, store.serialize_cdr(pose, "sensor_msgs/msg/JointState"))
+        writer.write(sweep_pose_topic(int(sweep)), t, bytes(store.serialize_cdr(pose, "sensor_msgs/msg/JointState")))
     writer.close()

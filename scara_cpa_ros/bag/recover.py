@@ -39,9 +39,9 @@ def summarize(records: FileRecords, summary: BagSummary) -> dict[str, str]:
             summary.topics.append(topics[channel.topic])
     summary.files.append(FileSummary(records.path.name))
     for message in records.messages:
-        channel = records.channels.get(message.channel_id)
-        if channel is not None and channel.topic in topics:
-            summary.count(message.log_time, topics[channel.topic])
+        found = records.channels.get(message.channel_id)
+        if found is not None and found.topic in topics:
+            summary.count(message.log_time, topics[found.topic])
     return records.custom_data
 
 

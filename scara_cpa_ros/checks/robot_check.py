@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scara_cpa_ros.checks.verdict import Clause
-from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.robot.description import RobotDescription, in_joint_order
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.units import describe_joint_value
 
@@ -47,18 +47,12 @@ class Move:
 class RobotObservation:
     samples: list[JointSample] = field(default_factory=list)
     moves: list[Move] = field(default_factory=list)
-    tolerance: np.ndarray | None = None
+    tolerance: np.ndarray = field(default_factory=lambda: np.zeros(0))
     """Per joint, the position tolerance of the stopped-robot rule."""
     dwell_ns: int = 0
     """How long the rule wants the robot still."""
     settle_timeout_s: float = SETTLE_TIMEOUT_S
     """How long after a planned move it may take."""
-
-
-def _ordered(sample: JointSample, robot: RobotDescription) -> np.ndarray | None:
-    if not all(name in sample.names for name in robot.joint_names) or len(sample.q) != len(sample.names):
-        return None
-    return sample.q[[sample.names.index(name) for name in robot.joint_names]]
 
 
 def _states(obs: RobotObservation, robot: RobotDescription) -> Clause:
@@ -83,10 +77,10 @@ def _rate(obs: RobotObservation, robot: RobotDescription) -> Clause:
 
 
 def _positions(obs: RobotObservation, robot: RobotDescription) -> Clause:
-    ordered = [q for q in (_ordered(s, robot) for s in obs.samples) if q is not None]
+    ordered = [q[0] for q in (in_joint_order(robot.joint_names, s.names, s.q, s.v) for s in obs.samples) if q]
     if not ordered or not np.all(np.isfinite(ordered)):
         return Clause(4, "positions", False, "no state with every joint's finite position")
-    beyond = robot.outside_limits(np.array(ordered)).any(axis=0)
+    beyond = [bool(b) for b in np.atleast_1d(robot.outside_limits(np.array(ordered)).any(axis=0))]
     names = [j.name for j, out in zip(robot.joints, beyond, strict=True) if out]
     return Clause(4, "positions", not names, f"beyond the limits: {names or 'none'}")
 

@@ -10,6 +10,7 @@ import numpy as np
 from scara_cpa_ros.checks.verdict import Clause
 from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.status import Level
 from scara_cpa_ros.topics import measured_stamp_ns
 
 REPLY_TIMEOUT_NS = 2 * NS_PER_S
@@ -40,7 +41,7 @@ class Reading:
 @dataclass
 class Status:
     received_ns: int
-    level: int
+    level: Level
     message: str
     values: dict[str, str]
 
@@ -55,14 +56,19 @@ class TrackerObservation:
     statuses: list[Status] = field(default_factory=list)
 
 
-def _readings_of(obs: TrackerObservation, exchange: Exchange) -> list[Reading]:
-    stamp = measured_stamp_ns(exchange.message)
-    return [r for r in obs.readings if stamp is not None and r.stamp_ns == stamp]
+def _readings_of(obs: TrackerObservation, stamp: int) -> list[Reading]:
+    return [r for r in obs.readings if r.stamp_ns == stamp]
 
 
-def _successes(obs: TrackerObservation) -> list[Exchange]:
-    """The successful replies that carry the reading's stamp."""
-    return [e for e in obs.exchanges if e.success and measured_stamp_ns(e.message) is not None]
+def _successes(obs: TrackerObservation) -> list[tuple[Exchange, int, int]]:
+    """The successful replies that carry the reading's stamp: each exchange, when it was answered (ns) and the
+    stamp it gave."""
+    out = []
+    for e in obs.exchanges:
+        stamp = measured_stamp_ns(e.message)
+        if e.success and e.replied_ns is not None and stamp is not None:
+            out.append((e, e.replied_ns, stamp))
+    return out
 
 
 def _service(obs: TrackerObservation) -> Clause:
@@ -71,8 +77,9 @@ def _service(obs: TrackerObservation) -> Clause:
 
 
 def _reply(obs: TrackerObservation) -> Clause:
-    answered = [e for e in obs.exchanges if e.replied_ns is not None]
-    slow = [e for e in answered if e.replied_ns - e.sent_ns > REPLY_TIMEOUT_NS]
+    replies = [(e, e.replied_ns) for e in obs.exchanges if e.replied_ns is not None]
+    answered = [e for e, _ in replies]
+    slow = [e for e, replied in replies if replied - e.sent_ns > REPLY_TIMEOUT_NS]
     passed = bool(answered) and len(answered) == len(obs.exchanges) and not slow
     return Clause(2, "reply", passed, f"{len(answered)} of {len(obs.exchanges)} calls answered, {len(slow)} after 2 s")
 
@@ -87,14 +94,15 @@ def _success_reply(obs: TrackerObservation) -> Clause:
 
 def _one_reading(obs: TrackerObservation) -> Clause:
     successes = _successes(obs)
-    counts = sorted({len(_readings_of(obs, e)) for e in successes})
-    late = [e for e in successes for r in _readings_of(obs, e) if r.received_ns > e.replied_ns + READING_WAIT_NS]
+    counts = sorted({len(_readings_of(obs, stamp)) for _, _, stamp in successes})
+    late = [e for e, replied, stamp in successes for r in _readings_of(obs, stamp)
+            if r.received_ns > replied + READING_WAIT_NS]  # fmt: skip
     seen = f"readings per success: {counts or 'none'}; {len(late)} more than 2 s after the reply"
     return Clause(4, "one reading per success", counts == [1] and not late, seen)
 
 
 def _tied(obs: TrackerObservation) -> list[Reading]:
-    return [r for e in _successes(obs) for r in _readings_of(obs, e)]
+    return [r for _, _, stamp in _successes(obs) for r in _readings_of(obs, stamp)]
 
 
 def _frame(obs: TrackerObservation) -> Clause:
@@ -115,8 +123,8 @@ def _units(obs: TrackerObservation) -> Clause:
 
 def _stamps(obs: TrackerObservation) -> Clause:
     successes = _successes(obs)
-    stamps = [measured_stamp_ns(e.message) for e in successes]
-    off = [e for e, s in zip(successes, stamps, strict=True) if abs(s - e.replied_ns) > CLOCK_TOLERANCE_NS]
+    stamps = [stamp for _, _, stamp in successes]
+    off = [e for e, replied, stamp in successes if abs(stamp - replied) > CLOCK_TOLERANCE_NS]
     increasing = all(b > a for a, b in itertools.pairwise(stamps))
     seen = f"{len(off)} stamps more than 1 s off the ROS clock, {'' if increasing else 'not '}increasing"
     return Clause(7, "stamps", bool(stamps) and not off and increasing, seen)
@@ -154,8 +162,8 @@ class TrackerFigures:
 
 def tracker_figures(obs: TrackerObservation) -> TrackerFigures | None:
     """Noise of the readings of a still target, and reply latency; None without two readings."""
-    tied = np.array([r.p for e in obs.exchanges if e.success for r in _readings_of(obs, e)])
-    latencies = np.array([(e.replied_ns - e.sent_ns) / NS_PER_S for e in obs.exchanges if e.replied_ns])
+    tied = np.array([r.p for r in _tied(obs)])
+    latencies = np.array([(e.replied_ns - e.sent_ns) / NS_PER_S for e in obs.exchanges if e.replied_ns is not None])
     if len(tied) < 2 or not len(latencies):
         return None
     mean = tied.mean(axis=0)

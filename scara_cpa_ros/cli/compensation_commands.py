@@ -12,7 +12,7 @@ import numpy as np
 
 from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_positions_csv, write_joints_csv
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_covariance
+from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_document
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
 from scara_cpa_ros.model.inverse_kinematics import inverse_kinematics, reach_problems
 from scara_cpa_ros.model.joint_correction import correct_joints, task_names
@@ -21,13 +21,15 @@ from scara_cpa_ros.robot import RobotDescription, robot_for_joints
 from scara_cpa_ros.units import describe_joint_value
 
 
-def _named(lines: Sequence[int], problems: dict[int, str]) -> str:
+def _named(lines: Sequence[int] | np.ndarray, problems: dict[int, str]) -> str:
     """The first three problems by line, and how many more."""
     named = "; ".join(f"line {lines[i]} {why}" for i, why in sorted(problems.items())[:3])
     return named + (f" and {len(problems) - 3} more" if len(problems) > 3 else "")
 
 
-def _within_limits(robot: RobotDescription, q: np.ndarray, lines: Sequence[int], path: Path, hint: str) -> np.ndarray:
+def _within_limits(
+    robot: RobotDescription, q: np.ndarray, lines: Sequence[int] | np.ndarray, path: Path, hint: str
+) -> np.ndarray:
     """The joint values turned into the robot's limits; rows that need a joint beyond them refused."""
     turned, outside = robot.into_limits(q)
     problems = {}
@@ -54,7 +56,8 @@ def _uncertainty_columns(
 
 
 def compensate(args: argparse.Namespace) -> None:
-    model, covariance = read_calibration_covariance(args.calibration)
+    calibration = read_calibration_document(args.calibration)
+    model, covariance = calibration.model, calibration.covariance
     what = f"the calibration {args.calibration}"
     robot = robot_for_joints(model.joint_types, args.robot, what)[0] if args.robot else None
     p_given, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
@@ -77,7 +80,8 @@ def compensate(args: argparse.Namespace) -> None:
 
 
 def correct(args: argparse.Namespace) -> None:
-    model, covariance = read_calibration_covariance(args.calibration)
+    calibration = read_calibration_document(args.calibration)
+    model, covariance = calibration.model, calibration.covariance
     robot, _ = robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")
     q_nominal, types, lines = read_joints_csv(args.joints)
     check_joint_types(model.joint_types, types, args.joints)

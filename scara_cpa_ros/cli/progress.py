@@ -5,9 +5,14 @@ from __future__ import annotations
 import io
 import os
 import sys
-from typing import TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from tqdm import tqdm
+
+from scara_cpa_ros.status import Level
+
+if TYPE_CHECKING:
+    from scara_cpa_ros.nodes.monitor import StatusWatch
 
 _BAR_FORMAT = "{desc}measured {n_fmt} of {total_fmt} stops |{bar}| {elapsed}{postfix}"
 """The sequencer's ETA (its postfix) rather than tqdm's rate: a stop's pace varies with its move."""
@@ -37,9 +42,9 @@ class CampaignProgress:
                              desc=self._prefix, **size)  # fmt: skip
         self._shown = ""
 
-    def problem(self, level: str, message: str) -> None:
-        """A sequencer WARN or ERROR: written above the progress line, never overwritten by it."""
-        line = f"{self.node} {level}: {message}"
+    def problem(self, level: Level, message: str) -> None:
+        """A WARN or ERROR of the node: written above the progress line, never overwritten by it."""
+        line = f"{self.node} {level.name}: {message}"
         if self._bar is not None:
             self._bar.write(line, file=self.stream)
         else:
@@ -56,6 +61,16 @@ class CampaignProgress:
         if line != self._shown:
             print(line, file=self.stream, flush=True)
             self._shown = line
+
+    def show(self, watch: StatusWatch[Any]) -> None:
+        """The node's WARN and ERROR lines since the last look, then its progress."""
+        for level, message in watch.problems:
+            self.problem(level, message)
+        watch.problems.clear()
+        if watch.last is None:
+            self.update(0, self.total, None)
+        else:
+            self.update(*watch.last.progress)
 
     def close(self) -> None:
         if self._bar is not None:

@@ -147,7 +147,7 @@ def _table(path: Path, rows: _Rows, indices: list[int], scales: list[float]) -> 
     if values is None or not np.isfinite(values).all():
         lined = zip(rows.lines, rows.cells, strict=True)
         values = np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in lined])
-    table = values.reshape(len(rows), len(indices)) * np.asarray(scales)
+    table: np.ndarray = values.reshape(len(rows), len(indices)) * np.asarray(scales)
     for column, (index, scale) in enumerate(zip(indices, scales, strict=True)):
         limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
         beyond = np.flatnonzero(np.abs(table[:, column]) > limit)

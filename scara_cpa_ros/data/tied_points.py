@@ -68,9 +68,9 @@ class TiedPoints:
             if stamp not in self._poses and self._readings.pop(stamp, None) is not None:
                 self.forgotten += 1
 
-    def add_pose(self, stamp_ns: int, sweep: int, q: Sequence[float]) -> str | None:
+    def add_pose(self, stamp_ns: int, sweep: int, pose: Sequence[float] | np.ndarray) -> str | None:
         """Keeps a pose (joint values, SI) tied to the reading of the same stamp."""
-        q = np.asarray(q, dtype=float)
+        q = np.asarray(pose, dtype=float)
         if len(q) != len(self.joint_types):
             return self._reject(
                 f"pose at {stamp_ns} ns has {len(q)} joint values, the robot {len(self.joint_types)}: set aside"

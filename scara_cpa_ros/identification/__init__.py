@@ -2,35 +2,32 @@
 calibration document."""
 
 from scara_cpa_ros.identification.adjustment import Adjustment, adjust, express_in_gauge_of
-from scara_cpa_ros.identification.calibration_file import (
-    calibration_document,
-    model_from_document,
-    read_calibration,
-    write_calibration,
-)
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
+from scara_cpa_ros.identification.calibration_file import read_calibration, read_calibration_document, write_calibration
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
 from scara_cpa_ros.identification.geometry import Circle, Line, Plane, circle_fit, line_fit, plane_fit
 from scara_cpa_ros.identification.identify import METHODS, Identification, identify
 from scara_cpa_ros.identification.outliers import Outlier, largest_outlier
-from scara_cpa_ros.identification.quarantine import RobustFit, SetAside, identify_robustly
+from scara_cpa_ros.identification.quarantine import Quarantined, RobustFit, identify_robustly
 from scara_cpa_ros.identification.residuals import Residuals, prediction_errors, residuals
 from scara_cpa_ros.identification.sweeps import SweepLimits, fit_sweeps
 
 __all__ = [
     "METHODS",
     "Adjustment",
+    "CalibrationDocument",
     "Circle",
     "CpaResult",
     "Identification",
     "Line",
     "Outlier",
     "Plane",
+    "Quarantined",
+    "QuarantinedPoint",
     "Residuals",
     "RobustFit",
-    "SetAside",
     "SweepLimits",
     "adjust",
-    "calibration_document",
     "circle_fit",
     "cpa",
     "express_in_gauge_of",
@@ -39,10 +36,10 @@ __all__ = [
     "identify_robustly",
     "largest_outlier",
     "line_fit",
-    "model_from_document",
     "plane_fit",
     "prediction_errors",
     "read_calibration",
+    "read_calibration_document",
     "residuals",
     "write_calibration",
 ]

@@ -101,7 +101,7 @@ class TrackerResiduals:
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         perturbed, chain = self._chain(x)
-        return (perturbed.T_tracker_base.apply(chain.p_base_target) - self.p_tracker).ravel()
+        return np.asarray(perturbed.T_tracker_base.apply(chain.p_base_target) - self.p_tracker).ravel()
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         key = np.asarray(x, dtype=float).tobytes()

@@ -45,17 +45,24 @@ class _JointFrame:
     def point(self, q: np.ndarray, p_tracker: np.ndarray) -> np.ndarray:
         """(N, 3) p_F: tracker-frame points in F_joint."""
         R_tracker_F, p_tracker_F = self._frame(q)
-        return np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(p_tracker) - p_tracker_F)
+        return np.asarray(np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(p_tracker) - p_tracker_F))
 
     def vector(self, q: np.ndarray, v_tracker: np.ndarray) -> np.ndarray:
         """(N, 3) v_F: tracker-frame directions in F_joint."""
         R_tracker_F, _ = self._frame(q)
-        return np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(v_tracker))
+        return np.asarray(np.einsum("nji,nj->ni", R_tracker_F, np.atleast_2d(v_tracker)))
+
+
+def _revolute(sweeps: dict[int, Sweep], joint: int) -> RevoluteSweep:
+    """The sweep of a revolute joint (fit_sweeps fits a circle for each)."""
+    sweep = sweeps[joint]
+    assert isinstance(sweep, RevoluteSweep)
+    return sweep
 
 
 def _pose(sweep: Sweep) -> np.ndarray:
     """The sweep's pose of the fixed joints (the moving joint's value is not used)."""
-    return np.median(sweep.points.q, axis=0)
+    return np.asarray(np.median(sweep.points.q, axis=0))
 
 
 def _crossing(p_F_axis: np.ndarray, axis_F: np.ndarray, joint: int, next_joint: int) -> np.ndarray:
@@ -64,7 +71,7 @@ def _crossing(p_F_axis: np.ndarray, axis_F: np.ndarray, joint: int, next_joint: 
         raise SweepError(
             f"axis {next_joint} is more than 60 deg from axis {joint}: this model is for nominally parallel SCARA axes"
         )
-    return p_F_axis - p_F_axis[2] / axis_F[2] * axis_F
+    return np.asarray(p_F_axis - p_F_axis[2] / axis_F[2] * axis_F)
 
 
 def _directions(model: VectorModel, joint: int, dtheta: float, axes_F: dict[int, np.ndarray]) -> VectorModel:
@@ -115,14 +122,15 @@ def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
         between = range(joint + 1, next_revolute if next_revolute is not None else n + 1)
         axes_F = {p: F_joint.vector(_pose(sweeps[p]), sweeps[p].axis_direction)[0] for p in between}
         if next_revolute is not None:
-            pose = _pose(sweeps[next_revolute])
-            p_F_next_axis = F_joint.point(pose, sweeps[next_revolute].axis_point)[0]
-            axes_F[next_revolute] = F_joint.vector(pose, sweeps[next_revolute].axis_direction)[0]
+            next_sweep = _revolute(sweeps, next_revolute)
+            pose = _pose(next_sweep)
+            p_F_next_axis = F_joint.point(pose, next_sweep.axis_point)[0]
+            axes_F[next_revolute] = F_joint.vector(pose, next_sweep.axis_direction)[0]
             # The next axis as it is with the prismatic joints in between at zero.
             p_F_next_axis -= sum((pose[p - 1] * axes_F[p] for p in between), np.zeros(3))
             p_F_crossing = _crossing(p_F_next_axis, axes_F[next_revolute], joint, next_revolute)
         else:
-            sweep = sweeps[joint]
+            sweep = _revolute(sweeps, joint)
             pose = _pose(sweep)
             # The target in F_joint: the circle's radius (a), the height of its centre (d, eq. 13), and
             # the mean angle of the projected points about the axis (dtheta, the paper's angle at q = 0

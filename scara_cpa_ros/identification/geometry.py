@@ -107,7 +107,7 @@ def circle_fit(points: np.ndarray, plane: Plane) -> Circle:
     start = np.array([cx, cy, np.sqrt(max(c + cx * cx + cy * cy, 0.0))])
 
     def radial(params: np.ndarray) -> np.ndarray:
-        return np.hypot(xy[:, 0] - params[0], xy[:, 1] - params[1]) - params[2]
+        return np.asarray(np.hypot(xy[:, 0] - params[0], xy[:, 1] - params[1]) - params[2])
 
     def jacobian(params: np.ndarray) -> np.ndarray:
         dx, dy = xy[:, 0] - params[0], xy[:, 1] - params[1]

@@ -25,7 +25,7 @@ class JointAxis:
     @property
     def arrow_tip_tracker(self) -> np.ndarray:
         """(3,) where an arrow of AXIS_ARROW_LENGTH_M along the axis from O_k ends."""
-        return self.p_tracker + AXIS_ARROW_LENGTH_M * self.R_tracker_joint.apply([0.0, 0.0, 1.0])
+        return self.p_tracker + AXIS_ARROW_LENGTH_M * np.asarray(self.R_tracker_joint.apply([0.0, 0.0, 1.0]))
 
 
 def feature_polyline(sweep: Sweep) -> np.ndarray:
@@ -35,7 +35,9 @@ def feature_polyline(sweep: Sweep) -> np.ndarray:
         circle = sweep.circle
         v = np.cross(circle.normal, circle.u)
         angles = np.linspace(0.0, 2.0 * np.pi, RING_SEGMENTS + 1)
-        return circle.centre + circle.radius * (np.outer(np.cos(angles), circle.u) + np.outer(np.sin(angles), v))
+        return np.asarray(
+            circle.centre + circle.radius * (np.outer(np.cos(angles), circle.u) + np.outer(np.sin(angles), v))
+        )
     line = sweep.line
     return np.array([line.point + s * line.direction for s in (line.positions.min(), line.positions.max())])
 

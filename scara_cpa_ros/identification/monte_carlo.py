@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -28,7 +27,7 @@ class TrackerMpe:
 
     def std(self, p_tracker: np.ndarray) -> np.ndarray:
         """(N,) standard deviation of each coordinate of a reading at p_tracker (N, 3), m."""
-        return (self.constant_m + self.per_m * np.linalg.norm(p_tracker, axis=1)) / self.coverage_factor
+        return np.asarray(self.constant_m + self.per_m * np.linalg.norm(p_tracker, axis=1)) / self.coverage_factor
 
 
 @dataclass(frozen=True)
@@ -62,6 +61,7 @@ def monte_carlo(
     """`runs` re-identifications of the identified robot's exact points with noise of the model added,
     each fitted from the identification (the vector model's adjustment; the gauge stays fixed)."""
     check_request(runs, identification.method)
+    assert identification.covariance is not None  # a vector identification has one
     model, names = identification.model, identification.covariance.names
     exact = model.target_in_tracker(points.q)
     std = noise.std(exact)
@@ -81,16 +81,3 @@ def monte_carlo(
         dict(zip(names, map(float, spread), strict=True)),
         dict(zip(names, map(float, linearised), strict=True)),
     )
-
-
-def monte_carlo_field(result: MonteCarlo, noise: TrackerMpe, seed: int) -> dict[str, Any]:
-    """The calibration document's `monte_carlo` field (msg_docs/calibration_file.md), SI."""
-    return {
-        "runs": result.runs,
-        "seed": seed,
-        "noise": {"mpe_m": noise.constant_m, "mpe_per_m": noise.per_m, "confidence": 0.95},
-        "std": {
-            name: {"monte_carlo": result.monte_carlo_std[name], "linearised": result.linearised_std[name]}
-            for name in result.names
-        },
-    }

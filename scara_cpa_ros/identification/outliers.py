@@ -38,6 +38,7 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
     """
     fit = fit or adjust(cpa(points).model, points, vector_free(points.joint_types))
     residuals, jacobian = fit.residuals, fit.jacobian
+    assert residuals is not None and jacobian is not None  # adjust() keeps both
     n = len(points)
     dof = 3 * n - jacobian.shape[1]
     if dof <= 3:

@@ -1,4 +1,4 @@
-"""Identification that sets aside, one at a time, the points a sweep check names or the data-snooping
+"""Identification that quarantines, one at a time, the points a sweep check names or the data-snooping
 test rejects, and fits again without them."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ MAX_ROUNDS = 20
 
 
 @dataclass(frozen=True)
-class SetAside:
+class Quarantined:
     row: int
     """The point's row in the PointSet identified: its CSV line, or its place (1, 2, ...) among tied points."""
     sweep: int
@@ -31,7 +31,7 @@ class SetAside:
 class RobustFit:
     identification: Identification | None
     """None when the data cannot give a calibration (then `failure` says why)."""
-    set_aside: tuple[SetAside, ...]
+    quarantined: tuple[Quarantined, ...]
     failure: str | None
 
 
@@ -44,9 +44,9 @@ def _vector_fit(construction: CpaResult, points: PointSet) -> Adjustment | None:
 
 def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS) -> RobustFit:
     """Identifies with `method` from the points that pass every check: the points a sweep check names,
-    then the largest outlier of the vector adjustment (outliers.largest_outlier), are set aside one
+    then the largest outlier of the vector adjustment (outliers.largest_outlier), are quarantined one
     round at a time and the fit is run again."""
-    set_aside: list[SetAside] = []
+    quarantined: list[Quarantined] = []
     kept = points
     for _ in range(max_rounds):
         try:
@@ -55,24 +55,24 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
             outlier = largest_outlier(kept, vector) if vector else None
             if outlier is None:
                 result = identify(kept, method, construction=construction, vector=vector)
-                return RobustFit(result, tuple(set_aside), None)
+                return RobustFit(result, tuple(quarantined), None)
         except SweepError as error:
             if not error.rows:
-                return RobustFit(None, tuple(set_aside), str(error))
+                return RobustFit(None, tuple(quarantined), str(error))
             named = np.isin(kept.rows, error.rows)
-            set_aside += [
-                SetAside(int(r), int(s), None, str(error))
+            quarantined += [
+                Quarantined(int(r), int(s), None, str(error))
                 for r, s in zip(kept.rows[named], kept.sweep[named], strict=True)
             ]
             kept = kept.select(~named)
             continue
         except ScaraCpaError as error:
-            return RobustFit(None, tuple(set_aside), str(error))
+            return RobustFit(None, tuple(quarantined), str(error))
         reason = (
             f"its residual, {outlier.residual_m * 1e3:.3f} mm, is {outlier.ratio:.1f} times the noise that the fit "
             f"without it estimates (set aside beyond {outlier.critical_ratio:.1f})"
         )
         index = outlier.index
-        set_aside.append(SetAside(int(kept.rows[index]), int(kept.sweep[index]), outlier.residual_m, reason))
+        quarantined.append(Quarantined(int(kept.rows[index]), int(kept.sweep[index]), outlier.residual_m, reason))
         kept = kept.select(np.arange(len(kept)) != index)
-    return RobustFit(None, tuple(set_aside), f"more than {max_rounds} rounds of bad points")
+    return RobustFit(None, tuple(quarantined), f"more than {max_rounds} rounds of bad points")

@@ -47,7 +47,7 @@ class JointForm:
 
 def prediction_errors(model: VectorModel, points: PointSet) -> np.ndarray:
     """Distance between each measured point and where the model puts the target."""
-    return np.linalg.norm(model.target_in_tracker(points.q) - points.p_tracker, axis=1)
+    return np.asarray(np.linalg.norm(model.target_in_tracker(points.q) - points.p_tracker, axis=1))
 
 
 def residuals(model: VectorModel, points: PointSet) -> Residuals:

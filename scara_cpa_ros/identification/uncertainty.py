@@ -51,17 +51,9 @@ def position_jacobian(model: VectorModel, names: tuple[str, ...], q: np.ndarray,
     return out
 
 
-def position_covariance(
-    model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
-) -> np.ndarray:
-    """(N, 3, 3) covariance of the predicted target at each pose q, in `frame` (FRAMES), m^2."""
-    J = position_jacobian(model, covariance.names, q, frame)
-    return np.einsum("nik,kl,njl->nij", J, covariance.matrix, J, optimize=True)
-
-
 def position_std(
     model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
 ) -> np.ndarray:
     """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m."""
     J = position_jacobian(model, covariance.names, q, frame)
-    return np.sqrt(np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True))
+    return np.asarray(np.sqrt(np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)))

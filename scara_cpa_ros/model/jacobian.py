@@ -71,7 +71,9 @@ def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
     skew = np.array([[0.0, -rotvec[2], rotvec[1]], [rotvec[2], 0.0, -rotvec[0]], [-rotvec[1], rotvec[0], 0.0]])
     if theta < 1e-8:
         return np.eye(3) - skew / 2
-    return np.eye(3) - (1 - np.cos(theta)) / theta**2 * skew + (theta - np.sin(theta)) / theta**3 * skew @ skew
+    return np.asarray(
+        np.eye(3) - (1 - np.cos(theta)) / theta**2 * skew + (theta - np.sin(theta)) / theta**3 * skew @ skew
+    )
 
 
 def rotated_point_jacobian(rotvec: np.ndarray, p: np.ndarray) -> np.ndarray:

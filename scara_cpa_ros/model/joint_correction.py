@@ -46,7 +46,7 @@ def task(model: VectorModel, q: np.ndarray) -> np.ndarray:
 
 
 def _difference(a: np.ndarray, b: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-    d = a - b
+    d = np.asarray(a - b)
     if "turn" in names:
         d[:, -1] = np.angle(np.exp(1j * d[:, -1]))  # a turn differs by less than half a turn
     return d

@@ -71,7 +71,7 @@ def axis_frame(I: float, J: float) -> np.ndarray:
 
 def rotation_z(theta: np.ndarray) -> np.ndarray:
     """Rotations about z by each angle of theta, shape (N, 3, 3)."""
-    return Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix()
+    return np.asarray(Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix())
 
 
 def turned_about_z(R: np.ndarray, theta: np.ndarray) -> np.ndarray:
@@ -181,4 +181,4 @@ class VectorModel:
 
     def target_in_tracker(self, q: np.ndarray) -> np.ndarray:
         """The tracker reading the model predicts for each pose: T_tracker_base applied to eq. 12."""
-        return self.T_tracker_base.apply(self.target_in_base(q))
+        return np.asarray(self.T_tracker_base.apply(self.target_in_base(q)))

@@ -2,23 +2,26 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
+P = TypeVar("P")
 
 
 class ScaraCpaNode(Node):
-    """A node with its parameters declared from a table of defaults, a flag to stop, and a close."""
+    """A node with its parameters declared from its typed parameter set, a flag to stop, and a close."""
 
     NODE_NAME: ClassVar[str]
 
@@ -27,24 +30,41 @@ class ScaraCpaNode(Node):
         self.finished = False
         """Set by the node when its work is done: run() then returns."""
 
-    def declare_defaults(
-        self, defaults: Mapping[str, Any], ranges: Mapping[str, tuple[float, float]] | None = None
-    ) -> dict[str, Any]:
-        """Declares each parameter with its default and, where `ranges` gives one, its range (inclusive:
-        a value outside it stops the node with one line, and `ros2 param describe` shows it); returns
-        the values given (or the defaults)."""
-        ranges = ranges or {}
-        values = {}
-        for name, value in defaults.items():
-            descriptor = ParameterDescriptor()
-            if name in ranges:
-                low, high = ranges[name]
-                if isinstance(value, int) and not isinstance(value, bool):
-                    descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
-                else:
-                    descriptor.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high))]
-            values[name] = self.declare_parameter(name, value, descriptor).value
-        return values
+    def declare(self, defaults: P) -> P:
+        """Declares every parameter of the set `defaults` (graph.parameters) with its value there as the
+        default and, for a number, its range (a value outside it stops the node with one line, and `ros2
+        param describe` shows it); a mapping field gives a parameter per key. Refuses a parameter given to
+        the node that it does not declare. Returns the values given (or the defaults)."""
+        values: dict[str, Any] = {}
+        for field in dataclasses.fields(defaults):  # type: ignore[arg-type]
+            default = getattr(defaults, field.name)
+            if isinstance(default, dict):
+                values[field.name] = {name: self._declared(name, value, None) for name, value in default.items()}
+            else:
+                values[field.name] = self._declared(field.name, default, parameter_range(field))
+        # rclpy keeps the parameters given (-p, --params-file) to itself, and ignores any never declared.
+        unknown = sorted(name for name in self._parameter_overrides if not self.has_parameter(name))
+        if unknown:
+            raise ScaraCpaError(f"parameter {', '.join(unknown)} is not one of this node's")
+        return dataclasses.replace(defaults, **values)  # type: ignore[type-var]
+
+    def _declared(self, name: str, default: Any, bounds: tuple[float, float] | None) -> Any:
+        """The parameter's value, declared with its default and range (once: a second call reads it)."""
+        if self.has_parameter(name):
+            return self.get_parameter(name).value
+        descriptor = ParameterDescriptor()
+        if bounds is None:
+            return self.declare_parameter(name, default, descriptor).value
+        low, high = bounds
+        if isinstance(default, int) and not isinstance(default, bool):
+            descriptor.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=1)]
+        else:
+            descriptor.floating_point_range = [FloatingPointRange(from_value=low, to_value=high)]
+        try:
+            return self.declare_parameter(name, default, descriptor).value
+        except InvalidParameterValueException:
+            given = self._parameter_overrides[name].value
+            raise ScaraCpaError(f"parameter {name} is {given!r}, outside its range {low:g} to {high:g}") from None
 
     def close(self) -> None:
         """Called once when the node stops, before it is destroyed; the ROS context may be gone."""

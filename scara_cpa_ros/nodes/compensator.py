@@ -9,24 +9,26 @@ from pathlib import Path
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import String
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.calibration_file import model_from_document, read_calibration
+from scara_cpa_ros.graph.parameters import CompensatorParameters
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, OK, RELIABLE, diagnostic
+from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
+from scara_cpa_ros.nodes.messages import joint_trajectory
+from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
 from scara_cpa_ros.robot import RobotDescription, robot_for_joints
 from scara_cpa_ros.robot.trajectory import correct_trajectory, trajectory_points
+from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
     COMPENSATOR_STATUS,
     COMPENSATOR_TRAJECTORY,
-    DEFAULT_CONTROLLER,
     joint_trajectory_topic,
 )
-
-DEFAULTS = {"calibration": "", "robot": "", "controller": DEFAULT_CONTROLLER}
 
 
 class CompensatorNode(ScaraCpaNode):
@@ -37,62 +39,54 @@ class CompensatorNode(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS)
-        self.robot_path = Path(p["robot"]) if p["robot"] else None
+        p = self.declare(CompensatorParameters())
+        self.robot_path = Path(p.robot) if p.robot else None
         self.model: VectorModel | None = None
         self.robot: RobotDescription | None = None
         self.status_pub = self.create_publisher(DiagnosticArray, COMPENSATOR_STATUS, LATCHED)
-        self.controller_pub = self.create_publisher(JointTrajectory, joint_trajectory_topic(p["controller"]), RELIABLE)
-        if p["calibration"]:
-            self._use(read_calibration(Path(p["calibration"])), str(p["calibration"]))  # a bad file: exit 2
+        self.controller_pub = self.create_publisher(JointTrajectory, joint_trajectory_topic(p.controller), RELIABLE)
+        if p.calibration:
+            self._use(read_calibration(Path(p.calibration)), p.calibration)  # a bad file: exit 2
         else:
             self.create_subscription(String, CALIBRATION_RESULT, self._on_calibration, LATCHED)
-            self._status(OK, f"waiting for a calibration on {CALIBRATION_RESULT}")
+            self._status(Level.OK, f"waiting for a calibration on {CALIBRATION_RESULT}")
         self.create_subscription(JointTrajectory, COMPENSATOR_TRAJECTORY, self._on_trajectory, RELIABLE)
 
-    def _status(self, level: bytes, message: str) -> None:
-        self.status_pub.publish(diagnostic(self, "compensator", level, message, {}))
-        if level == ERROR:
-            self.get_logger().error(message)
-        else:
-            self.get_logger().info(message)
+    def _status(self, level: Level, message: str) -> None:
+        self.status_pub.publish(diagnostic(self, "compensator", StatusReport(level, message)))
+        log_line(self, level, message)
 
     def _use(self, model: VectorModel, source: str) -> None:
         self.robot, _ = robot_for_joints(model.joint_types, self.robot_path, f"the calibration {source}")
         self.model = model
-        self._status(OK, f"compensating with the calibration {source} (robot {self.robot.name})")
+        self._status(Level.OK, f"compensating with the calibration {source} (robot {self.robot.name})")
 
     def _on_calibration(self, message: String) -> None:
         try:
-            self._use(model_from_document(json.loads(message.data), Path(CALIBRATION_RESULT)), CALIBRATION_RESULT)
+            document = CalibrationDocument.decode(json.loads(message.data), Path(CALIBRATION_RESULT))
+            self._use(document.model, CALIBRATION_RESULT)
         except (ScaraCpaError, ValueError) as error:
-            self._status(ERROR, f"calibration refused, trajectories are not forwarded: {error}")
+            self._status(Level.ERROR, f"calibration refused, trajectories are not forwarded: {error}")
 
     def _on_trajectory(self, trajectory: JointTrajectory) -> None:
         if self.model is None or self.robot is None:
             self._status(
-                ERROR, "trajectory refused: no calibration yet (parameter calibration, or /calibration/result)"
+                Level.ERROR, "trajectory refused: no calibration yet (parameter calibration, or /calibration/result)"
             )
             return
         try:
             points = trajectory_points(trajectory, self.robot)
             corrected = correct_trajectory(points, self.model, self.robot)
         except ScaraCpaError as error:
-            self._status(ERROR, f"trajectory refused: {error}")
+            self._status(Level.ERROR, f"trajectory refused: {error}")
             return
-        out = JointTrajectory(header=trajectory.header, joint_names=list(self.robot.joint_names))
-        for (_, q, v, a), given in zip(corrected, trajectory.points, strict=True):
-            out.points.append(
-                JointTrajectoryPoint(
-                    positions=q.tolist(),
-                    velocities=[] if v is None else v.tolist(),
-                    accelerations=[] if a is None else a.tolist(),
-                    time_from_start=given.time_from_start,
-                )
-            )
+        out = joint_trajectory(self.robot.joint_names, corrected)
+        out.header = trajectory.header
+        for point, given in zip(out.points, trajectory.points, strict=True):
+            point.time_from_start = given.time_from_start  # as given, not rounded through seconds
         self.controller_pub.publish(out)
         largest = max(float(np.max(np.abs(c[1] - p[1]))) for c, p in zip(corrected, points, strict=True))
-        self._status(OK, f"forwarded a trajectory of {len(out.points)} points; largest correction {largest:.3e}")
+        self._status(Level.OK, f"forwarded a trajectory of {len(out.points)} points; largest correction {largest:.3e}")
 
 
 def main(args: list[str] | None = None) -> int:

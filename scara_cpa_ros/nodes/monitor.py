@@ -1,15 +1,25 @@
-"""monitor: what the campaign command watches: the sequencer's and the verifier's progress, the latched
-calibration and verification."""
+"""monitor: what the campaign command watches, read through the statuses' and documents' decoders: the
+sequencer's and the verifier's progress, the identification's status, the latched calibration and
+verification."""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, Generic, TypeVar
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, WARN
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.status import CalibrationStatus
+from scara_cpa_ros.nodes.diagnostics import status_report
+from scara_cpa_ros.nodes.qos import LATCHED
+from scara_cpa_ros.sequencing.status import SequencerStatus
+from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
     CALIBRATION_STATUS,
@@ -17,51 +27,65 @@ from scara_cpa_ros.topics import (
     VERIFICATION_RESULT,
     VERIFICATION_STATUS,
 )
+from scara_cpa_ros.verification.document import VerificationDocument
+from scara_cpa_ros.verification.status import VerifierStatus
+
+S = TypeVar("S", SequencerStatus, VerifierStatus, CalibrationStatus)
 
 
-class StopProgress:
-    """The last status of a node that measures stops, and each of its WARN and ERROR in order (`problems`,
-    which the reader empties), so that none is lost between two looks."""
+class StatusWatch(Generic[S]):
+    """The last status of a node, decoded, and each of its WARN and ERROR lines in order (`problems`, which
+    the reader empties), so that none is lost between two looks."""
 
-    def __init__(self) -> None:
-        self.values: dict[str, str] = {}
-        self.message = ""
-        self.error = False
-        self.problems: list[tuple[str, str]] = []
+    def __init__(self, decode: Callable[[StatusReport], S]) -> None:
+        self._decode: Callable[[StatusReport], S] = decode
+        self.last: S | None = None
+        self.problems: list[tuple[Level, str]] = []
 
     def take(self, array: DiagnosticArray) -> None:
         for status in array.status:
-            self.values = {kv.key: kv.value for kv in status.values}
-            self.message, self.error = status.message, status.level == ERROR
-            if status.level in (WARN, ERROR):
-                self.problems.append(("ERROR" if status.level == ERROR else "WARN", status.message))
+            report = status_report(status)
+            self.last = self._decode(report)
+            if report.level in (Level.WARN, Level.ERROR):
+                self.problems.append((report.level, report.message))
+
+    @property
+    def error(self) -> str | None:
+        """The last status's text when it is an ERROR."""
+        return self.last.message if self.last is not None and self.last.level == Level.ERROR else None
 
 
 class CampaignMonitor(Node):
-    """Keeps the sequencer's and the verifier's progress, the last calibration status, and the calibration
-    and verification documents it received."""
+    """Keeps the sequencer's, the verifier's and the identification's last status, and the calibration and
+    verification documents it received; a document or status it cannot read is `refused`."""
 
     def __init__(self) -> None:
         super().__init__("campaign_monitor")
-        self.sequencer = StopProgress()
-        self.verifier = StopProgress()
-        self.calibration_message = ""
-        self.calibration_error = False
-        self.result: dict | None = None
-        self.verification: dict | None = None
-        self.create_subscription(DiagnosticArray, SEQUENCER_STATUS, self.sequencer.take, LATCHED)
-        self.create_subscription(DiagnosticArray, VERIFICATION_STATUS, self.verifier.take, LATCHED)
-        self.create_subscription(DiagnosticArray, CALIBRATION_STATUS, self._on_calibration_status, LATCHED)
-        self.create_subscription(String, CALIBRATION_RESULT, self._on_result, LATCHED)
-        self.create_subscription(String, VERIFICATION_RESULT, self._on_verification, LATCHED)
+        self.sequencer = StatusWatch(SequencerStatus.from_report)
+        self.verifier = StatusWatch(VerifierStatus.from_report)
+        self.identification = StatusWatch(CalibrationStatus.from_report)
+        self.calibration: CalibrationDocument | None = None
+        self.verification: VerificationDocument | None = None
+        self.refused: str | None = None
+        for topic, watch in ((SEQUENCER_STATUS, self.sequencer), (VERIFICATION_STATUS, self.verifier),
+                             (CALIBRATION_STATUS, self.identification)):  # fmt: skip
+            self.create_subscription(DiagnosticArray, topic, self._guarded(watch.take), LATCHED)
+        self.create_subscription(String, CALIBRATION_RESULT, self._guarded(self._on_calibration), LATCHED)
+        self.create_subscription(String, VERIFICATION_RESULT, self._guarded(self._on_verification), LATCHED)
 
-    def _on_calibration_status(self, array: DiagnosticArray) -> None:
-        for status in array.status:
-            self.calibration_message = status.message
-            self.calibration_error = status.level == ERROR
+    def _guarded(self, take: Callable[[Any], None]) -> Callable[[Any], None]:
+        """`take`, with what it cannot read kept as `refused` rather than raised in the executor."""
 
-    def _on_result(self, message: String) -> None:
-        self.result = json.loads(message.data)
+        def guarded(message: Any) -> None:
+            try:
+                take(message)
+            except (ScaraCpaError, ValueError) as error:
+                self.refused = str(error)
+
+        return guarded
+
+    def _on_calibration(self, message: String) -> None:
+        self.calibration = CalibrationDocument.decode(json.loads(message.data), Path(CALIBRATION_RESULT))
 
     def _on_verification(self, message: String) -> None:
-        self.verification = json.loads(message.data)
+        self.verification = VerificationDocument.decode(json.loads(message.data), VERIFICATION_RESULT)

@@ -6,13 +6,13 @@ import time
 from pathlib import Path
 
 from scara_cpa_ros.bag.qos import matching_policies
-from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.reader import BagMessage, BagReader
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph.parameters import PlayerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import message_class, subscription_qos
+from scara_cpa_ros.nodes.messages import message_class
+from scara_cpa_ros.nodes.qos import subscription_qos
 
-DEFAULTS = {"bag": "", "rate": 1.0, "topics": [""], "wait_for_subscribers_s": 0.0, "linger_s": 1.0}
-RANGES = {"rate": (0.001, 1000.0), "wait_for_subscribers_s": (0.0, 3600.0), "linger_s": (0.0, 3600.0)}
 _MATCHED_FOR_S = 0.5
 """The subscribers found must stay matched this long: a node's endpoints are discovered one by one."""
 
@@ -24,13 +24,11 @@ class Player(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS, RANGES)
-        if not p["bag"]:
+        p = self.declare(PlayerParameters())
+        if not p.bag:
             raise ScaraCpaError("parameter bag is empty: give the bag directory to replay (-p bag:=PATH)")
-        if float(p["rate"]) <= 0:
-            raise ScaraCpaError(f"parameter rate is {p['rate']}: it must be positive")
-        self.bag = BagReader(Path(p["bag"]))
-        wanted = {t for t in p["topics"] if t}
+        self.bag = BagReader(Path(p.bag))
+        wanted = {t for t in p.topics if t}
         topics = self.bag.topics
         unknown = wanted - set(topics)
         if unknown:
@@ -45,14 +43,14 @@ class Player(ScaraCpaNode):
             for name, meta in topics.items()
             if name in self.selected
         }
-        self.rate = float(p["rate"])
-        self.wait_s = float(p["wait_for_subscribers_s"])
-        self.linger_s = float(p["linger_s"])
+        self.rate = p.rate
+        self.wait_s = p.wait_for_subscribers_s
+        self.linger_s = p.linger_s
         self.messages = self.bag.messages(self.selected)
         self.started = time.monotonic()
         self.matched_since: float | None = None
         self.first_log_ns: int | None = None
-        self.next_message = None
+        self.next_message: BagMessage | None = None
         self.published = 0
         self.end_time: float | None = None
         self.create_timer(0.001, self._tick)
@@ -72,6 +70,7 @@ class Player(ScaraCpaNode):
                     return
                 if self.first_log_ns is None:
                     self.first_log_ns = self.next_message.log_time_ns
+            assert self.first_log_ns is not None  # set with the first message
             due = self.started + (self.next_message.log_time_ns - self.first_log_ns) * 1e-9 / self.rate
             if due > now:
                 return

@@ -13,50 +13,17 @@ from diagnostic_msgs.msg import DiagnosticArray
 from scara_cpa_ros.bag.qos import matching_policies
 from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
 from scara_cpa_ros.errors import BagError, ScaraCpaError
+from scara_cpa_ros.graph.parameters import RecorderParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import ERROR, LATCHED, diagnostic, message_class, offered_qos_of, subscription_qos
-from scara_cpa_ros.topics import (
-    CALIBRATION_AXES,
-    CALIBRATION_BASE,
-    CALIBRATION_RESULT,
-    CALIBRATION_ROBOT_DESCRIPTION,
-    CALIBRATION_STATUS,
-    COMPENSATOR_STATUS,
-    COMPENSATOR_TRAJECTORY,
-    DEFAULT_CONTROLLER,
-    JOINT_STATES,
-    MAX_JOINTS,
-    PLAN,
-    RECORDER_STATUS,
-    SEQUENCER_STATUS,
-    TRACKER_POINT,
-    TRACKER_STATUS,
-    TRACKER_STREAM,
-    VERIFICATION_RESULT,
-    VERIFICATION_STATUS,
-    joint_trajectory_topic,
-    sweep_pose_topic,
-    verification_pose_topic,
-)
-from scara_cpa_ros.verification.pose_test import PASSES
+from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.messages import message_class
+from scara_cpa_ros.nodes.qos import LATCHED, offered_qos_of, subscription_qos
+from scara_cpa_ros.status import Level, StatusReport
+from scara_cpa_ros.topics import RECORDER_STATUS
 
-DEFAULT_TOPICS = [
-    PLAN, joint_trajectory_topic(DEFAULT_CONTROLLER), JOINT_STATES, TRACKER_POINT, TRACKER_STATUS, SEQUENCER_STATUS,
-    *(sweep_pose_topic(k) for k in range(1, MAX_JOINTS + 1)),
-    CALIBRATION_RESULT, CALIBRATION_BASE, CALIBRATION_AXES, CALIBRATION_STATUS, CALIBRATION_ROBOT_DESCRIPTION,
-    TRACKER_STREAM, COMPENSATOR_TRAJECTORY, COMPENSATOR_STATUS, VERIFICATION_STATUS, VERIFICATION_RESULT,
-    *(verification_pose_topic(name) for name in PASSES),
-]  # fmt: skip
 DRAIN_PERIOD_S = 0.01
 """How often the subscriptions' queues (depth 1000) are emptied into the bag. The executor then wakes
 100 times a second however fast messages come: it costs about 0.2 ms a wake-up, the bag 5 us a message."""
-DEFAULTS = {
-    "bag_directory": "bags",
-    "bag_name": "",
-    "topics": DEFAULT_TOPICS,
-    "discovery_period_s": 0.2,
-    "resume": False,
-}
 
 
 class Recorder(ScaraCpaNode):
@@ -66,18 +33,18 @@ class Recorder(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS, {"discovery_period_s": (0.01, 60.0)})
-        name = p["bag_name"] or time.strftime("campaign_%Y%m%d_%H%M%S")
-        self.path = Path(p["bag_directory"]) / name
+        p = self.declare(RecorderParameters())
+        name = p.bag_name or time.strftime("campaign_%Y%m%d_%H%M%S")
+        self.path = Path(p.bag_directory) / name
         try:
-            self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"}, resume=bool(p["resume"]))
+            self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"}, resume=p.resume)
         except BagError as error:
             raise ScaraCpaError(str(error)) from None
         if self.writer.dropped_on_resume:
             self.get_logger().warning(
                 f"{self.path}: {self.writer.dropped_on_resume} messages of corrupt chunks left out of the earlier files"
             )
-        self.wanted = list(p["topics"])
+        self.wanted = list(p.topics)
         self.subscriptions_by_topic: dict[str, Any] = {}
         self.received = 0
         self.failure: str | None = None
@@ -93,7 +60,7 @@ class Recorder(ScaraCpaNode):
             start_parameter_services=False,
         )
         self.create_timer(DRAIN_PERIOD_S, self._drain)
-        self.create_timer(float(p["discovery_period_s"]), self._discover)
+        self.create_timer(p.discovery_period_s, self._discover)
         self.create_timer(FLUSH_PERIOD_S, self._flush)
         self.get_logger().info(f"recording {len(self.wanted)} topics into {self.path}")
 
@@ -156,7 +123,8 @@ class Recorder(ScaraCpaNode):
             f"kept: scara-cpa bag recover {self.path}"
         )
         self.get_logger().error(self.failure)
-        self.status_pub.publish(diagnostic(self, "recorder", ERROR, self.failure, {"messages": self.received}))
+        report = StatusReport(Level.ERROR, self.failure, {"messages": str(self.received)})
+        self.status_pub.publish(diagnostic(self, "recorder", report))
 
     def close(self) -> None:
         # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.

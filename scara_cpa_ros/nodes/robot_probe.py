@@ -12,8 +12,10 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.checks.robot_check import JointSample, Move, RobotObservation
 from scara_cpa_ros.model.vector_model import REVOLUTE
-from scara_cpa_ros.nodes.common import RELIABLE, rest_to_rest_trajectory
-from scara_cpa_ros.robot import RobotDescription
+from scara_cpa_ros.nodes.messages import joint_trajectory
+from scara_cpa_ros.nodes.qos import RELIABLE
+from scara_cpa_ros.robot import RobotDescription, in_joint_order
+from scara_cpa_ros.robot.trajectory import rest_to_rest
 from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, StandstillDetector
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.topics import JOINT_STATES, joint_trajectory_topic
@@ -49,10 +51,7 @@ class RobotProbe(Node):
         return self.get_clock().now().nanoseconds
 
     def _ordered(self, sample: JointSample) -> tuple[np.ndarray, np.ndarray] | None:
-        if not all(n in sample.names for n in self.robot.joint_names) or len(sample.q) != len(sample.names):
-            return None
-        order = [sample.names.index(n) for n in self.robot.joint_names]
-        return sample.q[order], sample.v[order] if len(sample.v) == len(sample.names) else np.zeros(0)
+        return in_joint_order(self.robot.joint_names, sample.names, sample.q, sample.v)
 
     def _on_state(self, state: JointState) -> None:
         sample = JointSample(self._now(), list(state.name), np.array(state.position), np.array(state.velocity))
@@ -75,10 +74,11 @@ class RobotProbe(Node):
             return self.observation
         _spin(executor, 1.0)
         start = self._ordered(self.observation.samples[-1])
-        usable = start is not None and np.all(np.isfinite(start[0])) and not self.robot.outside_limits(start[0]).any()
-        if not usable or self.command.get_subscription_count() == 0:
+        if start is None or self.command.get_subscription_count() == 0:
             return self.observation
         home = start[0]
+        if not np.all(np.isfinite(home)) or self.robot.outside_limits(home).any():
+            return self.observation
         for k, joint in enumerate(self.robot.joints):
             step = STEP[joint.type] if home[k] + STEP[joint.type] <= joint.upper else -STEP[joint.type]
             away = home.copy()
@@ -88,7 +88,8 @@ class RobotProbe(Node):
         return self.observation
 
     def _move(self, executor: Executor, joint: int, start: np.ndarray, goal: np.ndarray) -> None:
-        trajectory, planned = rest_to_rest_trajectory(self.robot, list(self.robot.joint_names), start, goal)
+        point = rest_to_rest(self.robot, start, goal)
+        trajectory, planned = joint_trajectory(self.robot.joint_names, [point]), point[0]
         self.move = Move(joint, start, goal, self._now(), planned)
         self.observation.moves.append(self.move)
         self.detector.reset(goal, self.move.sent_ns)

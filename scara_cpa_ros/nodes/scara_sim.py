@@ -14,24 +14,18 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.errors import ModelError, ScaraCpaError, TrajectoryError
 from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.graph.parameters import ScaraSimParameters
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import ERROR, OK, RELIABLE, WARN, diagnostic
+from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.topics import DEFAULT_CONTROLLER, JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
-
-RANGES = {
-    "settle_ratio": (0.0, 1.0),
-    "settle_frequency_hz": (0.0, 1000.0),
-    "repeatability_rad": (0.0, 0.01),
-    "repeatability_m": (0.0, 0.01),
-    "seed": (0, 2**31 - 1),
-}
-"""time_scale, publish_rate_hz and settle_time_constant_s are checked positive in the node."""
+from scara_cpa_ros.status import Level, StatusReport
+from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
 
 class ScaraSim(ScaraCpaNode):
@@ -46,72 +40,58 @@ class ScaraSim(ScaraCpaNode):
         self.robot = read_robot(Path(robot_path) if robot_path else shipped_robot_file(("revolute", "revolute")))
         types = self.robot.joint_types
         nominal = self.robot.nominal_model(PAPER_T_TRACKER_BASE)
-        defaults = {name: float(nominal.parameters.get(name, 0.0)) for name in parameter_names(types)}
-        defaults |= {
-            "base_translation": nominal.T_tracker_base.translation.tolist(),
-            "base_rotation_xyzw": nominal.T_tracker_base.rotation.as_quat().tolist(),
-            "controller": DEFAULT_CONTROLLER,
-            "initial_positions": [0.0] * len(types),
-            "settle_ratio": 0.003,
-            "settle_time_constant_s": 0.04,
-            "settle_frequency_hz": 12.0,
-            "repeatability_rad": 1.0e-5,
-            "repeatability_m": 2.0e-6,
-            "publish_rate_hz": 100.0,
-            "time_scale": 1.0,
-            "seed": 0,
-        }
-        p = self.declare_defaults(defaults, RANGES)
-        for positive in ("publish_rate_hz", "time_scale", "settle_time_constant_s"):
-            if not p[positive] > 0:
-                raise ScaraCpaError(f"parameter {positive} is {p[positive]}: it must be positive")
-        translation = np.array(p["base_translation"], dtype=float)
-        quaternion = np.array(p["base_rotation_xyzw"], dtype=float)
+        p = self.declare(
+            ScaraSimParameters(
+                robot=robot_path,
+                geometry={name: float(nominal.parameters.get(name, 0.0)) for name in parameter_names(types)},
+                base_translation=nominal.T_tracker_base.translation.tolist(),
+                base_rotation_xyzw=nominal.T_tracker_base.rotation.as_quat().tolist(),
+                initial_positions=[0.0] * len(types),
+            )
+        )
+        translation = np.array(p.base_translation, dtype=float)
+        quaternion = np.array(p.base_rotation_xyzw, dtype=float)
         if translation.shape != (3,) or quaternion.shape != (4,) or np.linalg.norm(quaternion) == 0:
             raise ScaraCpaError("parameters base_translation (3 values, m) and base_rotation_xyzw (4) are malformed")
         try:
             self.truth = VectorModel(
                 types,
-                {name: float(p[name]) for name in parameter_names(types)},
+                {name: float(value) for name, value in p.geometry.items()},
                 RigidTransform.from_components(translation, Rotation.from_quat(quaternion)),
             )
         except ModelError as error:
             raise ScaraCpaError(f"true geometry: {error}") from None
-        start = np.array(p["initial_positions"], float)
+        start = np.array(p.initial_positions, float)
         if start.shape != (len(types),) or self.robot.outside_limits(start).any():
             raise ScaraCpaError(f"parameter initial_positions needs {len(types)} values within the joint limits")
         self.limits = MotionLimits(
-            self.robot.velocity,
-            self.robot.acceleration,
-            p["settle_ratio"],
-            p["settle_time_constant_s"],
-            p["settle_frequency_hz"],
-        )
-        per_joint = [p["repeatability_rad"] if t == REVOLUTE else p["repeatability_m"] for t in types]
-        self.repeatability = np.array(per_joint)
-        self.time_scale = float(p["time_scale"])
-        self.rng = np.random.default_rng(int(p["seed"]))
+            self.robot.velocity, self.robot.acceleration, p.settle_ratio, p.settle_time_constant_s,
+            p.settle_frequency_hz,
+        )  # fmt: skip
+        self.repeatability = np.array([p.repeatability_rad if t == REVOLUTE else p.repeatability_m for t in types])
+        self.time_scale = p.time_scale
+        self.rng = np.random.default_rng(p.seed)
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
         self.target_pub = self.create_publisher(PointStamped, SIM_TRUE_TARGET, RELIABLE)
         self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
-        topic = joint_trajectory_topic(p["controller"])
+        topic = joint_trajectory_topic(p.controller)
         self.create_subscription(JointTrajectory, topic, self._on_trajectory, RELIABLE)
-        self.create_timer(1.0 / float(p["publish_rate_hz"]), self._publish)
+        self.create_timer(1.0 / p.publish_rate_hz, self._publish)
         self.get_logger().info(f"simulating {self.robot.name}, trajectories on {topic}, time scale {self.time_scale:g}")
 
     def _sim_time(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9 * self.time_scale
 
-    def _status(self, level: bytes, message: str) -> None:
-        self.status_pub.publish(diagnostic(self, "scara_sim", level, message, {}))
+    def _status(self, level: Level, message: str) -> None:
+        self.status_pub.publish(diagnostic(self, "scara_sim", StatusReport(level, message)))
 
     def _on_trajectory(self, trajectory: JointTrajectory) -> None:
         try:
             points = trajectory_points(trajectory, self.robot)
         except TrajectoryError as error:
             self.get_logger().error(f"trajectory refused: {error}")
-            self._status(ERROR, f"trajectory refused: {error}")
+            self._status(Level.ERROR, f"trajectory refused: {error}")
             return
         if len(points) == 1 and np.array_equal(points[0][1], self.move.goal):
             return  # a repeat of the goal under way (the sequencer re-sends its command)
@@ -127,9 +107,9 @@ class ScaraSim(ScaraCpaNode):
             timed.insert(0, (delay, q_seen, np.zeros_like(q_seen)))
         self.move = JointMove.follow(now, q_seen, v_seen, timed, q_true, rest, self.limits)
         if self.move.stretched:
-            self._status(WARN, "trajectory slowed down to stay within the joint limits")
+            self._status(Level.WARN, "trajectory slowed down to stay within the joint limits")
         else:
-            self._status(OK, f"following a trajectory of {len(points)} points, {self.move.duration:.3f} s")
+            self._status(Level.OK, f"following a trajectory of {len(points)} points, {self.move.duration:.3f} s")
 
     def _publish(self) -> None:
         now = self._sim_time()

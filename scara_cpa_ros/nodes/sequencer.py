@@ -5,11 +5,11 @@ from __future__ import annotations
 import uuid
 from functools import partial
 from pathlib import Path
+from typing import Any
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
-from rclpy.task import Future
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
@@ -17,34 +17,14 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.graph.parameters import SequencerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import (
-    LATCHED,
-    LEVELS,
-    RELIABLE,
-    STOPPED_ROBOT_DEFAULTS,
-    STOPPED_ROBOT_RANGES,
-    TIED,
-    diagnostic,
-    finished_measurement,
-    joints_in_order,
-    log_line,
-    rest_to_rest_trajectory,
-    stopped_robot_rule,
-    to_stamp,
-)
-from scara_cpa_ros.sequencing import Action, Answer, CommandPose, Log, PublishStatus, RequestMeasurement, TiePose
+from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.messages import to_stamp
+from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
+from scara_cpa_ros.nodes.stop_driver import StopDriver
+from scara_cpa_ros.sequencing import Answer, CommandPose, SequencerStatus, TiePose
 from scara_cpa_ros.stamps import stamp_ns
-
-DEFAULTS = {
-    "plan_file": "",
-    "robot": "",
-    "controller": topics.DEFAULT_CONTROLLER,
-    **STOPPED_ROBOT_DEFAULTS,
-    "autostart": True,
-    "progress_file": "",
-    "campaign_id": "",
-}
 
 
 class SequencerNode(ScaraCpaNode):
@@ -55,85 +35,67 @@ class SequencerNode(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        p = self.declare_defaults(DEFAULTS, STOPPED_ROBOT_RANGES)
-        plan_path = Path(p["plan_file"]) if p["plan_file"] else config_file("paper_plan.yaml")
-        robot_path = Path(p["robot"]) if p["robot"] else None
-        plan, self.joint_names, self.robot, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
-        self.position: np.ndarray | None = None
-        """The joints' last reported positions, in the plan's order (where a commanded move starts)."""
+        p = self.declare(SequencerParameters())
+        plan_path = Path(p.plan_file) if p.plan_file else config_file("paper_plan.yaml")
+        robot_path = Path(p.robot) if p.robot else None
+        plan, _, robot, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
         plan_text = plan_path.read_text(encoding="utf-8")
-        progress = sequencing.ProgressFile(Path(p["progress_file"]), plan_text) if p["progress_file"] else None
+        progress = sequencing.ProgressFile(Path(p.progress_file), plan_text) if p.progress_file else None
         saved = progress.load() if progress else None
         # The published plan carries the campaign's identity, so that no one mixes two campaigns' points.
-        campaign_id = saved.campaign_id if saved else (p["campaign_id"] or uuid.uuid4().hex)
-        detector, timing = stopped_robot_rule(p, plan.joint_types)
+        campaign_id = saved.campaign_id if saved else (p.campaign_id or uuid.uuid4().hex)
+        self.set_parameters([Parameter("campaign_id", value=campaign_id)])
         save = partial(progress.save, campaign_id) if progress else None
-        self.core = sequencing.Sequencer(plan, detector, timing, saved.done if saved else (), save)
-        self.pending: tuple[int, Future] | None = None
-        command_topic = topics.joint_trajectory_topic(p["controller"])
-        self.command_pub = self.create_publisher(JointTrajectory, command_topic, RELIABLE)
+        self.core = sequencing.Sequencer(plan, p.detector(plan.joint_types), p.timing(), saved.done if saved else (),
+                                         save)  # fmt: skip
+        self.driver = StopDriver(self, robot)
+        self.command_pub = self.create_publisher(JointTrajectory, topics.joint_trajectory_topic(p.controller), RELIABLE)
         plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
         self.pose_pubs = {k: self.create_publisher(JointState, topics.sweep_pose_topic(k), TIED) for k in sweeps}
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, RELIABLE)
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
-        self.tracker = self.create_client(Trigger, topics.TRACKER_MEASURE)
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
         self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, topics.SEQUENCER_ABORT, self._on_abort)
         plan_pub.publish(String(data=sequencing.with_campaign_id(plan_text, campaign_id)))
         self.get_logger().info(f"plan {plan_path}: {len(plan)} stops")
         self._perform(self.core.startup(self._now()))
-        if p["autostart"]:
+        if p.autostart:
             self._perform(self.core.start(self._now()))
         self.create_timer(0.02, self._tick)
 
     def _now(self) -> int:
-        return self.get_clock().now().nanoseconds
+        return int(self.get_clock().now().nanoseconds)
 
-    def _perform(self, actions: list[Action]) -> Answer | None:
+    def _perform(self, actions: list[Any]) -> Answer | None:
         answer = None
-        for action in actions:
+        for action in self.driver.perform(actions):
             match action:
                 case CommandPose(q=q):
-                    # From where the joints are: a command re-sent mid-move is timed from there.
-                    goal = np.array(q)
-                    start = self.position if self.position is not None else goal
-                    self.command_pub.publish(rest_to_rest_trajectory(self.robot, self.joint_names, start, goal)[0])
-                case RequestMeasurement(request=request):
-                    self.pending = (request, self.tracker.call_async(Trigger.Request()))
+                    self.command_pub.publish(self.driver.trajectory_to(q))
                 case TiePose(tied=tied, velocity=velocity):
-                    pose = JointState(name=list(self.joint_names), position=list(tied.q), velocity=list(velocity))
+                    pose = JointState(name=list(self.driver.robot.joint_names), position=list(tied.q),
+                                      velocity=list(velocity))  # fmt: skip
                     pose.header.stamp = to_stamp(tied.stamp_ns)
                     self.pose_pubs[tied.sweep].publish(pose)
-                case PublishStatus(level=level, message=message, values=values):
-                    self.status_pub.publish(diagnostic(self, "sequencer", LEVELS[level], message, values))
-                case Log():
-                    log_line(self, action)
+                case SequencerStatus():
+                    self.status_pub.publish(diagnostic(self, "sequencer", action.report()))
                 case Answer():
                     answer = action
         return answer
 
     def _tick(self) -> None:
-        finished = finished_measurement(self.pending)
-        if finished is not None:
-            self.pending = None
-            self._perform(self.core.measure_reply(self._now(), *finished))
-        robot_ready = self.command_pub.get_subscription_count() > 0
-        self._perform(self.core.tick(self._now(), robot_ready, self.tracker.service_is_ready()))
+        self._perform(self.driver.tick(self.core, self.command_pub.get_subscription_count() > 0))
 
     def _on_joint_state(self, state: JointState) -> None:
-        ordered = joints_in_order(state, self.joint_names)
-        if ordered is None:
-            return
-        self.position, velocity = ordered
-        self._perform(self.core.joint_state(self._now(), stamp_ns(state.header.stamp), self.position, velocity))
+        self._perform(self.driver.joint_state(self.core, state))
 
     def _on_reading(self, reading: PointStamped) -> None:
         self._perform(self.core.reading(self._now(), stamp_ns(reading.header.stamp)))
 
-    def _answer(self, actions: list[Action], response: Trigger.Response | SetBool.Response) -> Trigger.Response:
+    def _answer(self, actions: list[Any], response: Any) -> Any:
         answer = self._perform(actions)
         assert answer is not None
         response.success, response.message = answer.success, answer.message

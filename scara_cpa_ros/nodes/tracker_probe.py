@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.executors import Executor
@@ -12,8 +11,9 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from scara_cpa_ros.checks import Exchange, Reading, Status, TrackerObservation
-from scara_cpa_ros.nodes.common import RELIABLE
-from scara_cpa_ros.stamps import stamp_ns
+from scara_cpa_ros.nodes.diagnostics import status_report
+from scara_cpa_ros.nodes.messages import reading_of
+from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, TRACKER_STATUS
 
 SERVICE_WAIT_S = 10.0
@@ -36,15 +36,13 @@ class TrackerProbe(Node):
         return self.get_clock().now().nanoseconds
 
     def _on_reading(self, reading: PointStamped) -> None:
-        p = np.array([reading.point.x, reading.point.y, reading.point.z])
-        self.observation.readings.append(Reading(self._now(), stamp_ns(reading.header.stamp),
-                                                 reading.header.frame_id, p))  # fmt: skip
+        stamp, p = reading_of(reading)
+        self.observation.readings.append(Reading(self._now(), stamp, reading.header.frame_id, p))
 
     def _on_status(self, array: DiagnosticArray) -> None:
         for status in array.status:
-            values = {kv.key: kv.value for kv in status.values}
-            self.observation.statuses.append(Status(self._now(), int.from_bytes(status.level, "big"),
-                                                    status.message, values))  # fmt: skip
+            report = status_report(status)
+            self.observation.statuses.append(Status(self._now(), report.level, report.message, dict(report.values)))
 
     def probe(self, executor: Executor, samples: int) -> TrackerObservation:
         """Waits for the service, then measures `samples` times, one after another."""

@@ -11,10 +11,14 @@ from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import SetBool, Trigger
 
 from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.graph.parameters import TrackerSimParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
-from scara_cpa_ros.nodes.common import OK, RELIABLE, TIED, WARN, diagnostic, stream_cloud, to_stamp
+from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
+from scara_cpa_ros.nodes.qos import RELIABLE, TIED
 from scara_cpa_ros.sim.instruments import TrackerNoise
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
+from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
     SIM_TRUE_TARGET,
     TRACKER_CONTINUOUS,
@@ -27,20 +31,6 @@ from scara_cpa_ros.topics import (
 
 MODEL = "simulated laser tracker (Leica AT901-class noise)"
 """What the tracker says it is (the `model` value of its status), as a report names it."""
-RANGES = {
-    "range_std_m": (0.0, 0.01),
-    "range_std_per_m": (0.0, 0.001),
-    "angle_std_rad": (0.0, 0.01),
-    "reseat_std_m": (0.0, 0.01),
-    "reseat_radius_m": (0.0, 1.0),
-    "beam_break_probability": (0.0, 0.99),
-    "max_target_age_s": (0.001, 60.0),
-    "seed": (0, 2**31 - 1),
-    "stream_rate_hz": (0.0, 100_000.0),
-    "stream_wait_for_subscribers": (0, 1000),
-    "stream_count": (0, 10**12),
-    "continuous_rate_hz": (1.0, 100_000.0),
-}
 
 
 class TrackerSim(ScaraCpaNode):
@@ -50,27 +40,12 @@ class TrackerSim(ScaraCpaNode):
 
     def __init__(self) -> None:
         super().__init__()
-        noise = TrackerNoise()
-        defaults = {
-            "range_std_m": noise.range_std_m,
-            "range_std_per_m": noise.range_std_per_m,
-            "angle_std_rad": noise.angle_std_rad,
-            "reseat_std_m": noise.reseat_std_m,
-            "reseat_radius_m": 1e-3,
-            "beam_break_probability": 0.02,
-            "max_target_age_s": 0.2,
-            "seed": 1,
-            "stream_rate_hz": 0.0,
-            "stream_wait_for_subscribers": 0,
-            "stream_count": 0,
-            "continuous_rate_hz": 1000.0,
-        }
-        p = self.declare_defaults(defaults, RANGES)
-        self.noise = TrackerNoise(p["range_std_m"], p["range_std_per_m"], p["angle_std_rad"], p["reseat_std_m"])
-        self.reseat_radius = float(p["reseat_radius_m"])
-        self.beam_break_probability = float(p["beam_break_probability"])
-        self.max_age_ns = int(float(p["max_target_age_s"]) * NS_PER_S)
-        self.rng = np.random.default_rng(int(p["seed"]))
+        p = self.declare(TrackerSimParameters())
+        self.noise = TrackerNoise(p.range_std_m, p.range_std_per_m, p.angle_std_rad, p.reseat_std_m)
+        self.reseat_radius = p.reseat_radius_m
+        self.beam_break_probability = p.beam_break_probability
+        self.max_age_ns = int(p.max_target_age_s * NS_PER_S)
+        self.rng = np.random.default_rng(p.seed)
         self.target: PointStamped | None = None
         self.last_measured: np.ndarray | None = None
         self.readings = 0
@@ -79,28 +54,33 @@ class TrackerSim(ScaraCpaNode):
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointStamped, SIM_TRUE_TARGET, self._on_target, RELIABLE)
         self.create_service(Trigger, TRACKER_MEASURE, self._measure)
-        self.continuous_rate = float(p["continuous_rate_hz"])
+        self.continuous_rate = p.continuous_rate_hz
         self.continuous = False
         self.continuous_next_ns = 0
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, RELIABLE)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
         self.create_timer(0.01, self._continuous_batch)
-        self.stream_rate = float(p["stream_rate_hz"])
-        self.stream_subscribers = int(p["stream_wait_for_subscribers"])
-        self.stream_count = int(p["stream_count"])
+        self.stream_rate = p.stream_rate_hz
+        self.stream_subscribers = p.stream_wait_for_subscribers
+        self.stream_count = p.stream_count
         self.streamed = 0
         self.stream_next_ns: int | None = None
         if self.stream_rate > 0:
             # Continuous mode: readings at stream_rate_hz, published in batches every 10 ms.
             self.create_timer(0.01, self._stream)
-            self.create_timer(1.0, lambda: self._status(OK, f"streaming at {self.stream_rate:g} Hz"))
+            self.create_timer(1.0, lambda: self._status(Level.OK, f"streaming at {self.stream_rate:g} Hz"))
 
     def _on_target(self, target: PointStamped) -> None:
         self.target = target
 
-    def _status(self, level: bytes, message: str) -> None:
-        values = {"readings": self.readings, "lost": self.lost, "streamed": self.streamed, "model": MODEL}
-        self.status_pub.publish(diagnostic(self, "laser_tracker", level, message, values))
+    def _status(self, level: Level, message: str) -> None:
+        values = {
+            "readings": str(self.readings),
+            "lost": str(self.lost),
+            "streamed": str(self.streamed),
+            "model": MODEL,
+        }
+        self.status_pub.publish(diagnostic(self, "laser_tracker", StatusReport(level, message, values)))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         if request.data and not self.continuous:
@@ -108,7 +88,7 @@ class TrackerSim(ScaraCpaNode):
         self.continuous = bool(request.data)
         state = f"on at {self.continuous_rate:g} Hz on {TRACKER_STREAM}" if self.continuous else "off"
         response.success, response.message = True, f"continuous mode {state}"
-        self._status(OK, response.message)
+        self._status(Level.OK, response.message)
         return response
 
     def _readings_since(self, next_ns: int, rate: float, most: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -167,12 +147,12 @@ class TrackerSim(ScaraCpaNode):
         now = self.get_clock().now()
         if self.target is None or now.nanoseconds - stamp_ns(self.target.header.stamp) > self.max_age_ns:
             response.success, response.message = False, "no target in view: the target position is not known"
-            self._status(WARN, response.message)
+            self._status(Level.WARN, response.message)
             return response
         if self.rng.random() < self.beam_break_probability:
             self.lost += 1
             response.success, response.message = False, "beam break: no reading, measure again"
-            self._status(WARN, response.message)
+            self._status(Level.WARN, response.message)
             return response
         truth = np.array([self.target.point.x, self.target.point.y, self.target.point.z])
         # Measuring the pose measured last again means the target was taken out and put back in its nest
@@ -187,7 +167,7 @@ class TrackerSim(ScaraCpaNode):
         self.point_pub.publish(reading)
         self.readings += 1
         response.success, response.message = True, measure_reply(now.nanoseconds)
-        self._status(OK, f"reading {self.readings}")
+        self._status(Level.OK, f"reading {self.readings}")
         return response
 
     def close(self) -> None:

@@ -64,7 +64,7 @@ class PlanEvaluator:
     def position_u(self, covariance: np.ndarray) -> np.ndarray:
         """(check poses,) standard uncertainty of the predicted position at each check pose, m."""
         J = self._check_jacobian
-        return np.sqrt(np.einsum("nik,kl,nil->n", J, covariance, J, optimize=True))
+        return np.asarray(np.sqrt(np.einsum("nik,kl,nil->n", J, covariance, J, optimize=True)))
 
     def worst_u(self, plan: Plan) -> float:
         """The largest predicted position uncertainty over the check poses (inf for a plan that cannot

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
+from scara_cpa_ros.verification.document import VerificationDocument
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -96,20 +97,21 @@ def validation_figure(errors_m: dict[str, np.ndarray]) -> Figure:
     return figure
 
 
-def attained_figure(verification: dict) -> Figure:
+def attained_figure(verification: VerificationDocument) -> Figure:
     """Each position's attained positions about the commanded one (origin), before and after, one scale."""
-    positions = verification["positions"]
+    positions = verification.positions
     figure = _figure(3.0 * len(positions), 3.4)
     axes = figure.subplots(1, len(positions), sharex=True, sharey=True, squeeze=False)[0]
     for axis, entry in zip(axes, positions, strict=True):
-        commanded = np.array(entry["commanded_base_m"])
+        commanded = np.array(entry.commanded_base_m)
         for reported, (colour, label) in _PASS_STYLE.items():
-            if reported not in entry:
+            figures = entry.figures(reported)
+            if figures is None:
                 continue
-            attained = (np.array(entry[reported]["attained_base_m"]) - commanded) * 1e3
+            attained = (np.array(figures.attained_base_m) - commanded) * 1e3
             axis.plot(attained[:, 0], attained[:, 1], "o", ms=3, color=colour, label=label)
         axis.plot(0, 0, "k+", ms=12)
-        axis.set(title=entry["name"], xlabel="x - commanded (mm)", aspect="equal")
+        axis.set(title=entry.name, xlabel="x - commanded (mm)", aspect="equal")
         axis.grid(alpha=0.3)
     axes[0].set_ylabel("y - commanded (mm)")
     axes[0].legend(fontsize=7, loc="best")

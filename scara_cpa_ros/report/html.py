@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import base64
 import time
+from collections.abc import Sequence
 from html import escape
 from pathlib import Path
 
 import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
@@ -24,13 +26,17 @@ from scara_cpa_ros.report.figures import (
 from scara_cpa_ros.report.sources import ReportSources, read_sources
 from scara_cpa_ros.robot import robot_for_joints
 from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
-from scara_cpa_ros.verification.pose_test import REPORTED, attained_in_base
+from scara_cpa_ros.verification.document import VerificationDocument
+from scara_cpa_ros.verification.evaluation import attained_in_base
+from scara_cpa_ros.verification.procedure import REPORTED
 
 _STYLE = """
 body { font-family: sans-serif; max-width: 1250px; margin: 2em auto; color: #222; }
 table { border-collapse: collapse; margin: 0.5em 0 1.2em; }
 th, td { border: 1px solid #bbb; padding: 0.2em 0.6em; text-align: right; }
 th:first-child, td:first-child { text-align: left; }
+table.iso th { text-align: center; font-weight: normal; }
+table.iso th[colspan] { font-weight: bold; }
 img { max-width: 100%; }
 figcaption, .note { color: #555; font-size: 0.9em; }
 """
@@ -38,7 +44,7 @@ Z_95 = 1.959964
 """The 97.5 % quantile of the normal distribution: a 95 % interval is the value +/- Z_95 std."""
 
 
-def _table(header: list[str], rows: list[list[object]]) -> str:
+def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     head = "".join(f"<th>{escape(str(h))}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in row) + "</tr>" for row in rows)
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
@@ -55,7 +61,7 @@ def _number(value: float | None, digits: int) -> str:
 
 
 def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
-    plan, aside = src.campaign.plan, src.calibration.get("quarantined") or []
+    plan, aside = src.campaign.plan, src.calibration.quarantined
     sweeps = []
     for sweep in sorted(set(int(k) for k in plan.sweep)):
         values = plan.q[plan.sweep == sweep, sweep - 1]
@@ -63,23 +69,22 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
         low, high = (describe_joint_value(v, kind) for v in (values.min(), values.max()))
         sweeps.append(f"sweep {sweep}: {int((plan.sweep == sweep).sum())} stops, {low} to {high}")
     recorded = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(src.start_ns / 1e9)) if src.start_ns else "-"
-    rows = [
+    rows: list[list[object]] = [
         ["robot", f"{robot_name} ({joint_code(plan.joint_types)})"],
         ["plan", f"{len(plan)} stops; " + "; ".join(sweeps)],
         ["campaign id", src.campaign.campaign_id or "-"],
         ["recorded", recorded],
         ["tracker", src.tracker or "-"],
-        ["model", src.calibration.get("model", "-")],
+        ["model", src.calibration.method],
         ["points used", used],
         ["points set aside", len(aside)],
     ]
     out = "<h2>Campaign</h2>" + _table(["", ""], rows)
     if aside:
-        where = [a.get("stamp_ns", a.get("line", "-")) for a in aside]
         out += "<p>Set aside:</p>" + _table(
             ["point (stamp ns or line)", "sweep", "residual (mm)", "why"],
-            [[w, a.get("sweep", "-"), _number(None if a.get("residual_m") is None else a["residual_m"] * 1e3, 4),
-              a.get("reason", "")] for w, a in zip(where, aside, strict=True)],
+            [[a.stamp_ns if a.line is None else a.line, a.sweep,
+              _number(None if a.residual_m is None else a.residual_m * 1e3, 4), a.reason] for a in aside],
         )  # fmt: skip
     for rejected in src.campaign.rejected:
         out += f'<p class="note">reading or pose refused: {escape(rejected)}</p>'
@@ -87,10 +92,11 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
 
 
 def _parameters(src: ReportSources) -> str:
+    calibration = src.calibration
     rows = []
-    for name, entry in src.calibration["parameters"].items():
+    for name, value_si in calibration.model.parameters.items():
         unit, scale = PARAMETER_DISPLAY[parameter_unit(name)]
-        value, std = entry["value"] * scale, entry.get("std")
+        value, std = value_si * scale, calibration.std.get(name)
         digits = 6 if unit == "mm" else 9
         if std is None:
             interval = "-"
@@ -102,20 +108,21 @@ def _parameters(src: ReportSources) -> str:
         rows.append(
             [name, f"{value:.{digits}f}", unit, _number(None if std is None else std * scale, digits), interval]
         )
-    matrix = np.array(src.calibration["base_in_tracker"], dtype=float)
+    matrix = calibration.model.T_tracker_base.as_matrix()
     base_rows = [[f"{v:+.9f}" for v in row[:3]] + [f"{row[3] * 1e3:+.4f}"] for row in matrix[:3]]
-    base_std = src.calibration.get("base_in_tracker_std") or {}
-    fit = src.calibration.get("fit") or {}
+    base_std = [calibration.std.get(name) for name in BASE_COMPONENTS]
+    fit = calibration.fit
     out = "<h2>Parameters</h2>" + _table(["parameter", "value", "unit", "std", "95 % interval"], rows)
     out += "<p>Base frame <code>scara_base</code> in the tracker frame (T_tracker_base: rotation, translation mm):</p>"
     out += _table(["r1", "r2", "r3", "t (mm)"], base_rows)
-    if base_std:
-        rotation = ", ".join(f"{v:.3e}" for v in base_std.get("rotation_rad", []))
-        translation = ", ".join(f"{v * 1e3:.4f}" for v in base_std.get("translation_m", []))
+    if any(v is not None for v in base_std):
+        rotation = ", ".join("-" if v is None else f"{v:.3e}" for v in base_std[:3])
+        translation = ", ".join("-" if v is None else f"{v * 1e3:.4f}" for v in base_std[3:])
         out += f'<p class="note">std of the base frame: rotation {rotation} rad, translation {translation} mm</p>'
-    condition, sigma = fit.get("condition_number"), fit.get("sigma")
+    condition = None if fit is None else fit.condition_number
+    sigma = None if fit is None or fit.sigma_m is None else fit.sigma_m * 1e3
     out += (f"<p>Condition number of the adjustment: {_number(condition, 1)}; sigma "
-            f"{_number(None if sigma is None else sigma * 1e3, 4)} mm per coordinate.</p>")  # fmt: skip
+            f"{_number(sigma, 4)} mm per coordinate.</p>")  # fmt: skip
     return out
 
 
@@ -129,7 +136,7 @@ def _validation(src: ReportSources, kept_points: PointSet) -> str:
     p_tracker = np.array([p[1] for p in paired])
     errors = {}
     for method in METHODS:
-        model = src.model if method == src.calibration.get("model") else identify(kept_points, method).model
+        model = src.calibration.model if method == src.calibration.method else identify(kept_points, method).model
         errors[method] = np.linalg.norm(model.target_in_tracker(q) - p_tracker, axis=1)
     rows = [[m, f"{e.max() * 1e3:.4f}", f"{e.mean() * 1e3:.4f}"] for m, e in errors.items()]
     return (
@@ -142,48 +149,64 @@ def _validation(src: ReportSources, kept_points: PointSet) -> str:
     )
 
 
-def _stabilisation_curves(src: ReportSources, nominal: VectorModel) -> dict:
-    verification = src.verification or {}
-    dims = 2 if verification.get("plane") == "xy" else 3
-    scale = float(verification.get("time_scale", 1.0))
-    attained = {(e["name"], r): e[r]["attained_base_m"] for e in verification.get("positions", []) for r in
-                ("before", "after") if r in e}  # fmt: skip
+def _stabilisation_curves(src: ReportSources, verification: VerificationDocument, nominal: VectorModel) -> dict:
+    dims = 2 if verification.planar else 3
+    attained = {(e.name, r): figures.attained_base_m for e in verification.positions for r in REPORTED.values()
+                if (figures := e.figures(r)) is not None}  # fmt: skip
     curves: dict[str, list] = {"before": [], "after": []}
-    for a in verification.get("approaches", []):
-        if not 1 <= a["cycle"] <= verification.get("stream_cycles", 0):
+    for a in verification.approaches:
+        if not 1 <= a.cycle <= verification.stream_cycles:
             continue
-        window = (src.stream_ns >= a["command_stamp_ns"]) & (src.stream_ns < a["reading_stamp_ns"])
+        window = (src.stream_ns >= a.command_stamp_ns) & (src.stream_ns < a.reading_stamp_ns)
         if not window.any():
             continue
-        p_base = attained_in_base(src.model, nominal, src.stream_p[window])
-        rest = np.array(attained[(a["position"], REPORTED[a["pass"]])][a["cycle"] - 1])
+        p_base = attained_in_base(src.calibration.model, nominal, src.stream_p[window])
+        rest = np.array(attained[(a.position, REPORTED[a.pass_name])][a.cycle - 1])
         distance = np.linalg.norm(p_base[:, :dims] - rest[:dims], axis=1)
-        t_s = (src.stream_ns[window] - a["command_stamp_ns"]) / 1e9 * scale
-        curves[REPORTED[a["pass"]]].append((t_s, distance))
+        t_s = (src.stream_ns[window] - a.command_stamp_ns) / 1e9 * verification.time_scale
+        curves[REPORTED[a.pass_name]].append((t_s, distance))
     return curves
+
+
+_ISO_COLUMNS = [
+    ("ap_mm", "AP (mm)", 4),
+    ("rp_mm", "RP (mm)", 4),
+    ("overshoot_mm", "overshoot (mm)", 4),
+    ("stabilization_time_s", "stabilisation time (s)", 3),
+    ("height_error_mm", "height error (mm)", 4),
+]
+"""The pose test's figures: the document's field, its heading, its digits (height error: in the plane only)."""
+
+
+def _iso_table(verification: VerificationDocument) -> str:
+    """One row per position; each figure before and after under its heading, so that it fits a page."""
+    columns = _ISO_COLUMNS if verification.planar else _ISO_COLUMNS[:-1]
+    head = "<tr><th rowspan=\"2\">position</th><th rowspan=\"2\">commanded (mm)</th>" + "".join(
+        f'<th colspan="2" title="{key}">{escape(heading)}</th>' for key, heading, _ in columns
+    ) + "</tr><tr>" + "".join(
+        f'<th title="{key} {r}">{r}</th>' for key, _, _ in columns for r in ("before", "after")
+    ) + "</tr>"  # fmt: skip
+    body = ""
+    for entry in verification.positions:
+        commanded = ", ".join(f"{v * 1e3:.1f}" for v in entry.commanded_base_m)
+        cells = [_number(None if (f := entry.figures(r)) is None else getattr(f, key), digits)
+                 for key, _, digits in columns for r in ("before", "after")]  # fmt: skip
+        body += "<tr>" + "".join(f"<td>{escape(c)}</td>" for c in [entry.name, commanded, *cells]) + "</tr>"
+    return f'<table class="iso"><thead>{head}</thead><tbody>{body}</tbody></table>'
 
 
 def _iso9283(src: ReportSources, nominal: VectorModel) -> str:
     verification = src.verification
     if verification is None:
         return '<h2>ISO 9283 pose test</h2><p class="note">This campaign ran no pose test (--no-verify).</p>'
-    plane = "in the base plane (x, y)" if verification["plane"] == "xy" else "in x, y, z"
-    keys = [("ap_mm", 4), ("rp_mm", 4), ("overshoot_mm", 4), ("stabilization_time_s", 3)]
-    if verification["plane"] == "xy":
-        keys.append(("height_error_mm", 4))
-    header = ["position", "commanded (mm)"] + [f"{k} {r}" for k, _ in keys for r in ("before", "after")]
-    rows = []
-    for entry in verification["positions"]:
-        commanded = ", ".join(f"{v * 1e3:.1f}" for v in entry["commanded_base_m"])
-        cells = [_number((entry.get(r) or {}).get(k), d) for k, d in keys for r in ("before", "after")]
-        rows.append([entry["name"], commanded, *cells])
-    curves = _stabilisation_curves(src, nominal)
+    plane = "in the base plane (x, y)" if verification.planar else "in x, y, z"
+    curves = _stabilisation_curves(src, verification, nominal)
     out = (
-        f"<h2>ISO 9283 pose test</h2><p>{escape(verification['standard'])}: {verification['cycles']} cycles P1-P5, "
+        f"<h2>ISO 9283 pose test</h2><p>{escape(verification.standard)}: {verification.cycles} cycles P1-P5, "
         f"AP and RP {plane}; before: commanded with the nominal geometry; after: through the compensator. "
-        f"Overshoot and stabilisation time (band {verification['band_mm']:g} mm) over the first "
-        f"{verification['stream_cycles']} cycles, from the tracker's continuous mode.</p>"
-        + _table(header, rows)
+        f"Overshoot and stabilisation time (band {verification.band_mm:g} mm) over the first "
+        f"{verification.stream_cycles} cycles, from the tracker's continuous mode.</p>"
+        + _iso_table(verification)
         + _image(png(attained_figure(verification)), "Attained positions, before and after")
     )
     if curves["before"] or curves["after"]:
@@ -191,35 +214,40 @@ def _iso9283(src: ReportSources, nominal: VectorModel) -> str:
             "Approaches recorded by the tracker's continuous mode: distance to the attained position "
             "(in simulation the target moves at scara_sim's publish rate, hence the steps)"
         )
-        out += _image(png(stabilisation_figure(curves, verification["band_mm"])), caption)
+        out += _image(png(stabilisation_figure(curves, verification.band_mm)), caption)
     return out
 
 
 def campaign_report(bag: Path, robot_path: Path | None = None) -> str:
     """The report of the campaign recorded in `bag`, as HTML text."""
     src = read_sources(bag)
-    robot, _ = robot_for_joints(src.model.joint_types, robot_path, f"the calibration of {bag}")
+    model = src.calibration.model
+    robot, _ = robot_for_joints(model.joint_types, robot_path, f"the calibration of {bag}")
     points = src.campaign.points
-    outcome = identify_robustly(points, src.calibration.get("model", "vector"))
+    outcome = identify_robustly(points, src.calibration.method)
     fitted = outcome.identification
-    aside_rows = {s.row for s in outcome.set_aside}
+    aside_rows = {q.row for q in outcome.quarantined}
     kept = points.select(~np.isin(points.rows, list(aside_rows)))
     sections = [_campaign(src, robot.name, len(kept)), _parameters(src), "<h2>Joints</h2>"]
-    for joint, entry in (src.calibration.get("joints") or {}).items():
-        form = ", ".join(f"{k} {v * 1e3:.4f} mm" for k, v in entry.items() if v is not None)
-        sections.append(f"<p>joint {escape(str(joint))}: {escape(form)}</p>")
+    for joint, entry in src.calibration.forms.items():
+        named = (
+            ("flatness", entry.flatness_m),
+            ("roundness", entry.roundness_m),
+            ("straightness", entry.straightness_m),
+        )
+        form = ", ".join(f"{k} {v * 1e3:.4f} mm" for k, v in named if v is not None)
+        sections.append(f"<p>joint {joint}: {escape(form)}</p>")
     if fitted is not None:
         for sweep in fitted.sweeps.values():
             sections.append(_image(png(joint_figure(sweep)), f"Joint {sweep.joint}: fitted features"))
-        distances = np.linalg.norm(src.model.target_in_tracker(kept.q) - kept.p_tracker, axis=1)
+        distances = np.linalg.norm(model.target_in_tracker(kept.q) - kept.p_tracker, axis=1)
         sections.append("<h2>Residuals</h2>")
         sections.append(_image(png(residual_figure(distances, kept.sweep)), "Residuals per point"))
     else:
         sections.append(f'<p class="note">The points give no fit here: {escape(str(outcome.failure))}</p>')
-    per_sweep = (src.calibration.get("residuals") or {}).get("per_sweep") or {}
     sections.append(_table(["sweep", "points", "mean (mm)", "max (mm)", "rms (mm)"],
-                           [[k, v["count"], f"{v['mean'] * 1e3:.4f}", f"{v['max'] * 1e3:.4f}", f"{v['rms'] * 1e3:.4f}"]
-                            for k, v in per_sweep.items()]))  # fmt: skip
+                           [[k, v.count, f"{v.mean_m * 1e3:.4f}", f"{v.max_m * 1e3:.4f}", f"{v.rms_m * 1e3:.4f}"]
+                            for k, v in src.calibration.per_sweep.items()]))  # fmt: skip
     sections.append(_validation(src, kept))
     sections.append(_iso9283(src, robot.nominal_model()))
     title = f"Calibration report: {bag.name}"

@@ -14,8 +14,7 @@ from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import ReportError, ScaraCpaError
 from scara_cpa_ros.files import read_yaml
-from scara_cpa_ros.identification.calibration_file import model_from_document
-from scara_cpa_ros.model.vector_model import VectorModel
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
@@ -26,17 +25,16 @@ from scara_cpa_ros.topics import (
     stream_points,
     verification_pose_topic,
 )
-from scara_cpa_ros.verification.pose_test import document_problem
+from scara_cpa_ros.verification.document import VerificationDocument
 
 
 @dataclass(frozen=True)
 class ReportSources:
     bag: Path
     campaign: RecordedCampaign
-    calibration: dict
+    calibration: CalibrationDocument
     """The calibration document the campaign published (calibration_file.md)."""
-    model: VectorModel
-    verification: dict | None
+    verification: VerificationDocument | None
     """The pose test's document (verification.md), None for a campaign without one."""
     readings: dict[int, np.ndarray]
     """Every reading on /laser_tracker/point by its stamp, tracker frame, m."""
@@ -57,7 +55,7 @@ def _tracker_name(status: Any) -> str:
     return f"{model} ({status.hardware_id})" if model else status.hardware_id
 
 
-def _last_json(bag: BagReader, topic: str) -> dict | None:
+def _last_json(bag: BagReader, topic: str) -> Any:
     texts = [decode(m.data, m.type_name).data for m in bag.messages({topic})]
     if not texts:
         return None
@@ -67,20 +65,24 @@ def _last_json(bag: BagReader, topic: str) -> dict | None:
         raise ReportError(f"{bag.path}: the last message on {topic} is not JSON: the bag is not a campaign's") from None
 
 
-def _calibration(bag: BagReader) -> dict:
+def _calibration(bag: BagReader) -> CalibrationDocument:
     document = _last_json(bag, CALIBRATION_RESULT)
-    if document is not None:
-        return document
+    where = bag.path / CALIBRATION_RESULT.lstrip("/")
     beside = bag.path.parent / f"{bag.path.name}.calibration.yaml"
-    if beside.exists():
-        return read_yaml(beside, ReportError, f"{beside}: no such calibration file")
-    raise ReportError(
-        f"{bag.path}: no calibration on {CALIBRATION_RESULT} and no {beside.name} beside it: identify it first "
-        f"(scara-cpa identify {bag.path} --output {beside})"
-    )
+    if document is None and beside.exists():
+        document, where = read_yaml(beside, ReportError, f"{beside}: no such calibration file"), beside
+    if document is None:
+        raise ReportError(
+            f"{bag.path}: no calibration on {CALIBRATION_RESULT} and no {beside.name} beside it: identify it first "
+            f"(scara-cpa identify {bag.path} --output {beside})"
+        )
+    try:
+        return CalibrationDocument.decode(document, where)
+    except ScaraCpaError as error:
+        raise ReportError(f"{bag.path}: the campaign's calibration is unusable: {error}") from None
 
 
-def _verification(bag: BagReader) -> dict | None:
+def _verification(bag: BagReader) -> VerificationDocument | None:
     document = _last_json(bag, VERIFICATION_RESULT)
     beside = bag.path.parent / f"{bag.path.name}.verification.json"
     where = bag.path / VERIFICATION_RESULT.lstrip("/") if document is not None else beside
@@ -89,10 +91,7 @@ def _verification(bag: BagReader) -> dict | None:
             document = json.loads(beside.read_text(encoding="utf-8"))
         except (OSError, ValueError) as error:
             raise ReportError(f"{beside}: not a verification document ({error})") from None
-    problem = None if document is None else document_problem(document)
-    if problem:
-        raise ReportError(f"{where}: not a verification document ({problem}): see msg_docs/verification.md")
-    return document
+    return None if document is None else VerificationDocument.decode(document, where)
 
 
 def read_sources(path: Path) -> ReportSources:
@@ -100,10 +99,6 @@ def read_sources(path: Path) -> ReportSources:
     campaign = read_campaign(path)
     bag = BagReader(path)
     calibration = _calibration(bag)
-    try:
-        model = model_from_document(calibration, path / CALIBRATION_RESULT.lstrip("/"))
-    except ScaraCpaError as error:
-        raise ReportError(f"{path}: the campaign's calibration is unusable: {error}") from None
     readings, poses, tracker = {}, [], ""
     stamps, points = [np.zeros(0, np.int64)], [np.zeros((0, 3))]
     for message in bag.messages({TRACKER_POINT, TRACKER_STREAM, TRACKER_STATUS, verification_pose_topic("nominal")}):
@@ -119,5 +114,5 @@ def read_sources(path: Path) -> ReportSources:
         else:
             poses.append((stamp_ns(msg.header.stamp), np.array(msg.position, dtype=float)))
     start = bag.info.get("starting_time", {}).get("nanoseconds_since_epoch")
-    return ReportSources(path, campaign, calibration, model, _verification(bag), readings, poses,
+    return ReportSources(path, campaign, calibration, _verification(bag), readings, poses,
                          np.concatenate(stamps), np.concatenate(points), tracker, start)  # fmt: skip

@@ -1,6 +1,6 @@
 """The robot description: joints with their limits and the nominal geometry, read from a YAML file."""
 
-from scara_cpa_ros.robot.description import RobotDescription, RobotJoint, move_duration
+from scara_cpa_ros.robot.description import RobotDescription, RobotJoint, in_joint_order, move_duration
 from scara_cpa_ros.robot.robot_file import (
     FORMAT,
     FORMAT_VERSION,
@@ -15,6 +15,7 @@ __all__ = [
     "FORMAT_VERSION",
     "RobotDescription",
     "RobotJoint",
+    "in_joint_order",
     "move_duration",
     "read_robot",
     "robot_for_joints",

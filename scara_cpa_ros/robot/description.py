@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,3 +93,20 @@ def move_duration(distance: np.ndarray, max_velocity: np.ndarray, max_accelerati
     """
     times = np.maximum(1.5 * distance / max_velocity, np.sqrt(6 * distance / max_acceleration))
     return float(times.max(initial=0.0))
+
+
+def in_joint_order(
+    joint_names: Sequence[str],
+    names: Sequence[str],
+    position: Sequence[float] | np.ndarray,
+    velocity: Sequence[float] | np.ndarray,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Positions and velocities (empty when the state has none) of a joint state (sensor_msgs/JointState's
+    name, position, velocity) in the order of joint_names, matched by name (other joints ignored); None
+    for a state without every one of them."""
+    names = list(names)
+    if not all(name in names for name in joint_names) or len(position) != len(names):
+        return None
+    order = [names.index(name) for name in joint_names]
+    speeds = np.array(velocity, dtype=float)[order] if len(velocity) == len(names) else np.zeros(0)
+    return np.array(position, dtype=float)[order], speeds

@@ -17,6 +17,15 @@ from scara_cpa_ros.units import describe_joint_value
 
 Point = tuple[float, np.ndarray, np.ndarray | None, np.ndarray | None]
 """A trajectory point: time from the start (s), positions, velocities and accelerations (None: not given)."""
+MIN_MOVE_S = 0.05
+"""The shortest time_from_start commanded: a controller takes a point due now as a jump."""
+
+
+def rest_to_rest(robot: RobotDescription, start: np.ndarray, goal: np.ndarray) -> Point:
+    """One point at rest at `goal`, reached in the time the joint limits allow from `start` (at least
+    MIN_MOVE_S), as a stop is commanded."""
+    goal = np.asarray(goal, dtype=float)
+    return max(robot.move_duration(start, goal), MIN_MOVE_S), goal, np.zeros_like(goal), None
 
 
 def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:

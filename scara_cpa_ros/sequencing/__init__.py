@@ -1,7 +1,6 @@
 """The campaign's sequence, free of ROS: the plan, the stopped-robot rule, the sequencer's state machine."""
 
 from scara_cpa_ros.sequencing.feasibility import (
-    DEFAULT_DWELL_S,
     StopTiming,
     campaign_duration_s,
     check_plan_fits,
@@ -18,37 +17,25 @@ from scara_cpa_ros.sequencing.plan_file import (
     with_campaign_id,
 )
 from scara_cpa_ros.sequencing.progress import ProgressFile, SavedProgress, TiedStop
-from scara_cpa_ros.sequencing.sequencer import (
-    Action,
-    Answer,
-    CommandPose,
-    Level,
-    Log,
-    PublishStatus,
-    RequestMeasurement,
-    Sequencer,
-    State,
-    TiePose,
-    Timing,
-)
-from scara_cpa_ros.sequencing.standstill import StandstillDetector
+from scara_cpa_ros.sequencing.sequencer import Action, Answer, CommandPose, RequestMeasurement, Sequencer, TiePose
+from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, StandstillDetector, StoppedRobotRule, Timing
+from scara_cpa_ros.sequencing.status import SequencerStatus, State
 
 __all__ = [
     "DEFAULT_DWELL_S",
     "Action",
     "Answer",
     "CommandPose",
-    "Level",
-    "Log",
     "Plan",
     "ProgressFile",
-    "PublishStatus",
     "RequestMeasurement",
     "SavedProgress",
     "Sequencer",
+    "SequencerStatus",
     "StandstillDetector",
     "State",
     "StopTiming",
+    "StoppedRobotRule",
     "TiePose",
     "TiedStop",
     "Timing",

@@ -13,10 +13,8 @@ from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
+from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S
 from scara_cpa_ros.units import describe_joint_value
-
-DEFAULT_DWELL_S = 0.1
-"""How long the robot must be seen still before a reading, s (the sequencer's dwell_s)."""
 
 
 def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescription, plan_path: Path) -> None:

@@ -10,42 +10,19 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from enum import Enum, IntEnum
 
 import numpy as np
 
 from scara_cpa_ros.errors import ProgressFileError
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.progress import TiedStop
-from scara_cpa_ros.sequencing.standstill import StandstillDetector
+from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
+from scara_cpa_ros.sequencing.status import SequencerStatus, State
 from scara_cpa_ros.stamps import NS_PER_S
+from scara_cpa_ros.status import Level, Log
 
 _RECENT_READINGS = 20
-
-
-class State(Enum):
-    WAITING = "waiting"
-    """For the start, or (after a resume) for the robot and tracker to be there."""
-    MOVING = "moving"
-    """Commanded to the stop's pose, not yet still there."""
-    MEASURING = "measuring"
-    """Still; the tracker was asked to measure."""
-    READING = "reading"
-    """The tracker measured; waiting for its reading and for a still joint state after it."""
-    PAUSED = "paused"
-    DONE = "done"
-    ABORTED = "aborted"
-
-
 _RUNNING = (State.MOVING, State.MEASURING, State.READING)
-
-
-class Level(IntEnum):
-    """The levels of diagnostic_msgs/DiagnosticStatus."""
-
-    OK = 0
-    WARN = 1
-    ERROR = 2
 
 
 @dataclass(frozen=True)
@@ -68,20 +45,6 @@ class TiePose:
 
 
 @dataclass(frozen=True)
-class PublishStatus:
-    level: Level
-    message: str
-    """Always `<state>: <what>`."""
-    values: dict[str, str]
-
-
-@dataclass(frozen=True)
-class Log:
-    level: Level
-    text: str
-
-
-@dataclass(frozen=True)
 class Answer:
     """The reply to an operator's request."""
 
@@ -89,20 +52,7 @@ class Answer:
     message: str
 
 
-Action = CommandPose | RequestMeasurement | TiePose | PublishStatus | Log | Answer
-
-
-@dataclass(frozen=True)
-class Timing:
-    settle_timeout_ns: int = 5 * NS_PER_S
-    measure_timeout_ns: int = 2 * NS_PER_S
-    max_retries: int = 5
-    """Lost readings in a row at one stop before the campaign pauses for the tracker."""
-    resend_ns: int = NS_PER_S // 2
-    """A command not yet followed is sent again this often (one sent during discovery can be lost)."""
-    tracker_probe_ns: int = 2 * NS_PER_S
-    """While paused for a silent tracker, it is asked again this often."""
-    status_period_ns: int = NS_PER_S // 2
+Action = CommandPose | RequestMeasurement | TiePose | SequencerStatus | Log | Answer
 
 
 class Sequencer:
@@ -151,25 +101,23 @@ class Sequencer:
         """Stops done: the index of the stop under way."""
         return len(self.done)
 
+    def pace_s(self) -> float | None:
+        """The mean time of a stop measured by this run, not counting pauses; None before the first."""
+        return self._active_at_last_tie_ns / self._measured_here / NS_PER_S if self._measured_here else None
+
     def eta_s(self) -> float | None:
         """Time left at the pace so far: the mean time of a stop times the stops left, less the
         time already spent on the current one. None before the first stop of this run is done."""
-        if not self._measured_here:
+        pace = self.pace_s()
+        if pace is None:
             return None
-        mean_ns = self._active_at_last_tie_ns / self._measured_here
-        spent_ns = self._active_ns - self._active_at_command_ns  # frozen while paused
-        return max(0.0, (mean_ns * (len(self.plan) - self.stop) - spent_ns) / NS_PER_S)
+        spent_s = (self._active_ns - self._active_at_command_ns) / NS_PER_S  # frozen while paused
+        return max(0.0, pace * (len(self.plan) - self.stop) - spent_s)
 
-    def status(self) -> PublishStatus:
-        eta = self.eta_s()
-        values = {
-            "state": self.state.value,
-            "stop": str(self.stop),
-            "stops": str(len(self.plan)),
-            "lost_readings": str(self.lost_readings),
-            "eta_s": f"{eta:.1f}" if eta is not None else "",
-        }
-        return PublishStatus(self.level, f"{self.state.value}: {self.detail}", values)
+    def status(self) -> SequencerStatus:
+        return SequencerStatus(
+            self.state, self.detail, self.level, self.stop, len(self.plan), self.lost_readings, self.eta_s()
+        )
 
     def _where(self) -> str:
         if self.stop >= len(self.plan):
@@ -205,7 +153,7 @@ class Sequencer:
             return [Answer(False, f"the campaign is {self.state.value}: nothing to pause")]
         self._tracker_lost = False  # the operator resumes now, not the tracker's return
         self._request += 1
-        out = self._set(State.PAUSED, f"{self._where()}: paused by request")
+        out = self._set(State.PAUSED, f"{self._where()}: paused by request", Level.WARN)
         return [Answer(True, self.state.value), *out]
 
     def resume(self, now_ns: int) -> list[Action]:
@@ -255,7 +203,7 @@ class Sequencer:
         return out
 
     def joint_state(
-        self, now_ns: int, stamp_ns: int, position: Sequence[float], velocity: Sequence[float]
+        self, now_ns: int, stamp_ns: int, position: Sequence[float] | np.ndarray, velocity: Sequence[float] | np.ndarray
     ) -> list[Action]:
         """A joint state of the plan's joints, in the plan's order."""
         self._advance_clock(now_ns)
@@ -299,7 +247,7 @@ class Sequencer:
             self._active_ns += max(0, now_ns - self._clock_ns)
         self._clock_ns = now_ns
 
-    def _publish_status(self, now_ns: int) -> PublishStatus:
+    def _publish_status(self, now_ns: int) -> SequencerStatus:
         self._status_ns = now_ns
         return self.status()
 
@@ -353,7 +301,7 @@ class Sequencer:
     def _tie(self, now_ns: int) -> list[Action]:
         """The pose of the stop, stamped as its reading, once the reading is in and the robot was still after it."""
         stamp = self._reading_stamp
-        if self.state != State.READING or stamp not in self._readings or not self._still_after_reading:
+        if self.state != State.READING or stamp is None or stamp not in self._readings or not self._still_after_reading:
             return []
         tied = TiedStop(
             self.stop + 1, int(self.plan.sweep[self.stop]), stamp, tuple(map(float, self.plan.q[self.stop]))

@@ -1,10 +1,17 @@
-"""The stopped-robot rule: when a commanded pose may be measured."""
+"""The stopped-robot rule: when a commanded pose may be measured, and its parameters."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.parameters import ranged
 from scara_cpa_ros.stamps import NS_PER_S
+
+DEFAULT_DWELL_S = 0.1
+"""How long the robot must be seen still before a reading, s."""
 
 
 class StandstillDetector:
@@ -51,3 +58,48 @@ class StandstillDetector:
             self.still_since_ns = stamp_ns
         self.stopped = stamp_ns - self.still_since_ns >= self.dwell_ns
         return self.stopped
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How long a stop may take, and how often the sequencer repeats itself, ns."""
+
+    settle_timeout_ns: int = 5 * NS_PER_S
+    measure_timeout_ns: int = 2 * NS_PER_S
+    max_retries: int = 5
+    """Lost readings in a row at one stop before the campaign pauses for the tracker."""
+    resend_ns: int = NS_PER_S // 2
+    """A command not yet followed is sent again this often (one sent during discovery can be lost)."""
+    tracker_probe_ns: int = 2 * NS_PER_S
+    """While paused for a silent tracker, it is asked again this often."""
+    status_period_ns: int = NS_PER_S // 2
+
+
+@dataclass(frozen=True)
+class StoppedRobotRule:
+    """The parameters of the stopped-robot rule, as the nodes that measure stops (sequencer, verifier)
+    declare them: SI, each with its range."""
+
+    speed_threshold_rad_s: float = ranged(2e-3, 1e-9, 10.0)
+    speed_threshold_m_s: float = ranged(1e-3, 1e-9, 10.0)
+    position_tolerance_rad: float = ranged(1e-4, 1e-9, 1.0)
+    position_tolerance_m: float = ranged(1e-4, 1e-9, 1.0)
+    dwell_s: float = ranged(DEFAULT_DWELL_S, 0.0, 60.0)
+    settle_timeout_s: float = ranged(5.0, 0.01, 3600.0)
+    measure_retries: int = ranged(5, 0, 100)
+    measure_timeout_s: float = ranged(2.0, 0.01, 600.0)
+
+    def detector(self, joint_types: tuple[str, ...]) -> StandstillDetector:
+        revolute = np.array([t == REVOLUTE for t in joint_types])
+        return StandstillDetector(
+            np.where(revolute, self.speed_threshold_rad_s, self.speed_threshold_m_s),
+            np.where(revolute, self.position_tolerance_rad, self.position_tolerance_m),
+            round(self.dwell_s * NS_PER_S),
+        )
+
+    def timing(self) -> Timing:
+        return Timing(
+            settle_timeout_ns=round(self.settle_timeout_s * NS_PER_S),
+            measure_timeout_ns=round(self.measure_timeout_s * NS_PER_S),
+            max_retries=self.measure_retries,
+        )

@@ -9,6 +9,11 @@ import numpy as np
 
 from scara_cpa_ros.robot.description import move_duration
 
+AT_THE_LIMIT = 0.01
+"""A segment timed up to this fraction faster than the limits allow is at the limit, not beyond it: its
+planner timed it from a joint state some milliseconds old (the settling robot moves within its tolerance
+meanwhile), and time_from_start is rounded to the nanosecond. It is followed at the limits all the same."""
+
 
 @dataclass(frozen=True)
 class MotionLimits:
@@ -98,7 +103,7 @@ class JointMove:
             q = np.asarray(q, float)
             least = move_duration(np.abs(q - waypoints[-1].q), limits.max_velocity, limits.max_acceleration)
             given = time - given_before
-            stretched |= 0 < given < least - 1e-12
+            stretched |= 0 < given < least * (1 - AT_THE_LIMIT)
             v = np.zeros_like(q) if velocity is None else np.asarray(velocity, float)
             waypoints.append(Waypoint(waypoints[-1].time + max(given, least), q, v))
             given_before = time

@@ -17,9 +17,10 @@ _KINDS = {REVOLUTE: ("revolute", "continuous"), "prismatic": ("prismatic",)}
 def _link(joint: ET.Element, end: str, path: Path) -> str:
     """The parent or child link a joint names."""
     element = joint.find(end)
-    if element is None or not element.get("link"):
+    link = None if element is None else element.get("link")
+    if not link:
         raise UrdfError(f"{path}: joint {joint.get('name')} has no <{end} link=...>: it is not valid URDF")
-    return element.get("link")
+    return link
 
 
 def read_robot_xml(path: Path) -> str:
@@ -51,18 +52,18 @@ def merged_urdf(text: str, path: Path, model: VectorModel, joint_names: Sequence
         raise UrdfError(f"{path}: not a URDF (its root is <{root.tag}>, not <robot>)")
     if len(joint_names) != model.n_joints:
         raise UrdfError(f"--joints names {len(joint_names)} joints, the calibration has {model.n_joints}: name each")
-    joints = {j.get("name"): j for j in root.findall("joint")}
+    joints = {str(j.get("name")): j for j in root.findall("joint")}
     links = {link.get("name") for link in root.findall("link")}
     if TARGET_LINK in links:
         raise UrdfError(f"{path}: has a link named {TARGET_LINK!r} already: rename it")
-    chain = []
+    chain: list[ET.Element] = []
     for k, (name, kind) in enumerate(zip(joint_names, model.joint_types, strict=True)):
         joint = joints.get(name)
         if joint is None:
             raise UrdfError(f"{path}: no joint named {name!r}: its joints are {', '.join(sorted(joints))}")
         if joint.get("type") not in _KINDS[kind]:
             raise UrdfError(f"{path}: joint {name} is {joint.get('type')}, the calibration's joint {k + 1} is {kind}")
-        if chain and joint.find("parent").get("link") != chain[-1].find("child").get("link"):
+        if chain and _link(joint, "parent", path) != _link(chain[-1], "child", path):
             raise UrdfError(f"{path}: joint {name} does not follow {chain[-1].get('name')}: give them in chain order")
         chain.append(joint)
     origins = joint_origins(model)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import RigidTransform, Rotation
@@ -44,7 +45,7 @@ def _numbers(values: np.ndarray) -> str:
     return " ".join(repr(float(v)) for v in values)
 
 
-def comment(text: str) -> ET.Comment:
+def comment(text: str) -> ET.Element[Any]:
     """An XML comment of `text` (which may hold a file name): XML forbids "--" inside one."""
     return ET.Comment(" " + text.replace("--", "- -") + " ")
 

@@ -48,7 +48,7 @@ def _reachable(robot: RobotDescription, p_base: np.ndarray, q_fixed: np.ndarray,
     # The solution clips out-of-reach points to the arm stretched or folded: those do not land on them.
     landed = planar_landing(model, q, q_fixed)
     exact = np.linalg.norm(landed - flat[:, :2], axis=1) < 1e-9
-    return (exact & ~robot.outside_limits(q).any(axis=1)).reshape(p_base.shape[:-1])
+    return np.asarray(exact & ~robot.outside_limits(q).any(axis=1)).reshape(p_base.shape[:-1])
 
 
 def iso_positions(robot: RobotDescription, elbow: int = -1) -> PoseTestPositions:

@@ -1,4 +1,4 @@
-"""Starting the nodes as processes of one isolated graph, and ending them (no rclpy: plain processes)."""
+"""The nodes as processes of one isolated graph: started with their parameters, ended by PID (no rclpy)."""
 
 from __future__ import annotations
 
@@ -6,13 +6,15 @@ import os
 import signal
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph.parameters import NODE_PARAMETERS, given_items
 
-NODES = ("scara_sim", "tracker_sim", "sequencer", "recorder", "identification", "player", "compensator", "verifier")
+NODES = tuple(NODE_PARAMETERS)
 
 
 def check_domain_id(domain_id: int) -> int:
@@ -33,14 +35,17 @@ def default_domain_id() -> int:
     return 100 + os.getpid() % 100
 
 
+Parameters = Any | Mapping[str, object]
+"""A node's typed parameter set (graph.parameters), or its parameters by name as a launch file gives them."""
+
+
 @dataclass
 class NodeProcess:
     name: str
     process: subprocess.Popen[bytes]
     log: IO[bytes] | None
     node: str = ""
-    parameters: dict[str, object] = field(default_factory=dict)
-    params_file: Path | None = None
+    parameters: Parameters = field(default_factory=dict)
 
     @property
     def pid(self) -> int:
@@ -55,14 +60,14 @@ class Graph:
     log_directory: Path | None = None
     nodes: list[NodeProcess] = field(default_factory=list)
 
-    def start(self, node: str, parameters: dict[str, object] | None = None, params_file: Path | None = None,
-              name: str | None = None) -> NodeProcess:  # fmt: skip
+    def start(self, node: str, parameters: Parameters | None = None, name: str | None = None) -> NodeProcess:
         if node not in NODES:
             raise ValueError(f"unknown node {node}")
+        typed = parameters is not None and not isinstance(parameters, Mapping)
+        if typed and not isinstance(parameters, NODE_PARAMETERS[node]):
+            raise ValueError(f"{type(parameters).__name__} are not the parameters of {node}")
         command = [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args"]
-        if params_file is not None:
-            command += ["--params-file", str(params_file)]
-        for key, value in (parameters or {}).items():
+        for key, value in given_items(parameters) if typed else dict(parameters or {}).items():
             command += ["-p", f"{key}:={_parameter_text(value)}"]
         log = None
         if self.log_directory is not None:
@@ -75,16 +80,21 @@ class Graph:
             stderr=subprocess.STDOUT if log else subprocess.DEVNULL,
             stdin=subprocess.DEVNULL,
         )
-        started = NodeProcess(name or node, process, log, node, dict(parameters or {}), params_file)
+        started = NodeProcess(name or node, process, log, node, parameters if typed else dict(parameters or {}))
         self.nodes.append(started)
         return started
 
-    def restart(self, dead: NodeProcess, parameters: dict[str, object] | None = None) -> NodeProcess:
+    def restart(self, dead: NodeProcess, changes: Mapping[str, object] | None = None) -> NodeProcess:
         """Starts a node that stopped again, as it was started, with some parameters changed."""
         if dead.log:
             dead.log.close()
         self.nodes.remove(dead)
-        return self.start(dead.node, {**dead.parameters, **(parameters or {})}, dead.params_file, dead.name)
+        changes = dict(changes or {})
+        if isinstance(dead.parameters, Mapping):
+            parameters: Parameters = {**dead.parameters, **changes}
+        else:
+            parameters = replace(dead.parameters, **changes)
+        return self.start(dead.node, parameters, dead.name)
 
     def stop_node(self, node: NodeProcess, timeout_s: float = 10.0) -> int | None:
         """Ends one node by its PID (see end_process)."""

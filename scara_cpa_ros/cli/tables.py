@@ -6,8 +6,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from scara_cpa_ros.identification.calibration_document import MonteCarloRecord
 from scara_cpa_ros.identification.identify import Identification
-from scara_cpa_ros.identification.monte_carlo import MonteCarlo
 from scara_cpa_ros.identification.uncertainty import component_unit
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
 from scara_cpa_ros.units import PARAMETER_DISPLAY
@@ -62,11 +62,11 @@ def identification_report(identification: Identification, source: str, truth: Ve
     for joint, form in identification.forms.items():
         if form.straightness_m is not None:
             lines.append(f"joint {joint} (mm): straightness {form.straightness_m * 1e3:.4f}")
-        else:
+        elif form.flatness_m is not None and form.roundness_m is not None:
             lines.append(
                 f"joint {joint} (mm): flatness {form.flatness_m * 1e3:.4f}, roundness {form.roundness_m * 1e3:.4f}"
             )
-    if identification.condition_number is not None:
+    if identification.condition_number is not None and identification.sigma_m is not None:
         lines.append(
             f"fit: sigma {identification.sigma_m * 1e3:.4f} mm per coordinate, "
             f"condition number {identification.condition_number:.1f}"
@@ -83,11 +83,12 @@ def comparison_table(errors: Mapping[str, np.ndarray]) -> str:
     return "\n".join(lines)
 
 
-def monte_carlo_table(result: MonteCarlo, noise: Mapping[str, float]) -> str:
+def monte_carlo_table(record: MonteCarloRecord) -> str:
     """Per free parameter and base component: the Monte Carlo std beside the linearised one (mm, rad, 1)."""
+    result, noise = record.result, record.noise
     lines = [
-        f"Monte Carlo: {result.runs} re-identifications, tracker noise {noise['mpe_m'] * 1e3:g} mm + "
-        f"{noise['mpe_per_m'] * 1e3:g} mm/m (95 %, per coordinate)",
+        f"Monte Carlo: {result.runs} re-identifications, tracker noise {noise.constant_m * 1e3:g} mm + "
+        f"{noise.per_m * 1e3:g} mm/m (95 %, per coordinate)",
         f"{'parameter':<10} {'unit':<4} {'linearised std':>15} {'Monte Carlo std':>16} {'ratio':>6}",
     ]
     for name in result.names:

@@ -1,0 +1,72 @@
+"""The nodes of a simulated campaign and the typed parameters each is started with (no ROS)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scara_cpa_ros.cli.campaign_options import CampaignOptions
+from scara_cpa_ros.graph.parameters import (
+    CompensatorParameters,
+    IdentificationParameters,
+    RecorderParameters,
+    ScaraSimParameters,
+    SequencerParameters,
+    TrackerSimParameters,
+    VerifierParameters,
+)
+from scara_cpa_ros.model.vector_model import VectorModel, joint_code
+from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
+from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
+
+_SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
+"""The shipped robots simulate the paper's measured arm (its Table 2), not just their nominal drawing."""
+
+
+def simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Generator) -> VectorModel:
+    """A robot like the description with random defects (the paper's measured arm for a shipped one)."""
+    code = joint_code(robot.joint_types)
+    shipped = code in _SHIPPED_TRUTHS and robot_path.resolve() == shipped_robot_file(robot.joint_types).resolve()
+    nominal = _SHIPPED_TRUTHS[code]() if shipped else robot.nominal_model(PAPER_T_TRACKER_BASE)
+    return defective(nominal, rng)
+
+
+def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[str, Any]]:
+    """Each node of the campaign with its parameters, in the order they are started: the recorder and the
+    identification node first (they listen from the start), then the simulators, the sequencer and, for
+    the pose test, the compensator and the verifier."""
+    files, robot = options.files, str(options.robot_path)
+    simulated_robot = ScaraSimParameters(
+        robot=robot,
+        geometry={name: float(value) for name, value in truth.parameters.items()},
+        base_translation=truth.T_tracker_base.translation.tolist(),
+        base_rotation_xyzw=truth.T_tracker_base.rotation.as_quat().tolist(),
+        seed=options.seed,
+        time_scale=options.time_scale,
+    )
+    nodes: list[tuple[str, Any]] = [
+        ("recorder", RecorderParameters(bag_directory=str(files.bag.parent), bag_name=files.bag.name)),
+        (
+            "identification",
+            IdentificationParameters(
+                model=options.model, output=str(files.calibration), recover_from=str(files.bag), robot=robot
+            ),
+        ),
+        ("scara_sim", simulated_robot),
+        ("tracker_sim", TrackerSimParameters(seed=options.seed, beam_break_probability=options.beam_breaks)),
+        (
+            "sequencer",
+            SequencerParameters(
+                plan_file=str(options.plan_path), robot=robot, autostart=False,
+                progress_file=str(files.logs / "progress.yaml"),
+            ),
+        ),
+    ]  # fmt: skip
+    test = options.pose_test
+    if test is not None:
+        verifier = VerifierParameters(robot=robot, cycles=test.cycles, output=str(files.verification),
+                                      time_scale=options.time_scale)  # fmt: skip
+        nodes += [("compensator", CompensatorParameters(robot=robot)), ("verifier", verifier)]
+    return nodes

@@ -1,0 +1,125 @@
+"""The options of `scara-cpa campaign` and `launch`, every one checked before anything starts, the campaign's
+estimated time, and the files it writes."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph import check_domain_id, default_domain_id
+from scara_cpa_ros.identification.identify import METHODS
+from scara_cpa_ros.robot import RobotDescription
+from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
+from scara_cpa_ros.verification import PASSES, PoseTest, iso_positions
+
+STARTUP_S = 10.0
+"""Wall time a campaign takes beside its stops: the graph coming up, the identification, the bag closed."""
+POSE_TEST_STOP = StopTiming(settle_s=0.2)
+"""The pose test's moves are long: the simulator's settling, in proportion to the move, takes about 0.2 s
+to fall within the standstill thresholds."""
+
+
+@dataclass(frozen=True)
+class CampaignFiles:
+    """What a campaign writes, beside its bag: `<name>.calibration.yaml`, `.verification.json`,
+    `.report.html` and the nodes' logs `<name>.logs/`."""
+
+    bag: Path
+    calibration: Path
+    verification: Path
+    report: Path
+    logs: Path
+
+    @classmethod
+    def named(cls, directory: Path, name: str) -> CampaignFiles:
+        """The files of a campaign named `name`; a ScaraCpaError when one of them exists (a campaign never
+        replaces one)."""
+        files = cls(
+            directory / name,
+            directory / f"{name}.calibration.yaml",
+            directory / f"{name}.verification.json",
+            directory / f"{name}.report.html",
+            directory / f"{name}.logs",
+        )
+        for path in (files.bag, files.calibration, files.verification, files.report):
+            if path.exists():
+                raise ScaraCpaError(f"{path} exists: choose another --name; a campaign never replaces one")
+        return files
+
+
+@dataclass(frozen=True)
+class CampaignOptions:
+    plan_path: Path
+    plan: Plan
+    robot: RobotDescription
+    robot_path: Path
+    pose_test: PoseTest | None
+    """None with --no-verify."""
+    model: str
+    seed: int
+    time_scale: float
+    beam_breaks: float
+    domain: int
+    estimate_s: float
+    timeout_s: float
+    files: CampaignFiles
+
+    @classmethod
+    def of(cls, args: argparse.Namespace) -> CampaignOptions:
+        """The options given, each refused in one line before anything is started."""
+        _check(args)
+        plan_path = args.plan or config_file("paper_plan.yaml")
+        plan, _, robot, robot_path = read_plan_for_robot(Path(plan_path), args.robot)
+        pose_test = None if args.no_verify else PoseTest(iso_positions(robot), args.verify_cycles)
+        estimate = estimate_s(plan, robot, args.time_scale, pose_test)
+        return cls(
+            Path(plan_path), plan, robot, robot_path, pose_test, args.model, args.seed, args.time_scale,
+            args.beam_breaks, args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
+            _timeout_s(args.timeout, estimate),
+            CampaignFiles.named(args.bag_directory, args.name or time.strftime("campaign_%Y%m%d_%H%M%S")),
+        )  # fmt: skip
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.model not in METHODS:
+        raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
+    if args.domain_id is not None:
+        check_domain_id(args.domain_id)
+    if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 100):
+        raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
+    if not 0 <= args.beam_breaks < 1:
+        raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
+    if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
+        raise ScaraCpaError(f"--timeout {args.timeout:g}: give a positive number of seconds")
+    if not 2 <= args.verify_cycles <= 1000:
+        raise ScaraCpaError(f"--verify-cycles {args.verify_cycles}: give 2 to 1000 cycles (ISO 9283 asks for 30)")
+
+
+def estimate_s(plan: Plan, robot: RobotDescription, time_scale: float, pose_test: PoseTest | None) -> float:
+    """The campaign's estimated wall time, s: its stops at the sequencer's default dwell, the pose test's
+    two passes from where the plan ends, and the start-up."""
+    campaign = campaign_duration_s(plan, robot, StopTiming(), time_scale)
+    if pose_test is None:
+        return campaign + STARTUP_S
+    stops = pose_test.plan(pose_test.positions.q, robot.joint_types)
+    verification = len(PASSES) * campaign_duration_s(stops, robot, POSE_TEST_STOP, time_scale, start=plan.q[-1])
+    return campaign + verification + STARTUP_S
+
+
+def _timeout_s(timeout: float | None, estimate_s: float) -> float:
+    """--timeout, refused when shorter than the plan's estimate; by default twice the estimate and a minute."""
+    if timeout is None:
+        return 2 * estimate_s + 60.0
+    if timeout < estimate_s:
+        raise ScaraCpaError(
+            f"--timeout {timeout:g} s is shorter than the plan's estimated {estimate_s:.0f} s: give a longer "
+            "--timeout, a larger --time-scale, or a shorter plan (see scara-cpa campaign --check)"
+        )
+    return float(timeout)

@@ -1,0 +1,143 @@
+"""A campaign's graph while it runs: its nodes started, watched by a monitor node in this process,
+restarted where they can pick up, and stopped with the bag complete."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import Any
+
+from scara_cpa_ros.bag.recover import recover_bag
+from scara_cpa_ros.cli.campaign_options import CampaignOptions
+from scara_cpa_ros.cli.progress import CampaignProgress
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph import Graph, graph_environment
+from scara_cpa_ros.graph.restarts import Restarts, stopped
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.topics import (
+    COMPENSATOR_TRAJECTORY,
+    DEFAULT_CONTROLLER,
+    SEQUENCER_START,
+    TRACKER_POINT,
+    TRACKER_STREAM,
+    joint_trajectory_topic,
+    sweep_pose_topic,
+    verification_pose_topic,
+)
+from scara_cpa_ros.verification import PASSES, VerificationDocument
+
+
+class CampaignSession:
+    """One isolated graph with the campaign's nodes, and a monitor node in this process."""
+
+    def __init__(self, options: CampaignOptions) -> None:
+        self.options = options
+        files = options.files
+        self.graph = Graph(options.domain, files.logs)
+        self.restarts = Restarts(files.logs, files.calibration)
+        self.monitor: Any = None
+        self.executor: Any = None
+
+    def start(self, nodes: list[tuple[str, Any]]) -> None:
+        self.options.files.logs.mkdir(parents=True, exist_ok=True)
+        for node, parameters in nodes:
+            self.graph.start(node, parameters)
+        # The monitor lives in this process: same isolated domain, localhost discovery.
+        os.environ.update(graph_environment(self.options.domain))
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        from scara_cpa_ros.nodes.monitor import CampaignMonitor
+
+        rclpy.init()
+        self.monitor = CampaignMonitor()
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.monitor)
+
+    def spin(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+            for dead in self.graph.dead():
+                code = dead.process.returncode
+                self.graph.restart(dead, self.restarts.after(dead.name, code))
+                print(f"{stopped(dead.name, code)}: started it again", flush=True)
+            if self.monitor.refused:
+                raise ScaraCpaError(f"the campaign's graph sent what it documents not: {self.monitor.refused}")
+
+    def wait_for_recording(self, timeout_s: float = 30.0) -> None:
+        """Starts the sequencer once the recorder and identification listen to everything it publishes."""
+        from std_srvs.srv import Trigger
+
+        needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
+        needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.options.plan.sweep)}
+        if self.options.pose_test is not None:
+            needed |= {verification_pose_topic(name): 1 for name in PASSES}
+            needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2}
+        deadline = time.monotonic() + timeout_s
+        while not all(self.monitor.count_subscribers(t) >= n for t, n in needed.items()):
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(
+                    f"the graph did not come up within {timeout_s:g} s: see the logs in {self.options.files.logs}"
+                )
+            self.spin(0.1)
+        client = self.monitor.create_client(Trigger, SEQUENCER_START)
+        while not client.wait_for_service(timeout_sec=0.1):
+            self.spin(0.1)
+        future = client.call_async(Trigger.Request())
+        while not future.done():
+            self.spin(0.05)
+
+    def _check_deadline(self, deadline: float, what: str) -> None:
+        if time.monotonic() > deadline:
+            raise ScaraCpaError(
+                f"no {what} within {self.options.timeout_s:g} s: see the logs in {self.options.files.logs}"
+            )
+
+    def run_until_calibrated(self, deadline: float) -> CalibrationDocument:
+        """The calibration, once the identification node has published it; the sequencer's progress shown."""
+        progress = CampaignProgress(len(self.options.plan))
+        try:
+            while self.monitor.calibration is None:
+                self._check_deadline(deadline, "calibration")
+                if self.monitor.identification.error:
+                    raise ScaraCpaError(f"identification failed: {self.monitor.identification.error}")
+                progress.show(self.monitor.sequencer)
+                self.spin(0.1)
+        finally:
+            progress.close()
+        document: CalibrationDocument = self.monitor.calibration
+        return document
+
+    def run_until_verified(self, deadline: float) -> VerificationDocument:
+        """The pose test's document, once the verifier has measured both passes."""
+        assert self.options.pose_test is not None
+        progress = CampaignProgress(len(PASSES) * len(self.options.pose_test), node="verifier")
+        try:
+            while self.monitor.verification is None:
+                self._check_deadline(deadline, "verification")
+                if self.monitor.verifier.error:
+                    raise ScaraCpaError(f"verification failed: {self.monitor.verifier.error}")
+                progress.show(self.monitor.verifier)
+                self.spin(0.1)
+        finally:
+            progress.close()
+        document: VerificationDocument = self.monitor.verification
+        return document
+
+    def close(self) -> None:
+        if self.monitor is not None:
+            import rclpy
+
+            self.executor.shutdown()
+            self.monitor.destroy_node()
+            rclpy.try_shutdown()
+            self.monitor = None
+        self.graph.stop()
+        bag = self.options.files.bag
+        if bag.exists() and not (bag / "metadata.yaml").exists():
+            # The recorder was ended before it finished its bag: complete it from what is on disk.
+            recovery = recover_bag(bag)
+            print(f"the recorder did not finish {bag} in time: recovered it ({recovery.messages} messages)",
+                  file=sys.stderr)  # fmt: skip

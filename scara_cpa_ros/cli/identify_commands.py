@@ -1,0 +1,119 @@
+"""`scara-cpa identify`, `predict` and `compare`: a calibration from points, and what it predicts."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.cli.tables import comparison_table, identification_report, monte_carlo_table
+from scara_cpa_ros.data.points import merge_repeats
+from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_points_csv, write_positions_csv
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument, MonteCarloRecord, QuarantinedPoint
+from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_document, write_calibration
+from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.identification.monte_carlo import TrackerMpe, check_request, monte_carlo
+from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.residuals import prediction_errors
+from scara_cpa_ros.identification.uncertainty import position_std
+
+PROG = "scara-cpa"
+
+
+def _positive(value: float, flag: str, least: float = 1e-9) -> float:
+    if not np.isfinite(value) or value < least:
+        raise ScaraCpaError(f"{flag} {value:g}: give a finite value of at least {least:g} (mm)")
+    return value
+
+
+def identify_points(args: argparse.Namespace) -> None:
+    constant_mm = _positive(args.mpe_mm, "--mpe-mm")
+    noise = TrackerMpe(constant_mm * 1e-3, _positive(args.mpe_mm_per_m, "--mpe-mm-per-m", 0) * 1e-3)
+    if args.monte_carlo is not None:
+        check_request(args.monte_carlo, args.model)  # before the identification, not after
+    if args.seed < 0:
+        raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
+    stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
+    if args.points.is_dir():
+        campaign = read_campaign(args.points)
+        points, stamps, notes = campaign.points, campaign.tied.paired_stamps, list(campaign.rejected)
+    else:
+        points, notes = merge_repeats(read_points_csv(args.points))
+    outcome = identify_robustly(points, args.model)
+    if outcome.identification is None:
+        first = f" ({len(outcome.quarantined)} points were set aside first)" if outcome.quarantined else ""
+        raise ScaraCpaError(f"{outcome.failure}{first}")
+    result = outcome.identification
+    quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
+    document = CalibrationDocument.of(result, str(args.points), quarantined, notes)
+    if args.monte_carlo is not None:
+        kept = points.select(np.isin(points.rows, [q.row for q in outcome.quarantined], invert=True))
+        spread = monte_carlo(result, kept, args.monte_carlo, noise, np.random.default_rng(args.seed))
+        document = document.with_monte_carlo(MonteCarloRecord(spread, noise, args.seed))
+    # Said only once a calibration comes: a refused input gets its one line.
+    quarantine_lines = [f"{q.where} (sweep {q.sweep}) set aside: {q.reason}" for q in quarantined]
+    for warning in [*quarantine_lines, *document.warnings]:
+        sys.stderr.write(f"{PROG}: warning: {warning}\n")
+    if args.output:
+        inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
+        write_calibration(args.output, document, overwrite=args.force, inputs=inputs)
+    if args.json:
+        print(json.dumps(document.encode(), indent=2))
+    else:
+        print(identification_report(result, str(args.points)))
+        if document.monte_carlo is not None:
+            print(monte_carlo_table(document.monte_carlo))
+        if args.output:
+            print(f"calibration written to {args.output}")
+
+
+def predict(args: argparse.Namespace) -> None:
+    document = read_calibration_document(args.calibration)
+    model, covariance = document.model, document.covariance
+    q, types, _ = read_joints_csv(args.joints)
+    check_joint_types(model.joint_types, types, args.joints)
+    if covariance is None:
+        sys.stderr.write(f"{PROG}: warning: {no_covariance(args.calibration)}\n")
+    u = position_std(model, covariance, q) if covariance is not None else None
+    write_positions_csv(sys.stdout, model.target_in_tracker(q), u)
+
+
+def compare(args: argparse.Namespace) -> None:
+    points = read_points_csv(args.points)
+    validation = read_points_csv(args.validation, with_sweeps=False)
+    check_joint_types(points.joint_types, validation.joint_types, args.validation)
+    errors = {method: prediction_errors(identify(points, method).model, validation) for method in METHODS}
+    print(f"identified on {args.points} ({len(points)} points), errors on {args.validation} ({len(validation)} points)")
+    print(comparison_table(errors))
+
+
+def add_commands(commands: argparse._SubParsersAction) -> None:
+    p = commands.add_parser("identify", help="identify a model from a points CSV or a campaign bag")
+    p.add_argument("points", type=Path, help="CSV (sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm) or a bag directory")
+    p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
+    p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
+    p.add_argument("--force", action="store_true", help="replace an existing --output file")
+    p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")
+    p.add_argument("--monte-carlo", type=int, metavar="N",
+                   help="N re-identifications of the points re-measured with the tracker noise model")  # fmt: skip
+    p.add_argument("--mpe-mm", type=float, default=0.015,
+                   help="tracker MPE, constant part, mm (95 %% bound per coordinate; default 0.015)")  # fmt: skip
+    p.add_argument("--mpe-mm-per-m", type=float, default=0.006,
+                   help="tracker MPE, part per metre of distance to the tracker, mm/m (default 0.006)")  # fmt: skip
+    p.add_argument("--seed", type=int, default=1, help="random seed of the Monte Carlo noise (default 1)")
+    p.set_defaults(run=identify_points)
+
+    p = commands.add_parser("predict", help="predict target positions for joint values")
+    p.add_argument("calibration", type=Path, help="calibration YAML from identify --output")
+    p.add_argument("joints", type=Path, help="CSV with q1_deg,q2_deg,... (other columns ignored)")
+    p.set_defaults(run=predict)
+
+    p = commands.add_parser("compare", help="identify every model, then compare them on validation points")
+    p.add_argument("points", type=Path, help="identification points CSV")
+    p.add_argument("validation", type=Path, help="validation points CSV (q and x, y, z columns)")
+    p.set_defaults(run=compare)

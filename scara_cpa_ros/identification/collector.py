@@ -1,0 +1,258 @@
+"""The identification node's decisions, free of ROS: readings and poses collected for the campaign's plan,
+the campaign complete, a calibration identified; events in, actions out.
+
+Its node feeds it the plan, readings, tied poses and ticks (with the time), and what a restart recovers
+from the campaign's bag; it answers with the actions to take: identify, publish the calibration,
+publish the status, log a line, answer a request.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from itertools import groupby
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from scara_cpa_ros.data.tied_points import TiedPoints
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
+from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.status import CalibrationStatus, Counts, Phase
+from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_from_document
+from scara_cpa_ros.sequencing.sequencer import Answer
+from scara_cpa_ros.status import Level, Log
+
+EARLY = 10_000
+"""Readings and poses kept from before the plan arrives (a streaming tracker must not fill memory)."""
+COLLECTING_PERIOD_NS = 500_000_000
+"""A `collecting` status at most this often while points come in."""
+
+
+@dataclass(frozen=True)
+class Identify:
+    """Every planned point is in: identify now (collector.identify)."""
+
+
+@dataclass(frozen=True)
+class PublishCalibration:
+    identification: Identification
+    document: CalibrationDocument
+
+
+@dataclass(frozen=True)
+class Recovery:
+    """What a restarted node found in its campaign's bag so far: the plan recorded and the tied points,
+    or why nothing could be read."""
+
+    source: str
+    plan_text: str = ""
+    tied: TiedPoints | None = None
+    problem: str | None = None
+
+
+Action = CalibrationStatus | Log | Identify | PublishCalibration | Answer
+
+
+@dataclass(frozen=True)
+class _Reading:
+    stamp_ns: int
+    frame_id: str
+    p_tracker: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class _Pose:
+    sweep: int
+    stamp_ns: int
+    q: tuple[float, ...]
+
+
+class Collector:
+    """Pairs readings with poses for the plan, identifies once every stop has its point (or was
+    quarantined), and keeps the counts every status carries."""
+
+    def __init__(
+        self,
+        method: str,
+        source: str,
+        identify_when_complete: bool = True,
+        write: Callable[[CalibrationDocument], str | None] | None = None,
+    ) -> None:
+        """`write` keeps the calibration (a file) before it is published, or says why it cannot."""
+        self.method = method
+        self.source = source
+        self.when_complete = identify_when_complete
+        self._write = write
+        self.plan: Plan | None = None
+        self.tied: TiedPoints | None = None
+        self.identification: Identification | None = None
+        self.readings_received = 0
+        self.repeats_received = 0
+        self._plan_text = ""
+        self._quarantined: dict[int, QuarantinedPoint] = {}
+        """Stamp -> the calibration document's entry of each point quarantined."""
+        self._early_readings: deque[_Reading] = deque(maxlen=EARLY)
+        self._early_poses: deque[_Pose] = deque(maxlen=EARLY)
+        self._state = CalibrationStatus(Phase.WAITING, Level.OK, self._counts(), "starting")
+        self._collecting_ns: int | None = None
+        self._identify_asked = False
+        """An Identify is on its way: the completeness rule asks once per batch of events."""
+
+    # --- statuses -------------------------------------------------------------------------
+    def _counts(self) -> Counts:
+        overall = self.identification.residuals.overall if self.identification else None
+        return Counts(
+            self.method,
+            overall.count if overall else len(self.tied or ()),
+            len(self.plan) if self.plan is not None else 0,
+            len(self.tied.quarantined) if self.tied else 0,
+            self.readings_received,
+            None if overall is None else overall.mean_m * 1e3,
+            None if overall is None else overall.max_m * 1e3,
+        )
+
+    def _set(self, phase: Phase, level: Level = Level.OK, detail: str = "") -> list[Action]:
+        """The node's state, published now and repeated by tick; an ERROR in the log too."""
+        self._state = CalibrationStatus(phase, level, self._counts(), detail)
+        return [self._state, *([Log(level, self._state.message)] if level == Level.ERROR else [])]
+
+    def notice(self, level: Level, text: str) -> CalibrationStatus:
+        """An event's status (not repeated): a reading set aside, a recovery, a warning."""
+        return CalibrationStatus(self._state.phase, level, self._counts(), notice=text)
+
+    def waiting(self) -> list[Action]:
+        return self._set(Phase.WAITING, detail="waiting for the campaign's plan and points")
+
+    def tick(self) -> list[Action]:
+        """The last state again, with the counts of now."""
+        self._state = CalibrationStatus(self._state.phase, self._state.level, self._counts(), self._state.detail)
+        return [self._state]
+
+    # --- events ---------------------------------------------------------------------------
+    def plan_received(self, now_ns: int, text: str, recovery: Recovery | None = None) -> list[Action]:
+        """The campaign's plan as the sequencer publishes it (only the first counts); `recovery`, what a
+        restart found in the campaign's bag."""
+        if self.plan is not None:
+            return []
+        try:
+            self.plan, _ = plan_from_document(yaml.safe_load(text), Path("/sequencer/plan"))
+        except (ScaraCpaError, yaml.YAMLError) as error:
+            return self._set(Phase.FAILED, Level.ERROR, f"the campaign's plan is unusable: {error}")
+        self._plan_text = text
+        self.tied = TiedPoints(self.plan.joint_types)
+        out = self._recover(recovery) if recovery is not None else []
+        while self._early_poses:
+            early = self._early_poses.popleft()
+            out += self.pose(now_ns, early.sweep, early.stamp_ns, early.q)
+        while self._early_readings:
+            out += self._add_reading(now_ns, self._early_readings.popleft())
+        return out + self._set(Phase.COLLECTING) + self._check_complete(now_ns)
+
+    def _recover(self, recovery: Recovery) -> list[Action]:
+        assert self.tied is not None
+        if recovery.tied is None:
+            return [self.notice(Level.WARN, f"nothing recovered from {recovery.source}: {recovery.problem}")]
+        if recovery.plan_text != self._plan_text:
+            ids = f"campaign {campaign_id_of(recovery.plan_text)}, not {campaign_id_of(self._plan_text)}"
+            text = f"{recovery.source} is from another campaign (its plan differs; {ids}): not used"
+            return [self.notice(Level.WARN, text)]
+        self.tied.merge(recovery.tied)
+        return [
+            self.notice(Level.OK, f"recovered {len(self.tied)} points from {recovery.source}"),
+            Log(Level.OK, f"recovered {len(self.tied)} tied points from {recovery.source}"),
+        ]
+
+    def reading(
+        self, now_ns: int, stamp_ns: int, frame_id: str, p_tracker: Sequence[float] | np.ndarray
+    ) -> list[Action]:
+        self.readings_received += 1
+        x, y, z = (float(c) for c in p_tracker)
+        reading = _Reading(stamp_ns, frame_id, (x, y, z))
+        if self.tied is None:
+            self._early_readings.append(reading)
+            return []
+        return self._add_reading(now_ns, reading)
+
+    def _add_reading(self, now_ns: int, reading: _Reading) -> list[Action]:
+        assert self.tied is not None
+        if self.tied.has_reading(reading.stamp_ns):
+            self.repeats_received += 1  # DDS may deliver a latched history again: counted apart
+        reason = self.tied.add_reading(reading.stamp_ns, reading.frame_id, reading.p_tracker)
+        if reason:
+            return [self.notice(Level.WARN, reason)]
+        return self._check_complete(now_ns) if self.tied.is_paired(reading.stamp_ns) else []  # its pose came first
+
+    def pose(self, now_ns: int, sweep: int, stamp_ns: int, q: Sequence[float]) -> list[Action]:
+        """A reading's tied pose, from /calibration/sweep_<sweep>/pose."""
+        if self.tied is None:
+            self._early_poses.append(_Pose(sweep, stamp_ns, tuple(float(v) for v in q)))
+            return []
+        reason = self.tied.add_pose(stamp_ns, sweep, q)
+        return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
+
+    def recorded(self, plan: Plan, tied: TiedPoints) -> list[Action]:
+        """A campaign read from its bag: identified at once."""
+        self.plan, self.tied = plan, tied
+        return [*(self.notice(Level.WARN, reason) for reason in tied.rejected), Identify()]
+
+    def unusable(self, problem: str) -> list[Action]:
+        """A source (a bag) that gives nothing to identify."""
+        return self._set(Phase.FAILED, Level.ERROR, problem)
+
+    def _check_complete(self, now_ns: int) -> list[Action]:
+        if self.tied is None or self.plan is None or self.identification is not None:
+            return []
+        count = len(self.tied)
+        if count + len(self.tied.quarantined) >= len(self.plan) and self.when_complete:
+            if self._identify_asked:
+                return []
+            self._identify_asked = True
+            return [Identify()]
+        if count and (self._collecting_ns is None or now_ns - self._collecting_ns > COLLECTING_PERIOD_NS):
+            self._collecting_ns = now_ns
+            return self._set(Phase.COLLECTING)
+        return []
+
+    def identify_request(self) -> list[Action]:
+        """An operator's request to identify now with the points so far; answered."""
+        if self.tied is None or not len(self.tied):
+            return [Answer(False, "no tied points yet: nothing to identify")]
+        out = self.identify()
+        done = any(isinstance(a, PublishCalibration) for a in out)
+        message = "identified" if done else "identification failed: see /calibration/status"
+        return [*out, Answer(done, message)]
+
+    def identify(self) -> list[Action]:
+        """Identifies from the good points: those a sweep check names, and the outliers the fit finds,
+        are quarantined with the reason; the calibration is written (if asked) before it is published."""
+        assert self.tied is not None
+        self._identify_asked = False
+        stamps = self.tied.paired_stamps  # row k of the point set is stamps[k - 1]
+        outcome = identify_robustly(self.tied.point_set(), self.method)
+        out: list[Action] = []
+        for reason, group in groupby(outcome.quarantined, key=lambda q: q.reason):
+            points = [QuarantinedPoint.of(q, stamps) for q in group]
+            self.tied.quarantine_stamps([p.stamp_ns for p in points if p.stamp_ns is not None], reason)
+            self._quarantined |= {p.stamp_ns: p for p in points if p.stamp_ns is not None}
+            out.append(self.notice(Level.WARN, f"quarantined {len(points)} points: {reason}"))
+        if outcome.identification is None:
+            return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: {outcome.failure}")
+        self.identification = result = outcome.identification
+        document = CalibrationDocument.of(result, self.source, list(self._quarantined.values()))
+        problem = None if self._write is None else self._write(document)
+        not_written = "" if problem is None else f"; the calibration file was not written: {problem}"
+        if problem is not None:
+            out.append(Log(Level.ERROR, not_written.removeprefix("; ")))
+        out.append(PublishCalibration(result, document))
+        out += [self.notice(Level.WARN, warning) for warning in document.warnings]
+        unused = len(self.tied.readings_without_pose)
+        note = f"; {unused} readings without a pose not used" if unused else ""
+        out += self._set(Phase.CALIBRATED, Level.WARN if problem else Level.OK, note + not_written)
+        count = result.residuals.overall.count
+        return [*out, Log(Level.OK, f"calibration published ({self.method}, {count} points)")]

@@ -1,0 +1,150 @@
+"""The identification node's decisions without ROS: readings and poses in any order, the campaign complete,
+statuses whose text comes from their values, a recovery of another campaign refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from scara_cpa_ros.data.tied_points import TiedPoints
+from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, Recovery
+from scara_cpa_ros.identification.status import CalibrationStatus, Phase
+from scara_cpa_ros.sequencing.plan_file import paper_plan, plan_document, with_campaign_id
+from scara_cpa_ros.sequencing.sequencer import Answer
+from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
+from scara_cpa_ros.status import Level, Log
+
+PLAN = paper_plan()
+PLAN_TEXT = with_campaign_id(yaml.safe_dump(plan_document(PLAN, ("joint1", "joint2"))), "campaign-a")
+POINTS = simulate_campaign(defective(paper_truth(), np.random.default_rng(3)), PLAN, np.random.default_rng(4))
+STAMPS = [1_000_000_000 * (k + 1) for k in range(len(POINTS))]
+
+
+def _statuses(actions: list) -> list[CalibrationStatus]:
+    return [a for a in actions if isinstance(a, CalibrationStatus)]
+
+
+def _feed(collector: Collector, count: int, start: int = 0) -> list:
+    """`count` tied points, each its reading then its pose, as the tracker and the sequencer publish them."""
+    out = []
+    for k in range(start, start + count):
+        out += collector.reading(k, STAMPS[k], "laser_tracker", POINTS.p_tracker[k])
+        out += collector.pose(k, int(POINTS.sweep[k]), STAMPS[k], POINTS.q[k])
+    return out
+
+
+def _run(collector: Collector, actions: list) -> list:
+    """The actions, with each Identify carried out as the node does."""
+    out = []
+    for action in actions:
+        out.append(action)
+        if isinstance(action, Identify):
+            out += collector.identify()
+    return out
+
+
+def test_readings_and_poses_before_the_plan_are_kept_and_paired_once_it_comes():
+    collector = Collector("vector", "live campaign")
+    assert _feed(collector, 10) == []
+    actions = collector.plan_received(0, PLAN_TEXT)
+    assert _statuses(actions)[-1].message == "collecting: 10 of 56 points"
+    assert len(collector.tied) == 10
+
+
+def test_the_campaign_complete_asks_for_one_identification_and_publishes_a_calibration():
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT)
+    actions = _feed(collector, len(POINTS))
+    assert sum(isinstance(a, Identify) for a in actions) == 1  # asked once, however many events followed
+    actions = _run(collector, actions)
+    published = [a for a in actions if isinstance(a, PublishCalibration)]
+    assert len(published) == 1 and published[0].document.points == 56
+    calibrated = _statuses(actions)[-1]
+    assert (calibrated.phase, calibrated.level, calibrated.message) == (Phase.CALIBRATED, Level.OK,
+                                                                      "calibrated from 56 points")  # fmt: skip
+    assert calibrated.values["points"] == "56" and calibrated.values["stops"] == "56"
+    assert float(calibrated.values["mean_residual_mm"]) < float(calibrated.values["max_residual_mm"]) < 0.1
+
+
+def test_a_repeated_status_carries_the_text_of_its_values():
+    """An outside client saw `collecting: 13 of 56 points` repeated with `points` 15: the text is made anew."""
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT)
+    _feed(collector, 13)
+    _feed(collector, 2, start=13)  # within the collecting status's period: no status of its own
+    [repeat] = collector.tick()
+    assert repeat.values["points"] == "15" and repeat.message == "collecting: 15 of 56 points"
+    report = repeat.report()
+    assert CalibrationStatus.from_report(report) == repeat
+
+
+def test_a_status_reads_back_through_its_decoder():
+    collector = Collector("cpa", "a bag")
+    actions = _run(collector, collector.recorded(PLAN, _tied(len(POINTS))))
+    for status in _statuses(actions):
+        decoded = CalibrationStatus.from_report(status.report())
+        assert decoded.report() == status.report()
+
+
+def _tied(count: int) -> TiedPoints:
+    tied = TiedPoints(PLAN.joint_types)
+    for k in range(count):
+        tied.add_reading(STAMPS[k], "laser_tracker", POINTS.p_tracker[k])
+        tied.add_pose(STAMPS[k], int(POINTS.sweep[k]), POINTS.q[k])
+    return tied
+
+
+def test_a_restarted_node_takes_its_campaigns_points_and_refuses_another_campaigns():
+    ours = Collector("vector", "live campaign")
+    actions = ours.plan_received(0, PLAN_TEXT, Recovery("bag", PLAN_TEXT, _tied(20)))
+    assert len(ours.tied) == 20 and "recovered 20 points from bag" in [s.message for s in _statuses(actions)]
+    other = Collector("vector", "live campaign")
+    elsewhere = PLAN_TEXT.replace("campaign-a", "campaign-b")
+    actions = other.plan_received(0, PLAN_TEXT, Recovery("bag", elsewhere, _tied(20)))
+    assert len(other.tied) == 0
+    warning = next(s for s in _statuses(actions) if s.level == Level.WARN)
+    assert "is from another campaign" in warning.message and "campaign campaign-b, not campaign-a" in warning.message
+
+
+def test_an_unusable_plan_is_an_error_that_repeats_without_filling_the_log():
+    collector = Collector("vector", "live campaign")
+    actions = collector.plan_received(0, "format: something else")
+    [status] = _statuses(actions)
+    assert status.level == Level.ERROR and status.message.startswith("the campaign's plan is unusable")
+    assert [a.level for a in actions if isinstance(a, Log)] == [Level.ERROR]
+    assert collector.tick() == [status]  # repeated, not logged again
+
+
+def test_no_points_no_identification_and_a_bad_point_is_quarantined():
+    collector = Collector("vector", "live campaign")
+    assert collector.identify_request()[-1] == Answer(False, "no tied points yet: nothing to identify")
+    collector.plan_received(0, PLAN_TEXT)
+    p = POINTS.p_tracker.copy()
+    p[30] += [2e-3, 0.0, 0.0]  # 2 mm off: the fit's outlier test finds it
+    for k in range(len(POINTS)):
+        collector.reading(k, STAMPS[k], "laser_tracker", p[k])
+        collector.pose(k, int(POINTS.sweep[k]), STAMPS[k], POINTS.q[k])
+    actions = collector.identify_request()
+    assert actions[-1] == Answer(True, "identified")
+    document = next(a for a in actions if isinstance(a, PublishCalibration)).document
+    assert [q.stamp_ns for q in document.quarantined] == [STAMPS[30]]
+    assert any(s.message.startswith("quarantined 1 points:") for s in _statuses(actions))
+
+
+@pytest.mark.parametrize("problem", ["disk full", None])
+def test_the_calibration_is_written_before_it_is_published(problem):
+    written = []
+
+    def write(document):
+        written.append(document)
+        return problem
+
+    collector = Collector("cpa", "a bag", write=write)
+    actions = _run(collector, collector.recorded(PLAN, _tied(len(POINTS))))
+    assert len(written) == 1
+    calibrated = _statuses(actions)[-1]
+    if problem:
+        assert calibrated.level == Level.WARN and calibrated.message.endswith(f"was not written: {problem}")
+    else:
+        assert calibrated.level == Level.OK

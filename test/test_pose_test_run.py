@@ -1,0 +1,142 @@
+"""The verifier's decisions without ROS: two passes in order, the nominal joints commanded in both, the
+approaches recorded in the first cycles, the whole test's progress, an unverifiable calibration refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, StoppedRobotRule
+from scara_cpa_ros.status import Level
+from scara_cpa_ros.verification import (
+    Finished,
+    PoseTestRun,
+    PublishStop,
+    RunSettings,
+    SetContinuous,
+    VerificationDocument,
+    VerifierStatus,
+)
+from scara_cpa_ros.verification.evaluation import attained_in_base
+
+STEP_NS = 10_000_000
+ROBOT = read_robot(shipped_robot_file(("revolute", "revolute")))
+NOMINAL = ROBOT.nominal_model()
+CALIBRATION = NOMINAL.with_parameters(a1=NOMINAL.parameters["a1"] + 5e-4, dtheta2=1e-3)
+RULE = StoppedRobotRule(dwell_s=0.02)
+
+
+class FakeCell:
+    """The robot reaches the run's goal for the stop at the next step (the compensator's correction in
+    the second pass); the tracker reads where the calibrated robot's target is."""
+
+    def __init__(self, run: PoseTestRun) -> None:
+        self.run = run
+        self.now = 0
+        self.actions: list = []
+        self.commanded: list[tuple[str, tuple[float, ...]]] = []
+        self.streaming = False
+        self.q: np.ndarray | None = None
+        self.requests: list[int] = []
+
+    def take(self, actions: list) -> None:
+        for action in actions:
+            if isinstance(action, CommandPose):
+                self.commanded.append((self.run.pass_name, action.q))
+                self.q = self.run.core.plan.q[self.run.core.stop]
+            elif isinstance(action, RequestMeasurement):
+                self.requests.append(action.request)
+            elif isinstance(action, SetContinuous):
+                self.streaming = action.on
+        self.actions += actions
+
+    def step(self) -> None:
+        self.now += STEP_NS
+        run, now = self.run, self.now
+        if self.q is not None:
+            self.take(run.joint_state(now, now, self.q, np.zeros(2)))
+            if self.streaming:
+                run.stream(np.array([now - STEP_NS // 2]), CALIBRATION.target_in_tracker(self.q[None]))
+        requests, self.requests = self.requests, []
+        for request in requests:
+            self.take(run.reading(now, now, CALIBRATION.target_in_tracker(self.q[None])[0]))
+            self.take(run.measure_reply(now, request, now, ""))
+        self.take(run.tick(now, True, True))
+
+    def of(self, kind: type) -> list:
+        return [a for a in self.actions if isinstance(a, kind)]
+
+
+@pytest.fixture(scope="module")
+def cell() -> FakeCell:
+    run = PoseTestRun(RULE, RunSettings(cycles=4, time_scale=2.0))
+    cell = FakeCell(run)
+    cell.take(run.waiting("/calibration/result"))
+    cell.take(run.start(0, CALIBRATION, ROBOT))
+    for _ in range(20_000):
+        if cell.of(Finished):
+            break
+        cell.step()
+    return cell
+
+
+def test_both_passes_measure_every_stop_in_order_and_command_the_nominal_joints(cell):
+    stops = cell.of(PublishStop)
+    per_pass = 1 + 5 * 4
+    assert [s.pass_name for s in stops] == ["nominal"] * per_pass + ["compensated"] * per_pass
+    test = cell.run.test
+    for k, stop in enumerate(stops):
+        np.testing.assert_array_equal(stop.q, test.positions.q[test.stop(k % per_pass)[1]])
+    # What the compensator is sent is the nominal joints too: it corrects them itself.
+    nominal = {tuple(q) for q in test.positions.q}
+    assert {q for _, q in cell.commanded} <= nominal
+
+
+def test_the_document_shows_the_calibration_s_effect_before_and_after(cell):
+    [finished] = cell.of(Finished)
+    document = finished.document
+    assert document.robot == ROBOT.name and document.time_scale == 2.0 and document.cycles == 4
+    for entry in document.positions:
+        assert entry.before.ap_mm > 0.1 and entry.after.ap_mm < 1e-6  # the compensated joints land exactly
+    assert VerificationDocument.decode(document.encode(), "test") == document
+
+
+def test_the_approaches_of_the_first_three_cycles_are_recorded_then_the_stream_is_off(cell):
+    switches = [a.on for a in cell.of(SetContinuous)]
+    assert switches == [True, False, True, False, False]  # each pass's first three cycles, then the end
+    [finished] = cell.of(Finished)
+    streamed = [p.before.streamed_cycles for p in finished.document.positions]
+    assert streamed == [3] * 5
+
+
+def test_the_progress_is_the_whole_test_s(cell):
+    statuses = [s for s in cell.of(VerifierStatus) if s.stops is not None]
+    total = 2 * (1 + 5 * 4)
+    assert {s.total for s in statuses} == {total}
+    measured = [s.measured for s in statuses]
+    assert measured == sorted(measured) and measured[-1] == total
+    # Once the pace is known, the ETA covers the pass to come too: it never falls to 0 between passes.
+    first_pass = [s for s in statuses if s.phase == "nominal" and s.eta_s is not None]
+    assert first_pass[-1].eta_s > 0.5 * min(s.eta_s for s in statuses if s.phase == "compensated" and s.eta_s)
+    for status in cell.of(VerifierStatus):
+        assert VerifierStatus.from_report(status.report()).report() == status.report()
+    done = cell.of(VerifierStatus)[-1]
+    assert (done.phase, done.level) == ("done", Level.OK)
+    assert done.message == "done: verification published on /verification/result"
+
+
+def test_an_attained_position_is_the_reading_in_the_calibration_s_base_frame():
+    p = CALIBRATION.target_in_tracker(np.zeros((1, 2)))
+    np.testing.assert_allclose(attained_in_base(CALIBRATION, NOMINAL, p), CALIBRATION.target_in_base(np.zeros((1, 2))),
+                               atol=1e-12)  # fmt: skip
+
+
+def test_a_calibration_whose_compensated_joints_leave_the_limits_is_refused():
+    far = NOMINAL.with_parameters(a1=NOMINAL.parameters["a1"] * 0.5)
+    run = PoseTestRun(RULE, RunSettings())
+    with pytest.raises(ScaraCpaError, match="do not converge within the joint limits"):
+        run.start(0, far, ROBOT)
+    [status] = run.refused("no")
+    assert status.level == Level.ERROR and status.message == "verification not run: no" and status.phase == "waiting"
