@@ -80,7 +80,7 @@ def test_recover_truncated_bag(kept, scara_cpa, tmp_path):
 @pytest.mark.parametrize(
     ("make", "message"),
     [
-        (lambda p: None, "no such bag directory"),
+        (lambda _p: None, "no such bag directory"),
         (lambda p: p.mkdir(), "no metadata.yaml"),
         (lambda p: (p.mkdir(), (p / "metadata.yaml").write_text("x: 1\n")), "not a rosbag2 metadata file"),
     ],

@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from scara_cpa_ros.identification.adjustment import TrackerResiduals, vector_free
-from scara_cpa_ros.model.jacobian import rotated_point_jacobian, target_jacobian
+from scara_cpa_ros.model.jacobian import rotated_point_columns, target_columns
 from scara_cpa_ros.model.vector_model import parameter_names
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign
@@ -28,7 +28,8 @@ def test_the_chain_jacobian_is_the_derivative_of_the_target(truth, seed):
     rng = np.random.default_rng(seed)
     model = defective(truth(), rng)
     q = _random_poses(model.n_joints, rng)
-    analytic = target_jacobian(model, q)
+    columns = dict(target_columns(model, q))
+    analytic = np.stack([columns[name] for name in parameter_names(model.joint_types)], axis=2)
     for k, name in enumerate(parameter_names(model.joint_types)):
         up = model.with_parameters(**{name: model.parameters[name] + STEP}).target_in_base(q)
         down = model.with_parameters(**{name: model.parameters[name] - STEP}).target_in_base(q)
@@ -43,7 +44,7 @@ def test_the_rotation_vector_jacobian_holds_away_from_and_at_zero():
             [(Rotation.from_rotvec(rotvec + h).apply(p) - Rotation.from_rotvec(rotvec - h).apply(p)) / (2 * STEP)
              for h in STEP * np.eye(3)]
         )  # fmt: skip
-        np.testing.assert_allclose(rotated_point_jacobian(rotvec, p), numeric, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(np.stack(list(rotated_point_columns(rotvec, p))), numeric, rtol=0, atol=1e-8)
 
 
 @pytest.mark.parametrize(("truth", "plan"), [(paper_truth, paper_plan), (four_axis_truth, four_axis_plan)])

@@ -128,3 +128,10 @@ def test_only_the_nodes_and_the_graph_commands_use_ros():
 
 def test_the_cycle_finder_finds_cycles():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_the_package_s_public_api_is_every_name_it_lists():
+    import scara_cpa_ros
+
+    assert set(scara_cpa_ros.__all__) == set(scara_cpa_ros._PUBLIC)
+    assert all(getattr(scara_cpa_ros, name) is not None for name in scara_cpa_ros.__all__)

@@ -118,6 +118,31 @@ def test_a_headless_browser_renders_the_report(report, tmp_path):
     assert pixels.std() > 10 and (pixels < 128).mean() > 0.01  # text and figures on the page
 
 
+_WIDTHS = """<script>window.addEventListener("load", () => {
+  const iso = document.querySelector("table.iso");
+  document.title = [document.documentElement.scrollWidth, document.documentElement.clientWidth,
+                    Math.ceil(iso.getBoundingClientRect().right)].join(" ");
+});</script>"""
+"""Put into a copy of the report (the report itself has no script): the page's width, the window's, and where
+the ISO 9283 table ends, as the page's title."""
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.skipif(_browser() is None, reason="no chromium here: see the README to install one")
+def test_the_iso_9283_table_fits_a_1280_pixel_window(report, tmp_path):
+    text, _ = report
+    probe = tmp_path / "probe.html"
+    probe.write_text(text.replace("</body>", _WIDTHS + "</body>"), encoding="utf-8")
+    command = [_browser(), "--headless", "--disable-gpu", "--no-first-run", "--disable-background-networking",
+               "--disable-component-update", "--disable-sync", "--window-size=1280,800", "--dump-dom",
+               f"file://{probe}"]  # fmt: skip
+    if os.geteuid() == 0:
+        command.insert(1, "--no-sandbox")
+    run = subprocess.run(command, capture_output=True, text=True, timeout=90, check=False, stdin=subprocess.DEVNULL)
+    page, window, table = (int(v) for v in re.search(r"<title>(\d+) (\d+) (\d+)</title>", run.stdout).groups())
+    assert table <= window and page <= window  # no horizontal scroll bar
+
+
 @pytest.mark.parametrize(
     ("change", "problem"),
     [

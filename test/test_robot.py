@@ -80,9 +80,9 @@ def test_the_campaign_time_grows_with_the_stops_and_shrinks_with_the_time_scale(
     robot = read_robot(shipped_robot_file(plan.joint_types))
     timing = StopTiming()
     at_1, at_4 = campaign_duration_s(plan, robot, timing), campaign_duration_s(plan, robot, timing, 4.0)
-    # The paper's 56 stops take 23 s at time scale 1 (measured, README); the dwell runs on wall time.
+    # The paper's 56 stops take 23 s at time scale 1 (measured, README); the graph's latency runs on wall time.
     assert 18 < at_1 < 28
-    assert len(plan) * 2 * timing.dwell_s < at_4 < at_1
+    assert len(plan) * timing.latency_s < at_4 < at_1
 
 
 def test_campaign_check_prints_the_plan_and_its_time_and_starts_nothing(capsys, tmp_path):
@@ -99,7 +99,7 @@ def test_campaign_check_prints_the_plan_and_its_time_and_starts_nothing(capsys, 
     assert out[-1] == "check passed; no graph started"
     code = main(["campaign", "--check", "--bag-directory", str(tmp_path), "--no-verify"])
     out = capsys.readouterr().out.splitlines()
-    assert out[3].startswith("estimated wall time at time scale 1: ") and "verification" not in "".join(out)
+    assert out[3].startswith("estimated wall time at time scale 10: ") and "verification" not in "".join(out)
     assert list(tmp_path.iterdir()) == []
 
 

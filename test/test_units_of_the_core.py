@@ -77,7 +77,7 @@ def test_tied_points_set_bad_ones_aside_and_merge_repeats():
     assert len(tied.rejected) == 5
     tied.add_pose(10, 1, [0.1, 0.2])
     tied.add_pose(5, 1, [0.3, 0.2])
-    tied.quarantine([2], "a reason")
+    tied.quarantine_stamps([tied.paired_stamps[1]], "a reason")
     assert tied.quarantined == {10: "a reason"} and tied.paired_stamps == [5]
 
 

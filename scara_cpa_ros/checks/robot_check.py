@@ -55,7 +55,7 @@ class RobotObservation:
     """How long after a planned move it may take."""
 
 
-def _states(obs: RobotObservation, robot: RobotDescription) -> Clause:
+def _states(obs: RobotObservation, _robot: RobotDescription) -> Clause:
     return Clause(1, "joint states", bool(obs.samples), f"{len(obs.samples)} states on /joint_states")
 
 
@@ -68,7 +68,7 @@ def _names(obs: RobotObservation, robot: RobotDescription) -> Clause:
     return Clause(2, "joint names", bool(names) and not missing and not repeated, seen)
 
 
-def _rate(obs: RobotObservation, robot: RobotDescription) -> Clause:
+def _rate(obs: RobotObservation, _robot: RobotDescription) -> Clause:
     if len(obs.samples) < 2:
         return Clause(3, "rate", False, "fewer than two joint states")
     span = (obs.samples[-1].received_ns - obs.samples[0].received_ns) / NS_PER_S
@@ -85,7 +85,7 @@ def _positions(obs: RobotObservation, robot: RobotDescription) -> Clause:
     return Clause(4, "positions", not names, f"beyond the limits: {names or 'none'}")
 
 
-def _velocities(obs: RobotObservation, robot: RobotDescription) -> Clause:
+def _velocities(obs: RobotObservation, _robot: RobotDescription) -> Clause:
     lengths = {len(s.v) for s in obs.samples}
     given = lengths == {len(obs.samples[0].names)} if obs.samples else False
     finite = all(np.all(np.isfinite(s.v)) for s in obs.samples)

@@ -19,8 +19,11 @@ from scara_cpa_ros.graph.parameters import (
 )
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
+from scara_cpa_ros.sequencing import DEFAULT_DWELL_S
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
 
+CONTINUOUS_RATE_HZ = 1000.0
+"""The simulated tracker's continuous rate, per simulated second (a Leica AT960 streams at 1 kHz)."""
 _SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
 """The shipped robots simulate the paper's measured arm (its Table 2), not just their nominal drawing."""
 
@@ -38,6 +41,8 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
     identification node first (they listen from the start), then the simulators, the sequencer and, for
     the pose test, the compensator and the verifier."""
     files, robot = options.files, str(options.robot_path)
+    # The simulation runs time_scale times faster than real time: so do the dwell and the tracker's rate.
+    dwell_s = DEFAULT_DWELL_S / options.time_scale
     simulated_robot = ScaraSimParameters(
         robot=robot,
         geometry={name: float(value) for name, value in truth.parameters.items()},
@@ -55,18 +60,24 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
             ),
         ),
         ("scara_sim", simulated_robot),
-        ("tracker_sim", TrackerSimParameters(seed=options.seed, beam_break_probability=options.beam_breaks)),
+        (
+            "tracker_sim",
+            TrackerSimParameters(
+                seed=options.seed, beam_break_probability=options.beam_breaks,
+                continuous_rate_hz=CONTINUOUS_RATE_HZ * options.time_scale,
+            ),
+        ),
         (
             "sequencer",
             SequencerParameters(
                 plan_file=str(options.plan_path), robot=robot, autostart=False,
-                progress_file=str(files.logs / "progress.yaml"),
+                progress_file=str(files.logs / "progress.yaml"), dwell_s=dwell_s,
             ),
         ),
     ]  # fmt: skip
     test = options.pose_test
     if test is not None:
         verifier = VerifierParameters(robot=robot, cycles=test.cycles, output=str(files.verification),
-                                      time_scale=options.time_scale)  # fmt: skip
+                                      time_scale=options.time_scale, dwell_s=dwell_s)  # fmt: skip
         nodes += [("compensator", CompensatorParameters(robot=robot)), ("verifier", verifier)]
     return nodes

@@ -66,10 +66,9 @@ class CampaignSession:
             if self.monitor.refused:
                 raise ScaraCpaError(f"the campaign's graph sent what it documents not: {self.monitor.refused}")
 
-    def wait_for_recording(self, timeout_s: float = 30.0) -> None:
-        """Starts the sequencer once the recorder and identification listen to everything it publishes."""
-        from std_srvs.srv import Trigger
-
+    def _wait_for_listeners(self, timeout_s: float) -> None:
+        """Until the recorder and the identification node (and, for the pose test, the compensator and the
+        verifier) listen to everything the sequencer and the tracker publish."""
         needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
         needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.options.plan.sweep)}
         if self.options.pose_test is not None:
@@ -82,12 +81,24 @@ class CampaignSession:
                     f"the graph did not come up within {timeout_s:g} s: see the logs in {self.options.files.logs}"
                 )
             self.spin(0.1)
+
+    def wait_for_recording(self, timeout_s: float = 30.0) -> None:
+        """Starts the sequencer once everything it publishes is listened to."""
+        from std_srvs.srv import Trigger
+
+        self._wait_for_listeners(timeout_s)
         client = self.monitor.create_client(Trigger, SEQUENCER_START)
         while not client.wait_for_service(timeout_sec=0.1):
             self.spin(0.1)
         future = client.call_async(Trigger.Request())
         while not future.done():
             self.spin(0.05)
+
+    def finish_recording(self, timeout_s: float = 30.0) -> None:
+        """Before the graph stops: a node started again late in the campaign (the recorder) listens again
+        and has taken the campaign's latched history; the latched results are recorded too."""
+        self._wait_for_listeners(timeout_s)
+        self.spin(0.5)
 
     def _check_deadline(self, deadline: float, what: str) -> None:
         if time.monotonic() > deadline:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
-from scara_cpa_ros.cli.campaign_options import STARTUP_S, CampaignOptions
+from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, CampaignOptions
 from scara_cpa_ros.cli.campaign_session import CampaignSession
 from scara_cpa_ros.cli.report_commands import write_report
 from scara_cpa_ros.cli.tables import parameter_table
@@ -102,7 +102,7 @@ def campaign(args: argparse.Namespace) -> None:
         deadline = time.monotonic() + options.timeout_s
         document = session.run_until_calibrated(deadline)
         verification = session.run_until_verified(deadline) if options.pose_test is not None else None
-        session.spin(0.5)  # the recorder takes the latched results too
+        session.finish_recording()
     except KeyboardInterrupt:
         print(f"interrupted: stopping every node; the bag {files.bag} is kept complete", file=sys.stderr)
         raise
@@ -162,7 +162,8 @@ def _graph_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--bag-directory", type=Path, default=Path("bags"), help="where the bag goes (default: bags)")
     p.add_argument("--name", help="bag name (default: campaign_<date>_<time>)")
     p.add_argument("--domain-id", type=int, help="ROS domain (default: one of 100-199 from the process id)")
-    p.add_argument("--time-scale", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
+    p.add_argument("--time-scale", type=float, default=TIME_SCALE,
+                   help=f"simulated seconds per wall second (default {TIME_SCALE:g}; real hardware: 1)")  # fmt: skip
     p.add_argument("--beam-breaks", type=float, default=0.02, help="probability of a lost reading (default 0.02)")
     p.add_argument(
         "--verify-cycles",

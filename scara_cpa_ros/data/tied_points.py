@@ -108,11 +108,6 @@ class TiedPoints:
         """Stamp -> why the pair was set aside."""
         return dict(self._quarantined)
 
-    def quarantine(self, rows: Sequence[int], reason: str) -> None:
-        """Sets aside the pairs numbered `rows` in the last point_set()."""
-        stamps = self.paired_stamps
-        self.quarantine_stamps([stamps[row - 1] for row in rows if 1 <= row <= len(stamps)], reason)
-
     def quarantine_stamps(self, stamps: Sequence[int], reason: str) -> None:
         """Sets aside the pairs of these stamps."""
         for stamp in stamps:

@@ -57,6 +57,8 @@ class ScaraSimParameters:
     repeatability_rad: float = ranged(RobotRepeatability.revolute_std_rad, 0.0, 0.01)
     repeatability_m: float = ranged(RobotRepeatability.prismatic_std_m, 0.0, 0.01)
     publish_rate_hz: float = ranged(100.0, 0.1, 10_000.0)
+    true_target_rate_hz: float = ranged(1000.0, 1.0, 100_000.0)
+    """Samples of the true target per simulated second, on /sim/true_target (simulation only)."""
     time_scale: float = ranged(1.0, 1e-3, 1000.0)
     seed: int = ranged(0, *SEED_RANGE)
 

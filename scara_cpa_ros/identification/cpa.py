@@ -74,8 +74,8 @@ def _crossing(p_F_axis: np.ndarray, axis_F: np.ndarray, joint: int, next_joint: 
     return np.asarray(p_F_axis - p_F_axis[2] / axis_F[2] * axis_F)
 
 
-def _directions(model: VectorModel, joint: int, dtheta: float, axes_F: dict[int, np.ndarray]) -> VectorModel:
-    """I and J of the axes after revolute joint `joint`, from their directions in F_joint.
+def _directions(model: VectorModel, dtheta: float, axes_F: dict[int, np.ndarray]) -> VectorModel:
+    """I and J of the axes after a revolute joint, from their directions in its frame F_joint.
 
     Each later axis's I, J are its coordinates in the frame before it, R'_joint for the first (F_joint
     turned by dtheta), then the frame of each prismatic joint in between (which does not turn).
@@ -148,5 +148,5 @@ def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
         dtheta = float(np.arctan2(p_F_crossing[1], p_F_crossing[0]))
         a = float(np.hypot(p_F_crossing[0], p_F_crossing[1]))
         model = model.with_parameters(**{f"a{joint}": a, f"dtheta{joint}": dtheta})
-        model = _directions(model, joint, dtheta, axes_F)
+        model = _directions(model, dtheta, axes_F)
     return CpaResult(absorb_dtheta1(model), sweeps)

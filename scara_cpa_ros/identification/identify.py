@@ -85,7 +85,7 @@ class _Fit:
     """Parameters and base components held by the method's definition (std 0)."""
 
 
-def _cpa(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
+def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None) -> _Fit:
     return _Fit(construction.model, None, {"dtheta1"})
 
 
@@ -94,12 +94,12 @@ def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None
     return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED})
 
 
-def _dh1(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
+def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
     fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
     return _Fit(construction.model.with_parameters(**dict.fromkeys(fixed, 0.0)), None, fixed)
 
 
-def _dh2(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
+def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
     model_names = parameter_names(points.joint_types)
     axes = {x for x in model_names if x[0] == "I"}
     restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))

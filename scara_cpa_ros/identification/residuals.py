@@ -27,8 +27,6 @@ class ErrorFigures:
 
 @dataclass(frozen=True)
 class Residuals:
-    per_point_m: np.ndarray
-    """(N,) distance between each measured point and the model's prediction."""
     overall: ErrorFigures
     per_sweep: dict[int, ErrorFigures]
 
@@ -53,7 +51,7 @@ def prediction_errors(model: VectorModel, points: PointSet) -> np.ndarray:
 def residuals(model: VectorModel, points: PointSet) -> Residuals:
     distances = prediction_errors(model, points)
     per_sweep = {int(s): ErrorFigures.of(distances[points.sweep == s]) for s in np.unique(points.sweep)}
-    return Residuals(distances, ErrorFigures.of(distances), per_sweep)
+    return Residuals(ErrorFigures.of(distances), per_sweep)
 
 
 def joint_forms(sweeps: dict[int, Sweep]) -> dict[int, JointForm]:

@@ -10,8 +10,6 @@ from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResi
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 
-FRAMES = ("tracker", "base")
-
 
 def component_unit(name: str) -> str:
     """SI unit of a model parameter or a base component (BASE_COMPONENTS: rad for the turns, m for the shifts)."""

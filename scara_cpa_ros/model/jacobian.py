@@ -7,7 +7,7 @@ from collections.abc import Iterator
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from scara_cpa_ros.model.vector_model import REVOLUTE, ChainFrames, VectorModel, axis_frame, parameter_names
+from scara_cpa_ros.model.vector_model import REVOLUTE, ChainFrames, VectorModel, axis_frame
 
 
 def _axis_frame_derivatives(I: float, J: float) -> tuple[np.ndarray, np.ndarray]:
@@ -29,13 +29,6 @@ def _axis_frame_derivatives(I: float, J: float) -> tuple[np.ndarray, np.ndarray]
         ]
     )
     return d_dI, d_dJ
-
-
-def target_jacobian(model: VectorModel, q: np.ndarray) -> np.ndarray:
-    """(N, 3, P) derivative of model.target_in_base(q) with respect to its parameters, in the order of
-    parameter_names."""
-    columns = dict(target_columns(model, q))
-    return np.stack([columns[name] for name in parameter_names(model.joint_types)], axis=2)
 
 
 def target_columns(
@@ -76,14 +69,10 @@ def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
     )
 
 
-def rotated_point_jacobian(rotvec: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(3, N, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to each component of
-    rotvec, for points p (N, 3): -R [p]x J_r, whose column j is R (J_r e_j x p)."""
-    return np.stack(list(rotated_point_columns(rotvec, p)))
-
-
 def rotated_point_columns(rotvec: np.ndarray, p: np.ndarray) -> Iterator[np.ndarray]:
-    """rotated_point_jacobian one component at a time (at 10^6 points each is 24 MB)."""
+    """The (N, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to each component j of
+    rotvec, one at a time (at 10^6 points each is 24 MB), for points p (N, 3): -R [p]x J_r, whose column j
+    is R (J_r e_j x p)."""
     R = Rotation.from_rotvec(rotvec).as_matrix()
     J_r = rotvec_jacobian(rotvec)
     for j in range(3):

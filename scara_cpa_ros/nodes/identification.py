@@ -26,8 +26,9 @@ from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_cal
 from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, Recovery
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
+from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
-from scara_cpa_ros.nodes.messages import axis_poses, base_transform, calibration_markers, reading_of
+from scara_cpa_ros.nodes.messages import reading_of
 from scara_cpa_ros.nodes.qos import LATCHED, TIED
 from scara_cpa_ros.robot import read_robot, robot_for_joints
 from scara_cpa_ros.sequencing import Answer

@@ -7,9 +7,8 @@ from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped
 from scipy.spatial.transform import RigidTransform, Rotation
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.errors import ModelError, ScaraCpaError, TrajectoryError
@@ -18,12 +17,13 @@ from scara_cpa_ros.graph.parameters import ScaraSimParameters
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.messages import stream_cloud
 from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
-from scara_cpa_ros.stamps import stamp_ns
+from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
@@ -73,7 +73,10 @@ class ScaraSim(ScaraCpaNode):
         self.rng = np.random.default_rng(p.seed)
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
-        self.target_pub = self.create_publisher(PointStamped, SIM_TRUE_TARGET, RELIABLE)
+        self.target_pub = self.create_publisher(PointCloud2, SIM_TRUE_TARGET, RELIABLE)
+        self.truth_spacing_ns = NS_PER_S / (p.true_target_rate_hz * self.time_scale)
+        """Wall time between two samples of the true target."""
+        self.truth_next_ns = self.get_clock().now().nanoseconds
         self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
         topic = joint_trajectory_topic(p.controller)
         self.create_subscription(JointTrajectory, topic, self._on_trajectory, RELIABLE)
@@ -82,6 +85,16 @@ class ScaraSim(ScaraCpaNode):
 
     def _sim_time(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9 * self.time_scale
+
+    def _publish_truth(self, now_ns: int) -> None:
+        """The true target at every sample instant since the last batch up to `now_ns` (at most a second's)."""
+        first = max(self.truth_next_ns, now_ns - NS_PER_S)
+        stamps = first + np.round(np.arange(0.0, now_ns - first + 1, self.truth_spacing_ns)).astype(np.int64)
+        if not len(stamps):
+            return
+        self.truth_next_ns = int(stamps[-1] + round(self.truth_spacing_ns))
+        p = self.truth.target_in_tracker(self.move.true_positions(stamps * 1e-9 * self.time_scale))
+        self.target_pub.publish(stream_cloud(int(stamps[0]), (stamps - stamps[0]) / NS_PER_S, p, TRACKER_FRAME))
 
     def _status(self, level: Level, message: str) -> None:
         self.status_pub.publish(diagnostic(self, "scara_sim", StatusReport(level, message)))
@@ -95,6 +108,7 @@ class ScaraSim(ScaraCpaNode):
             return
         if len(points) == 1 and np.array_equal(points[0][1], self.move.goal):
             return  # a repeat of the goal under way (the sequencer re-sends its command)
+        self._publish_truth(self.get_clock().now().nanoseconds)  # the old move's, up to the new one
         now = self._sim_time()
         # Trajectory times run on the robot's clock; a header stamp in the future delays the start.
         start_ns = stamp_ns(trajectory.header.stamp)
@@ -112,19 +126,12 @@ class ScaraSim(ScaraCpaNode):
             self._status(Level.OK, f"following a trajectory of {len(points)} points, {self.move.duration:.3f} s")
 
     def _publish(self) -> None:
-        now = self._sim_time()
-        stamp = self.get_clock().now().to_msg()
-        q, v = self.move.state(now)
+        now = self.get_clock().now()
+        q, v = self.move.state(now.nanoseconds * 1e-9 * self.time_scale)
         state = JointState(name=list(self.robot.joint_names), position=q.tolist(), velocity=v.tolist())
-        state.header.stamp = stamp
+        state.header.stamp = now.to_msg()
         self.joint_pub.publish(state)
-        q_true, _ = self.move.true_state(now)
-        p = self.truth.target_in_tracker(q_true[None, :])[0]
-        target = PointStamped()
-        target.header.stamp = stamp
-        target.header.frame_id = TRACKER_FRAME
-        target.point.x, target.point.y, target.point.z = (float(c) for c in p)
-        self.target_pub.publish(target)
+        self._publish_truth(now.nanoseconds)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -48,30 +48,27 @@ class SequencerNode(ScaraCpaNode):
         save = partial(progress.save, campaign_id) if progress else None
         self.core = sequencing.Sequencer(plan, p.detector(plan.joint_types), p.timing(), saved.done if saved else (),
                                          save)  # fmt: skip
-        self.driver = StopDriver(self, robot)
+        self.driver = StopDriver(self, robot, self.core, self._handle)
         self.command_pub = self.create_publisher(JointTrajectory, topics.joint_trajectory_topic(p.controller), RELIABLE)
         plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
         self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
         self.pose_pubs = {k: self.create_publisher(JointState, topics.sweep_pose_topic(k), TIED) for k in sweeps}
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, RELIABLE)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE)
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
         self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, topics.SEQUENCER_ABORT, self._on_abort)
         plan_pub.publish(String(data=sequencing.with_campaign_id(plan_text, campaign_id)))
         self.get_logger().info(f"plan {plan_path}: {len(plan)} stops")
-        self._perform(self.core.startup(self._now()))
+        self.driver.perform(self.core.startup(self.driver.now()))
         if p.autostart:
-            self._perform(self.core.start(self._now()))
-        self.create_timer(0.02, self._tick)
+            self.driver.perform(self.core.start(self.driver.now()))
+        self.create_timer(0.02, lambda: self.driver.tick(self.command_pub.get_subscription_count() > 0))
 
-    def _now(self) -> int:
-        return int(self.get_clock().now().nanoseconds)
-
-    def _perform(self, actions: list[Any]) -> Answer | None:
+    def _handle(self, actions: list[Any]) -> Answer | None:
         answer = None
-        for action in self.driver.perform(actions):
+        for action in actions:
             match action:
                 case CommandPose(q=q):
                     self.command_pub.publish(self.driver.trajectory_to(q))
@@ -86,29 +83,23 @@ class SequencerNode(ScaraCpaNode):
                     answer = action
         return answer
 
-    def _tick(self) -> None:
-        self._perform(self.driver.tick(self.core, self.command_pub.get_subscription_count() > 0))
-
-    def _on_joint_state(self, state: JointState) -> None:
-        self._perform(self.driver.joint_state(self.core, state))
-
     def _on_reading(self, reading: PointStamped) -> None:
-        self._perform(self.core.reading(self._now(), stamp_ns(reading.header.stamp)))
+        self.driver.perform(self.core.reading(self.driver.now(), stamp_ns(reading.header.stamp)))
 
     def _answer(self, actions: list[Any], response: Any) -> Any:
-        answer = self._perform(actions)
+        answer = self.driver.perform(actions)
         assert answer is not None
         response.success, response.message = answer.success, answer.message
         return response
 
     def _on_start(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        return self._answer(self.core.start(self._now()), response)
+        return self._answer(self.core.start(self.driver.now()), response)
 
     def _on_pause(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
-        return self._answer((self.core.pause if request.data else self.core.resume)(self._now()), response)
+        return self._answer((self.core.pause if request.data else self.core.resume)(self.driver.now()), response)
 
     def _on_abort(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        return self._answer(self.core.abort(self._now()), response)
+        return self._answer(self.core.abort(self.driver.now()), response)
 
 
 def main(args: list[str] | None = None) -> int:

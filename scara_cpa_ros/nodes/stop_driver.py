@@ -3,6 +3,8 @@ service, the joint states in the robot's order, and the commands their state mac
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from functools import partial
 from typing import Any, Protocol
 
 import numpy as np
@@ -33,32 +35,40 @@ class StopCore(Protocol):
 
 
 class StopDriver:
-    """Owns the node's client of /laser_tracker/measure and the joints' last position; performs the
-    measurement requests and log lines of its core, and hands every other action back."""
+    """Feeds the core the joint states (in the robot's order), the tracker's replies as they come and the
+    passing of time; performs its measurement requests and log lines, and hands every other action to
+    `handle` (the node's), whose answer it returns."""
 
-    def __init__(self, node: Node, robot: RobotDescription) -> None:
+    def __init__(self, node: Node, robot: RobotDescription, core: StopCore, handle: Callable[[list[Any]], Any]) -> None:
         self.node = node
         self.robot = robot
+        self.core = core
+        self._handle = handle
         self.tracker = node.create_client(Trigger, TRACKER_MEASURE)
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the robot's order (where a commanded move starts)."""
-        self._pending: tuple[int, Future] | None = None
 
-    def _now(self) -> int:
+    def now(self) -> int:
         return int(self.node.get_clock().now().nanoseconds)
 
-    def perform(self, actions: list[Any]) -> list[Any]:
-        """Asks the tracker to measure and logs lines; returns the other actions, in order."""
+    def perform(self, actions: list[Any]) -> Any:
+        """Asks the tracker to measure and logs lines; hands the other actions, in order, to `handle`."""
         rest = []
         for action in actions:
             match action:
                 case RequestMeasurement(request=request):
-                    self._pending = (request, self.tracker.call_async(Trigger.Request()))
+                    self.tracker.call_async(Trigger.Request()).add_done_callback(partial(self._replied, request))
                 case Log(level=level, text=text):
                     log_line(self.node, level, text)
                 case _:
                     rest.append(action)
-        return rest
+        return self._handle(rest)
+
+    def _replied(self, request: int, future: Future) -> None:
+        result = future.result()
+        stamp = measured_stamp_ns(result.message) if result is not None and result.success else None
+        reason = result.message if result is not None else "the tracker gave no answer"
+        self.perform(self.core.measure_reply(self.now(), request, stamp, reason))
 
     def trajectory_to(self, q: tuple[float, ...]) -> JointTrajectory:
         """The rest-to-rest move to `q`, timed from where the joints are: a command re-sent mid-move is
@@ -67,22 +77,12 @@ class StopDriver:
         start = self.position if self.position is not None else goal
         return joint_trajectory(self.robot.joint_names, [rest_to_rest(self.robot, start, goal)])
 
-    def tick(self, core: StopCore, robot_ready: bool) -> list[Any]:
-        """The tracker's reply, if it came, then the passing of time."""
-        out = []
-        if self._pending is not None and self._pending[1].done():
-            request, future = self._pending
-            self._pending = None
-            result = future.result()
-            stamp = measured_stamp_ns(result.message) if result is not None and result.success else None
-            reason = result.message if result is not None else "the tracker gave no answer"
-            out += self.perform(core.measure_reply(self._now(), request, stamp, reason))
-        return out + self.perform(core.tick(self._now(), robot_ready, self.tracker.service_is_ready()))
+    def tick(self, robot_ready: bool) -> None:
+        self.perform(self.core.tick(self.now(), robot_ready, self.tracker.service_is_ready()))
 
-    def joint_state(self, core: StopCore, state: JointState) -> list[Any]:
+    def joint_state(self, state: JointState) -> None:
         """A joint state with every one of the robot's joints (others are ignored)."""
         ordered = in_joint_order(self.robot.joint_names, state.name, state.position, state.velocity)
-        if ordered is None:
-            return []
-        self.position, velocity = ordered
-        return self.perform(core.joint_state(self._now(), stamp_ns(state.header.stamp), self.position, velocity))
+        if ordered is not None:
+            self.position, velocity = ordered
+            self.perform(self.core.joint_state(self.now(), stamp_ns(state.header.stamp), self.position, velocity))

@@ -17,6 +17,7 @@ from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, TIED
 from scara_cpa_ros.sim.instruments import TrackerNoise
+from scara_cpa_ros.sim.target import TargetTrack
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
@@ -27,6 +28,7 @@ from scara_cpa_ros.topics import (
     TRACKER_STATUS,
     TRACKER_STREAM,
     measure_reply,
+    stream_points,
 )
 
 MODEL = "simulated laser tracker (Leica AT901-class noise)"
@@ -46,13 +48,14 @@ class TrackerSim(ScaraCpaNode):
         self.beam_break_probability = p.beam_break_probability
         self.max_age_ns = int(p.max_target_age_s * NS_PER_S)
         self.rng = np.random.default_rng(p.seed)
-        self.target: PointStamped | None = None
+        self.target = TargetTrack()
+        """Where the target really is, as scara_sim samples it on /sim/true_target."""
         self.last_measured: np.ndarray | None = None
         self.readings = 0
         self.lost = 0
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
-        self.create_subscription(PointStamped, SIM_TRUE_TARGET, self._on_target, RELIABLE)
+        self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, RELIABLE)
         self.create_service(Trigger, TRACKER_MEASURE, self._measure)
         self.continuous_rate = p.continuous_rate_hz
         self.continuous = False
@@ -70,8 +73,12 @@ class TrackerSim(ScaraCpaNode):
             self.create_timer(0.01, self._stream)
             self.create_timer(1.0, lambda: self._status(Level.OK, f"streaming at {self.stream_rate:g} Hz"))
 
-    def _on_target(self, target: PointStamped) -> None:
-        self.target = target
+    def _on_target(self, batch: PointCloud2) -> None:
+        self.target.add(*stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
+
+    def _in_view(self, now_ns: int) -> bool:
+        """Whether the target's true position is known (a sample younger than max_target_age_s)."""
+        return self.target.latest_ns > 0 and now_ns - self.target.latest_ns <= self.max_age_ns
 
     def _status(self, level: Level, message: str) -> None:
         values = {
@@ -92,24 +99,25 @@ class TrackerSim(ScaraCpaNode):
         return response
 
     def _readings_since(self, next_ns: int, rate: float, most: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """The readings due at `rate` from the instant next_ns up to now (at most `most`): their stamps (n,), ns,
-        and positions (n, 3), readings of the last true target received. Timed by the clock, not by the timer's
-        ticks, so that a late tick neither overlaps the batch before nor leaves a gap."""
-        assert self.target is not None
+        """The readings due at `rate` from the instant next_ns up to the newest true position known (at most
+        `most`): their stamps (n,), ns, and positions (n, 3), each of where the target was at its instant.
+        Timed by the clock, not by the timer's ticks, so that a late tick neither overlaps the batch before
+        nor leaves a gap."""
         spacing = NS_PER_S / rate
-        elapsed = self.get_clock().now().nanoseconds - next_ns
+        elapsed = min(self.get_clock().now().nanoseconds, self.target.latest_ns) - next_ns
         count = int(elapsed // spacing) + 1 if elapsed >= 0 else 0
         count = count if most is None else min(count, most)
-        truth = np.array([[self.target.point.x, self.target.point.y, self.target.point.z]] * count).reshape(-1, 3)
         stamps = next_ns + np.round(np.arange(count) * spacing).astype(np.int64)
-        return stamps, self.noise.measure(truth, np.zeros(count, dtype=bool), self.rng)
+        if not count:
+            return stamps, np.zeros((0, 3))
+        return stamps, self.noise.measure(self.target.at(stamps), np.zeros(count, dtype=bool), self.rng)
 
     def _continuous_batch(self) -> None:
         """Continuous mode: every 10 ms, the readings since the last batch in one PointCloud2."""
-        if not self.continuous or self.target is None:
+        if not self.continuous:
             return
         now = self.get_clock().now().nanoseconds
-        if now - stamp_ns(self.target.header.stamp) > self.max_age_ns:
+        if not self._in_view(now):
             self.continuous_next_ns = now
             return  # no target in view: nothing to stream
         stamps, readings = self._readings_since(self.continuous_next_ns, self.continuous_rate)
@@ -121,7 +129,7 @@ class TrackerSim(ScaraCpaNode):
         self.streamed += len(readings)
 
     def _stream(self) -> None:
-        if self.target is None or (
+        if not self.target.latest_ns or (
             self.streamed == 0 and self.point_pub.get_subscription_count() < self.stream_subscribers
         ):
             return
@@ -145,7 +153,7 @@ class TrackerSim(ScaraCpaNode):
 
     def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         now = self.get_clock().now()
-        if self.target is None or now.nanoseconds - stamp_ns(self.target.header.stamp) > self.max_age_ns:
+        if not self._in_view(now.nanoseconds):
             response.success, response.message = False, "no target in view: the target position is not known"
             self._status(Level.WARN, response.message)
             return response
@@ -154,7 +162,7 @@ class TrackerSim(ScaraCpaNode):
             response.success, response.message = False, "beam break: no reading, measure again"
             self._status(Level.WARN, response.message)
             return response
-        truth = np.array([self.target.point.x, self.target.point.y, self.target.point.z])
+        truth = self.target.at(np.array([now.nanoseconds]))[0]
         # Measuring the pose measured last again means the target was taken out and put back in its nest
         # (a plan's repeats); coming back to a pose after others (a pose test's cycles) does not.
         reseated = self.last_measured is not None and np.linalg.norm(truth - self.last_measured) < self.reseat_radius

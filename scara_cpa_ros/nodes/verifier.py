@@ -90,8 +90,8 @@ class VerifierNode(ScaraCpaNode):
         robot, _ = robot_for_joints(model.joint_types, Path(self.p.robot) if self.p.robot else None,
                                     f"the calibration {source}")  # fmt: skip
         actions = self.run.start(self._now(), model, robot)
-        self.driver = StopDriver(self, robot)
-        self._perform(actions)
+        self.driver = StopDriver(self, robot, self.run, self._handle)
+        self.driver.perform(actions)
 
     def _on_calibration(self, message: String) -> None:
         if self.driver is not None:
@@ -103,7 +103,13 @@ class VerifierNode(ScaraCpaNode):
             self._perform(self.run.refused(str(error)))
 
     def _perform(self, actions: list[Any]) -> None:
-        for action in self.driver.perform(actions) if self.driver else actions:
+        if self.driver is not None:
+            self.driver.perform(actions)
+        else:
+            self._handle(actions)
+
+    def _handle(self, actions: list[Any]) -> None:
+        for action in actions:
             match action:
                 case CommandPose(q=q):
                     assert self.driver is not None
@@ -133,11 +139,11 @@ class VerifierNode(ScaraCpaNode):
         if self.driver is None:
             return
         self._ask_continuous()
-        self._perform(self.driver.tick(self.run, self.command_pubs[self.run.pass_name].get_subscription_count() > 0))
+        self.driver.tick(self.command_pubs[self.run.pass_name].get_subscription_count() > 0)
 
     def _on_joint_state(self, state: JointState) -> None:
         if self.driver is not None:
-            self._perform(self.driver.joint_state(self.run, state))
+            self.driver.joint_state(state)
 
     def _on_stream(self, batch: PointCloud2) -> None:
         self.run.stream(*topics.stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))

@@ -210,10 +210,7 @@ def _iso9283(src: ReportSources, nominal: VectorModel) -> str:
         + _image(png(attained_figure(verification)), "Attained positions, before and after")
     )
     if curves["before"] or curves["after"]:
-        caption = (
-            "Approaches recorded by the tracker's continuous mode: distance to the attained position "
-            "(in simulation the target moves at scara_sim's publish rate, hence the steps)"
-        )
+        caption = "Approaches recorded by the tracker's continuous mode: distance to the attained position"
         out += _image(png(stabilisation_figure(curves, verification.band_mm)), caption)
     return out
 

@@ -51,19 +51,22 @@ def read_plan_for_robot(
 
 @dataclass(frozen=True)
 class StopTiming:
-    """What a stop takes beside the move: the sequencer's dwell (wall time), before and after the reading,
-    and the robot's settling (robot time; the simulator's is about 0.06 s, a real robot's may be longer)."""
+    """What a stop takes beside the move, in the robot's seconds: the dwell before and after the reading (the
+    sequencer's dwell_s times the time scale) and the robot's settling (the simulator's is about 0.06 s, a
+    real robot's may be longer); and, in wall seconds, the graph's own latency (the joint state that shows
+    the robot still, the tracker's answer, the sequencer's next look)."""
 
     dwell_s: float = DEFAULT_DWELL_S
     settle_s: float = 0.06
+    latency_s: float = 0.03
 
 
 def campaign_duration_s(
     plan: Plan, robot: RobotDescription, timing: StopTiming, time_scale: float = 1.0, start: np.ndarray | None = None
 ) -> float:
     """The stops' estimated wall time, s: each move within the joint limits, from `start` (default: every
-    joint at 0) to the first stop and then stop to stop, and each stop's settling, at `time_scale` robot
-    seconds a wall second; and each stop's dwell."""
+    joint at 0) to the first stop and then stop to stop, each stop's settling and dwell, at `time_scale`
+    robot seconds a wall second; and each stop's latency."""
     poses = np.vstack([np.zeros(plan.q.shape[1]) if start is None else start, plan.q])
     moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
-    return (moves + len(plan) * timing.settle_s) / time_scale + len(plan) * 2 * timing.dwell_s
+    return (moves + len(plan) * (timing.settle_s + 2 * timing.dwell_s)) / time_scale + len(plan) * timing.latency_s

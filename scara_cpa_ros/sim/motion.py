@@ -37,12 +37,15 @@ class Waypoint:
     v: np.ndarray
 
 
-def _hermite(s: float, duration: float, a: Waypoint, b: Waypoint) -> tuple[np.ndarray, np.ndarray]:
-    """The cubic through a and b with their velocities, at fraction s of the segment."""
+def _hermite(s: np.ndarray, length: np.ndarray, a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]
+             ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The cubics through a and b (positions, velocities; one row each), at fractions s (k, 1) of segments of
+    `length` (k, 1) s."""
+    (qa, va), (qb, vb) = a, b
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
     d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
-    q = h00 * a.q + h10 * duration * a.v + h01 * b.q + h11 * duration * b.v
-    v = (d00 * a.q + d01 * b.q) / duration + d10 * a.v + d11 * b.v
+    q = h00 * qa + h10 * length * va + h01 * qb + h11 * length * vb
+    v = (d00 * qa + d01 * qb) / length + d10 * va + d11 * vb
     return q, v
 
 
@@ -110,42 +113,48 @@ class JointMove:
         return cls(t0, tuple(waypoints), np.asarray(true_start, float), np.asarray(true_rest, float), limits,
                    stretched)  # fmt: skip
 
-    def _along(self, tau: float) -> tuple[np.ndarray, np.ndarray, float]:
-        """Commanded positions and velocities tau after the start, and the fraction of the move done."""
-        for a, b in zip(self.waypoints[:-1], self.waypoints[1:], strict=True):
-            if tau < b.time:
-                length = b.time - a.time
-                q, v = _hermite((tau - a.time) / length, length, a, b)
-                s = tau / self.duration
-                return q, v, 3 * s * s - 2 * s**3
-        return self.goal, np.zeros_like(self.goal), 1.0
-
-    def _state(self, t: float, true: bool) -> tuple[np.ndarray, np.ndarray]:
-        tau = max(0.0, t - self.t0)
-        offset_start, offset_rest = self.true_start - self.start, self.true_rest - self.goal
-        if tau < self.duration:
-            q, v, fraction = self._along(tau)
+    def _states(self, t: np.ndarray, true: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(m, n) positions and velocities at the times t (m,), s."""
+        tau = np.maximum(0.0, np.asarray(t, float) - self.t0)
+        q, v = np.empty((len(tau), len(self.goal))), np.empty((len(tau), len(self.goal)))
+        moving = tau < self.duration
+        if moving.any():
+            times = np.array([w.time for w in self.waypoints])
+            k = np.searchsorted(times, tau[moving], side="right") - 1  # each instant's segment
+            length = (times[k + 1] - times[k])[:, None]
+            Q, V = np.array([w.q for w in self.waypoints]), np.array([w.v for w in self.waypoints])
+            s = (tau[moving][:, None] - times[k][:, None]) / length
+            q[moving], v[moving] = _hermite(s, length, (Q[k], V[k]), (Q[k + 1], V[k + 1]))
             if true:
-                q = q + offset_start + fraction * (offset_rest - offset_start)
-            return q, v
-        lim = self.limits
-        settling = tau - self.duration
-        omega = 2 * np.pi * lim.settle_frequency_hz
-        decay = np.exp(-settling / lim.settle_time_constant_s)
-        amplitude = lim.settle_ratio * (self.goal - self.start)
-        end = self.true_rest if true else self.goal
-        position = end + amplitude * decay * np.cos(omega * settling)
-        velocity = (
-            amplitude
-            * decay
-            * (-omega * np.sin(omega * settling) - np.cos(omega * settling) / lim.settle_time_constant_s)
-        )
-        return position, velocity
+                done = (tau[moving] / self.duration)[:, None]
+                offset_start, offset_rest = self.true_start - self.start, self.true_rest - self.goal
+                q[moving] += offset_start + (3 * done**2 - 2 * done**3) * (offset_rest - offset_start)
+        settled = ~moving
+        if settled.any():
+            lim = self.limits
+            settling = (tau[settled] - self.duration)[:, None]
+            omega = 2 * np.pi * lim.settle_frequency_hz
+            decay = np.exp(-settling / lim.settle_time_constant_s)
+            amplitude = lim.settle_ratio * (self.goal - self.start)
+            end = self.true_rest if true else self.goal
+            q[settled] = end + amplitude * decay * np.cos(omega * settling)
+            v[settled] = (
+                amplitude
+                * decay
+                * (-omega * np.sin(omega * settling) - np.cos(omega * settling) / lim.settle_time_constant_s)
+            )
+        return q, v
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions and velocities at time t (s) as the encoders see them."""
-        return self._state(t, true=False)
+        q, v = self._states(np.array([t]), true=False)
+        return q[0], v[0]
 
     def true_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Where the joints really are, and how fast they move, at time t (s)."""
-        return self._state(t, true=True)
+        q, v = self._states(np.array([t]), true=True)
+        return q[0], v[0]
+
+    def true_positions(self, t: np.ndarray) -> np.ndarray:
+        """(m, n) where the joints really are at the times t (m,), s."""
+        return self._states(t, true=True)[0]

@@ -40,9 +40,11 @@ def planar_landing(model: VectorModel, q: np.ndarray, q_fixed: np.ndarray) -> np
     return np.column_stack([L1 * np.cos(q[:, 0]) + L2 * np.cos(angle2), L1 * np.sin(q[:, 0]) + L2 * np.sin(angle2)])
 
 
-def _reachable(robot: RobotDescription, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int) -> np.ndarray:
-    """(...,) whether the nominal arm reaches each xy point within its joint limits (one elbow branch)."""
-    model = robot.nominal_model()
+def _reachable(
+    robot: RobotDescription, model: VectorModel, p_base: np.ndarray, q_fixed: np.ndarray, elbow: int
+) -> np.ndarray:
+    """(...,) whether the nominal arm (`model`, of `robot`) reaches each xy point within its joint limits (one
+    elbow branch)."""
     flat = p_base.reshape(-1, 3)
     q = planar_solution(model, flat, q_fixed[None], elbow)
     # The solution clips out-of-reach points to the arm stretched or folded: those do not land on them.
@@ -72,12 +74,19 @@ def iso_positions(robot: RobotDescription, elbow: int = -1) -> PoseTestPositions
     s = np.linspace(-1.0, 1.0, _EDGE_SAMPLES)
     square = np.concatenate([np.column_stack([s, np.full_like(s, e)]) for e in (-1.0, 1.0)]
                             + [np.column_stack([np.full_like(s, e), s]) for e in (-1.0, 1.0)])  # fmt: skip
-    boundary = xy[:, None, None, :] + h[None, :, None, None] * square[None, None, :, :]
-    points = np.concatenate([boundary, np.full((*boundary.shape[:-1], 1), z)], axis=-1)
-    fits = _reachable(robot, points, q_fixed, elbow).all(axis=2)
-    centre_ok = _reachable(robot, np.column_stack([xy, np.full(len(xy), z)]), q_fixed, elbow)
-    # The largest half-size at which a centre's whole square, and every smaller one, fits.
-    largest = np.where(centre_ok, np.cumprod(fits, axis=1).sum(axis=1), 0)
+    # The largest half-size at which a centre's whole square, and every smaller one, fits: grown one size
+    # at a time for the centres whose squares have all fitted so far.
+    largest = np.zeros(len(xy), dtype=int)
+    model = robot.nominal_model()
+    growing = _reachable(robot, model, np.column_stack([xy, np.full(len(xy), z)]), q_fixed, elbow)
+    for size in h:
+        if not growing.any():
+            break
+        boundary = xy[growing][:, None, :] + size * square[None, :, :]
+        points = np.concatenate([boundary, np.full((*boundary.shape[:-1], 1), z)], axis=-1)
+        fits = _reachable(robot, model, points, q_fixed, elbow).all(axis=1)
+        largest[np.flatnonzero(growing)[fits]] += 1
+        growing[np.flatnonzero(growing)[~fits]] = False
     best = int(np.argmax(largest))
     if largest[best] == 0:
         raise RobotFileError(f"robot {robot.name}: no square of its plane is within reach and the joint limits")
@@ -89,7 +98,6 @@ def iso_positions(robot: RobotDescription, elbow: int = -1) -> PoseTestPositions
                                                                                (-1, 1, 0)]  # fmt: skip
     corners = centre + half * np.array(signs, dtype=float)
     p_base = np.vstack([centre, centre + (1 - 2 * INSET) * (corners - centre)])
-    model = robot.nominal_model()
     q = np.tile(q_fixed, (5, 1))
     if quill:
         # The quill moves the target along z: its value follows from each position's height.
