@@ -383,20 +383,21 @@ def test_committed_bags_replay_into_identification(name, tmp_path, domain, graph
 
 @pytest.mark.timeout(300)
 def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, graph):
-    from diagnostic_msgs.msg import DiagnosticArray
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_srvs.srv import Trigger
 
-    from scara_cpa_ros.topics import SEQUENCER_START, SEQUENCER_STATUS
+    from scara_cpa_ros.topics import SCARA_STATUS, SEQUENCER_START, SEQUENCER_STATUS
 
     plan_file = tmp_path / "plan.yaml"
     plan_file.write_text(SHORT_PLAN)
     graph.start("scara_sim", {"time_scale": TIME_SCALE})
     graph.start("tracker_sim", {"beam_break_probability": 0.0})
-    statuses = []
+    statuses, robot_statuses = [], []
     every = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     with probe_node(domain, "status_client") as probe:
         probe.node.create_subscription(DiagnosticArray, SEQUENCER_STATUS, lambda m: statuses.extend(m.status), every)
+        probe.node.create_subscription(DiagnosticArray, SCARA_STATUS, lambda m: robot_statuses.extend(m.status), 100)
         graph.start("sequencer", {"plan_file": str(plan_file), "autostart": False})
         # Matched once its latched status is in: only then started, so that no status is missed.
         assert probe.spin_until(lambda: bool(statuses), 60)
@@ -416,6 +417,8 @@ def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, g
     # Every stop shows each of its states once at least: one status per change of state.
     assert changes.count("measuring") >= 5 and changes.count("reading") >= 5 and changes.count("moving") >= 5
     assert changes[-1] == "done"
+    # The sequencer times each move at the joint limits: the robot follows every one without a warning.
+    assert len(robot_statuses) >= 5 and all(r.level == DiagnosticStatus.OK for r in robot_statuses), robot_statuses
 
 
 @pytest.mark.timeout(300)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Callable
 from typing import Any
 
 from scara_cpa_ros.bag.recover import recover_bag
@@ -106,35 +107,38 @@ class CampaignSession:
                 f"no {what} within {self.options.timeout_s:g} s: see the logs in {self.options.files.logs}"
             )
 
-    def run_until_calibrated(self, deadline: float) -> CalibrationDocument:
-        """The calibration, once the identification node has published it; the sequencer's progress shown."""
-        progress = CampaignProgress(len(self.options.plan))
+    def _run_until(self, deadline: float, what: str, received: Callable[[], Any], progress: CampaignProgress,
+                   shown: Any, failing: Any, failure: str) -> Any:  # fmt: skip
+        """Until `received()` gives the document: the progress of the node `shown` on `progress`, the run
+        given up on an ERROR of the node `failing` or at the deadline."""
         try:
-            while self.monitor.calibration is None:
-                self._check_deadline(deadline, "calibration")
-                if self.monitor.identification.error:
-                    raise ScaraCpaError(f"identification failed: {self.monitor.identification.error}")
-                progress.show(self.monitor.sequencer)
+            while (document := received()) is None:
+                self._check_deadline(deadline, what)
+                if failing.error:
+                    raise ScaraCpaError(f"{failure}: {failing.error}")
+                progress.show(shown)
                 self.spin(0.1)
         finally:
             progress.close()
-        document: CalibrationDocument = self.monitor.calibration
+        return document
+
+    def run_until_calibrated(self, deadline: float) -> CalibrationDocument:
+        """The calibration, once the identification node has published it; the sequencer's progress shown."""
+        monitor = self.monitor
+        progress = CampaignProgress(len(self.options.plan))
+        document: CalibrationDocument = self._run_until(deadline, "calibration", lambda: monitor.calibration, progress,
+                                                        monitor.sequencer, monitor.identification,
+                                                        "identification failed")  # fmt: skip
         return document
 
     def run_until_verified(self, deadline: float) -> VerificationDocument:
         """The pose test's document, once the verifier has measured both passes."""
         assert self.options.pose_test is not None
+        monitor = self.monitor
         progress = CampaignProgress(len(PASSES) * len(self.options.pose_test), node="verifier")
-        try:
-            while self.monitor.verification is None:
-                self._check_deadline(deadline, "verification")
-                if self.monitor.verifier.error:
-                    raise ScaraCpaError(f"verification failed: {self.monitor.verifier.error}")
-                progress.show(self.monitor.verifier)
-                self.spin(0.1)
-        finally:
-            progress.close()
-        document: VerificationDocument = self.monitor.verification
+        document: VerificationDocument = self._run_until(deadline, "verification", lambda: monitor.verification,
+                                                         progress, monitor.verifier, monitor.verifier,
+                                                         "verification failed")  # fmt: skip
         return document
 
     def close(self) -> None:

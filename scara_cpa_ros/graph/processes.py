@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -97,34 +98,47 @@ class Graph:
         return self.start(dead.node, parameters, dead.name)
 
     def stop_node(self, node: NodeProcess, timeout_s: float = 10.0) -> int | None:
-        """Ends one node by its PID (see end_process)."""
-        code = end_process(node.process, timeout_s)
-        if node.log:
-            node.log.close()
-        return code
+        """Ends one node by its PID (see end_processes)."""
+        return self._end([node], timeout_s)[0]
+
+    def _end(self, nodes: list[NodeProcess], timeout_s: float) -> list[int | None]:
+        codes = end_processes([n.process for n in nodes], timeout_s)
+        for node in nodes:
+            if node.log:
+                node.log.close()
+        return codes
 
     def stop(self) -> None:
-        """Ends every node started, the recorder last so that it records the others' last words."""
-        for node in sorted(self.nodes, key=lambda n: n.name == "recorder"):
-            # The recorder's clean stop is what completes the bag: it gets more time on a busy machine.
-            self.stop_node(node, 30.0 if node.name == "recorder" else 10.0)
+        """Ends every node started, all at once, the recorder last so that it records the others' last words."""
+        others = [n for n in self.nodes if n.name != "recorder"]
+        self._end(others, 10.0)
+        # The recorder's clean stop is what completes the bag: it gets more time on a busy machine.
+        self._end([n for n in self.nodes if n.name == "recorder"], 30.0)
         self.nodes.clear()
 
     def dead(self) -> list[NodeProcess]:
         return [n for n in self.nodes if n.process.poll() is not None]
 
 
-def end_process(process: subprocess.Popen, timeout_s: float = 10.0) -> int | None:
+def end_process(process: subprocess.Popen[Any], timeout_s: float = 10.0) -> int | None:
     """Ends a process by its PID: SIGINT (a clean shutdown), then SIGTERM, then SIGKILL."""
+    return end_processes([process], timeout_s)[0]
+
+
+def end_processes(processes: list[subprocess.Popen[Any]], timeout_s: float = 10.0) -> list[int | None]:
+    """Ends processes by their PIDs, together: SIGINT (a clean shutdown) to all, then, to those still
+    running after timeout_s, SIGTERM, then SIGKILL; their exit codes."""
     for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 3.0)):
-        if process.poll() is not None:
-            break
-        process.send_signal(sig)
-        try:
-            process.wait(wait)
-        except subprocess.TimeoutExpired:
-            continue
-    return process.poll()
+        running = [p for p in processes if p.poll() is None]
+        for process in running:
+            process.send_signal(sig)
+        deadline = time.monotonic() + wait
+        for process in running:
+            try:
+                process.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                continue
+    return [p.poll() for p in processes]
 
 
 def _parameter_text(value: object) -> str:

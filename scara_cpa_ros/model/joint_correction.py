@@ -53,14 +53,13 @@ def _difference(a: np.ndarray, b: np.ndarray, names: tuple[str, ...]) -> np.ndar
 
 
 def task_jacobian(model: VectorModel, q: np.ndarray) -> np.ndarray:
-    """(N, m, n) derivative of the task with respect to the joints."""
+    """(N, m, n) derivative of the task with respect to the joints (forward differences, every stepped pose
+    in one evaluation of the chain)."""
     names = task_names(model.joint_types)
-    base = task(model, q)
-    columns = []
-    for j in range(model.n_joints):
-        stepped = q.copy()
-        stepped[:, j] += _FD_STEP
-        columns.append(_difference(task(model, stepped), base, names) / _FD_STEP)
+    n = model.n_joints
+    steps = np.concatenate([np.zeros((1, n)), _FD_STEP * np.eye(n)])
+    values = task(model, (q[None, :, :] + steps[:, None, :]).reshape(-1, n)).reshape(n + 1, len(q), -1)
+    columns = [_difference(values[j + 1], values[0], names) / _FD_STEP for j in range(n)]
     return np.stack(columns, axis=2)
 
 

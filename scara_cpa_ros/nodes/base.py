@@ -9,9 +9,13 @@ from typing import Any, ClassVar, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import qos_policy_name_from_kind
+from rclpy.subscription import Subscription
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.parameters import parameter_range
@@ -20,7 +24,29 @@ T = TypeVar("T")
 P = TypeVar("P")
 
 
-class ScaraCpaNode(Node):
+class LeanNode(Node):
+    """A node whose publishers and subscriptions carry one event handler, a subscription's warning of a
+    publisher of incompatible QoS (a driver's best-effort joint states would otherwise go unheard), not
+    rclpy's default four: each wake-up of the executor walks every handler, and the defaults double its
+    cost."""
+
+    def create_publisher(self, *args: Any, **kwargs: Any) -> Publisher:
+        kwargs.setdefault("event_callbacks", PublisherEventCallbacks(use_default_callbacks=False))
+        return super().create_publisher(*args, **kwargs)
+
+    def create_subscription(self, msg_type: Any, topic: str, *args: Any, **kwargs: Any) -> Subscription:
+        def incompatible(event: Any) -> None:
+            self.get_logger().warning(
+                f"New publisher discovered on topic '{topic}', offering incompatible QoS. No messages will be "
+                f"received from it. Last incompatible policy: {qos_policy_name_from_kind(event.last_policy_kind)}"
+            )
+
+        quiet = SubscriptionEventCallbacks(incompatible_qos=incompatible, use_default_callbacks=False)
+        kwargs.setdefault("event_callbacks", quiet)
+        return super().create_subscription(msg_type, topic, *args, **kwargs)
+
+
+class ScaraCpaNode(LeanNode):
     """A node with its parameters declared from its typed parameter set, a flag to stop, and a close."""
 
     NODE_NAME: ClassVar[str]

@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.node import Node
 from std_msgs.msg import String
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.status import CalibrationStatus
+from scara_cpa_ros.nodes.base import LeanNode
 from scara_cpa_ros.nodes.diagnostics import status_report
 from scara_cpa_ros.nodes.qos import LATCHED
 from scara_cpa_ros.sequencing.status import SequencerStatus
@@ -55,7 +55,7 @@ class StatusWatch(Generic[S]):
         return self.last.message if self.last is not None and self.last.level == Level.ERROR else None
 
 
-class CampaignMonitor(Node):
+class CampaignMonitor(LeanNode):
     """Keeps the sequencer's, the verifier's and the identification's last status, and the calibration and
     verification documents it received; a document or status it cannot read is `refused`."""
 

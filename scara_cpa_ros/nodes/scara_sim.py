@@ -87,11 +87,14 @@ class ScaraSim(ScaraCpaNode):
         return self.get_clock().now().nanoseconds * 1e-9 * self.time_scale
 
     def _publish_truth(self, now_ns: int) -> None:
-        """The true target at every sample instant since the last batch up to `now_ns` (at most a second's)."""
+        """The true target at every sample instant since the last batch up to `now_ns` (at most a second's);
+        the robot at rest, the last instant alone (what lies between is the same)."""
         first = max(self.truth_next_ns, now_ns - NS_PER_S)
         stamps = first + np.round(np.arange(0.0, now_ns - first + 1, self.truth_spacing_ns)).astype(np.int64)
         if not len(stamps):
             return
+        if first * 1e-9 * self.time_scale > self.move.at_rest_s:
+            stamps = stamps[-1:]
         self.truth_next_ns = int(stamps[-1] + round(self.truth_spacing_ns))
         p = self.truth.target_in_tracker(self.move.true_positions(stamps * 1e-9 * self.time_scale))
         self.target_pub.publish(stream_cloud(int(stamps[0]), (stamps - stamps[0]) / NS_PER_S, p, TRACKER_FRAME))

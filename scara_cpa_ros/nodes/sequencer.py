@@ -10,6 +10,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.parameter import Parameter
+from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
@@ -22,8 +23,8 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
-from scara_cpa_ros.nodes.stop_driver import StopDriver
-from scara_cpa_ros.sequencing import Answer, CommandPose, SequencerStatus, TiePose
+from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
+from scara_cpa_ros.sequencing import Answer, CommandPose, SequencerStatus, State, TiePose
 from scara_cpa_ros.stamps import stamp_ns
 
 
@@ -54,7 +55,9 @@ class SequencerNode(ScaraCpaNode):
         self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
         self.pose_pubs = {k: self.create_publisher(JointState, topics.sweep_pose_topic(k), TIED) for k in sweeps}
-        self.create_subscription(JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE)
+        self.joint_states: Subscription | None = self.create_subscription(
+            JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE
+        )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
         self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
@@ -64,7 +67,7 @@ class SequencerNode(ScaraCpaNode):
         self.driver.perform(self.core.startup(self.driver.now()))
         if p.autostart:
             self.driver.perform(self.core.start(self.driver.now()))
-        self.create_timer(0.02, lambda: self.driver.tick(self.command_pub.get_subscription_count() > 0))
+        self.create_timer(TICK_S, lambda: self.driver.tick(self.command_pub.get_subscription_count() > 0))
 
     def _handle(self, actions: list[Any]) -> Answer | None:
         answer = None
@@ -79,6 +82,10 @@ class SequencerNode(ScaraCpaNode):
                     self.pose_pubs[tied.sweep].publish(pose)
                 case SequencerStatus():
                     self.status_pub.publish(diagnostic(self, "sequencer", action.report()))
+                    if action.state in (State.DONE, State.ABORTED) and self.joint_states is not None:
+                        # Nothing more to measure: each joint state would only cost a wake-up.
+                        self.destroy_subscription(self.joint_states)
+                        self.joint_states = None
                 case Answer():
                     answer = action
         return answer

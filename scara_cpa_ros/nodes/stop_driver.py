@@ -23,6 +23,10 @@ from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Log
 from scara_cpa_ros.topics import TRACKER_MEASURE, measured_stamp_ns
 
+TICK_S = 0.05
+"""How often the core is told the time: its timeouts, resends and statuses are of half a second and more
+(everything else it answers as it comes)."""
+
 
 class StopCore(Protocol):
     """A state machine that measures stops (sequencing.Sequencer, verification.PoseTestRun)."""

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import sys
+from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
+from rclpy.timer import Timer
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import SetBool, Trigger
 
@@ -51,6 +53,8 @@ class TrackerSim(ScaraCpaNode):
         self.target = TargetTrack()
         """Where the target really is, as scara_sim samples it on /sim/true_target."""
         self.last_measured: np.ndarray | None = None
+        self.measured: deque[int] = deque()
+        """The instants of the measurements whose reading waits for the true target there."""
         self.readings = 0
         self.lost = 0
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
@@ -62,7 +66,7 @@ class TrackerSim(ScaraCpaNode):
         self.continuous_next_ns = 0
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, RELIABLE)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
-        self.create_timer(0.01, self._continuous_batch)
+        self.continuous_timer: Timer | None = None
         self.stream_rate = p.stream_rate_hz
         self.stream_subscribers = p.stream_wait_for_subscribers
         self.stream_count = p.stream_count
@@ -75,6 +79,7 @@ class TrackerSim(ScaraCpaNode):
 
     def _on_target(self, batch: PointCloud2) -> None:
         self.target.add(*stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
+        self._publish_measured()
 
     def _in_view(self, now_ns: int) -> bool:
         """Whether the target's true position is known (a sample younger than max_target_age_s)."""
@@ -92,6 +97,10 @@ class TrackerSim(ScaraCpaNode):
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         if request.data and not self.continuous:
             self.continuous_next_ns = self.get_clock().now().nanoseconds
+            self.continuous_timer = self.create_timer(0.01, self._continuous_batch)
+        elif not request.data and self.continuous_timer is not None:
+            self.destroy_timer(self.continuous_timer)  # a wake-up every 10 ms only while it streams
+            self.continuous_timer = None
         self.continuous = bool(request.data)
         state = f"on at {self.continuous_rate:g} Hz on {TRACKER_STREAM}" if self.continuous else "off"
         response.success, response.message = True, f"continuous mode {state}"
@@ -162,21 +171,35 @@ class TrackerSim(ScaraCpaNode):
             response.success, response.message = False, "beam break: no reading, measure again"
             self._status(Level.WARN, response.message)
             return response
-        truth = self.target.at(np.array([now.nanoseconds]))[0]
-        # Measuring the pose measured last again means the target was taken out and put back in its nest
-        # (a plan's repeats); coming back to a pose after others (a pose test's cycles) does not.
-        reseated = self.last_measured is not None and np.linalg.norm(truth - self.last_measured) < self.reseat_radius
-        self.last_measured = truth
-        p = self.noise.measure(truth[None, :], np.array([reseated]), self.rng)[0]
-        reading = PointStamped()
-        reading.header.stamp = now.to_msg()
-        reading.header.frame_id = TRACKER_FRAME
-        reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
-        self.point_pub.publish(reading)
-        self.readings += 1
+        self.measured.append(now.nanoseconds)
         response.success, response.message = True, measure_reply(now.nanoseconds)
-        self._status(Level.OK, f"reading {self.readings}")
+        self._publish_measured()
         return response
+
+    def _publish_measured(self) -> None:
+        """Each reading taken, once where the target was at its instant is known (scara_sim's next batch of
+        the true target); one that waited longer than max_target_age_s is lost."""
+        now = self.get_clock().now().nanoseconds
+        while self.measured and now - self.measured[0] > self.max_age_ns:
+            self.measured.popleft()
+            self.lost += 1
+        while self.measured and self.measured[0] <= self.target.latest_ns:
+            stamp = self.measured.popleft()
+            truth = self.target.at(np.array([stamp]))[0]
+            # Measuring the pose measured last again means the target was taken out and put back in its nest
+            # (a plan's repeats); coming back to a pose after others (a pose test's cycles) does not.
+            reseated = (
+                self.last_measured is not None and np.linalg.norm(truth - self.last_measured) < self.reseat_radius
+            )
+            self.last_measured = truth
+            p = self.noise.measure(truth[None, :], np.array([reseated]), self.rng)[0]
+            reading = PointStamped()
+            reading.header.stamp = to_stamp(stamp)
+            reading.header.frame_id = TRACKER_FRAME
+            reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
+            self.point_pub.publish(reading)
+            self.readings += 1
+            self._status(Level.OK, f"reading {self.readings}")
 
     def close(self) -> None:
         if self.streamed and not self.stream_count:

@@ -25,7 +25,7 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import reading_of, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
-from scara_cpa_ros.nodes.stop_driver import StopDriver
+from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.robot import robot_for_joints
 from scara_cpa_ros.sequencing import CommandPose
 from scara_cpa_ros.stamps import stamp_ns
@@ -64,7 +64,6 @@ class VerifierNode(ScaraCpaNode):
             "compensated": self.create_publisher(JointTrajectory, topics.COMPENSATOR_TRAJECTORY, RELIABLE),
         }
         self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, RELIABLE)
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.create_subscription(PointCloud2, topics.TRACKER_STREAM, self._on_stream, RELIABLE)
         if p.calibration:
@@ -72,7 +71,7 @@ class VerifierNode(ScaraCpaNode):
         else:
             self.create_subscription(String, topics.CALIBRATION_RESULT, self._on_calibration, LATCHED)
             self._perform(self.run.waiting(topics.CALIBRATION_RESULT))
-        self.create_timer(0.02, self._tick)
+        self.create_timer(TICK_S, self._tick)
 
     def _now(self) -> int:
         return int(self.get_clock().now().nanoseconds)
@@ -91,6 +90,7 @@ class VerifierNode(ScaraCpaNode):
                                     f"the calibration {source}")  # fmt: skip
         actions = self.run.start(self._now(), model, robot)
         self.driver = StopDriver(self, robot, self.run, self._handle)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE)
         self.driver.perform(actions)
 
     def _on_calibration(self, message: String) -> None:
@@ -140,10 +140,6 @@ class VerifierNode(ScaraCpaNode):
             return
         self._ask_continuous()
         self.driver.tick(self.command_pubs[self.run.pass_name].get_subscription_count() > 0)
-
-    def _on_joint_state(self, state: JointState) -> None:
-        if self.driver is not None:
-            self.driver.joint_state(state)
 
     def _on_stream(self, batch: PointCloud2) -> None:
         self.run.stream(*topics.stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -82,6 +83,11 @@ class JointMove:
     def duration(self) -> float:
         return self.waypoints[-1].time
 
+    @property
+    def at_rest_s(self) -> float:
+        """When the settling has died out (below a billionth of its start: 21 time constants), s."""
+        return self.t0 + self.duration + 21 * self.limits.settle_time_constant_s
+
     @classmethod
     def plan(
         cls, t0: float, start: np.ndarray, goal: np.ndarray, true_start: np.ndarray, true_rest: np.ndarray,
@@ -113,16 +119,21 @@ class JointMove:
         return cls(t0, tuple(waypoints), np.asarray(true_start, float), np.asarray(true_rest, float), limits,
                    stretched)  # fmt: skip
 
+    @cached_property
+    def _table(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The waypoints' times (m,), positions and velocities (m, n), as arrays."""
+        return (np.array([w.time for w in self.waypoints]), np.array([w.q for w in self.waypoints]),
+                np.array([w.v for w in self.waypoints]))  # fmt: skip
+
     def _states(self, t: np.ndarray, true: bool) -> tuple[np.ndarray, np.ndarray]:
         """(m, n) positions and velocities at the times t (m,), s."""
         tau = np.maximum(0.0, np.asarray(t, float) - self.t0)
         q, v = np.empty((len(tau), len(self.goal))), np.empty((len(tau), len(self.goal)))
         moving = tau < self.duration
         if moving.any():
-            times = np.array([w.time for w in self.waypoints])
+            times, Q, V = self._table
             k = np.searchsorted(times, tau[moving], side="right") - 1  # each instant's segment
             length = (times[k + 1] - times[k])[:, None]
-            Q, V = np.array([w.q for w in self.waypoints]), np.array([w.v for w in self.waypoints])
             s = (tau[moving][:, None] - times[k][:, None]) / length
             q[moving], v[moving] = _hermite(s, length, (Q[k], V[k]), (Q[k + 1], V[k + 1]))
             if true:
