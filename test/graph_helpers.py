@@ -224,6 +224,17 @@ def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:
     return lines
 
 
+def read_until_measured(process: subprocess.Popen[str], stops: int) -> list[str]:
+    """The lines the campaign prints, up to its progress line of `stops` stops measured or more (the line
+    shows the count when it looks, and stops come faster than it looks)."""
+    lines = []
+    for line in process.stdout:
+        lines.append(line)
+        if line.startswith("measured ") and int(line.split()[1]) >= stops:
+            break
+    return lines
+
+
 def _mapped_shm() -> set[str]:
     mapped = set()
     for maps in Path("/proc").glob("[0-9]*/maps"):

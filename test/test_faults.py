@@ -16,7 +16,7 @@ from graph_helpers import (
     assert_calibration_near_truth,
     end_node_processes,
     node_processes,
-    read_until,
+    read_until_measured,
     release_domain,
     ros_environment,
     run_scara_cpa,
@@ -84,7 +84,7 @@ def test_a_robot_that_never_settles_is_never_measured(tmp_path, graph):
 def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
     args = ("campaign", "--bag-directory", tmp_path, "--name", "terminated", "--domain-id", domain, "--no-verify")
     with scara_cpa_process(*args, domain=domain) as process:
-        read_until(process, "measured 3 of")
+        read_until_measured(process, 3)
         process.send_signal(signal.SIGTERM)
         _, err = process.communicate(timeout=60)
     assert process.returncode == 130 and "Traceback" not in err

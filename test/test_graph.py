@@ -23,6 +23,7 @@ from graph_helpers import (
     node_processes,
     probe_node,
     read_until,
+    read_until_measured,
     release_domain,
     ros_environment,
     run_scara_cpa,
@@ -285,7 +286,7 @@ def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain, graph):
 def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain):
     args = ("campaign", "--bag-directory", tmp_path, "--name", "interrupted", "--domain-id", domain, "--no-verify")
     with scara_cpa_process(*args, domain=domain) as process:
-        read_until(process, "measured 5 of")
+        read_until_measured(process, 5)
         assert len(node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)

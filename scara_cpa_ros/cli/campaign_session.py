@@ -67,16 +67,20 @@ class CampaignSession:
             if self.monitor.refused:
                 raise ScaraCpaError(f"the campaign's graph sent what it documents not: {self.monitor.refused}")
 
-    def _wait_for_listeners(self, timeout_s: float) -> None:
-        """Until the recorder and the identification node (and, for the pose test, the compensator and the
-        verifier) listen to everything the sequencer and the tracker publish."""
+    def _needed(self) -> dict[str, int]:
+        """The topics the campaign's data is on, and how many nodes listen to each: the recorder and the
+        identification node (and, for the pose test, the compensator and the verifier)."""
         needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
         needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.options.plan.sweep)}
         if self.options.pose_test is not None:
             needed |= {verification_pose_topic(name): 1 for name in PASSES}
             needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2}
+        return needed
+
+    def _wait_for_listeners(self, timeout_s: float) -> None:
+        """Until every topic of _needed has its listeners."""
         deadline = time.monotonic() + timeout_s
-        while not all(self.monitor.count_subscribers(t) >= n for t, n in needed.items()):
+        while not all(self.monitor.count_subscribers(t) >= n for t, n in self._needed().items()):
             if time.monotonic() > deadline:
                 raise ScaraCpaError(
                     f"the graph did not come up within {timeout_s:g} s: see the logs in {self.options.files.logs}"
@@ -96,9 +100,19 @@ class CampaignSession:
             self.spin(0.05)
 
     def finish_recording(self, timeout_s: float = 30.0) -> None:
-        """Before the graph stops: a node started again late in the campaign (the recorder) listens again
-        and has taken the campaign's latched history; the latched results are recorded too."""
-        self._wait_for_listeners(timeout_s)
+        """Before the graph stops: the recorder running now (one started again late in the campaign too)
+        records every topic the campaign's data is on, so it has their latched history; the latched
+        results are recorded too."""
+        recorder = next(node for node in self.graph.nodes if node.name == "recorder")
+        needed = set(self._needed())
+        deadline = time.monotonic() + timeout_s
+        while (
+            (status := self.monitor.recorder.last) is None or status.pid != recorder.pid or needed - set(status.topics)
+        ):
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(f"the recorder did not take up every topic within {timeout_s:g} s: see "
+                                    f"{self.options.files.logs / 'recorder.log'}")  # fmt: skip
+            self.spin(0.1)
         self.spin(0.5)
 
     def _check_deadline(self, deadline: float, what: str) -> None:

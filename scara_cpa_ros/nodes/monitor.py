@@ -1,6 +1,6 @@
 """monitor: what the campaign command watches, read through the statuses' and documents' decoders: the
-sequencer's and the verifier's progress, the identification's status, the latched calibration and
-verification."""
+sequencer's and the verifier's progress, the identification's and the recorder's statuses, the latched
+calibration and verification."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from typing import Any, Generic, TypeVar
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import String
 
+from scara_cpa_ros.bag.status import RecorderStatus
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.status import CalibrationStatus
@@ -23,6 +24,7 @@ from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
     CALIBRATION_STATUS,
+    RECORDER_STATUS,
     SEQUENCER_STATUS,
     VERIFICATION_RESULT,
     VERIFICATION_STATUS,
@@ -30,7 +32,7 @@ from scara_cpa_ros.topics import (
 from scara_cpa_ros.verification.document import VerificationDocument
 from scara_cpa_ros.verification.status import VerifierStatus
 
-S = TypeVar("S", SequencerStatus, VerifierStatus, CalibrationStatus)
+S = TypeVar("S", SequencerStatus, VerifierStatus, CalibrationStatus, RecorderStatus)
 
 
 class StatusWatch(Generic[S]):
@@ -64,11 +66,12 @@ class CampaignMonitor(LeanNode):
         self.sequencer = StatusWatch(SequencerStatus.from_report)
         self.verifier = StatusWatch(VerifierStatus.from_report)
         self.identification = StatusWatch(CalibrationStatus.from_report)
+        self.recorder = StatusWatch(RecorderStatus.from_report)
         self.calibration: CalibrationDocument | None = None
         self.verification: VerificationDocument | None = None
         self.refused: str | None = None
         for topic, watch in ((SEQUENCER_STATUS, self.sequencer), (VERIFICATION_STATUS, self.verifier),
-                             (CALIBRATION_STATUS, self.identification)):  # fmt: skip
+                             (CALIBRATION_STATUS, self.identification), (RECORDER_STATUS, self.recorder)):  # fmt: skip
             self.create_subscription(DiagnosticArray, topic, self._guarded(watch.take), LATCHED)
         self.create_subscription(String, CALIBRATION_RESULT, self._guarded(self._on_calibration), LATCHED)
         self.create_subscription(String, VERIFICATION_RESULT, self._guarded(self._on_verification), LATCHED)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -11,6 +12,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 
 from scara_cpa_ros.bag.qos import matching_policies
+from scara_cpa_ros.bag.status import RecorderStatus
 from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
 from scara_cpa_ros.errors import BagError, ScaraCpaError
 from scara_cpa_ros.graph.parameters import RecorderParameters
@@ -18,7 +20,7 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import message_class
 from scara_cpa_ros.nodes.qos import LATCHED, offered_qos_of, subscription_qos
-from scara_cpa_ros.status import Level, StatusReport
+from scara_cpa_ros.status import Level
 from scara_cpa_ros.topics import RECORDER_STATUS
 
 DRAIN_PERIOD_S = 0.01
@@ -86,6 +88,13 @@ class Recorder(ScaraCpaNode):
                 message_type, topic, lambda _: None, qos, raw=True
             )
             self.get_logger().info(f"recording {topic} ({type_name})")
+            self._status()
+
+    def _status(self) -> None:
+        recorded = tuple(t for t, s in self.subscriptions_by_topic.items() if s is not None)
+        level = Level.ERROR if self.failure else Level.OK
+        status = RecorderStatus(level, recorded, self.received, os.getpid(), self.failure or "")
+        self.status_pub.publish(diagnostic(self, "recorder", status.report()))
 
     def _drain(self) -> None:
         """Every message waiting on every subscription into the bag, stamped with its reception time."""
@@ -123,8 +132,7 @@ class Recorder(ScaraCpaNode):
             f"kept: scara-cpa bag recover {self.path}"
         )
         self.get_logger().error(self.failure)
-        report = StatusReport(Level.ERROR, self.failure, {"messages": str(self.received)})
-        self.status_pub.publish(diagnostic(self, "recorder", report))
+        self._status()
 
     def close(self) -> None:
         # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.
