@@ -239,6 +239,7 @@ def test_pause_and_resume_measure_the_same_stop_and_ignore_the_old_request():
     cell.run_until(lambda: False, 2.0)
     assert cell.core.state == State.PAUSED and cell.core.stop == 1
     assert cell.core.status().message == "paused: stop 2 of 4 (sweep 1): paused by request"
+    assert cell.core.status().level == Level.WARN  # as msg_docs says: paused, by request or for the tracker
     cell.take(cell.core.resume(cell.now))
     cell.finish()
 
