@@ -1,9 +1,10 @@
-"""Files whole: YAML documents read with one-line errors; outputs checked first, written to a temporary
-file beside them, then renamed."""
+"""Files whole: every file read remembered, YAML documents read with one-line errors; outputs checked first
+(never over a file read), written to a temporary file beside them, then renamed."""
 
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,12 +14,38 @@ import yaml
 
 from scara_cpa_ros.errors import OutputError, ScaraCpaError
 
+_READ: set[tuple[int, int]] = set()
+"""Every file this process has read (device, inode): a command's outputs never replace one of them, its
+inputs, the files beside them it took, a xacro's includes alike."""
+
+
+def forget_reads() -> None:
+    """A command starts: what an earlier one in this process read is not its input."""
+    _READ.clear()
+
+
+def note_read(path: Path) -> None:
+    """`path` (a file, or each file of a directory) is read by this process: no output may replace it."""
+    for file in sorted(path.iterdir()) if path.is_dir() else [path]:
+        try:
+            status = file.stat()
+        except OSError:
+            continue
+        _READ.add((status.st_dev, status.st_ino))
+
+
+def read_text(path: Path, encoding: str = "utf-8") -> str:
+    """A text file whole (OSError, UnicodeDecodeError as open gives them), remembered as read."""
+    text = path.read_text(encoding=encoding)
+    note_read(path)
+    return text
+
 
 def read_yaml(path: Path, error: type[ScaraCpaError], missing: str, unreadable: str = "") -> Any:
     """The YAML document of a file; `error` says in one line that it is missing (with the hint `missing`)
     or not YAML (with `unreadable`)."""
     try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
+        return yaml.safe_load(read_text(path))
     except FileNotFoundError:
         raise error(f"{path}: {missing}") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as caught:
@@ -58,18 +85,49 @@ def write_atomically(path: Path, text: str) -> None:
 
 
 def check_output(path: Path, inputs: Sequence[Path] = (), force: bool = False) -> None:
-    """Refuses, with an OutputError, an output that exists and is not a regular file, is one of the
-    command's inputs, exists without force, or lies in a directory that does not exist."""
+    """Refuses, with an OutputError, an output that exists and is not a regular file, is a file the command
+    read (note_read) or one of `inputs` (not read yet), exists without force, or lies in a directory that
+    does not exist."""
     if path.exists():
         if not path.is_file():
             raise OutputError(f"{path} exists and is not a regular file (a directory, a device...): choose a file path")
-        if any(other.exists() and os.path.samefile(path, other) for other in inputs):
-            raise OutputError(f"{path} is an input of this command: write the output to another path")
+        status = path.stat()
+        if (status.st_dev, status.st_ino) in _READ or any(
+            other.exists() and os.path.samefile(path, other) for other in inputs
+        ):
+            raise OutputError(f"{path} is an input of this command (a file it reads): write the output to another path")
         if not force:
             raise OutputError(f"{path} exists: choose another path or pass --force to replace it")
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise OutputError(f"{directory}: no such directory: create it or choose another path")
+
+
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,199}")
+
+
+def plain_name(name: str, what: str) -> str:
+    """`name`, or an OutputError when it is not a plain name: one file name, no directory (no '/', no
+    '..'), so that everything named by it lands where its directory says. `what` names the option."""
+    if not _PLAIN_NAME.fullmatch(name) or ".." in name:
+        raise OutputError(
+            f"{what} {name!r} is not a plain name: give letters, digits, '.', '_' or '-' (no '/', no '..', "
+            "at most 200), and the directory with its own option"
+        )
+    return name
+
+
+def output_directory(path: Path, what: str) -> Path:
+    """`path`, a directory outputs may be written into once made (it or its nearest existing parent is a
+    writable directory), or an OutputError saying why not. `what` names the option."""
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(f"{what} {path}: {existing} is not a directory: choose a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"{what} {path}: {existing} is not writable: choose a directory you may write in")
+    return path
 
 
 def write_outputs(outputs: Sequence[tuple[Path, str]], inputs: Sequence[Path] = (), force: bool = False) -> None:

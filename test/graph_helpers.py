@@ -173,12 +173,14 @@ def probe_node(domain: int, name: str = "test_node") -> Iterator[ProbeNode]:
 
 
 @contextmanager
-def scara_cpa_process(*args: object, domain: int) -> Iterator[subprocess.Popen[str]]:
-    """scara-cpa running in the background on the test's domain; killed by its PID if still running."""
+def scara_cpa_process(*args: object, domain: int, sigint_ignored: bool = False) -> Iterator[subprocess.Popen[str]]:
+    """scara-cpa running in the background on the test's domain; killed by its PID if still running. With
+    `sigint_ignored`, it starts as from a non-interactive script's `&`: SIGINT inherited as ignored."""
     process = subprocess.Popen(
         [*SCARA_CPA, *(str(a) for a in args)],
         env=ros_environment(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         stdin=subprocess.DEVNULL,
+        preexec_fn=(lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) if sigint_ignored else None,
     )  # fmt: skip
     try:
         yield process

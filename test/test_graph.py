@@ -283,9 +283,10 @@ def test_a_killed_recorder_leaves_a_bag_that_recovers(tmp_path, domain, graph):
 
 
 @pytest.mark.timeout(300)
-def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain):
+@pytest.mark.parametrize("sigint_ignored", [False, True], ids=["from a terminal", "from a script"])
+def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain, sigint_ignored):
     args = ("campaign", "--bag-directory", tmp_path, "--name", "interrupted", "--domain-id", domain, "--no-verify")
-    with scara_cpa_process(*args, domain=domain) as process:
+    with scara_cpa_process(*args, domain=domain, sigint_ignored=sigint_ignored) as process:
         read_until_measured(process, 5)
         assert len(node_processes(domain)) == 5
         process.send_signal(signal.SIGINT)
@@ -399,6 +400,10 @@ def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, g
     with probe_node(domain, "status_client") as probe:
         probe.node.create_subscription(DiagnosticArray, SEQUENCER_STATUS, lambda m: statuses.extend(m.status), every)
         probe.node.create_subscription(DiagnosticArray, SCARA_STATUS, lambda m: robot_statuses.extend(m.status), 100)
+        # The robot's status is not latched: heard only once the probe has discovered scara_sim (under load,
+        # later than the sequencer's first moves).
+        assert probe.spin_until(lambda: probe.node.count_publishers(SCARA_STATUS) > 0, 60)
+        probe.spin(0.5)
         graph.start("sequencer", {"plan_file": str(plan_file), "autostart": False})
         # Matched once its latched status is in: only then started, so that no status is missed.
         assert probe.spin_until(lambda: bool(statuses), 60)

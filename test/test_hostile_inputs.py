@@ -359,6 +359,157 @@ def _cases(tmp: Path) -> dict[str, list]:
     return cases
 
 
+CAMPAIGN = BAG.parent / "paper_plan_campaign"
+XACRO = (
+    '<?xml version="1.0"?>\n<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="cell">\n'
+    '  <xacro:include filename="included.xacro"/>\n  <link name="base_link"/>\n'
+    '  <joint name="j1" type="revolute"><parent link="base_link"/><child link="l1"/><axis xyz="0 0 1"/>'
+    '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>\n  <link name="l1"/>\n'
+    '  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><axis xyz="0 0 1"/>'
+    '<limit lower="-2" upper="2" effort="1" velocity="1"/></joint>\n  <link name="l2"/>\n</robot>\n'
+)
+INCLUDED = (
+    '<?xml version="1.0"?>\n<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="r"><link name="world"/></robot>\n'
+)
+SWEEP_1 = "  - {joint: 1, home: [0, -30], from: -15, to: 90, step: 5"
+SWEEP_2 = "  - {joint: 2, home: [50, 0], from: -100, to: 30, step: 5"
+SECOND_PASS_PLANS = {
+    "a misspelt repeat": f"{SWEEP_1}, repaet: [0, 20]}}\n{SWEEP_2}}}\n",
+    "a misspelt sweep key": f"{SWEEP_1}, stpe: 1}}\n{SWEEP_2}}}\n",
+    "a repeat not among the sweep's values": f"{SWEEP_1}, repeat: [3]}}\n{SWEEP_2}}}\n",
+    "a skip not among the sweep's values": f"{SWEEP_1}}}\n{SWEEP_2}, skip: [-31]}}\n",
+    "a repeat beyond the joint limits": f"{SWEEP_1}}}\n{SWEEP_2}, repeat: [170]}}\n",
+    "joint 1 swept only": f"{SWEEP_1}}}\n",
+    "ten-thousandth-degree steps": "  - {joint: 1, home: [0, -30], from: 0, to: 100, step: 0.0001}\n",
+}
+INCH = 25.4
+
+
+def _calibration_with(**values: float) -> dict:
+    document = _calibration()
+    for name, value in values.items():
+        document["parameters"][name]["value"] = value
+    return document
+
+
+def _in_inches(lines: list[str]) -> list[str]:
+    """The paper's points with the coordinates in inches, the header still saying mm."""
+    rows = [lines[0]]
+    for line in lines[1:]:
+        cells = line.rstrip("\n").split(",")
+        rows.append(",".join(cells[:3] + [f"{float(v) / INCH:.6f}" for v in cells[3:]]) + "\n")
+    return rows
+
+
+def _second_pass_cases(tmp: Path) -> dict[str, list]:
+    """Issue 18's classes, on the files _cases made: outputs over inputs, names that escape, unbounded
+    counts, geometries no SCARA has, plans read otherwise than they are written."""
+    calibration, joints, points = tmp / "good.calibration.yaml", tmp / "joints.csv", tmp / "paper.csv"
+    campaign = tmp / "campaign"
+    shutil.copytree(CAMPAIGN, campaign)
+    for side in (".calibration.yaml", ".verification.json"):
+        shutil.copy(CAMPAIGN.with_name(CAMPAIGN.name + side), tmp / f"campaign{side}")
+    (tmp / "cell.xacro").write_text(XACRO)
+    (tmp / "included.xacro").write_text(INCLUDED)
+    plan = tmp / "plan.yaml"
+    plan.write_text(PLAN_HEAD + JOINTS + f"sweeps:\n{SWEEP_1}}}\n{SWEEP_2}}}\n")
+    robot = Path(__file__).resolve().parents[1] / "scara_cpa_ros" / "config" / "paper_robot.yaml"
+    a_file = tmp / "a file"
+    a_file.write_text("kept\n")
+    cases: dict[str, list] = {
+        "report onto the bag's calibration": ["report", campaign, "-o", tmp / "campaign.calibration.yaml", "--force"],
+        "report onto the bag's verification": ["report", campaign, "-o", tmp / "campaign.verification.json", "--force"],
+        "report onto the bag's metadata": ["report", campaign, "-o", campaign / "metadata.yaml", "--force"],
+        "report onto the bag's mcap": ["report", campaign, "-o", campaign / "paper_plan_campaign.mcap", "--force"],
+        "simulate onto its plan": ["simulate", plan, "--plan", plan, "--force"],
+        "simulate --validation onto its plan": [
+            "simulate", tmp / "sim.csv", "--plan", plan, "--validation", plan, "--force",
+        ],
+        "urdf onto a file the xacro includes": [
+            "urdf", calibration, tmp / "included.xacro", "--into", tmp / "cell.xacro", "--joints", "j1,j2", "--force",
+        ],
+        "urdf onto the xacro it merges into": [
+            "urdf", calibration, tmp / "cell.xacro", "--into", tmp / "cell.xacro", "--joints", "j1,j2", "--force",
+        ],
+        "export onto the bag's metadata": ["export", campaign, campaign / "metadata.yaml", "--force"],
+        "plan -o onto its robot": ["plan", robot, "-o", robot, "--force"],
+        "plan --evaluate -o onto the plan": ["plan", robot, "--evaluate", plan, "-o", plan, "--force"],
+        "bag from-csv into the CSV": ["bag", "from-csv", points, points],
+        "campaign --name ../escape": ["campaign", "--name", "../escape", "--bag-directory", tmp / "bags"],
+        "campaign --name of a path": ["campaign", "--name", tmp / "abs", "--bag-directory", tmp / "bags"],
+        "campaign --name a/b": ["campaign", "--name", "a/b", "--bag-directory", tmp / "bags"],
+        "campaign --name ..": ["campaign", "--name", "..", "--bag-directory", tmp / "bags"],
+        "campaign --name empty": ["campaign", "--name", "", "--bag-directory", tmp / "bags"],
+        "campaign --name with a space and a star": ["campaign", "--name", "my run*", "--bag-directory", tmp / "bags"],
+        "campaign --check --name ../escape": ["campaign", "--check", "--name", "../escape"],
+        "campaign --check --name of a path": ["campaign", "--check", "--name", "/tmp/abs"],
+        "campaign --bag-directory /dev/null": ["campaign", "--bag-directory", "/dev/null"],
+        "campaign --check --bag-directory /dev/null": ["campaign", "--check", "--bag-directory", "/dev/null"],
+        "campaign --bag-directory a file": ["campaign", "--bag-directory", a_file],
+        "campaign --check --bag-directory under a file": ["campaign", "--check", "--bag-directory", a_file / "bags"],
+        "launch --name ../escape": ["launch", "--name", "../escape", "--bag-directory", tmp / "bags"],
+        "simulate --validation-count 10^8": ["simulate", tmp / "sim.csv", "--validation-count", "100000000"],
+        "identify --monte-carlo 10^6": ["identify", points, "--monte-carlo", "1000000"],
+        "identify --monte-carlo 1": ["identify", points, "--monte-carlo", "1"],
+        "plan --stops 10^6": ["plan", robot, "--stops", "1000000"],
+        "plan --stops 0": ["plan", robot, "--stops", "0"],
+        "bag from-csv of sweep 1 only": ["bag", "from-csv", tmp / "points only sweep 1.csv", tmp / "new bag"],
+        "bag from-csv of every point the same": [
+            "bag", "from-csv", tmp / "points every point the same.csv", tmp / "new bag",
+        ],
+    }  # fmt: skip
+    rows = tmp / "points of a million rows and one.csv"
+    rows.write_text(HEADER + "1,0,-30,100,200,300\n" * 1_000_001)
+    cases["identify: a million rows and one"] = ["identify", rows]
+    many_joints = tmp / "joints of a million rows and one.csv"
+    many_joints.write_text("q1_deg,q2_deg\n" + "10,-20\n" * 1_000_001)
+    cases["predict: a million joint rows and one"] = ["predict", calibration, many_joints]
+    inches = tmp / "points in inches.csv"
+    inches.write_text(_csv(_in_inches))
+    cases["identify: inches labelled mm"] = ["identify", inches]
+    cases["identify --model cpa: inches labelled mm"] = ["identify", inches, "--model", "cpa"]
+    cases["bag from-csv: inches labelled mm"] = ["bag", "from-csv", inches, tmp / "new bag"]
+    for name, document in {
+        "a1 negative": _calibration_with(a1=-0.325),
+        "a1 of 12.8 mm": _calibration_with(a1=0.0128),
+        "a2 of 5 m": _calibration_with(a2=5.0),
+    }.items():
+        path = tmp / f"calibration {name}.yaml"
+        path.write_text(yaml.safe_dump(document))
+        for command in ("predict", "correct-joints"):
+            cases[f"{command}: {name}"] = [command, path, joints]
+        cases[f"urdf: {name}"] = ["urdf", path, tmp / "out.urdf"]
+        cases[f"compensate: {name}"] = ["compensate", path, tmp / "targets.csv"]
+    far = _calibration()
+    far["base_in_tracker"][0][3] = 300.0
+    (tmp / "calibration base 300 m away.yaml").write_text(yaml.safe_dump(far))
+    cases["predict: base 300 m away"] = ["predict", tmp / "calibration base 300 m away.yaml", joints]
+    (tmp / "targets.csv").write_text("x_mm,y_mm,z_mm\n-600,1500,-410\n")
+    for name, nominal in {
+        "a nominal a1 in inches": "{a1: 0.0128, a2: 0.275}",
+        "a nominal a1 negative": "{a1: -0.325, a2: 0.275}",
+        "no nominal a2": "{a1: 0.325}",
+    }.items():
+        path = tmp / f"robot {name}.yaml"
+        path.write_text(ROBOT_HEAD + "joints:\n" + JOINT_1 + JOINT_2 + f"nominal: {nominal}\n")
+        cases[f"campaign --check robot: {name}"] = ["campaign", "--check", "--robot", path]
+    for name, sweeps in SECOND_PASS_PLANS.items():
+        path = tmp / f"plan {name}.yaml"
+        path.write_text(PLAN_HEAD + JOINTS + "sweeps:\n" + sweeps)
+        cases[f"campaign --check plan: {name}"] = ["campaign", "--check", "--plan", path]
+        cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
+    unknown = tmp / "plan with an unknown top-level key.yaml"
+    unknown.write_text(plan.read_text() + "cycles: 3\n")
+    cases["campaign --check plan: an unknown top-level key"] = ["campaign", "--check", "--plan", unknown]
+    singular = tmp / "plan every stop at home.yaml"
+    singular.write_text(
+        PLAN_HEAD + JOINTS + "stops:\n" + "".join(f"  - {{sweep: {k}, q: [0, 0]}}\n" for k in (1, 2) * 4)
+    )
+    cases["plan --evaluate: every stop at home"] = ["plan", robot, "--evaluate", singular]
+    cases["campaign --check plan: every stop at home"] = ["campaign", "--check", "--plan", singular]
+    return cases
+
+
 def _snapshot(directory: Path) -> dict[str, str]:
     state = {}
     for path in sorted(directory.rglob("*")):
@@ -369,15 +520,19 @@ def _snapshot(directory: Path) -> dict[str, str]:
 @pytest.fixture(scope="module")
 def corpus(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("corpus")
-    return tmp, _cases(tmp)
+    cases = _cases(tmp)
+    second_pass = _second_pass_cases(tmp)
+    assert not cases.keys() & second_pass.keys()
+    return tmp, cases | second_pass, len(second_pass)
 
 
 def test_the_corpus_is_large(corpus):
     assert len(corpus[1]) >= 80
+    assert corpus[2] >= 40
 
 
 def test_every_bad_input_is_one_line_exit_2_and_touches_nothing(corpus, capsys):
-    tmp, cases = corpus
+    tmp, cases, _ = corpus
     failures = []
     for name, args in cases.items():
         before = _snapshot(tmp)

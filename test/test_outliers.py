@@ -102,3 +102,55 @@ def test_implausible_calibrations_are_warned_about(paper_points):
     upside_down = base.model.T_tracker_base * RigidTransform.from_rotation(Rotation.from_euler("x", np.pi))
     flipped = dataclasses.replace(base, model=base.model.with_base(upside_down))
     assert any(w.startswith("axis 1 points down in the tracker frame") for w in plausibility_warnings(flipped))
+
+
+SHORT_SWEEPS = """format: scara_cpa_ros/plan
+format_version: 1
+units: {angle: deg, length: mm}
+joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
+sweeps:
+  - {joint: 1, home: [0, -30], from: 0, to: 12, step: 1}
+  - {joint: 2, home: [50, 0], from: -40, to: -28, step: 1}
+"""
+
+
+@pytest.mark.parametrize("method", ["vector", "cpa", "dh1", "dh2"])
+def test_every_method_warns_of_sweeps_too_short_to_determine_it(method, tmp_path, scara_cpa):
+    """On 12-degree sweeps every method may be millimetres off away from them: each says so, in the
+    calibration too."""
+    from scara_cpa_ros.data.points_csv import points_csv_text
+    from scara_cpa_ros.sequencing.plan_file import read_plan
+
+    (tmp_path / "plan.yaml").write_text(SHORT_SWEEPS)
+    plan, _ = read_plan(tmp_path / "plan.yaml")
+    rng = np.random.default_rng(18)
+    (tmp_path / "points.csv").write_text(points_csv_text(simulate_campaign(defective(paper_truth(), rng), plan, rng)))
+    run = scara_cpa("identify", tmp_path / "points.csv", "--model", method, "--output", tmp_path / "cal.yaml")
+    assert run.code == 0, run.err
+    import yaml
+
+    warnings = yaml.safe_load((tmp_path / "cal.yaml").read_text())["warnings"]
+    for k in (1, 2):
+        assert any(w.startswith(f"sweep {k} spans 12.0 deg of joint {k}, less than the 45 deg") for w in warnings)
+        assert f"sweep {k} spans 12.0 deg" in run.err
+
+
+def test_bag_from_csv_merges_repeated_lines_as_identify_does(scara_cpa, tmp_path):
+    """Both copies in the bag would halve the variance the fit reports: an overconfident calibration."""
+    from scara_cpa_ros.paper import appendix_a_points
+
+    lines = appendix_a_points().read_text().splitlines(keepends=True)
+    doubled = tmp_path / "doubled.csv"
+    doubled.write_text("".join([lines[0], *lines[1:], *lines[1:]]))
+    run = scara_cpa("bag", "from-csv", doubled, tmp_path / "bag")
+    assert run.code == 0, run.err
+    assert run.err.count("exactly: kept once") == len(lines) - 1
+    from_bag = scara_cpa("identify", tmp_path / "bag", "--output", tmp_path / "bag.yaml")
+    from_csv = scara_cpa("identify", appendix_a_points(), "--output", tmp_path / "csv.yaml")
+    assert from_bag.code == from_csv.code == 0, from_bag.err + from_csv.err
+    import yaml
+
+    bag, csv = (yaml.safe_load((tmp_path / name).read_text()) for name in ("bag.yaml", "csv.yaml"))
+    assert bag["fit"]["points"] == csv["fit"]["points"] == len(lines) - 1
+    for name, entry in bag["parameters"].items():
+        assert entry["std"] == pytest.approx(csv["parameters"][name]["std"], rel=1e-9, abs=1e-15), name

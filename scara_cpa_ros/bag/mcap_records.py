@@ -13,6 +13,7 @@ from zstandard import ZstdError
 
 from scara_cpa_ros.bag.mcap_file import CUSTOM_DATA_RECORD
 from scara_cpa_ros.errors import BagError
+from scara_cpa_ros.files import note_read
 
 _MAGIC_SIZE = 8
 # What damaged bytes raise in mcap's reader and its codecs.
@@ -82,6 +83,7 @@ def read_records(path: Path) -> FileRecords:
         stream = path.open("rb")
     except OSError as error:
         raise BagError(f"{path}: cannot be read ({error.strerror})") from None
+    note_read(path)
     with stream:
         start = _MAGIC_SIZE
         after_corrupt = False  # the message indexes that follow a chunk say what it held

@@ -10,8 +10,10 @@ from pathlib import Path
 from scara_cpa_ros.bag.campaign import read_campaign, write_campaign_bag
 from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.recover import recover_bag
+from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
 from scara_cpa_ros.files import check_output, write_outputs
+from scara_cpa_ros.identification.quarantine import identify_robustly
 
 
 def _clock(ns: int) -> str:
@@ -56,7 +58,10 @@ def bag_recover(args: argparse.Namespace) -> None:
 
 
 def bag_from_csv(args: argparse.Namespace) -> None:
-    points = read_points_csv(args.points)
+    points, notes = merge_repeats(read_points_csv(args.points))
+    identify_robustly(points, "vector").required()  # a bag is made of the points identify would take, or none
+    for note in notes:
+        sys.stderr.write(f"scara-cpa: warning: {note}\n")
     names = tuple(f"joint{k}" for k in range(1, points.n_joints + 1))
     write_campaign_bag(args.bag, points, names, time.time_ns())
     print(f"wrote {len(points)} points of {args.points} into the campaign bag {args.bag}")

@@ -11,8 +11,10 @@ from pathlib import Path
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph import check_domain_id, default_domain_id
 from scara_cpa_ros.identification.identify import METHODS
+from scara_cpa_ros.planning.observability import check_identifiable
 from scara_cpa_ros.robot import RobotDescription
 from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
 from scara_cpa_ros.verification import PASSES, PoseTest, iso_positions
@@ -40,8 +42,10 @@ class CampaignFiles:
 
     @classmethod
     def named(cls, directory: Path, name: str) -> CampaignFiles:
-        """The files of a campaign named `name`; a ScaraCpaError when one of them exists (a campaign never
-        replaces one)."""
+        """The files of a campaign named `name` (a plain name) in `directory` (made if missing); a
+        ScaraCpaError when one of them exists (a campaign never replaces one)."""
+        plain_name(name, "--name")
+        output_directory(directory, "--bag-directory")
         files = cls(
             directory / name,
             directory / f"{name}.calibration.yaml",
@@ -78,14 +82,20 @@ class CampaignOptions:
         _check(args)
         plan_path = args.plan or config_file("paper_plan.yaml")
         plan, _, robot, robot_path = read_plan_for_robot(Path(plan_path), args.robot)
+        check_identifiable(plan, robot, Path(plan_path))
         pose_test = None if args.no_verify else PoseTest(iso_positions(robot), args.verify_cycles)
         estimate = estimate_s(plan, robot, args.time_scale, pose_test)
         return cls(
             Path(plan_path), plan, robot, robot_path, pose_test, args.model, args.seed, args.time_scale,
             args.beam_breaks, args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),
-            CampaignFiles.named(args.bag_directory, args.name or time.strftime("campaign_%Y%m%d_%H%M%S")),
+            CampaignFiles.named(args.bag_directory, _default_name() if args.name is None else args.name),
         )  # fmt: skip
+
+
+def _default_name() -> str:
+    """A campaign's name when none is given ('' is a name given, and refused)."""
+    return time.strftime("campaign_%Y%m%d_%H%M%S")
 
 
 def _check(args: argparse.Namespace) -> None:

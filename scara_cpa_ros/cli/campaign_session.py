@@ -46,12 +46,12 @@ class CampaignSession:
             self.graph.start(node, parameters)
         # The monitor lives in this process: same isolated domain, localhost discovery.
         os.environ.update(graph_environment(self.options.domain))
-        import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
+        from scara_cpa_ros.nodes.base import init_ros
         from scara_cpa_ros.nodes.monitor import CampaignMonitor
 
-        rclpy.init()
+        init_ros(signals=False)  # Ctrl-C, SIGTERM: the command's KeyboardInterrupt, which stops the graph
         self.monitor = CampaignMonitor()
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.monitor)

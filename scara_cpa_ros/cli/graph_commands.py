@@ -53,7 +53,8 @@ def _expected_repeatability(options: CampaignOptions, truth: VectorModel, rng: n
 
 
 def _sigterm_as_interrupt() -> None:
-    """SIGTERM ends a campaign as Ctrl-C does: every node stopped, the bag complete."""
+    """SIGTERM ends a campaign as Ctrl-C does (cli.main makes SIGINT one): every node stopped, the bag
+    complete."""
 
     def interrupt(_signum: int, _frame: object) -> None:
         raise KeyboardInterrupt

@@ -10,14 +10,16 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.cli.progress import WorkProgress
 from scara_cpa_ros.cli.tables import comparison_table, identification_report, monte_carlo_table
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_points_csv, write_positions_csv
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import check_output
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument, MonteCarloRecord, QuarantinedPoint
 from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_document, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
-from scara_cpa_ros.identification.monte_carlo import TrackerMpe, check_request, monte_carlo
+from scara_cpa_ros.identification.monte_carlo import MAX_RUNS, TrackerMpe, check_request, monte_carlo
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.identification.uncertainty import position_std
@@ -38,6 +40,9 @@ def identify_points(args: argparse.Namespace) -> None:
         check_request(args.monte_carlo, args.model)  # before the identification, not after
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
+    inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
+    if args.output:
+        check_output(args.output, inputs, args.force)  # before the identification, not after
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
     if args.points.is_dir():
         campaign = read_campaign(args.points)
@@ -45,22 +50,23 @@ def identify_points(args: argparse.Namespace) -> None:
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
     outcome = identify_robustly(points, args.model)
-    if outcome.identification is None:
-        first = f" ({len(outcome.quarantined)} points were set aside first)" if outcome.quarantined else ""
-        raise ScaraCpaError(f"{outcome.failure}{first}")
-    result = outcome.identification
+    result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes)
     if args.monte_carlo is not None:
         kept = points.select(np.isin(points.rows, [q.row for q in outcome.quarantined], invert=True))
-        spread = monte_carlo(result, kept, args.monte_carlo, noise, np.random.default_rng(args.seed))
+        progress = WorkProgress("monte carlo", args.monte_carlo, "runs")
+        try:
+            spread = monte_carlo(result, kept, args.monte_carlo, noise, np.random.default_rng(args.seed),
+                                 progress.update)  # fmt: skip
+        finally:
+            progress.close()
         document = document.with_monte_carlo(MonteCarloRecord(spread, noise, args.seed))
     # Said only once a calibration comes: a refused input gets its one line.
     quarantine_lines = [f"{q.where} (sweep {q.sweep}) set aside: {q.reason}" for q in quarantined]
     for warning in [*quarantine_lines, *document.warnings]:
         sys.stderr.write(f"{PROG}: warning: {warning}\n")
     if args.output:
-        inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
         write_calibration(args.output, document, overwrite=args.force, inputs=inputs)
     if args.json:
         print(json.dumps(document.encode(), indent=2))
@@ -100,7 +106,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--force", action="store_true", help="replace an existing --output file")
     p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")
     p.add_argument("--monte-carlo", type=int, metavar="N",
-                   help="N re-identifications of the points re-measured with the tracker noise model")  # fmt: skip
+                   help=f"N re-identifications of the points re-measured with the tracker noise model "
+                        f"(2 to {MAX_RUNS})")  # fmt: skip
     p.add_argument("--mpe-mm", type=float, default=0.015,
                    help="tracker MPE, constant part, mm (95 %% bound per coordinate; default 0.015)")  # fmt: skip
     p.add_argument("--mpe-mm-per-m", type=float, default=0.006,

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
+import warnings
 from typing import NoReturn
 
 from scara_cpa_ros.cli import (
@@ -18,6 +21,7 @@ from scara_cpa_ros.cli import (
     urdf_commands,
 )
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import forget_reads
 
 PROG = "scara-cpa"
 
@@ -45,10 +49,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interruptible() -> None:
+    """Ctrl-C (SIGINT) is a KeyboardInterrupt even when the command was started with it ignored, as a
+    script's background job is: `kill -INT` then stops a campaign as a terminal's Ctrl-C does."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def main(argv: list[str] | None = None) -> int:
+    forget_reads()
+    _interruptible()
     args = build_parser().parse_args(argv)
     try:
-        code = args.run(args)
+        with warnings.catch_warnings():
+            # numpy's floating-point warnings are the symptom of a problem each command checks and names.
+            warnings.simplefilter("ignore", RuntimeWarning)
+            code = args.run(args)
     except ScaraCpaError as error:
         sys.stderr.write(f"{PROG}: error: {error}\n")
         return 2

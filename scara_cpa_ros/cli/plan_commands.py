@@ -10,11 +10,12 @@ from typing import Any
 
 import numpy as np
 
+from scara_cpa_ros.cli.progress import WorkProgress
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.uncertainty import component_unit
 from scara_cpa_ros.planning.design import Spacing, design, designed_plan, plan_text
-from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures
+from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures, check_identifiable
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
@@ -57,6 +58,7 @@ def plan(args: argparse.Namespace) -> None:
             raise ScaraCpaError("--evaluate reads a plan and writes none: leave out -o")
         given, names = read_plan(args.evaluate)
         check_plan_fits(given, names, robot, args.evaluate)
+        check_identifiable(given, robot, args.evaluate)
         figures = evaluator.figures(given)
         if args.json:
             print(json.dumps(figures_document(figures, evaluator.noise_m), indent=2))
@@ -76,7 +78,11 @@ def plan(args: argparse.Namespace) -> None:
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
-    sweeps = design(robot, evaluator, stops, spacing)
+    progress = WorkProgress(f"designing a plan of {stops} stops", 0, "plan evaluations at most")
+    try:
+        sweeps = design(robot, evaluator, stops, spacing, progress=progress.update)
+    finally:
+        progress.close()
     figures = evaluator.figures(designed_plan(robot.joint_types, sweeps))
     header = (
         f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}) in {time.monotonic() - started:.1f} s:\n"
@@ -94,7 +100,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("robot", type=Path, help="robot description YAML (joint limits, nominal geometry)")
     p.add_argument("-o", "--output", type=Path, help="plan YAML to write")
     p.add_argument("--evaluate", type=Path, metavar="PLAN", help="evaluate this plan instead of designing one")
-    p.add_argument("--stops", type=int, help="measurements in all, repeats included (default: 28 per joint)")
+    p.add_argument("--stops", type=int,
+                   help=f"measurements in all, repeats included (default 28 a joint, at most {MAX_STOPS})")  # fmt: skip
     p.add_argument("--noise-mm", type=float, default=DEFAULT_NOISE_M * 1e3,
                    help=f"tracker noise per coordinate, 1 std, mm (default {DEFAULT_NOISE_M * 1e3:g})")  # fmt: skip
     p.add_argument("--min-spacing-deg", type=float, default=1.0, help="least step between revolute stops, deg")

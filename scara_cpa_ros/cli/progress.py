@@ -1,10 +1,12 @@
-"""The campaign's progress on a terminal: one line updated in place (tqdm), plain lines when not a terminal."""
+"""Progress on a terminal: the campaign's, one line updated in place (tqdm), plain lines when not a terminal;
+a long computation's, said with its estimate before it runs on."""
 
 from __future__ import annotations
 
 import io
 import os
 import sys
+import time
 from typing import TYPE_CHECKING, Any, TextIO
 
 from tqdm import tqdm
@@ -71,6 +73,48 @@ class CampaignProgress:
             self.update(0, self.total, None)
         else:
             self.update(*watch.last.progress)
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
+LONG_S = 5.0
+"""A computation expected to take longer than this says so, with its estimate, and shows its progress."""
+
+
+class WorkProgress:
+    """A computation of `total` steps (or as many as its updates say) on stderr: after its first step, when
+    the steps left will take longer than LONG_S, one line with the estimate, then a bar (on a terminal);
+    nothing for short work."""
+
+    def __init__(self, what: str, total: int, unit: str, stream: TextIO | None = None) -> None:
+        self.what, self.total, self.unit = what, total, unit
+        self.stream = stream or sys.stderr
+        self._started = time.monotonic()
+        self._bar: Any = None
+        self._said = False
+        self._tenths = -1
+        """Without a terminal: the tenths of the work said so far on lines of their own (-1: not long work)."""
+
+    def update(self, done: int, total: int | None = None) -> None:
+        self.total = total if total is not None else self.total
+        if not self._said and done >= 1:
+            self._said = True
+            estimate_s = (time.monotonic() - self._started) * self.total / done
+            if estimate_s > LONG_S:
+                print(f"{self.what}: {self.total} {self.unit}, about {estimate_s:.0f} s", file=self.stream, flush=True)
+                if self.stream.isatty():
+                    self._bar = tqdm(total=self.total, file=self.stream, unit=self.unit, leave=False)
+                else:
+                    self._tenths = 0
+        if self._bar is not None:
+            self._bar.n = min(done, self.total)
+            self._bar.refresh()
+        elif self._tenths >= 0 and 10 * done // self.total > self._tenths:
+            self._tenths = 10 * done // self.total
+            print(f"{self.what}: {10 * self._tenths} %", file=self.stream, flush=True)
 
     def close(self) -> None:
         if self._bar is not None:

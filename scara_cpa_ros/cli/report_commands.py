@@ -8,6 +8,7 @@ from pathlib import Path
 
 from scara_cpa_ros.files import write_outputs
 from scara_cpa_ros.report import campaign_report
+from scara_cpa_ros.report.sources import side_files
 
 
 def default_report_path(bag: Path) -> Path:
@@ -19,8 +20,7 @@ def write_report(bag: Path, output: Path, robot: Path | None = None, force: bool
     """Writes the report of `bag` to `output`; returns the line that says so (size and time taken)."""
     started = time.monotonic()
     text = campaign_report(bag, robot)
-    inputs = sorted(bag.iterdir()) if bag.is_dir() else []
-    write_outputs([(output, text)], inputs, force=force)
+    write_outputs([(output, text)], side_files(bag), force=force)  # read or not, they are the campaign's
     return f"report: {output} ({len(text.encode()) / 1024:.0f} KiB, made in {time.monotonic() - started:.1f} s)"
 
 

@@ -21,6 +21,8 @@ from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 
+MAX_VALIDATION = 100_000
+"""Validation points a simulation writes at most (a 7 MB CSV): more is refused before any is made."""
 ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
 
 
@@ -42,10 +44,10 @@ def simulate(args: argparse.Namespace) -> None:
         robot = by_code[code]
         described, _ = robot_for_joints(plan.joint_types, None, f"the plan {args.plan}")
         check_plan_fits(plan, names, described, args.plan)
+    if not 1 <= args.validation_count <= MAX_VALIDATION:
+        raise ScaraCpaError(f"--validation-count {args.validation_count}: give 1 to {MAX_VALIDATION} points")
     rng = np.random.default_rng(args.seed)
     truth = defective(ROBOTS[robot][0](), rng)
-    if args.validation_count < 1:
-        raise ScaraCpaError(f"--validation-count {args.validation_count}: give a count of at least 1")
     outputs = [args.output, *([args.validation] if args.validation else [])]
     for path in outputs:
         check_output(path, force=args.force)  # before the work, not after
@@ -88,7 +90,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=1, help="random seed of defects and noise")
     p.add_argument("--validation", type=Path, help="also write random validation poses' points here")
-    p.add_argument("--validation-count", type=int, default=50, help="number of validation points")
+    p.add_argument("--validation-count", type=int, default=50,
+                   help=f"number of validation points (1 to {MAX_VALIDATION}; default 50)")  # fmt: skip
     p.add_argument("--force", action="store_true", help="replace existing files")
     p.set_defaults(run=simulate)
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import PointsFileError
+from scara_cpa_ros.files import read_text
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, joint_code
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
@@ -23,6 +24,11 @@ _MAX_LENGTH_M = 1000.0
 """Beyond any tracker's range or SCARA's stroke: a unit slip or a corrupt value."""
 _MAX_ANGLE_RAD = 100.0
 """Sixteen turns: no SCARA joint turns that far."""
+MAX_ROWS = 1_000_000
+"""Rows a points or joints CSV may hold (a campaign measures hundreds; a day's continuous stream at 10 Hz,
+about a million): more is refused before it is parsed."""
+_MAX_BYTES = 200 * 1024 * 1024
+"""A million rows of a dozen columns fit in far less: a larger file is refused before it is read."""
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 
 
@@ -62,11 +68,18 @@ def _plain_numbers(text: str, width: int) -> np.ndarray | None:
 
 def _open_rows(path: Path) -> _Rows:
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        if path.stat().st_size > _MAX_BYTES:
+            raise PointsFileError(
+                f"{path}: {path.stat().st_size / 2**20:.0f} MiB, more than a CSV of {MAX_ROWS} rows needs "
+                f"({_MAX_BYTES / 2**20:.0f} MiB): split it, or give the right file"
+            )
+        text = read_text(path, "utf-8-sig")
     except FileNotFoundError:
         raise PointsFileError(f"{path}: no such file: give the path of a CSV file") from None
     except (OSError, UnicodeDecodeError) as error:
         raise PointsFileError(f"{path}: cannot be read ({error}): give a readable UTF-8 CSV file") from None
+    if max(text.count("\n"), text.count("\r")) > MAX_ROWS + 1:
+        raise PointsFileError(f"{path}: more than {MAX_ROWS} rows: split the file into campaigns of fewer")
     first = next(csv.reader([text.split("\n", 1)[0]]), []) if text.strip() else []
     numbers = _plain_numbers(text, len(first)) if first else None
     if numbers is not None:

@@ -25,6 +25,17 @@ def check_domain_id(domain_id: int) -> int:
     return domain_id
 
 
+def check_environment_domain() -> None:
+    """Refuses, with a ScaraCpaError, a ROS_DOMAIN_ID in the environment that DDS cannot use (it would print
+    its own errors, then fail or join no graph)."""
+    given = os.environ.get("ROS_DOMAIN_ID", "")
+    if given.strip() and not (given.strip().isdigit() and 0 <= int(given) <= 232):
+        raise ScaraCpaError(
+            f"ROS_DOMAIN_ID={given!r} in the environment is not one of 0-232, the ROS domains of one machine: "
+            "set it to one of them, or unset it"
+        )
+
+
 def graph_environment(domain_id: int) -> dict[str, str]:
     """The environment of an isolated graph: its own domain, discovery on this machine only."""
     check_domain_id(domain_id)

@@ -30,6 +30,7 @@ def vector_free(joint_types: tuple[str, ...]) -> list[str]:
 
 # Healthy campaigns give condition numbers of 10 to 1e4; an exact rank deficiency shows as 1e9 or more.
 _CONDITION_LIMIT = 1e8
+_DEAD_COLUMN = 1e-9
 
 
 @dataclass(frozen=True)
@@ -144,10 +145,15 @@ def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
     """The condition number of the column-scaled Jacobian; an IdentifiabilityError naming the parameters
     involved when a column is zero or the condition number is beyond what a campaign can identify."""
     scale = np.linalg.norm(jac, axis=0)
-    dead = [name for name, s in zip(names, scale, strict=True) if s == 0.0]
+    # A column a billion times weaker than the strongest is rounding, not information.
+    dead = [name for name, s in zip(names, scale, strict=True) if not s > _DEAD_COLUMN * scale.max()]
     if dead:
         raise IdentifiabilityError(
             f"the points carry no information on {', '.join(dead)}: add sweeps that move the joints involved"
+        )
+    if jac.shape[0] < jac.shape[1]:
+        raise IdentifiabilityError(
+            f"{jac.shape[0] // 3} points give {jac.shape[0]} equations for {jac.shape[1]} unknowns: measure more poses"
         )
     # The scaled normal matrix gives the singular values in one pass over J, exactly enough while the
     # condition number is below 1e6; nearer the limit its square loses them, and J = Q R decides.

@@ -29,12 +29,11 @@ from scara_cpa_ros.model.vector_model import (
     parameter_names,
     parameter_unit,
 )
-from scara_cpa_ros.units import PARAMETER_LIMITS, PARAMETER_UNITS
+from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
+from scara_cpa_ros.units import PARAMETER_UNITS
 
 FORMAT = "scara_cpa_ros/calibration"
 FORMAT_VERSION = 1
-MAX_BASE_DISTANCE_M = 200.0
-"""Farther than a laser tracker measures."""
 MONTE_CARLO_CONFIDENCE = 0.95
 """The share of a coordinate's errors the tracker's MPE bounds (its std is the MPE / 1.96)."""
 _COVARIANCE_HINT = "identify again, or remove the field (predictions then have no uncertainty)"
@@ -343,13 +342,11 @@ def _parameters(fields: _Fields, types: tuple[str, ...]) -> tuple[dict[str, floa
         deviation = fields.optional_number(entry.get("std"), f"parameters.{name}.std")
         if deviation is not None and deviation < 0:
             raise fields.refuse(f"parameters.{name}.std is negative: a standard deviation is not")
-        if abs(value) > PARAMETER_LIMITS[si_unit]:
-            raise fields.refuse(
-                f"parameters.{name} is {value:g} {si_unit}, more than a SCARA has "
-                f"({PARAMETER_LIMITS[si_unit]:g} {si_unit}): check its value and unit"
-            )
         values[name] = value
         std[name] = deviation  # SI whatever the value's unit: the covariance's diagonal, as identify writes it
+    problem = geometry_problem(values, types)
+    if problem:
+        raise fields.refuse(f"parameters: {problem}")
     return values, std
 
 
@@ -367,12 +364,9 @@ def _base(fields: _Fields) -> RigidTransform:
     rotation = matrix[:3, :3]
     if not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-6) or np.linalg.det(rotation) <= 0:
         raise fields.refuse("base_in_tracker's rotation is not orthonormal and right-handed")
-    distance = float(np.linalg.norm(matrix[:3, 3]))
-    if distance > MAX_BASE_DISTANCE_M:
-        raise fields.refuse(
-            f"base_in_tracker puts the robot {distance:g} m from the tracker, beyond a tracker's range "
-            f"({MAX_BASE_DISTANCE_M:g} m): its translation is in m"
-        )
+    problem = base_problem(matrix[:3, 3].tolist())
+    if problem:
+        raise fields.refuse(f"base_in_tracker: {problem}")
     return RigidTransform.from_matrix(matrix)
 
 

@@ -201,10 +201,6 @@ class Collector:
         self.plan, self.tied = plan, tied
         return [*(self.notice(Level.WARN, reason) for reason in tied.rejected), Identify()]
 
-    def unusable(self, problem: str) -> list[Action]:
-        """A source (a bag) that gives nothing to identify."""
-        return self._set(Phase.FAILED, Level.ERROR, problem)
-
     def _check_complete(self, now_ns: int) -> list[Action]:
         if self.tied is None or self.plan is None or self.identification is not None:
             return []

@@ -13,6 +13,7 @@ from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_f
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
+from scara_cpa_ros.robot.scara_size import geometry_problem
 
 _CPA_NOTES = (
     "dtheta1 = 0 by convention: x1 is x1' at q1 = 0 (paper, section 5).",
@@ -136,6 +137,9 @@ def identify(
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
     construction = construction or cpa(points, limits)
     fit = _METHODS[method](construction, points, vector)
+    problem = geometry_problem(fit.model.parameters, points.joint_types)
+    if problem:
+        raise ScaraCpaError(f"the {method} model identified is no SCARA's: {problem}")
     revolute_joints = [k for k, kind in enumerate(points.joint_types, start=1) if kind == REVOLUTE]
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
     all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -12,7 +13,8 @@ from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResi
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.model.vector_model import VectorModel
 
-MAX_RUNS = 100_000
+MAX_RUNS = 10_000
+"""Enough for a std to 1 % (at 5 000 runs), and a few minutes of fits: more is refused before any."""
 
 
 @dataclass(frozen=True)
@@ -56,10 +58,16 @@ def check_request(runs: int, method: str) -> None:
 
 
 def monte_carlo(
-    identification: Identification, points: PointSet, runs: int, noise: TrackerMpe, rng: np.random.Generator
+    identification: Identification,
+    points: PointSet,
+    runs: int,
+    noise: TrackerMpe,
+    rng: np.random.Generator,
+    progress: Callable[[int], None] | None = None,
 ) -> MonteCarlo:
     """`runs` re-identifications of the identified robot's exact points with noise of the model added,
-    each fitted from the identification (the vector model's adjustment; the gauge stays fixed)."""
+    each fitted from the identification (the vector model's adjustment; the gauge stays fixed);
+    `progress(done)` after each."""
     check_request(runs, identification.method)
     assert identification.covariance is not None  # a vector identification has one
     model, names = identification.model, identification.covariance.names
@@ -74,6 +82,8 @@ def monte_carlo(
         measured = exact + rng.normal(0.0, 1.0, exact.shape) * std[:, None]
         remeasured = PointSet.from_arrays(points.sweep, points.q, measured, points.joint_types)
         values[run] = _components(model, adjust(model, remeasured, names).model, names)
+        if progress is not None:
+            progress(run + 1)
     spread = np.std(values - start, axis=0, ddof=1)
     return MonteCarlo(
         runs,

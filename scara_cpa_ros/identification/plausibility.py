@@ -6,12 +6,15 @@ from __future__ import annotations
 import numpy as np
 
 from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.identification.sweeps import RevoluteSweep
 from scara_cpa_ros.model.vector_model import parameter_unit
 
 TRACKER_NOISE_FLOOR_M = 2e-6
 """A laser tracker's reading is never better than a few micrometres: a fit closer than this is suspect."""
-SCARA_LINK_M = (0.05, 2.0)
-"""The link lengths a SCARA has."""
+DETERMINED_SPAN_RAD = np.deg2rad(45.0)
+"""A revolute sweep shorter than this leaves its circle's centre, the joint's axis, poorly determined: on
+the paper's arm with a tracker's noise, a 30-degree sweep predicts 0.4-0.5 mm off at worst over the
+workspace, a 10-degree one 1.5-4 mm (every method), against 0.03-0.1 mm for the paper's sweeps."""
 WEAK_STD = {"m": 0.5e-3, "rad": 1e-3, "1": 1e-3}
 """A parameter's std above this is larger than the defect it is meant to find."""
 WEAK_CONDITION = 1e4
@@ -28,13 +31,14 @@ def plausibility_warnings(identification: Identification) -> list[str]:
             f"({TRACKER_NOISE_FLOOR_M * 1e6:.0f} um): the points look computed or copied, not measured; "
             "check their origin"
         )
-    low, high = SCARA_LINK_M
-    for k, kind in enumerate(model.joint_types, start=1):
-        a = model.parameters.get(f"a{k}")
-        if kind == "revolute" and k < model.n_joints and a is not None and not low <= a <= high:
+    for k, sweep in sorted(identification.sweeps.items()):
+        span = float(np.ptp(sweep.points.q[:, k - 1]))
+        if isinstance(sweep, RevoluteSweep) and span < DETERMINED_SPAN_RAD:
             warnings.append(
-                f"link a{k} is {a * 1e3:.3f} mm, outside a SCARA's {low * 1e3:.0f}-{high * 1e3:.0f} mm: check the unit "
-                "of the coordinates (x_mm or x_m) and of the joint values"
+                f"sweep {k} spans {np.rad2deg(span):.1f} deg of joint {k}, less than the "
+                f"{np.rad2deg(DETERMINED_SPAN_RAD):.0f} deg that determine its circle: the {identification.method} "
+                "calibration may be a millimetre off away from the sweep; widen the sweep (the paper's span 105 and "
+                "130 deg)"
             )
     z1_tracker = model.T_tracker_base.rotation.apply([0.0, 0.0, 1.0])
     if z1_tracker[2] < 0:

@@ -34,6 +34,13 @@ class RobustFit:
     quarantined: tuple[Quarantined, ...]
     failure: str | None
 
+    def required(self) -> Identification:
+        """The identification; a ScaraCpaError saying why there is none (and how many points went first)."""
+        if self.identification is None:
+            first = f" ({len(self.quarantined)} points were set aside first)" if self.quarantined else ""
+            raise ScaraCpaError(f"{self.failure}{first}")
+        return self.identification
+
 
 def _vector_fit(construction: CpaResult, points: PointSet) -> Adjustment | None:
     try:

@@ -3,21 +3,27 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
+import tempfile
+import warnings
 from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.exceptions import InvalidParameterValueException, ParameterException
+from rclpy.exceptions import InvalidParameterValueException, NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import qos_policy_name_from_kind
+from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.graph import check_environment_domain
 from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
@@ -96,19 +102,60 @@ class ScaraCpaNode(LeanNode):
         """Called once when the node stops, before it is destroyed; the ROS context may be gone."""
 
 
+def start_problem(error: Exception) -> str | None:
+    """What stops a node or a probe from starting, in one line: a bad parameter, an invalid ROS name, a
+    malformed ROS command line; None for an exception that is no such problem (a bug: its traceback)."""
+    if isinstance(error, ScaraCpaError | ParameterException):
+        return str(error)
+    if isinstance(error, NameValidationException):
+        # rclpy's message spans three lines: what is wrong, the name, a caret under the first bad character.
+        what, name, *_ = [*str(error).splitlines(), "", ""]
+        return f"{what.rstrip(':')}: {name.strip()} (check the parameters that name topics: controller, topics)"
+    return None
+
+
+def init_ros(args: list[str] | None = None, signals: bool = True) -> None:
+    """rclpy.init, after the environment's domain is checked (DDS would print its own errors first); a
+    ScaraCpaError for a command line rcl cannot read (`--ros-args -p` without its rule). Without
+    `signals`, rclpy installs no handlers: Ctrl-C stays Python's KeyboardInterrupt (a command's own)."""
+    check_environment_domain()
+    options = SignalHandlerOptions.ALL if signals else SignalHandlerOptions.NO
+    # rcl logs its own ERROR line on stderr before it raises: held back, and shown only if init succeeds.
+    with tempfile.TemporaryFile() as held:
+        sys.stderr.flush()
+        stderr_fd = os.dup(2)
+        os.dup2(held.fileno(), 2)
+        try:
+            rclpy.init(args=args, signal_handler_options=options)
+        except _rclpy.RCLError as error:
+            reason = str(error).split(", at ")[0].removeprefix("failed to initialize rcl: ")
+            raise ScaraCpaError(f"the ROS arguments cannot be read: {reason}") from None
+        finally:
+            os.dup2(stderr_fd, 2)
+            os.close(stderr_fd)
+        held.seek(0)
+        sys.stderr.write(held.read().decode(errors="replace"))
+
+
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
 
-    A node that cannot start (a bad parameter) says why in one line on stderr and exits with 2.
+    A node that cannot start (a bad parameter, an invalid name, a malformed ROS command line, an unusable
+    file) says why in one line on stderr and exits with 2.
     """
-    rclpy.init(args=args)
+    warnings.simplefilter("ignore", RuntimeWarning)  # numpy's: the node checks and names what they signal
     node: ScaraCpaNode | None = None
-    executor = SingleThreadedExecutor()
+    executor: SingleThreadedExecutor | None = None
     try:
         try:
+            init_ros(args)
+            executor = SingleThreadedExecutor()
             node = node_class()
-        except (ScaraCpaError, ParameterException) as error:
-            sys.stderr.write(f"{node_class.NODE_NAME}: error: {error}; see msg_docs/topics.md for its parameters\n")
+        except Exception as error:
+            problem = start_problem(error)
+            if problem is None:
+                raise
+            sys.stderr.write(f"{node_class.NODE_NAME}: error: {problem}; see msg_docs/topics.md for its parameters\n")
             return 2
         executor.add_node(node)
         while rclpy.ok() and not node.finished:
@@ -116,7 +163,8 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.close()
             node.destroy_node()
@@ -126,9 +174,17 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
 
 def in_this_process(make: Callable[[], Node], work: Callable[[Node, SingleThreadedExecutor], T]) -> T:
     """Runs `work(node, executor)` on a node made by `make` in this process (a command's probe), then
-    ends the node and the ROS context whatever happens."""
-    rclpy.init()
-    node = make()
+    ends the node and the ROS context whatever happens. A probe that cannot start raises a ScaraCpaError
+    (start_problem); Ctrl-C reaches the command as KeyboardInterrupt, rclpy's handlers not installed."""
+    init_ros(signals=False)
+    try:
+        node = make()
+    except Exception as error:
+        rclpy.try_shutdown()
+        problem = start_problem(error)
+        if problem is None:
+            raise
+        raise ScaraCpaError(problem) from None
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:

@@ -21,6 +21,7 @@ from visualization_msgs.msg import MarkerArray
 from scara_cpa_ros import topics
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
 from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, Recovery
@@ -54,6 +55,8 @@ class IdentificationNode(ScaraCpaNode):
             raise ScaraCpaError(f"parameter model: {p.model!r} is not one of {', '.join(METHODS)}")
         self.output = Path(p.output) if p.output else None
         self.overwrite = p.overwrite
+        if self.output is not None:
+            check_output(self.output, force=p.overwrite)  # refused at start, not once the campaign is measured
         self.recover_from = Path(p.recover_from) if p.recover_from else None
         self.robot_path = Path(p.robot) if p.robot else None
         if self.robot_path is not None:
@@ -68,11 +71,7 @@ class IdentificationNode(ScaraCpaNode):
         self.create_service(Trigger, topics.CALIBRATION_IDENTIFY, self._on_identify)
         self.create_timer(1.0, lambda: self._perform(self.collector.tick()))
         if p.bag:
-            try:
-                campaign = read_campaign(Path(p.bag))
-            except ScaraCpaError as error:
-                self._perform(self.collector.unusable(str(error)))
-                return
+            campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
             self._perform(self.collector.recorded(campaign.plan, campaign.tied))
             return
         # Every topic it needs from the start: a replay that waits for its subscribers starts at once.

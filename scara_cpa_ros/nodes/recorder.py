@@ -10,11 +10,13 @@ from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.validate_full_topic_name import validate_full_topic_name
 
 from scara_cpa_ros.bag.qos import matching_policies
 from scara_cpa_ros.bag.status import RecorderStatus
 from scara_cpa_ros.bag.writer import FLUSH_PERIOD_S, BagWriter
 from scara_cpa_ros.errors import BagError, ScaraCpaError
+from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph.parameters import RecorderParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
@@ -36,8 +38,12 @@ class Recorder(ScaraCpaNode):
     def __init__(self) -> None:
         super().__init__()
         p = self.declare(RecorderParameters())
-        name = p.bag_name or time.strftime("campaign_%Y%m%d_%H%M%S")
-        self.path = Path(p.bag_directory) / name
+        for topic in p.topics:
+            if not topic.startswith("/"):
+                raise ScaraCpaError(f"parameter topics: {topic!r} is not a full topic name: begin it with '/'")
+            validate_full_topic_name(topic)  # an invalid one: one line (base.start_problem), not a silent wait
+        name = plain_name(p.bag_name, "parameter bag_name") if p.bag_name else time.strftime("campaign_%Y%m%d_%H%M%S")
+        self.path = output_directory(Path(p.bag_directory), "parameter bag_directory") / name
         try:
             self.writer = BagWriter(self.path, {"recorded_by": "scara_cpa_ros recorder"}, resume=p.resume)
         except BagError as error:

@@ -20,6 +20,7 @@ from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stream_cloud
 from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
@@ -51,8 +52,14 @@ class ScaraSim(ScaraCpaNode):
         )
         translation = np.array(p.base_translation, dtype=float)
         quaternion = np.array(p.base_rotation_xyzw, dtype=float)
-        if translation.shape != (3,) or quaternion.shape != (4,) or np.linalg.norm(quaternion) == 0:
-            raise ScaraCpaError("parameters base_translation (3 values, m) and base_rotation_xyzw (4) are malformed")
+        if (translation.shape != (3,) or quaternion.shape != (4,) or not np.all(np.isfinite(quaternion))
+                or np.linalg.norm(quaternion) == 0):  # fmt: skip
+            raise ScaraCpaError(
+                "parameters base_translation (3 finite values, m) and base_rotation_xyzw (4, not all 0) are malformed"
+            )
+        problem = geometry_problem(p.geometry, types) or base_problem(translation.tolist())
+        if problem:
+            raise ScaraCpaError(f"the true geometry is no SCARA's: {problem}")
         try:
             self.truth = VectorModel(
                 types,

@@ -18,6 +18,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.files import read_text
 from scara_cpa_ros.graph.parameters import SequencerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
@@ -40,7 +41,7 @@ class SequencerNode(ScaraCpaNode):
         plan_path = Path(p.plan_file) if p.plan_file else config_file("paper_plan.yaml")
         robot_path = Path(p.robot) if p.robot else None
         plan, _, robot, _ = sequencing.read_plan_for_robot(plan_path, robot_path)
-        plan_text = plan_path.read_text(encoding="utf-8")
+        plan_text = read_text(plan_path)
         progress = sequencing.ProgressFile(Path(p.progress_file), plan_text) if p.progress_file else None
         saved = progress.load() if progress else None
         # The published plan carries the campaign's identity, so that no one mixes two campaigns' points.

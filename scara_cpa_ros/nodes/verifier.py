@@ -16,7 +16,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import topics
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.files import write_atomically
+from scara_cpa_ros.files import check_output, write_atomically
 from scara_cpa_ros.graph.parameters import VerifierParameters
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.calibration_file import read_calibration
@@ -52,6 +52,8 @@ class VerifierNode(ScaraCpaNode):
         super().__init__()
         p = self.p = self.declare(VerifierParameters())
         self.output = Path(p.output) if p.output else None
+        if self.output is not None:
+            check_output(self.output, force=True)  # refused at start, not once the test is measured
         self.run = PoseTestRun(p, RunSettings(p.cycles, p.band_m, p.time_scale), self._write)
         self.driver: StopDriver | None = None
         self.continuous_wanted, self.continuous_asked = False, False

@@ -3,6 +3,7 @@ predicted position uncertainty over the joint ranges (planning.observability).""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,9 +105,11 @@ def design(
     spacing: Spacing | None = None,
     repeats: int = REPEATS_PER_SWEEP,
     seed: int = 0,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[DesignedSweep]:
     """The sweeps that minimise the worst predicted position uncertainty over the joint ranges, found by
-    differential evolution (seeded: the same plan each run)."""
+    differential evolution (seeded: the same plan each run); `progress(done, total)` after each plan
+    evaluated (total: the most the search makes)."""
     spacing = spacing or Spacing()
     n = len(robot.joints)
     limits = SweepLimits()
@@ -119,8 +122,15 @@ def design(
     layout = _Layout(robot, stops, spacing, repeats)
     search = PlanEvaluator(robot, evaluator.noise_m, check_poses(robot, _SEARCH_POSES, seed=1))
 
+    popsize, maxiter = max(4, 40 // layout.size), 40 if n <= 2 else 25
+    evaluations = [0, popsize * layout.size * (maxiter + 1)]
+
     def worst(x: np.ndarray) -> float:
-        return search.worst_u(designed_plan(robot.joint_types, layout.sweeps(x)))
+        u = search.worst_u(designed_plan(robot.joint_types, layout.sweeps(x)))
+        evaluations[0] += 1
+        if progress is not None:
+            progress(*evaluations)
+        return u
 
     start = np.full(layout.size, 0.5)
     for k in range(n):
@@ -130,8 +140,8 @@ def design(
         [(0.0, 1.0)] * layout.size,
         x0=start,
         seed=seed,
-        popsize=max(4, 40 // layout.size),
-        maxiter=40 if n <= 2 else 25,
+        popsize=popsize,
+        maxiter=maxiter,
         tol=1e-3,
         polish=False,
     )

@@ -4,13 +4,14 @@ the predicted position uncertainty over the robot's joint ranges, for a tracker 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from scara_cpa_ros.errors import IdentifiabilityError
 from scara_cpa_ros.identification.adjustment import TrackerResiduals, refuse_if_unidentifiable, vector_free
 from scara_cpa_ros.identification.uncertainty import position_jacobian
-from scara_cpa_ros.model.vector_model import PRISMATIC
+from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.sequencing.plan import Plan
 
@@ -42,6 +43,22 @@ def check_poses(robot: RobotDescription, count: int = CHECK_POSES, seed: int = 0
     return np.random.default_rng(seed).uniform(lower, upper, (count, len(lower)))
 
 
+def _jacobian(model: VectorModel, names: list[str], plan: Plan) -> np.ndarray:
+    problem = TrackerResiduals(model, names, plan.q)
+    return problem.jacobian(problem.start())
+
+
+def check_identifiable(plan: Plan, robot: RobotDescription, path: Path) -> None:
+    """Refuses, with an IdentifiabilityError naming the plan file, a plan from which the vector model of the
+    robot (at its nominal geometry) cannot be identified: the one check of `plan --evaluate`, `campaign
+    --check` and the campaign."""
+    names = vector_free(robot.joint_types)
+    try:
+        refuse_if_unidentifiable(_jacobian(robot.nominal_model(), names, plan), names)
+    except IdentifiabilityError as error:
+        raise IdentifiabilityError(f"{path}: the plan cannot identify the robot: {error}") from None
+
+
 class PlanEvaluator:
     """Evaluates plans for one robot and tracker noise: the nominal robot's Jacobian at the plan's stops."""
 
@@ -56,10 +73,12 @@ class PlanEvaluator:
     def covariance(self, plan: Plan) -> tuple[np.ndarray, float]:
         """The free parameters' predicted covariance, and the condition number; an IdentifiabilityError when
         the plan cannot identify them."""
-        problem = TrackerResiduals(self.model, self.names, plan.q)
-        J = problem.jacobian(problem.start())
+        J = _jacobian(self.model, self.names, plan)
         condition = refuse_if_unidentifiable(J, self.names)
-        return self.noise_m**2 * np.linalg.inv(J.T @ J), condition
+        # From J's SVD, not the inverse of J^T J: that squares a condition of up to 1e8 beyond what a float
+        # holds, and can give a negative variance.
+        _, s, Vt = np.linalg.svd(J, full_matrices=False)
+        return self.noise_m**2 * (Vt.T / s**2) @ Vt, condition
 
     def position_u(self, covariance: np.ndarray) -> np.ndarray:
         """(check poses,) standard uncertainty of the predicted position at each check pose, m."""

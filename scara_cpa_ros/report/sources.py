@@ -13,7 +13,7 @@ from scara_cpa_ros.bag.campaign import RecordedCampaign, read_campaign
 from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import ReportError, ScaraCpaError
-from scara_cpa_ros.files import read_yaml
+from scara_cpa_ros.files import read_text, read_yaml
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
@@ -65,10 +65,16 @@ def _last_json(bag: BagReader, topic: str) -> Any:
         raise ReportError(f"{bag.path}: the last message on {topic} is not JSON: the bag is not a campaign's") from None
 
 
+def side_files(bag: Path) -> tuple[Path, Path]:
+    """The files a campaign writes beside its bag, which a report reads where the bag lacks them: its
+    calibration, and its pose test's document."""
+    return bag.parent / f"{bag.name}.calibration.yaml", bag.parent / f"{bag.name}.verification.json"
+
+
 def _calibration(bag: BagReader) -> CalibrationDocument:
     document = _last_json(bag, CALIBRATION_RESULT)
     where = bag.path / CALIBRATION_RESULT.lstrip("/")
-    beside = bag.path.parent / f"{bag.path.name}.calibration.yaml"
+    beside = side_files(bag.path)[0]
     if document is None and beside.exists():
         document, where = read_yaml(beside, ReportError, f"{beside}: no such calibration file"), beside
     if document is None:
@@ -84,11 +90,11 @@ def _calibration(bag: BagReader) -> CalibrationDocument:
 
 def _verification(bag: BagReader) -> VerificationDocument | None:
     document = _last_json(bag, VERIFICATION_RESULT)
-    beside = bag.path.parent / f"{bag.path.name}.verification.json"
+    beside = side_files(bag.path)[1]
     where = bag.path / VERIFICATION_RESULT.lstrip("/") if document is not None else beside
     if document is None and beside.exists():
         try:
-            document = json.loads(beside.read_text(encoding="utf-8"))
+            document = json.loads(read_text(beside))
         except (OSError, ValueError) as error:
             raise ReportError(f"{beside}: not a verification document ({error})") from None
     return None if document is None else VerificationDocument.decode(document, where)

@@ -9,9 +9,9 @@ from typing import Any
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import RobotFileError
 from scara_cpa_ros.files import read_yaml
-from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, joint_code, parameter_names, parameter_unit
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, joint_code, parameter_names
 from scara_cpa_ros.robot.description import RobotDescription, RobotJoint
-from scara_cpa_ros.units import PARAMETER_LIMITS
+from scara_cpa_ros.robot.scara_size import geometry_problem
 
 FORMAT = "scara_cpa_ros/robot"
 FORMAT_VERSION = 1
@@ -79,10 +79,11 @@ def robot_from_document(document: Any, path: Path) -> RobotDescription:
             raise RobotFileError(
                 f"{path}: nominal.{key} is not a parameter of a {joint_code(types)} robot: use {', '.join(expected)}"
             )
-        unit = parameter_unit(key)
-        if abs(_number(value, f"nominal.{key}", path)) > PARAMETER_LIMITS[unit]:
-            raise RobotFileError(f"{path}: nominal.{key} is {value:g} {unit}, more than a SCARA has: the file is SI")
+        _number(value, f"nominal.{key}", path)
     nominal = {name: float(given.get(name, 0.0)) for name in expected}
+    problem = geometry_problem(nominal, types)
+    if problem:
+        raise RobotFileError(f"{path}: nominal: {problem}")
     name = document.get("name", path.stem)
     return RobotDescription(str(name), joints, nominal)
 

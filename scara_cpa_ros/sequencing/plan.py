@@ -44,10 +44,13 @@ def sweep_plan(
     labels, poses = [], []
     repeats = repeats or {}
     for joint, values in sorted(sweeps.items()):
-        for value in values:
-            pose = np.array(home, dtype=float)
-            pose[joint - 1] = value
-            count = 2 if np.any(np.isclose(repeats.get(joint, []), value, rtol=0, atol=1e-12)) else 1
-            labels += [joint] * count
-            poses += [pose] * count
-    return Plan(tuple(joint_types), np.array(labels), np.array(poses))
+        values = np.asarray(values, dtype=float)
+        repeated = np.asarray(repeats.get(joint, []), dtype=float)
+        counts = 1 + (np.abs(values[:, None] - repeated[None, :]) <= 1e-12).any(axis=1)
+        pose = np.tile(np.asarray(home, dtype=float), (len(values), 1))
+        pose[:, joint - 1] = values
+        labels.append(np.full(int(counts.sum()), joint))
+        poses.append(np.repeat(pose, counts, axis=0))
+    n = len(joint_types)
+    return Plan(tuple(joint_types), np.concatenate(labels) if labels else np.zeros(0, int),
+                np.concatenate(poses) if poses else np.zeros((0, n)))  # fmt: skip

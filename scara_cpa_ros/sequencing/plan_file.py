@@ -21,6 +21,18 @@ FORMAT_VERSION = 1
 MAX_STOPS = 100_000
 """More stops than a campaign can measure (a day at a stop a second): refused before anything is expanded."""
 _CAMPAIGN_ID = "# campaign_id: "
+_FIELDS = ("format", "format_version", "units", "joints", "sweeps", "stops")
+_UNIT_FIELDS = ("angle", "length")
+_JOINT_FIELDS = ("name", "type")
+_SWEEP_FIELDS = ("joint", "home", "values", "from", "to", "step", "skip", "repeat")
+_STOP_FIELDS = ("sweep", "q")
+
+
+def _refuse_unknown(entry: dict[str, Any], fields: tuple[str, ...], where: str, path: Path) -> None:
+    """A misspelt field is refused, never ignored (a `repaet:` would measure fewer stops than meant)."""
+    unknown = [str(key) for key in entry if key not in fields]
+    if unknown:
+        raise PlanFileError(f"{path}: {where} has an unknown field {unknown[0]!r}: it has {', '.join(fields)}")
 
 
 def _numbers(value: Any, what: str, path: Path, one: bool = False) -> list[float]:
@@ -52,9 +64,21 @@ def _sweep_values(sweep: dict[str, Any], where: str, path: Path) -> list[float]:
     count = math.floor((stop - start) / step + 1e-9) + 1
     if count > MAX_STOPS:
         raise PlanFileError(f"{path}: {where} has {count} stops, more than {MAX_STOPS}: widen the step")
-    skip = _numbers(sweep.get("skip", []), f"{where} skip", path)
     values = [start + i * step for i in range(count)]
+    skip = _numbers(sweep.get("skip", []), f"{where} skip", path)
+    _refuse_strays(skip, values, f"{where} skip", path)
     return [v for v in values if not any(math.isclose(v, s, abs_tol=1e-9) for s in skip)]
+
+
+def _refuse_strays(chosen: list[float], values: list[float], what: str, path: Path) -> None:
+    """Each value of `chosen` (a skip, a repeat) is one of the sweep's values: one that is not would be
+    ignored and the plan measure other stops than its author meant."""
+    for value in chosen:
+        if not any(math.isclose(value, v, abs_tol=1e-9) for v in values):
+            among = f"{min(values):g} to {max(values):g}" if values else "none"
+            raise PlanFileError(
+                f"{path}: {what} {value:g} is not one of the sweep's values ({among}): give one of them"
+            )
 
 
 def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]]:
@@ -64,13 +88,19 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     version = document.get("format_version")
     if isinstance(version, bool) or version != FORMAT_VERSION:
         raise PlanFileError(f"{path}: format_version is {version!r}, this version reads {FORMAT_VERSION}")
+    _refuse_unknown(document, _FIELDS, "the plan", path)
     units = document.get("units")
-    angle, length = (units.get("angle"), units.get("length")) if isinstance(units, dict) else (None, None)
+    units = units if isinstance(units, dict) else {}
+    angle, length = units.get("angle"), units.get("length")
     if angle not in ANGLE_UNITS or length not in LENGTH_UNITS:
         raise PlanFileError(f"{path}: units must say angle: deg or rad, and length: mm or m")
+    _refuse_unknown(units, _UNIT_FIELDS, "units", path)
     joints = document.get("joints")
     if not isinstance(joints, list) or not joints:
         raise PlanFileError(f"{path}: joints must list each joint's name and type")
+    for index, joint in enumerate(joints, start=1):
+        if isinstance(joint, dict):
+            _refuse_unknown(joint, _JOINT_FIELDS, f"joint {index}", path)
     try:
         names = tuple(j["name"] for j in joints)
         types = tuple(j["type"] for j in joints)
@@ -87,6 +117,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         # The explicit form: one entry per measurement, as exported from recorded points.
         if not isinstance(stop, dict) or stop.get("sweep") not in range(1, len(types) + 1):
             raise PlanFileError(f"{path}: stop {index} needs sweep: a joint number from 1 to {len(types)}")
+        _refuse_unknown(stop, _STOP_FIELDS, f"stop {index}", path)
         q = _numbers(stop.get("q"), f"stop {index} q", path)
         if len(q) != len(types):
             raise PlanFileError(f"{path}: stop {index} q needs {len(types)} values, one per joint")
@@ -96,12 +127,15 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         where = f"sweep {index}"
         if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
             raise PlanFileError(f"{path}: {where} needs joint: a joint number from 1 to {len(types)}")
+        _refuse_unknown(sweep, _SWEEP_FIELDS, where, path)
         joint = int(sweep["joint"])
         home = _numbers(sweep.get("home"), f"{where} home", path)
         if len(home) != len(types):
             raise PlanFileError(f"{path}: {where} home needs {len(types)} values, one per joint")
         repeats = _numbers(sweep.get("repeat", []), f"{where} repeat", path)
-        for value in _sweep_values(sweep, where, path):
+        values = _sweep_values(sweep, where, path)
+        _refuse_strays(repeats, values, f"{where} repeat", path)
+        for value in values:
             pose = np.array(home)
             pose[joint - 1] = value
             count = 2 if any(math.isclose(value, r, abs_tol=1e-9) for r in repeats) else 1

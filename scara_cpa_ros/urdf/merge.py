@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from scara_cpa_ros.errors import UrdfError
+from scara_cpa_ros.files import note_read, read_text
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
 from scara_cpa_ros.urdf.writer import TARGET_LINK, comment, joint_origins, set_origin
 
@@ -27,17 +28,21 @@ def read_robot_xml(path: Path) -> str:
     """The URDF text of a .urdf file, or of a .xacro file expanded with the xacro package."""
     if path.suffix != ".xacro":
         try:
-            return path.read_text(encoding="utf-8")
+            return read_text(path)
         except (OSError, UnicodeDecodeError) as error:
             raise UrdfError(f"{path}: cannot be read ({type(error).__name__}): give a URDF or xacro file") from None
     import xacro
 
+    before = len(xacro.all_includes)
     try:
-        return xacro.process_file(str(path)).toxml()
+        text: str = xacro.process_file(str(path)).toxml()
     except Exception as error:  # xacro raises many kinds, each a problem of the file
         raise UrdfError(
             f"{path}: xacro cannot expand it: {str(error).splitlines()[0] if str(error) else type(error).__name__}"
         ) from None
+    for read in [path, *map(Path, xacro.all_includes[before:])]:  # xacro lists the files it includes
+        note_read(read)
+    return text
 
 
 def merged_urdf(text: str, path: Path, model: VectorModel, joint_names: Sequence[str], source: str) -> str:
