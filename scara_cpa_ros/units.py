@@ -18,7 +18,7 @@ PARAMETER_UNITS = {"m": LENGTH_UNITS, "rad": ANGLE_UNITS, "1": {"1": 1.0}}
 """SI unit of a model parameter -> the units a calibration file may give it in, each as its size in SI."""
 PARAMETER_LIMITS = {"m": 10.0, "rad": math.pi, "1": 1.0}
 """The largest a SCARA's parameter can be, per SI unit: a 10 m link is a unit slip, not a robot."""
-PARAMETER_DISPLAY = {"m": ("mm", 1e3), "rad": ("rad", 1.0), "1": ("-", 1.0)}
+PARAMETER_DISPLAY = {"m": ("mm", 1e3), "rad": ("rad", 1.0), "1": ("-", 1.0), "s": ("ms", 1e3)}
 """SI unit of a model parameter -> the unit a table shows it in, and the factor to it."""
 
 

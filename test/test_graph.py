@@ -593,3 +593,63 @@ def test_the_tracker_streams_1_khz_batches_only_in_continuous_mode(domain, graph
     assert np.median(np.diff(stamps)) == pytest.approx(1_000_000, rel=0.01)
     span_s = (stamps[-1] - stamps[0]) / 1e9
     assert len(stamps) / span_s == pytest.approx(1000, rel=0.2)
+
+
+def test_the_tracker_stamps_on_its_own_clock(domain, graph):
+    """Its clock 2 s ahead of the robot's: the measure reply, its reading and the stream carry stamps 2 s
+    after the robot's time of the reading (the target where it was at the robot's instant)."""
+    from geometry_msgs.msg import PointStamped
+    from sensor_msgs.msg import PointCloud2
+    from std_srvs.srv import SetBool, Trigger
+
+    from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, measured_stamp_ns
+
+    graph.start("scara_sim")
+    graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
+    readings, batches = [], []
+    with probe_node(domain) as probe:
+        probe.node.create_subscription(PointStamped, TRACKER_POINT, readings.append, 100)
+        probe.node.create_subscription(PointCloud2, TRACKER_STREAM, batches.append, 100)
+        measure = probe.node.create_client(Trigger, TRACKER_MEASURE)
+        continuous = probe.node.create_client(SetBool, "/laser_tracker/continuous")
+        assert probe.spin_until(lambda: measure.service_is_ready() and continuous.service_is_ready(), 30)
+        answers = []
+        for _ in range(10):  # the first requests may come before the target is in view
+            asked_ns = probe.node.get_clock().now().nanoseconds
+            future = measure.call_async(Trigger.Request())
+            assert probe.spin_until(future.done, 10)
+            if future.result().success:
+                answered_ns = probe.node.get_clock().now().nanoseconds
+                answers.append((asked_ns, answered_ns, measured_stamp_ns(future.result().message)))
+                break
+            probe.spin(0.3)
+        assert answers, "the tracker never measured"
+        assert probe.spin_until(lambda: bool(readings), 10)
+        future = continuous.call_async(SetBool.Request(data=True))
+        assert probe.spin_until(future.done, 10)
+        assert probe.spin_until(lambda: len(batches) >= 5, 10)
+        received_ns = probe.node.get_clock().now().nanoseconds
+    asked_ns, answered_ns, stamp = answers[0]
+    assert stamp is not None and asked_ns + 1.99e9 < stamp < answered_ns + 2.01e9  # measured between the two
+    assert _stamp(readings[0]) == stamp
+    lead_s = (_stamp(batches[-1]) - received_ns) / 1e9
+    assert 0.5 < lead_s < 2.05, lead_s  # 2 s ahead, less the batch's age when it arrived (<= 0 on one clock)
+
+
+@pytest.mark.timeout(300)
+def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_path, graph):
+    """Readings stamped 2 s after the robot's time of them: each stop is tied at once, not 2 s later (nor
+    given up on after the measure timeout)."""
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(SHORT_PLAN)
+    graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "offset",
+                             "topics": [TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
+    graph.start("scara_sim", {"time_scale": TIME_SCALE})
+    graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
+    wait_for_recorder(tmp_path / "logs", [TRACKER_POINT])
+    graph.start("sequencer", {"plan_file": str(plan_file), "measure_timeout_s": 1.0})
+    log = tmp_path / "logs" / "sequencer.log"
+    assert wait_for_log(log, "campaign complete", 120), log.read_text()
+    graph.stop()
+    assert "measuring again" not in log.read_text()
+    assert len(_bag_messages(tmp_path / "offset", sweep_pose_topic(1))) == 5

@@ -510,6 +510,67 @@ def _second_pass_cases(tmp: Path) -> dict[str, list]:
     return cases
 
 
+CONTINUOUS_HEADER = "sweep,q1_deg,q2_deg,dq1_deg_s,dq2_deg_s,x_mm,y_mm,z_mm\n"
+CONTINUOUS = (
+    "  - {joint: 1, mode: continuous, home: [0, -30], from: -15, to: 90, speed: 20}\n"
+    "  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, speed: 20}\n"
+)
+
+
+def _continuous_cases(tmp: Path) -> dict[str, list]:
+    """Continuous acquisition's inputs: speed columns, continuous sweeps, a calibration's time offset."""
+    joints, robot = (
+        tmp / "joints.csv",
+        Path(__file__).resolve().parents[1] / "scara_cpa_ros" / "config" / "paper_robot.yaml",
+    )
+    cases: dict[str, list] = {}
+    for name, text in {
+        "a speed for joint 1 only": "sweep,q1_deg,q2_deg,dq1_deg_s,x_mm,y_mm,z_mm\n1,0,0,5,1,2,3\n",
+        "a prismatic speed for joint 2": "sweep,q1_deg,q2_deg,dq1_deg_s,dq2_mm_s,x_mm,y_mm,z_mm\n1,0,0,5,0,1,2,3\n",
+        "a speed of 1e6 deg a s": CONTINUOUS_HEADER + "1,0,-30,1e6,0,100,200,300\n",
+        "a speed of nan": CONTINUOUS_HEADER + "1,0,-30,nan,0,100,200,300\n",
+    }.items():
+        path = tmp / f"continuous points {name}.csv"
+        path.write_text(text)
+        cases[f"identify continuous: {name}"] = ["identify", path]
+    plan = tmp / "continuous plan.yaml"
+    plan.write_text(PLAN_HEAD + JOINTS + "sweeps:\n" + CONTINUOUS)
+    for name, (old, new) in {
+        "a step": ("speed: 20}", "speed: 20, step: 5}"),
+        "no speed": (", speed: 20}", "}"),
+        "speed 0": ("speed: 20}", "speed: 0}"),
+        "a mode of its own": ("mode: continuous", "mode: sweep"),
+        "faster than the joint": ("speed: 20}", "speed: 500}"),
+        "from above to": ("from: -15, to: 90", "from: 90, to: -15"),
+    }.items():
+        path = tmp / f"continuous plan {name}.yaml"
+        path.write_text(plan.read_text().replace(old, new, 1))
+        cases[f"plan --evaluate continuous: {name}"] = ["plan", robot, "--evaluate", path]
+        cases[f"simulate --plan continuous: {name}"] = ["simulate", tmp / "sim.csv", "--plan", path]
+    cases |= {
+        "campaign --check of a continuous plan": ["campaign", "--check", "--plan", plan],
+        "simulate --time-offset-ms nan": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "nan"],
+        "simulate --time-offset-ms 5000": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "5000"],
+        "simulate --rate-hz 0": ["simulate", tmp / "sim.csv", "--plan", plan, "--rate-hz", "0"],
+    }
+    slow = tmp / "continuous plan at 0.01 deg a s.yaml"
+    slow.write_text(plan.read_text().replace("speed: 20", "speed: 0.01"))
+    cases["simulate of a billion readings"] = ["simulate", tmp / "sim.csv", "--plan", slow]
+    for name, entry in {
+        "in hours": {"value": 0.001, "std": 1e-6, "unit": "h"},
+        "of 100 s": {"value": 100.0, "std": 1e-6, "unit": "s"},
+        "of a negative std": {"value": 0.001, "std": -1e-6, "unit": "s"},
+        "as text": {"value": "3.7 ms", "std": None, "unit": "s"},
+        "as a number": 0.0037,
+    }.items():
+        document = _calibration()
+        document["time_offset"] = entry
+        path = tmp / f"calibration time offset {name}.yaml"
+        path.write_text(yaml.safe_dump(document))
+        cases[f"predict: a time offset {name}"] = ["predict", path, joints]
+    return cases
+
+
 def _snapshot(directory: Path) -> dict[str, str]:
     state = {}
     for path in sorted(directory.rglob("*")):
@@ -521,7 +582,7 @@ def _snapshot(directory: Path) -> dict[str, str]:
 def corpus(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("corpus")
     cases = _cases(tmp)
-    second_pass = _second_pass_cases(tmp)
+    second_pass = _second_pass_cases(tmp) | _continuous_cases(tmp)
     assert not cases.keys() & second_pass.keys()
     return tmp, cases | second_pass, len(second_pass)
 

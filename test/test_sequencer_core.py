@@ -333,3 +333,36 @@ def test_a_reading_is_tied_only_once_the_robot_was_still_after_it():
     cell.take(cell.core.joint_state(cell.now + 2, stamp + 1, cell.goal, (0.0, 0.0)))
     assert [t.tied.stamp_ns for t in cell.of(TiePose)] == [stamp]
     assert cell.core.state == State.MOVING
+
+
+@pytest.mark.parametrize("tracker_ahead_s", [2.0, -2.0])
+def test_the_robot_still_after_a_reading_is_judged_on_the_robot_s_clock(tracker_ahead_s):
+    """The reading's stamp is on the tracker's clock: ahead, the tie would wait for it (and time out);
+    behind, a joint state from before the measurement would pass for one after it."""
+    cell = FakeCell(_sequencer())
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.MEASURING)
+    request = cell.of(RequestMeasurement)[-1].request
+    stamp = cell.now + int(tracker_ahead_s * 1e9)
+    replied = cell.now + 5
+    cell.take(cell.core.reading(cell.now + 1, stamp))
+    cell.take(cell.core.measure_reply(replied, request, stamp, ""))
+    cell.take(cell.core.joint_state(replied, replied - 2, cell.goal, (0.0, 0.0)))  # read before the reply came
+    assert cell.of(TiePose) == []
+    cell.take(cell.core.joint_state(replied + 2, replied + 1, cell.goal, (0.0, 0.0)))
+    assert [t.tied.stamp_ns for t in cell.of(TiePose)] == [stamp]
+
+
+def test_a_robot_gone_silent_is_waited_for_not_timed_out():
+    """A driver restarting sends no joint state: the settle timeout starts again once it is back."""
+    cell = FakeCell(_sequencer())
+    assert cell.run_until(lambda: cell.core.state == State.MOVING)
+    goal = cell.goal
+    cell.goal, cell.robot_follows = None, False  # silent: no joint state
+    for _ in range(int(2 * TIMING.settle_timeout_ns / STEP_NS)):
+        cell.step()
+    assert cell.core.state == State.MOVING and cell.core.level == Level.WARN
+    assert cell.core.detail.endswith("no joint state: waiting for the robot")
+    cell.goal, cell.robot_follows = goal, True
+    assert cell.run_until(lambda: cell.core.stop == 2)
+    assert not any(isinstance(a, Log) and a.level == Level.ERROR for a in cell.actions)

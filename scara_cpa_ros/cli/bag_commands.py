@@ -12,6 +12,7 @@ from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.bag.recover import recover_bag
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
+from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.quarantine import identify_robustly
 
@@ -59,6 +60,12 @@ def bag_recover(args: argparse.Namespace) -> None:
 
 def bag_from_csv(args: argparse.Namespace) -> None:
     points, notes = merge_repeats(read_points_csv(args.points))
+    if points.continuous:
+        # Its bag would tie each reading to a pose without the speed, and lose the clock offset.
+        raise ScaraCpaError(
+            f"{args.points}: a continuous campaign's points (joint speed columns): a campaign bag holds a stopped "
+            "robot's poses in this version; identify the CSV itself"
+        )
     identify_robustly(points, "vector").required()  # a bag is made of the points identify would take, or none
     for note in notes:
         sys.stderr.write(f"scara-cpa: warning: {note}\n")

@@ -18,6 +18,7 @@ from scara_cpa_ros.planning.design import Spacing, design, designed_plan, plan_t
 from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures, check_identifiable
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ
 from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
 from scara_cpa_ros.units import PARAMETER_DISPLAY
 
@@ -36,7 +37,8 @@ def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
 
 def figures_text(figures: PlanFigures, noise_m: float) -> str:
     lines = [
-        f"{figures.stops} stops, tracker noise {noise_m * 1e3:g} mm per coordinate (1 std)",
+        f"{figures.stops} measurements (stops, and readings of continuous sweeps at {STREAM_RATE_HZ:g} Hz), tracker "
+        f"noise {noise_m * 1e3:g} mm per coordinate (1 std)",
         f"condition number {figures.condition_number:.1f}",
         f"predicted position uncertainty over the joint ranges (k = 1): worst {figures.position_u_max_m * 1e3:.4f} mm,"
         f" mean {figures.position_u_mean_m * 1e3:.4f} mm",

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 import numpy as np
 
 from scara_cpa_ros.cli.tables import comparison_table, identification_report, parameter_table
-from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
+from scara_cpa_ros.data.points_csv import MAX_ROWS, points_csv_text, read_points_csv
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
@@ -18,9 +19,12 @@ from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.robot.robot_file import robot_for_joints
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 
+MAX_RATE_HZ = 10_000.0
+"""Faster than a laser tracker streams."""
 MAX_VALIDATION = 100_000
 """Validation points a simulation writes at most (a 7 MB CSV): more is refused before any is made."""
 ROBOTS = {"paper": (paper_truth, paper_plan), "four-axis": (four_axis_truth, four_axis_plan)}
@@ -46,16 +50,27 @@ def simulate(args: argparse.Namespace) -> None:
         check_plan_fits(plan, names, described, args.plan)
     if not 1 <= args.validation_count <= MAX_VALIDATION:
         raise ScaraCpaError(f"--validation-count {args.validation_count}: give 1 to {MAX_VALIDATION} points")
+    if not (math.isfinite(args.time_offset_ms) and abs(args.time_offset_ms) <= 1000.0):
+        raise ScaraCpaError(f"--time-offset-ms {args.time_offset_ms}: give the tracker clock's offset within 1000 ms")
+    if not (math.isfinite(args.rate_hz) and 1.0 <= args.rate_hz <= MAX_RATE_HZ):
+        raise ScaraCpaError(f"--rate-hz {args.rate_hz}: give a tracker rate of 1 to {MAX_RATE_HZ:g} Hz")
+    readings = len(plan) + plan.readings(args.rate_hz)
+    if readings > MAX_ROWS:
+        raise ScaraCpaError(
+            f"the plan's continuous sweeps give {readings} readings at {args.rate_hz:g} Hz, more than a points CSV "
+            f"holds ({MAX_ROWS}): lower --rate-hz or raise the sweeps' speed"
+        )
     rng = np.random.default_rng(args.seed)
     truth = defective(ROBOTS[robot][0](), rng)
     outputs = [args.output, *([args.validation] if args.validation else [])]
     for path in outputs:
         check_output(path, force=args.force)  # before the work, not after
-    points = simulate_campaign(truth, plan, rng)
+    points = simulate_campaign(truth, plan, rng, time_offset_s=args.time_offset_ms * 1e-3, rate_hz=args.rate_hz)
     validation = simulate_campaign(truth, validation_plan(plan, args.validation_count, rng), rng)
     texts = [points_csv_text(points), *([points_csv_text(validation)] if args.validation else [])]
     write_outputs(list(zip(outputs, texts, strict=True)), force=args.force)
-    print(f"simulated {len(points)} points of a {robot} robot (seed {args.seed}) into {args.output}")
+    moving = f", the tracker's clock {args.time_offset_ms:g} ms ahead" if plan.continuous else ""
+    print(f"simulated {len(points)} points of a {robot} robot (seed {args.seed}{moving}) into {args.output}")
 
 
 def demo(args: argparse.Namespace) -> None:
@@ -92,6 +107,14 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--validation", type=Path, help="also write random validation poses' points here")
     p.add_argument("--validation-count", type=int, default=50,
                    help=f"number of validation points (1 to {MAX_VALIDATION}; default 50)")  # fmt: skip
+    p.add_argument(
+        "--time-offset-ms",
+        type=float,
+        default=0.0,
+        help="continuous sweeps: the tracker's clock minus the robot's, ms (default 0)",
+    )
+    p.add_argument("--rate-hz", type=float, default=STREAM_RATE_HZ,
+                   help=f"continuous sweeps: the tracker's rate, Hz (default {STREAM_RATE_HZ:g})")  # fmt: skip
     p.add_argument("--force", action="store_true", help="replace existing files")
     p.set_defaults(run=simulate)
 

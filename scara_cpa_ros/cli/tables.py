@@ -71,6 +71,12 @@ def identification_report(identification: Identification, source: str, truth: Ve
             f"fit: sigma {identification.sigma_m * 1e3:.4f} mm per coordinate, "
             f"condition number {identification.condition_number:.1f}"
         )
+    if identification.time_offset_s is not None:
+        std = identification.time_offset_std_s
+        lines.append(
+            f"time offset (tracker clock minus robot clock): {identification.time_offset_s * 1e3:.4f} ms"
+            + ("" if std is None else f", std {std * 1e3:.4f} ms")
+        )
     lines += ["how:"] + [f"  - {note}" for note in identification.notes]
     return "\n".join(lines)
 

@@ -22,11 +22,16 @@ class PointSet:
     joint_types: tuple[str, ...]
     rows: np.ndarray
     """(N,) int: where each point came from (a CSV line number, a message index), for messages."""
+    dq: np.ndarray | None = None
+    """(N, n_joints): the joint speeds at each reading's stamp (rad/s, m/s), for points measured while the
+    robot moved (continuous acquisition); None for a stopped robot's."""
 
     def __post_init__(self) -> None:
         n = len(self.sweep)
         if self.q.shape != (n, len(self.joint_types)) or self.p_tracker.shape != (n, 3) or len(self.rows) != n:
             raise PointsFileError("points, joint values and sweep labels differ in number: each point needs all three")
+        if self.dq is not None and self.dq.shape != self.q.shape:
+            raise PointsFileError("joint speeds and joint values differ in number: give a speed for every joint value")
 
     @classmethod
     def from_arrays(
@@ -36,10 +41,13 @@ class PointSet:
         p_tracker: np.ndarray,
         joint_types: tuple[str, ...],
         rows: np.ndarray | None = None,
+        dq: np.ndarray | None = None,
     ) -> PointSet:
         sweep = np.asarray(sweep, dtype=int)
         rows = np.arange(1, len(sweep) + 1) if rows is None else np.asarray(rows, dtype=int)
-        return cls(sweep, np.asarray(q, dtype=float), np.asarray(p_tracker, dtype=float), tuple(joint_types), rows)
+        speeds = None if dq is None else np.asarray(dq, dtype=float)
+        return cls(sweep, np.asarray(q, dtype=float), np.asarray(p_tracker, dtype=float), tuple(joint_types), rows,
+                   speeds)  # fmt: skip
 
     def __len__(self) -> int:
         return len(self.sweep)
@@ -48,9 +56,34 @@ class PointSet:
     def n_joints(self) -> int:
         return len(self.joint_types)
 
+    @property
+    def continuous(self) -> bool:
+        """Whether the points were measured while the robot moved (they carry joint speeds)."""
+        return self.dq is not None
+
     def select(self, mask: np.ndarray) -> PointSet:
         """The points where mask is true."""
-        return PointSet(self.sweep[mask], self.q[mask], self.p_tracker[mask], self.joint_types, self.rows[mask])
+        dq = None if self.dq is None else self.dq[mask]
+        return PointSet(self.sweep[mask], self.q[mask], self.p_tracker[mask], self.joint_types, self.rows[mask], dq)
+
+    def joined(self, other: PointSet) -> PointSet:
+        """These points, then `other`'s (of the same joints), rows numbered anew; a stopped robot's speeds
+        are 0 beside a continuous campaign's."""
+        speeds = None
+        if self.dq is not None or other.dq is not None:
+            speeds = np.vstack([np.zeros_like(p.q) if p.dq is None else p.dq for p in (self, other)])
+        return PointSet.from_arrays(
+            np.concatenate([self.sweep, other.sweep]), np.vstack([self.q, other.q]),
+            np.vstack([self.p_tracker, other.p_tracker]), self.joint_types, dq=speeds,
+        )  # fmt: skip
+
+    def at_time_offset(self, time_offset_s: float) -> PointSet:
+        """The points with the joint values of the instant each reading was taken, for a tracker clock that
+        runs `time_offset_s` ahead of the robot's: q(t - offset), to first order q - dq offset."""
+        if self.dq is None or time_offset_s == 0.0:
+            return self
+        q = self.q - self.dq * time_offset_s
+        return PointSet(self.sweep, q, self.p_tracker, self.joint_types, self.rows, self.dq)
 
     def of_sweep(self, joint: int) -> PointSet:
         return self.select(self.sweep == joint)
@@ -59,7 +92,7 @@ class PointSet:
 def merge_repeats(points: PointSet) -> tuple[PointSet, list[str]]:
     """Exact repeats of a point (same sweep, joint values and reading: a copied line, which would
     shrink the reported std) kept once; one note per repeat, naming both rows."""
-    keys = np.column_stack([points.sweep, points.q, points.p_tracker])
+    keys = np.column_stack([points.sweep, points.q, points.p_tracker, *([] if points.dq is None else [points.dq])])
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     original = first[np.ravel(inverse)]
     repeats = np.flatnonzero(original != np.arange(len(points)))

@@ -30,6 +30,9 @@ about a million): more is refused before it is parsed."""
 _MAX_BYTES = 200 * 1024 * 1024
 """A million rows of a dozen columns fit in far less: a larger file is refused before it is read."""
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
+_SPEED_COLUMN = re.compile(r"^dq(\d+)_(deg|rad|mm|m)_s$")
+_MAX_SPEED = {REVOLUTE: 100.0, PRISMATIC: 100.0}
+"""rad/s, m/s: beyond any SCARA joint's speed (a direct-drive axis turns at about 10 rad/s)."""
 
 
 @dataclass
@@ -97,15 +100,21 @@ def _open_rows(path: Path) -> _Rows:
     return rows
 
 
-def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float], tuple[str, ...]]:
+def _numbered_columns(path: Path, header: list[str], pattern: re.Pattern[str], what: str) -> dict[int, tuple[int, str]]:
+    """Per joint number, the index and unit of its column of `pattern` (`what`: its name, q<k>_<unit>)."""
     found: dict[int, tuple[int, str]] = {}
     for index, name in enumerate(header):
-        match = _JOINT_COLUMN.match(name)
+        match = pattern.match(name)
         if match:
             joint = int(match.group(1))
             if joint in found:
-                raise PointsFileError(f"{path}: joint {joint} has two columns: keep one q{joint}_<unit> column")
+                raise PointsFileError(f"{path}: joint {joint} has two columns {what}: keep one")
             found[joint] = (index, match.group(2))
+    return found
+
+
+def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float], tuple[str, ...]]:
+    found = _numbered_columns(path, header, _JOINT_COLUMN, "q<k>_<unit>")
     if not found:
         raise PointsFileError(f"{path}: no joint columns: the header needs q1_deg, q2_deg, ... (or _rad, _mm, _m)")
     missing = [k for k in range(1, max(found) + 1) if k not in found]
@@ -124,6 +133,33 @@ def _joint_columns(path: Path, header: list[str]) -> tuple[list[int], list[float
             scales.append(LENGTH_UNITS[unit])
             types.append(PRISMATIC)
     return indices, scales, tuple(types)
+
+
+def _speed_columns(path: Path, header: list[str], types: tuple[str, ...]) -> tuple[list[int], list[float]] | None:
+    """The joint-speed columns (`dq<k>_deg_s`, `_rad_s`, `_mm_s`, `_m_s`) of a continuous campaign: one per
+    joint, of its type, or None when there are none (a stopped robot's points)."""
+    found = _numbered_columns(path, header, _SPEED_COLUMN, "of speed, dq<k>_<unit>_s")
+    if not found:
+        return None
+    indices, scales = [], []
+    for joint, kind in enumerate(types, start=1):
+        if joint not in found:
+            unit = "deg" if kind == REVOLUTE else "mm"
+            raise PointsFileError(
+                f"{path}: joint speeds are given for some joints but not joint {joint}: add dq{joint}_{unit}_s, or "
+                "remove every dq column (a stopped robot's points)"
+            )
+        index, unit = found.pop(joint)
+        if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
+            raise PointsFileError(
+                f"{path}: column {header[index]} is a {'revolute' if unit in ANGLE_UNITS else 'prismatic'} speed, "
+                f"joint {joint} is {kind}: use dq{joint}_{'deg' if kind == REVOLUTE else 'mm'}_s"
+            )
+        indices.append(index)
+        scales.append(ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit])
+    if found:
+        raise PointsFileError(f"{path}: speed column of joint {min(found)}, which has no joint column: remove it")
+    return indices, scales
 
 
 def _coordinate_columns(path: Path, header: list[str]) -> tuple[list[int], list[float]]:
@@ -162,7 +198,10 @@ def _table(path: Path, rows: _Rows, indices: list[int], scales: list[float]) -> 
         values = np.array([[_number(path, line, row, i, header[i]) for i in indices] for line, row in lined])
     table: np.ndarray = values.reshape(len(rows), len(indices)) * np.asarray(scales)
     for column, (index, scale) in enumerate(zip(indices, scales, strict=True)):
-        limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
+        if _SPEED_COLUMN.match(header[index]):
+            limit = _MAX_SPEED[REVOLUTE if header[index].endswith(("_deg_s", "_rad_s")) else PRISMATIC]
+        else:
+            limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
         beyond = np.flatnonzero(np.abs(table[:, column]) > limit)
         if beyond.size:
             raise PointsFileError(
@@ -211,12 +250,14 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
     if fractional.any():
         line = rows.lines[int(np.argmax(fractional))]
         raise PointsFileError(f"{path}, line {line}, column sweep: the sweep is a joint number, a whole number")
+    speeds = _speed_columns(path, header, types)
     return PointSet.from_arrays(
         sweep_values.astype(int),
         _table(path, rows, joint_indices, joint_scales),
         _table(path, rows, xyz_indices, xyz_scales),
         types,
         rows=rows.lines,
+        dq=None if speeds is None else _table(path, rows, *speeds),
     )
 
 
@@ -255,12 +296,14 @@ def write_joints_csv(
 
 
 def write_points_csv(stream: TextIO, points: PointSet) -> None:
-    """Points in the CSV layout above, in mm and degrees (mm for prismatic joints), 6 decimals."""
+    """Points in the CSV layout above, in mm and degrees (mm for prismatic joints), 6 decimals; the joint
+    speeds after the joints (deg/s, mm/s) for a continuous campaign's."""
     joint_columns, scales = _human_joint_columns(points.joint_types)
-    q_human = points.q * scales
+    speed_columns = [] if points.dq is None else [f"d{name}_s" for name in joint_columns]
+    joints = points.q * scales if points.dq is None else np.hstack([points.q * scales, points.dq * scales])
     writer = csv.writer(stream, lineterminator="\n")
-    writer.writerow(["sweep", *joint_columns, "x_mm", "y_mm", "z_mm"])
-    for sweep, q, p in zip(points.sweep, q_human, points.p_tracker * 1e3, strict=True):
+    writer.writerow(["sweep", *joint_columns, *speed_columns, "x_mm", "y_mm", "z_mm"])
+    for sweep, q, p in zip(points.sweep, joints, points.p_tracker * 1e3, strict=True):
         writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p)])
 
 

@@ -61,6 +61,8 @@ class ScaraSimParameters:
     """Samples of the true target per simulated second, on /sim/true_target (simulation only)."""
     time_scale: float = ranged(1.0, 1e-3, 1000.0)
     seed: int = ranged(0, *SEED_RANGE)
+    stamp_jitter_s: float = ranged(0.0, 0.0, 0.01)
+    """The std of a joint state's stamp about the instant its positions are of (a controller loop's)."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +79,10 @@ class TrackerSimParameters:
     stream_wait_for_subscribers: int = ranged(0, 0, 1000)
     stream_count: int = ranged(0, 0, 10**12)
     continuous_rate_hz: float = ranged(1000.0, 1.0, 100_000.0)
+    clock_offset_s: float = ranged(0.0, -10.0, 10.0)
+    """The tracker's clock minus the robot's (scara_sim's): every stamp it gives is on its own clock."""
+    clock_drift_ppm: float = ranged(0.0, -1000.0, 1000.0)
+    stamp_jitter_s: float = ranged(0.0, 0.0, 0.01)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
-from scara_cpa_ros.model.jacobian import rotated_point_columns, target_columns
+from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
 from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, parameter_names
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
@@ -23,9 +23,16 @@ z1, and O1 may slide along axis 1. With them held, O1 stays where axis 1 crosses
 starting base frame (CPA: the plane of the joint-1 circle) and x1 is x1' at q1 = 0."""
 
 
-def vector_free(joint_types: tuple[str, ...]) -> list[str]:
-    """What the vector model's adjustment fits: every model parameter and base component but GAUGE_FIXED."""
-    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
+TIME_OFFSET = "time_offset"
+"""The tracker's clock minus the robot's, s: a reading stamped t was taken at the joints' q(t - offset).
+Fitted for points measured while the robot moved (PointSet.dq)."""
+
+
+def vector_free(joint_types: tuple[str, ...], continuous: bool = False) -> list[str]:
+    """What the vector model's adjustment fits: every model parameter and base component but GAUGE_FIXED,
+    and the time offset of a continuous campaign's points."""
+    free = [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
+    return [*free, TIME_OFFSET] if continuous else free
 
 
 # Healthy campaigns give condition numbers of 10 to 1e4; an exact rank deficiency shows as 1e9 or more.
@@ -51,11 +58,13 @@ class Adjustment:
     """(3N,) at the solution, point by point."""
     jacobian: np.ndarray | None = None
     """(3N, free) of the residuals at the solution."""
+    time_offset_s: float | None = None
+    """The fitted TIME_OFFSET (its std in `std`), when it was free."""
 
 
 def _perturbed(model: VectorModel, names: list[str], x: np.ndarray) -> VectorModel:
     values = dict(model.parameters)
-    values.update({name: float(value) for name, value in zip(names, x, strict=True) if name not in BASE_COMPONENTS})
+    values.update({name: float(value) for name, value in zip(names, x, strict=True) if name in model.parameters})
     delta = _base_delta(names, x)
     turn = RigidTransform.from_components(delta[3:], Rotation.from_rotvec(delta[:3]))
     return VectorModel(model.joint_types, values, model.T_tracker_base * turn)
@@ -71,7 +80,8 @@ def _base_delta(names: list[str], x: np.ndarray) -> np.ndarray:
 
 class TrackerResiduals:
     """Predicted minus measured tracker points (3N,), and their Jacobian (3N, free), at x: the values of
-    the free `names` (a base component as a turn or shift of the model's base frame, 0 at the model).
+    the free `names` (a base component as a turn or shift of the model's base frame, 0 at the model; the
+    time offset as the joint values' shift back along their speeds `dq`, q - dq offset).
 
     The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
     moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
@@ -80,9 +90,12 @@ class TrackerResiduals:
     Jacobian at the same x.
     """
 
-    def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None):
+    def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None,
+                 dq: np.ndarray | None = None, time_offset_s: float = 0.0):  # fmt: skip
         self.model, self.names, self.q = model, names, np.atleast_2d(q)
-        self.p_tracker = p_tracker
+        self.p_tracker, self.dq, self.time_offset_s = p_tracker, dq, time_offset_s
+        if TIME_OFFSET in names and dq is None:
+            raise ModelError("the time offset is fitted only for points with joint speeds (a continuous campaign)")
         self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
         self._last: tuple[bytes, VectorModel, ChainFrames] | None = None
         self._jacobian: tuple[bytes, np.ndarray] | None = None
@@ -90,14 +103,22 @@ class TrackerResiduals:
 
     def start(self) -> np.ndarray:
         """x at the model: its parameters' values, 0 for the base components."""
-        return np.array([0.0 if n in BASE_COMPONENTS else self.model.parameters[n] for n in self.names])
+        start = {**dict.fromkeys(BASE_COMPONENTS, 0.0), TIME_OFFSET: self.time_offset_s, **self.model.parameters}
+        return np.array([start[n] for n in self.names])
+
+    def _joints(self, x: np.ndarray) -> np.ndarray:
+        """The joint values at each reading's instant: shifted back by the time offset when it is free."""
+        if TIME_OFFSET not in self.names:
+            return self.q
+        assert self.dq is not None
+        return np.asarray(self.q - self.dq * x[self.names.index(TIME_OFFSET)])
 
     def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
         key = np.asarray(x, dtype=float).tobytes()
         if self._last is None or self._last[0] != key:
             self._last = None  # the old frames go before the new ones come (at 10^6 poses, 150 MB)
             perturbed = _perturbed(self.model, self.names, x)
-            self._last = (key, perturbed, perturbed.frames(self.q))
+            self._last = (key, perturbed, perturbed.frames(self._joints(x)))
         return self._last[1], self._last[2]
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
@@ -125,10 +146,15 @@ class TrackerResiduals:
         for column, name in enumerate(self.names):
             if name in BASE_COMPONENTS[3:]:
                 out[:, :, column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
-        chain_columns = {name: column for column, name in enumerate(self.names) if name not in BASE_COMPONENTS}
-        for name, derivative in target_columns(perturbed, self.q, chain):
+        chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
+        q = self._joints(x)
+        for name, derivative in target_columns(perturbed, q, chain):
             if name in chain_columns:
                 out[:, :, chain_columns[name]] = derivative @ R_turned.T
+        if TIME_OFFSET in self.names:
+            assert self.dq is not None
+            along = np.einsum("nij,nj->ni", joint_columns(perturbed, q, chain), self.dq)
+            out[:, :, self.names.index(TIME_OFFSET)] = -along @ R_turned.T
         return out.reshape(3 * len(self.q), len(self.names))
 
     def keep_jacobian(self, x: np.ndarray, jacobian: np.ndarray) -> None:
@@ -137,8 +163,8 @@ class TrackerResiduals:
 
 
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
-    """The free parameters and base components, in the adjustment's order."""
-    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n in free]
+    """The free parameters, base components and time offset, in the adjustment's order."""
+    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS, TIME_OFFSET) if n in free]
 
 
 def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
@@ -174,10 +200,11 @@ def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
     return condition
 
 
-def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjustment:
-    """Least squares of tracker-point residuals over the free parameters, started from `model`.
+def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_offset_s: float = 0.0) -> Adjustment:
+    """Least squares of tracker-point residuals over the free parameters, started from `model` (and the
+    time offset `time_offset_s`, at which it stays unless TIME_OFFSET is free).
 
-    `free` names model parameters and BASE_COMPONENTS; the others keep their values.
+    `free` names model parameters, BASE_COMPONENTS and TIME_OFFSET; the others keep their values.
     """
     names = free_names(model.joint_types, free)
     n_equations = 3 * len(points)
@@ -185,7 +212,9 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
         raise IdentifiabilityError(
             f"{len(points)} points give {n_equations} equations for {len(names)} parameters: measure more points"
         )
-    problem = TrackerResiduals(model, names, points.q, points.p_tracker)
+    if TIME_OFFSET not in names:
+        points, time_offset_s = points.at_time_offset(time_offset_s), 0.0
+    problem = TrackerResiduals(model, names, points.q, points.p_tracker, points.dq, time_offset_s)
     x0 = problem.start()
     residuals, jacobian = problem.residuals, problem.jacobian
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
@@ -208,7 +237,8 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str]) -> Adjus
     covariance = sigma**2 * np.linalg.inv(jac.T @ jac)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
     solved = _perturbed(model, names, fit.x)
-    return Adjustment(solved, std, sigma, condition, dof, tuple(names), covariance, fit.fun, jac)
+    offset = float(fit.x[names.index(TIME_OFFSET)]) if TIME_OFFSET in names else None
+    return Adjustment(solved, std, sigma, condition, dof, tuple(names), covariance, fit.fun, jac, offset)
 
 
 def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarray) -> VectorModel:

@@ -73,6 +73,20 @@ class MonteCarloRecord:
 
 
 @dataclass(frozen=True)
+class TimeOffset:
+    """A continuous campaign's clock offset: the tracker's clock minus the robot's, s."""
+
+    value_s: float
+    std_s: float | None
+    """None where the method gives none (cpa, dh1, dh2 take it from the sweeps' phases)."""
+
+
+MAX_TIME_OFFSET_S = 10.0
+"""Clocks of one cell that differ by more are not synchronised at all: no reading can be tied to a pose."""
+TIME_UNITS = {"s": 1.0, "ms": 1e-3}
+
+
+@dataclass(frozen=True)
 class FitFigures:
     points: int
     sigma_m: float | None
@@ -100,6 +114,8 @@ class CalibrationDocument:
     quarantined: tuple[QuarantinedPoint, ...]
     warnings: tuple[str, ...]
     monte_carlo: MonteCarloRecord | None = None
+    time_offset: TimeOffset | None = None
+    """For a continuous campaign's calibration; None (the field absent) for a stopped robot's."""
 
     @classmethod
     def of(
@@ -112,6 +128,7 @@ class CalibrationDocument:
         """The document of an identification; `notes` say what was done to the input before (e.g. repeated
         lines merged) and come first among its warnings, then the identification's plausibility warnings."""
         residuals = identification.residuals
+        offset = identification.time_offset_s
         return cls(
             identification.method,
             identification.model,
@@ -125,6 +142,7 @@ class CalibrationDocument:
             source,
             tuple(quarantined),
             (*notes, *plausibility_warnings(identification)),
+            time_offset=None if offset is None else TimeOffset(offset, identification.time_offset_std_s),
         )
 
     def with_monte_carlo(self, record: MonteCarloRecord) -> CalibrationDocument:
@@ -177,6 +195,8 @@ class CalibrationDocument:
         }
         if self.monte_carlo is not None:
             document["monte_carlo"] = _encode_monte_carlo(self.monte_carlo)
+        if self.time_offset is not None:
+            document["time_offset"] = {"value": self.time_offset.value_s, "std": self.time_offset.std_s, "unit": "s"}
         return document
 
     # --- the decoder ----------------------------------------------------------------------
@@ -218,6 +238,7 @@ class CalibrationDocument:
             _quarantined(fields),
             fields.texts("warnings"),
             _monte_carlo(fields),
+            _time_offset(fields),
         )
 
 
@@ -522,3 +543,23 @@ def _monte_carlo(fields: _Fields) -> MonteCarloRecord | None:
         fields.number(noise.get("mpe_per_m"), "monte_carlo.noise.mpe_per_m"),
     )
     return MonteCarloRecord(result, mpe, fields.count(field.get("seed"), "monte_carlo.seed"))
+
+
+def _time_offset(fields: _Fields) -> TimeOffset | None:
+    field = fields.document.get("time_offset")
+    if field is None:
+        return None
+    field = fields.mapping(field, "time_offset")
+    unit = field.get("unit")
+    if unit not in TIME_UNITS:
+        raise fields.refuse(f"time_offset.unit is {unit!r}: give s (or ms)")
+    value = fields.number(field.get("value"), "time_offset.value") * TIME_UNITS[unit]
+    if abs(value) > MAX_TIME_OFFSET_S:
+        raise fields.refuse(
+            f"time_offset.value is {value:g} s, more than clocks of one cell differ ({MAX_TIME_OFFSET_S:g} s): "
+            "check its unit"
+        )
+    std = fields.optional_number(field.get("std"), "time_offset.std")
+    if std is not None and std < 0:
+        raise fields.refuse(f"time_offset.std is {std:g}, negative: identify again, or correct it")
+    return TimeOffset(value, None if std is None else std * TIME_UNITS[unit])

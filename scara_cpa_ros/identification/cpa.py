@@ -18,6 +18,7 @@ from scipy.spatial.transform import RigidTransform, Rotation
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import SweepError
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep, SweepLimits, circular_mean, fit_sweeps
+from scara_cpa_ros.identification.time_offset import check_both_directions, moving_sweeps, time_offset_estimate
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, axis_frame, rotation_z
 
 
@@ -25,6 +26,9 @@ from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, a
 class CpaResult:
     model: VectorModel
     sweeps: dict[int, Sweep]
+    time_offset_s: float | None = None
+    """For a continuous campaign's points: the clock offset the sweeps' phases give (time_offset), at
+    which the construction was made; None for a stopped robot's."""
 
 
 class _JointFrame:
@@ -102,7 +106,17 @@ def absorb_dtheta1(model: VectorModel) -> VectorModel:
 
 
 def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
-    """The paper's geometric construction, generalised to a chain of revolute and prismatic joints."""
+    """The paper's geometric construction, generalised to a chain of revolute and prismatic joints. For a
+    continuous campaign's points, made again at the clock offset the first one's sweeps give."""
+    if not moving_sweeps(points):
+        return _construction(points, limits)
+    check_both_directions(points)
+    offset = time_offset_estimate(_construction(points, limits).sweeps)
+    construction = _construction(points.at_time_offset(offset), limits)
+    return CpaResult(construction.model, construction.sweeps, offset)
+
+
+def _construction(points: PointSet, limits: SweepLimits | None) -> CpaResult:
     sweeps = fit_sweeps(points, limits)
     types = points.joint_types
     n = len(types)

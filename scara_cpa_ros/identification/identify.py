@@ -5,9 +5,18 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, GAUGE_FIXED, Adjustment, adjust, vector_free
+from scara_cpa_ros.identification.adjustment import (
+    BASE_COMPONENTS,
+    GAUGE_FIXED,
+    TIME_OFFSET,
+    Adjustment,
+    adjust,
+    vector_free,
+)
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
@@ -59,7 +68,13 @@ class Identification:
     sweeps: dict[int, Sweep]
     """The fitted plane and circle (or line) of each sweep."""
     covariance: ParameterCovariance | None = None
-    """The free parameters' and base components' joint covariance, where the method gives it whole (vector)."""
+    """The free parameters' and base components' joint covariance, where the method gives it whole (vector);
+    the time offset's part left out (its marginal is what a prediction of a pose needs)."""
+    time_offset_s: float | None = None
+    """For a continuous campaign's points: the tracker's clock minus the robot's (TIME_OFFSET); None for a
+    stopped robot's."""
+    time_offset_std_s: float | None = None
+    """Its std, where the method fits it (vector)."""
 
 
 def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> dict[str, float | None]:
@@ -75,7 +90,17 @@ def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> di
 def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
     if adjustment is None or adjustment.covariance is None:
         return None
-    return ParameterCovariance(adjustment.names, adjustment.covariance)
+    kept = [i for i, name in enumerate(adjustment.names) if name != TIME_OFFSET]
+    names = tuple(adjustment.names[i] for i in kept)
+    return ParameterCovariance(names, adjustment.covariance[np.ix_(kept, kept)])
+
+
+def vector_adjustment(construction: CpaResult, points: PointSet) -> Adjustment:
+    """The vector model's adjustment started from the construction, with the time offset free for a
+    continuous campaign's points (started where the construction found it)."""
+    offset = construction.time_offset_s
+    free = vector_free(points.joint_types, continuous=offset is not None)
+    return adjust(construction.model, points, free, 0.0 if offset is None else offset)
 
 
 @dataclass(frozen=True)
@@ -84,27 +109,32 @@ class _Fit:
     adjustment: Adjustment | None
     fixed: set[str]
     """Parameters and base components held by the method's definition (std 0)."""
+    time_offset_s: float | None
+    """Where the method puts the clock offset of a continuous campaign (None for a stopped robot's)."""
 
 
 def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None) -> _Fit:
-    return _Fit(construction.model, None, {"dtheta1"})
+    return _Fit(construction.model, None, {"dtheta1"}, construction.time_offset_s)
 
 
 def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
-    adjustment = vector or adjust(construction.model, points, vector_free(points.joint_types))
-    return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED})
+    adjustment = vector or vector_adjustment(construction, points)
+    return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED}, adjustment.time_offset_s)
 
 
 def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
     fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
-    return _Fit(construction.model.with_parameters(**dict.fromkeys(fixed, 0.0)), None, fixed)
+    model = construction.model.with_parameters(**dict.fromkeys(fixed, 0.0))
+    return _Fit(model, None, fixed, construction.time_offset_s)
 
 
 def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
     model_names = parameter_names(points.joint_types)
     axes = {x for x in model_names if x[0] == "I"}
     restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))
-    adjustment = adjust(restricted, points.select(points.sweep >= 2), [x for x in model_names if x not in axes])
+    offset = construction.time_offset_s or 0.0
+    adjustment = adjust(restricted, points.select(points.sweep >= 2), [x for x in model_names if x not in axes],
+                        offset)  # fmt: skip
     model = absorb_dtheta1(adjustment.model)
     # x1 now carries the fitted dtheta1: its uncertainty is that of the base frame's turn about z1.
     adjustment = Adjustment(
@@ -114,7 +144,8 @@ def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None) 
         adjustment.condition_number,
         adjustment.dof,
     )
-    return _Fit(model, adjustment, axes | (set(BASE_COMPONENTS) - {"base_rz"}) | {"dtheta1"})
+    fixed = axes | (set(BASE_COMPONENTS) - {"base_rz"}) | {"dtheta1"}
+    return _Fit(model, adjustment, fixed, construction.time_offset_s)
 
 
 _Method = Callable[[CpaResult, PointSet, Adjustment | None], _Fit]
@@ -149,9 +180,11 @@ def identify(
         std=_std(fit.adjustment, fit.fixed, all_names),
         sigma_m=fit.adjustment.sigma_m if fit.adjustment else None,
         condition_number=fit.adjustment.condition_number if fit.adjustment else None,
-        residuals=residuals(fit.model, points),
+        residuals=residuals(fit.model, points.at_time_offset(fit.time_offset_s or 0.0)),
         forms=joint_forms(construction.sweeps),
         notes=notes,
         sweeps=construction.sweeps,
         covariance=_covariance(fit.adjustment) if method == "vector" else None,
+        time_offset_s=fit.time_offset_s,
+        time_offset_std_s=fit.adjustment.std.get(TIME_OFFSET) if fit.adjustment else None,
     )

@@ -71,6 +71,8 @@ def monte_carlo(
     check_request(runs, identification.method)
     assert identification.covariance is not None  # a vector identification has one
     model, names = identification.model, identification.covariance.names
+    # A continuous campaign's readings at the instants they were taken; its time offset held there.
+    points = points.at_time_offset(identification.time_offset_s or 0.0)
     exact = model.target_in_tracker(points.q)
     std = noise.std(exact)
     problem = TrackerResiduals(model, list(names), points.q)

@@ -9,9 +9,9 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError, SweepError
-from scara_cpa_ros.identification.adjustment import Adjustment, adjust, vector_free
+from scara_cpa_ros.identification.adjustment import Adjustment
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
-from scara_cpa_ros.identification.identify import Identification, identify
+from scara_cpa_ros.identification.identify import Identification, identify, vector_adjustment
 from scara_cpa_ros.identification.outliers import largest_outlier
 
 MAX_ROUNDS = 20
@@ -44,7 +44,7 @@ class RobustFit:
 
 def _vector_fit(construction: CpaResult, points: PointSet) -> Adjustment | None:
     try:
-        return adjust(construction.model, points, vector_free(points.joint_types))
+        return vector_adjustment(construction, points)
     except IdentifiabilityError:
         return None  # no test without a vector fit: the method's own fit says what it can
 

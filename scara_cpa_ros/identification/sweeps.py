@@ -46,6 +46,13 @@ class RevoluteSweep:
         return self.circle.centre
 
     @property
+    def phase(self) -> np.ndarray:
+        """(N,) rad: each point's angle on the circle minus its joint value, less their mean (0 for every
+        point of a perfect sweep; -dq offset for a continuous one whose clocks differ)."""
+        phase = wrap_angle(self.circle.azimuths - self.points.q[:, self.joint - 1])
+        return wrap_angle(phase - circular_mean(phase))
+
+    @property
     def axis_direction(self) -> np.ndarray:
         return self.circle.normal
 
@@ -61,6 +68,12 @@ class PrismaticSweep:
     @property
     def axis_direction(self) -> np.ndarray:
         return self.line.direction
+
+    @property
+    def phase(self) -> np.ndarray:
+        """(N,) m: each point's place along the line minus its joint value, less their mean."""
+        offset = self.line.positions - self.points.q[:, self.joint - 1]
+        return np.asarray(offset - offset.mean())
 
 
 Sweep = RevoluteSweep | PrismaticSweep
@@ -155,14 +168,28 @@ def _check_form(sweep: PointSet, joint: int, deviations: np.ndarray, feature: st
         )
 
 
-def _check_phase(sweep: PointSet, joint: int, disagreement_m: np.ndarray, limits: SweepLimits) -> None:
+def lag_free(phase: np.ndarray, sweep: PointSet, joint: int) -> np.ndarray:
+    """The phase less its part proportional to the joint's speed (a clock offset's, fitted to this sweep
+    alone), for a continuous sweep; as it is for a stopped one."""
+    if sweep.dq is None or not np.any(sweep.dq[:, joint - 1]):
+        return phase
+    design = np.column_stack([np.ones(len(phase)), sweep.dq[:, joint - 1]])
+    return np.asarray(phase - design @ np.linalg.lstsq(design, phase, rcond=None)[0])
+
+
+def _check_phase(sweep: Sweep, limits: SweepLimits) -> None:
+    """Each point where its joint value puts it, along the path (a clock offset allowed for)."""
+    phase = lag_free(sweep.phase, sweep.points, sweep.joint)
+    disagreement_m = phase * sweep.circle.radius if isinstance(sweep, RevoluteSweep) else phase
+    joint = sweep.joint
+    sweep_points = sweep.points
     off = np.abs(disagreement_m) > limits.max_phase_deviation_m
     if off.any():
         raise SweepError(
-            f"rows {_rows(sweep, off)} of sweep {joint} are up to {np.max(np.abs(disagreement_m)) * 1e3:.3f} mm "
-            f"from where their joint {joint} value puts them (limit {limits.max_phase_deviation_m * 1e3:.3f} mm): "
+            f"rows {_rows(sweep_points, off)} of sweep {joint} are up to {np.max(np.abs(disagreement_m)) * 1e3:.3f} "
+            f"mm from where their joint {joint} value puts them (limit {limits.max_phase_deviation_m * 1e3:.3f} mm): "
             "a wrong joint value or sweep label; correct or remove them",
-            tuple(sweep.rows[off]),
+            tuple(sweep_points.rows[off]),
         )
 
 
@@ -187,9 +214,9 @@ def _fit_revolute(sweep: PointSet, joint: int, values: np.ndarray, limits: Sweep
     _check_separation(sweep, joint, values * circle.radius, limits)
     _check_form(sweep, joint, plane.distances, "plane", limits)
     _check_form(sweep, joint, circle.radial_deviations, "circle", limits)
-    phase = wrap_angle(circle.azimuths - values)
-    _check_phase(sweep, joint, wrap_angle(phase - circular_mean(phase)) * circle.radius, limits)
-    return RevoluteSweep(joint, sweep, plane, circle)
+    fitted = RevoluteSweep(joint, sweep, plane, circle)
+    _check_phase(fitted, limits)
+    return fitted
 
 
 def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: SweepLimits) -> PrismaticSweep:
@@ -198,9 +225,9 @@ def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: Swee
         line = Line(line.point, -line.direction, -line.positions, line.deviations)
     _check_separation(sweep, joint, values, limits)
     _check_form(sweep, joint, line.deviations, "line", limits)
-    offset = line.positions - values
-    _check_phase(sweep, joint, offset - offset.mean(), limits)
-    return PrismaticSweep(joint, sweep, line)
+    fitted = PrismaticSweep(joint, sweep, line)
+    _check_phase(fitted, limits)
+    return fitted
 
 
 def fit_sweeps(points: PointSet, limits: SweepLimits | None = None) -> dict[int, Sweep]:

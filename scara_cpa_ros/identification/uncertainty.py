@@ -6,13 +6,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResiduals
+from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 
 
 def component_unit(name: str) -> str:
-    """SI unit of a model parameter or a base component (BASE_COMPONENTS: rad for the turns, m for the shifts)."""
+    """SI unit of a model parameter, a base component (BASE_COMPONENTS: rad for the turns, m for the shifts)
+    or the time offset (s)."""
+    if name == TIME_OFFSET:
+        return "s"
     if name in BASE_COMPONENTS:
         return "rad" if name in BASE_COMPONENTS[:3] else "m"
     return parameter_unit(name)

@@ -58,6 +58,20 @@ def target_columns(
     yield f"d{model.n_joints}", chain.R_base_joint[-1][:, :, 2]
 
 
+def joint_columns(model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None) -> np.ndarray:
+    """(N, 3, n) derivative of model.target_in_base(q) with respect to each joint's value: a revolute
+    joint turns the target about its axis through O_k (as dtheta_k does), a prismatic one moves it along
+    its direction."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    chain = chain or model.frames(q)
+    p = chain.p_base_target
+    columns = np.empty((len(q), 3, model.n_joints))
+    for k, kind in enumerate(model.joint_types, start=1):
+        R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
+        columns[:, :, k - 1] = np.cross(R_k[:, :, 2], p - O_k) if kind == REVOLUTE else R_k[:, :, 2]
+    return columns
+
+
 def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:
     """(3, 3) right Jacobian J_r of the rotation vector: R(phi + d) ~ R(phi) exp(J_r(phi) d)."""
     theta = float(np.linalg.norm(rotvec))

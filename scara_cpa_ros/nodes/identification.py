@@ -29,6 +29,7 @@ from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
+from scara_cpa_ros.nodes.drained import DrainedSubscriptions
 from scara_cpa_ros.nodes.messages import reading_of
 from scara_cpa_ros.nodes.qos import LATCHED, TIED
 from scara_cpa_ros.robot import read_robot, robot_for_joints
@@ -70,13 +71,16 @@ class IdentificationNode(ScaraCpaNode):
         self.description_pub = self.create_publisher(String, topics.CALIBRATION_ROBOT_DESCRIPTION, LATCHED)
         self.create_service(Trigger, topics.CALIBRATION_IDENTIFY, self._on_identify)
         self.create_timer(1.0, lambda: self._perform(self.collector.tick()))
+        self.readings: DrainedSubscriptions | None = None
         if p.bag:
             campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
             self._perform(self.collector.recorded(campaign.plan, campaign.tied))
             return
         # Every topic it needs from the start: a replay that waits for its subscribers starts at once.
         self.create_subscription(String, topics.PLAN, self._on_plan, LATCHED)
-        self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, _READINGS_QOS)
+        # At 1 kHz and more, the readings are taken in batches (nodes.drained), not a wake-up each.
+        self.readings = DrainedSubscriptions(self, lambda _topic, reading, _received: self._on_reading(reading))
+        self.readings.add(PointStamped, topics.TRACKER_POINT, _READINGS_QOS)
         self.sweeps: set[int] = set()
         self._subscribe_sweeps(range(1, topics.MAX_JOINTS + 1))
         self._perform(self.collector.waiting())
@@ -154,6 +158,8 @@ class IdentificationNode(ScaraCpaNode):
         return response
 
     def close(self) -> None:
+        if self.readings is not None:
+            self.readings.close()
         collector = self.collector
         distinct = collector.readings_received - collector.repeats_received
         sys.stderr.write(f"identification: received {distinct} readings ({collector.repeats_received} more were "

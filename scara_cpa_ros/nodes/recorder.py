@@ -6,9 +6,7 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
@@ -20,14 +18,11 @@ from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph.parameters import RecorderParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
+from scara_cpa_ros.nodes.drained import DrainedSubscriptions
 from scara_cpa_ros.nodes.messages import message_class
 from scara_cpa_ros.nodes.qos import LATCHED, offered_qos_of, subscription_qos
 from scara_cpa_ros.status import Level
 from scara_cpa_ros.topics import RECORDER_STATUS
-
-DRAIN_PERIOD_S = 0.01
-"""How often the subscriptions' queues (depth 1000) are emptied into the bag. The executor then wakes
-100 times a second however fast messages come: it costs about 0.2 ms a wake-up, the bag 5 us a message."""
 
 
 class Recorder(ScaraCpaNode):
@@ -53,21 +48,14 @@ class Recorder(ScaraCpaNode):
                 f"{self.path}: {self.writer.dropped_on_resume} messages of corrupt chunks left out of the earlier files"
             )
         self.wanted = list(p.topics)
-        self.subscriptions_by_topic: dict[str, Any] = {}
+        self.recorded: dict[str, bool] = {}
+        """Per topic discovered: whether it is recorded (False: its type could not be)."""
         self.received = 0
         self.failure: str | None = None
         self.dropped = 0
         self.status_pub = self.create_publisher(DiagnosticArray, RECORDER_STATUS, LATCHED)
-        # The subscriptions live on a node no executor spins: the drain timer takes their messages.
-        self.reader = rclpy.create_node(
-            f"{self.get_name()}_reader",
-            namespace=self.get_namespace(),
-            context=self.context,
-            use_global_arguments=False,
-            enable_rosout=False,
-            start_parameter_services=False,
-        )
-        self.create_timer(DRAIN_PERIOD_S, self._drain)
+        # Serialized messages pass into the bag as they come, stamped with their reception time.
+        self.drained = DrainedSubscriptions(self, self._write)
         self.create_timer(p.discovery_period_s, self._discover)
         self.create_timer(FLUSH_PERIOD_S, self._flush)
         self.get_logger().info(f"recording {len(self.wanted)} topics into {self.path}")
@@ -75,7 +63,7 @@ class Recorder(ScaraCpaNode):
     def _discover(self) -> None:
         types = dict(self.get_topic_names_and_types())
         for topic in self.wanted:
-            if topic in self.subscriptions_by_topic or topic not in types:
+            if topic in self.recorded or topic not in types:
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
             if not publishers:
@@ -88,29 +76,18 @@ class Recorder(ScaraCpaNode):
                 self.writer.add_topic(topic, type_name, offered)
             except ScaraCpaError as error:
                 self.get_logger().error(f"{topic}: {error}; not recorded")
-                self.subscriptions_by_topic[topic] = None
+                self.recorded[topic] = False
                 continue
-            self.subscriptions_by_topic[topic] = self.reader.create_subscription(
-                message_type, topic, lambda _: None, qos, raw=True
-            )
+            self.drained.add(message_type, topic, qos, raw=True)
+            self.recorded[topic] = True
             self.get_logger().info(f"recording {topic} ({type_name})")
             self._status()
 
     def _status(self) -> None:
-        recorded = tuple(t for t, s in self.subscriptions_by_topic.items() if s is not None)
+        recorded = tuple(t for t, kept in self.recorded.items() if kept)
         level = Level.ERROR if self.failure else Level.OK
         status = RecorderStatus(level, recorded, self.received, os.getpid(), self.failure or "")
         self.status_pub.publish(diagnostic(self, "recorder", status.report()))
-
-    def _drain(self) -> None:
-        """Every message waiting on every subscription into the bag, stamped with its reception time."""
-        for topic, subscription in self.subscriptions_by_topic.items():
-            if subscription is None:
-                continue
-            with subscription.handle:
-                while (taken := subscription.handle.take_message(subscription.msg_type, True)) is not None:
-                    data, info = taken
-                    self._write(topic, data, info.get("received_timestamp") or self.get_clock().now().nanoseconds)
 
     def _write(self, topic: str, data: bytes, log_time_ns: int) -> None:
         if self.failure:
@@ -142,8 +119,7 @@ class Recorder(ScaraCpaNode):
 
     def close(self) -> None:
         # The ROS context may be gone by now (Ctrl-C): say it on stderr, not through rosout.
-        self._drain()  # what came since the last drain (nothing once the context is gone)
-        self.reader.destroy_node()
+        self.drained.close()
         if self.failure:
             sys.stderr.write(f"recorder: {self.failure} ({self.received} messages kept, {self.dropped} dropped)\n")
             return

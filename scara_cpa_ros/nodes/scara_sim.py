@@ -17,12 +17,13 @@ from scara_cpa_ros.graph.parameters import ScaraSimParameters
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
-from scara_cpa_ros.nodes.messages import stream_cloud
+from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
+from scara_cpa_ros.sim.instruments import InstrumentClock
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
@@ -78,6 +79,7 @@ class ScaraSim(ScaraCpaNode):
         self.repeatability = np.array([p.repeatability_rad if t == REVOLUTE else p.repeatability_m for t in types])
         self.time_scale = p.time_scale
         self.rng = np.random.default_rng(p.seed)
+        self.clock = InstrumentClock(jitter_s=p.stamp_jitter_s)
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
         self.target_pub = self.create_publisher(PointCloud2, SIM_TRUE_TARGET, RELIABLE)
@@ -139,7 +141,7 @@ class ScaraSim(ScaraCpaNode):
         now = self.get_clock().now()
         q, v = self.move.state(now.nanoseconds * 1e-9 * self.time_scale)
         state = JointState(name=list(self.robot.joint_names), position=q.tolist(), velocity=v.tolist())
-        state.header.stamp = now.to_msg()
+        state.header.stamp = to_stamp(int(self.clock.stamps(np.array([now.nanoseconds]), 0, self.rng)[0]))
         self.joint_pub.publish(state)
         self._publish_truth(now.nanoseconds)
 

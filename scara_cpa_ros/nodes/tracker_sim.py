@@ -18,7 +18,7 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, TIED
-from scara_cpa_ros.sim.instruments import TrackerNoise
+from scara_cpa_ros.sim.instruments import InstrumentClock, TrackerNoise
 from scara_cpa_ros.sim.target import TargetTrack
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
@@ -50,11 +50,15 @@ class TrackerSim(ScaraCpaNode):
         self.beam_break_probability = p.beam_break_probability
         self.max_age_ns = int(p.max_target_age_s * NS_PER_S)
         self.rng = np.random.default_rng(p.seed)
+        self.clock = InstrumentClock(p.clock_offset_s, p.clock_drift_ppm, p.stamp_jitter_s)
+        """Every stamp the tracker gives is on its own clock, the robot's (this node's) offset from it."""
+        self.clock_start_ns = self.get_clock().now().nanoseconds
         self.target = TargetTrack()
         """Where the target really is, as scara_sim samples it on /sim/true_target."""
         self.last_measured: np.ndarray | None = None
-        self.measured: deque[int] = deque()
-        """The instants of the measurements whose reading waits for the true target there."""
+        self.measured: deque[tuple[int, int]] = deque()
+        """The instants of the measurements whose reading waits for the true target there, each with the
+        stamp the tracker's clock gives it."""
         self.readings = 0
         self.lost = 0
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
@@ -107,9 +111,12 @@ class TrackerSim(ScaraCpaNode):
         self._status(Level.OK, response.message)
         return response
 
+    def _stamped(self, true_ns: np.ndarray) -> np.ndarray:
+        return self.clock.stamps(true_ns, self.clock_start_ns, self.rng)
+
     def _readings_since(self, next_ns: int, rate: float, most: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The readings due at `rate` from the instant next_ns up to the newest true position known (at most
-        `most`): their stamps (n,), ns, and positions (n, 3), each of where the target was at its instant.
+        `most`): their instants (n,), ns, and positions (n, 3), each of where the target was at its instant.
         Timed by the clock, not by the timer's ticks, so that a late tick neither overlaps the batch before
         nor leaves a gap."""
         spacing = NS_PER_S / rate
@@ -133,8 +140,9 @@ class TrackerSim(ScaraCpaNode):
         if not len(stamps):
             return
         self.continuous_next_ns = int(stamps[-1] + round(NS_PER_S / self.continuous_rate))
-        offsets = (stamps - stamps[0]) / NS_PER_S
-        self.stream_pub.publish(stream_cloud(int(stamps[0]), offsets, readings, TRACKER_FRAME))
+        stamped = self._stamped(stamps)
+        offsets = (stamped - stamped[0]) / NS_PER_S
+        self.stream_pub.publish(stream_cloud(int(stamped[0]), offsets, readings, TRACKER_FRAME))
         self.streamed += len(readings)
 
     def _stream(self) -> None:
@@ -149,7 +157,7 @@ class TrackerSim(ScaraCpaNode):
         if not len(stamps):
             return
         self.stream_next_ns = int(stamps[-1] + round(NS_PER_S / self.stream_rate))
-        for stamp, p in zip(stamps, readings, strict=True):
+        for stamp, p in zip(self._stamped(stamps), readings, strict=True):
             reading = PointStamped()
             reading.header.stamp = to_stamp(int(stamp))
             reading.header.frame_id = TRACKER_FRAME
@@ -171,8 +179,9 @@ class TrackerSim(ScaraCpaNode):
             response.success, response.message = False, "beam break: no reading, measure again"
             self._status(Level.WARN, response.message)
             return response
-        self.measured.append(now.nanoseconds)
-        response.success, response.message = True, measure_reply(now.nanoseconds)
+        stamp = int(self._stamped(np.array([now.nanoseconds]))[0])
+        self.measured.append((now.nanoseconds, stamp))
+        response.success, response.message = True, measure_reply(stamp)
         self._publish_measured()
         return response
 
@@ -180,12 +189,12 @@ class TrackerSim(ScaraCpaNode):
         """Each reading taken, once where the target was at its instant is known (scara_sim's next batch of
         the true target); one that waited longer than max_target_age_s is lost."""
         now = self.get_clock().now().nanoseconds
-        while self.measured and now - self.measured[0] > self.max_age_ns:
+        while self.measured and now - self.measured[0][0] > self.max_age_ns:
             self.measured.popleft()
             self.lost += 1
-        while self.measured and self.measured[0] <= self.target.latest_ns:
-            stamp = self.measured.popleft()
-            truth = self.target.at(np.array([stamp]))[0]
+        while self.measured and self.measured[0][0] <= self.target.latest_ns:
+            instant, stamp = self.measured.popleft()
+            truth = self.target.at(np.array([instant]))[0]
             # Measuring the pose measured last again means the target was taken out and put back in its nest
             # (a plan's repeats); coming back to a pose after others (a pose test's cycles) does not.
             reseated = (

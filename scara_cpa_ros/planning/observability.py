@@ -13,7 +13,7 @@ from scara_cpa_ros.identification.adjustment import TrackerResiduals, refuse_if_
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, Plan, continuous_poses
 
 DEFAULT_NOISE_M = 1e-5
 """Per coordinate, one standard deviation: a laser tracker at 2-3 m (15 um + 6 um/m as a 95 % bound)."""
@@ -43,8 +43,19 @@ def check_poses(robot: RobotDescription, count: int = CHECK_POSES, seed: int = 0
     return np.random.default_rng(seed).uniform(lower, upper, (count, len(lower)))
 
 
+def plan_names(joint_types: tuple[str, ...], plan: Plan) -> list[str]:
+    """What a campaign of the plan identifies: the vector model's free parameters and base components, and
+    the time offset when the plan sweeps continuously."""
+    return vector_free(joint_types, continuous=bool(plan.continuous))
+
+
 def _jacobian(model: VectorModel, names: list[str], plan: Plan) -> np.ndarray:
-    problem = TrackerResiduals(model, names, plan.q)
+    """At the plan's stops, and at each reading of its continuous sweeps at the tracker's rate."""
+    q, dq = plan.q, None
+    if plan.continuous:
+        _, moving, speeds = continuous_poses(plan.continuous, STREAM_RATE_HZ)
+        q, dq = np.vstack([plan.q, moving]), np.vstack([np.zeros_like(plan.q), speeds])
+    problem = TrackerResiduals(model, names, q, dq=dq)
     return problem.jacobian(problem.start())
 
 
@@ -52,7 +63,7 @@ def check_identifiable(plan: Plan, robot: RobotDescription, path: Path) -> None:
     """Refuses, with an IdentifiabilityError naming the plan file, a plan from which the vector model of the
     robot (at its nominal geometry) cannot be identified: the one check of `plan --evaluate`, `campaign
     --check` and the campaign."""
-    names = vector_free(robot.joint_types)
+    names = plan_names(robot.joint_types, plan)
     try:
         refuse_if_unidentifiable(_jacobian(robot.nominal_model(), names, plan), names)
     except IdentifiabilityError as error:
@@ -71,17 +82,21 @@ class PlanEvaluator:
         self._check_jacobian = position_jacobian(self.model, tuple(self.names), self.check, "tracker")
 
     def covariance(self, plan: Plan) -> tuple[np.ndarray, float]:
-        """The free parameters' predicted covariance, and the condition number; an IdentifiabilityError when
-        the plan cannot identify them."""
-        J = _jacobian(self.model, self.names, plan)
-        condition = refuse_if_unidentifiable(J, self.names)
+        """The predicted covariance of plan_names (the free parameters, then the time offset of a continuous
+        plan), and the condition number; an IdentifiabilityError when the plan cannot identify them."""
+        names = plan_names(self.robot.joint_types, plan)
+        J = _jacobian(self.model, names, plan)
+        condition = refuse_if_unidentifiable(J, names)
         # From J's SVD, not the inverse of J^T J: that squares a condition of up to 1e8 beyond what a float
         # holds, and can give a negative variance.
         _, s, Vt = np.linalg.svd(J, full_matrices=False)
         return self.noise_m**2 * (Vt.T / s**2) @ Vt, condition
 
     def position_u(self, covariance: np.ndarray) -> np.ndarray:
-        """(check poses,) standard uncertainty of the predicted position at each check pose, m."""
+        """(check poses,) standard uncertainty of the predicted position at each check pose, m (the time
+        offset's part of a continuous plan's covariance left out: a pose's position does not depend on it)."""
+        free = len(self.names)
+        covariance = covariance[:free, :free]
         J = self._check_jacobian
         return np.asarray(np.sqrt(np.einsum("nik,kl,nil->n", J, covariance, J, optimize=True)))
 
@@ -97,5 +112,6 @@ class PlanEvaluator:
     def figures(self, plan: Plan) -> PlanFigures:
         covariance, condition = self.covariance(plan)
         u = self.position_u(covariance)
-        std = dict(zip(self.names, map(float, np.sqrt(np.diag(covariance))), strict=True))
-        return PlanFigures(len(plan), std, condition, float(u.max()), float(u.mean()))
+        names = plan_names(self.robot.joint_types, plan)
+        std = dict(zip(names, map(float, np.sqrt(np.diag(covariance))), strict=True))
+        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()))

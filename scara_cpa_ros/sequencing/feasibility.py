@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.errors import PlanFileError
-from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.robot.description import RobotDescription, RobotJoint
 from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S
 from scara_cpa_ros.units import describe_joint_value
@@ -35,14 +35,54 @@ def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescri
             f"outside its limits {describe_joint_value(j.lower, j.type)} to {describe_joint_value(j.upper, j.type)} "
             f"(robot {robot.name}; {int(outside.any(axis=1).sum())} stops outside): change the plan"
         )
+    for sweep in plan.continuous:
+        _check_continuous_fits(sweep, robot, plan_path)
+
+
+def ramp_length(sweep: ContinuousSweep, joint: RobotJoint) -> float:
+    """How far the joint travels to reach the sweep's speed at its acceleration limit (and to stop again)."""
+    return sweep.speed**2 / (2.0 * joint.acceleration)
+
+
+def _check_continuous_fits(sweep: ContinuousSweep, robot: RobotDescription, plan_path: Path) -> None:
+    """The sweep's speed within its joint's, and the whole move (the ramps to and from that speed beyond
+    `low` and `high`) within the limits, the other joints' home too."""
+    j = robot.joints[sweep.joint - 1]
+    where = f"{plan_path}: the continuous sweep of {j.name}"
+    if sweep.speed > j.velocity:
+        raise PlanFileError(
+            f"{where} runs at {describe_joint_value(sweep.speed, j.type)}/s, faster than its limit "
+            f"{describe_joint_value(j.velocity, j.type)}/s: lower the speed"
+        )
+    ramp = ramp_length(sweep, j)
+    reach = np.tile(sweep.home, (2, 1))
+    reach[:, sweep.joint - 1] = (sweep.low - ramp, sweep.high + ramp)
+    outside = robot.outside_limits(reach)
+    if outside.any():
+        joint = int(np.argwhere(outside)[0][1])
+        other = robot.joints[joint]
+        raise PlanFileError(
+            f"{where} puts {other.name} at {describe_joint_value(reach[np.argwhere(outside)[0][0], joint], other.type)}"
+            f" (with {describe_joint_value(ramp, j.type)} to reach its speed), outside its limits "
+            f"{describe_joint_value(other.lower, other.type)} to {describe_joint_value(other.upper, other.type)}: "
+            "narrow the sweep or lower its speed"
+        )
 
 
 def read_plan_for_robot(
     plan_path: Path, robot_path: Path | None = None
 ) -> tuple[Plan, tuple[str, ...], RobotDescription, Path]:
     """The plan, its joint names, and its robot (the shipped one for its joints unless a description is
-    given), the plan checked against the robot; and the robot description's path."""
+    given), the plan checked against the robot; and the robot description's path. For the graph: a plan
+    of continuous sweeps is refused."""
     plan, names = read_plan(plan_path)
+    if plan.continuous:
+        # The graph's sequencer stops at every pose; its continuous sweeps (tracker streaming, clock offset
+        # identified) are simulated offline so far.
+        raise PlanFileError(
+            f"{plan_path}: sweep of joint {plan.continuous[0].joint} is continuous: the sequencer measures stopped "
+            "sweeps only; simulate it with scara-cpa simulate --plan, or give it mode: stopped"
+        )
     robot_path = robot_path or shipped_robot_file(plan.joint_types)
     robot = read_robot(robot_path)
     check_plan_fits(plan, names, robot, plan_path)

@@ -2,14 +2,55 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 
 @dataclass(frozen=True)
+class ContinuousSweep:
+    """One joint swept from `low` to `high` and back at constant `speed` while the tracker streams, the others
+    at `home` (SI: rad, m, rad/s, m/s)."""
+
+    joint: int
+    home: np.ndarray
+    low: float
+    high: float
+    speed: float
+    """> 0."""
+
+
+STREAM_RATE_HZ = 1000.0
+"""A laser tracker's streaming rate: the readings a continuous sweep gives."""
+
+
+def continuous_poses(sweeps: Sequence[ContinuousSweep], rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sweep labels (N,), joint values (N, n) and joint speeds (N, n) of the constant-speed part of each
+    sweep, out and back, at the tracker's rate (SI)."""
+    labels, q, dq = [], [], []
+    for sweep in sweeps:
+        values = np.linspace(sweep.low, sweep.high, readings_one_way(sweep, rate_hz))
+        for direction in (1.0, -1.0):
+            pose = np.tile(np.asarray(sweep.home, dtype=float), (len(values), 1))
+            pose[:, sweep.joint - 1] = values if direction > 0 else values[::-1]
+            speed = np.zeros_like(pose)
+            speed[:, sweep.joint - 1] = direction * sweep.speed
+            labels.append(np.full(len(values), sweep.joint))
+            q.append(pose)
+            dq.append(speed)
+    return np.concatenate(labels), np.concatenate(q), np.concatenate(dq)
+
+
+def readings_one_way(sweep: ContinuousSweep, rate_hz: float) -> int:
+    """The readings of the sweep's constant-speed part in one direction, at the tracker's rate."""
+    return max(2, round((sweep.high - sweep.low) / sweep.speed * rate_hz))
+
+
+@dataclass(frozen=True)
 class Plan:
-    """Poses to stop at and measure: sweep labels (the joint that moves) and joint values, SI.
+    """Poses to stop at and measure: sweep labels (the joint that moves) and joint values, SI; and the
+    sweeps measured continuously, the robot moving.
 
     A pose listed twice in a row is measured twice, the target being re-seated between the two
     (as in the paper's Appendix A).
@@ -20,9 +61,14 @@ class Plan:
     """(N,) int."""
     q: np.ndarray
     """(N, n_joints): rad for revolute joints, m for prismatic ones."""
+    continuous: tuple[ContinuousSweep, ...] = ()
 
     def __len__(self) -> int:
         return len(self.sweep)
+
+    def readings(self, rate_hz: float = STREAM_RATE_HZ) -> int:
+        """The readings of its continuous sweeps at the tracker's rate (0 for a stopped-robot plan)."""
+        return sum(2 * readings_one_way(sweep, rate_hz) for sweep in self.continuous)
 
     @property
     def repeated(self) -> np.ndarray:

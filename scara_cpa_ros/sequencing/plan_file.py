@@ -13,7 +13,7 @@ from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import PlanFileError
 from scara_cpa_ros.files import read_yaml
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.units import ANGLE_UNITS, LENGTH_UNITS, display_scales, joint_unit
 
 FORMAT = "scara_cpa_ros/plan"
@@ -24,7 +24,9 @@ _CAMPAIGN_ID = "# campaign_id: "
 _FIELDS = ("format", "format_version", "units", "joints", "sweeps", "stops")
 _UNIT_FIELDS = ("angle", "length")
 _JOINT_FIELDS = ("name", "type")
-_SWEEP_FIELDS = ("joint", "home", "values", "from", "to", "step", "skip", "repeat")
+_SWEEP_FIELDS = ("joint", "home", "values", "from", "to", "step", "skip", "repeat", "mode")
+_CONTINUOUS_FIELDS = ("joint", "home", "from", "to", "speed", "mode")
+MODES = ("stopped", "continuous")
 _STOP_FIELDS = ("sweep", "q")
 
 
@@ -81,6 +83,20 @@ def _refuse_strays(chosen: list[float], values: list[float], what: str, path: Pa
             )
 
 
+def _continuous_sweep(sweep: dict[str, Any], joint: int, home: list[float], scale: np.ndarray, where: str,
+                      path: Path) -> ContinuousSweep:  # fmt: skip
+    """A `mode: continuous` sweep: from, to, and the speed in the plan's units per second (SI once read)."""
+    _refuse_unknown(sweep, _CONTINUOUS_FIELDS, f"{where} (continuous)", path)
+    missing = [key for key in ("from", "to", "speed") if key not in sweep]
+    if missing:
+        raise PlanFileError(f"{path}: {where} is continuous: it needs from, to and speed (missing {missing[0]!r})")
+    start, stop, speed = (_numbers(sweep[key], f"{where} {key}", path, one=True)[0] for key in ("from", "to", "speed"))
+    if not (stop > start and speed > 0):
+        raise PlanFileError(f"{path}: {where} needs from < to and a positive speed")
+    unit = scale[joint - 1]
+    return ContinuousSweep(joint, np.array(home) * scale, start * unit, stop * unit, speed * unit)
+
+
 def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]]:
     """The plan and the joint names of a plan document."""
     if not isinstance(document, dict) or document.get("format") != FORMAT:
@@ -113,6 +129,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     scale = np.array([ANGLE_UNITS[angle] if t == REVOLUTE else LENGTH_UNITS[length] for t in types])
     labels: list[int] = []
     poses: list[np.ndarray] = []
+    continuous: list[ContinuousSweep] = []
     for index, stop in enumerate(_entries(document, "stops", path), start=1):
         # The explicit form: one entry per measurement, as exported from recorded points.
         if not isinstance(stop, dict) or stop.get("sweep") not in range(1, len(types) + 1):
@@ -127,11 +144,17 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         where = f"sweep {index}"
         if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
             raise PlanFileError(f"{path}: {where} needs joint: a joint number from 1 to {len(types)}")
-        _refuse_unknown(sweep, _SWEEP_FIELDS, where, path)
+        mode = sweep.get("mode", "stopped")
+        if mode not in MODES:
+            raise PlanFileError(f"{path}: {where} mode is {mode!r}: give stopped (the default) or continuous")
         joint = int(sweep["joint"])
         home = _numbers(sweep.get("home"), f"{where} home", path)
         if len(home) != len(types):
             raise PlanFileError(f"{path}: {where} home needs {len(types)} values, one per joint")
+        if mode == "continuous":
+            continuous.append(_continuous_sweep(sweep, joint, home, scale, where, path))
+            continue
+        _refuse_unknown(sweep, _SWEEP_FIELDS, where, path)
         repeats = _numbers(sweep.get("repeat", []), f"{where} repeat", path)
         values = _sweep_values(sweep, where, path)
         _refuse_strays(repeats, values, f"{where} repeat", path)
@@ -143,9 +166,10 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
             poses += [pose * scale] * count
         if len(poses) > MAX_STOPS:
             raise PlanFileError(f"{path}: the plan has more than {MAX_STOPS} stops: measure fewer")
-    if not poses:
+    if not poses and not continuous:
         raise PlanFileError(f"{path}: the plan has no sweeps and no stops: add at least one sweep per joint")
-    return Plan(types, np.array(labels), np.array(poses)), names
+    stops = np.array(poses) if poses else np.zeros((0, len(types)))
+    return Plan(types, np.array(labels, dtype=int), stops, tuple(continuous)), names
 
 
 def read_plan(path: Path) -> tuple[Plan, tuple[str, ...]]:

@@ -84,6 +84,10 @@ class Sequencer:
         self._probe_ns = 0
         self._status_ns: int | None = None
         self._reading_stamp: int | None = None
+        self._reply_ns = 0
+        self._heard_ns = 0
+        """When the last joint state came (this clock)."""
+        """When the tracker's reply came (this clock): its reading was taken before."""
         self._still_after_reading = False
         self._tracker_lost = False
         self._readings: OrderedDict[int, None] = OrderedDict()
@@ -182,7 +186,10 @@ class Sequencer:
         elif self.state == State.MOVING:
             if now_ns - self._sent_ns > timing.resend_ns:
                 out += self._send_command(now_ns)  # the robot ignores a repeat of its current goal
-            if now_ns - self._command_ns > timing.settle_timeout_ns:
+            silent = now_ns - self._heard_ns > timing.robot_silence_ns
+            if silent and self.level == Level.OK:
+                out += self._set(State.MOVING, f"{self._where()}: no joint state: waiting for the robot", Level.WARN)
+            if not silent and now_ns - self._command_ns > timing.settle_timeout_ns:
                 out += self._set(
                     State.PAUSED,
                     f"stop {self.stop + 1}: the robot did not settle within {timing.settle_timeout_ns / NS_PER_S:g} s; "
@@ -207,17 +214,26 @@ class Sequencer:
     ) -> list[Action]:
         """A joint state of the plan's joints, in the plan's order."""
         self._advance_clock(now_ns)
+        back: list[Action] = []
+        if self.state == State.MOVING and now_ns - self._heard_ns > self.timing.robot_silence_ns:
+            self._command_ns = max(self._command_ns, now_ns)  # back after a silence: its time to settle anew
+            if self.level == Level.WARN:
+                back = self._set(State.MOVING, f"{self._where()}: the robot answers again")
+        self._heard_ns = now_ns
         self._velocity = tuple(float(v) for v in velocity)
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
         if self.state == State.MOVING and stopped:
-            return self._measure(now_ns)
+            return [*back, *self._measure(now_ns)]
+        if back:
+            return back
         if self.state in (State.MEASURING, State.READING) and not stopped:
             # Moving again while the tracker measures: its reading, if any, is not taken.
             self._request += 1
             warning = Log(Level.WARN, f"stop {self.stop + 1}: the robot moved during the measurement; waiting again")
             return [warning, *self._set(State.MOVING, f"{self._where()}: moved again during the measurement")]
-        if self.state == State.READING and self._reading_stamp is not None and stamp_ns > self._reading_stamp:
-            # Still on both sides of the reading: only now is it known that the robot stood still.
+        if self.state == State.READING and self._reading_stamp is not None and stamp_ns > self._reply_ns:
+            # Still on both sides of the reading: only now is it known that the robot stood still. Judged by
+            # the reply's arrival, not the reading's stamp: that is on the tracker's clock, never the robot's.
             self._still_after_reading = True
             return self._tie(now_ns)
         return []
@@ -229,7 +245,7 @@ class Sequencer:
             return []
         if reading_stamp_ns is None:
             return self._retry(now_ns, reason)
-        self._reading_stamp = reading_stamp_ns
+        self._reading_stamp, self._reply_ns = reading_stamp_ns, now_ns
         detail = f"{self._where()}: reading at {reading_stamp_ns} ns"
         return [*self._set(State.READING, detail, log=False), *self._tie(now_ns)]
 

@@ -73,6 +73,9 @@ class Timing:
     tracker_probe_ns: int = 2 * NS_PER_S
     """While paused for a silent tracker, it is asked again this often."""
     status_period_ns: int = NS_PER_S // 2
+    robot_silence_ns: int = NS_PER_S // 2
+    """No joint state for this long: the robot is gone (a driver restarting), and the settle timeout waits
+    for it to come back rather than counts against it."""
 
 
 @dataclass(frozen=True)

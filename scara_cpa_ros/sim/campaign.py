@@ -7,7 +7,8 @@ from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, Plan
+from scara_cpa_ros.sim.continuous import simulate_continuous
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
 
 # The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
@@ -62,16 +63,28 @@ def simulate_campaign(
     rng: np.random.Generator,
     tracker: TrackerNoise | None = None,
     robot: RobotRepeatability | None = None,
+    time_offset_s: float = 0.0,
+    rate_hz: float = STREAM_RATE_HZ,
 ) -> PointSet:
-    """The points a campaign of `plan` measures on the robot `truth`, tied to the commanded poses."""
+    """The points a campaign of `plan` measures on the robot `truth`: its stops tied to the commanded poses,
+    then its continuous sweeps' readings at `rate_hz`, the tracker's clock `time_offset_s` ahead."""
     tracker = tracker or TrackerNoise()
     robot = robot or RobotRepeatability()
     reached = robot.reached(plan.q, truth.joint_types, rng)
     readings = tracker.measure(truth.target_in_tracker(reached), plan.repeated, rng)
-    return PointSet.from_arrays(plan.sweep, plan.q, readings, truth.joint_types)
+    stopped = PointSet.from_arrays(plan.sweep, plan.q, readings, truth.joint_types)
+    if not plan.continuous:
+        return stopped
+    return stopped.joined(simulate_continuous(truth, plan.continuous, rng, rate_hz, time_offset_s, tracker, robot))
 
 
 def validation_plan(plan: Plan, count: int, rng: np.random.Generator) -> Plan:
     """Random poses within the plan's joint ranges (sweep label 0), for validation away from the sweeps."""
-    low, high = plan.q.min(axis=0), plan.q.max(axis=0)
-    return Plan(plan.joint_types, np.zeros(count, dtype=int), rng.uniform(low, high, (count, plan.q.shape[1])))
+    reached = [plan.q]
+    for sweep in plan.continuous:
+        ends = np.tile(sweep.home, (2, 1))
+        ends[:, sweep.joint - 1] = (sweep.low, sweep.high)
+        reached.append(ends)
+    q = np.vstack(reached)
+    low, high = q.min(axis=0), q.max(axis=0)
+    return Plan(plan.joint_types, np.zeros(count, dtype=int), rng.uniform(low, high, (count, q.shape[1])))

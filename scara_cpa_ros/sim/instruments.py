@@ -1,4 +1,4 @@
-"""Error models of the instruments: a laser tracker's reading noise, the robot's repeatability."""
+"""Error models of the instruments: a laser tracker's reading noise, the robot's repeatability, their clocks."""
 
 from __future__ import annotations
 
@@ -47,3 +47,23 @@ class RobotRepeatability:
     def reached(self, q: np.ndarray, joint_types: tuple[str, ...], rng: np.random.Generator) -> np.ndarray:
         std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m for t in joint_types])
         return q + rng.normal(0.0, 1.0, q.shape) * std
+
+
+@dataclass(frozen=True)
+class InstrumentClock:
+    """The clock an instrument stamps its readings with, against the robot's (the reference): a constant
+    offset, a drift, and a random stamping error (std) on each reading. The tracker's clock is never the
+    robot's; a joint state broadcaster's stamp has the jitter of the controller's loop."""
+
+    offset_s: float = 0.0
+    drift_ppm: float = 0.0
+    """Parts per million of the time since `since_ns` (a crystal's is 10-50 ppm)."""
+    jitter_s: float = 0.0
+
+    def stamps(self, true_ns: np.ndarray, since_ns: int, rng: np.random.Generator) -> np.ndarray:
+        """(n,) int ns: the stamps of readings taken at the robot's instants `true_ns`."""
+        true_ns = np.asarray(true_ns, dtype=np.int64)
+        lag = self.offset_s + self.drift_ppm * 1e-6 * (true_ns - since_ns) * 1e-9
+        if self.jitter_s:
+            lag = lag + rng.normal(0.0, self.jitter_s, true_ns.shape)
+        return np.asarray(true_ns + np.round(np.asarray(lag) * 1e9).astype(np.int64))

@@ -1,0 +1,56 @@
+"""The tracker's clock offset from a continuous campaign's sweeps: each sweep's phase against its joint's speed."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
+
+MOVING = 1e-6
+"""rad/s or m/s: a joint slower than this stood still at the reading."""
+
+
+def moving_sweeps(points: PointSet) -> list[int]:
+    """The sweeps whose joint moved at some reading (a continuous sweep), joint 1 first."""
+    if points.dq is None:
+        return []
+    return [k for k in range(1, points.n_joints + 1) if np.any(np.abs(points.dq[points.sweep == k, k - 1]) > MOVING)]
+
+
+def check_both_directions(points: PointSet) -> None:
+    """Refuses, with an IdentifiabilityError, a continuous sweep measured with its joint moving one way only:
+    a lag of the readings then shifts every point of the sweep alike, as the joint's zero offset does."""
+    assert points.dq is not None
+    for k in moving_sweeps(points):
+        speeds = points.dq[points.sweep == k, k - 1]
+        if not (np.any(speeds > MOVING) and np.any(speeds < -MOVING)):
+            raise IdentifiabilityError(
+                f"sweep {k} moved joint {k} one way only: the clock offset cannot be told from joint {k}'s zero "
+                f"offset (dtheta{k}, or the base frame's turn): measure the sweep both ways"
+            )
+
+
+def time_offset_estimate(sweeps: dict[int, Sweep]) -> float:
+    """The time offset (s) that best explains every continuous sweep's phase: phase = c_k - dq_k offset,
+    one c_k per sweep, one offset for all (linear least squares, along the path: m, m/s)."""
+    columns, rows, targets, speeds = [], [], [], []
+    for k, sweep in sorted(sweeps.items()):
+        if sweep.points.dq is None or not np.any(sweep.points.dq[:, k - 1]):
+            continue
+        rows.append(len(sweep.points))
+        columns.append(k)
+        radius = sweep.circle.radius if isinstance(sweep, RevoluteSweep) else 1.0
+        targets.append(sweep.phase * radius)
+        speeds.append(sweep.points.dq[:, k - 1] * radius)
+    if not columns:
+        return 0.0
+    design = np.zeros((sum(rows), len(columns) + 1))
+    start = 0
+    for column, (count, speed) in enumerate(zip(rows, speeds, strict=True)):
+        design[start : start + count, column] = 1.0
+        design[start : start + count, -1] = -speed
+        start += count
+    solution = np.linalg.lstsq(design, np.concatenate(targets), rcond=None)[0]
+    return float(solution[-1])

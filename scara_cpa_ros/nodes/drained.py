@@ -1,0 +1,54 @@
+"""Subscriptions emptied by a timer rather than woken by the executor: for topics of 1 kHz and more."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
+
+DRAIN_PERIOD_S = 0.01
+"""How often the queues are emptied. The executor then wakes 100 times a second however fast messages
+come: it costs about 0.2 ms a wake-up, a message taken from the queue a few microseconds."""
+
+Taken = Callable[[str, Any, int], None]
+"""Called with the topic, the message (or its serialized bytes, for a raw subscription) and its reception
+time (the middleware's, ns)."""
+
+
+class DrainedSubscriptions:
+    """Subscriptions that live on a node no executor spins (a wake-up of the executor per message costs
+    more than the message); `owner`'s timer takes every waiting message every DRAIN_PERIOD_S."""
+
+    def __init__(self, owner: Node, taken: Taken) -> None:
+        self.owner, self.taken = owner, taken
+        self.reader = rclpy.create_node(
+            f"{owner.get_name()}_reader",
+            namespace=owner.get_namespace(),
+            context=owner.context,
+            use_global_arguments=False,
+            enable_rosout=False,
+            start_parameter_services=False,
+        )
+        self.subscriptions: dict[str, Subscription] = {}
+        owner.create_timer(DRAIN_PERIOD_S, self.drain)
+
+    def add(self, message_type: Any, topic: str, qos: QoSProfile, raw: bool = False) -> None:
+        self.subscriptions[topic] = self.reader.create_subscription(message_type, topic, lambda _: None, qos, raw=raw)
+
+    def drain(self) -> None:
+        """Every message waiting on every subscription, in the order of the topics, each in its arrival order."""
+        for topic, subscription in self.subscriptions.items():
+            with subscription.handle:
+                while (taken := subscription.handle.take_message(subscription.msg_type, subscription.raw)) is not None:
+                    message, info = taken
+                    received = info.get("received_timestamp") or self.owner.get_clock().now().nanoseconds
+                    self.taken(topic, message, received)
+
+    def close(self) -> None:
+        """Takes what came since the last drain (nothing once the context is gone), then ends the reader."""
+        self.drain()
+        self.reader.destroy_node()
