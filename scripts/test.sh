@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test suite: lint and type checks, then every test (ROS tests included), from a fresh .venv if needed.
+# The test suite: lint and type checks, then every test (ROS tests included, two at a time), from a fresh .venv if needed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/venv.sh"
@@ -7,4 +7,5 @@ cd "$root"
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
 .venv/bin/mypy
-exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 "$@" test
+# Two workers (pytest-xdist): the graph tests mostly wait on simulated time, each on a ROS domain of its own.
+exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 -n 2 "$@" test

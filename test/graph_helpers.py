@@ -172,6 +172,20 @@ def probe_node(domain: int, name: str = "test_node") -> Iterator[ProbeNode]:
         rclpy.shutdown(context=context)
 
 
+def wait_for_target_in_view(domain: int, timeout: float = 30.0) -> None:
+    """Until scara_sim's true target flows and tracker_sim is matched to it: a tracker asked before then
+    answers 'no target in view' (a check run at once on a loaded machine would fail every request)."""
+    from sensor_msgs.msg import PointCloud2
+
+    from scara_cpa_ros.topics import SIM_TRUE_TARGET
+
+    batches: list[PointCloud2] = []
+    with probe_node(domain, "target_probe") as probe:
+        probe.node.create_subscription(PointCloud2, SIM_TRUE_TARGET, batches.append, 10)
+        assert probe.spin_until(lambda: bool(batches) and probe.node.count_subscribers(SIM_TRUE_TARGET) >= 2, timeout)
+        probe.spin(0.5)  # the tracker's own match follows its discovery
+
+
 @contextmanager
 def scara_cpa_process(*args: object, domain: int, sigint_ignored: bool = False) -> Iterator[subprocess.Popen[str]]:
     """scara-cpa running in the background on the test's domain; killed by its PID if still running. With

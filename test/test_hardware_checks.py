@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from graph_helpers import ros_environment, run_scara_cpa
+from graph_helpers import ros_environment, run_scara_cpa, wait_for_target_in_view
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.graph import end_process
@@ -19,6 +19,7 @@ BROKEN_TRACKER = Path(__file__).with_name("broken_tracker.py")
 def test_check_tracker_passes_the_simulated_tracker_and_measures_its_noise(domain, graph):
     graph.start("scara_sim")
     graph.start("tracker_sim", {"beam_break_probability": 0.2, "seed": 4})
+    wait_for_target_in_view(domain)
     run = run_scara_cpa("check-tracker", "--domain-id", domain, "--samples", 15, domain=domain, timeout=90)
     print(run.stdout)
     assert run.returncode == 0, run.stdout + run.stderr
