@@ -31,8 +31,8 @@ _MAX_BYTES = 200 * 1024 * 1024
 """A million rows of a dozen columns fit in far less: a larger file is refused before it is read."""
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 _SPEED_COLUMN = re.compile(r"^dq(\d+)_(deg|rad|mm|m)_s$")
-_MAX_SPEED = {REVOLUTE: 100.0, PRISMATIC: 100.0}
-"""rad/s, m/s: beyond any SCARA joint's speed (a direct-drive axis turns at about 10 rad/s)."""
+_MAX_SPEED = 100.0
+"""rad/s or m/s: beyond any SCARA joint's speed (a direct-drive axis turns at about 10 rad/s)."""
 
 
 @dataclass
@@ -199,7 +199,7 @@ def _table(path: Path, rows: _Rows, indices: list[int], scales: list[float]) -> 
     table: np.ndarray = values.reshape(len(rows), len(indices)) * np.asarray(scales)
     for column, (index, scale) in enumerate(zip(indices, scales, strict=True)):
         if _SPEED_COLUMN.match(header[index]):
-            limit = _MAX_SPEED[REVOLUTE if header[index].endswith(("_deg_s", "_rad_s")) else PRISMATIC]
+            limit = _MAX_SPEED
         else:
             limit = _MAX_ANGLE_RAD if header[index].endswith(("_deg", "_rad")) else _MAX_LENGTH_M
         beyond = np.flatnonzero(np.abs(table[:, column]) > limit)

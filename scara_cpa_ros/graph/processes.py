@@ -18,10 +18,14 @@ from scara_cpa_ros.graph.parameters import NODE_PARAMETERS, given_items
 NODES = tuple(NODE_PARAMETERS)
 
 
+MAX_DOMAIN_ID = 232
+"""The highest ROS domain of one machine (DDS's port arithmetic)."""
+
+
 def check_domain_id(domain_id: int) -> int:
     """The domain id, or a ScaraCpaError when it is not one of the ROS domains of one machine."""
-    if not 0 <= domain_id <= 232:
-        raise ScaraCpaError(f"--domain-id {domain_id} is outside 0-232, the ROS domains of one machine")
+    if not 0 <= domain_id <= MAX_DOMAIN_ID:
+        raise ScaraCpaError(f"--domain-id {domain_id} is outside 0-{MAX_DOMAIN_ID}, the ROS domains of one machine")
     return domain_id
 
 
@@ -29,10 +33,10 @@ def check_environment_domain() -> None:
     """Refuses, with a ScaraCpaError, a ROS_DOMAIN_ID in the environment that DDS cannot use (it would print
     its own errors, then fail or join no graph)."""
     given = os.environ.get("ROS_DOMAIN_ID", "")
-    if given.strip() and not (given.strip().isdigit() and 0 <= int(given) <= 232):
+    if given.strip() and not (given.strip().isdigit() and int(given) <= MAX_DOMAIN_ID):
         raise ScaraCpaError(
-            f"ROS_DOMAIN_ID={given!r} in the environment is not one of 0-232, the ROS domains of one machine: "
-            "set it to one of them, or unset it"
+            f"ROS_DOMAIN_ID={given!r} in the environment is not one of 0-{MAX_DOMAIN_ID}, the ROS domains of one "
+            "machine: set it to one of them, or unset it"
         )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import block_diag
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError
@@ -35,22 +36,17 @@ def check_both_directions(points: PointSet) -> None:
 def time_offset_estimate(sweeps: dict[int, Sweep]) -> float:
     """The time offset (s) that best explains every continuous sweep's phase: phase = c_k - dq_k offset,
     one c_k per sweep, one offset for all (linear least squares, along the path: m, m/s)."""
-    columns, rows, targets, speeds = [], [], [], []
+    targets, speeds = [], []
     for k, sweep in sorted(sweeps.items()):
         if sweep.points.dq is None or not np.any(sweep.points.dq[:, k - 1]):
             continue
-        rows.append(len(sweep.points))
-        columns.append(k)
         radius = sweep.circle.radius if isinstance(sweep, RevoluteSweep) else 1.0
         targets.append(sweep.phase * radius)
         speeds.append(sweep.points.dq[:, k - 1] * radius)
-    if not columns:
+    if not targets:
         return 0.0
-    design = np.zeros((sum(rows), len(columns) + 1))
-    start = 0
-    for column, (count, speed) in enumerate(zip(rows, speeds, strict=True)):
-        design[start : start + count, column] = 1.0
-        design[start : start + count, -1] = -speed
-        start += count
+    # One intercept column per sweep (its rows only), then the offset's column, -speed.
+    intercepts = [np.full((len(speed), 1), 1.0) for speed in speeds]
+    design = np.column_stack([block_diag(*intercepts), -np.concatenate(speeds)])
     solution = np.linalg.lstsq(design, np.concatenate(targets), rcond=None)[0]
     return float(solution[-1])

@@ -55,14 +55,13 @@ def _check_continuous_fits(sweep: ContinuousSweep, robot: RobotDescription, plan
             f"{describe_joint_value(j.velocity, j.type)}/s: lower the speed"
         )
     ramp = ramp_length(sweep, j)
-    reach = np.tile(sweep.home, (2, 1))
-    reach[:, sweep.joint - 1] = (sweep.low - ramp, sweep.high + ramp)
+    reach = sweep.ends(ramp)
     outside = robot.outside_limits(reach)
     if outside.any():
-        joint = int(np.argwhere(outside)[0][1])
+        end, joint = np.argwhere(outside)[0]
         other = robot.joints[joint]
         raise PlanFileError(
-            f"{where} puts {other.name} at {describe_joint_value(reach[np.argwhere(outside)[0][0], joint], other.type)}"
+            f"{where} puts {other.name} at {describe_joint_value(reach[end, joint], other.type)}"
             f" (with {describe_joint_value(ramp, j.type)} to reach its speed), outside its limits "
             f"{describe_joint_value(other.lower, other.type)} to {describe_joint_value(other.upper, other.type)}: "
             "narrow the sweep or lower its speed"

@@ -20,6 +20,12 @@ class ContinuousSweep:
     speed: float
     """> 0."""
 
+    def ends(self, margin: float = 0.0) -> np.ndarray:
+        """(2, n): the poses at `low - margin` and `high + margin` (SI), the other joints at home."""
+        poses = np.tile(np.asarray(self.home, dtype=float), (2, 1))
+        poses[:, self.joint - 1] = (self.low - margin, self.high + margin)
+        return poses
+
 
 STREAM_RATE_HZ = 1000.0
 """A laser tracker's streaming rate: the readings a continuous sweep gives."""

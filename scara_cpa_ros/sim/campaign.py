@@ -80,11 +80,6 @@ def simulate_campaign(
 
 def validation_plan(plan: Plan, count: int, rng: np.random.Generator) -> Plan:
     """Random poses within the plan's joint ranges (sweep label 0), for validation away from the sweeps."""
-    reached = [plan.q]
-    for sweep in plan.continuous:
-        ends = np.tile(sweep.home, (2, 1))
-        ends[:, sweep.joint - 1] = (sweep.low, sweep.high)
-        reached.append(ends)
-    q = np.vstack(reached)
+    q = np.vstack([plan.q, *(sweep.ends() for sweep in plan.continuous)])
     low, high = q.min(axis=0), q.max(axis=0)
     return Plan(plan.joint_types, np.zeros(count, dtype=int), rng.uniform(low, high, (count, q.shape[1])))
