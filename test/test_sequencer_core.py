@@ -366,3 +366,16 @@ def test_a_robot_gone_silent_is_waited_for_not_timed_out():
     cell.goal, cell.robot_follows = goal, True
     assert cell.run_until(lambda: cell.core.stop == 2)
     assert not any(isinstance(a, Log) and a.level == Level.ERROR for a in cell.actions)
+
+
+def test_a_robot_moved_away_while_paused_for_the_tracker_is_sent_back_before_the_tracker_is_asked():
+    """A driver restarted at its initial pose while the tracker was silent: the stop's pose is commanded
+    again, so that the paused campaign can resume (it asks the tracker only of a robot still at the stop)."""
+    cell = FakeCell(_sequencer())
+    cell.tracker_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.PAUSED)
+    goal = cell.goal
+    cell.goal = (0.5, 0.5)  # restarted elsewhere
+    cell.tracker_silent = False
+    assert cell.run_until(lambda: cell.core.stop == 1)  # sent back to its pose, then measured there
+    assert [t.tied.q for t in cell.of(TiePose)] == [goal]

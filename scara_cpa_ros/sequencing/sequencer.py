@@ -205,6 +205,8 @@ class Sequencer:
             if tracker_ready and self.detector.stopped:
                 out.append(Log(Level.OK, f"stop {self.stop + 1}: asking the tracker again"))
                 out += self._measure(now_ns)
+            elif not self.detector.stopped:
+                out += self._send_command(now_ns)  # the robot left the stop's pose (a driver restarted): back
         if self._status_ns is None or now_ns - self._status_ns >= timing.status_period_ns:
             out.append(self._publish_status(now_ns))
         return out
