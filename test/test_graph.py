@@ -31,6 +31,7 @@ from graph_helpers import (
     wait_for,
     wait_for_log,
     wait_for_recorder,
+    wait_for_target_in_view,
 )
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
@@ -637,7 +638,7 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
 
 
 @pytest.mark.timeout(300)
-def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_path, graph):
+def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_path, domain, graph):
     """Readings stamped 2 s after the robot's time of them: each stop is tied at once, not 2 s later (nor
     given up on after the measure timeout)."""
     plan_file = tmp_path / "plan.yaml"
@@ -647,6 +648,7 @@ def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_pa
     graph.start("scara_sim", {"time_scale": TIME_SCALE})
     graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
     wait_for_recorder(tmp_path / "logs", [TRACKER_POINT])
+    wait_for_target_in_view(domain)  # else stop 1 may be retried for a tracker not yet matched to the target
     graph.start("sequencer", {"plan_file": str(plan_file), "measure_timeout_s": 1.0})
     log = tmp_path / "logs" / "sequencer.log"
     assert wait_for_log(log, "campaign complete", 120), log.read_text()
