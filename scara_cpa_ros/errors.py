@@ -71,3 +71,11 @@ class StatusError(ScaraCpaError):
 
 class VerificationFileError(ScaraCpaError):
     """A verification document (a pose test's figures) that is missing a field or has one of the wrong type."""
+
+
+class StreamError(ScaraCpaError):
+    """A batch of /laser_tracker/stream that is not the documented PointCloud2 (x, y, z, t: float64)."""
+
+
+class SweepEventError(ScaraCpaError):
+    """A continuous sweep's start or end (/sequencer/sweep) that is not what the sequencer documents."""

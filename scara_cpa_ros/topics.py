@@ -6,6 +6,8 @@ import re
 
 import numpy as np
 
+from scara_cpa_ros.errors import StreamError
+
 JOINT_STATES = "/joint_states"
 """sensor_msgs/JointState, as ros2_control's joint_state_broadcaster publishes it."""
 DEFAULT_CONTROLLER = "scara_controller"
@@ -27,6 +29,8 @@ SEQUENCER_STATUS = "/sequencer/status"
 SEQUENCER_START = "/sequencer/start"
 SEQUENCER_PAUSE = "/sequencer/pause"
 SEQUENCER_ABORT = "/sequencer/abort"
+SEQUENCER_SWEEP = "/sequencer/sweep"
+"""std_msgs/String: each continuous sweep's start and end (sequencing.SweepEvent), stamps on the robot's clock."""
 
 RECORDER_STATUS = "/recorder/status"
 
@@ -92,6 +96,11 @@ def measured_stamp_ns(message: str) -> int | None:
 
 
 def stream_points(stamp_ns: int, data: bytes) -> tuple[np.ndarray, np.ndarray]:
-    """The stamps (n,), ns, and positions (n, 3), m, of a /laser_tracker/stream batch from its header stamp and data."""
+    """The stamps (n,), ns, and positions (n, 3), m, of a /laser_tracker/stream batch from its header stamp and
+    data; a StreamError for data that is not whole points, or with a time that is not finite."""
+    if len(data) % (8 * len(STREAM_FIELDS)):
+        raise StreamError(f"a stream batch of {len(data)} bytes is not whole points of {8 * len(STREAM_FIELDS)} bytes")
     points = np.frombuffer(data, dtype="<f8").reshape(-1, len(STREAM_FIELDS))
+    if not np.all(np.isfinite(points[:, 3])) or np.any(np.abs(points[:, 3]) > 1e6):
+        raise StreamError("a stream batch has a time t that is not finite, or beyond a million seconds")
     return stamp_ns + np.round(points[:, 3] * 1e9).astype(np.int64), points[:, :3].copy()

@@ -73,7 +73,7 @@ def test_a_repeated_status_carries_the_text_of_its_values():
     collector.plan_received(0, PLAN_TEXT)
     _feed(collector, 13)
     _feed(collector, 2, start=13)  # within the collecting status's period: no status of its own
-    [repeat] = collector.tick()
+    [repeat] = collector.tick(0)
     assert repeat.values["points"] == "15" and repeat.message == "collecting: 15 of 56 points"
     report = repeat.report()
     assert CalibrationStatus.from_report(report) == repeat
@@ -113,7 +113,7 @@ def test_an_unusable_plan_is_an_error_that_repeats_without_filling_the_log():
     [status] = _statuses(actions)
     assert status.level == Level.ERROR and status.message.startswith("the campaign's plan is unusable")
     assert [a.level for a in actions if isinstance(a, Log)] == [Level.ERROR]
-    assert collector.tick() == [status]  # repeated, not logged again
+    assert collector.tick(0) == [status]  # repeated, not logged again
 
 
 def test_no_points_no_identification_and_a_bad_point_is_quarantined():

@@ -130,7 +130,7 @@ def test_a_continuous_sweep_is_read_in_si_and_checked_against_the_robot(tmp_path
     assert figures["stops"] == plan.readings() > 10_000
     assert 0 < figures["predicted_std"]["time_offset"] < 1e-5
     run = scara_cpa("campaign", "--check", "--plan", tmp_path / "plan.yaml")
-    assert run.code == 2 and "the sequencer measures stopped sweeps only" in run.err
+    assert run.code == 0 and "continuous sweep 1 (joint1)" in run.out, run.err
 
 
 def test_simulate_writes_a_continuous_campaign_with_its_clock_offset(tmp_path, scara_cpa):

@@ -7,16 +7,24 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from scara_cpa_ros.errors import ProgressFileError
+from scara_cpa_ros import sequencing
+from scara_cpa_ros.errors import ProgressFileError, SweepEventError
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import (
     Answer,
     CommandPose,
+    CommandSweep,
+    ContinuousSweep,
+    Event,
+    Plan,
     ProgressFile,
     RequestMeasurement,
     Sequencer,
     SequencerStatus,
     StandstillDetector,
     State,
+    SweepEvent,
+    SwitchStream,
     TiePose,
     Timing,
     sweep_plan,
@@ -379,3 +387,107 @@ def test_a_robot_moved_away_while_paused_for_the_tracker_is_sent_back_before_the
     cell.tracker_silent = False
     assert cell.run_until(lambda: cell.core.stop == 1)  # sent back to its pose, then measured there
     assert [t.tied.q for t in cell.of(TiePose)] == [goal]
+
+
+CONTINUOUS = ContinuousSweep(1, np.array([0.0, -0.5]), np.deg2rad(-10.0), np.deg2rad(20.0), np.deg2rad(40.0))
+
+
+class FakeSweepCell(FakeCell):
+    """A FakeCell whose robot also follows a commanded sweep in time, and whose tracker switches its
+    continuous mode at the next step (or never, `stream_silent`)."""
+
+    def __init__(self, sequencer: Sequencer) -> None:
+        self.sweep: CommandSweep | None = None
+        self.switches: list[SwitchStream] = []
+        self.stream_silent = False
+        super().__init__(sequencer)
+
+    def take(self, actions: list) -> list:
+        for action in actions:
+            if isinstance(action, CommandSweep):
+                self.sweep = action
+            elif isinstance(action, CommandPose):
+                self.sweep = None
+            elif isinstance(action, SwitchStream):
+                self.switches.append(action)
+        return super().take(actions)
+
+    def step(self) -> None:
+        if self.sweep is not None:
+            times = np.array([0.0] + [p[0] for p in self.sweep.points]) + self.sweep.start_ns / 1e9
+            q = np.array([self.goal] + [p[1] for p in self.sweep.points])
+            t = (self.now + STEP_NS) / 1e9
+            position = np.array([np.interp(t, times, q[:, j]) for j in range(2)])
+            moving = times[0] < t < times[-1]
+            self.goal = tuple(position)
+            if not moving and t >= times[-1]:
+                self.sweep = None
+            if moving:
+                self.now += STEP_NS
+                self.take(self.core.joint_state(self.now, self.now, position, np.array([0.5, 0.0])))
+                self.take(self.core.tick(self.now, True, True))
+                return
+        switches, self.switches = self.switches, []
+        for switch in switches:
+            if not self.stream_silent:
+                self.take(self.core.stream_reply(self.now, switch.request, True, "continuous mode"))
+        super().step()
+
+
+def _sweeping_sequencer(timing=TIMING) -> Sequencer:
+    plan = Plan(PLAN.joint_types, PLAN.sweep[:1], PLAN.q[:1], (CONTINUOUS,))
+    detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
+    return Sequencer(plan, detector, timing, robot=read_robot(shipped_robot_file(PLAN.joint_types)), campaign_id="c1")
+
+
+def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publishes_its_start_and_end():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    assert cell.run_until(lambda: _done(cell))
+    assert [t.tied.stop for t in cell.of(TiePose)] == [1]  # the stop first
+    robot = read_robot(shipped_robot_file(PLAN.joint_types))
+    start = sequencing.start_pose(CONTINUOUS, robot.joints[0])
+    assert start[0] < CONTINUOUS.low and start[1] == -0.5
+    np.testing.assert_allclose(cell.of(CommandPose)[-1].q, start)
+    (sweep,) = cell.of(CommandSweep)
+    assert [p[1][0] for p in sweep.points][1:3] == [CONTINUOUS.high, CONTINUOUS.high + CONTINUOUS.low - start[0]]
+    events = cell.of(SweepEvent)
+    assert [(e.event, e.sweep, e.joint, e.complete, e.campaign_id) for e in events] == [
+        (Event.START, 1, 1, True, "c1"), (Event.END, 1, 1, True, "c1")]  # fmt: skip
+    assert events[0].stamp_ns == sweep.start_ns
+    assert events[1].stamp_ns >= sweep.start_ns + sweep.points[-1][0] * 1e9
+    assert [s.on for s in cell.of(SwitchStream)] == [True, False]
+    assert cell.logged("campaign complete: 1 stops measured, 1 continuous sweeps swept")
+    assert cell.core.status().values["stop"] == cell.core.status().values["stops"] == "2"
+    assert SweepEvent.decode(events[1].encode()) == events[1]
+
+
+def test_a_sweep_paused_midway_is_published_as_incomplete_and_swept_again_on_resume():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    assert cell.run_until(lambda: cell.sweep is not None and cell.goal[0] > CONTINUOUS.low)
+    cell.take(cell.core.pause(cell.now))
+    assert cell.of(SweepEvent)[-1].complete is False and cell.of(SwitchStream)[-1].on is False
+    cell.take(cell.core.resume(cell.now))
+    assert cell.run_until(lambda: _done(cell))
+    assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [
+        (Event.START, True), (Event.END, False), (Event.START, True), (Event.END, True)]  # fmt: skip
+
+
+def test_a_tracker_that_never_switches_its_continuous_mode_pauses_the_campaign():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    cell.stream_silent = True
+    assert cell.run_until(lambda: cell.core.state == State.PAUSED)
+    assert cell.core.level == Level.ERROR and "did not answer a switch of its continuous mode" in cell.core.detail
+    assert not cell.of(CommandSweep)
+
+
+@pytest.mark.parametrize(
+    "text, problem",
+    [("{", "not JSON"), ('{"format": "x"}', "not a scara_cpa_ros/sweep_event"),
+     ('{"format": "scara_cpa_ros/sweep_event", "format_version": 1, "campaign_id": "c", "sweep": 1, "joint": 1, '
+      '"event": "start", "stamp_ns": -1, "complete": true}', "stamp_ns"),
+     ('{"format": "scara_cpa_ros/sweep_event", "format_version": 1, "campaign_id": "c", "sweep": 1, "joint": 1, '
+      '"event": "middle", "stamp_ns": 1, "complete": true}', "neither start nor end")],
+)  # fmt: skip
+def test_a_malformed_sweep_event_is_refused_with_what_is_wrong(text, problem):
+    with pytest.raises(SweepEventError, match=problem):
+        SweepEvent.decode(text)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -15,12 +16,23 @@ from scara_cpa_ros.bag.types import decode, jazzy_typestore
 from scara_cpa_ros.bag.writer import BagWriter
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.errors import BagError, PlanFileError
+from scara_cpa_ros.errors import BagError, PlanFileError, StreamError, SweepEventError
 from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
+from scara_cpa_ros.sequencing.continuous import SweepEvent
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_document, plan_from_document
 from scara_cpa_ros.stamps import stamp_ns, stamp_parts
-from scara_cpa_ros.topics import PLAN, TRACKER_POINT, sweep_of_pose_topic, sweep_pose_topic
+from scara_cpa_ros.topics import (
+    JOINT_STATES,
+    PLAN,
+    SEQUENCER_SWEEP,
+    TRACKER_POINT,
+    TRACKER_STREAM,
+    stream_points,
+    sweep_of_pose_topic,
+    sweep_pose_topic,
+)
 
 
 @dataclass(frozen=True)
@@ -30,14 +42,23 @@ class RecordedCampaign:
     tied: TiedPoints
     plan_text: str
     """The plan as recorded: the campaign's identity."""
+    stream: SweepStream | None = None
+    """A plan's continuous sweeps: the stream, the joint states and the sweeps' events recorded."""
+    stream_rejected: tuple[str, ...] = ()
 
     @property
     def points(self) -> PointSet:
-        return self.tied.point_set()
+        """The stops' points, then the continuous sweeps' paired from the stream (BagError: none at all)."""
+        points, _, problems = campaign_points(self.tied, self.stream)
+        if points is None:
+            raise BagError(f"no tied points in the campaign: {'; '.join(problems) or 'nothing recorded'}")
+        return points
 
     @property
     def rejected(self) -> list[str]:
-        return self.tied.rejected
+        """Why a reading, pose, batch or event was set aside, and why a continuous sweep was not paired."""
+        problems = campaign_points(self.tied, self.stream)[2] if self.stream is not None else []
+        return [*self.tied.rejected, *self.stream_rejected, *problems]
 
     @property
     def campaign_id(self) -> str | None:
@@ -48,7 +69,11 @@ _CAMPAIGN_TYPES = {
     PLAN: "std_msgs/msg/String",
     TRACKER_POINT: "geometry_msgs/msg/PointStamped",
     "pose": "sensor_msgs/msg/JointState",
+    SEQUENCER_SWEEP: "std_msgs/msg/String",
+    TRACKER_STREAM: "sensor_msgs/msg/PointCloud2",
+    JOINT_STATES: "sensor_msgs/msg/JointState",
 }
+_STREAM_TOPICS = (SEQUENCER_SWEEP, TRACKER_STREAM, JOINT_STATES)
 """The message type of each campaign topic (every /calibration/sweep_<k>/pose is a "pose")."""
 
 
@@ -68,13 +93,18 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     if PLAN not in topics:
         raise BagError(f"{path}: the bag has no {PLAN}: it is not a campaign recording (record {PLAN} too)")
     pose_topics = {t for t in topics if sweep_of_pose_topic(t) is not None}
-    if TRACKER_POINT not in topics or not pose_topics:
-        raise BagError(f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose: nothing to identify")
+    swept = all(t in topics for t in _STREAM_TOPICS)
+    if not swept and (TRACKER_POINT not in topics or not pose_topics):
+        raise BagError(
+            f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose, nor a continuous sweep's "
+            f"{', '.join(_STREAM_TOPICS)}: nothing to identify"
+        )
+    wanted = {PLAN, TRACKER_POINT, *pose_topics, *(_STREAM_TOPICS if swept else ())}
     if not in_progress:
-        messages = list(bag.messages({PLAN, TRACKER_POINT, *pose_topics}))
+        messages = list(bag.messages(wanted))
     for message in messages:
         expected = _CAMPAIGN_TYPES.get(message.topic) or _CAMPAIGN_TYPES["pose"]
-        if message.topic in (PLAN, TRACKER_POINT, *pose_topics) and message.type_name != expected:
+        if message.topic in wanted and message.type_name != expected:
             raise BagError(
                 f"{path}: {message.topic} carries {message.type_name or 'an unknown type'}, a campaign records "
                 f"{expected} there: not a campaign bag of this package"
@@ -85,15 +115,35 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     except (yaml.YAMLError, PlanFileError) as error:
         raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
     tied = TiedPoints(plan.joint_types)
+    stream = SweepStream(plan, names, campaign_id_of(plan_text)) if plan.continuous and swept else None
+    rejected: list[str] = []
     for message in messages:
-        if message.topic == PLAN:
+        if message.topic == PLAN or message.topic not in wanted:
             continue
         msg = decode(message.data, message.type_name)
         if message.topic == TRACKER_POINT:
             tied.add_reading(stamp_ns(msg.header.stamp), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
         elif message.topic in pose_topics:
             tied.add_pose(stamp_ns(msg.header.stamp), sweep_of_pose_topic(message.topic) or 0, msg.position)
-    return RecordedCampaign(plan, names, tied, plan_text)
+        elif stream is not None:
+            reason = _add_to_stream(stream, message.topic, msg, message.log_time_ns)
+            rejected += [reason] if reason else []
+    return RecordedCampaign(plan, names, tied, plan_text, stream, tuple(rejected))
+
+
+def _add_to_stream(stream: SweepStream, topic: str, msg: Any, log_time_ns: int) -> str | None:
+    """A recorded message of a continuous sweep into its stream (the batch arrived when it was recorded);
+    why it was set aside, if it was."""
+    if topic == JOINT_STATES:
+        stream.joint_state(msg.name, stamp_ns(msg.header.stamp), msg.position)
+        return None
+    try:
+        if topic == SEQUENCER_SWEEP:
+            return stream.event(SweepEvent.decode(msg.data))
+        stamps, p = stream_points(stamp_ns(msg.header.stamp), np.asarray(msg.data, dtype=np.uint8).tobytes())
+    except (SweepEventError, StreamError) as error:
+        return f"a {topic} message set aside: {error}"
+    return stream.batch(log_time_ns, stamps, p, msg.header.frame_id)
 
 
 def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...], start_ns: int) -> None:

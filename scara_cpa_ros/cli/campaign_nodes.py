@@ -23,7 +23,10 @@ from scara_cpa_ros.sequencing import DEFAULT_DWELL_S
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
 
 CONTINUOUS_RATE_HZ = 1000.0
-"""The simulated tracker's continuous rate, per simulated second (a Leica AT960 streams at 1 kHz)."""
+"""The simulated tracker's continuous rate, per simulated second (a Leica AT960 streams at 1 kHz)..."""
+MAX_CONTINUOUS_WALL_HZ = 2000.0
+"""...but at most this many readings a wall second: what the recorder and the identification node hold
+beside the simulators on a two-core machine (benchmarks/load_benchmark.py)."""
 _SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
 """The shipped robots simulate the paper's measured arm (its Table 2), not just their nominal drawing."""
 
@@ -64,7 +67,8 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
             "tracker_sim",
             TrackerSimParameters(
                 seed=options.seed, beam_break_probability=options.beam_breaks,
-                continuous_rate_hz=CONTINUOUS_RATE_HZ * options.time_scale,
+                continuous_rate_hz=min(CONTINUOUS_RATE_HZ * options.time_scale, MAX_CONTINUOUS_WALL_HZ),
+                clock_offset_s=options.tracker_clock_offset_s,
             ),
         ),
         (

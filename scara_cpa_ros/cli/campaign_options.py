@@ -71,6 +71,7 @@ class CampaignOptions:
     seed: int
     time_scale: float
     beam_breaks: float
+    tracker_clock_offset_s: float
     domain: int
     estimate_s: float
     timeout_s: float
@@ -87,7 +88,8 @@ class CampaignOptions:
         estimate = estimate_s(plan, robot, args.time_scale, pose_test)
         return cls(
             Path(plan_path), plan, robot, robot_path, pose_test, args.model, args.seed, args.time_scale,
-            args.beam_breaks, args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
+            args.beam_breaks, args.tracker_clock_offset_ms / 1e3,
+            args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),
             CampaignFiles.named(args.bag_directory, _default_name() if args.name is None else args.name),
         )  # fmt: skip
@@ -107,6 +109,10 @@ def _check(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
     if not 0 <= args.beam_breaks < 1:
         raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
+    if not (math.isfinite(args.tracker_clock_offset_ms) and abs(args.tracker_clock_offset_ms) <= 10_000):
+        raise ScaraCpaError(
+            f"--tracker-clock-offset-ms {args.tracker_clock_offset_ms:g}: give at most 10000 ms either way"
+        )
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
@@ -122,7 +128,8 @@ def estimate_s(plan: Plan, robot: RobotDescription, time_scale: float, pose_test
     if pose_test is None:
         return campaign + STARTUP_S
     stops = pose_test.plan(pose_test.positions.q, robot.joint_types)
-    verification = len(PASSES) * campaign_duration_s(stops, robot, POSE_TEST_STOP, time_scale, start=plan.q[-1])
+    last = plan.q[-1] if len(plan) else None
+    verification = len(PASSES) * campaign_duration_s(stops, robot, POSE_TEST_STOP, time_scale, start=last)
     return campaign + verification + STARTUP_S
 
 

@@ -19,7 +19,9 @@ from scara_cpa_ros.identification.calibration_document import CalibrationDocumen
 from scara_cpa_ros.topics import (
     COMPENSATOR_TRAJECTORY,
     DEFAULT_CONTROLLER,
+    JOINT_STATES,
     SEQUENCER_START,
+    SEQUENCER_SWEEP,
     TRACKER_POINT,
     TRACKER_STREAM,
     joint_trajectory_topic,
@@ -72,9 +74,12 @@ class CampaignSession:
         identification node (and, for the pose test, the compensator and the verifier)."""
         needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
         needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.options.plan.sweep)}
+        if self.options.plan.continuous:
+            # The sweeps' streams, from their first reading: the recorder, the identification (and the sequencer).
+            needed |= {SEQUENCER_SWEEP: 2, TRACKER_STREAM: 2, JOINT_STATES: 3}
         if self.options.pose_test is not None:
             needed |= {verification_pose_topic(name): 1 for name in PASSES}
-            needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2}
+            needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2 + bool(self.options.plan.continuous)}
         return needed
 
     def _wait_for_listeners(self, timeout_s: float) -> None:

@@ -39,6 +39,11 @@ def _report(options: CampaignOptions, truth: VectorModel, document: CalibrationD
     if document.overall is not None:
         print(f"residuals on the campaign's points: mean {document.overall.mean_m * 1e3:.4f} mm, "
               f"max {document.overall.max_m * 1e3:.4f} mm")  # fmt: skip
+    if document.time_offset is not None:
+        offset = document.time_offset
+        std = "" if offset.std_s is None else f" (std {offset.std_s * 1e3:.4f} ms)"
+        print(f"tracker clock offset: identified {offset.value_s * 1e3:.4f} ms{std}, simulated "
+              f"{options.tracker_clock_offset_s * 1e3:.4f} ms")  # fmt: skip
 
 
 def _expected_repeatability(options: CampaignOptions, truth: VectorModel, rng: np.random.Generator) -> None:
@@ -74,6 +79,12 @@ def _print_check(options: CampaignOptions) -> None:
         low, high = (describe_joint_value(v, joint.type) for v in (values.min(), values.max()))
         print(f"  sweep {sweep} ({joint.name}): {int(rows.sum())} stops from {low} to {high}, "
               f"{int(plan.repeated[rows].sum())} measured twice")  # fmt: skip
+    for number, continuous in enumerate(plan.continuous, start=1):
+        joint = robot.joints[continuous.joint - 1]
+        values = (continuous.low, continuous.high, continuous.speed)
+        low, high, speed = (describe_joint_value(v, joint.type) for v in values)
+        print(f"  continuous sweep {number} ({joint.name}): from {low} to {high} and back at {speed}/s, the "
+              "tracker streaming")  # fmt: skip
     if options.pose_test is not None:
         test = options.pose_test
         print(f"  verification: ISO 9283 pose test at P1-P5 ({2 * test.positions.half_size_m * 1e3:.0f} mm "
@@ -166,6 +177,9 @@ def _graph_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-scale", type=float, default=TIME_SCALE,
                    help=f"simulated seconds per wall second (default {TIME_SCALE:g}; real hardware: 1)")  # fmt: skip
     p.add_argument("--beam-breaks", type=float, default=0.02, help="probability of a lost reading (default 0.02)")
+    p.add_argument("--tracker-clock-offset-ms", type=float, default=0.0,
+                   help="the simulated tracker's clock ahead of the robot's, ms (default 0; a continuous plan "
+                        "identifies it)")  # fmt: skip
     p.add_argument(
         "--verify-cycles",
         type=int,

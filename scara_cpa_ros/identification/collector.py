@@ -1,8 +1,9 @@
 """The identification node's decisions, free of ROS: readings and poses collected for the campaign's plan,
 the campaign complete, a calibration identified; events in, actions out.
 
-Its node feeds it the plan, readings, tied poses and ticks (with the time), and what a restart recovers
-from the campaign's bag; it answers with the actions to take: identify, publish the calibration,
+Its node feeds it the plan, readings, tied poses, and for continuous sweeps the stream's batches, the joint
+states and the sweeps' starts and ends; ticks (with the time), and what a restart recovers from the
+campaign's bag; it answers with the actions to take: identify, publish the calibration,
 publish the status, log a line, answer a request.
 """
 
@@ -18,11 +19,13 @@ import numpy as np
 import yaml
 
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import ScaraCpaError, SweepEventError
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.status import CalibrationStatus, Counts, Phase
+from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
+from scara_cpa_ros.sequencing.continuous import SweepEvent
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_from_document
 from scara_cpa_ros.sequencing.sequencer import Answer
@@ -32,6 +35,9 @@ EARLY = 10_000
 """Readings and poses kept from before the plan arrives (a streaming tracker must not fill memory)."""
 COLLECTING_PERIOD_NS = 500_000_000
 """A `collecting` status at most this often while points come in."""
+STREAM_GRACE_NS = 1_000_000_000
+"""The last sweep's end published, its stream's last batches and joint states may still be on their way
+(they come on other topics): identified this much later."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +96,14 @@ class Collector:
         self.when_complete = identify_when_complete
         self._write = write
         self.plan: Plan | None = None
+        self.joint_names: tuple[str, ...] = ()
         self.tied: TiedPoints | None = None
+        self.stream: SweepStream | None = None
+        """A plan's continuous sweeps: their readings, joint states and events."""
+        self._early_stream: deque[Callable[[SweepStream], object]] = deque(maxlen=EARLY)
+        """What came for the stream before the plan did (a latched plan can be delivered late)."""
+        self._swept_ns: int | None = None
+        """When the last continuous sweep's end came."""
         self.identification: Identification | None = None
         self.readings_received = 0
         self.repeats_received = 0
@@ -129,10 +142,10 @@ class Collector:
     def waiting(self) -> list[Action]:
         return self._set(Phase.WAITING, detail="waiting for the campaign's plan and points")
 
-    def tick(self) -> list[Action]:
-        """The last state again, with the counts of now."""
+    def tick(self, now_ns: int) -> list[Action]:
+        """The last state again, with the counts of now; an identification that waited for the stream."""
         self._state = CalibrationStatus(self._state.phase, self._state.level, self._counts(), self._state.detail)
-        return [self._state]
+        return [self._state, *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
 
     # --- events ---------------------------------------------------------------------------
     def plan_received(self, now_ns: int, text: str, recovery: Recovery | None = None) -> list[Action]:
@@ -141,12 +154,20 @@ class Collector:
         if self.plan is not None:
             return []
         try:
-            self.plan, _ = plan_from_document(yaml.safe_load(text), Path("/sequencer/plan"))
+            self.plan, self.joint_names = plan_from_document(yaml.safe_load(text), Path("/sequencer/plan"))
         except (ScaraCpaError, yaml.YAMLError) as error:
             return self._set(Phase.FAILED, Level.ERROR, f"the campaign's plan is unusable: {error}")
         self._plan_text = text
         self.tied = TiedPoints(self.plan.joint_types)
-        out = self._recover(recovery) if recovery is not None else []
+        out: list[Action] = []
+        if self.plan.continuous:
+            self.stream = SweepStream(self.plan, self.joint_names, campaign_id_of(text))
+            for replay in self._early_stream:
+                reason = replay(self.stream)
+                if isinstance(reason, str):
+                    out.append(self.notice(Level.WARN, reason))
+        self._early_stream.clear()
+        out += self._recover(recovery) if recovery is not None else []
         while self._early_poses:
             early = self._early_poses.popleft()
             out += self.pose(now_ns, early.sweep, early.stamp_ns, early.q)
@@ -196,16 +217,50 @@ class Collector:
         reason = self.tied.add_pose(stamp_ns, sweep, q)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
-    def recorded(self, plan: Plan, tied: TiedPoints) -> list[Action]:
+    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> None:
+        """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by name)."""
+        if self.stream is not None:
+            self.stream.joint_state(names, stamp_ns, position)
+        elif self.plan is None:
+            self._early_stream.append(lambda stream: stream.joint_state(list(names), stamp_ns, list(position)))
+
+    def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
+        """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""
+        self.readings_received += len(stamps_ns)
+        if self.stream is None:
+            if self.plan is None:
+                self._early_stream.append(lambda stream: stream.batch(now_ns, stamps_ns, p_tracker, frame_id))
+            return []
+        reason = self.stream.batch(now_ns, stamps_ns, p_tracker, frame_id)
+        return [self.notice(Level.WARN, reason)] if reason else []
+
+    def sweep_event(self, now_ns: int, text: str) -> list[Action]:
+        """A continuous sweep's start or end (/sequencer/sweep)."""
+        try:
+            event = SweepEvent.decode(text)
+        except SweepEventError as error:
+            return [self.notice(Level.WARN, f"a /sequencer/sweep message set aside: {error}")]
+        if self.stream is None:
+            if self.plan is None:
+                self._early_stream.append(lambda stream: stream.event(event))
+            return []
+        reason = self.stream.event(event)
+        return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
+
+    def recorded(self, plan: Plan, tied: TiedPoints, stream: SweepStream | None = None) -> list[Action]:
         """A campaign read from its bag: identified at once."""
-        self.plan, self.tied = plan, tied
+        self.plan, self.tied, self.stream = plan, tied, stream
         return [*(self.notice(Level.WARN, reason) for reason in tied.rejected), Identify()]
 
     def _check_complete(self, now_ns: int) -> list[Action]:
         if self.tied is None or self.plan is None or self.identification is not None:
             return []
         count = len(self.tied)
-        if count + len(self.tied.quarantined) >= len(self.plan) and self.when_complete:
+        swept = self.stream is None or self.stream.complete
+        if swept and self.stream is not None:
+            self._swept_ns = self._swept_ns if self._swept_ns is not None else now_ns
+            swept = now_ns - self._swept_ns >= STREAM_GRACE_NS
+        if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
             if self._identify_asked:
                 return []
             self._identify_asked = True
@@ -217,7 +272,7 @@ class Collector:
 
     def identify_request(self) -> list[Action]:
         """An operator's request to identify now with the points so far; answered."""
-        if self.tied is None or not len(self.tied):
+        if self.tied is None or not (len(self.tied) or (self.stream is not None and self.stream.readings)):
             return [Answer(False, "no tied points yet: nothing to identify")]
         out = self.identify()
         done = any(isinstance(a, PublishCalibration) for a in out)
@@ -229,14 +284,17 @@ class Collector:
         are quarantined with the reason; the calibration is written (if asked) before it is published."""
         assert self.tied is not None
         self._identify_asked = False
-        stamps = self.tied.paired_stamps  # row k of the point set is stamps[k - 1]
-        outcome = identify_robustly(self.tied.point_set(), self.method)
-        out: list[Action] = []
+        points, stamps, problems = campaign_points(self.tied, self.stream, set(self._quarantined))
+        out: list[Action] = [self.notice(Level.WARN, problem) for problem in problems]
+        if points is None:
+            why = "".join(f"; {problem}" for problem in problems)
+            return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: no tied points{why}")
+        outcome = identify_robustly(points, self.method)
         for reason, group in groupby(outcome.quarantined, key=lambda q: q.reason):
-            points = [QuarantinedPoint.of(q, stamps) for q in group]
-            self.tied.quarantine_stamps([p.stamp_ns for p in points if p.stamp_ns is not None], reason)
-            self._quarantined |= {p.stamp_ns: p for p in points if p.stamp_ns is not None}
-            out.append(self.notice(Level.WARN, f"quarantined {len(points)} points: {reason}"))
+            named = [QuarantinedPoint.of(q, stamps) for q in group]
+            self.tied.quarantine_stamps([p.stamp_ns for p in named if p.stamp_ns is not None], reason)
+            self._quarantined |= {p.stamp_ns: p for p in named if p.stamp_ns is not None}
+            out.append(self.notice(Level.WARN, f"quarantined {len(named)} points: {reason}"))
         if outcome.identification is None:
             return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: {outcome.failure}")
         self.identification = result = outcome.identification

@@ -13,14 +13,14 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseArray, TransformStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from scara_cpa_ros import topics
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
@@ -36,16 +36,20 @@ from scara_cpa_ros.robot import read_robot, robot_for_joints
 from scara_cpa_ros.sequencing import Answer
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.topics import stream_points
 from scara_cpa_ros.urdf import urdf_text
 
 # A deep queue: a tracker streaming at 1 kHz must not overrun it while a fit runs.
 _READINGS_QOS = QoSProfile(
     depth=20_000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
+# The stream and the joint states are published volatile: a transient-local subscription would not match.
+_STREAM_QOS = QoSProfile(depth=20_000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
 class IdentificationNode(ScaraCpaNode):
-    """Live: pairs /laser_tracker/point with /calibration/sweep_<k>/pose; from a bag: reads them."""
+    """Live: pairs /laser_tracker/point with /calibration/sweep_<k>/pose, and a continuous sweep's
+    /laser_tracker/stream with /joint_states; from a bag: reads them."""
 
     NODE_NAME = "identification"
 
@@ -70,17 +74,20 @@ class IdentificationNode(ScaraCpaNode):
         self.markers_pub = self.create_publisher(MarkerArray, topics.CALIBRATION_MARKERS, LATCHED)
         self.description_pub = self.create_publisher(String, topics.CALIBRATION_ROBOT_DESCRIPTION, LATCHED)
         self.create_service(Trigger, topics.CALIBRATION_IDENTIFY, self._on_identify)
-        self.create_timer(1.0, lambda: self._perform(self.collector.tick()))
+        self.create_timer(1.0, lambda: self._perform(self.collector.tick(self._now())))
         self.readings: DrainedSubscriptions | None = None
         if p.bag:
             campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
-            self._perform(self.collector.recorded(campaign.plan, campaign.tied))
+            self._perform(self.collector.recorded(campaign.plan, campaign.tied, campaign.stream))
             return
         # Every topic it needs from the start: a replay that waits for its subscribers starts at once.
         self.create_subscription(String, topics.PLAN, self._on_plan, LATCHED)
         # At 1 kHz and more, the readings are taken in batches (nodes.drained), not a wake-up each.
-        self.readings = DrainedSubscriptions(self, lambda _topic, reading, _received: self._on_reading(reading))
+        self.readings = DrainedSubscriptions(self, self._taken)
         self.readings.add(PointStamped, topics.TRACKER_POINT, _READINGS_QOS)
+        self.readings.add(PointCloud2, topics.TRACKER_STREAM, _STREAM_QOS)
+        self.readings.add(JointState, topics.JOINT_STATES, _STREAM_QOS)
+        self.create_subscription(String, topics.SEQUENCER_SWEEP, self._on_sweep, TIED)
         self.sweeps: set[int] = set()
         self._subscribe_sweeps(range(1, topics.MAX_JOINTS + 1))
         self._perform(self.collector.waiting())
@@ -144,9 +151,22 @@ class IdentificationNode(ScaraCpaNode):
         if self.collector.plan is not None:
             self._subscribe_sweeps(int(k) for k in self.collector.plan.sweep)
 
-    def _on_reading(self, reading: PointStamped) -> None:
-        stamp, p = reading_of(reading)
-        self._perform(self.collector.reading(self._now(), stamp, reading.header.frame_id, p))
+    def _taken(self, topic: str, message: Any, received_ns: int) -> None:
+        if topic == topics.TRACKER_POINT:
+            stamp, p = reading_of(message)
+            self._perform(self.collector.reading(self._now(), stamp, message.header.frame_id, p))
+        elif topic == topics.TRACKER_STREAM:
+            try:
+                stamps, p = stream_points(stamp_ns(message.header.stamp), bytes(message.data))
+            except StreamError as error:
+                self._perform([self.collector.notice(Level.WARN, f"{error}: set aside")])
+                return
+            self._perform(self.collector.stream_batch(received_ns, stamps, p, message.header.frame_id))
+        else:
+            self.collector.joint_state(message.name, stamp_ns(message.header.stamp), message.position)
+
+    def _on_sweep(self, message: String) -> None:
+        self._perform(self.collector.sweep_event(self._now(), message.data))
 
     def _on_pose(self, sweep: int, pose: JointState) -> None:
         self._perform(self.collector.pose(self._now(), sweep, stamp_ns(pose.header.stamp), pose.position))

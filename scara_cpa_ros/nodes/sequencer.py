@@ -1,4 +1,4 @@
-"""sequencer: the stopped-robot campaign on the graph; its logic is scara_cpa_ros.sequencing.Sequencer."""
+"""sequencer: the campaign on the graph, stops then continuous sweeps; its logic is sequencing.Sequencer."""
 
 from __future__ import annotations
 
@@ -22,10 +22,19 @@ from scara_cpa_ros.files import read_text
 from scara_cpa_ros.graph.parameters import SequencerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
-from scara_cpa_ros.nodes.messages import to_stamp
+from scara_cpa_ros.nodes.messages import joint_trajectory, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
-from scara_cpa_ros.sequencing import Answer, CommandPose, SequencerStatus, State, TiePose
+from scara_cpa_ros.sequencing import (
+    Answer,
+    CommandPose,
+    CommandSweep,
+    SequencerStatus,
+    State,
+    SweepEvent,
+    SwitchStream,
+    TiePose,
+)
 from scara_cpa_ros.stamps import stamp_ns
 
 
@@ -49,7 +58,7 @@ class SequencerNode(ScaraCpaNode):
         self.set_parameters([Parameter("campaign_id", value=campaign_id)])
         save = partial(progress.save, campaign_id) if progress else None
         self.core = sequencing.Sequencer(plan, p.detector(plan.joint_types), p.timing(), saved.done if saved else (),
-                                         save)  # fmt: skip
+                                         save, robot, campaign_id)  # fmt: skip
         self.driver = StopDriver(self, robot, self.core, self._handle)
         self.command_pub = self.create_publisher(JointTrajectory, topics.joint_trajectory_topic(p.controller), RELIABLE)
         plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
@@ -60,6 +69,8 @@ class SequencerNode(ScaraCpaNode):
             JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE
         )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
+        self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
+        self.sweep_pub = self.create_publisher(String, topics.SEQUENCER_SWEEP, TIED)
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
         self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, topics.SEQUENCER_ABORT, self._on_abort)
@@ -68,7 +79,7 @@ class SequencerNode(ScaraCpaNode):
         self.driver.perform(self.core.startup(self.driver.now()))
         if p.autostart:
             self.driver.perform(self.core.start(self.driver.now()))
-        self.create_timer(TICK_S, lambda: self.driver.tick(self.command_pub.get_subscription_count() > 0))
+        self.create_timer(TICK_S, self._tick)
 
     def _handle(self, actions: list[Any]) -> Answer | None:
         answer = None
@@ -76,6 +87,15 @@ class SequencerNode(ScaraCpaNode):
             match action:
                 case CommandPose(q=q):
                     self.command_pub.publish(self.driver.trajectory_to(q))
+                case CommandSweep(points=points, start_ns=start_ns):
+                    trajectory = joint_trajectory(self.driver.robot.joint_names, points)
+                    trajectory.header.stamp = to_stamp(start_ns)
+                    self.command_pub.publish(trajectory)
+                case SwitchStream(on=on, request=request):
+                    future = self.continuous.call_async(SetBool.Request(data=on))
+                    future.add_done_callback(partial(self._stream_replied, request))
+                case SweepEvent():
+                    self.sweep_pub.publish(String(data=action.encode()))
                 case TiePose(tied=tied, velocity=velocity):
                     pose = JointState(name=list(self.driver.robot.joint_names), position=list(tied.q),
                                       velocity=list(velocity))  # fmt: skip
@@ -90,6 +110,15 @@ class SequencerNode(ScaraCpaNode):
                 case Answer():
                     answer = action
         return answer
+
+    def _tick(self) -> None:
+        streams = not self.core.plan.continuous or self.continuous.service_is_ready()
+        self.driver.tick(self.command_pub.get_subscription_count() > 0, streams)
+
+    def _stream_replied(self, request: int, future: Any) -> None:
+        result = future.result()
+        success, message = (result.success, result.message) if result is not None else (False, "no answer")
+        self.driver.perform(self.core.stream_reply(self.driver.now(), request, success, message))
 
     def _on_reading(self, reading: PointStamped) -> None:
         self.driver.perform(self.core.reading(self.driver.now(), stamp_ns(reading.header.stamp)))

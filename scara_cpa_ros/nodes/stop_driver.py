@@ -81,8 +81,9 @@ class StopDriver:
         start = self.position if self.position is not None else goal
         return joint_trajectory(self.robot.joint_names, [rest_to_rest(self.robot, start, goal)])
 
-    def tick(self, robot_ready: bool) -> None:
-        self.perform(self.core.tick(self.now(), robot_ready, self.tracker.service_is_ready()))
+    def tick(self, robot_ready: bool, tracker_ready: bool = True) -> None:
+        """`tracker_ready`: what else of the tracker's the core needs is there (its measure service is checked here)."""
+        self.perform(self.core.tick(self.now(), robot_ready, tracker_ready and self.tracker.service_is_ready()))
 
     def joint_state(self, state: JointState) -> None:
         """A joint state with every one of the robot's joints (others are ignored)."""

@@ -15,7 +15,7 @@ from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import topics
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output, write_atomically
 from scara_cpa_ros.graph.parameters import VerifierParameters
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
@@ -144,7 +144,10 @@ class VerifierNode(ScaraCpaNode):
         self.driver.tick(self.command_pubs[self.run.pass_name].get_subscription_count() > 0)
 
     def _on_stream(self, batch: PointCloud2) -> None:
-        self.run.stream(*topics.stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
+        try:
+            self.run.stream(*topics.stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
+        except StreamError as error:
+            self.get_logger().warn(f"{error}: set aside")
 
     def _on_reading(self, reading: PointStamped) -> None:
         self._perform(self.run.reading(self._now(), *reading_of(reading)))

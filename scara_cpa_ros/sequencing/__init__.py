@@ -1,12 +1,13 @@
 """The campaign's sequence, free of ROS: the plan, the stopped-robot rule, the sequencer's state machine."""
 
+from scara_cpa_ros.sequencing.continuous import Event, SweepEvent, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.feasibility import (
     StopTiming,
     campaign_duration_s,
     check_plan_fits,
     read_plan_for_robot,
 )
-from scara_cpa_ros.sequencing.plan import Plan, sweep_plan
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan, sweep_plan
 from scara_cpa_ros.sequencing.plan_file import (
     campaign_id_of,
     four_axis_plan,
@@ -17,7 +18,16 @@ from scara_cpa_ros.sequencing.plan_file import (
     with_campaign_id,
 )
 from scara_cpa_ros.sequencing.progress import ProgressFile, SavedProgress, TiedStop
-from scara_cpa_ros.sequencing.sequencer import Action, Answer, CommandPose, RequestMeasurement, Sequencer, TiePose
+from scara_cpa_ros.sequencing.sequencer import (
+    Action,
+    Answer,
+    CommandPose,
+    CommandSweep,
+    RequestMeasurement,
+    Sequencer,
+    SwitchStream,
+    TiePose,
+)
 from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, StandstillDetector, StoppedRobotRule, Timing
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 
@@ -26,6 +36,9 @@ __all__ = [
     "Action",
     "Answer",
     "CommandPose",
+    "CommandSweep",
+    "ContinuousSweep",
+    "Event",
     "Plan",
     "ProgressFile",
     "RequestMeasurement",
@@ -36,6 +49,8 @@ __all__ = [
     "State",
     "StopTiming",
     "StoppedRobotRule",
+    "SweepEvent",
+    "SwitchStream",
     "TiePose",
     "TiedStop",
     "Timing",
@@ -48,6 +63,8 @@ __all__ = [
     "plan_from_document",
     "read_plan",
     "read_plan_for_robot",
+    "start_pose",
     "sweep_plan",
+    "sweep_trajectory",
     "with_campaign_id",
 ]

@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.errors import PlanFileError
-from scara_cpa_ros.robot.description import RobotDescription, RobotJoint
+from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing.continuous import LEAD_S, ramp_length, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S
@@ -37,11 +38,6 @@ def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescri
         )
     for sweep in plan.continuous:
         _check_continuous_fits(sweep, robot, plan_path)
-
-
-def ramp_length(sweep: ContinuousSweep, joint: RobotJoint) -> float:
-    """How far the joint travels to reach the sweep's speed at its acceleration limit (and to stop again)."""
-    return sweep.speed**2 / (2.0 * joint.acceleration)
 
 
 def _check_continuous_fits(sweep: ContinuousSweep, robot: RobotDescription, plan_path: Path) -> None:
@@ -72,16 +68,8 @@ def read_plan_for_robot(
     plan_path: Path, robot_path: Path | None = None
 ) -> tuple[Plan, tuple[str, ...], RobotDescription, Path]:
     """The plan, its joint names, and its robot (the shipped one for its joints unless a description is
-    given), the plan checked against the robot; and the robot description's path. For the graph: a plan
-    of continuous sweeps is refused."""
+    given), the plan checked against the robot; and the robot description's path."""
     plan, names = read_plan(plan_path)
-    if plan.continuous:
-        # The graph's sequencer stops at every pose; its continuous sweeps (tracker streaming, clock offset
-        # identified) are simulated offline so far.
-        raise PlanFileError(
-            f"{plan_path}: sweep of joint {plan.continuous[0].joint} is continuous: the sequencer measures stopped "
-            "sweeps only; simulate it with scara-cpa simulate --plan, or give it mode: stopped"
-        )
     robot_path = robot_path or shipped_robot_file(plan.joint_types)
     robot = read_robot(robot_path)
     check_plan_fits(plan, names, robot, plan_path)
@@ -103,9 +91,14 @@ class StopTiming:
 def campaign_duration_s(
     plan: Plan, robot: RobotDescription, timing: StopTiming, time_scale: float = 1.0, start: np.ndarray | None = None
 ) -> float:
-    """The stops' estimated wall time, s: each move within the joint limits, from `start` (default: every
-    joint at 0) to the first stop and then stop to stop, each stop's settling and dwell, at `time_scale`
-    robot seconds a wall second; and each stop's latency."""
-    poses = np.vstack([np.zeros(plan.q.shape[1]) if start is None else start, plan.q])
+    """The campaign's estimated wall time, s: each move within the joint limits, from `start` (default: every
+    joint at 0) to the first stop and then stop to stop, each stop's settling and dwell, then each continuous
+    sweep from its start pose and back, at `time_scale` robot seconds a wall second; and each stop's and
+    sweep's latency (a sweep's trajectory starts LEAD_S after it is commanded)."""
+    starts = [start_pose(s, robot.joints[s.joint - 1]) for s in plan.continuous]
+    poses = np.vstack([np.zeros(len(plan.joint_types)) if start is None else start, plan.q, *starts])
     moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
-    return (moves + len(plan) * (timing.settle_s + 2 * timing.dwell_s)) / time_scale + len(plan) * timing.latency_s
+    sweeps = sum(sweep_trajectory(s, robot.joints[s.joint - 1])[-1][0] for s in plan.continuous)
+    count = len(plan) + len(plan.continuous)
+    robot_s = moves + sweeps + count * (timing.settle_s + 2 * timing.dwell_s)
+    return robot_s / time_scale + count * timing.latency_s + len(plan.continuous) * LEAD_S

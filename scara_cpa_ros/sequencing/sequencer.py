@@ -1,8 +1,10 @@
-"""The stopped-robot campaign as a state machine, free of ROS: events in, actions out.
+"""The campaign as a state machine, free of ROS: events in, actions out.
 
-Its node feeds it joint states, the tracker's measure replies, readings, ticks (with the time) and
-the operator's start, pause, resume and abort; each returns the actions to take: command a pose,
-ask the tracker to measure, tie a reading to its pose, publish the status, log a line, answer.
+Its node feeds it joint states, the tracker's measure and continuous-mode replies, readings, ticks (with
+the time) and the operator's start, pause, resume and abort; each returns the actions to take: command a
+pose or a continuous sweep, ask the tracker to measure or to stream, tie a reading to its pose, publish a
+sweep's start and end, publish the status, log a line, answer. The plan's stops come first, then its
+continuous sweeps.
 """
 
 from __future__ import annotations
@@ -10,11 +12,15 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
 from scara_cpa_ros.errors import ProgressFileError
-from scara_cpa_ros.sequencing.plan import Plan
+from scara_cpa_ros.robot.description import RobotDescription
+from scara_cpa_ros.robot.trajectory import Point
+from scara_cpa_ros.sequencing.continuous import LEAD_S, Event, SweepEvent, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.progress import TiedStop
 from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
@@ -22,7 +28,7 @@ from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.status import Level, Log
 
 _RECENT_READINGS = 20
-_RUNNING = (State.MOVING, State.MEASURING, State.READING)
+_RUNNING = (State.MOVING, State.MEASURING, State.READING, State.SWEEPING)
 
 
 @dataclass(frozen=True)
@@ -35,6 +41,23 @@ class CommandPose:
 class RequestMeasurement:
     request: int
     """Hand it back with the reply: a reply to an older request is ignored."""
+
+
+@dataclass(frozen=True)
+class SwitchStream:
+    """The tracker's continuous mode on or off."""
+
+    on: bool
+    request: int
+    """Hand it back with the reply: a reply to an older request is ignored."""
+
+
+@dataclass(frozen=True)
+class CommandSweep:
+    points: list[Point]
+    """The sweep's trajectory, in the plan's joint order (sequencing.continuous.sweep_trajectory)."""
+    start_ns: int
+    """When its times start (the trajectory's header stamp), on the robot's clock."""
 
 
 @dataclass(frozen=True)
@@ -52,11 +75,32 @@ class Answer:
     message: str
 
 
-Action = CommandPose | RequestMeasurement | TiePose | SequencerStatus | Log | Answer
+Action = (
+    CommandPose
+    | RequestMeasurement
+    | SwitchStream
+    | CommandSweep
+    | SweepEvent
+    | TiePose
+    | SequencerStatus
+    | Log
+    | Answer
+)
+
+
+class _Sweeping(Enum):
+    """Where a continuous sweep is."""
+
+    TO_START = "to its start"
+    STREAM_ON = "switching the tracker's continuous mode on"
+    RUNNING = "sweeping"
+    AT_REST = "back at its start: streaming the robot at rest"
+    STREAM_OFF = "switching the tracker's continuous mode off"
 
 
 class Sequencer:
-    """Commands each stop of the plan, waits until the robot is still, measures, ties, goes on."""
+    """Commands each stop of the plan, waits until the robot is still, measures, ties, goes on; then sweeps
+    each continuous sweep out and back while the tracker streams."""
 
     def __init__(
         self,
@@ -65,8 +109,23 @@ class Sequencer:
         timing: Timing | None = None,
         done: Sequence[TiedStop] = (),
         save_progress: Callable[[Sequence[TiedStop]], None] | None = None,
+        robot: RobotDescription | None = None,
+        campaign_id: str = "",
     ) -> None:
+        """`robot` (its limits time the continuous sweeps) is needed for a plan that has some. A restart
+        sweeps every continuous sweep again (the progress file keeps stops only)."""
+        if plan.continuous and robot is None:
+            raise ValueError("a plan with continuous sweeps needs its robot")
         self.plan = plan
+        self.robot = robot
+        self.campaign_id = campaign_id
+        self.swept = 0
+        """Continuous sweeps done."""
+        self._sweeping = _Sweeping.TO_START
+        self._far_seen = False
+        self._sweep_start_ns = 0
+        self._sweep_end_ns = 0
+        self._goal: tuple[float, ...] = ()
         self.detector = detector
         self.timing = timing or Timing()
         self.done = list(done)
@@ -116,17 +175,27 @@ class Sequencer:
         if pace is None:
             return None
         spent_s = (self._active_ns - self._active_at_command_ns) / NS_PER_S  # frozen while paused
-        return max(0.0, pace * (len(self.plan) - self.stop) - spent_s)
+        return max(0.0, pace * (self._items - self.stop - self.swept) - spent_s)
 
     def status(self) -> SequencerStatus:
         return SequencerStatus(
-            self.state, self.detail, self.level, self.stop, len(self.plan), self.lost_readings, self.eta_s()
+            self.state, self.detail, self.level, self.stop + self.swept, self._items, self.lost_readings, self.eta_s()
         )
 
+    @property
+    def _items(self) -> int:
+        """Stops and continuous sweeps: what the status counts."""
+        return len(self.plan) + len(self.plan.continuous)
+
+    def _sweep(self) -> ContinuousSweep:
+        return self.plan.continuous[self.swept]
+
     def _where(self) -> str:
-        if self.stop >= len(self.plan):
-            return f"all {len(self.plan)} stops measured"
-        return f"stop {self.stop + 1} of {len(self.plan)} (sweep {self.plan.sweep[self.stop]})"
+        if self.stop < len(self.plan):
+            return f"stop {self.stop + 1} of {len(self.plan)} (sweep {self.plan.sweep[self.stop]})"
+        if self.swept < len(self.plan.continuous):
+            return f"continuous sweep {self.swept + 1} of {len(self.plan.continuous)} (joint {self._sweep().joint})"
+        return f"all {len(self.plan)} stops measured"
 
     # --- events ---------------------------------------------------------------------------
     def startup(self, now_ns: int) -> list[Action]:
@@ -156,9 +225,10 @@ class Sequencer:
         if self.state in (State.DONE, State.ABORTED):
             return [Answer(False, f"the campaign is {self.state.value}: nothing to pause")]
         self._tracker_lost = False  # the operator resumes now, not the tracker's return
+        ended = self._cut_sweep(now_ns)
         self._request += 1
         out = self._set(State.PAUSED, f"{self._where()}: paused by request", Level.WARN)
-        return [Answer(True, self.state.value), *out]
+        return [Answer(True, self.state.value), *ended, *out]
 
     def resume(self, now_ns: int) -> list[Action]:
         self._advance_clock(now_ns)
@@ -172,8 +242,9 @@ class Sequencer:
         if self.state in (State.DONE, State.ABORTED):
             return [Answer(False, f"the campaign is {self.state.value}: nothing to abort")]
         stop = min(self.stop + 1, len(self.plan))
+        ended = self._cut_sweep(now_ns)
         out = self._set(State.ABORTED, f"aborted by request at stop {stop} of {len(self.plan)}", Level.ERROR)
-        return [Answer(True, "aborted"), *out]
+        return [Answer(True, "aborted"), *ended, *out]
 
     def tick(self, now_ns: int, robot_ready: bool, tracker_ready: bool) -> list[Action]:
         """The passing of time: robot_ready when the robot listens to commands, tracker_ready when
@@ -200,6 +271,8 @@ class Sequencer:
             out += self._retry(now_ns, f"the tracker did not answer within {timing.measure_timeout_ns / NS_PER_S:g} s")
         elif self.state == State.READING and now_ns - self._request_ns > timing.measure_timeout_ns:
             out += self._retry(now_ns, "the tracker's reading did not arrive")
+        elif self.state == State.SWEEPING:
+            out += self._sweep_tick(now_ns)
         elif self.state == State.PAUSED and self._tracker_lost and now_ns - self._probe_ns > timing.tracker_probe_ns:
             self._probe_ns = now_ns
             if tracker_ready and self.detector.stopped:
@@ -223,9 +296,19 @@ class Sequencer:
                 back = self._set(State.MOVING, f"{self._where()}: the robot answers again")
         self._heard_ns = now_ns
         self._velocity = tuple(float(v) for v in velocity)
+        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and not self._far_seen:
+            sweep = self._sweep()
+            if position[sweep.joint - 1] >= sweep.high:
+                # At the far end: from now on, the robot still at the start pose is the sweep's end.
+                self._far_seen = True
+                self.detector.reset(np.asarray(self._goal), now_ns)
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
         if self.state == State.MOVING and stopped:
-            return [*back, *self._measure(now_ns)]
+            arrived = self._switch_stream(now_ns, True) if self.stop >= len(self.plan) else self._measure(now_ns)
+            return [*back, *arrived]
+        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and self._far_seen and stopped:
+            self._sweeping, self._request_ns = _Sweeping.AT_REST, now_ns
+            return self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)
         if back:
             return back
         if self.state in (State.MEASURING, State.READING) and not stopped:
@@ -250,6 +333,34 @@ class Sequencer:
         self._reading_stamp, self._reply_ns = reading_stamp_ns, now_ns
         detail = f"{self._where()}: reading at {reading_stamp_ns} ns"
         return [*self._set(State.READING, detail, log=False), *self._tie(now_ns)]
+
+    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:
+        """The tracker's answer to SwitchStream `request`."""
+        self._advance_clock(now_ns)
+        if request != self._request or self.state != State.SWEEPING:
+            return []
+        sweep = self._sweep()
+        if self._sweeping == _Sweeping.STREAM_ON:
+            if not success:
+                return self._set(State.PAUSED, f"{self._where()}: the tracker's continuous mode did not switch on: "
+                                 f"{message}; resume to try again", Level.ERROR)  # fmt: skip
+            assert self.robot is not None
+            self._sweeping, self._far_seen = _Sweeping.RUNNING, False
+            self._sweep_start_ns = now_ns + round(LEAD_S * NS_PER_S)
+            points = sweep_trajectory(sweep, self.robot.joints[sweep.joint - 1])
+            event = self._event(Event.START, self._sweep_start_ns)
+            return [event, CommandSweep(points, self._sweep_start_ns),
+                    *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]  # fmt: skip
+        if self._sweeping != _Sweeping.STREAM_OFF:
+            return []
+        out: list[Action] = [self._event(Event.END, self._sweep_end_ns)]
+        if not success:
+            out.append(Log(Level.WARN, f"{self._where()}: the tracker's continuous mode did not switch off: {message}"))
+        where = self._where()
+        self.swept += 1
+        self._measured_here += 1
+        self._active_at_last_tie_ns = self._active_ns
+        return [*out, Log(Level.OK, f"{where} swept"), *self._command_or_finish(now_ns)]
 
     def reading(self, now_ns: int, stamp_ns: int) -> list[Action]:
         """A reading on the tracker's topic (it may come before the measure reply)."""
@@ -281,17 +392,74 @@ class Sequencer:
         return self._set(State.WAITING, f"resumed: {self._where()} next")
 
     def _command_or_finish(self, now_ns: int) -> list[Action]:
-        if self.stop >= len(self.plan):
-            return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured")
+        if self.stop < len(self.plan):
+            goal, where = self.plan.q[self.stop], self._where()
+        elif self.swept < len(self.plan.continuous):
+            assert self.robot is not None
+            sweep = self._sweep()
+            goal = start_pose(sweep, self.robot.joints[sweep.joint - 1])
+            self._sweeping = _Sweeping.TO_START
+            where = f"{self._where()}: {self._sweeping.value}"
+        else:
+            swept = f", {self.swept} continuous sweeps swept" if self.plan.continuous else ""
+            return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured{swept}")
+        self._goal = tuple(float(v) for v in goal)
         self._command_ns = now_ns
         self._active_at_command_ns = self._active_ns
         self._tries = 0
-        self.detector.reset(self.plan.q[self.stop], now_ns)
-        return [*self._send_command(now_ns), *self._set(State.MOVING, self._where(), log=False)]
+        self.detector.reset(np.asarray(goal), now_ns)
+        return [*self._send_command(now_ns), *self._set(State.MOVING, where, log=False)]
 
     def _send_command(self, now_ns: int) -> list[Action]:
         self._sent_ns = now_ns
-        return [CommandPose(tuple(float(v) for v in self.plan.q[self.stop]))]
+        return [CommandPose(self._goal)]
+
+    def _event(self, event: Event, stamp_ns: int, complete: bool = True) -> SweepEvent:
+        return SweepEvent(self.campaign_id, self.swept + 1, self._sweep().joint, event, stamp_ns, complete)
+
+    def _switch_stream(self, now_ns: int, on: bool) -> list[Action]:
+        self._sweeping = _Sweeping.STREAM_ON if on else _Sweeping.STREAM_OFF
+        self._request += 1
+        self._request_ns = now_ns
+        action = SwitchStream(on, self._request)
+        return [action, *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]
+
+    def _sweep_tick(self, now_ns: int) -> list[Action]:
+        """A continuous sweep's timeouts: the tracker's reply to a switch, the robot's sweep."""
+        timing = self.timing
+        if self._sweeping == _Sweeping.AT_REST:
+            # As long at rest as before the sweep: the pairing finds the motion's end in the readings.
+            if now_ns - self._request_ns < LEAD_S * NS_PER_S:
+                return []
+            self._sweep_end_ns = now_ns
+            return self._switch_stream(now_ns, False)
+        if self._sweeping in (_Sweeping.STREAM_ON, _Sweeping.STREAM_OFF):
+            if now_ns - self._request_ns <= timing.measure_timeout_ns:
+                return []
+            self._tries += 1
+            if self._tries > timing.max_retries:
+                ended = self._cut_sweep(now_ns)
+                return [*ended, *self._set(State.PAUSED, f"{self._where()}: the tracker did not answer a switch of its "
+                                           "continuous mode; resume to try again", Level.ERROR)]  # fmt: skip
+            return self._switch_stream(now_ns, self._sweeping == _Sweeping.STREAM_ON)
+        assert self.robot is not None
+        duration_s = sweep_trajectory(self._sweep(), self.robot.joints[self._sweep().joint - 1])[-1][0]
+        if now_ns - self._sweep_start_ns <= duration_s * NS_PER_S + timing.settle_timeout_ns:
+            return []
+        ended = self._cut_sweep(now_ns)
+        detail = (f"{self._where()}: the robot did not finish the sweep within {duration_s:.1f} s and the settle "
+                  f"timeout; resume to sweep again")  # fmt: skip
+        return [*ended, *self._set(State.PAUSED, detail, Level.ERROR)]
+
+    def _cut_sweep(self, now_ns: int) -> list[Action]:
+        """A sweep stopped short (paused, aborted, timed out): the stream off, its end published as incomplete."""
+        if self.state != State.SWEEPING:
+            return []
+        self._request += 1
+        out: list[Action] = [SwitchStream(False, self._request)]
+        if self._sweeping in (_Sweeping.RUNNING, _Sweeping.AT_REST, _Sweeping.STREAM_OFF):
+            out.append(self._event(Event.END, now_ns, complete=False))
+        return out
 
     def _measure(self, now_ns: int) -> list[Action]:
         self._tries += 1

@@ -18,6 +18,8 @@ class State(Enum):
     """Still; the tracker was asked to measure."""
     READING = "reading"
     """The tracker measured; waiting for its reading and for a still joint state after it."""
+    SWEEPING = "sweeping"
+    """A continuous sweep: the tracker's continuous mode switched, the robot sweeping out and back."""
     PAUSED = "paused"
     DONE = "done"
     ABORTED = "aborted"

@@ -1,0 +1,322 @@
+"""A continuous campaign's readings tied to the joints at their stamps: the tracker's stream, the joint states
+and each sweep's start and end, paired sweep by sweep (live and from a bag alike)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.data.tied_points import TiedPoints
+from scara_cpa_ros.frames import TRACKER_FRAME
+from scara_cpa_ros.identification.geometry import circle_fit, line_fit, plane_fit
+from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.robot.description import in_joint_order
+from scara_cpa_ros.sequencing.continuous import LEAD_S, Event, SweepEvent
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
+from scara_cpa_ros.stamps import NS_PER_S
+
+GAP_S = 0.05
+"""A gap in the stream's stamps at least this long between two sweeps' readings: the stream was off (it is
+off for the move to the next sweep's start, its settling and dwell); and how early a sweep's first
+readings may arrive before its stream is switched on."""
+SPLIT_SEARCH_S = 0.5
+"""How far from where arrival puts it the gap between two sweeps' readings is looked for."""
+EDGE_FRACTION = 0.01
+"""Readings this close (a fraction of the sweep's range) to either end of the constant-speed stretch are
+left out: the travel that tells them is measured, with the tracker's noise and the robot's defects."""
+SPEED_TOLERANCE = 0.05
+"""The speed the readings show, against the joint states', at most this far apart (a fraction)."""
+REST_S = 0.04
+"""The readings of the first and the last REST_S of a sweep's stream show the robot at rest."""
+MIN_JOINT_STATES = 10
+"""Joint states at constant speed, each way, below which a sweep is not paired."""
+MIN_READINGS = 20
+"""Readings at constant speed, each way, below which a sweep is not paired."""
+MAX_REST_SPREAD_M = 1e-4
+"""The rest readings' spread (median distance from their median) at most: a tracker's noise is some um."""
+CONSTANT_SPEED_TOLERANCE = 5e-3
+"""The joint's departure from a straight line in time, at most, as a fraction of the sweep's range."""
+
+
+@dataclass(frozen=True)
+class PairedSweep:
+    """One continuous sweep's readings at constant speed, each tied to the joints at its stamp."""
+
+    number: int
+    """1-based, in the plan's order of continuous sweeps."""
+    joint: int
+    stamps_ns: np.ndarray
+    """(m,) the readings' stamps (tracker clock)."""
+    q: np.ndarray
+    """(m, n) the joint values at each stamp read on the robot's clock (SI)."""
+    dq: np.ndarray
+    """(m, n) the joint speeds there (SI per second of the stamps' clock)."""
+    p_tracker: np.ndarray
+    """(m, 3) m."""
+    first_offset_s: float
+    """The clock offset the sweep's turns give (tracker minus robot, s): a first estimate, the identification
+    fits it."""
+
+
+class _Growing:
+    """Rows appended one batch at a time, read as one array (a stream must not cost a Python object a value)."""
+
+    def __init__(self, width: int) -> None:
+        self._chunks: list[np.ndarray] = []
+        self._width = width
+
+    def add(self, rows: np.ndarray) -> None:
+        self._chunks.append(np.asarray(rows, dtype=float).reshape(-1, self._width))
+
+    def array(self) -> np.ndarray:
+        if len(self._chunks) > 1:
+            self._chunks = [np.vstack(self._chunks)]
+        return self._chunks[0] if self._chunks else np.zeros((0, self._width))
+
+
+class SweepStream:
+    """Collects, in any order, the joint states (in the plan's joint order), the stream's batches (with when
+    each arrived, on the robot's clock) and the sweeps' events; `paired()` ties the readings of each sweep
+    swept to its end."""
+
+    def __init__(
+        self, plan: Plan, joint_names: Sequence[str], campaign_id: str | None = None, frame_id: str = TRACKER_FRAME
+    ) -> None:
+        self.plan = plan
+        self.joint_names = tuple(joint_names)
+        self.campaign_id = campaign_id
+        self.frame_id = frame_id
+        self._states = _Growing(1 + len(plan.joint_types))
+        self._readings = _Growing(5)
+        """stamp (ns, as float of the stamp less the first one), x, y, z, arrival (ns less the first)."""
+        self._origin_ns: int | None = None
+        self._events: list[SweepEvent] = []
+        self.readings = 0
+
+    def _relative(self, ns: np.ndarray | int) -> np.ndarray:
+        """ns since the first stamp seen, as float64 (exact to the ns for a campaign of months)."""
+        if self._origin_ns is None:
+            self._origin_ns = int(np.min(ns))
+        return (np.asarray(ns, dtype=np.int64) - self._origin_ns).astype(float)
+
+    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float] | np.ndarray) -> None:
+        """A sensor_msgs/JointState's names, stamp and positions (matched by name; one without all of the
+        plan's joints, or not finite, is not kept)."""
+        ordered = in_joint_order(self.joint_names, names, position, ())
+        if ordered is not None and np.all(np.isfinite(ordered[0])):
+            self._states.add(np.concatenate([self._relative(stamp_ns).reshape(1), ordered[0]]))
+
+    def batch(self, arrival_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> str | None:
+        """Keeps a batch of the stream; returns why it was set aside, if it was."""
+        if frame_id != self.frame_id:
+            return f"a stream batch in frame {frame_id!r}, not {self.frame_id!r}: set aside"
+        if not np.all(np.isfinite(p_tracker)):
+            return f"a stream batch of {len(p_tracker)} readings has non-finite coordinates: set aside"
+        stamps = self._relative(stamps_ns)
+        arrival = np.full(len(stamps), self._relative(arrival_ns))
+        self._readings.add(np.column_stack([stamps, p_tracker, arrival]))
+        self.readings += len(stamps)
+        return None
+
+    def event(self, event: SweepEvent) -> str | None:
+        """Keeps a sweep's start or end; returns why it was set aside, if it was."""
+        if self.campaign_id is not None and event.campaign_id != self.campaign_id:
+            return f"a sweep event of campaign {event.campaign_id}, not {self.campaign_id}: set aside"
+        if not 1 <= event.sweep <= len(self.plan.continuous) or event.joint != self._sweep(event.sweep).joint:
+            return f"a sweep event names sweep {event.sweep} of joint {event.joint}, not one of the plan's: set aside"
+        if event not in self._events:
+            self._events.append(event)
+        return None
+
+    def _sweep(self, number: int) -> ContinuousSweep:
+        return self.plan.continuous[number - 1]
+
+    def _intervals(self) -> dict[int, tuple[int, int]]:
+        """Each sweep's last complete run: its start and end stamps (robot clock, ns)."""
+        runs: dict[int, tuple[int, int]] = {}
+        starts: dict[int, int] = {}
+        for event in sorted(self._events, key=lambda e: (e.stamp_ns, e.event == Event.START)):
+            if event.event == Event.START:
+                starts[event.sweep] = event.stamp_ns
+            elif event.complete and event.sweep in starts:
+                runs[event.sweep] = (starts.pop(event.sweep), event.stamp_ns)
+        return runs
+
+    @property
+    def complete(self) -> bool:
+        """Whether every continuous sweep of the plan was swept to its end."""
+        return len(self._intervals()) == len(self.plan.continuous)
+
+    def _owners(self, arrival: np.ndarray) -> np.ndarray:
+        """(m,) the start stamp (relative, ns) of the sweep each reading belongs to, by when it arrived (nan:
+        none). The stream is switched on just before a sweep's start is published (LEAD_S before its stamp)
+        and off before its end is; what arrives between a sweep's end and the next one's start is split at
+        the middle, so that the last batches of a sweep may come late by half the time between sweeps."""
+        origin = self._origin_ns or 0
+        starts = sorted(e.stamp_ns - origin for e in self._events if e.event == Event.START)
+        ends = sorted(e.stamp_ns - origin for e in self._events if e.event == Event.END)
+        owner = np.full(len(arrival), np.nan)
+        for j, start in enumerate(starts):
+            opened = start - (LEAD_S + GAP_S) * NS_PER_S
+            end = next((e for e in ends if e >= start), math.inf)
+            following = starts[j + 1] - LEAD_S * NS_PER_S if j + 1 < len(starts) else math.inf
+            closed = (end + following) / 2 if math.isfinite(following) else end + NS_PER_S
+            owner[(arrival >= opened) & (arrival < min(closed, following))] = start
+        return owner
+
+    def _split_at_gaps(self, stamps: np.ndarray, owner: np.ndarray) -> np.ndarray:
+        """The owners by arrival, each change of owner moved to the widest gap in the stamps near it: the
+        stream was off between two sweeps, whatever the latency of each batch (stamps sorted)."""
+        owner = owner.copy()
+        for i in np.flatnonzero(owner[1:] != owner[:-1]) + 1:
+            if np.isnan(owner[i]) and np.isnan(owner[i - 1]):
+                continue
+            near = np.flatnonzero(np.abs(stamps - stamps[i]) < SPLIT_SEARCH_S * NS_PER_S)
+            gaps = np.diff(stamps[near])
+            if not len(gaps) or gaps.max() < GAP_S * NS_PER_S:
+                continue
+            split = near[0] + int(np.argmax(gaps)) + 1
+            before, after = owner[i - 1], owner[i]
+            owner[near[0] : split], owner[split : near[-1] + 1] = before, after
+        return owner
+
+    def paired(self) -> tuple[list[PairedSweep], list[str]]:
+        """The paired sweeps, and why each other sweep of the plan is not."""
+        intervals = self._intervals()
+        readings = self._readings.array()
+        readings = readings[np.argsort(readings[:, 0], kind="stable")]
+        owner = self._split_at_gaps(readings[:, 0], self._owners(readings[:, 4]))
+        states = self._states.array()
+        origin = self._origin_ns or 0
+        paired, problems = [], []
+        for number, sweep in enumerate(self.plan.continuous, start=1):
+            name = f"continuous sweep {number} (joint {sweep.joint})"
+            if number not in intervals:
+                problems.append(f"{name}: never swept to its end (paused, aborted, or not recorded): not used")
+                continue
+            start, end = (float(s - origin) for s in intervals[number])
+            first = start - LEAD_S * NS_PER_S
+            during = states[(states[:, 0] >= first) & (states[:, 0] <= end)]
+            revolute = self.plan.joint_types[sweep.joint - 1] == REVOLUTE
+            result = _pair(number, sweep, during, readings[owner == start], origin, revolute)
+            if isinstance(result, str):
+                problems.append(f"{name}: {result}: not used")
+            else:
+                paired.append(result)
+        return paired, problems
+
+    def point_set(self) -> tuple[PointSet | None, np.ndarray, list[str]]:
+        """Every paired sweep's points (or None), their stamps (ns) and the problems of the others."""
+        paired, problems = self.paired()
+        if not paired:
+            return None, np.zeros(0, dtype=np.int64), problems
+        points = PointSet.from_arrays(
+            np.concatenate([np.full(len(s.stamps_ns), s.joint) for s in paired]),
+            np.vstack([s.q for s in paired]), np.vstack([s.p_tracker for s in paired]), self.plan.joint_types,
+            dq=np.vstack([s.dq for s in paired]),
+        )  # fmt: skip
+        return points, np.concatenate([s.stamps_ns for s in paired]), problems
+
+
+def campaign_points(
+    tied: TiedPoints, stream: SweepStream | None, left_out: set[int] | None = None
+) -> tuple[PointSet | None, list[int], list[str]]:
+    """The stops' points, then the continuous sweeps' (less the stamps `left_out`); the stamp of each (row k
+    is stamps[k - 1]); why a continuous sweep could not be paired. None: no point at all."""
+    stamps = tied.paired_stamps
+    points = tied.point_set() if stamps else None
+    if stream is None:
+        return points, stamps, []
+    swept, swept_stamps, problems = stream.point_set()
+    if swept is None:
+        return points, stamps, problems
+    kept = ~np.isin(swept_stamps, list(left_out or ()))
+    swept = swept.select(kept)
+    joined = swept if points is None else points.joined(swept)
+    return joined, [*stamps, *(int(s) for s in swept_stamps[kept])], problems
+
+
+def _line(t: np.ndarray, q: np.ndarray) -> tuple[float, float, float]:
+    """q = a + b t by least squares: a, b and the largest departure from it."""
+    b, a = np.polyfit(t, q, 1)
+    return float(a), float(b), float(np.max(np.abs(q - (a + b * t))))
+
+
+def _spread(rest: np.ndarray) -> float:
+    return float(np.median(np.linalg.norm(rest - np.median(rest, axis=0), axis=1)))
+
+
+def _travel(p: np.ndarray, revolute: bool) -> np.ndarray:
+    """(m,) how far the joint has gone from the first reading, as the readings show it: the angle swept
+    about the circle they lie on (rad), or the distance along their line (m); positive out."""
+    if revolute:
+        circle = circle_fit(p, plane_fit(p))
+        position = np.unwrap(circle.azimuths)
+    else:
+        position = line_fit(p).positions
+    travel = position - position[0]
+    return np.asarray(travel * np.sign(travel[int(np.argmax(np.abs(travel)))]))
+
+
+def _crossing(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
+    """The time at which two lines (intercept, slope, departure) meet: the sweep's turn."""
+    return (b[0] - a[0]) / (a[1] - b[1])
+
+
+def _pair(number: int, sweep: ContinuousSweep, states: np.ndarray, readings: np.ndarray, origin_ns: int,
+          revolute: bool) -> PairedSweep | str:  # fmt: skip
+    """The sweep's readings at constant speed tied to the joints, or why they cannot be.
+
+    The robot's lines come from the joint states between `low` and `high`; the readings at constant speed are
+    told by how far the target has gone from its rest (its own geometry, not the clocks), so that a gap in
+    either stream costs only what is missing. Both turns, where the out and back lines cross, give the first
+    estimate of the clock offset."""
+    k = sweep.joint - 1
+    if len(states) < 2 * MIN_JOINT_STATES:
+        return f"{len(states)} joint states during the sweep: the robot did not sweep"
+    t, q = states[:, 0] / NS_PER_S, states[:, 1:]
+    inside = (q[:, k] >= sweep.low) & (q[:, k] <= sweep.high)
+    turn = int(np.argmax(q[:, k]))
+    legs = [inside & (np.arange(len(t)) < turn), inside & (np.arange(len(t)) > turn)]
+    if min(int(leg.sum()) for leg in legs) < MIN_JOINT_STATES:
+        return f"fewer than {MIN_JOINT_STATES} joint states at constant speed each way: the robot did not sweep"
+    span = sweep.high - sweep.low
+    out, back = (_line(t[leg], q[leg, k]) for leg in legs)
+    if out[1] <= 0 or back[1] >= 0 or max(out[2], back[2]) > CONSTANT_SPEED_TOLERANCE * span:
+        return "the joint did not move at a constant speed out and back between the sweep's ends"
+    stamps_s, p = readings[:, 0] / NS_PER_S, readings[:, 1:4]
+    if len(p) < 2 * MIN_READINGS:
+        return f"{len(p)} readings streamed: too few to tie"
+    at_rest = [stamps_s <= stamps_s[0] + REST_S, stamps_s >= stamps_s[-1] - REST_S]
+    if min(int(r.sum()) for r in at_rest) < 5 or max(_spread(p[r]) for r in at_rest) > MAX_REST_SPREAD_M:
+        return f"the target was not at rest in the stream's first and last {REST_S:g} s: no sweep seen"
+    travel = _travel(p, revolute)
+    ramp = sweep.low - q[0, k]
+    margin = EDGE_FRACTION * span
+    steady = (travel >= ramp + margin) & (travel <= ramp + span - margin)
+    far = int(np.argmax(travel))
+    windows = [steady & (np.arange(len(p)) < far), steady & (np.arange(len(p)) > far)]
+    if min(int(w.sum()) for w in windows) < MIN_READINGS:
+        return f"fewer than {MIN_READINGS} readings at constant speed each way"
+    seen = [_line(stamps_s[w], travel[w]) for w in windows]
+    if not all(abs(abs(line[1]) / out[1] - 1) < SPEED_TOLERANCE for line in seen):
+        return "the readings do not move as fast as the joint's states say it did: not this sweep's readings"
+    offset_s = _crossing(*seen) - _crossing(out, back)
+    home = np.median(q[legs[0] | legs[1]], axis=0)
+    tied_q, tied_dq = [], []
+    for window, (a, b, _) in zip(windows, (out, back), strict=True):
+        values = np.tile(home, (int(window.sum()), 1))
+        # The joint at the reading's own stamp read on the robot's clock: on the line, however far the
+        # tracker's clock is from the robot's (the identification fits that offset).
+        values[:, k] = a + b * stamps_s[window]
+        speeds = np.zeros_like(values)
+        speeds[:, k] = b
+        tied_q.append(values)
+        tied_dq.append(speeds)
+    order = np.concatenate([np.flatnonzero(w) for w in windows])
+    stamps_ns = np.round(readings[order, 0]).astype(np.int64) + origin_ns
+    return PairedSweep(number, sweep.joint, stamps_ns, np.vstack(tied_q), np.vstack(tied_dq), p[order], offset_s)

@@ -1,0 +1,106 @@
+"""A continuous sweep on the robot: its out-and-back trajectory, and the start and end the sequencer publishes."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from scara_cpa_ros.errors import SweepEventError
+from scara_cpa_ros.robot.description import RobotJoint
+from scara_cpa_ros.robot.trajectory import Point
+from scara_cpa_ros.sequencing.plan import ContinuousSweep
+
+RAMP_ACCELERATION_RATIO = 0.25
+"""The ramps to and from a sweep's speed take this fraction of the joint's acceleration limit: gentle on
+the arm (a vibration would blur the first readings at speed) and well within a controller that checks
+each segment against a rest-to-rest move (scara_sim does: that allows up to half)."""
+LEAD_S = 0.3
+"""The sweep's trajectory starts this long after it is commanded: the tracker streams the robot at rest
+first (the pairing finds the motion's start in the readings), and the command reaches the controller."""
+FORMAT = "scara_cpa_ros/sweep_event"
+FORMAT_VERSION = 1
+
+
+def ramp_length(sweep: ContinuousSweep, joint: RobotJoint) -> float:
+    """How far the joint travels beyond `low` and `high` to reach the sweep's speed and to stop again."""
+    return sweep.speed**2 / (2.0 * RAMP_ACCELERATION_RATIO * joint.acceleration)
+
+
+def start_pose(sweep: ContinuousSweep, joint: RobotJoint) -> np.ndarray:
+    """Where the sweep starts and ends, at rest: its ramp's length below `low`, the other joints at home."""
+    pose: np.ndarray = sweep.ends(ramp_length(sweep, joint))[0]
+    return pose
+
+
+def sweep_trajectory(sweep: ContinuousSweep, joint: RobotJoint) -> list[Point]:
+    """From rest at the start pose: up to speed at `low`, constant speed to `high`, to rest beyond it, and the
+    same back; times from the trajectory's start (s), constant accelerations on the ramps (a cubic spline
+    through these points is exactly that profile)."""
+    k = sweep.joint - 1
+    ramp_s = sweep.speed / (RAMP_ACCELERATION_RATIO * joint.acceleration)
+    at_speed_s = (sweep.high - sweep.low) / sweep.speed
+    ramp = ramp_length(sweep, joint)
+    legs = [(ramp_s, sweep.low, 1.0), (at_speed_s, sweep.high, 1.0), (ramp_s, sweep.high + ramp, 0.0),
+            (ramp_s, sweep.high, -1.0), (at_speed_s, sweep.low, -1.0), (ramp_s, sweep.low - ramp, 0.0)]  # fmt: skip
+    points: list[Point] = []
+    time = 0.0
+    for duration, value, direction in legs:
+        time += duration
+        q, v = np.array(sweep.home, dtype=float), np.zeros(len(sweep.home))
+        q[k], v[k] = value, direction * sweep.speed
+        points.append((time, q, v, None))
+    return points
+
+
+class Event(Enum):
+    START = "start"
+    """The trajectory is commanded; stamp_ns: the instant it starts (its header stamp)."""
+    END = "end"
+    """The robot is still again at the start pose, or the sweep was cut short; stamp_ns: that instant."""
+
+
+@dataclass(frozen=True)
+class SweepEvent:
+    """The start or the end of a plan's continuous sweep (/sequencer/sweep): which readings and joint states
+    belong to it. Stamps on the robot's clock, ns."""
+
+    campaign_id: str
+    sweep: int
+    """1-based, in the plan's order of continuous sweeps."""
+    joint: int
+    event: Event
+    stamp_ns: int
+    complete: bool = True
+    """For an end: whether the robot swept all of it (false: paused or aborted midway; not used)."""
+
+    def encode(self) -> str:
+        return json.dumps({"format": FORMAT, "format_version": FORMAT_VERSION, "campaign_id": self.campaign_id,
+                           "sweep": self.sweep, "joint": self.joint, "event": self.event.value,
+                           "stamp_ns": self.stamp_ns, "complete": self.complete})  # fmt: skip
+
+    @classmethod
+    def decode(cls, text: str) -> SweepEvent:
+        """The event of a /sequencer/sweep message; a SweepEventError says what is wrong with it."""
+        try:
+            document: Any = json.loads(text)
+        except json.JSONDecodeError as error:
+            raise SweepEventError(f"not JSON ({error.msg})") from None
+        if not isinstance(document, dict) or document.get("format") != FORMAT:
+            raise SweepEventError(f"not a {FORMAT} document")
+        if document.get("format_version") != FORMAT_VERSION:
+            raise SweepEventError(f"format_version {document.get('format_version')!r}: this reads {FORMAT_VERSION}")
+        integers: dict[str, Any] = {name: document.get(name) for name in ("sweep", "joint", "stamp_ns")}
+        bad = [n for n, v in integers.items() if not isinstance(v, int) or isinstance(v, bool) or v < 0]
+        if bad or not isinstance(document.get("campaign_id"), str) or not isinstance(document.get("complete"), bool):
+            what = ", ".join(bad) or "campaign_id or complete"
+            raise SweepEventError(f"{what} missing or malformed (sweep, joint, stamp_ns: integers >= 0)")
+        try:
+            event = Event(document.get("event"))
+        except ValueError:
+            raise SweepEventError(f"event {document.get('event')!r} is neither start nor end") from None
+        return cls(document["campaign_id"], integers["sweep"], integers["joint"], event, integers["stamp_ns"],
+                   document["complete"])  # fmt: skip

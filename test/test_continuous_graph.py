@@ -1,0 +1,81 @@
+"""A continuous campaign on the graph, through the user's command: the robot sweeps while the tracker
+streams on a clock of its own; the offset and the calibration, live and from the bag alike."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from graph_helpers import (
+    allocate_domain,
+    assert_calibration_near_truth,
+    end_node_processes,
+    release_domain,
+    run_scara_cpa,
+)
+
+from scara_cpa_ros.cli.campaign_nodes import simulated_truth
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing import read_plan
+
+SEED = 3
+OFFSET_MS = 3.7
+_IDENTIFIED = re.compile(r"tracker clock offset: identified (-?[\d.]+) ms \(std ([\d.]+) ms\), simulated ([\d.]+) ms")
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("continuous")
+    held = allocate_domain()
+    try:
+        run = run_scara_cpa(
+            "campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory",
+            directory, "--name", "swept", "--seed", SEED, "--tracker-clock-offset-ms", OFFSET_MS, "--domain-id", held,
+            domain=held, timeout=300,
+        )  # fmt: skip
+    finally:
+        end_node_processes(held)
+        release_domain(held)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return {"run": run, "bag": directory / "swept", "calibration": directory / "swept.calibration.yaml"}
+
+
+@pytest.mark.timeout(300)
+def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_the_truth(swept):
+    match = _IDENTIFIED.search(swept["run"].stdout)
+    assert match, swept["run"].stdout[-2000:]
+    identified, std, simulated = (float(v) for v in match.groups())
+    assert simulated == OFFSET_MS
+    assert abs(identified - OFFSET_MS) <= max(0.1, 3 * std), (identified, std)
+    document = yaml.safe_load(swept["calibration"].read_text())
+    assert document["time_offset"]["unit"] == "s" and document["fit"]["points"] > 1000
+    robot_path = shipped_robot_file(("revolute", "revolute"))
+    truth = simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(SEED))
+    plan, _ = read_plan(config_file("paper_continuous_plan.yaml"))
+    # The std counts the tracker's noise only: thousands of readings of one sweep share the robot's error of the
+    # moment (its repeatability), so the parameters are looser than their std says; the prediction is the figure.
+    assert_calibration_near_truth(document, truth, plan, k=25.0, mean_m=5e-6, max_m=1e-5)
+
+
+@pytest.mark.timeout(300)
+def test_identify_and_export_of_the_bag_give_the_live_calibration(swept, tmp_path, domain):
+    live = yaml.safe_load(swept["calibration"].read_text())
+    run = run_scara_cpa("identify", swept["bag"], "--output", tmp_path / "bag.yaml", domain=domain, timeout=240)
+    assert run.returncode == 0, run.stderr
+    from_bag = yaml.safe_load((tmp_path / "bag.yaml").read_text())
+    assert from_bag["fit"]["points"] == live["fit"]["points"]
+    assert from_bag["time_offset"]["value"] == pytest.approx(live["time_offset"]["value"], abs=1e-9)
+    run = run_scara_cpa("export", swept["bag"], tmp_path / "points.csv", domain=domain, timeout=240)
+    assert run.returncode == 0, run.stderr
+    header = Path(tmp_path / "points.csv").read_text().splitlines()[0]
+    assert "dq1_" in header and "dq2_" in header, header
+    run = run_scara_cpa(
+        "identify", tmp_path / "points.csv", "--output", tmp_path / "csv.yaml", domain=domain, timeout=240
+    )
+    assert run.returncode == 0, run.stderr
+    from_csv = yaml.safe_load((tmp_path / "csv.yaml").read_text())
+    assert from_csv["time_offset"]["value"] == pytest.approx(live["time_offset"]["value"], abs=1e-7)

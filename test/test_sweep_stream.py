@@ -1,0 +1,87 @@
+"""Pairing a continuous sweep's stream with the joint states, without ROS: a sweep followed in time as
+scara_sim does, a tracker stamping with its own clock."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scara_cpa_ros.identification.sweep_stream import SweepStream
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing import ContinuousSweep, Event, Plan, SweepEvent, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.continuous import LEAD_S
+from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
+from scara_cpa_ros.sim.motion import JointMove, MotionLimits
+
+TYPES = ("revolute", "revolute")
+ROBOT = read_robot(shipped_robot_file(TYPES))
+SWEEP = ContinuousSweep(1, np.deg2rad([0.0, -30.0]), np.deg2rad(-15.0), np.deg2rad(90.0), np.deg2rad(20.0))
+PLAN = Plan(TYPES, np.zeros(0, int), np.zeros((0, 2)), (SWEEP,))
+START_NS = 1_000_000_000_000
+
+
+def _recorded(offset_s: float, tracker_hz: float = 1000.0, stream_from_s: float = -LEAD_S + 0.05, stream=None):
+    """The stream of one sweep as the graph gives it: joint states at 100 Hz, readings at tracker_hz from
+    stream_from_s after the sweep's start, on a clock offset_s ahead, and the events; into `stream` (a new
+    SweepStream by default)."""
+    rng = np.random.default_rng(1)
+    model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
+    start = start_pose(SWEEP, ROBOT.joints[0])
+    points = sweep_trajectory(SWEEP, ROBOT.joints[0])
+    limits = MotionLimits(ROBOT.velocity, ROBOT.acceleration)
+    move = JointMove.follow(0.0, start, np.zeros(2), [(t, q, v) for t, q, v, _ in points], start, start, limits)
+    assert not move.stretched
+    duration = points[-1][0]
+    stream = stream or SweepStream(PLAN, ROBOT.joint_names, "c")
+    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS))
+    for t in np.arange(-LEAD_S, duration + 0.3, 0.01):
+        stream.joint_state(ROBOT.joint_names, START_NS + round(t * 1e9), move.state(max(t, 0.0))[0])
+    truth_s = np.arange(stream_from_s, duration + 0.25, 1 / tracker_hz)
+    p = model.target_in_tracker(move.true_positions(np.maximum(truth_s, 0.0)))
+    p = p + rng.normal(0.0, 1e-5, p.shape)
+    stamps = START_NS + np.round((truth_s + offset_s) * 1e9).astype(np.int64)
+    for chunk in range(0, len(stamps), 10):
+        arrival = START_NS + round((truth_s[min(chunk + 9, len(stamps) - 1)] + 0.002) * 1e9)
+        stream.batch(arrival, stamps[chunk : chunk + 10], p[chunk : chunk + 10], "laser_tracker")
+    stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + round((duration + 0.3) * 1e9)))
+    return stream, move
+
+
+@pytest.mark.parametrize("offset_s", [0.0037, -0.05, 2.0])
+def test_each_reading_is_tied_to_the_joints_at_its_stamp_on_the_robot_s_clock(offset_s):
+    stream, move = _recorded(offset_s)
+    assert stream.complete
+    (paired,), problems = stream.paired()
+    assert problems == []
+    assert abs(paired.first_offset_s - offset_s) < 2e-3
+    assert len(paired.stamps_ns) > 2 * 0.9 * (SWEEP.high - SWEEP.low) / SWEEP.speed * 1000
+    # The joints when each reading was taken: at its stamp less the offset, on the robot's clock.
+    taken = paired.q - paired.dq * offset_s
+    robot_s = (paired.stamps_ns - START_NS) / 1e9 - offset_s
+    np.testing.assert_allclose(taken, move.true_positions(robot_s), atol=1e-9)
+    assert set(np.sign(paired.dq[:, 0])) == {-1.0, 1.0} and not paired.dq[:, 1].any()
+    np.testing.assert_allclose(np.abs(paired.dq[:, 0]), SWEEP.speed, rtol=1e-9)
+    # Constant speed only: every tied value within the sweep's range.
+    assert np.all((taken[:, 0] >= SWEEP.low) & (taken[:, 0] <= SWEEP.high))
+
+
+def test_a_sweep_not_swept_to_its_end_is_not_paired_and_says_so():
+    stream = SweepStream(PLAN, ROBOT.joint_names, "c")
+    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS))
+    stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + 10**9, complete=False))
+    assert not stream.complete
+    assert stream.paired() == ([], ["continuous sweep 1 (joint 1): never swept to its end (paused, aborted, or not "
+                                    "recorded): not used"])  # fmt: skip
+
+
+def test_events_of_another_campaign_or_sweep_are_set_aside():
+    stream = SweepStream(PLAN, ROBOT.joint_names, "c")
+    assert "of campaign d" in stream.event(SweepEvent("d", 1, 1, Event.START, 0))
+    assert "not one of the plan's" in stream.event(SweepEvent("c", 2, 1, Event.START, 0))
+    assert "not one of the plan's" in stream.event(SweepEvent("c", 1, 2, Event.START, 0))
+
+
+def test_a_stream_that_starts_with_the_robot_already_moving_is_refused():
+    stream, _ = _recorded(0.0, stream_from_s=0.5)
+    (problem,) = stream.paired()[1]
+    assert "no sweep seen" in problem
