@@ -230,6 +230,20 @@ def end_node_processes(domain: int) -> list[int]:
     return left
 
 
+def run_campaign(directory: Path, name: str, *args: object, timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    """`scara-cpa campaign` writing `directory/name`, on a ROS domain of its own (every node it left running
+    ended after it); asserted to succeed."""
+    held = allocate_domain()
+    try:
+        run = run_scara_cpa("campaign", "--bag-directory", directory, "--name", name, "--domain-id", held, *args,
+                            domain=held, timeout=timeout)  # fmt: skip
+    finally:
+        end_node_processes(held)
+        release_domain(held)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return run
+
+
 def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:
     """The lines the process prints, up to the first that starts with `prefix`."""
     lines = []

@@ -9,13 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from graph_helpers import (
-    allocate_domain,
-    assert_calibration_near_truth,
-    end_node_processes,
-    release_domain,
-    run_scara_cpa,
-)
+from graph_helpers import assert_calibration_near_truth, run_campaign, run_scara_cpa
 
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
@@ -30,17 +24,8 @@ _IDENTIFIED = re.compile(r"tracker clock offset: identified (-?[\d.]+) ms \(std 
 @pytest.fixture(scope="module")
 def swept(tmp_path_factory):
     directory = tmp_path_factory.mktemp("continuous")
-    held = allocate_domain()
-    try:
-        run = run_scara_cpa(
-            "campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory",
-            directory, "--name", "swept", "--seed", SEED, "--tracker-clock-offset-ms", OFFSET_MS, "--domain-id", held,
-            domain=held, timeout=300,
-        )  # fmt: skip
-    finally:
-        end_node_processes(held)
-        release_domain(held)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    run = run_campaign(directory, "swept", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--seed",
+                       SEED, "--tracker-clock-offset-ms", OFFSET_MS)  # fmt: skip
     return {"run": run, "bag": directory / "swept", "calibration": directory / "swept.calibration.yaml"}
 
 

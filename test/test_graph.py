@@ -17,15 +17,13 @@ import yaml
 from graph_helpers import (
     SHORT_PLAN,
     TIME_SCALE,
-    allocate_domain,
     assert_calibration_near_truth,
-    end_node_processes,
     node_processes,
     probe_node,
     read_until,
     read_until_measured,
-    release_domain,
     ros_environment,
+    run_campaign,
     run_scara_cpa,
     scara_cpa_process,
     wait_for,
@@ -71,16 +69,7 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 def live(tmp_path_factory):
     """One full campaign through the user's command: scara-cpa campaign."""
     directory = tmp_path_factory.mktemp("live")
-    held = allocate_domain()
-    try:
-        run = run_scara_cpa(
-            "campaign", "--bag-directory", directory, "--name", "live", "--seed", SEED,
-            "--time-scale", TIME_SCALE, "--domain-id", held, "--verify-cycles", VERIFY_CYCLES, domain=held, timeout=300,
-        )  # fmt: skip
-    finally:
-        end_node_processes(held)
-        release_domain(held)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    run = run_campaign(directory, "live", "--seed", SEED, "--time-scale", TIME_SCALE, "--verify-cycles", VERIFY_CYCLES)
     return {"run": run, "bag": directory / "live", "calibration": directory / "live.calibration.yaml"}
 
 

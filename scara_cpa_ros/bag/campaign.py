@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -46,10 +47,15 @@ class RecordedCampaign:
     """A plan's continuous sweeps: the stream, the joint states and the sweeps' events recorded."""
     stream_rejected: tuple[str, ...] = ()
 
+    @cached_property
+    def _paired(self) -> tuple[PointSet | None, list[int], list[str]]:
+        """The stream paired once (circle fits of thousands of readings), for the points and the rejections."""
+        return campaign_points(self.tied, self.stream)
+
     @property
     def points(self) -> PointSet:
         """The stops' points, then the continuous sweeps' paired from the stream (BagError: none at all)."""
-        points, _, problems = campaign_points(self.tied, self.stream)
+        points, _, problems = self._paired
         if points is None:
             raise BagError(f"no tied points in the campaign: {'; '.join(problems) or 'nothing recorded'}")
         return points
@@ -57,8 +63,7 @@ class RecordedCampaign:
     @property
     def rejected(self) -> list[str]:
         """Why a reading, pose, batch or event was set aside, and why a continuous sweep was not paired."""
-        problems = campaign_points(self.tied, self.stream)[2] if self.stream is not None else []
-        return [*self.tied.rejected, *self.stream_rejected, *problems]
+        return [*self.tied.rejected, *self.stream_rejected, *self._paired[2]]
 
     @property
     def campaign_id(self) -> str | None:
@@ -73,14 +78,17 @@ _CAMPAIGN_TYPES = {
     TRACKER_STREAM: "sensor_msgs/msg/PointCloud2",
     JOINT_STATES: "sensor_msgs/msg/JointState",
 }
-_STREAM_TOPICS = (SEQUENCER_SWEEP, TRACKER_STREAM, JOINT_STATES)
 """The message type of each campaign topic (every /calibration/sweep_<k>/pose is a "pose")."""
+_STREAM_TOPICS = (SEQUENCER_SWEEP, TRACKER_STREAM, JOINT_STATES)
+"""What a continuous sweep is paired from."""
 
 
 def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
-    """The plan (from /sequencer/plan) and the readings paired with their poses.
+    """The plan (from /sequencer/plan) and the readings paired with their poses, and a continuous sweep's
+    stream, joint states and events.
 
-    in_progress reads a bag still being recorded (or interrupted): every complete record so far.
+    in_progress reads a bag still being recorded (or interrupted): every complete record so far, its tied
+    points only (a restarted identification node recovers those; the stream is not decoded).
     """
     if in_progress:
         if not bag_files(path):
@@ -115,10 +123,12 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     except (yaml.YAMLError, PlanFileError) as error:
         raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
     tied = TiedPoints(plan.joint_types)
-    stream = SweepStream(plan, names, campaign_id_of(plan_text)) if plan.continuous and swept else None
+    paired = plan.continuous and swept and not in_progress
+    stream = SweepStream(plan, names, campaign_id_of(plan_text)) if paired else None
+    decoded = wanted if stream is not None else wanted - set(_STREAM_TOPICS)
     rejected: list[str] = []
     for message in messages:
-        if message.topic == PLAN or message.topic not in wanted:
+        if message.topic == PLAN or message.topic not in decoded:
             continue
         msg = decode(message.data, message.type_name)
         if message.topic == TRACKER_POINT:

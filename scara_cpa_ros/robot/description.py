@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
+from scara_cpa_ros.units import describe_joint_value
 
 LIMIT_TOLERANCE = 1e-9
 """Rad or m: a value written at a limit in degrees stays at it once converted."""
@@ -24,6 +25,11 @@ class RobotJoint:
     upper: float
     velocity: float
     acceleration: float
+
+    @property
+    def limits(self) -> str:
+        """Its position limits as a person reads them, e.g. `-150 deg to 150 deg`."""
+        return f"{describe_joint_value(self.lower, self.type)} to {describe_joint_value(self.upper, self.type)}"
 
 
 @dataclass(frozen=True)

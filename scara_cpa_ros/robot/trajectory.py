@@ -63,7 +63,7 @@ def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:
             joint, value = robot.joints[j], q[j]
             raise TrajectoryError(
                 f"point {index}: {joint.name} at {describe_joint_value(value, joint.type)} is beyond its limits "
-                f"{describe_joint_value(joint.lower, joint.type)} to {describe_joint_value(joint.upper, joint.type)}"
+                f"{joint.limits}"
             )
         points.append((time, q, v[order] if len(v) else None, a[order] if len(a) else None))
     return points

@@ -33,8 +33,8 @@ def check_plan_fits(plan: Plan, joint_names: tuple[str, ...], robot: RobotDescri
         j = robot.joints[joint]
         raise PlanFileError(
             f"{plan_path}: stop {stop + 1} puts {j.name} at {describe_joint_value(plan.q[stop, joint], j.type)}, "
-            f"outside its limits {describe_joint_value(j.lower, j.type)} to {describe_joint_value(j.upper, j.type)} "
-            f"(robot {robot.name}; {int(outside.any(axis=1).sum())} stops outside): change the plan"
+            f"outside its limits {j.limits} (robot {robot.name}; {int(outside.any(axis=1).sum())} stops outside): "
+            "change the plan"
         )
     for sweep in plan.continuous:
         _check_continuous_fits(sweep, robot, plan_path)
@@ -58,8 +58,7 @@ def _check_continuous_fits(sweep: ContinuousSweep, robot: RobotDescription, plan
         other = robot.joints[joint]
         raise PlanFileError(
             f"{where} puts {other.name} at {describe_joint_value(reach[end, joint], other.type)}"
-            f" (with {describe_joint_value(ramp, j.type)} to reach its speed), outside its limits "
-            f"{describe_joint_value(other.lower, other.type)} to {describe_joint_value(other.upper, other.type)}: "
+            f" (with {describe_joint_value(ramp, j.type)} to reach its speed), outside its limits {other.limits}: "
             "narrow the sweep or lower its speed"
         )
 

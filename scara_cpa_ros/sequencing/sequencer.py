@@ -125,6 +125,8 @@ class Sequencer:
         self._far_seen = False
         self._sweep_start_ns = 0
         self._sweep_end_ns = 0
+        self._sweep_duration_ns = 0
+        """The commanded sweep's trajectory, from its start to its end at rest."""
         self._goal: tuple[float, ...] = ()
         self.detector = detector
         self.timing = timing or Timing()
@@ -348,6 +350,7 @@ class Sequencer:
             self._sweeping, self._far_seen = _Sweeping.RUNNING, False
             self._sweep_start_ns = now_ns + round(LEAD_S * NS_PER_S)
             points = sweep_trajectory(sweep, self.robot.joints[sweep.joint - 1])
+            self._sweep_duration_ns = round(points[-1][0] * NS_PER_S)
             event = self._event(Event.START, self._sweep_start_ns)
             return [event, CommandSweep(points, self._sweep_start_ns),
                     *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]  # fmt: skip
@@ -442,13 +445,11 @@ class Sequencer:
                 return [*ended, *self._set(State.PAUSED, f"{self._where()}: the tracker did not answer a switch of its "
                                            "continuous mode; resume to try again", Level.ERROR)]  # fmt: skip
             return self._switch_stream(now_ns, self._sweeping == _Sweeping.STREAM_ON)
-        assert self.robot is not None
-        duration_s = sweep_trajectory(self._sweep(), self.robot.joints[self._sweep().joint - 1])[-1][0]
-        if now_ns - self._sweep_start_ns <= duration_s * NS_PER_S + timing.settle_timeout_ns:
+        if now_ns - self._sweep_start_ns <= self._sweep_duration_ns + timing.settle_timeout_ns:
             return []
         ended = self._cut_sweep(now_ns)
-        detail = (f"{self._where()}: the robot did not finish the sweep within {duration_s:.1f} s and the settle "
-                  f"timeout; resume to sweep again")  # fmt: skip
+        detail = (f"{self._where()}: the robot did not finish the sweep within {self._sweep_duration_ns / NS_PER_S:.1f}"
+                  " s and the settle timeout; resume to sweep again")  # fmt: skip
         return [*ended, *self._set(State.PAUSED, detail, Level.ERROR)]
 
     def _cut_sweep(self, now_ns: int) -> list[Action]:
