@@ -14,6 +14,7 @@ from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.planning.design import design, designed_plan
 from scara_cpa_ros.planning.observability import PlanEvaluator
 from scara_cpa_ros.robot.robot_file import read_robot
+from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, simulate_campaign
 
@@ -68,6 +69,26 @@ def test_evaluate_prints_the_figures_as_json(scara_cpa):
                                              "base_tx", "base_ty"}  # fmt: skip
 
 
+def test_a_continuous_plan_sweeps_the_designed_ranges_both_ways_within_the_limits(designed, tmp_path):
+    path = tmp_path / "continuous.yaml"
+    args = ["plan", str(PAPER_ROBOT), "-o", str(path), "--stops", "56", "--continuous", "--speed-deg-s", "30"]
+    assert main(args) == 0
+    robot = read_robot(PAPER_ROBOT)
+    plan, names = read_plan(path)
+    check_plan_fits(plan, names, robot, path)  # the ramps within the joint limits too
+    stopped, _ = read_plan(designed)
+    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1, 2]
+    for sweep in plan.continuous:
+        values = stopped.q[stopped.sweep == sweep.joint, sweep.joint - 1]
+        assert values.min() - 1e-6 <= sweep.low < sweep.high <= values.max() + 1e-6  # the same ranges, or narrower
+        assert sweep.speed == pytest.approx(np.deg2rad(30.0))
+    evaluator = PlanEvaluator(robot)
+    figures = evaluator.figures(plan)
+    assert "time_offset" in figures.predicted_std
+    assert figures.position_u_max_m < evaluator.figures(stopped).position_u_max_m
+    assert "swept continuously both ways" in path.read_text().splitlines()[0]
+
+
 def test_a_four_axis_plan_is_designed_and_identifies():
     robot = read_robot(FOUR_AXIS_ROBOT)
     evaluator = PlanEvaluator(robot)
@@ -86,6 +107,8 @@ def test_a_four_axis_plan_is_designed_and_identifies():
         (["--noise-mm", "nan"], "--noise-mm"),
         (["--min-spacing-deg", "-1"], "must be positive"),
         (["--stops", "2000", "--min-spacing-deg", "1"], "cannot hold"),
+        (["--continuous", "--speed-deg-s", "500"], "within joint1's limit"),
+        (["--continuous", "--speed-deg-s", "0"], "give a positive speed"),
     ],
 )
 def test_bad_plan_requests_are_refused_in_one_line(scara_cpa, tmp_path, args, says):

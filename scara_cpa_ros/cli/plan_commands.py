@@ -14,13 +14,15 @@ from scara_cpa_ros.cli.progress import WorkProgress
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.uncertainty import component_unit
-from scara_cpa_ros.planning.design import Spacing, design, designed_plan, plan_text
+from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.planning.design import DesignedSweep, Spacing, continuous_sweeps, design, designed_plan, plan_text
 from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures, check_identifiable
+from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
-from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
-from scara_cpa_ros.units import PARAMETER_DISPLAY
+from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
 
 
 def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
@@ -77,6 +79,7 @@ def plan(args: argparse.Namespace) -> None:
         or min(args.min_spacing_deg, args.min_spacing_mm) <= 0
     ):
         raise ScaraCpaError("--min-spacing-deg and --min-spacing-mm must be positive")
+    speeds = _continuous_speeds(args, robot) if args.continuous else None
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
@@ -85,16 +88,38 @@ def plan(args: argparse.Namespace) -> None:
         sweeps = design(robot, evaluator, stops, spacing, progress=progress.update)
     finally:
         progress.close()
-    figures = evaluator.figures(designed_plan(robot.joint_types, sweeps))
+    designed = designed_plan(robot.joint_types, sweeps)
+    written: list[DesignedSweep] | tuple[ContinuousSweep, ...] = sweeps
+    how = ""
+    if speeds is not None:
+        # The stops' ranges and homes, found by the same criterion, swept continuously both ways.
+        written = continuous_sweeps(robot, sweeps, speeds)
+        designed = Plan(robot.joint_types, np.zeros(0, dtype=int), np.zeros((0, len(robot.joints))), written)
+        how = f", the ranges of {stops} stops swept continuously both ways"
+    figures = evaluator.figures(designed)
     header = (
-        f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}) in {time.monotonic() - started:.1f} s:\n"
-        + figures_text(figures, evaluator.noise_m)
+        f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}){how} in "
+        f"{time.monotonic() - started:.1f} s:\n" + figures_text(figures, evaluator.noise_m)
     )
-    write_outputs([(args.output, plan_text(robot, sweeps, header))], [args.robot], force=args.force)
+    write_outputs([(args.output, plan_text(robot, written, header))], [args.robot], force=args.force)
     if args.json:
         print(json.dumps({**figures_document(figures, evaluator.noise_m), "plan": str(args.output)}, indent=2))
     else:
         print(header + f"\nplan written to {args.output}")
+
+
+def _continuous_speeds(args: argparse.Namespace, robot: RobotDescription) -> np.ndarray:
+    """Each joint's sweep speed (SI) from --speed-deg-s and --speed-mm-s, refused beyond its velocity limit."""
+    speeds = np.array([np.deg2rad(args.speed_deg_s) if j.type == REVOLUTE else args.speed_mm_s * 1e-3
+                       for j in robot.joints])  # fmt: skip
+    for joint, speed in zip(robot.joints, speeds, strict=True):
+        option = "--speed-deg-s" if joint.type == REVOLUTE else "--speed-mm-s"
+        if not (np.isfinite(speed) and 0 < speed <= joint.velocity):
+            raise ScaraCpaError(
+                f"{option} {describe_joint_value(float(speed), joint.type)}/s: give a positive speed within "
+                f"{joint.name}'s limit, {describe_joint_value(joint.velocity, joint.type)}/s"
+            )
+    return speeds
 
 
 def add_commands(commands: argparse._SubParsersAction) -> None:
@@ -108,6 +133,12 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
                    help=f"tracker noise per coordinate, 1 std, mm (default {DEFAULT_NOISE_M * 1e3:g})")  # fmt: skip
     p.add_argument("--min-spacing-deg", type=float, default=1.0, help="least step between revolute stops, deg")
     p.add_argument("--min-spacing-mm", type=float, default=1.0, help="least step between prismatic stops, mm")
+    p.add_argument("--continuous", action="store_true",
+                   help="sweep each designed range continuously, both ways, the tracker streaming")  # fmt: skip
+    p.add_argument("--speed-deg-s", type=float, default=20.0,
+                   help="with --continuous: a revolute joint's speed, deg/s (default 20)")  # fmt: skip
+    p.add_argument("--speed-mm-s", type=float, default=50.0,
+                   help="with --continuous: a prismatic joint's speed, mm/s (default 50)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
     p.set_defaults(run=plan)

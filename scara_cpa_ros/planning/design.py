@@ -3,8 +3,10 @@ predicted position uncertainty over the joint ranges (planning.observability).""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import yaml
@@ -15,10 +17,11 @@ from scara_cpa_ros.identification.sweeps import SweepLimits
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.planning.observability import PlanEvaluator, check_poses
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.sequencing.plan import Plan, sweep_plan
+from scara_cpa_ros.sequencing.continuous import ramp_length
+from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan, sweep_plan
 from scara_cpa_ros.sequencing.plan_file import FORMAT as PLAN_FORMAT
 from scara_cpa_ros.sequencing.plan_file import FORMAT_VERSION as PLAN_FORMAT_VERSION
-from scara_cpa_ros.units import display_scales, joint_unit
+from scara_cpa_ros.units import describe_joint_value, display_scales, joint_unit
 
 REPEATS_PER_SWEEP = 4
 """Poses measured twice, the target re-seated between: as the paper's plan, 4 per sweep."""
@@ -148,24 +151,54 @@ def design(
     return layout.sweeps(found.x)
 
 
-def plan_text(robot: RobotDescription, sweeps: list[DesignedSweep], header: str) -> str:
-    """The plan file (msg_docs/plan_file.md: degrees and mm) of the designed sweeps, after `header` (comment
-    lines)."""
+def continuous_sweeps(
+    robot: RobotDescription, sweeps: list[DesignedSweep], speeds: np.ndarray
+) -> tuple[ContinuousSweep, ...]:
+    """Each designed sweep measured continuously, both ways, at speeds[k] (SI) for joint k: the range of its
+    stops, narrowed where the ramps to and from that speed would pass the joint's limits."""
+    continuous = []
+    for sweep in sweeps:
+        k = sweep.joint - 1
+        joint = robot.joints[k]
+        ramp = ramp_length(ContinuousSweep(sweep.joint, sweep.home, 0.0, 0.0, float(speeds[k])), joint)
+        low, high = max(sweep.values[0], joint.lower + ramp), min(sweep.values[-1], joint.upper - ramp)
+        if high <= low:
+            raise ScaraCpaError(
+                f"joint {sweep.joint} at {describe_joint_value(float(speeds[k]), joint.type)}/s needs "
+                f"{describe_joint_value(ramp, joint.type)} to reach its speed and as much to stop, more than its "
+                "range leaves: lower the speed"
+            )
+        continuous.append(ContinuousSweep(sweep.joint, sweep.home, float(low), float(high), float(speeds[k])))
+    return tuple(continuous)
+
+
+def plan_text(robot: RobotDescription, sweeps: list[DesignedSweep] | tuple[ContinuousSweep, ...], header: str) -> str:
+    """The plan file (msg_docs/topics.md: degrees and mm) of the designed sweeps, stopped or continuous, after
+    `header` (comment lines)."""
     scales = display_scales(robot.joint_types)
+
+    def rounded(values: np.ndarray | float, scale: np.ndarray | float) -> Any:
+        scaled = np.round(np.asarray(values, dtype=float) * scale, 6)
+        return scaled.tolist() if scaled.ndim else float(scaled)
+
+    entries: list[dict[str, Any]] = []
+    for sweep in sweeps:
+        scale = scales[sweep.joint - 1]
+        if isinstance(sweep, ContinuousSweep):
+            # The range rounded inwards: its ramps stay within the limits the design kept them in.
+            low, high = math.ceil(sweep.low * scale * 1e6) / 1e6, math.floor(sweep.high * scale * 1e6) / 1e6
+            entries.append({"joint": sweep.joint, "mode": "continuous", "home": rounded(sweep.home, scales),
+                            "from": low, "to": high, "speed": rounded(sweep.speed, scale)})  # fmt: skip
+        else:
+            values, repeat = rounded(sweep.values, scale), rounded(sweep.repeat, scale)
+            entries.append({"joint": sweep.joint, "home": rounded(sweep.home, scales), "values": values,
+                            "repeat": repeat})  # fmt: skip
     document = {
         "format": PLAN_FORMAT,
         "format_version": PLAN_FORMAT_VERSION,
         "units": {"angle": joint_unit(REVOLUTE), "length": joint_unit(PRISMATIC)},
         "joints": [{"name": j.name, "type": j.type} for j in robot.joints],
-        "sweeps": [
-            {
-                "joint": sweep.joint,
-                "home": [round(float(v), 6) for v in sweep.home * scales],
-                "values": [round(float(v), 6) for v in sweep.values * scales[sweep.joint - 1]],
-                "repeat": [round(float(v), 6) for v in sweep.repeat * scales[sweep.joint - 1]],
-            }
-            for sweep in sweeps
-        ],
+        "sweeps": entries,
     }
     body = yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=120)
     return "".join(f"# {line}\n" for line in header.splitlines()) + body
