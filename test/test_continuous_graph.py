@@ -44,6 +44,9 @@ def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_th
     # The std counts the tracker's noise only: thousands of readings of one sweep share the robot's error of the
     # moment (its repeatability), so the parameters are looser than their std says; the prediction is the figure.
     assert_calibration_near_truth(document, truth, plan, k=25.0, mean_m=5e-6, max_m=1e-5)
+    report = swept["bag"].with_name("swept.report.html").read_text()
+    assert "tracker clock offset</td><td>3.6" in report and "continuous sweep 2: joint 2" in report
+    assert "Residuals against the joint, out and back (continuous sweeps)" in report
 
 
 @pytest.mark.timeout(300)

@@ -7,7 +7,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
+from scara_cpa_ros.identification.time_offset import moving_sweeps
+from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.verification.document import VerificationDocument
 
 if TYPE_CHECKING:
@@ -81,6 +84,27 @@ def residual_figure(distances_m: np.ndarray, sweep: np.ndarray) -> Figure:
     axis.set(xlabel="point (in the order measured)", ylabel="residual (mm)", title="residuals of the calibration")
     axis.legend(fontsize=8)
     axis.grid(alpha=0.3, axis="y")
+    return figure
+
+
+def direction_figure(points: PointSet, distances_m: np.ndarray) -> Figure:
+    """A continuous campaign's residuals against the moving joint's value (at each reading's instant), out and
+    back apart, one panel per continuous sweep: a clock offset left in the points shows as two bands."""
+    moving = moving_sweeps(points)
+    figure = _figure(6 * len(moving), 3.4)
+    axes = figure.subplots(1, len(moving), squeeze=False)[0]
+    assert points.dq is not None
+    for axis, k in zip(axes, moving, strict=True):
+        rows = points.sweep == k
+        revolute = points.joint_types[k - 1] == REVOLUTE
+        value = np.rad2deg(points.q[:, k - 1]) if revolute else points.q[:, k - 1] * 1e3
+        for sign, colour, label in ((1.0, "tab:blue", "out (joint value rising)"), (-1.0, "tab:red", "back")):
+            way = rows & (np.sign(points.dq[:, k - 1]) == sign)
+            axis.plot(value[way], distances_m[way] * 1e3, ".", ms=2, color=colour, label=f"{label}: {int(way.sum())}")
+        axis.set(xlabel=f"joint {k} ({'deg' if revolute else 'mm'})", ylabel="residual (mm)",
+                 title=f"continuous sweep of joint {k}")  # fmt: skip
+        axis.legend(fontsize=8, markerscale=4, loc="upper right")  # "best" searches thousands of points
+        axis.grid(alpha=0.3)
     return figure
 
 

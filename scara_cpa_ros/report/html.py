@@ -14,9 +14,11 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.time_offset import moving_sweeps
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
 from scara_cpa_ros.report.figures import (
     attained_figure,
+    direction_figure,
     joint_figure,
     png,
     residual_figure,
@@ -68,6 +70,10 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
         kind = plan.joint_types[sweep - 1]
         low, high = (describe_joint_value(v, kind) for v in (values.min(), values.max()))
         sweeps.append(f"sweep {sweep}: {int((plan.sweep == sweep).sum())} stops, {low} to {high}")
+    for number, continuous in enumerate(plan.continuous, start=1):
+        kind = plan.joint_types[continuous.joint - 1]
+        low, high, speed = (describe_joint_value(v, kind) for v in (continuous.low, continuous.high, continuous.speed))
+        sweeps.append(f"continuous sweep {number}: joint {continuous.joint}, {low} to {high} and back at {speed}/s")
     recorded = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime(src.start_ns / 1e9)) if src.start_ns else "-"
     rows: list[list[object]] = [
         ["robot", f"{robot_name} ({joint_code(plan.joint_types)})"],
@@ -79,6 +85,10 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
         ["points used", used],
         ["points set aside", len(aside)],
     ]
+    offset = src.calibration.time_offset
+    if offset is not None:
+        std = "" if offset.std_s is None else f" (std {offset.std_s * 1e3:.4f} ms)"
+        rows.append(["tracker clock offset", f"{offset.value_s * 1e3:.4f} ms{std}, tracker clock minus robot clock"])
     out = "<h2>Campaign</h2>" + _table(["", ""], rows)
     if aside:
         out += "<p>Set aside:</p>" + _table(
@@ -237,9 +247,15 @@ def campaign_report(bag: Path, robot_path: Path | None = None) -> str:
     if fitted is not None:
         for sweep in fitted.sweeps.values():
             sections.append(_image(png(joint_figure(sweep)), f"Joint {sweep.joint}: fitted features"))
-        distances = np.linalg.norm(model.target_in_tracker(kept.q) - kept.p_tracker, axis=1)
+        # A continuous campaign's joints at each reading's instant: its stamp less the clock offset.
+        offset = src.calibration.time_offset
+        taken = kept.at_time_offset(offset.value_s) if offset is not None else kept
+        distances = np.linalg.norm(model.target_in_tracker(taken.q) - kept.p_tracker, axis=1)
         sections.append("<h2>Residuals</h2>")
         sections.append(_image(png(residual_figure(distances, kept.sweep)), "Residuals per point"))
+        if moving_sweeps(kept):
+            caption = "Residuals against the joint, out and back (continuous sweeps)"
+            sections.append(_image(png(direction_figure(taken, distances)), caption))
     else:
         sections.append(f'<p class="note">The points give no fit here: {escape(str(outcome.failure))}</p>')
     sections.append(_table(["sweep", "points", "mean (mm)", "max (mm)", "rms (mm)"],
