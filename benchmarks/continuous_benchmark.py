@@ -3,7 +3,8 @@ ways while the tracker streams (its clock 3.7 ms ahead of the robot's), and the 
 simulated robots. Prints, per seed: the identified clock offset; the largest prediction error at 500 random
 validation poses against the simulator's truth, for the continuous campaign with the offset fitted, the same
 readings with the offset held at 0 (what ignoring it costs), and the stopped campaign; and the robot's time
-of each campaign (moves at the joint limits, each stop's settling and dwell; each sweep's ramps and passes).
+of each campaign (sequencing.campaign_duration_s: moves at the joint limits, each stop's settling and dwell;
+each sweep's move to its start, its trajectory out and back, and its rest before and after).
 
 .venv/bin/python benchmarks/continuous_benchmark.py [--seeds N] [--rate-hz R]
 """
@@ -22,8 +23,6 @@ from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing import StopTiming, campaign_duration_s
-from scara_cpa_ros.sequencing.feasibility import ramp_length
-from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
 
@@ -31,23 +30,6 @@ ROOT = Path(__file__).resolve().parents[1]
 OFFSET_S = 3.7e-3
 FAST_POINT_S = 0.5
 """A Leica tracker's 'fast' point: 50 samples over 0.5 s (a 'standard' one takes 2-5 s)."""
-
-
-def continuous_robot_time_s(plan: Plan, robot_path: Path) -> float:
-    """Each sweep: the move to its start (ramp included), out and back (each pass: accelerate, the span at
-    constant speed, decelerate, at the acceleration limit)."""
-    robot = read_robot(robot_path)
-    here, total = np.zeros(len(plan.joint_types)), 0.0
-    for sweep in plan.continuous:
-        joint = robot.joints[sweep.joint - 1]
-        ramp = ramp_length(sweep, joint)
-        start = sweep.home.copy()
-        start[sweep.joint - 1] = sweep.low - ramp
-        total += robot.move_duration(here, start)
-        one_pass = (sweep.high - sweep.low) / sweep.speed + 2 * sweep.speed / joint.acceleration
-        total += 2 * one_pass
-        here = start
-    return total
 
 
 def main() -> None:
@@ -87,13 +69,13 @@ def main() -> None:
     mean = np.mean(rows, axis=0) * 1e3
     print(f"mean of the largest errors (mm): fitted {mean[0]:.4f}, offset held at 0 {mean[1]:.4f}, "
           f"stopped {mean[2]:.4f}")  # fmt: skip
-    continuous_s = continuous_robot_time_s(plan, robot)
     timings = {
         "the simulator's dwell": StopTiming(latency_s=0.0),
         f"a tracker's {FAST_POINT_S:g} s fast point": StopTiming(dwell_s=FAST_POINT_S / 2, latency_s=0.0),
     }
     for what, timing in timings.items():
         stopped_s = campaign_duration_s(stopped_plan, read_robot(robot), timing)
+        continuous_s = campaign_duration_s(plan, read_robot(robot), timing)
         print(
             f"robot time, stops at {what}: continuous {continuous_s:.1f} s, stopped {stopped_s:.1f} s "
             f"(ratio {continuous_s / stopped_s:.2f})"

@@ -542,13 +542,39 @@ def _continuous_cases(tmp: Path) -> dict[str, list]:
         "a mode of its own": ("mode: continuous", "mode: sweep"),
         "faster than the joint": ("speed: 20}", "speed: 500}"),
         "from above to": ("from: -15, to: 90", "from: 90, to: -15"),
+        "ramps beyond the limit": ("to: 90", "to: 150"),
     }.items():
         path = tmp / f"continuous plan {name}.yaml"
         path.write_text(plan.read_text().replace(old, new, 1))
         cases[f"plan --evaluate continuous: {name}"] = ["plan", robot, "--evaluate", path]
         cases[f"simulate --plan continuous: {name}"] = ["simulate", tmp / "sim.csv", "--plan", path]
+        cases[f"campaign --check continuous: {name}"] = ["campaign", "--check", "--plan", path]
     cases |= {
-        "campaign --check of a continuous plan": ["campaign", "--check", "--plan", plan],
+        "campaign --tracker-clock-offset-ms nan": [
+            "campaign",
+            "--check",
+            "--plan",
+            plan,
+            "--tracker-clock-offset-ms",
+            "nan",
+        ],
+        "campaign --tracker-clock-offset-ms 20000": [
+            "campaign",
+            "--check",
+            "--plan",
+            plan,
+            "--tracker-clock-offset-ms",
+            "20000",
+        ],
+        "plan --continuous --speed-deg-s -1": [
+            "plan",
+            robot,
+            "-o",
+            tmp / "designed.yaml",
+            "--continuous",
+            "--speed-deg-s",
+            "-1",
+        ],
         "simulate --time-offset-ms nan": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "nan"],
         "simulate --time-offset-ms 5000": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "5000"],
         "simulate --rate-hz 0": ["simulate", tmp / "sim.csv", "--plan", plan, "--rate-hz", "0"],

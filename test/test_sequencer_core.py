@@ -400,6 +400,8 @@ class FakeSweepCell(FakeCell):
         self.sweep: CommandSweep | None = None
         self.switches: list[SwitchStream] = []
         self.stream_silent = False
+        self.far_end_unseen = False
+        """No joint state while the joint is beyond the sweep's `high` (a fast sweep between two states)."""
         super().__init__(sequencer)
 
     def take(self, actions: list) -> list:
@@ -424,7 +426,8 @@ class FakeSweepCell(FakeCell):
                 self.sweep = None
             if moving:
                 self.now += STEP_NS
-                self.take(self.core.joint_state(self.now, self.now, position, np.array([0.5, 0.0])))
+                if not (self.far_end_unseen and position[0] >= CONTINUOUS.high):
+                    self.take(self.core.joint_state(self.now, self.now, position, np.array([0.5, 0.0])))
                 self.take(self.core.tick(self.now, True, True))
                 return
         switches, self.switches = self.switches, []
@@ -459,6 +462,13 @@ def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publish
     assert cell.logged("campaign complete: 1 stops measured, 1 continuous sweeps swept")
     assert cell.core.status().values["stop"] == cell.core.status().values["stops"] == "2"
     assert SweepEvent.decode(events[1].encode()) == events[1]
+
+
+def test_a_sweep_ends_even_when_no_joint_state_shows_the_joint_beyond_its_range():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    cell.far_end_unseen = True
+    assert cell.run_until(lambda: _done(cell))
+    assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [(Event.START, True), (Event.END, True)]
 
 
 def test_a_sweep_paused_midway_is_published_as_incomplete_and_swept_again_on_resume():

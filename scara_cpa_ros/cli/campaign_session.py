@@ -92,11 +92,24 @@ class CampaignSession:
                 )
             self.spin(0.1)
 
+    def _wait_for_joint_states(self, timeout_s: float) -> None:
+        """Until the identification node says it takes /joint_states: a subscription the graph lists may not
+        be matched by the publisher yet (discovery on a loaded machine), and a sweep's joint states lost to it
+        would lose the sweep."""
+        deadline = time.monotonic() + timeout_s
+        while (status := self.monitor.identification.last) is None or not status.counts.joint_states_received:
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(f"the identification node took no /joint_states within {timeout_s:g} s: see the "
+                                    f"logs in {self.options.files.logs}")  # fmt: skip
+            self.spin(0.1)
+
     def wait_for_recording(self, timeout_s: float = 30.0) -> None:
         """Starts the sequencer once everything it publishes is listened to."""
         from std_srvs.srv import Trigger
 
         self._wait_for_listeners(timeout_s)
+        if self.options.plan.continuous:
+            self._wait_for_joint_states(timeout_s)
         client = self.monitor.create_client(Trigger, SEQUENCER_START)
         while not client.wait_for_service(timeout_sec=0.1):
             self.spin(0.1)

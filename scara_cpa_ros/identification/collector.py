@@ -107,6 +107,7 @@ class Collector:
         self.identification: Identification | None = None
         self.readings_received = 0
         self.repeats_received = 0
+        self.joint_states_received = 0
         self._plan_text = ""
         self._quarantined: dict[int, QuarantinedPoint] = {}
         """Stamp -> the calibration document's entry of each point quarantined."""
@@ -128,6 +129,7 @@ class Collector:
             self.readings_received,
             None if overall is None else overall.mean_m * 1e3,
             None if overall is None else overall.max_m * 1e3,
+            self.joint_states_received,
         )
 
     def _set(self, phase: Phase, level: Level = Level.OK, detail: str = "") -> list[Action]:
@@ -219,6 +221,7 @@ class Collector:
 
     def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> None:
         """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by name)."""
+        self.joint_states_received += 1
         if self.stream is not None:
             self.stream.joint_state(names, stamp_ns, position)
         elif self.plan is None:

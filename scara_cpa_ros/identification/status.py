@@ -32,6 +32,8 @@ class Counts:
     readings_received: int
     mean_residual_mm: float | None = None
     max_residual_mm: float | None = None
+    joint_states_received: int = 0
+    """/joint_states taken (a continuous sweep's readings are tied to them)."""
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,7 @@ class CalibrationStatus:
             "readings_received": str(counts.readings_received),
             "mean_residual_mm": "" if counts.mean_residual_mm is None else f"{counts.mean_residual_mm:.4f}",
             "max_residual_mm": "" if counts.max_residual_mm is None else f"{counts.max_residual_mm:.4f}",
+            "joint_states_received": str(counts.joint_states_received),
         }
 
     def report(self) -> StatusReport:
@@ -86,6 +89,7 @@ class CalibrationStatus:
                 whole_number(report.value("readings_received")),
                 optional_number(report.value("mean_residual_mm")),
                 optional_number(report.value("max_residual_mm")),
+                whole_number(report.value("joint_states_received")),
             )
         except ValueError:
             raise StatusError(f"not a calibration status: {report.message!r} {dict(report.values)}") from None

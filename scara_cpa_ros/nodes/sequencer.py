@@ -70,7 +70,8 @@ class SequencerNode(ScaraCpaNode):
         )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
-        self.sweep_pub = self.create_publisher(String, topics.SEQUENCER_SWEEP, TIED)
+        # Offered only for continuous sweeps, as the pose topics are for the plan's stopped sweeps.
+        self.sweep_pub = self.create_publisher(String, topics.SEQUENCER_SWEEP, TIED) if plan.continuous else None
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
         self.create_service(SetBool, topics.SEQUENCER_PAUSE, self._on_pause)
         self.create_service(Trigger, topics.SEQUENCER_ABORT, self._on_abort)
@@ -95,6 +96,7 @@ class SequencerNode(ScaraCpaNode):
                     future = self.continuous.call_async(SetBool.Request(data=on))
                     future.add_done_callback(partial(self._stream_replied, request))
                 case SweepEvent():
+                    assert self.sweep_pub is not None  # the core sweeps a plan's continuous sweeps only
                     self.sweep_pub.publish(String(data=action.encode()))
                 case TiePose(tied=tied, velocity=velocity):
                     pose = JointState(name=list(self.driver.robot.joint_names), position=list(tied.q),

@@ -93,11 +93,11 @@ def campaign_duration_s(
     """The campaign's estimated wall time, s: each move within the joint limits, from `start` (default: every
     joint at 0) to the first stop and then stop to stop, each stop's settling and dwell, then each continuous
     sweep from its start pose and back, at `time_scale` robot seconds a wall second; and each stop's and
-    sweep's latency (a sweep's trajectory starts LEAD_S after it is commanded)."""
+    sweep's latency (a sweep streams the robot at rest LEAD_S before its trajectory and as long after)."""
     starts = [start_pose(s, robot.joints[s.joint - 1]) for s in plan.continuous]
     poses = np.vstack([np.zeros(len(plan.joint_types)) if start is None else start, plan.q, *starts])
     moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
     sweeps = sum(sweep_trajectory(s, robot.joints[s.joint - 1])[-1][0] for s in plan.continuous)
     count = len(plan) + len(plan.continuous)
     robot_s = moves + sweeps + count * (timing.settle_s + 2 * timing.dwell_s)
-    return robot_s / time_scale + count * timing.latency_s + len(plan.continuous) * LEAD_S
+    return robot_s / time_scale + count * timing.latency_s + 2 * len(plan.continuous) * LEAD_S

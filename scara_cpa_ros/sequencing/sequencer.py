@@ -122,7 +122,7 @@ class Sequencer:
         self.swept = 0
         """Continuous sweeps done."""
         self._sweeping = _Sweeping.TO_START
-        self._far_seen = False
+        self._past_middle = False
         self._sweep_start_ns = 0
         self._sweep_end_ns = 0
         self._sweep_duration_ns = 0
@@ -298,17 +298,18 @@ class Sequencer:
                 back = self._set(State.MOVING, f"{self._where()}: the robot answers again")
         self._heard_ns = now_ns
         self._velocity = tuple(float(v) for v in velocity)
-        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and not self._far_seen:
+        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and not self._past_middle:
             sweep = self._sweep()
-            if position[sweep.joint - 1] >= sweep.high:
-                # At the far end: from now on, the robot still at the start pose is the sweep's end.
-                self._far_seen = True
+            if position[sweep.joint - 1] > (sweep.low + sweep.high) / 2:
+                # Past the middle: from now on, the robot still at the start pose is the sweep's end. (Not "at
+                # the far end": the joint is beyond `high` for some milliseconds, between two joint states.)
+                self._past_middle = True
                 self.detector.reset(np.asarray(self._goal), now_ns)
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
         if self.state == State.MOVING and stopped:
             arrived = self._switch_stream(now_ns, True) if self.stop >= len(self.plan) else self._measure(now_ns)
             return [*back, *arrived]
-        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and self._far_seen and stopped:
+        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and self._past_middle and stopped:
             self._sweeping, self._request_ns = _Sweeping.AT_REST, now_ns
             return self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)
         if back:
@@ -347,7 +348,7 @@ class Sequencer:
                 return self._set(State.PAUSED, f"{self._where()}: the tracker's continuous mode did not switch on: "
                                  f"{message}; resume to try again", Level.ERROR)  # fmt: skip
             assert self.robot is not None
-            self._sweeping, self._far_seen = _Sweeping.RUNNING, False
+            self._sweeping, self._past_middle = _Sweeping.RUNNING, False
             self._sweep_start_ns = now_ns + round(LEAD_S * NS_PER_S)
             points = sweep_trajectory(sweep, self.robot.joints[sweep.joint - 1])
             self._sweep_duration_ns = round(points[-1][0] * NS_PER_S)
