@@ -16,6 +16,8 @@ from scara_cpa_ros.verification.document import VerificationDocument
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
+MAX_BARS = 500
+"""The residuals of at most this many points are drawn as bars."""
 _PASS_STYLE = {"before": ("tab:red", "before (nominal commands)"), "after": ("tab:blue", "after (compensated)")}
 
 
@@ -80,9 +82,12 @@ def residual_figure(distances_m: np.ndarray, sweep: np.ndarray) -> Figure:
     index = np.arange(1, len(distances_m) + 1)
     for k in np.unique(sweep):
         rows = sweep == k
-        axis.bar(index[rows], distances_m[rows] * 1e3, label=f"sweep {k}")
+        if len(index) <= MAX_BARS:
+            axis.bar(index[rows], distances_m[rows] * 1e3, label=f"sweep {k}")
+        else:  # a continuous campaign's thousands: a line each, one collection (a bar each took 30 s)
+            axis.vlines(index[rows], 0.0, distances_m[rows] * 1e3, color=f"C{k - 1}", lw=0.5, label=f"sweep {k}")
     axis.set(xlabel="point (in the order measured)", ylabel="residual (mm)", title="residuals of the calibration")
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="upper right")  # "best" searches every bar
     axis.grid(alpha=0.3, axis="y")
     return figure
 
