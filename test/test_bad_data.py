@@ -15,14 +15,22 @@ from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.sequencing.plan_file import with_campaign_id
-from scara_cpa_ros.topics import CALIBRATION_RESULT, CALIBRATION_STATUS, PLAN, TRACKER_POINT, sweep_pose_topic
+from scara_cpa_ros.topics import (
+    CALIBRATION_RESULT,
+    CALIBRATION_STATUS,
+    PLAN,
+    SEQUENCER_SWEEP,
+    TRACKER_POINT,
+    TRACKER_STREAM,
+    sweep_pose_topic,
+)
 
 
 @pytest.mark.timeout(180)
 def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain, graph):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped
-    from sensor_msgs.msg import JointState
+    from sensor_msgs.msg import JointState, PointCloud2
     from std_msgs.msg import String
 
     from scara_cpa_ros.nodes.messages import to_stamp
@@ -39,8 +47,16 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
         plan_pub = node.create_publisher(String, PLAN, LATCHED)
         point_pub = node.create_publisher(PointStamped, TRACKER_POINT, TIED)
         pose_pubs = {k: node.create_publisher(JointState, sweep_pose_topic(k), TIED) for k in (1, 2)}
+        stream_pub = node.create_publisher(PointCloud2, TRACKER_STREAM, RELIABLE)
+        sweep_pub = node.create_publisher(String, SEQUENCER_SWEEP, TIED)
         plan_pub.publish(String(data=with_campaign_id(config_file("paper_plan.yaml").read_text(), "test")))
-        assert probe.spin_until(lambda: all(p.get_subscription_count() for p in pose_pubs.values()), 30)
+        publishers = [*pose_pubs.values(), stream_pub, sweep_pub]
+        assert probe.spin_until(lambda: all(p.get_subscription_count() for p in publishers), 30)
+        torn = PointCloud2(width=1, point_step=32, row_step=32, data=bytes(7))  # not whole points
+        torn.header.frame_id = "laser_tracker"
+        stream_pub.publish(torn)
+        stream_pub.publish(PointCloud2())  # an empty batch
+        sweep_pub.publish(String(data="{not json"))
 
         points = read_points_csv(appendix_a_points())
         t0 = 1_000_000_000_000
@@ -83,6 +99,8 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
     assert said("reading at 999999999995 ns has non-finite coordinates: set aside")
     assert said("is in frame 'map', not 'laser_tracker': set aside")
     assert said("pose at 1000000000007 ns has 1 joint values, the robot 2: set aside")
+    assert said("a stream batch of 7 bytes is not whole points of 32 bytes: set aside")
+    assert said("a /sequencer/sweep message set aside: not JSON")
     assert said(f"quarantined 1 points: in sweep 1, joint 2 moved by up to 5.000 deg (rows {moved + 1})")
     assert said("calibrated from 55 points; 1 readings without a pose not used")
     assert result["fit"]["points"] == 55 and len(result["quarantined"]) == 1

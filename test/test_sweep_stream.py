@@ -85,3 +85,11 @@ def test_a_stream_that_starts_with_the_robot_already_moving_is_refused():
     stream, _ = _recorded(0.0, stream_from_s=0.5)
     (problem,) = stream.paired()[1]
     assert "no sweep seen" in problem
+
+
+def test_an_empty_or_bad_batch_keeps_nothing_and_says_why():
+    stream = SweepStream(PLAN, ROBOT.joint_names, "c")
+    assert stream.batch(START_NS, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), "laser_tracker") is None
+    assert "frame 'map'" in stream.batch(START_NS, np.array([START_NS]), np.zeros((1, 3)), "map")
+    assert "non-finite" in stream.batch(START_NS, np.array([START_NS]), np.full((1, 3), np.nan), "laser_tracker")
+    assert stream.readings == 0

@@ -116,6 +116,8 @@ class SweepStream:
             return f"a stream batch in frame {frame_id!r}, not {self.frame_id!r}: set aside"
         if not np.all(np.isfinite(p_tracker)):
             return f"a stream batch of {len(p_tracker)} readings has non-finite coordinates: set aside"
+        if not len(stamps_ns):
+            return None  # an empty batch: nothing to keep
         stamps = self._relative(stamps_ns)
         arrival = np.full(len(stamps), self._relative(arrival_ns))
         self._readings.add(np.column_stack([stamps, p_tracker, arrival]))
