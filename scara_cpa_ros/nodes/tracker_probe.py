@@ -29,8 +29,10 @@ class TrackerProbe(Node):
         super().__init__("tracker_probe")
         self.client = self.create_client(Trigger, TRACKER_MEASURE)
         self.observation = TrackerObservation(service_found=False)
-        self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE)
-        self.create_subscription(DiagnosticArray, TRACKER_STATUS, self._on_status, RELIABLE)
+        self.topics = [
+            self.create_subscription(PointStamped, TRACKER_POINT, self._on_reading, RELIABLE),
+            self.create_subscription(DiagnosticArray, TRACKER_STATUS, self._on_status, RELIABLE),
+        ]
 
     def _now(self) -> int:
         return self.get_clock().now().nanoseconds
@@ -52,7 +54,11 @@ class TrackerProbe(Node):
         self.observation.service_found = self.client.service_is_ready()
         if not self.observation.service_found:
             return self.observation
-        _spin(executor, 0.5)  # the reading and status topics match too
+        # The reading and status topics matched too (on a loaded machine, well after the service), or the check
+        # counts readings published before it listened as missing; a driver without them is told by the check.
+        while not all(t.get_publisher_count() for t in self.topics) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        _spin(executor, 0.5)
         for _ in range(samples):
             exchange = Exchange(self._now())
             self.observation.exchanges.append(exchange)
