@@ -30,6 +30,8 @@ def two_hosts():
     made = []
     try:
         for host in hosts:
+            if not _ip("netns", "pids", host).stdout.strip():
+                _ip("netns", "delete", host)  # one left by a run killed before its clean-up, no process in it
             if _ip("netns", "add", host).returncode != 0:
                 pytest.skip("network namespaces cannot be made here")
             made.append(host)
