@@ -25,7 +25,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-sqlalchemy</exec_depend>
+  <exec_depend>python3-alembic</exec_depend>
   <!-- mcap and rosbags have no rosdep keys: pip install mcap rosbags (pinned in requirements.lock). -->
+  <!-- psycopg 3, for a PostgreSQL registry, has no rosdep key: pip install 'psycopg[binary]'. -->
 
   <test_depend>python3-pytest</test_depend>
   <!-- yourdfpy (the independent URDF reader of test/test_urdf.py) has no rosdep key: pip install yourdfpy. -->

@@ -3,8 +3,8 @@ ways while the tracker streams (its clock 3.7 ms ahead of the robot's), and the 
 simulated robots. Prints, per seed: the identified clock offset; the largest prediction error at 500 random
 validation poses against the simulator's truth, for the continuous campaign with the offset fitted, the same
 readings with the offset held at 0 (what ignoring it costs), and the stopped campaign; and the robot's time
-of each campaign (sequencing.campaign_duration_s: moves at the joint limits, each stop's settling and dwell;
-each sweep's move to its start, its trajectory out and back, and its rest before and after).
+of each campaign (sequencing.campaign_duration_s: moves at the joint limits, each stop's settling, dwell and
+measurement; each sweep's move to its start, its trajectory out and back, and its rest before and after).
 
 .venv/bin/python benchmarks/continuous_benchmark.py [--seeds N] [--rate-hz R]
 """
@@ -22,14 +22,12 @@ from identify_benchmark import machine
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.robot.robot_file import read_robot
-from scara_cpa_ros.sequencing import StopTiming, campaign_duration_s
+from scara_cpa_ros.sequencing import FAST_POINT_S, StopTiming, campaign_duration_s
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 OFFSET_S = 3.7e-3
-FAST_POINT_S = 0.5
-"""A Leica tracker's 'fast' point: 50 samples over 0.5 s (a 'standard' one takes 2-5 s)."""
 
 
 def main() -> None:
@@ -70,8 +68,8 @@ def main() -> None:
     print(f"mean of the largest errors (mm): fitted {mean[0]:.4f}, offset held at 0 {mean[1]:.4f}, "
           f"stopped {mean[2]:.4f}")  # fmt: skip
     timings = {
-        "the simulator's dwell": StopTiming(latency_s=0.0),
-        f"a tracker's {FAST_POINT_S:g} s fast point": StopTiming(dwell_s=FAST_POINT_S / 2, latency_s=0.0),
+        "an instant measurement": StopTiming(measurement_s=0.0, latency_s=0.0),
+        f"a tracker's {FAST_POINT_S:g} s fast point": StopTiming(latency_s=0.0),
     }
     for what, timing in timings.items():
         stopped_s = campaign_duration_s(stopped_plan, read_robot(robot), timing)

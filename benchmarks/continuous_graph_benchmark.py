@@ -1,9 +1,10 @@
 """A continuous campaign against the stopped one on the graph, side by side: `scara-cpa campaign --no-verify`
-of the paper's 56 stops and of the paper's joint ranges swept at 20 deg/s both ways, the same seed, simulator
-settings and tracker clock (3.7 ms ahead of the robot's). Prints, for each: the wall time (the command's
-whole life, and without its report), the identified clock offset, the prediction error at the campaign's
-500 random validation poses against the simulator's truth; for the continuous one also the same readings
-identified with the offset held at 0 (what ignoring it costs); and the ratio of the wall times.
+of the paper's 56 stops and of the shipped continuous plan (the paper's joint ranges swept both ways at
+60 deg/s), the same seed, simulator settings (the tracker's 0.5 s fast point at a stop) and tracker clock
+(3.7 ms ahead of the robot's), in real time by default as on a cell. Prints, for each: the wall time (the
+command's whole life, and without its report), the identified clock offset, the prediction error at the
+campaign's 500 random validation poses against the simulator's truth; for the continuous one also the same
+readings identified with the offset held at 0 (what ignoring it costs); and the ratio of the wall times.
 
 .venv/bin/python benchmarks/continuous_graph_benchmark.py [--seed N] [--time-scale S] [--speed-deg-s V]
 """
@@ -53,10 +54,10 @@ def _campaign(bags: Path, name: str, plan: Path, seed: int, time_scale: float) -
     return elapsed, run.stdout
 
 
-def _at_speed(plan: Path, speed_deg_s: float, directory: Path) -> Path:
-    """The plan with its continuous sweeps at `speed_deg_s` (a stopped plan as it is)."""
+def _at_speed(plan: Path, speed_deg_s: float | None, directory: Path) -> Path:
+    """The plan with its continuous sweeps at `speed_deg_s` (None, or a stopped plan: as it is)."""
     document = yaml.safe_load(plan.read_text())
-    if not any(sweep.get("mode") == "continuous" for sweep in document["sweeps"]):
+    if speed_deg_s is None or not any(sweep.get("mode") == "continuous" for sweep in document["sweeps"]):
         return plan
     for sweep in document["sweeps"]:
         sweep["speed"] = speed_deg_s
@@ -72,11 +73,12 @@ def _max_error_mm(model: VectorModel, truth: VectorModel, q: np.ndarray) -> floa
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--time-scale", type=float, default=10.0)
-    parser.add_argument("--speed-deg-s", type=float, default=20.0, help="the continuous sweeps' speed")
+    parser.add_argument("--time-scale", type=float, default=1.0)
+    parser.add_argument("--speed-deg-s", type=float, help="the continuous sweeps' speed (default: the plan's)")
     args = parser.parse_args()
+    speed = "the plan's speed" if args.speed_deg_s is None else f"{args.speed_deg_s:g} deg/s"
     print(f"machine: {machine()}; time scale {args.time_scale:g}, seed {args.seed}, tracker clock "
-          f"{OFFSET_MS:g} ms ahead, continuous sweeps at {args.speed_deg_s:g} deg/s")  # fmt: skip
+          f"{OFFSET_MS:g} ms ahead, continuous sweeps at {speed}")  # fmt: skip
     robot_path = shipped_robot_file(("revolute", "revolute"))
     walls = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -79,3 +79,7 @@ class StreamError(ScaraCpaError):
 
 class SweepEventError(ScaraCpaError):
     """A continuous sweep's start or end (/sequencer/sweep) that is not what the sequencer documents."""
+
+
+class RegistryError(ScaraCpaError):
+    """The calibration registry cannot be opened, read or written as asked (or refuses what it was given)."""

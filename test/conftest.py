@@ -1,19 +1,51 @@
 """Shared fixtures: the paper's points, a ROS domain and a graph of the test's own, a runner of the scara-cpa
-command in this process."""
+command in this process, a registry of the test's own and a PostgreSQL server of the session's."""
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 from graph_helpers import allocate_domain, end_node_processes, release_domain, remove_stale_shm
+from postgres_server import PostgresServer, binaries
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.graph import Graph
 from scara_cpa_ros.paper import appendix_a_points
+
+
+@pytest.fixture(scope="session", autouse=True)
+def session_registry(tmp_path_factory):
+    """The registry of what runs outside a test's own (module fixtures' campaigns): never the user's."""
+    before = os.environ.get("SCARA_CPA_REGISTRY")
+    os.environ["SCARA_CPA_REGISTRY"] = str(tmp_path_factory.mktemp("registry") / "registry.sqlite")
+    yield
+    if before is None:
+        del os.environ["SCARA_CPA_REGISTRY"]
+    else:
+        os.environ["SCARA_CPA_REGISTRY"] = before
+
+
+@pytest.fixture(autouse=True)
+def own_registry(tmp_path, monkeypatch):
+    """Every test's commands (and the processes it starts) record into a registry of its own, never the user's."""
+    path = tmp_path / "registry.sqlite"
+    monkeypatch.setenv("SCARA_CPA_REGISTRY", str(path))
+    return path
+
+
+@pytest.fixture(scope="session")
+def postgres():
+    """A PostgreSQL server of this session's (each pytest-xdist worker its own), stopped at the end."""
+    if binaries() is None:
+        pytest.skip("no PostgreSQL here: .ci/run installs Debian's postgresql")
+    server = PostgresServer()
+    yield server
+    server.stop()
 
 
 @pytest.fixture(scope="session", autouse=True)

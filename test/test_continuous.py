@@ -19,7 +19,7 @@ from scara_cpa_ros.sim.continuous import simulate_continuous
 
 OFFSET_S = 3.7e-3
 CONTINUOUS_PLAN = config_file("paper_continuous_plan.yaml").read_text()
-"""The paper's joint ranges and homes, swept at 20 deg/s both ways."""
+"""The paper's joint ranges and homes, swept at 60 deg/s both ways."""
 
 
 def _plan(tmp_path, text: str = CONTINUOUS_PLAN) -> Plan:
@@ -108,15 +108,15 @@ def test_a_continuous_sweep_is_read_in_si_and_checked_against_the_robot(tmp_path
     assert len(plan) == 0 and len(plan.continuous) == 2
     first = plan.continuous[0]
     assert (first.joint, first.low, first.high, first.speed) == pytest.approx(
-        (1, np.deg2rad(-15), np.deg2rad(90), np.deg2rad(20))
+        (1, np.deg2rad(-15), np.deg2rad(90), np.deg2rad(60))
     )
     robot = "scara_cpa_ros/config/paper_robot.yaml"
     bad = {
-        "a step with it": ("speed: 20}", "speed: 20, step: 5}", "unknown field 'step'"),
-        "no speed": (", speed: 20}", "}", "needs from, to and speed"),
+        "a step with it": ("speed: 60}", "speed: 60, step: 5}", "unknown field 'step'"),
+        "no speed": (", speed: 60}", "}", "needs from, to and speed"),
         "a mode of its own": ("mode: continuous", "mode: sweeping", "mode is 'sweeping'"),
-        "faster than the joint": ("speed: 20}", "speed: 200}", "faster than its limit"),
-        "its ramp beyond the limit": ("to: 90, speed: 20}", "to: 149, speed: 170}", "to reach its speed"),
+        "faster than the joint": ("speed: 60}", "speed: 200}", "faster than its limit"),
+        "its ramp beyond the limit": ("to: 90, speed: 60}", "to: 149, speed: 170}", "to reach its speed"),
     }
     for name, (old, new, message) in bad.items():
         (tmp_path / "bad.yaml").write_text(CONTINUOUS_PLAN.replace(old, new, 1))
@@ -127,7 +127,7 @@ def test_a_continuous_sweep_is_read_in_si_and_checked_against_the_robot(tmp_path
     import json
 
     figures = json.loads(run.out)
-    assert figures["stops"] == plan.readings() > 10_000
+    assert figures["stops"] == plan.readings() > 5_000
     assert 0 < figures["predicted_std"]["time_offset"] < 1e-5
     run = scara_cpa("campaign", "--check", "--plan", tmp_path / "plan.yaml")
     assert run.code == 0 and "continuous sweep 1 (joint1)" in run.out, run.err
@@ -141,7 +141,7 @@ def test_simulate_writes_a_continuous_campaign_with_its_clock_offset(tmp_path, s
     assert "the tracker's clock 3.7 ms ahead" in run.out
     fit = identify(read_points_csv(tmp_path / "points.csv"), "vector")
     assert fit.time_offset_s == pytest.approx(OFFSET_S, abs=1e-4)
-    (tmp_path / "slow.yaml").write_text(CONTINUOUS_PLAN.replace("speed: 20", "speed: 1"))
+    (tmp_path / "slow.yaml").write_text(CONTINUOUS_PLAN.replace("speed: 60", "speed: 1"))
     too_many = scara_cpa("simulate", tmp_path / "more.csv", "--plan", tmp_path / "slow.yaml", "--rate-hz", "10000")
     assert too_many.code == 2 and "more than a points CSV holds" in too_many.err
 

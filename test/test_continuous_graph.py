@@ -9,12 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from graph_helpers import assert_calibration_near_truth, run_campaign, run_scara_cpa
+from graph_helpers import assert_calibration_near_truth, run_campaign, run_scara_cpa, wait_for
 
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import read_plan
+from scara_cpa_ros.topics import JOINT_STATES, PLAN, SEQUENCER_SWEEP, TRACKER_STREAM
 
 SEED = 3
 OFFSET_MS = 3.7
@@ -67,3 +68,21 @@ def test_identify_and_export_of_the_bag_give_the_live_calibration(swept, tmp_pat
     assert run.returncode == 0, run.stderr
     from_csv = yaml.safe_load((tmp_path / "csv.yaml").read_text())
     assert from_csv["time_offset"]["value"] == pytest.approx(live["time_offset"]["value"], abs=1e-7)
+
+
+@pytest.mark.timeout(300)
+def test_a_replay_of_the_bag_into_identification_gives_the_bag_s_calibration(swept, tmp_path, domain, graph):
+    replayed = tmp_path / "replayed.calibration.yaml"
+    graph.start("identification", {"output": str(replayed)})
+    run = run_scara_cpa(
+        "replay", swept["bag"], "--rate", "2", "--wait-for-subscribers", "20", "--domain-id", domain,
+        "--topics", PLAN, JOINT_STATES, TRACKER_STREAM, SEQUENCER_SWEEP, domain=domain, timeout=120,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    assert wait_for(replayed.exists, 30)
+    live = yaml.safe_load(swept["calibration"].read_text())
+    document = yaml.safe_load(replayed.read_text())
+    assert document["fit"]["points"] == live["fit"]["points"]
+    assert document["time_offset"]["value"] == pytest.approx(live["time_offset"]["value"], abs=1e-9)
+    for name, entry in live["parameters"].items():
+        assert document["parameters"][name]["value"] == pytest.approx(entry["value"], rel=1e-9, abs=1e-15), name

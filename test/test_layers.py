@@ -10,8 +10,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
 # Lowest first: a module may import from its own part and from the parts before it, never after.
 LAYERS = [
     "errors", "frames", "stamps", "status", "parameters", "files", "config", "paper", "topics",
-    "model", "units", "robot", "urdf", "data", "sequencing", "identification", "planning", "verification", "checks",
-    "sim",
+    "model", "units", "robot", "urdf", "data", "sequencing", "identification", "planning", "verification", "drift",
+    "checks", "sim", "registry",
     "bag", "report", "graph", "nodes", "cli",
 ]  # fmt: skip
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs",

@@ -80,8 +80,9 @@ def test_the_campaign_time_grows_with_the_stops_and_shrinks_with_the_time_scale(
     robot = read_robot(shipped_robot_file(plan.joint_types))
     timing = StopTiming()
     at_1, at_4 = campaign_duration_s(plan, robot, timing), campaign_duration_s(plan, robot, timing, 4.0)
-    # The paper's 56 stops take 23 s at time scale 1 (measured, README); the graph's latency runs on wall time.
-    assert 18 < at_1 < 28
+    # The paper's 56 stops take 23 s at time scale 1 (measured, README) and 56 tracker fast points of 0.5 s;
+    # the graph's latency runs on wall time.
+    assert 46 < at_1 < 56
     assert len(plan) * timing.latency_s < at_4 < at_1
 
 

@@ -149,7 +149,7 @@ def _add_to_stream(stream: SweepStream, topic: str, msg: Any, log_time_ns: int) 
         return None
     try:
         if topic == SEQUENCER_SWEEP:
-            return stream.event(SweepEvent.decode(msg.data))
+            return stream.event(SweepEvent.decode(msg.data), log_time_ns)
         stamps, p = stream_points(stamp_ns(msg.header.stamp), np.asarray(msg.data, dtype=np.uint8).tobytes())
     except (SweepEventError, StreamError) as error:
         return f"a {topic} message set aside: {error}"

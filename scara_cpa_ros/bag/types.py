@@ -36,11 +36,11 @@ def type_hash(type_name: str) -> str:
         raise _unknown(type_name) from None
 
 
-def decode(data: bytes, type_name: str) -> Any:
-    """A CDR message as rosbags' typed object; a BagError if it does not decode."""
+def decode(data: bytes, type_name: str, corrupt: str = "the bag is corrupt") -> Any:
+    """A CDR message as rosbags' typed object; a BagError, ending with `corrupt`, if it does not decode."""
     try:
         return jazzy_typestore().deserialize_cdr(data, type_name)
     except KeyError:
         raise _unknown(type_name) from None
     except Exception as error:  # rosbags raises assorted errors on corrupt CDR
-        raise BagError(f"a {type_name} message does not decode ({type(error).__name__}): the bag is corrupt") from None
+        raise BagError(f"a {type_name} message does not decode ({type(error).__name__}): {corrupt}") from None

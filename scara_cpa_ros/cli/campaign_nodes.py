@@ -19,7 +19,7 @@ from scara_cpa_ros.graph.parameters import (
 )
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
-from scara_cpa_ros.sequencing import DEFAULT_DWELL_S
+from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, FAST_POINT_S
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
 
 CONTINUOUS_RATE_HZ = 1000.0
@@ -44,7 +44,7 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
     identification node first (they listen from the start), then the simulators, the sequencer and, for
     the pose test, the compensator and the verifier."""
     files, robot = options.files, str(options.robot_path)
-    # The simulation runs time_scale times faster than real time: so do the dwell and the tracker's rate.
+    # The simulation runs time_scale times faster than real time: so do the dwell and the tracker.
     dwell_s = DEFAULT_DWELL_S / options.time_scale
     simulated_robot = ScaraSimParameters(
         robot=robot,
@@ -68,7 +68,7 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
             TrackerSimParameters(
                 seed=options.seed, beam_break_probability=options.beam_breaks,
                 continuous_rate_hz=min(CONTINUOUS_RATE_HZ * options.time_scale, MAX_CONTINUOUS_WALL_HZ),
-                clock_offset_s=options.tracker_clock_offset_s,
+                clock_offset_s=options.tracker_clock_offset_s, measurement_time_s=FAST_POINT_S / options.time_scale,
             ),
         ),
         (

@@ -80,29 +80,41 @@ class CampaignOptions:
     @classmethod
     def of(cls, args: argparse.Namespace) -> CampaignOptions:
         """The options given, each refused in one line before anything is started."""
-        _check(args)
+        if args.model not in METHODS:
+            raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
+        if not 2 <= args.verify_cycles <= 1000:
+            raise ScaraCpaError(f"--verify-cycles {args.verify_cycles}: give 2 to 1000 cycles (ISO 9283 asks for 30)")
+        check_graph_options(args)
         plan_path = args.plan or config_file("paper_plan.yaml")
         plan, _, robot, robot_path = read_plan_for_robot(Path(plan_path), args.robot)
         check_identifiable(plan, robot, Path(plan_path))
         pose_test = None if args.no_verify else PoseTest(iso_positions(robot), args.verify_cycles)
-        estimate = estimate_s(plan, robot, args.time_scale, pose_test)
+        return cls.measuring(args, Path(plan_path), plan, (robot, robot_path), pose_test, args.model, "campaign")
+
+    @classmethod
+    def measuring(
+        cls, args: argparse.Namespace, plan_path: Path, plan: Plan, robot: tuple[RobotDescription, Path],
+        pose_test: PoseTest | None, model: str, kind: str,
+    ) -> CampaignOptions:  # fmt: skip
+        """The options of a graph measuring `plan` (a campaign's, or a drift check's: `kind` names its files
+        when --name does not), the graph options of `args` checked already (check_graph_options)."""
+        estimate = estimate_s(plan, robot[0], args.time_scale, pose_test)
         return cls(
-            Path(plan_path), plan, robot, robot_path, pose_test, args.model, args.seed, args.time_scale,
+            plan_path, plan, *robot, pose_test, model, args.seed, args.time_scale,
             args.beam_breaks, args.tracker_clock_offset_ms / 1e3,
             args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),
-            CampaignFiles.named(args.bag_directory, _default_name() if args.name is None else args.name),
+            CampaignFiles.named(args.bag_directory, _default_name(kind) if args.name is None else args.name),
         )  # fmt: skip
 
 
-def _default_name() -> str:
-    """A campaign's name when none is given ('' is a name given, and refused)."""
-    return time.strftime("campaign_%Y%m%d_%H%M%S")
+def _default_name(kind: str) -> str:
+    """A campaign's (or drift check's) name when none is given ('' is a name given, and refused)."""
+    return time.strftime(f"{kind}_%Y%m%d_%H%M%S")
 
 
-def _check(args: argparse.Namespace) -> None:
-    if args.model not in METHODS:
-        raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
+def check_graph_options(args: argparse.Namespace) -> None:
+    """The options of the simulated graph (cli.graph_commands.graph_options), each refused in one line."""
     if args.domain_id is not None:
         check_domain_id(args.domain_id)
     if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 100):
@@ -117,8 +129,6 @@ def _check(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
         raise ScaraCpaError(f"--timeout {args.timeout:g}: give a positive number of seconds")
-    if not 2 <= args.verify_cycles <= 1000:
-        raise ScaraCpaError(f"--verify-cycles {args.verify_cycles}: give 2 to 1000 cycles (ISO 9283 asks for 30)")
 
 
 def estimate_s(plan: Plan, robot: RobotDescription, time_scale: float, pose_test: PoseTest | None) -> float:

@@ -6,7 +6,8 @@ from __future__ import annotations
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from scara_cpa_ros.bag.recover import recover_bag
@@ -16,6 +17,7 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph import Graph, graph_environment
 from scara_cpa_ros.graph.restarts import Restarts, stopped
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.sequencing.status import State
 from scara_cpa_ros.topics import (
     COMPENSATOR_TRAJECTORY,
     DEFAULT_CONTROLLER,
@@ -58,6 +60,22 @@ class CampaignSession:
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.monitor)
 
+    @contextmanager
+    def running(self, nodes: list[tuple[str, Any]]) -> Iterator[CampaignSession]:
+        """The graph of `nodes`, its sequencer started once everything it publishes is listened to; after the
+        work, the recorder's topics taken up; at the end (Ctrl-C too) every node stopped, the bag complete."""
+        try:
+            self.start(nodes)
+            self.wait_for_recording()
+            yield self
+            self.finish_recording()
+        except KeyboardInterrupt:
+            bag = self.options.files.bag
+            print(f"interrupted: stopping every node; the bag {bag} is kept complete", file=sys.stderr)
+            raise
+        finally:
+            self.close()
+
     def spin(self, seconds: float) -> None:
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
@@ -71,9 +89,11 @@ class CampaignSession:
 
     def _needed(self) -> dict[str, int]:
         """The topics the campaign's data is on, and how many nodes listen to each: the recorder and the
-        identification node (and, for the pose test, the compensator and the verifier)."""
-        needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: 3}
-        needed |= {sweep_pose_topic(int(k)): 2 for k in set(self.options.plan.sweep)}
+        identification node where there is one (a drift check has none; and, for the pose test, the
+        compensator and the verifier)."""
+        recording = 1 + any(node.name == "identification" for node in self.graph.nodes)
+        needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: recording + 1}
+        needed |= {sweep_pose_topic(int(k)): recording for k in set(self.options.plan.sweep)}
         if self.options.plan.continuous:
             # The sweeps' streams, from their first reading: the recorder, the identification (and the sequencer).
             needed |= {SEQUENCER_SWEEP: 2, TRACKER_STREAM: 2, JOINT_STATES: 3}
@@ -162,6 +182,17 @@ class CampaignSession:
                                                         monitor.sequencer, monitor.identification,
                                                         "identification failed")  # fmt: skip
         return document
+
+    def run_until_measured(self, deadline: float) -> None:
+        """Until the sequencer has measured every stop of the plan (a drift check's)."""
+        monitor = self.monitor
+
+        def done() -> bool | None:
+            status = monitor.sequencer.last
+            return True if status is not None and status.state == State.DONE else None
+
+        self._run_until(deadline, "measurement", done, CampaignProgress(len(self.options.plan)), monitor.sequencer,
+                        monitor.sequencer, "the sequencer failed")  # fmt: skip
 
     def run_until_verified(self, deadline: float) -> VerificationDocument:
         """The pose test's document, once the verifier has measured both passes."""

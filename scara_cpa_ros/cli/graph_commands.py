@@ -14,12 +14,14 @@ import numpy as np
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
 from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, CampaignOptions
 from scara_cpa_ros.cli.campaign_session import CampaignSession
+from scara_cpa_ros.cli.registry_commands import add_registry_option, campaign_serial, record_campaign
 from scara_cpa_ros.cli.report_commands import write_report
 from scara_cpa_ros.cli.tables import parameter_table
 from scara_cpa_ros.graph import graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
+from scara_cpa_ros.registry import display, registry_url
 from scara_cpa_ros.sim.campaign import validation_plan
 from scara_cpa_ros.sim.repeatability import simulated_repeatability
 from scara_cpa_ros.units import describe_joint_value
@@ -67,7 +69,7 @@ def _sigterm_as_interrupt() -> None:
     signal.signal(signal.SIGTERM, interrupt)
 
 
-def _print_check(options: CampaignOptions) -> None:
+def _print_check(options: CampaignOptions, registry: str) -> None:
     """What the campaign would do, without a graph: the plan's sweeps, its robot, the time it takes."""
     plan, robot = options.plan, options.robot
     print(f"plan {options.plan_path}: {len(plan)} stops for the robot {robot.name} ({options.robot_path}), "
@@ -91,35 +93,32 @@ def _print_check(options: CampaignOptions) -> None:
               f"across), {test.cycles} cycles, nominal then compensated: {len(PASSES) * len(test)} stops")  # fmt: skip
     print(f"estimated wall time at time scale {options.time_scale:g}: {options.estimate_s:.0f} s "
           f"(start-up {STARTUP_S:.0f} s included); timeout {options.timeout_s:.0f} s")  # fmt: skip
+    print(registry)
     print("check passed; no graph started")
 
 
-def campaign(args: argparse.Namespace) -> None:
+def campaign(args: argparse.Namespace) -> int:
     options = CampaignOptions.of(args)
     rng = np.random.default_rng(options.seed)
     truth = simulated_truth(options.robot, options.robot_path, rng)
+    registry = registry_url(args.registry)
+    serial = campaign_serial(options.robot, options.seed)
+    recorded_as = f"robot {serial}" if serial else "not recorded: the robot description has no serial"
+    registry_line = f"registry: {display(registry)} ({recorded_as})"
     if args.check:
-        _print_check(options)
-        return
+        _print_check(options, registry_line)
+        return 0
     _sigterm_as_interrupt()
     started = time.monotonic()
     files = options.files
     print(f"campaign on ROS domain {options.domain} (localhost only), plan {options.plan_path}, "
           f"{len(options.plan)} stops, time scale {options.time_scale:g}, about {options.estimate_s:.0f} s, "
           f"logs in {files.logs}")  # fmt: skip
-    session = CampaignSession(options)
-    try:
-        session.start(campaign_nodes(options, truth))
-        session.wait_for_recording()
+    print(registry_line)
+    with CampaignSession(options).running(campaign_nodes(options, truth)) as session:
         deadline = time.monotonic() + options.timeout_s
         document = session.run_until_calibrated(deadline)
         verification = session.run_until_verified(deadline) if options.pose_test is not None else None
-        session.finish_recording()
-    except KeyboardInterrupt:
-        print(f"interrupted: stopping every node; the bag {files.bag} is kept complete", file=sys.stderr)
-        raise
-    finally:
-        session.close()
     _report(options, truth, document, rng)
     if verification is not None:
         print("\n" + summary_table(verification))
@@ -127,7 +126,10 @@ def campaign(args: argparse.Namespace) -> None:
         print(f"verification: {files.verification}")
     print(f"bag: {files.bag}\ncalibration: {files.calibration}")
     print(write_report(files.bag, files.report, options.robot_path))
+    robot = (options.robot, options.robot_path)
+    recorded = record_campaign(registry, serial, robot, files.calibration, files.bag)
     print(f"wall time: {time.monotonic() - started:.1f} s")
+    return 0 if recorded else 1
 
 
 def launch(args: argparse.Namespace) -> None:
@@ -165,12 +167,10 @@ def replay(args: argparse.Namespace) -> int:
     return player_main(ros_args)  # the player says itself what went wrong
 
 
-def _graph_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
-    p.add_argument("--robot", type=Path,
-                   help="robot description YAML (default: the shipped one for the plan's joints)")  # fmt: skip
+def graph_options(p: argparse.ArgumentParser, robot_default: str) -> None:
+    """The options of a simulated graph: its robot, its seed, where its bag goes, its domain and clocks."""
+    p.add_argument("--robot", type=Path, help=f"robot description YAML (default: {robot_default})")
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated robot's defects and of the noise")
-    p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
     p.add_argument("--bag-directory", type=Path, default=Path("bags"), help="where the bag goes (default: bags)")
     p.add_argument("--name", help="bag name (default: campaign_<date>_<time>)")
     p.add_argument("--domain-id", type=int, help="ROS domain (default: one of 100-199 from the process id)")
@@ -180,6 +180,12 @@ def _graph_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tracker-clock-offset-ms", type=float, default=0.0,
                    help="the simulated tracker's clock ahead of the robot's, ms (default 0; a continuous plan "
                         "identifies it)")  # fmt: skip
+
+
+def _campaign_options(p: argparse.ArgumentParser) -> None:
+    graph_options(p, "the shipped one for the plan's joints")
+    p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
+    p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
     p.add_argument(
         "--verify-cycles",
         type=int,
@@ -191,7 +197,7 @@ def _graph_options(p: argparse.ArgumentParser) -> None:
 
 def add_commands(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser("campaign", help="a full simulated calibration campaign on its own ROS graph")
-    _graph_options(p)
+    _campaign_options(p)
     p.add_argument(
         "--timeout",
         type=float,
@@ -199,10 +205,11 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--check", action="store_true",
                    help="check the plan and options, print its sweeps and estimated time, start nothing")  # fmt: skip
+    add_registry_option(p)
     p.set_defaults(run=campaign)
 
     p = commands.add_parser("launch", help="start the graph (simulators, sequencer, recorder, identification)")
-    _graph_options(p)
+    _campaign_options(p)
     p.set_defaults(run=launch, timeout=None)  # runs until Ctrl-C
 
     p = commands.add_parser("replay", help="replay a bag onto the graph, with its original timing")

@@ -13,9 +13,11 @@ from scara_cpa_ros.cli import (
     bag_commands,
     check_commands,
     compensation_commands,
+    drift_commands,
     graph_commands,
     identify_commands,
     plan_commands,
+    registry_commands,
     report_commands,
     simulate_commands,
     urdf_commands,
@@ -46,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     check_commands.add_commands(commands)
     report_commands.add_commands(commands)
     plan_commands.add_commands(commands)
+    registry_commands.add_commands(commands, _Parser)
+    drift_commands.add_commands(commands)
     return parser
 
 

@@ -135,8 +135,8 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("--min-spacing-mm", type=float, default=1.0, help="least step between prismatic stops, mm")
     p.add_argument("--continuous", action="store_true",
                    help="sweep each designed range continuously, both ways, the tracker streaming")  # fmt: skip
-    p.add_argument("--speed-deg-s", type=float, default=20.0,
-                   help="with --continuous: a revolute joint's speed, deg/s (default 20)")  # fmt: skip
+    p.add_argument("--speed-deg-s", type=float, default=60.0,
+                   help="with --continuous: a revolute joint's speed, deg/s (default 60)")  # fmt: skip
     p.add_argument("--speed-mm-s", type=float, default=50.0,
                    help="with --continuous: a prismatic joint's speed, mm/s (default 50)")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")

@@ -1,5 +1,5 @@
 # The paper's sweeps measured continuously: joint 1 from -15 to 90 deg at q2 = -30 deg, then joint 2
-# from -100 to 30 deg at q1 = 50 deg, each out and back at 20 deg/s while the tracker streams (the
+# from -100 to 30 deg at q1 = 50 deg, each out and back at 60 deg/s while the tracker streams (the
 # readings of the constant-speed part are used; both ways, so that the clock offset is identified).
 format: scara_cpa_ros/plan
 format_version: 1
@@ -8,5 +8,5 @@ joints:
   - {name: joint1, type: revolute}
   - {name: joint2, type: revolute}
 sweeps:
-  - {joint: 1, mode: continuous, home: [0, -30], from: -15, to: 90, speed: 20}
-  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, speed: 20}
+  - {joint: 1, mode: continuous, home: [0, -30], from: -15, to: 90, speed: 60}
+  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, speed: 60}

@@ -5,6 +5,7 @@
 format: scara_cpa_ros/robot
 format_version: 1
 name: paper_scara
+serial: SIM-PAPER-SCARA
 joints:
   - {name: joint1, type: revolute, lower: -2.6179938780, upper: 2.6179938780, velocity: 3.0, acceleration: 20.0}
   - {name: joint2, type: revolute, lower: -2.5307274154, upper: 2.5307274154, velocity: 3.0, acceleration: 20.0}

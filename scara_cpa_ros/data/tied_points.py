@@ -11,25 +11,27 @@ import numpy as np
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.frames import TRACKER_FRAME
 
-# A reading no pose claims within this time never will (a tracker streaming continuously): dropped.
+# A reading no pose claims within this time of its arrival never will (a tracker streaming continuously):
+# dropped. Counted in arrival time: a replay many times faster than the campaign brings its poses as late.
 UNCLAIMED_HORIZON_NS = 30_000_000_000
 
 
 class TiedPoints:
     """Collects readings and poses in any order; `point_set()` gives the pairs, in stamp order.
 
-    Readings that no pose claims within UNCLAIMED_HORIZON_NS of the newest are forgotten, so that
+    Readings that no pose claims within UNCLAIMED_HORIZON_NS of the newest's arrival are forgotten, so that
     memory stays flat under a streaming tracker.
     """
 
     def __init__(self, joint_types: tuple[str, ...], frame_id: str = TRACKER_FRAME) -> None:
         self.joint_types = joint_types
         self.frame_id = frame_id
-        self._readings: dict[int, tuple[float, ...]] = {}
+        self._readings: dict[int, tuple[float, float, float]] = {}
         self._poses: dict[int, tuple[int, np.ndarray]] = {}
         self._quarantined: dict[int, str] = {}
         self._latest_reading_ns = 0
-        self._arrivals: deque[int] = deque()
+        self._arrivals: deque[tuple[int, int]] = deque()
+        """(arrival, stamp) of each reading kept, in the order they came."""
         self.forgotten = 0
         self.rejected: list[str] = []
 
@@ -37,20 +39,25 @@ class TiedPoints:
         self.rejected.append(reason)
         return reason
 
-    def add_reading(self, stamp_ns: int, frame_id: str, p_tracker: Sequence[float]) -> str | None:
-        """Keeps a reading; returns why it was set aside, if it was (kept cheap: a tracker may stream)."""
-        p = tuple(float(c) for c in p_tracker)
+    def add_reading(
+        self, stamp_ns: int, frame_id: str, p_tracker: Sequence[float] | np.ndarray, arrival_ns: int | None = None
+    ) -> str | None:
+        """Keeps a reading, arrived at arrival_ns (a live node's clock; None: its stamp, as for a bag read in
+        stamp order); returns why it was set aside, if it was (kept cheap: a tracker may stream)."""
+        x, y, z = p_tracker
+        p = (float(x), float(y), float(z))
         if frame_id != self.frame_id:
             return self._reject(f"reading at {stamp_ns} ns is in frame {frame_id!r}, not {self.frame_id!r}: set aside")
-        if not all(math.isfinite(c) for c in p):
+        if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2])):
             return self._reject(f"reading at {stamp_ns} ns has non-finite coordinates: set aside")
         if stamp_ns in self._readings:
             if self._readings[stamp_ns] == p:
                 return None  # the same reading again (a replayed history, a recovery): nothing new
             return self._reject(f"a second reading stamped {stamp_ns} ns: the first is kept")
         self._readings[stamp_ns] = p
-        self._arrivals.append(stamp_ns)
-        self._forget_unclaimed(stamp_ns)
+        arrival = stamp_ns if arrival_ns is None else arrival_ns
+        self._arrivals.append((arrival, stamp_ns))
+        self._forget_unclaimed(arrival)
         if stamp_ns < self._latest_reading_ns:
             return f"reading at {stamp_ns} ns arrived after a later one: kept (points are paired by stamp)"
         self._latest_reading_ns = stamp_ns
@@ -63,8 +70,8 @@ class TiedPoints:
         return stamp_ns in self._readings and stamp_ns in self._poses
 
     def _forget_unclaimed(self, newest_ns: int) -> None:
-        while self._arrivals and newest_ns - self._arrivals[0] > UNCLAIMED_HORIZON_NS:
-            stamp = self._arrivals.popleft()
+        while self._arrivals and newest_ns - self._arrivals[0][0] > UNCLAIMED_HORIZON_NS:
+            _, stamp = self._arrivals.popleft()
             if stamp not in self._poses and self._readings.pop(stamp, None) is not None:
                 self.forgotten += 1
 

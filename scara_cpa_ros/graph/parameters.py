@@ -84,6 +84,8 @@ class TrackerSimParameters:
     """The tracker's clock minus the robot's (scara_sim's): every stamp it gives is on its own clock."""
     clock_drift_ppm: float = ranged(0.0, -1000.0, 1000.0)
     stamp_jitter_s: float = ranged(0.0, 0.0, 0.01)
+    measurement_time_s: float = ranged(0.0, 0.0, 60.0)
+    """How long a measurement on request takes (0: an instant one; a tracker's fast point, 0.5 s)."""
 
 
 @dataclass(frozen=True)

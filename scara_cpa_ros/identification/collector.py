@@ -174,7 +174,8 @@ class Collector:
             early = self._early_poses.popleft()
             out += self.pose(now_ns, early.sweep, early.stamp_ns, early.q)
         while self._early_readings:
-            out += self._add_reading(now_ns, self._early_readings.popleft())
+            reading = self._early_readings.popleft()
+            out += self._add_reading(now_ns, reading.stamp_ns, reading.frame_id, reading.p_tracker)
         return out + self._set(Phase.COLLECTING) + self._check_complete(now_ns)
 
     def _recover(self, recovery: Recovery) -> list[Action]:
@@ -195,21 +196,24 @@ class Collector:
         self, now_ns: int, stamp_ns: int, frame_id: str, p_tracker: Sequence[float] | np.ndarray
     ) -> list[Action]:
         self.readings_received += 1
-        x, y, z = (float(c) for c in p_tracker)
-        reading = _Reading(stamp_ns, frame_id, (x, y, z))
         if self.tied is None:
-            self._early_readings.append(reading)
+            x, y, z = p_tracker
+            self._early_readings.append(_Reading(stamp_ns, frame_id, (float(x), float(y), float(z))))
             return []
-        return self._add_reading(now_ns, reading)
+        return self._add_reading(now_ns, stamp_ns, frame_id, p_tracker)
 
-    def _add_reading(self, now_ns: int, reading: _Reading) -> list[Action]:
-        assert self.tied is not None
-        if self.tied.has_reading(reading.stamp_ns):
+    def _add_reading(
+        self, now_ns: int, stamp_ns: int, frame_id: str, p_tracker: Sequence[float] | np.ndarray
+    ) -> list[Action]:
+        # Kept lean: a tracker streaming at kHz rates calls it for every reading.
+        tied = self.tied
+        assert tied is not None
+        if tied.has_reading(stamp_ns):
             self.repeats_received += 1  # DDS may deliver a latched history again: counted apart
-        reason = self.tied.add_reading(reading.stamp_ns, reading.frame_id, reading.p_tracker)
+        reason = tied.add_reading(stamp_ns, frame_id, p_tracker, now_ns)
         if reason:
             return [self.notice(Level.WARN, reason)]
-        return self._check_complete(now_ns) if self.tied.is_paired(reading.stamp_ns) else []  # its pose came first
+        return self._check_complete(now_ns) if tied.is_paired(stamp_ns) else []  # its pose came first
 
     def pose(self, now_ns: int, sweep: int, stamp_ns: int, q: Sequence[float]) -> list[Action]:
         """A reading's tied pose, from /calibration/sweep_<sweep>/pose."""
@@ -245,9 +249,9 @@ class Collector:
             return [self.notice(Level.WARN, f"a /sequencer/sweep message set aside: {error}")]
         if self.stream is None:
             if self.plan is None:
-                self._early_stream.append(lambda stream: stream.event(event))
+                self._early_stream.append(lambda stream: stream.event(event, now_ns))
             return []
-        reason = self.stream.event(event)
+        reason = self.stream.event(event, now_ns)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
     def recorded(self, plan: Plan, tied: TiedPoints, stream: SweepStream | None = None) -> list[Action]:

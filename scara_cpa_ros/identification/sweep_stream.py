@@ -94,7 +94,8 @@ class SweepStream:
         self._readings = _Growing(5)
         """stamp (ns, as float of the stamp less the first one), x, y, z, arrival (ns less the first)."""
         self._origin_ns: int | None = None
-        self._events: list[SweepEvent] = []
+        self._events: dict[SweepEvent, int] = {}
+        """Each event with when it arrived (the batches' clock: the live node's, or the recorder's)."""
         self.readings = 0
 
     def _relative(self, ns: np.ndarray | int) -> np.ndarray:
@@ -124,14 +125,14 @@ class SweepStream:
         self.readings += len(stamps)
         return None
 
-    def event(self, event: SweepEvent) -> str | None:
-        """Keeps a sweep's start or end; returns why it was set aside, if it was."""
+    def event(self, event: SweepEvent, arrival_ns: int) -> str | None:
+        """Keeps a sweep's start or end, arrived at arrival_ns (the clock of the batches' arrivals: in a replay
+        not that of its stamp); returns why it was set aside, if it was."""
         if self.campaign_id is not None and event.campaign_id != self.campaign_id:
             return f"a sweep event of campaign {event.campaign_id}, not {self.campaign_id}: set aside"
         if not 1 <= event.sweep <= len(self.plan.continuous) or event.joint != self._sweep(event.sweep).joint:
             return f"a sweep event names sweep {event.sweep} of joint {event.joint}, not one of the plan's: set aside"
-        if event not in self._events:
-            self._events.append(event)
+        self._events.setdefault(event, arrival_ns)
         return None
 
     def _sweep(self, number: int) -> ContinuousSweep:
@@ -154,20 +155,23 @@ class SweepStream:
         return len(self._intervals()) == len(self.plan.continuous)
 
     def _owners(self, arrival: np.ndarray) -> np.ndarray:
-        """(m,) the start stamp (relative, ns) of the sweep each reading belongs to, by when it arrived (nan:
-        none). The stream is switched on just before a sweep's start is published (LEAD_S before its stamp)
-        and off before its end is; what arrives between a sweep's end and the next one's start is split at
-        the middle, so that the last batches of a sweep may come late by half the time between sweeps."""
+        """(m,) the start stamp (relative, ns) of the sweep run each reading belongs to, by when it arrived
+        beside the run's events' arrivals (nan: none). The stream is switched on just before a sweep's start is
+        published and off before its end is; what arrives between a sweep's end and the next one's start is
+        split at the middle (then at the gap in the stamps, _split_at_gaps). Nothing but the order of the
+        arrivals is relied on beyond LEAD_S: a replay at another rate compresses them."""
         origin = self._origin_ns or 0
-        starts = sorted(e.stamp_ns - origin for e in self._events if e.event == Event.START)
-        ends = sorted(e.stamp_ns - origin for e in self._events if e.event == Event.END)
+        starts = sorted((t - origin, e.stamp_ns - origin) for e, t in self._events.items() if e.event == Event.START)
+        ends = sorted(t - origin for e, t in self._events.items() if e.event == Event.END)
         owner = np.full(len(arrival), np.nan)
-        for j, start in enumerate(starts):
-            opened = start - (LEAD_S + GAP_S) * NS_PER_S
+        previous = -math.inf
+        for j, (start, run) in enumerate(starts):
             end = next((e for e in ends if e >= start), math.inf)
-            following = starts[j + 1] - LEAD_S * NS_PER_S if j + 1 < len(starts) else math.inf
-            closed = (end + following) / 2 if math.isfinite(following) else end + NS_PER_S
-            owner[(arrival >= opened) & (arrival < min(closed, following))] = start
+            following = starts[j + 1][0] if j + 1 < len(starts) else math.inf
+            closed = min((end + following) / 2, following) if math.isfinite(following) else end + NS_PER_S
+            opened = max(start - (LEAD_S + GAP_S) * NS_PER_S, previous)
+            owner[(arrival >= opened) & (arrival < closed)] = run
+            previous = closed
         return owner
 
     def _split_at_gaps(self, stamps: np.ndarray, owner: np.ndarray) -> np.ndarray:

@@ -10,9 +10,11 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 
-DRAIN_PERIOD_S = 0.01
-"""How often the queues are emptied. The executor then wakes 100 times a second however fast messages
-come: it costs about 0.2 ms a wake-up, a message taken from the queue a few microseconds."""
+DRAIN_PERIOD_S = 0.05
+"""How often the queues are emptied. The executor then wakes 20 times a second however fast messages
+come: a wake-up costs about 0.8 ms on a 2 GHz Xeon (a plain rclpy node with a 100 Hz timer idles at 8 %
+of a core, at 20 Hz at 1.8 %), a message taken from the queue a few microseconds. The subscriptions'
+depth (1000 and more) holds 50 ms of a stream of up to 20 kHz."""
 
 Taken = Callable[[str, Any, int], None]
 """Called with the topic, the message (or its serialized bytes, for a raw subscription) and its reception

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterable
-from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +28,7 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
 from scara_cpa_ros.nodes.drained import DrainedSubscriptions
-from scara_cpa_ros.nodes.messages import reading_of
+from scara_cpa_ros.nodes.messages import reading_from_cdr
 from scara_cpa_ros.nodes.qos import LATCHED, TIED
 from scara_cpa_ros.robot import read_robot, robot_for_joints
 from scara_cpa_ros.sequencing import Answer
@@ -82,20 +80,18 @@ class IdentificationNode(ScaraCpaNode):
             return
         # Every topic it needs from the start: a replay that waits for its subscribers starts at once.
         self.create_subscription(String, topics.PLAN, self._on_plan, LATCHED)
-        # At 1 kHz and more, the readings are taken in batches (nodes.drained), not a wake-up each.
+        # At 1 kHz and more, the readings are taken in batches (nodes.drained), not a wake-up each. The poses
+        # first in each batch: a reading is forgotten once readings 30 s newer came and no pose claimed it, and a
+        # pose taken apart (by the executor) could lag a fast replay's readings by that much.
         self.readings = DrainedSubscriptions(self, self._taken)
-        self.readings.add(PointStamped, topics.TRACKER_POINT, _READINGS_QOS)
+        self.poses = {topics.sweep_pose_topic(k): k for k in range(1, topics.MAX_JOINTS + 1)}
+        for topic in self.poses:
+            self.readings.add(JointState, topic, TIED)
+        self.readings.add(PointStamped, topics.TRACKER_POINT, _READINGS_QOS, raw=True)
         self.readings.add(PointCloud2, topics.TRACKER_STREAM, _STREAM_QOS)
         self.readings.add(JointState, topics.JOINT_STATES, _STREAM_QOS)
         self.create_subscription(String, topics.SEQUENCER_SWEEP, self._on_sweep, TIED)
-        self.sweeps: set[int] = set()
-        self._subscribe_sweeps(range(1, topics.MAX_JOINTS + 1))
         self._perform(self.collector.waiting())
-
-    def _subscribe_sweeps(self, sweeps: Iterable[int]) -> None:
-        for k in sorted(set(sweeps) - self.sweeps):
-            self.create_subscription(JointState, topics.sweep_pose_topic(k), partial(self._on_pose, k), TIED)
-            self.sweeps.add(k)
 
     def _now(self) -> int:
         return int(self.get_clock().now().nanoseconds)
@@ -148,13 +144,17 @@ class IdentificationNode(ScaraCpaNode):
             except ScaraCpaError as error:
                 recovery = Recovery(str(self.recover_from), problem=str(error))
         self._perform(self.collector.plan_received(self._now(), message.data, recovery))
-        if self.collector.plan is not None:
-            self._subscribe_sweeps(int(k) for k in self.collector.plan.sweep)
 
     def _taken(self, topic: str, message: Any, received_ns: int) -> None:
-        if topic == topics.TRACKER_POINT:
-            stamp, p = reading_of(message)
-            self._perform(self.collector.reading(self._now(), stamp, message.header.frame_id, p))
+        if topic in self.poses:
+            self._on_pose(self.poses[topic], message)
+        elif topic == topics.TRACKER_POINT:
+            try:
+                stamp, frame_id, position = reading_from_cdr(message)
+            except ScaraCpaError as error:
+                self._perform([self.collector.notice(Level.WARN, f"{error}: set aside")])
+                return
+            self._perform(self.collector.reading(self._now(), stamp, frame_id, position))
         elif topic == topics.TRACKER_STREAM:
             try:
                 stamps, p = stream_points(stamp_ns(message.header.stamp), bytes(message.data))

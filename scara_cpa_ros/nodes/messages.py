@@ -11,6 +11,7 @@ from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import PointCloud2, PointField
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.robot import trajectory
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns, stamp_parts
@@ -20,6 +21,14 @@ from scara_cpa_ros.topics import STREAM_FIELDS
 def reading_of(reading: PointStamped) -> tuple[int, np.ndarray]:
     """A geometry_msgs/PointStamped reading's stamp, ns, and position (3,), m."""
     return stamp_ns(reading.header.stamp), np.array([reading.point.x, reading.point.y, reading.point.z])
+
+
+def reading_from_cdr(data: bytes) -> tuple[int, str, tuple[float, float, float]]:
+    """A serialized geometry_msgs/PointStamped reading's stamp, ns, frame and position, m. Decoded by rosbags,
+    at a third of the cost of rclpy's message classes: the identification node takes streams of kHz."""
+    reading = decode(data, "geometry_msgs/msg/PointStamped", "a corrupt reading")
+    point = reading.point
+    return stamp_ns(reading.header.stamp), reading.header.frame_id, (point.x, point.y, point.z)
 
 
 def to_stamp(ns: int) -> Time:

@@ -8,6 +8,8 @@ from collections import deque
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.task import Future
 from rclpy.timer import Timer
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import SetBool, Trigger
@@ -64,7 +66,9 @@ class TrackerSim(ScaraCpaNode):
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, RELIABLE)
-        self.create_service(Trigger, TRACKER_MEASURE, self._measure)
+        self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
+        # Reentrant: a measurement under way waits in its callback, and other requests must not wait behind it.
+        self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=ReentrantCallbackGroup())
         self.continuous_rate = p.continuous_rate_hz
         self.continuous = False
         self.continuous_next_ns = 0
@@ -168,28 +172,43 @@ class TrackerSim(ScaraCpaNode):
             sys.stderr.write(f"tracker_sim: streamed {self.streamed} readings: stream_count reached\n")
             sys.stderr.flush()
 
-    def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        now = self.get_clock().now()
-        if not self._in_view(now.nanoseconds):
-            response.success, response.message = False, "no target in view: the target position is not known"
-            self._status(Level.WARN, response.message)
-            return response
+    async def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        """A measurement of measurement_time_s: answered at its end, its reading stamped at its middle (a fast
+        point averages the samples of its window)."""
+        start_ns = self.get_clock().now().nanoseconds
         if self.rng.random() < self.beam_break_probability:
             self.lost += 1
             response.success, response.message = False, "beam break: no reading, measure again"
+        elif self.measurement_ns:
+            await self._elapsed(self.measurement_ns)
+        if not response.message and not self._in_view(self.get_clock().now().nanoseconds):
+            response.success, response.message = False, "no target in view: the target position is not known"
+        if response.message:
             self._status(Level.WARN, response.message)
             return response
-        stamp = int(self._stamped(np.array([now.nanoseconds]))[0])
-        self.measured.append((now.nanoseconds, stamp))
+        instant = start_ns + self.measurement_ns // 2
+        stamp = int(self._stamped(np.array([instant]))[0])
+        self.measured.append((instant, stamp))
         response.success, response.message = True, measure_reply(stamp)
         self._publish_measured()
         return response
 
+    def _elapsed(self, duration_ns: int) -> Future:
+        """A future done once `duration_ns` has passed on this node's clock."""
+        done = Future(executor=self.executor)
+
+        def fire() -> None:
+            self.destroy_timer(timer)
+            done.set_result(None)
+
+        timer = self.create_timer(duration_ns / NS_PER_S, fire)
+        return done
+
     def _publish_measured(self) -> None:
         """Each reading taken, once where the target was at its instant is known (scara_sim's next batch of
-        the true target); one that waited longer than max_target_age_s is lost."""
+        the true target); one that waited longer than max_target_age_s after its measurement's end is lost."""
         now = self.get_clock().now().nanoseconds
-        while self.measured and now - self.measured[0][0] > self.max_age_ns:
+        while self.measured and now - (self.measured[0][0] + self.measurement_ns // 2) > self.max_age_ns:
             self.measured.popleft()
             self.lost += 1
         while self.measured and self.measured[0][0] <= self.target.latest_ns:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime
 import io
 from typing import TYPE_CHECKING
 
@@ -160,4 +161,23 @@ def stabilisation_figure(curves: dict[str, list[tuple[np.ndarray, np.ndarray]]],
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     axes[0].set_ylabel("distance to the attained position (mm)")
+    return figure
+
+
+def history_figure(name: str, unit: str, dates: list[datetime.datetime], values: np.ndarray,
+                   half_widths: np.ndarray, checks: list[tuple[datetime.datetime, bool]]) -> Figure:  # fmt: skip
+    """One parameter over a robot's calibrations, each with its 95 % interval (display units); the drift checks
+    as vertical lines (red: the robot had changed)."""
+    from matplotlib.dates import date2num
+
+    figure = _figure(10, 2.6)
+    axis = figure.subplots()
+    axis.errorbar(date2num(dates), values, yerr=half_widths, fmt="o-", ms=4, capsize=3)
+    for moment, changed in checks:
+        axis.axvline(float(date2num(moment)), color="tab:red" if changed else "tab:green", alpha=0.5, lw=1)
+    axis.xaxis_date()
+    axis.set(ylabel=f"{name} ({unit})", title=f"{name} over the calibrations (drift checks: green unchanged, red "
+             "changed)")  # fmt: skip
+    axis.grid(alpha=0.3)
+    figure.autofmt_xdate()
     return figure

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import base64
 import time
-from collections.abc import Sequence
 from html import escape
 from pathlib import Path
 
@@ -25,41 +23,13 @@ from scara_cpa_ros.report.figures import (
     stabilisation_figure,
     validation_figure,
 )
+from scara_cpa_ros.report.page import Z_95, fixed, image, page, table
 from scara_cpa_ros.report.sources import ReportSources, read_sources
 from scara_cpa_ros.robot import robot_for_joints
 from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
 from scara_cpa_ros.verification.document import VerificationDocument
 from scara_cpa_ros.verification.evaluation import attained_in_base
 from scara_cpa_ros.verification.procedure import REPORTED
-
-_STYLE = """
-body { font-family: sans-serif; max-width: 1250px; margin: 2em auto; color: #222; }
-table { border-collapse: collapse; margin: 0.5em 0 1.2em; }
-th, td { border: 1px solid #bbb; padding: 0.2em 0.6em; text-align: right; }
-th:first-child, td:first-child { text-align: left; }
-table.iso th { text-align: center; font-weight: normal; }
-table.iso th[colspan] { font-weight: bold; }
-img { max-width: 100%; }
-figcaption, .note { color: #555; font-size: 0.9em; }
-"""
-Z_95 = 1.959964
-"""The 97.5 % quantile of the normal distribution: a 95 % interval is the value +/- Z_95 std."""
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    head = "".join(f"<th>{escape(str(h))}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{escape(str(c))}</td>" for c in row) + "</tr>" for row in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
-
-
-def _image(png: bytes, caption: str) -> str:
-    data = base64.b64encode(png).decode("ascii")
-    return (f'<figure><img alt="{escape(caption)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{escape(caption)}</figcaption></figure>")  # fmt: skip
-
-
-def _number(value: float | None, digits: int) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
 
 
 def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
@@ -89,12 +59,12 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
     if offset is not None:
         std = "" if offset.std_s is None else f" (std {offset.std_s * 1e3:.4f} ms)"
         rows.append(["tracker clock offset", f"{offset.value_s * 1e3:.4f} ms{std}, tracker clock minus robot clock"])
-    out = "<h2>Campaign</h2>" + _table(["", ""], rows)
+    out = "<h2>Campaign</h2>" + table(["", ""], rows)
     if aside:
-        out += "<p>Set aside:</p>" + _table(
+        out += "<p>Set aside:</p>" + table(
             ["point (stamp ns or line)", "sweep", "residual (mm)", "why"],
             [[a.stamp_ns if a.line is None else a.line, a.sweep,
-              _number(None if a.residual_m is None else a.residual_m * 1e3, 4), a.reason] for a in aside],
+              fixed(None if a.residual_m is None else a.residual_m * 1e3, 4), a.reason] for a in aside],
         )  # fmt: skip
     for rejected in src.campaign.rejected:
         out += f'<p class="note">reading or pose refused: {escape(rejected)}</p>'
@@ -115,24 +85,22 @@ def _parameters(src: ReportSources) -> str:
         else:
             low, high = value - Z_95 * std * scale, value + Z_95 * std * scale
             interval = f"[{low:.{digits}f}, {high:.{digits}f}]"
-        rows.append(
-            [name, f"{value:.{digits}f}", unit, _number(None if std is None else std * scale, digits), interval]
-        )
+        rows.append([name, f"{value:.{digits}f}", unit, fixed(None if std is None else std * scale, digits), interval])
     matrix = calibration.model.T_tracker_base.as_matrix()
     base_rows = [[f"{v:+.9f}" for v in row[:3]] + [f"{row[3] * 1e3:+.4f}"] for row in matrix[:3]]
     base_std = [calibration.std.get(name) for name in BASE_COMPONENTS]
     fit = calibration.fit
-    out = "<h2>Parameters</h2>" + _table(["parameter", "value", "unit", "std", "95 % interval"], rows)
+    out = "<h2>Parameters</h2>" + table(["parameter", "value", "unit", "std", "95 % interval"], rows)
     out += "<p>Base frame <code>scara_base</code> in the tracker frame (T_tracker_base: rotation, translation mm):</p>"
-    out += _table(["r1", "r2", "r3", "t (mm)"], base_rows)
+    out += table(["r1", "r2", "r3", "t (mm)"], base_rows)
     if any(v is not None for v in base_std):
         rotation = ", ".join("-" if v is None else f"{v:.3e}" for v in base_std[:3])
         translation = ", ".join("-" if v is None else f"{v * 1e3:.4f}" for v in base_std[3:])
         out += f'<p class="note">std of the base frame: rotation {rotation} rad, translation {translation} mm</p>'
     condition = None if fit is None else fit.condition_number
     sigma = None if fit is None or fit.sigma_m is None else fit.sigma_m * 1e3
-    out += (f"<p>Condition number of the adjustment: {_number(condition, 1)}; sigma "
-            f"{_number(sigma, 4)} mm per coordinate.</p>")  # fmt: skip
+    out += (f"<p>Condition number of the adjustment: {fixed(condition, 1)}; sigma "
+            f"{fixed(sigma, 4)} mm per coordinate.</p>")  # fmt: skip
     return out
 
 
@@ -153,9 +121,9 @@ def _validation(src: ReportSources, kept_points: PointSet) -> str:
         "<h2>Validation</h2>"
         f"<p>{len(q)} validation points: the readings of the pose test's nominal pass at the joints commanded, "
         "none of them used by the identification.</p>"
-        + _image(png(validation_figure(errors)), "Prediction errors per validation point (Figure 11)")
+        + image(png(validation_figure(errors)), "Prediction errors per validation point (Figure 11)")
         + "<p>Model comparison (Table 6), every model identified on the campaign's points:</p>"
-        + _table(["model", "max error (mm)", "mean error (mm)"], rows)
+        + table(["model", "max error (mm)", "mean error (mm)"], rows)
     )
 
 
@@ -199,7 +167,7 @@ def _iso_table(verification: VerificationDocument) -> str:
     body = ""
     for entry in verification.positions:
         commanded = ", ".join(f"{v * 1e3:.1f}" for v in entry.commanded_base_m)
-        cells = [_number(None if (f := entry.figures(r)) is None else getattr(f, key), digits)
+        cells = [fixed(None if (f := entry.figures(r)) is None else getattr(f, key), digits)
                  for key, _, digits in columns for r in ("before", "after")]  # fmt: skip
         body += "<tr>" + "".join(f"<td>{escape(c)}</td>" for c in [entry.name, commanded, *cells]) + "</tr>"
     return f'<table class="iso"><thead>{head}</thead><tbody>{body}</tbody></table>'
@@ -217,11 +185,11 @@ def _iso9283(src: ReportSources, nominal: VectorModel) -> str:
         f"Overshoot and stabilisation time (band {verification.band_mm:g} mm) over the first "
         f"{verification.stream_cycles} cycles, from the tracker's continuous mode.</p>"
         + _iso_table(verification)
-        + _image(png(attained_figure(verification)), "Attained positions, before and after")
+        + image(png(attained_figure(verification)), "Attained positions, before and after")
     )
     if curves["before"] or curves["after"]:
         caption = "Approaches recorded by the tracker's continuous mode: distance to the attained position"
-        out += _image(png(stabilisation_figure(curves, verification.band_mm)), caption)
+        out += image(png(stabilisation_figure(curves, verification.band_mm)), caption)
     return out
 
 
@@ -246,27 +214,22 @@ def campaign_report(bag: Path, robot_path: Path | None = None) -> str:
         sections.append(f"<p>joint {joint}: {escape(form)}</p>")
     if fitted is not None:
         for sweep in fitted.sweeps.values():
-            sections.append(_image(png(joint_figure(sweep)), f"Joint {sweep.joint}: fitted features"))
+            sections.append(image(png(joint_figure(sweep)), f"Joint {sweep.joint}: fitted features"))
         # A continuous campaign's joints at each reading's instant: its stamp less the clock offset.
         offset = src.calibration.time_offset
         taken = kept.at_time_offset(offset.value_s) if offset is not None else kept
         distances = np.linalg.norm(model.target_in_tracker(taken.q) - kept.p_tracker, axis=1)
         sections.append("<h2>Residuals</h2>")
-        sections.append(_image(png(residual_figure(distances, kept.sweep)), "Residuals per point"))
+        sections.append(image(png(residual_figure(distances, kept.sweep)), "Residuals per point"))
         if moving_sweeps(kept):
             caption = "Residuals against the joint, out and back (continuous sweeps)"
-            sections.append(_image(png(direction_figure(taken, distances)), caption))
+            sections.append(image(png(direction_figure(taken, distances)), caption))
     else:
         sections.append(f'<p class="note">The points give no fit here: {escape(str(outcome.failure))}</p>')
-    sections.append(_table(["sweep", "points", "mean (mm)", "max (mm)", "rms (mm)"],
+    sections.append(table(["sweep", "points", "mean (mm)", "max (mm)", "rms (mm)"],
                            [[k, v.count, f"{v.mean_m * 1e3:.4f}", f"{v.max_m * 1e3:.4f}", f"{v.rms_m * 1e3:.4f}"]
                             for k, v in src.calibration.per_sweep.items()]))  # fmt: skip
     sections.append(_validation(src, kept))
     sections.append(_iso9283(src, robot.nominal_model()))
     title = f"Calibration report: {bag.name}"
-    return (
-        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{escape(title)}</title>'
-        f"<style>{_STYLE}</style></head><body><h1>{escape(title)}</h1>"
-        f'<p class="note">Made by scara-cpa report from {escape(str(bag))}; lengths in mm, angles in degrees '
-        "where a person reads them.</p>" + "".join(sections) + "</body></html>\n"
-    )
+    return page(title, f"Made by scara-cpa report from {bag}", sections)

@@ -49,7 +49,7 @@ class ReportSources:
     start_ns: int | None
 
 
-def _tracker_name(status: Any) -> str:
+def tracker_name(status: Any) -> str:
     """The tracker's `model` value with the node that publishes its status, or that node alone."""
     model = next((kv.value for kv in status.values if kv.key == "model"), "")
     return f"{model} ({status.hardware_id})" if model else status.hardware_id
@@ -116,7 +116,7 @@ def read_sources(path: Path) -> ReportSources:
             stamps.append(t)
             points.append(p)
         elif message.topic == TRACKER_STATUS:
-            tracker = tracker or next((_tracker_name(s) for s in msg.status), "")
+            tracker = tracker or next((tracker_name(s) for s in msg.status), "")
         else:
             poses.append((stamp_ns(msg.header.stamp), np.array(msg.position, dtype=float)))
     start = bag.info.get("starting_time", {}).get("nanoseconds_since_epoch")

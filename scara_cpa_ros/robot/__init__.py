@@ -4,6 +4,8 @@ from scara_cpa_ros.robot.description import RobotDescription, RobotJoint, in_joi
 from scara_cpa_ros.robot.robot_file import (
     FORMAT,
     FORMAT_VERSION,
+    SERIAL,
+    SERIAL_FORM,
     read_robot,
     robot_for_joints,
     robot_from_document,
@@ -13,6 +15,8 @@ from scara_cpa_ros.robot.robot_file import (
 __all__ = [
     "FORMAT",
     "FORMAT_VERSION",
+    "SERIAL",
+    "SERIAL_FORM",
     "RobotDescription",
     "RobotJoint",
     "in_joint_order",

@@ -40,6 +40,8 @@ class RobotDescription:
     joints: tuple[RobotJoint, ...]
     nominal: dict[str, float]
     """Every parameter of the vector model, SI (those the file leaves out are 0)."""
+    serial: str | None = None
+    """The robot's serial number, which the registry knows it by (None: the description gives none)."""
 
     @property
     def joint_names(self) -> tuple[str, ...]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,7 @@ from scara_cpa_ros.robot.scara_size import geometry_problem
 
 FORMAT = "scara_cpa_ros/robot"
 FORMAT_VERSION = 1
-_FIELDS = ("format", "format_version", "name", "joints", "nominal")
+_FIELDS = ("format", "format_version", "name", "serial", "joints", "nominal")
 _JOINT_FIELDS = ("name", "type", "lower", "upper", "velocity", "acceleration")
 MAX_TRAVEL = {REVOLUTE: 4 * math.pi, PRISMATIC: 5.0}
 """The widest range a SCARA joint has (rad, m): two turns of a tool roll, a 5 m quill is a unit slip."""
@@ -85,7 +86,20 @@ def robot_from_document(document: Any, path: Path) -> RobotDescription:
     if problem:
         raise RobotFileError(f"{path}: nominal: {problem}")
     name = document.get("name", path.stem)
-    return RobotDescription(str(name), joints, nominal)
+    return RobotDescription(str(name), joints, nominal, _serial(document.get("serial"), path))
+
+
+SERIAL = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,127}")
+SERIAL_FORM = "give the robot's serial number as letters, digits, '.', '_' and '-' (at most 128), e.g. SC600-12345"
+
+
+def _serial(value: Any, path: Path) -> str | None:
+    """The robot's serial number (what the registry knows it by), if the description gives one."""
+    if value is None:
+        return None
+    if not isinstance(value, str) or not SERIAL.fullmatch(value):
+        raise RobotFileError(f"{path}: serial is {value!r}: {SERIAL_FORM}")
+    return value
 
 
 def read_robot(path: Path) -> RobotDescription:

@@ -28,11 +28,18 @@ from scara_cpa_ros.sequencing.sequencer import (
     SwitchStream,
     TiePose,
 )
-from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, StandstillDetector, StoppedRobotRule, Timing
+from scara_cpa_ros.sequencing.standstill import (
+    DEFAULT_DWELL_S,
+    FAST_POINT_S,
+    StandstillDetector,
+    StoppedRobotRule,
+    Timing,
+)
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 
 __all__ = [
     "DEFAULT_DWELL_S",
+    "FAST_POINT_S",
     "Action",
     "Answer",
     "CommandPose",

@@ -14,7 +14,7 @@ from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing.continuous import LEAD_S, ramp_length, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
-from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S
+from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, FAST_POINT_S
 from scara_cpa_ros.units import describe_joint_value
 
 
@@ -78,11 +78,12 @@ def read_plan_for_robot(
 @dataclass(frozen=True)
 class StopTiming:
     """What a stop takes beside the move, in the robot's seconds: the dwell before and after the reading (the
-    sequencer's dwell_s times the time scale) and the robot's settling (the simulator's is about 0.06 s, a
-    real robot's may be longer); and, in wall seconds, the graph's own latency (the joint state that shows
-    the robot still, the tracker's answer, the sequencer's next look)."""
+    sequencer's dwell_s times the time scale), the robot's settling (the simulator's is about 0.06 s, a
+    real robot's may be longer) and the tracker's measurement; and, in wall seconds, the graph's own
+    latency (the joint state that shows the robot still, the tracker's answer, the sequencer's next look)."""
 
     dwell_s: float = DEFAULT_DWELL_S
+    measurement_s: float = FAST_POINT_S
     settle_s: float = 0.06
     latency_s: float = 0.03
 
@@ -91,13 +92,13 @@ def campaign_duration_s(
     plan: Plan, robot: RobotDescription, timing: StopTiming, time_scale: float = 1.0, start: np.ndarray | None = None
 ) -> float:
     """The campaign's estimated wall time, s: each move within the joint limits, from `start` (default: every
-    joint at 0) to the first stop and then stop to stop, each stop's settling and dwell, then each continuous
-    sweep from its start pose and back, at `time_scale` robot seconds a wall second; and each stop's and
-    sweep's latency (a sweep streams the robot at rest LEAD_S before its trajectory and as long after)."""
+    joint at 0) to the first stop and then stop to stop, each stop's settling, dwell and measurement, then
+    each continuous sweep from its start pose and back, at `time_scale` robot seconds a wall second; and each
+    stop's and sweep's latency (a sweep streams the robot at rest LEAD_S before its trajectory and as long after)."""
     starts = [start_pose(s, robot.joints[s.joint - 1]) for s in plan.continuous]
     poses = np.vstack([np.zeros(len(plan.joint_types)) if start is None else start, plan.q, *starts])
     moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
     sweeps = sum(sweep_trajectory(s, robot.joints[s.joint - 1])[-1][0] for s in plan.continuous)
     count = len(plan) + len(plan.continuous)
-    robot_s = moves + sweeps + count * (timing.settle_s + 2 * timing.dwell_s)
+    robot_s = moves + sweeps + count * (timing.settle_s + 2 * timing.dwell_s) + len(plan) * timing.measurement_s
     return robot_s / time_scale + count * timing.latency_s + 2 * len(plan.continuous) * LEAD_S

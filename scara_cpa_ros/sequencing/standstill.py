@@ -13,6 +13,10 @@ from scara_cpa_ros.stamps import NS_PER_S
 DEFAULT_DWELL_S = 0.1
 """How long the robot must be seen still before a reading, s."""
 
+FAST_POINT_S = 0.5
+"""How long a laser tracker's fast point takes (it averages its samples over that time), s: a stop's
+measurement, as `campaign` simulates it."""
+
 
 class StandstillDetector:
     """Stopped means: every joint within its tolerance of the goal and slower than its threshold,

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from scara_cpa_ros.drift import ReadingNoise
 from scara_cpa_ros.model.vector_model import REVOLUTE
 
 
@@ -15,9 +16,9 @@ class TrackerNoise:
     re-seating error. At 2 m the defaults give about 15 um RMS in 3D, in line with its
     10 um + 5 um/m specification."""
 
-    range_std_m: float = 2.5e-6
-    range_std_per_m: float = 1.0e-6
-    angle_std_rad: float = 5.0e-6
+    range_std_m: float = ReadingNoise.range_std_m
+    range_std_per_m: float = ReadingNoise.range_std_per_m
+    angle_std_rad: float = ReadingNoise.angle_std_rad
     reseat_std_m: float = 8.0e-6
     """Per axis: where the target's centre lands after it is taken out of its nest and put back."""
 
@@ -41,8 +42,8 @@ class RobotRepeatability:
     """Where a stopped joint really is, about its commanded value: a SCARA repeats within about
     +/-0.01 mm at the tool, so about 1e-5 rad on a revolute joint."""
 
-    revolute_std_rad: float = 1.0e-5
-    prismatic_std_m: float = 2.0e-6
+    revolute_std_rad: float = ReadingNoise.revolute_std_rad
+    prismatic_std_m: float = ReadingNoise.prismatic_std_m
 
     def reached(self, q: np.ndarray, joint_types: tuple[str, ...], rng: np.random.Generator) -> np.ndarray:
         std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m for t in joint_types])

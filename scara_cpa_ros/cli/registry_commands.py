@@ -1,0 +1,321 @@
+"""`scara-cpa registry add|list|get|upgrade` and `history`: the calibrations of every robot, and what a campaign
+records."""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy.engine import URL
+
+from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.types import decode
+from scara_cpa_ros.errors import RegistryError, ScaraCpaError
+from scara_cpa_ros.files import read_text, write_outputs
+from scara_cpa_ros.identification.calibration_file import read_calibration_document
+from scara_cpa_ros.registry import (
+    CalibrationEntry,
+    Recorded,
+    Registry,
+    StoredCalibration,
+    StoredDriftCheck,
+    display,
+    registry_url,
+)
+from scara_cpa_ros.registry.history import History, robot_history
+from scara_cpa_ros.report.history import history_page
+from scara_cpa_ros.report.sources import side_files, tracker_name
+from scara_cpa_ros.robot import SERIAL, SERIAL_FORM, RobotDescription, read_robot
+from scara_cpa_ros.topics import TRACKER_STATUS
+from scara_cpa_ros.units import PARAMETER_DISPLAY
+
+
+def add_registry_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--registry", metavar="URL",
+                   help="the registry: an SQLite file (PATH or sqlite:///PATH) or postgresql://USER@HOST/DB (default: "
+                        "$SCARA_CPA_REGISTRY, else ~/.local/share/scara_cpa_ros/registry.sqlite)")  # fmt: skip
+
+
+def open_registry(given: str | None, create: bool = False) -> Registry:
+    """The registry the command uses, its location said on stderr (stdout may be JSON); made when new only
+    for a command that records."""
+    url = registry_url(given)
+    print(f"registry: {display(url)}", file=sys.stderr)
+    return Registry.open(url, create)
+
+
+def robot_serial(robot: RobotDescription, path: Path) -> str:
+    if robot.serial is None:
+        raise RegistryError(
+            f"{path}: the robot description has no serial: add the robot's serial number (e.g. serial: SC600-12345) "
+            "so that the registry knows which robot it is"
+        )
+    return robot.serial
+
+
+def simulated_serial(serial: str, seed: int) -> str:
+    """The simulator's robot of `seed` (its defects are drawn from the seed: each seed is another robot)."""
+    return f"{serial}-seed{seed}"
+
+
+def _bag_sha256(bag: BagReader) -> str:
+    """One SHA-256 over the bag's MCAP files, in the order its metadata.yaml lists them."""
+    digest = hashlib.sha256()
+    for path in bag.files:
+        with path.open("rb") as file:
+            while chunk := file.read(1 << 20):
+                digest.update(chunk)
+    return digest.hexdigest()
+
+
+def calibration_entry(
+    calibration: Path, robot: RobotDescription, robot_path: Path, serial: str, bag: Path | None
+) -> CalibrationEntry:
+    """What the registry keeps of a calibration file, checked as every reader of a calibration checks it, and of
+    its campaign's bag (its plan, campaign id, start, tracker, SHA-256; the pose test's document beside it)."""
+    document = read_calibration_document(calibration)
+    if document.model.joint_types != robot.joint_types:
+        raise RegistryError(
+            f"{calibration}: a calibration of a robot of joints {', '.join(document.model.joint_types)}, "
+            f"{robot_path} describes {', '.join(robot.joint_types)}: give that robot's description"
+        )
+    facts: dict[str, Any] = {"campaign_id": None, "plan": None, "tracker": None, "bag_sha256": None, "iso9283": None}
+    date_ns = time.time_ns()
+    if bag is not None:
+        campaign = read_campaign(bag, in_progress=True)
+        reader = BagReader(bag)
+        statuses = (decode(m.data, m.type_name) for m in reader.messages({TRACKER_STATUS}))
+        verification = side_files(bag)[1]
+        facts = {
+            "campaign_id": campaign.campaign_id,
+            "plan": campaign.plan_text,
+            "tracker": next((tracker_name(s) for msg in statuses for s in msg.status), None),
+            "bag_sha256": _bag_sha256(reader),
+            "iso9283": read_text(verification) if verification.is_file() else None,
+        }
+        date_ns = int(reader.info.get("starting_time", {}).get("nanoseconds_since_epoch") or date_ns)
+    return CalibrationEntry(
+        serial=serial, robot_name=robot.name, robot_description=read_text(robot_path), document=read_text(calibration),
+        method=document.method, points=document.fit.points if document.fit else 0,
+        sigma_m=document.fit.sigma_m if document.fit else None, date_ns=date_ns,
+        bag_path=None if bag is None else str(bag.resolve()), **facts,
+    )  # fmt: skip
+
+
+def recorded_line(recorded: Recorded, serial: str, registry: Registry) -> str:
+    what = "recorded" if recorded.new else "was recorded already"
+    return f"calibration #{recorded.id} of robot {serial} {what} in the registry {registry.where}"
+
+
+def campaign_serial(robot: RobotDescription, seed: int) -> str | None:
+    """What a simulated campaign's robot is recorded as; None when its description has no serial."""
+    return None if robot.serial is None else simulated_serial(robot.serial, seed)
+
+
+def record_campaign(url: URL, serial: str | None, robot: tuple[RobotDescription, Path], calibration: Path,
+                    bag: Path) -> bool:  # fmt: skip
+    """Records a campaign's calibration at its end; whether it was. A registry that cannot take it (a full
+    disk, an unreachable server) is one line on stderr: the calibration file stays where it was written."""
+    description, robot_path = robot
+    try:
+        if serial is None:
+            robot_serial(description, robot_path)
+        assert serial is not None
+        entry = calibration_entry(calibration, description, robot_path, serial, bag)
+        with Registry.open(url) as registry:
+            print(recorded_line(registry.record_calibration(entry), serial, registry))
+    except ScaraCpaError as error:
+        later = f"scara-cpa registry add {calibration} --robot {robot_path} --bag {bag}"
+        print(f"scara-cpa: registry: not recorded: {error}; the calibration is {calibration}: record it later with "
+              f"{later}{'' if serial is None else f' --serial {serial}'}", file=sys.stderr)  # fmt: skip
+        return False
+    return True
+
+
+def iso_date(ns: int) -> str:
+    return datetime.datetime.fromtimestamp(ns / 1e9, datetime.UTC).isoformat(timespec="seconds").replace("+00:00", "Z")
+
+
+def parse_date(text: str) -> int:
+    """An ISO 8601 date or date and time (UTC unless it says otherwise), ns since the epoch: the end of a bare
+    day, so that --at 2026-12-17 takes that day's calibrations."""
+    try:
+        moment = datetime.datetime.fromisoformat(text)
+    except ValueError:
+        example = "e.g. 2026-12-17 or 2026-12-17T14:30Z"
+        raise RegistryError(f"--at {text!r} is not a date: give an ISO 8601 date, {example}") from None
+    if len(text) == 10:
+        moment += datetime.timedelta(days=1, microseconds=-1)
+    if moment.tzinfo is None:
+        moment = moment.replace(tzinfo=datetime.UTC)
+    return int(moment.timestamp() * 1e9)
+
+
+def calibrations_of(registry: Registry, serial: str) -> list[StoredCalibration]:
+    """The robot's calibrations, oldest first; a RegistryError naming the robots known when it has none."""
+    found = registry.calibrations(serial)
+    if not found:
+        known = ", ".join(r.serial for r in registry.robots()) or "none yet"
+        raise RegistryError(f"robot {serial}: no calibration in the registry {registry.where} (robots: {known})")
+    return found
+
+
+def _add(args: argparse.Namespace) -> None:
+    robot = read_robot(args.robot)
+    serial = args.serial or robot_serial(robot, args.robot)
+    if not SERIAL.fullmatch(serial):
+        raise RegistryError(f"--serial {serial!r}: {SERIAL_FORM}")
+    entry = calibration_entry(args.calibration, robot, args.robot, serial, args.bag)
+    with open_registry(args.registry, create=True) as registry:
+        print(recorded_line(registry.record_calibration(entry), serial, registry))
+
+
+def _summary(calibration: StoredCalibration) -> dict[str, Any]:
+    return {
+        "id": calibration.id, "campaign_id": calibration.campaign_id, "date": iso_date(calibration.date_ns),
+        "recorded": iso_date(calibration.recorded_ns), "method": calibration.method, "points": calibration.points,
+        "sigma_m": calibration.sigma_m, "tracker": calibration.tracker, "bag": calibration.bag_path,
+        "bag_sha256": calibration.bag_sha256, "iso9283": calibration.iso9283 is not None,
+    }  # fmt: skip
+
+
+def _list(args: argparse.Namespace) -> None:
+    with open_registry(args.registry) as registry:
+        listing: list[dict[str, Any]] = [
+            {"serial": robot.serial, "name": robot.name, "drift_checks": robot.drift_checks,
+             "calibrations": [_summary(c) for c in registry.calibrations(robot.serial)]}
+            for robot in registry.robots()
+        ]  # fmt: skip
+    if args.json:
+        print(json.dumps({"robots": listing}, indent=2))
+        return
+    if not listing:
+        print("no robot in the registry yet: a campaign records its calibration, or scara-cpa registry add")
+    for robot in listing:
+        print(f"{robot['serial']} ({robot['name']}): {len(robot['calibrations'])} calibrations, "
+              f"{robot['drift_checks']} drift checks")  # fmt: skip
+        for c in robot["calibrations"]:
+            sigma = "-" if c["sigma_m"] is None else f"{c['sigma_m'] * 1e3:.4f} mm"
+            print(f"  #{c['id']:<4} {c['date']}  campaign {c['campaign_id'] or '(from a CSV)'}  {c['method']}, "
+                  f"{c['points']} points, sigma {sigma}{', ISO 9283' if c['iso9283'] else ''}")  # fmt: skip
+
+
+def _get(args: argparse.Namespace) -> None:
+    at_ns = None if args.at is None else parse_date(args.at)
+    with open_registry(args.registry) as registry:
+        found = calibrations_of(registry, args.serial)
+    if args.campaign is not None:
+        chosen = [c for c in found if c.campaign_id == args.campaign]
+        if not chosen:
+            raise RegistryError(f"robot {args.serial}: no calibration of campaign {args.campaign} in the registry")
+    elif at_ns is not None:
+        chosen = [c for c in found if c.date_ns <= at_ns]
+        if not chosen:
+            raise RegistryError(f"robot {args.serial}: no calibration at or before {args.at} (the first is of "
+                                f"{iso_date(found[0].date_ns)})")  # fmt: skip
+    else:
+        chosen = found
+    calibration = chosen[-1]
+    write_outputs([(args.output, calibration.document)], force=args.force)
+    print(f"calibration #{calibration.id} of robot {args.serial} ({iso_date(calibration.date_ns)}, campaign "
+          f"{calibration.campaign_id or '(from a CSV)'}) written to {args.output}")  # fmt: skip
+
+
+def _history_text(history: History) -> str:
+    """Every calibration with its parameters and their changes, the drift checks at their place in time."""
+    lines: list[str] = []
+    events = sorted([(e.calibration.date_ns, 0, e) for e in history.entries] +
+                    [(c.checked_ns, 1, c) for c in history.drift_checks], key=lambda t: (t[0], t[1]))  # fmt: skip
+    for _, _, event in events:
+        if isinstance(event, StoredDriftCheck):
+            verdict = "CHANGED" if event.changed else "unchanged"
+            largest = event.largest_deviation_m * 1e3
+            lines.append(f"drift check #{event.id} {iso_date(event.checked_ns)} against calibration "
+                         f"#{event.calibration_id}: {verdict} (chi-square {event.statistic:.1f}, threshold "
+                         f"{event.threshold:.1f}; largest deviation {largest:.4f} mm)")  # fmt: skip
+            continue
+        c = event.calibration
+        lines.append(f"calibration #{c.id} {iso_date(c.date_ns)}, campaign {c.campaign_id or '(from a CSV)'}: "
+                     f"{c.method}, {c.points} points")  # fmt: skip
+        lines.append(f"  {'parameter':<10} {'value':>16} {'std':>12} {'change':>12} {'significance':>12} unit")
+        for p in event.parameters:
+            unit, scale = PARAMETER_DISPLAY[p.unit]
+            std = "-" if p.std is None else f"{p.std * scale:.6f}"
+            change = "-" if p.change is None else f"{p.change * scale:+.6f}"
+            significance = "-" if p.significance is None else f"{p.significance:.1f}"
+            lines.append(f"  {p.name:<10} {p.value * scale:>16.6f} {std:>12} {change:>12} {significance:>12} {unit}")
+        moved = event.position_change
+        if moved is not None:
+            u = "" if moved.u_m is None else f" (u {moved.u_m * 1e3:.4f} mm, k = 1)"
+            lines.append(f"  the predicted target moved at most {moved.largest_m * 1e3:.4f} mm{u} over the joint "
+                         "limits since the previous calibration (base frame)")  # fmt: skip
+    return "\n".join(lines)
+
+
+def _history(args: argparse.Namespace) -> None:
+    with open_registry(args.registry) as registry:
+        history = robot_history(args.serial, calibrations_of(registry, args.serial), registry.drift_checks(args.serial))
+    if args.output is not None:
+        write_outputs([(args.output, history_page(history))], force=args.force)
+    if args.json:
+        print(json.dumps(history.encode(), indent=2))
+    else:
+        print(_history_text(history))
+    if args.output is not None:
+        print(f"history page: {args.output}", file=sys.stderr if args.json else sys.stdout)
+
+
+def _upgrade(args: argparse.Namespace) -> None:
+    url = registry_url(args.registry)
+    print(f"registry: {display(url)}", file=sys.stderr)
+    before, after = Registry.upgrade(url)
+    if before == after:
+        print(f"the registry {display(url)} is at schema {after} already: nothing to do")
+    else:
+        print(f"the registry {display(url)} upgraded: schema {before or '(new)'} -> {after}, every record kept")
+
+
+def add_commands(commands: argparse._SubParsersAction, parser_class: type[argparse.ArgumentParser]) -> None:
+    p = commands.add_parser("registry", help="the calibrations of every robot: add, list, get, upgrade")
+    verbs = p.add_subparsers(dest="verb", required=True, parser_class=parser_class)
+    v = verbs.add_parser("add", help="record a calibration made elsewhere")
+    v.add_argument("calibration", type=Path, help="calibration YAML (scara-cpa identify --output)")
+    v.add_argument("--robot", type=Path, required=True, help="the robot's description YAML (with its serial)")
+    v.add_argument("--bag", type=Path, help="the campaign's bag: its plan, campaign id, date, tracker and SHA-256")
+    v.add_argument("--serial", help="the robot's serial number (default: its description's; a simulated campaign's "
+                                    "robot is SERIAL-seedN)")  # fmt: skip
+    add_registry_option(v)
+    v.set_defaults(run=_add)
+    v = verbs.add_parser("list", help="every robot and its calibrations")
+    v.add_argument("--json", action="store_true", help="print one JSON document")
+    add_registry_option(v)
+    v.set_defaults(run=_list)
+    v = verbs.add_parser("get", help="write a robot's calibration (the latest, a campaign's, or the one at a date)")
+    v.add_argument("serial", help="the robot's serial number")
+    which = v.add_mutually_exclusive_group()
+    which.add_argument("--campaign", metavar="ID", help="the calibration of this campaign")
+    which.add_argument("--at", metavar="DATE", help="the calibration in force at this ISO 8601 date (UTC)")
+    v.add_argument("-o", "--output", type=Path, required=True, help="calibration YAML to write")
+    v.add_argument("--force", action="store_true", help="replace an existing output file")
+    add_registry_option(v)
+    v.set_defaults(run=_get)
+    v = verbs.add_parser("upgrade", help="bring a registry made by an older version to this version's schema")
+    add_registry_option(v)
+    v.set_defaults(run=_upgrade)
+
+    p = commands.add_parser(
+        "history", help="a robot's calibrations over time: each parameter's change, the drift checks"
+    )
+    p.add_argument("serial", help="the robot's serial number")
+    p.add_argument("--json", action="store_true", help="print one JSON document")
+    p.add_argument("-o", "--output", type=Path, help="also write the history as an HTML page")
+    p.add_argument("--force", action="store_true", help="replace an existing output file")
+    add_registry_option(p)
+    p.set_defaults(run=_history)

@@ -1,0 +1,170 @@
+"""The drift test: measured points against a calibration's prediction, its covariance and the noise, by chi-square."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+from scipy.stats import chi2
+
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.uncertainty import component_unit, position_jacobian
+from scara_cpa_ros.model.jacobian import joint_columns
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
+
+FALSE_ALARM = 0.01
+"""The default chance that the check calls an unchanged robot changed."""
+SUSPECTS = 3
+"""How many of the parameters most likely to have moved a check names."""
+
+
+@dataclass(frozen=True)
+class ReadingNoise:
+    """The noise of one reading of a stopped robot: the tracker's, in its range and its two angles (a Leica
+    AT901-class tracker: about 15 um RMS in 3D at 2 m), and the robot's repeatability in each joint (a SCARA's
+    +/-0.01 mm at the tool)."""
+
+    range_std_m: float = 2.5e-6
+    range_std_per_m: float = 1.0e-6
+    angle_std_rad: float = 5.0e-6
+    revolute_std_rad: float = 1.0e-5
+    prismatic_std_m: float = 2.0e-6
+
+    def covariance(self, model: VectorModel, q: np.ndarray) -> np.ndarray:
+        """(K, 3, 3) the covariance of each reading of the target at poses q, tracker frame, m^2."""
+        p = model.target_in_tracker(q)
+        r = np.linalg.norm(p, axis=1)
+        azimuth, elevation = np.arctan2(p[:, 1], p[:, 0]), np.arcsin(p[:, 2] / r)
+        along = p / r[:, None]
+        across_azimuth = np.column_stack([-np.sin(azimuth), np.cos(azimuth), np.zeros_like(r)])
+        across_elevation = np.column_stack(
+            [-np.sin(elevation) * np.cos(azimuth), -np.sin(elevation) * np.sin(azimuth), np.cos(elevation)]
+        )
+        stds = (self.range_std_m + self.range_std_per_m * r, r * np.cos(elevation) * self.angle_std_rad,
+                r * self.angle_std_rad)  # fmt: skip
+        tracker = sum(
+            (std**2)[:, None, None] * np.einsum("ni,nj->nij", u, u)
+            for std, u in zip(stds, (along, across_azimuth, across_elevation), strict=True)
+        )
+        joints = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q))
+        joint_std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m
+                              for t in model.joint_types])  # fmt: skip
+        robot = np.einsum("nik,k,njk->nij", joints, joint_std**2, joints)
+        return np.asarray(tracker + robot)
+
+
+@dataclass(frozen=True)
+class Suspect:
+    """A parameter (or base component) that alone would best explain the deviations: its change, SI, with std."""
+
+    name: str
+    unit: str
+    change: float
+    std: float
+    explained: float
+    """How much of the chi-square statistic that change alone removes."""
+
+
+@dataclass(frozen=True)
+class DriftReport:
+    """A drift check's figures, SI, and its verdict."""
+
+    q: np.ndarray
+    """(K, n) the measured poses' joint values."""
+    measured: np.ndarray
+    """(K, 3) the readings, tracker frame."""
+    predicted: np.ndarray
+    """(K, 3) the calibration's prediction of them."""
+    noise_m: float
+    """The RMS std of one measured coordinate that the test took (ReadingNoise), m."""
+    statistic: float
+    dof: int
+    false_alarm: float
+    threshold: float
+    p_value: float
+    suspects: tuple[Suspect, ...]
+
+    @property
+    def changed(self) -> bool:
+        return self.statistic > self.threshold
+
+    @property
+    def deviations_m(self) -> np.ndarray:
+        return np.asarray(np.linalg.norm(self.measured - self.predicted, axis=1))
+
+    def encode(self) -> dict[str, Any]:
+        return {
+            "format": "scara_cpa_ros/drift_check", "format_version": 1,
+            "q": self.q.tolist(), "measured_m": self.measured.tolist(), "predicted_m": self.predicted.tolist(),
+            "noise_m": self.noise_m, "statistic": self.statistic, "dof": self.dof, "false_alarm": self.false_alarm,
+            "threshold": self.threshold, "p_value": self.p_value, "changed": self.changed,
+            "suspects": [{"name": s.name, "unit": s.unit, "change": s.change, "std": s.std, "explained": s.explained}
+                         for s in self.suspects],
+        }  # fmt: skip
+
+    @classmethod
+    def decode(cls, text: str) -> DriftReport:
+        """The report of a registry's drift check (the text `encode` gave it)."""
+        document = json.loads(text)
+        return cls(
+            np.array(document["q"], dtype=float), np.array(document["measured_m"], dtype=float),
+            np.array(document["predicted_m"], dtype=float), float(document["noise_m"]), float(document["statistic"]),
+            int(document["dof"]), float(document["false_alarm"]), float(document["threshold"]),
+            float(document["p_value"]), tuple(Suspect(**s) for s in document["suspects"]),
+        )  # fmt: skip
+
+
+def usable_for_drift(document: CalibrationDocument, where: str) -> np.ndarray:
+    """The calibration's covariance matrix, which the test needs; a ScaraCpaError saying why a calibration
+    cannot serve."""
+    if document.covariance is None:
+        raise ScaraCpaError(
+            f"{where}: a {document.method} calibration without a covariance: a drift check needs the "
+            "prediction's uncertainty; calibrate with the vector model"
+        )
+    return document.covariance.matrix
+
+
+def drift_check(
+    document: CalibrationDocument,
+    q: np.ndarray,
+    measured: np.ndarray,
+    where: str,
+    false_alarm: float = FALSE_ALARM,
+    noise: ReadingNoise = ReadingNoise(),
+) -> DriftReport:
+    """Whether the readings `measured` (K, 3) at poses `q` are what the calibration predicts: the statistic
+    r' S^-1 r of every coordinate's deviation r, S the prediction's covariance (J C J') plus each reading's
+    noise, chi-square with 3K degrees of freedom when the robot is unchanged; and the parameters that alone
+    would best explain r."""
+    covariance = usable_for_drift(document, where)
+    assert document.covariance is not None
+    names = document.covariance.names
+    predicted = document.model.target_in_tracker(q)
+    r = (measured - predicted).ravel()
+    J = position_jacobian(document.model, names, q, "tracker").reshape(len(r), len(names))
+    readings = noise.covariance(document.model, q)
+    S = J @ covariance @ J.T
+    for k, block in enumerate(readings):
+        S[3 * k : 3 * k + 3, 3 * k : 3 * k + 3] += block
+    noise_m = float(np.sqrt(np.trace(readings, axis1=1, axis2=2).mean() / 3))
+    factor = cho_factor(S)
+    weighted = cho_solve(factor, r)
+    statistic = float(r @ weighted)
+    dof = len(r)
+    # One parameter at a time: its change d minimising (r - g d)' S^-1 (r - g d), and what that removes.
+    gain = cho_solve(factor, J)
+    a, b = J.T @ weighted, np.einsum("ij,ij->j", J, gain)
+    explained = a**2 / b
+    order = np.argsort(-explained)[:SUSPECTS]
+    suspects = tuple(
+        Suspect(names[k], component_unit(names[k]), float(a[k] / b[k]), float(1 / np.sqrt(b[k])), float(explained[k]))
+        for k in order
+    )
+    threshold = float(chi2.ppf(1 - false_alarm, dof))
+    p_value = float(chi2.sf(statistic, dof))
+    return DriftReport(q, measured, predicted, noise_m, statistic, dof, false_alarm, threshold, p_value, suspects)

@@ -1,0 +1,1 @@
+"""The registry's Alembic migrations: env.py runs them on the connection the registry gives it."""

@@ -1,0 +1,273 @@
+"""The registry's database: opened at this version's schema (an older one only upgraded on request), each record
+one transaction."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any, TypeVar
+
+from alembic import command
+from alembic.config import Config
+from alembic.runtime.migration import MigrationContext
+from sqlalchemy import Connection, Engine, create_engine, event, func, inspect, select, text
+from sqlalchemy.dialects import postgresql, sqlite
+from sqlalchemy.engine import URL, Row
+from sqlalchemy.exc import DBAPIError, OperationalError, SQLAlchemyError
+
+from scara_cpa_ros.errors import RegistryError
+from scara_cpa_ros.registry.location import display
+from scara_cpa_ros.registry.records import (
+    CalibrationEntry,
+    DriftCheckEntry,
+    Recorded,
+    RobotSummary,
+    StoredCalibration,
+    StoredDriftCheck,
+)
+from scara_cpa_ros.registry.schema import SCHEMA_HEAD, calibrations, drift_checks, robots
+
+MIGRATIONS = Path(__file__).with_name("migrations")
+BUSY_TIMEOUT_S = 60.0
+"""How long a writer waits for another's transaction on an SQLite registry before it gives up."""
+CONNECT_TIMEOUT_S = 10
+_T = TypeVar("_T")
+
+
+def _software() -> str | None:
+    try:
+        return version("scara_cpa_ros")
+    except PackageNotFoundError:
+        return None
+
+
+def _alembic(connection: Connection) -> Config:
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS))
+    config.attributes["connection"] = connection
+    return config
+
+
+def _engine(url: URL) -> Engine:
+    if url.get_backend_name() != "sqlite":
+        return create_engine(url, connect_args={"connect_timeout": CONNECT_TIMEOUT_S}, pool_pre_ping=True)
+    engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_S})
+
+    @event.listens_for(engine, "connect")
+    def _connect(dbapi_connection: Any, _record: Any) -> None:
+        # SQLAlchemy, not sqlite3, begins transactions (below); WAL lets readers read while one writes.
+        dbapi_connection.isolation_level = None
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute(f"PRAGMA busy_timeout={int(BUSY_TIMEOUT_S * 1000)}")
+        cursor.execute("PRAGMA foreign_keys=ON")
+        cursor.close()
+
+    @event.listens_for(engine, "begin")
+    def _begin(connection: Connection) -> None:
+        # Every transaction takes the write lock at its start: two writers queue, neither fails half-way.
+        connection.exec_driver_sql("BEGIN IMMEDIATE")
+
+    return engine
+
+
+class Registry:
+    """The calibrations and drift checks of every robot, in one SQLite file or PostgreSQL database."""
+
+    def __init__(self, url: URL) -> None:
+        self.url = url
+        self.where = display(url)
+        self.engine = _engine(url)
+
+    @classmethod
+    def open(cls, url: URL, create: bool = True) -> Registry:
+        """The registry at `url`, made at this version's schema if it is new (and `create`: a command that only
+        reads refuses a registry that is not there); one of an older schema is refused (`scara-cpa registry
+        upgrade`), one of a newer refused too."""
+        none_yet = f"registry {display(url)}: no registry there yet (a campaign or scara-cpa registry add makes one)"
+        if not create and url.get_backend_name() == "sqlite" and not Path(str(url.database)).exists():
+            raise RegistryError(none_yet)
+        registry = cls(url)
+        with registry._transaction() as connection:
+            revision = registry._revision(connection)
+            if revision is None and not inspect(connection).get_table_names():
+                if not create:
+                    raise RegistryError(none_yet)
+                command.upgrade(_alembic(connection), "head")
+                revision = SCHEMA_HEAD
+        if revision != SCHEMA_HEAD:
+            registry.close()
+            raise RegistryError(registry._schema_problem(revision))
+        return registry
+
+    @classmethod
+    def upgrade(cls, url: URL) -> tuple[str | None, str]:
+        """Brings the registry to this version's schema, every record kept; (the revision before, after)."""
+        registry = cls(url)
+        try:
+            with registry._transaction() as connection:
+                before = registry._revision(connection)
+                if before is None and inspect(connection).get_table_names():
+                    raise RegistryError(f"registry {registry.where}: its tables are not a registry's: give another")
+                if before is not None and before > SCHEMA_HEAD:
+                    raise RegistryError(registry._schema_problem(before))
+                command.upgrade(_alembic(connection), "head")
+        finally:
+            registry.close()
+        return before, SCHEMA_HEAD
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+    def __enter__(self) -> Registry:
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+    def _schema_problem(self, revision: str | None) -> str:
+        if revision is None:
+            return f"registry {self.where}: its tables are not a registry's (no schema revision): give another"
+        if revision > SCHEMA_HEAD:
+            return (
+                f"registry {self.where}: schema {revision} is newer than this version's {SCHEMA_HEAD}: use the "
+                "scara_cpa_ros that wrote it"
+            )
+        return (
+            f"registry {self.where}: schema {revision} is older than this version's {SCHEMA_HEAD}: run scara-cpa "
+            "registry upgrade (every record is kept)"
+        )
+
+    @staticmethod
+    def _revision(connection: Connection) -> str | None:
+        return MigrationContext.configure(connection).get_current_revision()
+
+    def _begun(self) -> Connection:
+        """A connection with its transaction begun. SQLite may say "database is locked" at once, whatever its
+        busy timeout, to a process opening a new file while another makes it (its WAL mode being set): tried
+        again until the busy timeout."""
+        deadline = time.monotonic() + BUSY_TIMEOUT_S
+        while True:
+            connection = None
+            try:
+                connection = self.engine.connect()
+                connection.begin()
+                return connection
+            except OperationalError as error:
+                if connection is not None:
+                    connection.close()
+                if "locked" not in str(error.orig) or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.05)
+
+    @contextmanager
+    def _transaction(self) -> Iterator[Connection]:
+        """One transaction: committed whole, or rolled back whole; a database error is a RegistryError."""
+        try:
+            connection = self._begun()
+            try:
+                if connection.dialect.name == "postgresql":
+                    # A new registry's tables are made once, however many writers open it at the same moment.
+                    connection.execute(text("SELECT pg_advisory_xact_lock(7305119)"))
+                yield connection
+                connection.commit()
+            except BaseException:
+                connection.rollback()
+                raise
+            finally:
+                connection.close()
+        except DBAPIError as error:
+            raise RegistryError(f"registry {self.where}: {_reason(error)}") from None
+        except SQLAlchemyError as error:
+            raise RegistryError(f"registry {self.where}: {type(error).__name__}: {error}".splitlines()[0]) from None
+
+    def _read(self, work: Callable[[Connection], _T]) -> _T:
+        with self._transaction() as connection:
+            return work(connection)
+
+    def record_calibration(self, entry: CalibrationEntry, now_ns: int | None = None) -> Recorded:
+        """Records a calibration and its robot in one transaction; the same campaign (or, without a campaign id,
+        the same document) again records nothing and answers the id recorded before."""
+        now_ns = time.time_ns() if now_ns is None else now_ns
+        with self._transaction() as connection:
+            insert = postgresql.insert if connection.dialect.name == "postgresql" else sqlite.insert
+            robot = {"serial": entry.serial, "name": entry.robot_name, "first_recorded_ns": now_ns}
+            connection.execute(insert(robots).values(robot).on_conflict_do_nothing(index_elements=["serial"]))
+            before = self._same(connection, entry)
+            if before is not None:
+                if entry.campaign_id is not None and before.document_sha256 != entry.document_sha256:
+                    raise RegistryError(
+                        f"campaign {entry.campaign_id} of robot {entry.serial} is recorded already with another "
+                        f"calibration (#{before.id}, {before.method}): one calibration per campaign"
+                    )
+                return Recorded(before.id, new=False)
+            values = {name: getattr(entry, name) for name in _ENTRY_COLUMNS}
+            values |= {"recorded_ns": now_ns, "document_sha256": entry.document_sha256, "software": _software()}
+            new_id = connection.execute(calibrations.insert().values(values).returning(calibrations.c.id)).scalar_one()
+        return Recorded(int(new_id), new=True)
+
+    @staticmethod
+    def _same(connection: Connection, entry: CalibrationEntry) -> StoredCalibration | None:
+        same = calibrations.c.document_sha256 == entry.document_sha256
+        if entry.campaign_id is not None:
+            same = same | (calibrations.c.campaign_id == entry.campaign_id)
+        row = connection.execute(_CALIBRATIONS.where((calibrations.c.serial == entry.serial) & same)).first()
+        return None if row is None else _calibration(row)
+
+    def robots(self) -> list[RobotSummary]:
+        def work(connection: Connection) -> list[RobotSummary]:
+            counted = {table.name: select(table.c.serial, func.count()).group_by(table.c.serial)
+                       for table in (calibrations, drift_checks)}  # fmt: skip
+            counts = {name: {serial: n for serial, n in connection.execute(query)} for name, query in counted.items()}
+            rows = connection.execute(select(robots).order_by(robots.c.serial)).all()
+            return [
+                RobotSummary(
+                    row.serial, row.name, row.first_recorded_ns,
+                    counts["calibrations"].get(row.serial, 0), counts["drift_checks"].get(row.serial, 0),
+                )
+                for row in rows
+            ]  # fmt: skip
+
+        return self._read(work)
+
+    def calibrations(self, serial: str) -> list[StoredCalibration]:
+        """The robot's calibrations in time order (of their campaigns, then of their recording)."""
+        query = _CALIBRATIONS.where(calibrations.c.serial == serial).order_by(
+            calibrations.c.date_ns, calibrations.c.recorded_ns, calibrations.c.id
+        )
+        return self._read(lambda connection: [_calibration(row) for row in connection.execute(query)])
+
+    def drift_checks(self, serial: str) -> list[StoredDriftCheck]:
+        query = select(drift_checks).where(drift_checks.c.serial == serial).order_by(drift_checks.c.checked_ns)
+        return self._read(lambda connection: [_drift_check(row) for row in connection.execute(query)])
+
+    def record_drift_check(self, check: DriftCheckEntry) -> int:
+        values = {name: getattr(check, name) for name in DriftCheckEntry.__dataclass_fields__}
+        with self._transaction() as connection:
+            new_id = connection.execute(drift_checks.insert().values(values).returning(drift_checks.c.id)).scalar_one()
+        return int(new_id)
+
+
+_ENTRY_COLUMNS = [name for name in CalibrationEntry.__dataclass_fields__ if name != "robot_name"]
+_CALIBRATIONS = select(calibrations, robots.c.name.label("robot_name")).join(robots)
+
+
+def _calibration(row: Row[Any]) -> StoredCalibration:
+    return StoredCalibration(**{name: getattr(row, name) for name in StoredCalibration.__dataclass_fields__})
+
+
+def _drift_check(row: Row[Any]) -> StoredDriftCheck:
+    return StoredDriftCheck(**{name: getattr(row, name) for name in StoredDriftCheck.__dataclass_fields__})
+
+
+def _reason(error: DBAPIError) -> str:
+    """The database's own words, first line: 'database or disk is full', 'connection refused'..."""
+    original = getattr(error, "orig", None) or error
+    lines = [line.strip() for line in str(original).splitlines() if line.strip()]
+    reason = lines[0] if lines else type(original).__name__
+    if "could not connect" in reason.lower() or "refused" in str(original).lower():
+        return f"cannot connect ({reason}): is the server running and the URL right?"
+    return reason

@@ -1,0 +1,146 @@
+"""`scara-cpa registry` and `history` as a user runs them: on the default SQLite registry and on PostgreSQL."""
+
+from __future__ import annotations
+
+import json
+import uuid
+
+import numpy as np
+import pytest
+import yaml
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.points_csv import points_csv_text
+from scara_cpa_ros.sequencing import paper_plan
+from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
+
+ROBOT = config_file("paper_robot.yaml")
+
+
+@pytest.fixture(scope="module")
+def calibrations(tmp_path_factory):
+    """Two calibrations of one robot from CSVs (two simulated campaigns of the same robot, other noise)."""
+    from scara_cpa_ros.cli.main import main
+
+    directory = tmp_path_factory.mktemp("calibrations")
+    truth = defective(paper_truth(), np.random.default_rng(4))
+    made = []
+    for noise in (1, 2):
+        points, calibration = directory / f"points_{noise}.csv", directory / f"cal_{noise}.yaml"
+        points.write_text(points_csv_text(simulate_campaign(truth, paper_plan(), np.random.default_rng(noise))))
+        assert main(["identify", str(points), "--output", str(calibration)]) in (0, None)
+        made.append(calibration)
+    return made
+
+
+@pytest.fixture(params=["sqlite", "postgresql"])
+def registry(request):
+    """--registry for the test: the default (SCARA_CPA_REGISTRY of the test's own), or a PostgreSQL database."""
+    if request.param == "sqlite":
+        return []
+    server = request.getfixturevalue("postgres")
+    return ["--registry", server.create_database(f"commands_{uuid.uuid4().hex[:12]}")]
+
+
+def test_a_calibration_is_added_once_listed_and_given_back_whole(calibrations, registry, scara_cpa, tmp_path,
+                                                                  own_registry):  # fmt: skip
+    first, second = calibrations
+    run = scara_cpa("registry", "add", first, "--robot", ROBOT, *registry)
+    assert run.code == 0, run.err
+    assert "calibration #1 of robot SIM-PAPER-SCARA recorded in the registry" in run.out
+    assert run.err.startswith(f"registry: {registry[1] if registry else own_registry}")
+    again = scara_cpa("registry", "add", first, "--robot", ROBOT, *registry)
+    assert again.code == 0 and "#1 of robot SIM-PAPER-SCARA was recorded already" in again.out
+    assert scara_cpa("registry", "add", second, "--robot", ROBOT, *registry).code == 0
+    listing = json.loads(scara_cpa("registry", "list", "--json", *registry).out)
+    (robot,) = listing["robots"]
+    assert robot["serial"] == "SIM-PAPER-SCARA" and [c["id"] for c in robot["calibrations"]] == [1, 2]
+    got = tmp_path / "got.yaml"
+    run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "-o", got, *registry)
+    assert run.code == 0, run.err
+    assert got.read_bytes() == second.read_bytes()
+    date = robot["calibrations"][0]["date"]
+    run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "--at", "2000-01-01", "-o", tmp_path / "x.yaml", *registry)
+    assert run.code == 2 and "no calibration at or before 2000-01-01" in run.err
+    run = scara_cpa("history", "NO-SUCH", *registry)
+    assert run.code == 2 and "robot NO-SUCH: no calibration in the registry" in run.err
+    assert "(robots: SIM-PAPER-SCARA)" in run.err
+    assert date.endswith("Z")
+
+
+def test_history_shows_each_parameter_s_change_and_its_significance(calibrations, registry, scara_cpa, tmp_path):
+    for calibration in calibrations:
+        assert scara_cpa("registry", "add", calibration, "--robot", ROBOT, *registry).code == 0
+    page = tmp_path / "history.html"
+    run = scara_cpa("history", "SIM-PAPER-SCARA", "--json", "-o", page, *registry)
+    assert run.code == 0, run.err
+    history = json.loads(run.out)
+    first, second = history["calibrations"]
+    assert first["parameters"]["a2"]["change"] is None and first["position_change"] is None
+    a2 = second["parameters"]["a2"]
+    documents = [yaml.safe_load(c.read_text())["parameters"]["a2"] for c in calibrations]
+    assert a2["change"] == pytest.approx(documents[1]["value"] - documents[0]["value"], abs=1e-12)
+    assert a2["significance"] == pytest.approx(abs(a2["change"]) / a2["change_std"])
+    # The same robot measured twice: no parameter moved beyond its uncertainty, nor did the target.
+    assert all(p["significance"] < 4 for p in second["parameters"].values() if p["significance"] is not None)
+    change = second["position_change"]
+    assert 0 < change["largest_m"] < 4 * change["u_m"]
+    html = page.read_text()
+    assert html.startswith("<!DOCTYPE html>") and "Calibration history: SIM-PAPER-SCARA" in html
+    assert html.count("<img") >= 5  # a figure per parameter not fixed by convention
+    text = scara_cpa("history", "SIM-PAPER-SCARA", *registry).out
+    assert "calibration #2" in text and "the predicted target moved at most" in text
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["registry", "get", "NO-SUCH", "-o", "x.yaml"], "no registry there yet (a campaign or scara-cpa registry add"),
+        (["history", "NO-SUCH"], "no registry there yet"),
+        (["registry", "add", "{cal}", "--robot", "{robot_without_serial}"], "has no serial: add the robot's serial"),
+        (["registry", "add", "{bad}", "--robot", str(ROBOT)], "not a scara_cpa_ros calibration file"),
+        (["registry", "add", "{cal}", "--robot", str(ROBOT), "--serial", "bad serial!"], "--serial 'bad serial!'"),
+        (["registry", "list", "--registry", "mysql://x/y"], "give an SQLite file"),
+        (["registry", "get", "SIM-PAPER-SCARA", "--at", "yesterday", "-o", "x.yaml"], "is not a date"),
+    ],
+)
+def test_a_bad_request_is_one_line_and_writes_nothing(arguments, message, calibrations, scara_cpa, tmp_path,
+                                                       own_registry):  # fmt: skip
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(ROBOT.read_text().replace("serial: SIM-PAPER-SCARA\n", ""))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("format: something else\n")
+    values = {"cal": str(calibrations[0]), "robot_without_serial": str(robot), "bad": str(bad)}
+    run = scara_cpa(*[a.format(**values) for a in arguments])
+    lines = run.err.strip().splitlines()
+    assert run.code == 2 and message in lines[-1] and len([x for x in lines if "error" in x]) == 1, run.err
+    assert not (tmp_path / "x.yaml").exists()
+    if own_registry.exists():
+        listing = json.loads(scara_cpa("registry", "list", "--json").out)
+        assert listing == {"robots": []}
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["--poses", "0"], "--poses 0: give 1 to 200 poses"),
+        (["--false-alarm", "0.7"], "--false-alarm 0.7: give a probability in (0, 0.5)"),
+        (["--sim-drift", "a9=0.001"], "--sim-drift 'a9=0.001': give NAME=VALUE with NAME one of a1"),
+        (["--sim-drift", "a2=long"], "VALUE is not a number"),
+        (["--sim-drift", "a2=0.5"], "give a change of at most 0.01"),
+        (["--time-scale", "nan"], "--time-scale nan"),
+        (["--robot", "{robot_without_serial}"], "has no serial"),
+        ([], "no registry there yet"),
+        (["--seed", "3", "--registry", "{registry}"], "robot SIM-PAPER-SCARA-seed3: no calibration in the registry"),
+    ],
+)
+def test_a_drift_check_that_cannot_run_is_one_line_and_starts_nothing(arguments, message, calibrations, scara_cpa,
+                                                                       tmp_path):  # fmt: skip
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(ROBOT.read_text().replace("serial: SIM-PAPER-SCARA\n", ""))
+    registry = tmp_path / "other.sqlite"
+    assert scara_cpa("registry", "add", calibrations[0], "--robot", ROBOT, "--registry", registry).code == 0
+    values = {"robot_without_serial": str(robot), "registry": str(registry)}
+    run = scara_cpa("check-drift", "--bag-directory", tmp_path, *[a.format(**values) for a in arguments])
+    assert run.code == 2 and message in run.err.strip().splitlines()[-1], run.err
+    assert not list(tmp_path.glob("drift_*"))
