@@ -20,6 +20,7 @@ import numpy as np
 from identify_benchmark import machine
 
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing import FAST_POINT_S, StopTiming, campaign_duration_s
@@ -51,22 +52,27 @@ def main() -> None:
         started = time.perf_counter()
         fitted = identify(points, "vector")
         elapsed = time.perf_counter() - started
-        held = identify(dataclasses.replace(points, dq=None), "vector")
+        try:
+            held = identify(dataclasses.replace(points, dq=None), "vector")
+        except ScaraCpaError:
+            held = None  # refused: the sweeps' points lie too far from where their joint values put them
         stopped = identify(simulate_campaign(truth, stopped_plan, np.random.default_rng(seed)), "vector")
         check = validation_plan(stopped_plan, 500, np.random.default_rng(100 + seed)).q
         errors = [
             float(np.linalg.norm(m.model.target_in_tracker(check) - truth.target_in_tracker(check), axis=1).max())
+            if m is not None
+            else float("nan")
             for m in (fitted, held, stopped)
         ]
         rows.append(errors)
         assert fitted.time_offset_s is not None and fitted.time_offset_std_s is not None
-        sigma = [m.sigma_m * 1e3 if m.sigma_m is not None else float("nan") for m in (fitted, held)]
+        sigma = [m.sigma_m * 1e3 if m is not None and m.sigma_m is not None else float("nan") for m in (fitted, held)]
         print(f"{seed:>4} {fitted.time_offset_s * 1e3:>10.5f} {fitted.time_offset_std_s * 1e3:>8.5f} {elapsed:>6.2f}"
               f"  {'':>28} {errors[0] * 1e3:>8.4f} {errors[1] * 1e3:>8.4f} {errors[2] * 1e3:>8.4f}"
               f"   {'':>11} {sigma[0]:>7.4f} {sigma[1]:>7.4f}")  # fmt: skip
     mean = np.mean(rows, axis=0) * 1e3
-    print(f"mean of the largest errors (mm): fitted {mean[0]:.4f}, offset held at 0 {mean[1]:.4f}, "
-          f"stopped {mean[2]:.4f}")  # fmt: skip
+    print(f"mean of the largest errors (mm): fitted {mean[0]:.4f}, offset held at 0 {mean[1]:.4f} (nan: refused "
+          f"by the identification), stopped {mean[2]:.4f}")  # fmt: skip
     timings = {
         "an instant measurement": StopTiming(measurement_s=0.0, latency_s=0.0),
         f"a tracker's {FAST_POINT_S:g} s fast point": StopTiming(latency_s=0.0),

@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import json
 import uuid
+from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 
+from scara_cpa_ros.cli.registry_commands import record_campaign
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text
+from scara_cpa_ros.registry import Registry, registry_url
+from scara_cpa_ros.robot import read_robot
 from scara_cpa_ros.sequencing import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
 
@@ -144,3 +148,26 @@ def test_a_drift_check_that_cannot_run_is_one_line_and_starts_nothing(arguments,
     run = scara_cpa("check-drift", "--bag-directory", tmp_path, *[a.format(**values) for a in arguments])
     assert run.code == 2 and message in run.err.strip().splitlines()[-1], run.err
     assert not list(tmp_path.glob("drift_*"))
+
+
+BAG = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+
+
+def test_a_campaign_whose_registry_is_unreachable_says_so_in_one_line_and_keeps_its_calibration(capsys, tmp_path):
+
+    calibration = BAG.with_name("paper_plan_campaign.calibration.yaml")
+    before = calibration.read_bytes()
+    robot = (read_robot(ROBOT), ROBOT)
+    unreachable = registry_url("postgresql://scara@127.0.0.1:1/fleet")
+    assert not record_campaign(unreachable, "SIM-PAPER-SCARA-seed1", robot, calibration, BAG)
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("scara-cpa: registry: not recorded: registry postgresql://scara@127.0.0.1:1/fleet: cannot")
+    assert f"record it later with scara-cpa registry add {calibration} --robot {ROBOT} --bag {BAG}" in line
+    assert calibration.read_bytes() == before
+    # The same campaign into a registry that takes it: its bag's facts and its pose test come along.
+    registry = registry_url(str(tmp_path / "r.sqlite"))
+    assert record_campaign(registry, "SIM-PAPER-SCARA-seed1", robot, calibration, BAG)
+    with Registry.open(registry) as opened:
+        (stored,) = opened.calibrations("SIM-PAPER-SCARA-seed1")
+    assert stored.campaign_id and stored.bag_sha256 and stored.iso9283 and stored.tracker
+    assert stored.document == calibration.read_text()
