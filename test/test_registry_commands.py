@@ -66,6 +66,9 @@ def test_a_calibration_is_added_once_listed_and_given_back_whole(calibrations, r
     date = robot["calibrations"][0]["date"]
     run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "--at", "2000-01-01", "-o", tmp_path / "x.yaml", *registry)
     assert run.code == 2 and "no calibration at or before 2000-01-01" in run.err
+    if not registry:  # the registry's own file is never an output, --force or not
+        run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "-o", own_registry, "--force")
+        assert run.code == 2 and "is an input of this command" in run.err
     run = scara_cpa("history", "NO-SUCH", *registry)
     assert run.code == 2 and "robot NO-SUCH: no calibration in the registry" in run.err
     assert "(robots: SIM-PAPER-SCARA)" in run.err

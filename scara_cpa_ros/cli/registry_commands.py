@@ -51,6 +51,15 @@ def open_registry(given: str | None, create: bool = False) -> Registry:
     return Registry.open(url, create)
 
 
+def registry_files(given: str | None) -> list[Path]:
+    """The files of an SQLite registry (with its WAL), which no output may replace, --force or not."""
+    url = registry_url(given)
+    if url.get_backend_name() != "sqlite":
+        return []
+    database = Path(str(url.database))
+    return [database, database.with_name(database.name + "-wal"), database.with_name(database.name + "-shm")]
+
+
 def robot_serial(robot: RobotDescription, path: Path) -> str:
     if robot.serial is None:
         raise RegistryError(
@@ -223,7 +232,7 @@ def _get(args: argparse.Namespace) -> None:
     else:
         chosen = found
     calibration = chosen[-1]
-    write_outputs([(args.output, calibration.document)], force=args.force)
+    write_outputs([(args.output, calibration.document)], registry_files(args.registry), force=args.force)
     print(f"calibration #{calibration.id} of robot {args.serial} ({iso_date(calibration.date_ns)}, campaign "
           f"{calibration.campaign_id or '(from a CSV)'}) written to {args.output}")  # fmt: skip
 
@@ -263,7 +272,7 @@ def _history(args: argparse.Namespace) -> None:
     with open_registry(args.registry) as registry:
         history = robot_history(args.serial, calibrations_of(registry, args.serial), registry.drift_checks(args.serial))
     if args.output is not None:
-        write_outputs([(args.output, history_page(history))], force=args.force)
+        write_outputs([(args.output, history_page(history))], registry_files(args.registry), force=args.force)
     if args.json:
         print(json.dumps(history.encode(), indent=2))
     else:
