@@ -34,7 +34,7 @@ from scara_cpa_ros.registry import DriftCheckEntry
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.scara_size import geometry_problem
 from scara_cpa_ros.sequencing import Plan, plan_document
-from scara_cpa_ros.units import describe_joint_value
+from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
 
 NOISE_SEED = 1_000_000
 """The check's noise is drawn from seed + this: the robot of --seed N, but not the noise of its campaign."""
@@ -95,12 +95,14 @@ def _print_report(report: DriftReport, joint_types: tuple[str, ...]) -> None:
           f"at a {report.false_alarm:.0%} false-alarm rate (p = {report.p_value:.3g}); noise {report.noise_m * 1e3:.4f}"
           " mm per coordinate")  # fmt: skip
     print(f"largest deviation: {report.deviations_m[largest] * 1e3:.4f} mm, at pose {largest + 1}")
-    suspects = ", ".join(
-        f"{s.name} {s.change * (1e3 if s.unit == 'm' else 1):+.4g} {'mm' if s.unit == 'm' else s.unit} "
-        f"({abs(s.change) / s.std:.1f} std)"
-        for s in report.suspects
-    )
-    print(f"most likely moved (each alone would explain the most): {suspects}")
+    suspects = []
+    for suspect in report.suspects:
+        unit, scale = PARAMETER_DISPLAY[suspect.unit]
+        shown = "" if unit == "-" else f" {unit}"  # a direction cosine has none
+        suspects.append(
+            f"{suspect.name} {suspect.change * scale:+.4g}{shown} ({abs(suspect.change) / suspect.std:.1f} std)"
+        )
+    print(f"most likely moved (each alone would explain the most): {', '.join(suspects)}")
 
 
 def check_drift(args: argparse.Namespace) -> int:
