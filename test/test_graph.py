@@ -604,7 +604,7 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
         continuous = probe.node.create_client(SetBool, "/laser_tracker/continuous")
         assert probe.spin_until(lambda: measure.service_is_ready() and continuous.service_is_ready(), 30)
         answers = []
-        for _ in range(10):  # the first requests may come before the target is in view
+        for _ in range(40):  # the first requests may come before the target is in view (later on a loaded machine)
             asked_ns = probe.node.get_clock().now().nanoseconds
             future = measure.call_async(Trigger.Request())
             assert probe.spin_until(future.done, 10)
