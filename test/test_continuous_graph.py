@@ -11,6 +11,7 @@ import pytest
 import yaml
 from graph_helpers import assert_calibration_near_truth, run_campaign, run_scara_cpa, wait_for
 
+from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
@@ -53,6 +54,9 @@ def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_th
 @pytest.mark.timeout(300)
 def test_identify_and_export_of_the_bag_give_the_live_calibration(swept, tmp_path, domain):
     live = yaml.safe_load(swept["calibration"].read_text())
+    # Every point names its reading's stamp, the continuous ones too (a quarantined one is named by it).
+    recorded = read_campaign(swept["bag"])
+    assert len(recorded.stamps) == len(recorded.points.sweep)
     run = run_scara_cpa("identify", swept["bag"], "--output", tmp_path / "bag.yaml", domain=domain, timeout=240)
     assert run.returncode == 0, run.stderr
     from_bag = yaml.safe_load((tmp_path / "bag.yaml").read_text())

@@ -61,6 +61,11 @@ class RecordedCampaign:
         return points
 
     @property
+    def stamps(self) -> list[int]:
+        """The reading's stamp of each point (row k is stamps[k - 1]): the stops', then the continuous sweeps'."""
+        return self._paired[1]
+
+    @property
     def rejected(self) -> list[str]:
         """Why a reading, pose, batch or event was set aside, and why a continuous sweep was not paired."""
         return [*self.tied.rejected, *self.stream_rejected, *self._paired[2]]

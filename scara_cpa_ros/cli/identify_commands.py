@@ -46,7 +46,7 @@ def identify_points(args: argparse.Namespace) -> None:
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
     if args.points.is_dir():
         campaign = read_campaign(args.points)
-        points, stamps, notes = campaign.points, campaign.tied.paired_stamps, list(campaign.rejected)
+        points, stamps, notes = campaign.points, campaign.stamps, list(campaign.rejected)
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
     outcome = identify_robustly(points, args.model)
