@@ -13,17 +13,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import os
 import re
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import yaml
-from identify_benchmark import machine
+from identify_benchmark import machine, timed_run
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
@@ -41,14 +38,11 @@ PLANS = {"stopped (56 stops)": "paper_plan.yaml", "continuous": "paper_continuou
 
 def _campaign(bags: Path, name: str, plan: Path, seed: int, time_scale: float) -> tuple[float, str]:
     """The wall time of one campaign (the command's whole life) and what it printed."""
-    started = time.monotonic()
-    run = subprocess.run(
+    elapsed, run = timed_run(
         [sys.executable, "-m", "scara_cpa_ros.cli.main", "campaign", "--no-verify", "--plan", str(plan),
          "--bag-directory", str(bags), "--name", name, "--seed", str(seed), "--time-scale", str(time_scale),
-         "--tracker-clock-offset-ms", str(OFFSET_MS)],
-        capture_output=True, text=True, stdin=subprocess.DEVNULL, env={**os.environ, "TERM": "dumb"},
+         "--tracker-clock-offset-ms", str(OFFSET_MS)]
     )  # fmt: skip
-    elapsed = time.monotonic() - started
     if run.returncode != 0:
         raise SystemExit(f"the {name} campaign failed (exit {run.returncode}): {run.stderr.strip().splitlines()[-1:]}")
     return elapsed, run.stdout

@@ -12,16 +12,14 @@ the same functions check-drift uses (drift.drift_poses, drift.drift_check).
 from __future__ import annotations
 
 import argparse
-import os
 import re
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from identify_benchmark import machine
+from identify_benchmark import machine, timed_run
 
 from scara_cpa_ros.drift import drift_check, drift_poses
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
@@ -65,11 +63,8 @@ def _offline(robots: int, poses: int) -> None:
 
 
 def _scara_cpa(*args: object) -> tuple[float, str, int]:
-    started = time.monotonic()
-    command = [sys.executable, "-m", "scara_cpa_ros.cli.main", *(str(a) for a in args)]
-    env = {**os.environ, "TERM": "dumb"}
-    run = subprocess.run(command, capture_output=True, text=True, stdin=subprocess.DEVNULL, env=env)
-    return time.monotonic() - started, run.stdout + run.stderr, run.returncode
+    elapsed, run = timed_run([sys.executable, "-m", "scara_cpa_ros.cli.main", *(str(a) for a in args)])
+    return elapsed, run.stdout + run.stderr, run.returncode
 
 
 def _graph(checks: int) -> None:

@@ -46,6 +46,14 @@ def _plan(count: int):
     )
 
 
+def timed_run(command: list[str]) -> tuple[float, subprocess.CompletedProcess[str]]:
+    """A command run to its end, its output captured (no terminal: plain progress lines), and its wall time, s."""
+    started = time.monotonic()
+    run = subprocess.run(command, capture_output=True, text=True, stdin=subprocess.DEVNULL,
+                         env={**os.environ, "TERM": "dumb"})  # fmt: skip
+    return time.monotonic() - started, run
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:

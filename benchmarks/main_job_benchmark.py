@@ -8,26 +8,19 @@ its own into a temporary bag directory; and, beside it, the same campaign at tim
 from __future__ import annotations
 
 import argparse
-import os
 import re
-import subprocess
 import tempfile
-import time
 from pathlib import Path
 
-from identify_benchmark import machine
+from identify_benchmark import machine, timed_run
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _campaign(bags: Path, name: str, *options: str) -> tuple[float, str]:
     """The wall time of one campaign (the command's whole life) and what it printed."""
-    started = time.monotonic()
-    run = subprocess.run(
-        [str(ROOT / "scripts" / "campaign.sh"), "--bag-directory", str(bags), "--name", name, *options],
-        capture_output=True, text=True, stdin=subprocess.DEVNULL, env={**os.environ, "TERM": "dumb"},
-    )  # fmt: skip
-    elapsed = time.monotonic() - started
+    elapsed, run = timed_run([str(ROOT / "scripts" / "campaign.sh"), "--bag-directory", str(bags), "--name", name,
+                              *options])  # fmt: skip
     if run.returncode != 0:
         raise SystemExit(f"the campaign failed (exit {run.returncode}): {run.stderr.strip().splitlines()[-1:]}")
     return elapsed, run.stdout
