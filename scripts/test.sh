@@ -7,5 +7,6 @@ cd "$root"
 .venv/bin/ruff check .
 .venv/bin/ruff format --check .
 .venv/bin/mypy
-# Two workers (pytest-xdist): the graph tests mostly wait on simulated time, each on a ROS domain of its own.
-exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 -n 2 "$@" test
+# Two workers (pytest-xdist): the graph tests mostly wait on simulated time, each on a ROS domain of its own;
+# the tests of one module fixture on one worker (conftest.py), so that each campaign fixture runs once.
+exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 -n 2 --dist loadgroup "$@" test

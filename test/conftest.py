@@ -9,13 +9,25 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from graph_helpers import allocate_domain, end_node_processes, release_domain, remove_stale_shm
+from graph_helpers import allocate_domain, assert_no_traceback, end_node_processes, release_domain, remove_stale_shm
 from postgres_server import PostgresServer, binaries
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.graph import Graph
 from scara_cpa_ros.paper import appendix_a_points
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Tests that share a module fixture (a whole campaign, for some) run on one worker (--dist loadgroup,
+    scripts/test.sh), so that it is made once, not once a worker."""
+    for item in items:
+        if not isinstance(item, pytest.Function):
+            continue
+        fixtures = item._fixtureinfo.name2fixturedefs
+        shared = sorted(name for name, definitions in fixtures.items() if definitions[-1].scope == "module")
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(f"{item.module.__name__}:{shared[0]}"))
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -71,6 +83,7 @@ def graph(domain, tmp_path):
     started = Graph(domain, tmp_path / "logs")
     yield started
     started.stop()
+    assert_no_traceback(tmp_path / "logs")
 
 
 @pytest.fixture(scope="session")

@@ -241,7 +241,14 @@ def run_campaign(directory: Path, name: str, *args: object, timeout: float = 300
         end_node_processes(held)
         release_domain(held)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert_no_traceback(directory / f"{name}.logs")
     return run
+
+
+def assert_no_traceback(logs: Path) -> None:
+    """No node's log in `logs` holds a traceback: a bug, even one at the node's end."""
+    for log in sorted(logs.glob("*.log")):
+        assert "Traceback" not in log.read_text(), f"{log}:\n{log.read_text()[-3000:]}"
 
 
 def read_until(process: subprocess.Popen[str], prefix: str) -> list[str]:

@@ -53,7 +53,7 @@ def test_the_compensator_forwards_corrected_trajectories_and_refuses_what_it_can
     with probe_node(domain, "planner") as probe:
         node = probe.node
         forwarded, statuses = [], []
-        node.create_subscription(
+        controller = node.create_subscription(
             JointTrajectory, joint_trajectory_topic("scara_controller"), forwarded.append, RELIABLE
         )
         node.create_subscription(DiagnosticArray, COMPENSATOR_STATUS, lambda m: statuses.extend(m.status), LATCHED)
@@ -62,14 +62,17 @@ def test_the_compensator_forwards_corrected_trajectories_and_refuses_what_it_can
             result = node.create_publisher(String, CALIBRATION_RESULT, LATCHED)
             result.publish(String(data=json.dumps(yaml.safe_load(calibration.read_text()))))
         assert probe.spin_until(lambda: any("compensating with" in s.message for s in statuses), 30), statuses
-        assert probe.spin_until(lambda: planner.get_subscription_count() > 0, 30)
+        # Both ends matched (volatile topics): else a trajectory sent or forwarded before then is lost.
+        assert probe.spin_until(
+            lambda: planner.get_subscription_count() > 0 and controller.get_publisher_count() > 0, 30
+        )
         q_deg = np.array([[10.0, -40.0], [30.0, -60.0], [50.0, -90.0]])
         v = np.array([0.1, -0.2])
         planner.publish(_trajectory(q_deg, v))
-        assert probe.spin_until(lambda: forwarded, 10)
+        assert probe.spin_until(lambda: forwarded, 30)
         # The arm stretched: beyond the identified (shorter) arm's reach. Nothing of it is forwarded.
         planner.publish(_trajectory(np.array([[10.0, -40.0], [30.0, 0.2]])))
-        assert probe.spin_until(lambda: statuses[-1].level == DiagnosticStatus.ERROR, 10)
+        assert probe.spin_until(lambda: statuses[-1].level == DiagnosticStatus.ERROR, 30)
         probe.spin(0.5)
     assert len(forwarded) == 1
     assert statuses[-1].message == (

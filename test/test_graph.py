@@ -560,13 +560,13 @@ def test_the_tracker_streams_1_khz_batches_only_in_continuous_mode(domain, graph
 
         def ask(on: bool) -> str:
             future = client.call_async(SetBool.Request(data=on))
-            assert probe.spin_until(future.done, 10)
+            assert probe.spin_until(future.done, 30)
             return future.result().message
 
         probe.spin(1.0)
         assert batches == []  # off by default
         assert ask(True) == "continuous mode on at 1000 Hz on /laser_tracker/stream"
-        probe.spin_until(lambda: len(batches) > 0, 10)
+        probe.spin_until(lambda: len(batches) > 0, 30)
         first = len(batches)
         probe.spin(2.0)
         taken = batches[first:]
@@ -592,13 +592,15 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
     from sensor_msgs.msg import PointCloud2
     from std_srvs.srv import SetBool, Trigger
 
+    from scara_cpa_ros.nodes.qos import TIED
     from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, measured_stamp_ns
 
     graph.start("scara_sim")
     graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
     readings, batches = [], []
     with probe_node(domain) as probe:
-        probe.node.create_subscription(PointStamped, TRACKER_POINT, readings.append, 100)
+        # The readings' own QoS (latched, msg_docs/topics.md): a match that comes after the reading still has it.
+        probe.node.create_subscription(PointStamped, TRACKER_POINT, readings.append, TIED)
         probe.node.create_subscription(PointCloud2, TRACKER_STREAM, batches.append, 100)
         measure = probe.node.create_client(Trigger, TRACKER_MEASURE)
         continuous = probe.node.create_client(SetBool, "/laser_tracker/continuous")
@@ -607,17 +609,17 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
         for _ in range(40):  # the first requests may come before the target is in view (later on a loaded machine)
             asked_ns = probe.node.get_clock().now().nanoseconds
             future = measure.call_async(Trigger.Request())
-            assert probe.spin_until(future.done, 10)
+            assert probe.spin_until(future.done, 30)
             if future.result().success:
                 answered_ns = probe.node.get_clock().now().nanoseconds
                 answers.append((asked_ns, answered_ns, measured_stamp_ns(future.result().message)))
                 break
             probe.spin(0.3)
         assert answers, "the tracker never measured"
-        assert probe.spin_until(lambda: bool(readings), 10)
+        assert probe.spin_until(lambda: bool(readings), 30)
         future = continuous.call_async(SetBool.Request(data=True))
-        assert probe.spin_until(future.done, 10)
-        assert probe.spin_until(lambda: len(batches) >= 5, 10)
+        assert probe.spin_until(future.done, 30)
+        assert probe.spin_until(lambda: len(batches) >= 5, 30)
         received_ns = probe.node.get_clock().now().nanoseconds
     asked_ns, answered_ns, stamp = answers[0]
     assert stamp is not None and asked_ns + 1.99e9 < stamp < answered_ns + 2.01e9  # measured between the two

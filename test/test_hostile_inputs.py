@@ -3,7 +3,6 @@ and no file written or changed."""
 
 from __future__ import annotations
 
-import hashlib
 import shutil
 from pathlib import Path
 
@@ -597,10 +596,13 @@ def _continuous_cases(tmp: Path) -> dict[str, list]:
     return cases
 
 
-def _snapshot(directory: Path) -> dict[str, str]:
+def _snapshot(directory: Path) -> dict[str, tuple[int, ...]]:
+    """Every path under `directory` with what a write, a replacement or a chmod changes (hashing the
+    corpus's 30 MB of bags twice a case took longer than the cases)."""
     state = {}
-    for path in sorted(directory.rglob("*")):
-        state[str(path)] = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else "directory"
+    for path in directory.rglob("*"):
+        status = path.lstat()
+        state[str(path)] = (status.st_ino, status.st_mode, status.st_size, status.st_mtime_ns, status.st_ctime_ns)
     return state
 
 

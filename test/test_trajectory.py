@@ -112,7 +112,7 @@ def test_scara_sim_follows_a_trajectory_in_time_and_refuses_a_bad_one(domain, gr
         publisher = node.create_publisher(JointTrajectory, joint_trajectory_topic("scara_controller"), RELIABLE)
         assert probe.spin_until(lambda: publisher.get_subscription_count() > 0 and states, 30)
         publisher.publish(_trajectory(["joint1", "wrist"], [(1.0, [0.1, 0.2])]))
-        assert probe.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR for s in statuses), 10)
+        assert probe.spin_until(lambda: any(s.level == DiagnosticStatus.ERROR for s in statuses), 30)
         assert statuses[-1].message.startswith("trajectory refused: joints ['joint1', 'wrist']: ['wrist'] are not")
         sent = time.monotonic()
         publisher.publish(_trajectory(["joint2", "joint1"], [(0.6, [-0.4, 0.3]), (1.2, [0.2, 0.5])]))

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from scara_cpa_ros.files import write_outputs
+from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.report import campaign_report
 from scara_cpa_ros.report.sources import side_files
 
@@ -19,8 +19,10 @@ def default_report_path(bag: Path) -> Path:
 def write_report(bag: Path, output: Path, robot: Path | None = None, force: bool = False) -> str:
     """Writes the report of `bag` to `output`; returns the line that says so (size and time taken)."""
     started = time.monotonic()
+    campaign_files = (*side_files(bag), *sorted(bag.glob("*")))
+    check_output(output, campaign_files, force)  # refused before the seconds of rendering, not after
     text = campaign_report(bag, robot)
-    write_outputs([(output, text)], side_files(bag), force=force)  # read or not, they are the campaign's
+    write_outputs([(output, text)], campaign_files, force=force)  # read or not, they are the campaign's
     return f"report: {output} ({len(text.encode()) / 1024:.0f} KiB, made in {time.monotonic() - started:.1f} s)"
 
 

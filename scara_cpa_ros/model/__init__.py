@@ -1,6 +1,7 @@
 """Geometric models of the robot: the joint-invariant vector model and its inverse kinematics."""
 
 from scara_cpa_ros.model.inverse_kinematics import InverseKinematicsResult, inverse_kinematics
+from scara_cpa_ros.model.reading_noise import ReadingNoise
 from scara_cpa_ros.model.vector_model import (
     PRISMATIC,
     REVOLUTE,
@@ -18,6 +19,7 @@ __all__ = [
     "REVOLUTE",
     "ChainFrames",
     "InverseKinematicsResult",
+    "ReadingNoise",
     "VectorModel",
     "axis_frame",
     "inverse_kinematics",

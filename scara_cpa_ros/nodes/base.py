@@ -159,7 +159,13 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             return 2
         executor.add_node(node)
         while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except RuntimeError:
+                # rclpy's race: a message taken just as a signal shut the context down fails to convert
+                # (ros/joint_state_publisher#117); that is the shutdown asked for, anything else a bug.
+                if rclpy.ok():
+                    raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

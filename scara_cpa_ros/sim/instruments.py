@@ -6,8 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.drift import ReadingNoise
-from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.model import REVOLUTE, ReadingNoise
 
 
 @dataclass(frozen=True)
