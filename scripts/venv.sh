@@ -23,3 +23,6 @@ if [ "$(cat "$venv/.package-installed" 2>/dev/null)" != "$package" ]; then
   "${pip[@]}" --no-deps --no-build-isolation -e "$root"
   echo "$package" > "$venv/.package-installed"
 fi
+# The package byte-compiled (Python then only checks each module's time stamp): where PYTHONDONTWRITEBYTECODE
+# is set, every node process would compile its ~90 modules again, 0.3 s of each start.
+"$venv/bin/python" -m compileall -q "$root/scara_cpa_ros" >/dev/null || true  # only a speed-up: never fatal

@@ -146,8 +146,12 @@ class Collector:
 
     def tick(self, now_ns: int) -> list[Action]:
         """The last state again, with the counts of now; an identification that waited for the stream."""
+        return [self._recounted(), *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
+
+    def _recounted(self) -> CalibrationStatus:
+        """The last state with the counts of now, kept as the state."""
         self._state = CalibrationStatus(self._state.phase, self._state.level, self._counts(), self._state.detail)
-        return [self._state, *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
+        return self._state
 
     # --- events ---------------------------------------------------------------------------
     def plan_received(self, now_ns: int, text: str, recovery: Recovery | None = None) -> list[Action]:
@@ -223,13 +227,15 @@ class Collector:
         reason = self.tied.add_pose(stamp_ns, sweep, q)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
-    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> None:
-        """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by name)."""
+    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:
+        """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by name). The first
+        is an event: the campaign starts a continuous plan once the node takes them (msg_docs/topics.md)."""
         self.joint_states_received += 1
         if self.stream is not None:
             self.stream.joint_state(names, stamp_ns, position)
         elif self.plan is None:
             self._early_stream.append(lambda stream: stream.joint_state(list(names), stamp_ns, list(position)))
+        return [self._recounted()] if self.joint_states_received == 1 else []
 
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
         """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""
