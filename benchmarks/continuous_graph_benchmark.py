@@ -96,10 +96,14 @@ def main() -> None:
                 truth = simulated_truth(read_robot(robot_path), robot_path, rng)
                 check = validation_plan(plan, 500, rng).q
                 points = read_campaign(Path(tmp) / name).points
-                fitted = identify(points, "vector")
-                error_mm, sigma_mm = _max_error_mm(fitted.model, truth, check), (fitted.sigma_m or 0) * 1e3
-                print(f"  the same {len(points)} readings from the bag, the offset fitted: max error {error_mm:.4f} "
-                      f"mm, sigma {sigma_mm:.4f} mm")  # fmt: skip
+                try:
+                    fitted = identify(points, "vector")
+                except ScaraCpaError as error:
+                    print(f"  the same {len(points)} readings from the bag, the offset fitted: refused, {error}")
+                else:
+                    error_mm, sigma_mm = _max_error_mm(fitted.model, truth, check), (fitted.sigma_m or 0) * 1e3
+                    print(f"  the same {len(points)} readings from the bag, the offset fitted: max error "
+                          f"{error_mm:.4f} mm, sigma {sigma_mm:.4f} mm")  # fmt: skip
                 try:
                     held = identify(dataclasses.replace(points, dq=None), "vector")
                 except ScaraCpaError as error:

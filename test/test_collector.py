@@ -152,7 +152,7 @@ def test_the_calibration_is_written_before_it_is_published(problem):
 
 def test_the_first_joint_state_publishes_the_status_at_once_and_the_next_ones_wait_for_the_tick():
     collector = Collector("vector", "live campaign")
-    (first,) = _statuses(collector.joint_state(["joint1", "joint2"], 1, [0.0, 0.0]))
+    (first,) = _statuses(collector.joint_state(1, ["joint1", "joint2"], 1, [0.0, 0.0]))
     assert first.counts.joint_states_received == 1
-    assert collector.joint_state(["joint1", "joint2"], 2, [0.0, 0.0]) == []
+    assert collector.joint_state(2, ["joint1", "joint2"], 2, [0.0, 0.0]) == []
     assert _statuses(collector.tick(3))[-1].counts.joint_states_received == 2

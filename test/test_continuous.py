@@ -3,9 +3,12 @@ identified with the vector model (simulated campaigns, points CSVs with joint sp
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import yaml
+from scipy.spatial import cKDTree
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
@@ -169,3 +172,20 @@ def test_an_instrument_clock_offsets_drifts_and_jitters_its_stamps():
     assert lag[0] == pytest.approx(3.7e-3) and lag[-1] == pytest.approx(3.7e-3 + 50e-6 * 10, rel=1e-4)
     jitter = (InstrumentClock(jitter_s=1e-5).stamps(true_ns, 0, rng) - true_ns) / 1e9
     assert np.std(jitter) == pytest.approx(1e-5, rel=0.05) and abs(np.mean(jitter)) < 1e-6
+
+
+def test_an_out_and_a_back_reading_that_coincide_by_chance_are_no_copied_point(tmp_path):
+    """Out and back through one place, the readings' joint values are 2 x offset x speed apart (4.6 mm along
+    the path): two of them within a micrometre of each other (a few campaigns in a hundred) are kept."""
+    rng = np.random.default_rng(8)
+    points = simulate_campaign(defective(paper_truth(), rng), _plan(tmp_path), rng, time_offset_s=OFFSET_S)
+    assert points.dq is not None
+    rows = np.flatnonzero(points.sweep == 1)
+    out, back = rows[points.dq[rows, 0] > 0], rows[points.dq[rows, 0] < 0]
+    distances, nearest = cKDTree(points.p_tracker[back]).query(points.p_tracker[out])
+    i = int(np.argmin(distances))
+    j = int(nearest[i])
+    p = points.p_tracker.copy()
+    p[back[j]] = p[out[i]] + 3e-7
+    fit = identify(dataclasses.replace(points, p_tracker=p), "vector")
+    assert abs(fit.time_offset_s - OFFSET_S) <= max(1e-4, 3 * fit.time_offset_std_s)

@@ -9,11 +9,12 @@ import sys
 import textwrap
 import time
 import uuid
+from pathlib import Path
 
 import pytest
 import yaml
 from alembic import command
-from sqlalchemy import text
+from sqlalchemy import inspect, text
 
 from scara_cpa_ros.errors import RegistryError
 from scara_cpa_ros.registry import CalibrationEntry, DriftCheckEntry, Registry, registry_url
@@ -165,3 +166,24 @@ def test_an_older_schema_is_refused_until_upgraded_and_keeps_every_record(url, s
     with Registry.open(registry_url(url)) as upgraded:
         (old,) = upgraded.calibrations("SN-9")
     assert (old.campaign_id, old.document, old.method, old.software) == ("old", "source: old", "cpa", None)
+
+
+def test_upgrade_refuses_a_registry_that_is_not_there_and_makes_none(url, scara_cpa):
+    run = scara_cpa("registry", "upgrade", "--registry", url)
+    assert run.code == 2 and run.err.splitlines()[-1].endswith(
+        "no registry there yet (a campaign or scara-cpa registry add makes one)"
+    )
+    if "://" not in url:
+        assert not Path(url).exists()
+    else:
+        with Registry(registry_url(url)).engine.connect() as connection:
+            assert inspect(connection).get_table_names() == []  # the empty database left as it was
+
+
+def test_an_empty_registry_option_is_refused_not_taken_for_the_default(scara_cpa):
+    run = scara_cpa("registry", "list", "--registry", "")
+    assert run.code == 2
+    assert run.err.strip() == (
+        "scara-cpa: error: registry '': give an SQLite file (PATH or sqlite:///PATH) or a PostgreSQL server "
+        "(postgresql://USER@HOST:PORT/DATABASE)"
+    )

@@ -288,7 +288,7 @@ def _upgrade(args: argparse.Namespace) -> None:
     if before == after:
         print(f"the registry {display(url)} is at schema {after} already: nothing to do")
     else:
-        print(f"the registry {display(url)} upgraded: schema {before or '(new)'} -> {after}, every record kept")
+        print(f"the registry {display(url)} upgraded: schema {before} -> {after}, every record kept")
 
 
 def add_commands(commands: argparse._SubParsersAction, parser_class: type[argparse.ArgumentParser]) -> None:

@@ -35,9 +35,10 @@ EARLY = 10_000
 """Readings and poses kept from before the plan arrives (a streaming tracker must not fill memory)."""
 COLLECTING_PERIOD_NS = 500_000_000
 """A `collecting` status at most this often while points come in."""
-STREAM_GRACE_NS = 1_000_000_000
+STREAM_GRACE_NS = 500_000_000
 """The last sweep's end published, its stream's last batches and joint states may still be on their way
-(they come on other topics): identified this much later."""
+(they come on other topics): identified this much later, at the first joint state or tick after it. The
+readings a sweep uses were streamed at least 0.5 s before its end (its ramp down and 0.3 s at rest)."""
 
 
 @dataclass(frozen=True)
@@ -227,15 +228,17 @@ class Collector:
         reason = self.tied.add_pose(stamp_ns, sweep, q)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
-    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:
-        """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by name). The first
-        is an event: the campaign starts a continuous plan once the node takes them (msg_docs/topics.md)."""
+    def joint_state(self, now_ns: int, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:
+        """A joint state on /joint_states, arrived at now_ns (kept for a plan's continuous sweeps; matched by
+        name). The first is an event: the campaign starts a continuous plan once the node takes them
+        (msg_docs/topics.md); after the last sweep's end, each may find its grace over."""
         self.joint_states_received += 1
         if self.stream is not None:
             self.stream.joint_state(names, stamp_ns, position)
         elif self.plan is None:
             self._early_stream.append(lambda stream: stream.joint_state(list(names), stamp_ns, list(position)))
-        return [self._recounted()] if self.joint_states_received == 1 else []
+        first = [self._recounted()] if self.joint_states_received == 1 else []
+        return [*first, *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
 
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
         """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""

@@ -177,6 +177,14 @@ def lag_free(phase: np.ndarray, sweep: PointSet, joint: int) -> np.ndarray:
     return np.asarray(phase - design @ np.linalg.lstsq(design, phase, rcond=None)[0])
 
 
+def _path_values(values: np.ndarray, phase: np.ndarray, sweep: PointSet, joint: int) -> np.ndarray:
+    """Each point's joint value with its sweep's clock lag added back (the part of `phase` proportional to the
+    joint's speed, and their mean): where along the path the joint was when the point was read. Out and back
+    through one place, a continuous sweep's readings have joint values 2 x offset x speed apart (4.6 mm at
+    3.7 ms and 60 deg/s); two of them that coincide by chance are no copied point. As they are, stopped."""
+    return np.asarray(values + phase - lag_free(phase, sweep, joint))
+
+
 def _check_phase(sweep: Sweep, limits: SweepLimits) -> None:
     """Each point where its joint value puts it, along the path (a clock offset allowed for)."""
     phase = lag_free(sweep.phase, sweep.points, sweep.joint)
@@ -211,7 +219,9 @@ def _fit_revolute(sweep: PointSet, joint: int, values: np.ndarray, limits: Sweep
     if np.polyfit(values[order], turn, 1)[0] < 0:
         plane = plane.flipped()
         circle = circle_fit(sweep.p_tracker, plane)
-    _check_separation(sweep, joint, values * circle.radius, limits)
+    phase = wrap_angle(circle.azimuths - values)
+    phase = wrap_angle(phase - circular_mean(phase))
+    _check_separation(sweep, joint, _path_values(values, phase, sweep, joint) * circle.radius, limits)
     _check_form(sweep, joint, plane.distances, "plane", limits)
     _check_form(sweep, joint, circle.radial_deviations, "circle", limits)
     fitted = RevoluteSweep(joint, sweep, plane, circle)
@@ -223,7 +233,7 @@ def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: Swee
     line = line_fit(sweep.p_tracker)
     if np.polyfit(values, line.positions, 1)[0] < 0:
         line = Line(line.point, -line.direction, -line.positions, line.deviations)
-    _check_separation(sweep, joint, values, limits)
+    _check_separation(sweep, joint, _path_values(values, line.positions - values, sweep, joint), limits)
     _check_form(sweep, joint, line.deviations, "line", limits)
     fitted = PrismaticSweep(joint, sweep, line)
     _check_phase(fitted, limits)

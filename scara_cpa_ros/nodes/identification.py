@@ -163,7 +163,9 @@ class IdentificationNode(ScaraCpaNode):
                 return
             self._perform(self.collector.stream_batch(received_ns, stamps, p, message.header.frame_id))
         else:
-            self._perform(self.collector.joint_state(message.name, stamp_ns(message.header.stamp), message.position))
+            self._perform(
+                self.collector.joint_state(self._now(), message.name, stamp_ns(message.header.stamp), message.position)
+            )
 
     def _on_sweep(self, message: String) -> None:
         self._perform(self.collector.sweep_event(self._now(), message.data))

@@ -23,6 +23,8 @@ def default_path() -> Path:
 def registry_url(given: str | None) -> URL:
     """The SQLAlchemy URL of the registry: `given` (a URL or an SQLite file's path), else the environment's,
     else the default SQLite file (its directory made). postgresql:// is taken with psycopg 3."""
+    if given is not None and not given.strip():
+        raise RegistryError(f"registry {given!r}: {_FORMS}")
     text = given or os.environ.get(ENVIRONMENT) or ""
     if not text:
         path = default_path()

@@ -87,15 +87,14 @@ class Registry:
         """The registry at `url`, made at this version's schema if it is new (and `create`: a command that only
         reads refuses a registry that is not there); one of an older schema is refused (`scara-cpa registry
         upgrade`), one of a newer refused too."""
-        none_yet = f"registry {display(url)}: no registry there yet (a campaign or scara-cpa registry add makes one)"
-        if not create and url.get_backend_name() == "sqlite" and not Path(str(url.database)).exists():
-            raise RegistryError(none_yet)
+        if not create:
+            _refuse_missing_file(url)
         registry = cls(url)
         with registry._transaction() as connection:
             revision = registry._revision(connection)
             if revision is None and not inspect(connection).get_table_names():
                 if not create:
-                    raise RegistryError(none_yet)
+                    raise RegistryError(_none_yet(url))
                 command.upgrade(_alembic(connection), "head")
                 revision = SCHEMA_HEAD
         if revision != SCHEMA_HEAD:
@@ -104,13 +103,17 @@ class Registry:
         return registry
 
     @classmethod
-    def upgrade(cls, url: URL) -> tuple[str | None, str]:
-        """Brings the registry to this version's schema, every record kept; (the revision before, after)."""
+    def upgrade(cls, url: URL) -> tuple[str, str]:
+        """Brings the registry to this version's schema, every record kept; (the revision before, after). One
+        that is not there is refused: a mistyped location would otherwise become a new, empty registry."""
+        _refuse_missing_file(url)
         registry = cls(url)
         try:
             with registry._transaction() as connection:
                 before = registry._revision(connection)
-                if before is None and inspect(connection).get_table_names():
+                if before is None and not inspect(connection).get_table_names():
+                    raise RegistryError(_none_yet(url))
+                if before is None:
                     raise RegistryError(f"registry {registry.where}: its tables are not a registry's: give another")
                 if before is not None and before > SCHEMA_HEAD:
                     raise RegistryError(registry._schema_problem(before))
@@ -271,3 +274,13 @@ def _reason(error: DBAPIError) -> str:
     if "could not connect" in reason.lower() or "refused" in str(original).lower():
         return f"cannot connect ({reason}): is the server running and the URL right?"
     return reason
+
+
+def _none_yet(url: URL) -> str:
+    return f"registry {display(url)}: no registry there yet (a campaign or scara-cpa registry add makes one)"
+
+
+def _refuse_missing_file(url: URL) -> None:
+    """An SQLite registry whose file is not there: refused before connecting, which would make the file."""
+    if url.get_backend_name() == "sqlite" and not Path(str(url.database)).exists():
+        raise RegistryError(_none_yet(url))
