@@ -76,14 +76,16 @@ class StopDriver:
 
     def trajectory_to(self, q: tuple[float, ...]) -> JointTrajectory:
         """The rest-to-rest move to `q`, timed from where the joints are: a command re-sent mid-move is
-        timed from there."""
-        goal = np.array(q)
-        start = self.position if self.position is not None else goal
-        return joint_trajectory(self.robot.joint_names, [rest_to_rest(self.robot, start, goal)])
+        timed from there. Only once a joint state is in (tick holds the core until then)."""
+        assert self.position is not None, "a move commanded before any joint state"
+        return joint_trajectory(self.robot.joint_names, [rest_to_rest(self.robot, self.position, np.array(q))])
 
     def tick(self, robot_ready: bool, tracker_ready: bool = True) -> None:
-        """`tracker_ready`: what else of the tracker's the core needs is there (its measure service is checked here)."""
-        self.perform(self.core.tick(self.now(), robot_ready, tracker_ready and self.tracker.service_is_ready()))
+        """`robot_ready`: the robot listens to commands; it is ready to the core once its joints are known too
+        (a move timed from nowhere would ask the controller for its whole way in an instant). `tracker_ready`:
+        what else of the tracker's the core needs is there (its measure service is checked here)."""
+        known = robot_ready and self.position is not None
+        self.perform(self.core.tick(self.now(), known, tracker_ready and self.tracker.service_is_ready()))
 
     def joint_state(self, state: JointState) -> None:
         """A joint state with every one of the robot's joints (others are ignored)."""
