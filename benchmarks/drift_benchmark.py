@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from identify_benchmark import machine, timed_run
 
+from scara_cpa_ros.cli.campaign_options import TIME_SCALE
 from scara_cpa_ros.drift import drift_check, drift_poses
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.identify import identify
@@ -74,7 +75,7 @@ def _graph(checks: int) -> None:
                                         "--registry", registry)  # fmt: skip
         if code != 0:
             raise SystemExit(f"the campaign failed (exit {code}): {out[-500:]}")
-        print(f"graph (time scale 10): the campaign took {elapsed:.1f} s; check-drift:")
+        print(f"graph (time scale {TIME_SCALE:g}): the campaign took {elapsed:.1f} s; check-drift:")
         for k in range(checks):
             drift = ["--sim-drift", "a2=0.00005"] if k % 2 else []
             elapsed, out, code = _scara_cpa("check-drift", "--bag-directory", tmp, "--registry", registry, *drift)

@@ -100,7 +100,7 @@ def test_campaign_check_prints_the_plan_and_its_time_and_starts_nothing(capsys, 
     assert out[-1] == "check passed; no graph started"
     code = main(["campaign", "--check", "--bag-directory", str(tmp_path), "--no-verify"])
     out = capsys.readouterr().out.splitlines()
-    assert out[3].startswith("estimated wall time at time scale 10: ") and "verification" not in "".join(out)
+    assert out[3].startswith("estimated wall time at time scale 12: ") and "verification" not in "".join(out)
     assert list(tmp_path.iterdir()) == []
 
 

@@ -19,9 +19,10 @@ from scara_cpa_ros.robot import RobotDescription
 from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
 from scara_cpa_ros.verification import PASSES, PoseTest, iso_positions
 
-TIME_SCALE = 10.0
+TIME_SCALE = 12.0
 """The simulation's default speed, simulated seconds per wall second: the robot moves, settles and dwells,
-and the tracker streams, ten times faster than they would in a cell (a real robot runs at 1)."""
+and the tracker streams and measures, twelve times faster than they would in a cell (a real robot runs at
+1); at 10 the main job took 83-94 s, its 358 stops each paying the tracker's fast point."""
 STARTUP_S = 10.0
 """Wall time a campaign takes beside its stops: the graph coming up, the identification, the bag closed."""
 POSE_TEST_STOP = StopTiming(settle_s=0.2)
