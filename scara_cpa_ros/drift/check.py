@@ -20,7 +20,7 @@ FALSE_ALARM = 0.01
 SUSPECTS = 3
 """How many of the parameters most likely to have moved a check names."""
 NOISE = ReadingNoise()
-"""The noise a check takes unless told: the simulated instruments' (sim.instruments takes its defaults from it)."""
+"""The noise a check takes unless told: ReadingNoise's defaults, which the simulated instruments share."""
 
 
 @dataclass(frozen=True)

@@ -147,7 +147,11 @@ class Collector:
 
     def tick(self, now_ns: int) -> list[Action]:
         """The last state again, with the counts of now; an identification that waited for the stream."""
-        return [self._recounted(), *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
+        return [self._recounted(), *self._after_sweeps(now_ns)]
+
+    def _after_sweeps(self, now_ns: int) -> list[Action]:
+        """Once the last sweep's end is in, whether its grace is over (events of its stream no longer come)."""
+        return self._check_complete(now_ns) if self._swept_ns is not None else []
 
     def _recounted(self) -> CalibrationStatus:
         """The last state with the counts of now, kept as the state."""
@@ -238,7 +242,7 @@ class Collector:
         elif self.plan is None:
             self._early_stream.append(lambda stream: stream.joint_state(list(names), stamp_ns, list(position)))
         first = [self._recounted()] if self.joint_states_received == 1 else []
-        return [*first, *(self._check_complete(now_ns) if self._swept_ns is not None else [])]
+        return [*first, *self._after_sweeps(now_ns)]
 
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
         """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""

@@ -177,12 +177,14 @@ def lag_free(phase: np.ndarray, sweep: PointSet, joint: int) -> np.ndarray:
     return np.asarray(phase - design @ np.linalg.lstsq(design, phase, rcond=None)[0])
 
 
-def _path_values(values: np.ndarray, phase: np.ndarray, sweep: PointSet, joint: int) -> np.ndarray:
-    """Each point's joint value with its sweep's clock lag added back (the part of `phase` proportional to the
-    joint's speed, and their mean): where along the path the joint was when the point was read. Out and back
-    through one place, a continuous sweep's readings have joint values 2 x offset x speed apart (4.6 mm at
-    3.7 ms and 60 deg/s); two of them that coincide by chance are no copied point. As they are, stopped."""
-    return np.asarray(values + phase - lag_free(phase, sweep, joint))
+def _path_values(fitted: Sweep) -> np.ndarray:
+    """Where along the path each point's joint value puts it (m), its sweep's clock lag added back (the part
+    of its phase proportional to the joint's speed): out and back through one place, a continuous sweep's
+    readings have joint values 2 x offset x speed apart (4.6 mm at 3.7 ms and 60 deg/s), and two of them that
+    coincide by chance are no copied point. The joint values as they are, for a stopped sweep."""
+    phase = fitted.phase
+    along = fitted.points.q[:, fitted.joint - 1] + phase - lag_free(phase, fitted.points, fitted.joint)
+    return np.asarray(along * fitted.circle.radius if isinstance(fitted, RevoluteSweep) else along)
 
 
 def _check_phase(sweep: Sweep, limits: SweepLimits) -> None:
@@ -219,12 +221,10 @@ def _fit_revolute(sweep: PointSet, joint: int, values: np.ndarray, limits: Sweep
     if np.polyfit(values[order], turn, 1)[0] < 0:
         plane = plane.flipped()
         circle = circle_fit(sweep.p_tracker, plane)
-    phase = wrap_angle(circle.azimuths - values)
-    phase = wrap_angle(phase - circular_mean(phase))
-    _check_separation(sweep, joint, _path_values(values, phase, sweep, joint) * circle.radius, limits)
+    fitted = RevoluteSweep(joint, sweep, plane, circle)
+    _check_separation(sweep, joint, _path_values(fitted), limits)
     _check_form(sweep, joint, plane.distances, "plane", limits)
     _check_form(sweep, joint, circle.radial_deviations, "circle", limits)
-    fitted = RevoluteSweep(joint, sweep, plane, circle)
     _check_phase(fitted, limits)
     return fitted
 
@@ -233,9 +233,9 @@ def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: Swee
     line = line_fit(sweep.p_tracker)
     if np.polyfit(values, line.positions, 1)[0] < 0:
         line = Line(line.point, -line.direction, -line.positions, line.deviations)
-    _check_separation(sweep, joint, _path_values(values, line.positions - values, sweep, joint), limits)
-    _check_form(sweep, joint, line.deviations, "line", limits)
     fitted = PrismaticSweep(joint, sweep, line)
+    _check_separation(sweep, joint, _path_values(fitted), limits)
+    _check_form(sweep, joint, line.deviations, "line", limits)
     _check_phase(fitted, limits)
     return fitted
 

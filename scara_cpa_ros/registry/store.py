@@ -115,7 +115,7 @@ class Registry:
                     raise RegistryError(_none_yet(url))
                 if before is None:
                     raise RegistryError(f"registry {registry.where}: its tables are not a registry's: give another")
-                if before is not None and before > SCHEMA_HEAD:
+                if before > SCHEMA_HEAD:
                     raise RegistryError(registry._schema_problem(before))
                 command.upgrade(_alembic(connection), "head")
         finally:

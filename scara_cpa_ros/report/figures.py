@@ -87,8 +87,9 @@ def residual_figure(distances_m: np.ndarray, sweep: np.ndarray) -> Figure:
             axis.bar(index[rows], distances_m[rows] * 1e3, label=f"sweep {k}")
         else:  # a continuous campaign's thousands: one polyline of stems split by NaN (a bar each took 30 s,
             # a collection of a line each 0.7 s)
+            count = int(rows.sum())
             x = np.repeat(index[rows], 3).astype(float)
-            y = np.column_stack([np.zeros(int(rows.sum())), distances_m[rows] * 1e3, np.full(int(rows.sum()), np.nan)])
+            y = np.column_stack([np.zeros(count), distances_m[rows] * 1e3, np.full(count, np.nan)])
             axis.plot(x, y.ravel(), "-", color=f"C{k - 1}", lw=0.5, label=f"sweep {k}")
     axis.set(xlabel="point (in the order measured)", ylabel="residual (mm)", title="residuals of the calibration")
     axis.legend(fontsize=8, loc="upper right")  # "best" searches every bar
