@@ -43,11 +43,12 @@ def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_th
     robot_path = shipped_robot_file(("revolute", "revolute"))
     truth = simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(SEED))
     plan, _ = read_plan(config_file("paper_continuous_plan.yaml"))
-    # The std counts the tracker's noise only: thousands of readings of one sweep share the robot's error of the
-    # moment (its repeatability), so the parameters are looser than their std says; the prediction is the figure.
-    assert_calibration_near_truth(document, truth, plan, k=25.0, mean_m=5e-6, max_m=1e-5)
+    # The stds count what the thousands of readings of a sweep share (the rest errors of the joints it holds
+    # still) beside the tracker's noise: the parameters within 4 of them, as a stopped campaign's.
+    assert_calibration_near_truth(document, truth, plan, k=4.0, mean_m=10e-6, max_m=20e-6)
     report = swept["bag"].with_name("swept.report.html").read_text()
-    assert "tracker clock offset</td><td>3.6" in report and "continuous sweep 2: joint 2" in report
+    shown = re.search(r"tracker clock offset</td><td>(-?[\d.]+) ms", report)
+    assert shown and abs(float(shown.group(1)) - OFFSET_MS) < 0.01 and "continuous sweep 2: joint 2" in report
     assert "Residuals against the joint, out and back (continuous sweeps)" in report
 
 

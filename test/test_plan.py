@@ -3,9 +3,12 @@
 import numpy as np
 import pytest
 
+from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import PlanFileError
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing.continuous import start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
-from scara_cpa_ros.sim.motion import JointMove, MotionLimits
+from scara_cpa_ros.sim.motion import TAKE_UP_RAD, JointMove, MotionLimits
 
 
 def test_paper_plan_is_appendix_a(paper_points):
@@ -60,6 +63,33 @@ def test_plan_file_errors(text, message, tmp_path):
     path.write_text(text)
     with pytest.raises(PlanFileError, match=message):
         read_plan(path)
+
+
+def test_a_swept_joint_carries_no_rest_error_at_speed_and_a_held_one_keeps_its_own():
+    """The rest errors are where each joint stopped against its transmission's play: the swept joint takes
+    its old one up as it leaves and settles into its new one as it arrives; in between it is where its
+    encoder says (before, it carried a blend of both through the whole sweep, one error shared by every
+    reading: the continuous campaign's bias on the graph, issue 25)."""
+    robot = read_robot(shipped_robot_file(("revolute", "revolute")))
+    sweep = read_plan(config_file("paper_continuous_plan.yaml"))[0].continuous[1]
+    joint = robot.joints[1]
+    start = start_pose(sweep, joint)
+    before, after = np.array([1e-5, -2e-5]), np.array([3e-5, 1e-5])
+    points = [(t, q, v) for t, q, v, _ in sweep_trajectory(sweep, joint)]
+    limits = MotionLimits(robot.velocity, robot.acceleration)
+    move = JointMove.follow(0.0, start, np.zeros(2), points, start + before, start + after, limits)
+    t = np.linspace(0.0, move.duration, 4001)
+    seen = np.array([move.state(s)[0] for s in t])
+    error = move.true_positions(t) - seen
+    at_speed = (seen[:, 1] > sweep.low) & (seen[:, 1] < sweep.high)
+    assert at_speed.sum() > 1000
+    np.testing.assert_allclose(error[at_speed, 1], 0.0, atol=1e-15)
+    assert np.all((error[at_speed, 0] >= before[0] - 1e-15) & (error[at_speed, 0] <= after[0] + 1e-15))
+    np.testing.assert_allclose(error[0], before, atol=1e-15)
+    np.testing.assert_allclose(error[-1], after, atol=1e-15)
+    # The take-up is a travel: the swept joint is free of both errors from TAKE_UP_RAD after its start.
+    leaving = np.flatnonzero(np.abs(seen[:, 1] - start[1]) > TAKE_UP_RAD)[0]
+    assert abs(error[leaving + 1, 1]) < 1e-12
 
 
 def test_motion_reaches_rest_and_settles():

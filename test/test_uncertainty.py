@@ -9,26 +9,36 @@ import numpy as np
 import pytest
 import yaml
 
+from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.uncertainty import position_std
+from scara_cpa_ros.sequencing import Plan, read_plan
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 
 ROBOTS = 20
 
 
-@pytest.mark.parametrize(("truth_of", "plan_of"), [(paper_truth, paper_plan), (four_axis_truth, four_axis_plan)])
+def _continuous_plan() -> Plan:
+    return read_plan(config_file("paper_continuous_plan.yaml"))[0]
+
+
+@pytest.mark.parametrize(
+    ("truth_of", "plan_of"),
+    [(paper_truth, paper_plan), (four_axis_truth, four_axis_plan), (paper_truth, _continuous_plan)],
+)
 def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_std(truth_of, plan_of):
     """Over 20 simulated robots: |predicted - true| <= 2u for about 95 % of the coordinates at random poses,
     and the parameters' errors over their std have an RMS near 1 (measured: 94.0 % and 1.02 for the paper's
-    arm, 95.0 % and 1.01 for the four-axis robot)."""
+    arm, 95.0 % and 1.01 for the four-axis robot; for the paper's sweeps measured continuously, whose
+    thousands of readings share the rest errors of the joints each sweep holds still, 96.1 % and 0.96)."""
     inside, total, ratios = 0, 0, []
     for seed in range(ROBOTS):
         rng = np.random.default_rng(seed)
         truth, plan = defective(truth_of(), rng), plan_of()
-        result = identify(simulate_campaign(truth, plan, rng), "vector")
+        result = identify(simulate_campaign(truth, plan, rng, time_offset_s=3.7e-3), "vector")
         q = validation_plan(plan, 100, rng).q
         error = np.abs(result.model.target_in_tracker(q) - truth.target_in_tracker(q))
         inside += int((error <= 2 * position_std(result.model, result.covariance, q)).sum())
@@ -39,6 +49,7 @@ def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_st
                 ratios.append((result.model.parameters[name] - true_here.parameters[name]) / std)
     coverage = inside / total
     rms = float(np.sqrt(np.mean(np.square(ratios))))
+    print(f"coverage {coverage:.3f}, RMS of error/std {rms:.3f}")
     assert 0.92 <= coverage <= 0.98, f"coverage {coverage:.3f}"
     assert 0.85 <= rms <= 1.15, f"RMS of error/std {rms:.3f} over {len(ratios)} parameters"
 

@@ -23,10 +23,8 @@ from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, FAST_POINT_S
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
 
 CONTINUOUS_RATE_HZ = 1000.0
-"""The simulated tracker's continuous rate, per simulated second (a Leica AT960 streams at 1 kHz)..."""
-MAX_CONTINUOUS_WALL_HZ = 2000.0
-"""...but at most this many readings a wall second: what the recorder and the identification node hold
-beside the simulators on a two-core machine (benchmarks/load_benchmark.py)."""
+"""The simulated tracker's continuous rate, per simulated second at every time scale (a Leica AT960 streams
+at 1 kHz): at time scale 12, 12 000 readings a wall second."""
 _SHIPPED_TRUTHS = {"RR": paper_truth, "RRPR": four_axis_truth}
 """The shipped robots simulate the paper's measured arm (its Table 2), not just their nominal drawing."""
 
@@ -67,7 +65,7 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
             "tracker_sim",
             TrackerSimParameters(
                 seed=options.seed, beam_break_probability=options.beam_breaks,
-                continuous_rate_hz=min(CONTINUOUS_RATE_HZ * options.time_scale, MAX_CONTINUOUS_WALL_HZ),
+                continuous_rate_hz=CONTINUOUS_RATE_HZ * options.time_scale,
                 clock_offset_s=options.tracker_clock_offset_s, measurement_time_s=FAST_POINT_S / options.time_scale,
             ),
         ),

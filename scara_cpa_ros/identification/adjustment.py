@@ -12,6 +12,7 @@ from scipy.spatial.transform import RigidTransform, Rotation
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
 from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
+from scara_cpa_ros.model.reading_noise import ReadingNoise
 from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, parameter_names
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
@@ -157,9 +158,55 @@ class TrackerResiduals:
             out[:, :, self.names.index(TIME_OFFSET)] = -along @ R_turned.T
         return out.reshape(3 * len(self.q), len(self.names))
 
+    def joint_columns(self, x: np.ndarray) -> np.ndarray:
+        """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
+        perturbed, chain = self._chain(x)
+        columns = joint_columns(perturbed, self._joints(x), chain)
+        return np.asarray(np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns))
+
     def keep_jacobian(self, x: np.ndarray, jacobian: np.ndarray) -> None:
         """Hands `jacobian` (at x) to the next call at the same x: the solver's first call is at the start."""
         self._jacobian = (np.asarray(x, dtype=float).tobytes(), jacobian)
+
+
+def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[int]]]:
+    """Each continuous sweep's rows (a slice where they follow each other) and the joints it holds still (0-based).
+    The readings of a sweep share those joints' rest errors (one draw of the robot's repeatability each), which
+    no number of readings averages out."""
+    if points.dq is None:
+        return []
+    moving = np.flatnonzero(np.any(points.dq != 0, axis=1))
+    held = np.ones((len(moving), points.n_joints), dtype=bool)
+    held[np.arange(len(moving)), points.sweep[moving] - 1] = False
+    # A sweep is its swept joint and the values the others are held at.
+    keys = np.column_stack([points.sweep[moving], np.where(held, np.round(points.q[moving], 9), 0.0)])
+    _, group = np.unique(keys, axis=0, return_inverse=True)
+    groups: list[tuple[np.ndarray | slice, list[int]]] = []
+    for g in range(int(group.max()) + 1 if len(group) else 0):
+        rows = moving[group.ravel() == g]
+        contiguous = rows[-1] - rows[0] + 1 == len(rows)
+        joints = [k for k in range(points.n_joints) if k != points.sweep[rows[0]] - 1]
+        groups.append((slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else rows, joints))
+    return groups
+
+
+def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.ndarray, points: PointSet) -> np.ndarray:
+    """(free, free) what the held joints' rest errors shared by each continuous sweep's readings add to the
+    free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals."""
+    groups = held_joint_groups(points)
+    added = np.zeros((jac.shape[1], jac.shape[1]))
+    if not groups:
+        return added
+    columns = problem.joint_columns(x)
+    stds = ReadingNoise().joint_stds(points.joint_types)
+    normal = jac.T @ jac
+    by_point = jac.reshape(len(points), 3, -1)
+    for rows, joints in groups:
+        effects = np.einsum("nif,nik->fk", by_point[rows], columns[rows])  # J' c of each joint's error
+        for k in joints:
+            shift = np.linalg.solve(normal, effects[:, k])
+            added += stds[k] ** 2 * np.outer(shift, shift)
+    return added
 
 
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
@@ -202,7 +249,9 @@ def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
 
 def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_offset_s: float = 0.0) -> Adjustment:
     """Least squares of tracker-point residuals over the free parameters, started from `model` (and the
-    time offset `time_offset_s`, at which it stays unless TIME_OFFSET is free).
+    time offset `time_offset_s`, at which it stays unless TIME_OFFSET is free). The covariance is the
+    residuals' (a posteriori) and, for a continuous campaign's points, what the rest errors of the joints
+    held still in each sweep add (a priori, ReadingNoise's repeatability: the residuals cannot show them).
 
     `free` names model parameters, BASE_COMPONENTS and TIME_OFFSET; the others keep their values.
     """
@@ -234,7 +283,7 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     condition = refuse_if_unidentifiable(jac, names)
     dof = n_equations - len(names)
     sigma = float(np.sqrt(2.0 * fit.cost / dof))
-    covariance = sigma**2 * np.linalg.inv(jac.T @ jac)
+    covariance = sigma**2 * np.linalg.inv(jac.T @ jac) + shared_error_covariance(problem, fit.x, jac, points)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
     solved = _perturbed(model, names, fit.x)
     offset = float(fit.x[names.index(TIME_OFFSET)]) if TIME_OFFSET in names else None

@@ -22,6 +22,10 @@ class ReadingNoise:
     revolute_std_rad: float = 1.0e-5
     prismatic_std_m: float = 2.0e-6
 
+    def joint_stds(self, joint_types: tuple[str, ...]) -> np.ndarray:
+        """(n,) the repeatability of each joint, rad or m."""
+        return np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m for t in joint_types])
+
     def covariance(self, model: VectorModel, q: np.ndarray) -> np.ndarray:
         """(K, 3, 3) the covariance of each reading of the target at poses q, tracker frame, m^2."""
         p = model.target_in_tracker(q)
@@ -39,7 +43,6 @@ class ReadingNoise:
             for std, u in zip(stds, (along, across_azimuth, across_elevation), strict=True)
         )
         joints = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q))
-        joint_std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m
-                              for t in model.joint_types])  # fmt: skip
+        joint_std = self.joint_stds(model.joint_types)
         robot = np.einsum("nik,k,njk->nij", joints, joint_std**2, joints)
         return np.asarray(tracker + robot)

@@ -24,7 +24,7 @@ from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.instruments import InstrumentClock
-from scara_cpa_ros.sim.motion import JointMove, MotionLimits
+from scara_cpa_ros.sim.motion import TAKE_UP_M, TAKE_UP_RAD, JointMove, MotionLimits
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
@@ -74,7 +74,7 @@ class ScaraSim(ScaraCpaNode):
             raise ScaraCpaError(f"parameter initial_positions needs {len(types)} values within the joint limits")
         self.limits = MotionLimits(
             self.robot.velocity, self.robot.acceleration, p.settle_ratio, p.settle_time_constant_s,
-            p.settle_frequency_hz,
+            p.settle_frequency_hz, np.array([TAKE_UP_RAD if t == REVOLUTE else TAKE_UP_M for t in types]),
         )  # fmt: skip
         self.repeatability = np.array([p.repeatability_rad if t == REVOLUTE else p.repeatability_m for t in types])
         self.time_scale = p.time_scale

@@ -75,6 +75,7 @@ class TrackerSim(ScaraCpaNode):
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, RELIABLE)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
         self.continuous_timer: Timer | None = None
+        self.continuous_status_timer: Timer | None = None
         self.stream_rate = p.stream_rate_hz
         self.stream_subscribers = p.stream_wait_for_subscribers
         self.stream_count = p.stream_count
@@ -103,14 +104,19 @@ class TrackerSim(ScaraCpaNode):
         self.status_pub.publish(diagnostic(self, "laser_tracker", StatusReport(level, message, values)))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
+        rate = f"{self.continuous_rate:g} Hz on {TRACKER_STREAM}"
         if request.data and not self.continuous:
             self.continuous_next_ns = self.get_clock().now().nanoseconds
             self.continuous_timer = self.create_timer(0.01, self._continuous_batch)
-        elif not request.data and self.continuous_timer is not None:
-            self.destroy_timer(self.continuous_timer)  # a wake-up every 10 ms only while it streams
-            self.continuous_timer = None
+            streaming = f"streaming at {rate}"
+            self.continuous_status_timer = self.create_timer(1.0, lambda: self._status(Level.OK, streaming))
+        elif not request.data and self.continuous_timer is not None and self.continuous_status_timer is not None:
+            # A wake-up every 10 ms, and the status every second, only while it streams.
+            self.destroy_timer(self.continuous_timer)
+            self.destroy_timer(self.continuous_status_timer)
+            self.continuous_timer = self.continuous_status_timer = None
         self.continuous = bool(request.data)
-        state = f"on at {self.continuous_rate:g} Hz on {TRACKER_STREAM}" if self.continuous else "off"
+        state = f"on at {rate}" if self.continuous else "off"
         response.success, response.message = True, f"continuous mode {state}"
         self._status(Level.OK, response.message)
         return response

@@ -14,6 +14,15 @@ AT_THE_LIMIT = 0.01
 """A segment timed up to this fraction faster than the limits allow is at the limit, not beyond it: its
 planner timed it from a joint state some milliseconds old (the settling robot moves within its tolerance
 meanwhile), and time_from_start is rounded to the nanosecond. It is followed at the limits all the same."""
+TAKE_UP_RAD = 2e-3
+"""The travel (0.11 deg) over which a revolute joint leaving rest takes up the error it came to rest with, and
+over which, arriving, it settles into its new one: a rest error is where friction and the transmission's
+play let the output stop against the motor (lost motion, not a random walk), so a joint in motion carries
+none of it, and a joint that does not move keeps it."""
+TAKE_UP_M = 2e-4
+"""The same for a prismatic joint (0.2 mm)."""
+_TRAVEL_SAMPLES = 32
+"""Samples of each segment for the joints' travel along the trajectory."""
 
 
 @dataclass(frozen=True)
@@ -26,6 +35,8 @@ class MotionLimits:
     """Overshoot at the end of a move, as a fraction of its length."""
     settle_time_constant_s: float = 0.04
     settle_frequency_hz: float = 12.0
+    take_up: np.ndarray | None = None
+    """(n,) per joint, TAKE_UP_RAD or TAKE_UP_M; None: TAKE_UP_RAD for every joint (a revolute arm)."""
 
 
 @dataclass(frozen=True)
@@ -50,13 +61,20 @@ def _hermite(s: np.ndarray, length: np.ndarray, a: tuple[np.ndarray, np.ndarray]
     return q, v
 
 
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    return np.asarray(3 * x**2 - 2 * x**3)
+
+
 @dataclass(frozen=True)
 class JointMove:
     """A commanded trajectory of every joint, then the settling about its last point.
 
     The encoders see the joints go from where they were commanded last through the trajectory's
     points; the joints really go from where they last came to rest to where they come to rest now
-    (the last point plus the robot's repeatability error). Both then oscillate, decaying, about their end.
+    (the last point plus the robot's repeatability error). A joint that travels takes up its old rest error
+    in its first take-up travel and settles into the new one in its last (in between it is where its encoder
+    says); one that hardly moves goes from one to the other over the move. Both then oscillate, decaying,
+    about their end.
     """
 
     t0: float
@@ -137,9 +155,8 @@ class JointMove:
             s = (tau[moving][:, None] - times[k][:, None]) / length
             q[moving], v[moving] = _hermite(s, length, (Q[k], V[k]), (Q[k + 1], V[k + 1]))
             if true:
-                done = (tau[moving] / self.duration)[:, None]
-                offset_start, offset_rest = self.true_start - self.start, self.true_rest - self.goal
-                q[moving] += offset_start + (3 * done**2 - 2 * done**3) * (offset_rest - offset_start)
+                leaving, arriving = self._rest_weights(tau[moving])
+                q[moving] += leaving * (self.true_start - self.start) + arriving * (self.true_rest - self.goal)
         settled = ~moving
         if settled.any():
             lim = self.limits
@@ -155,6 +172,34 @@ class JointMove:
                 * (-omega * np.sin(omega * settling) - np.cos(omega * settling) / lim.settle_time_constant_s)
             )
         return q, v
+
+    @cached_property
+    def _travel(self) -> tuple[np.ndarray, np.ndarray]:
+        """Instants through the move (k,), s after its start, and how far each joint has travelled by them
+        (k, n), along the encoders' path."""
+        times, Q, V = self._table
+        s = np.linspace(0.0, 1.0, _TRAVEL_SAMPLES + 1)[1:, None]
+        tau, q = [np.zeros(1)], [Q[:1]]
+        for k in range(len(times) - 1):
+            length = np.full((len(s), 1), times[k + 1] - times[k])
+            tau.append(times[k] + s[:, 0] * length[:, 0])
+            q.append(_hermite(s, length, (Q[k : k + 1], V[k : k + 1]), (Q[k + 1 : k + 2], V[k + 1 : k + 2]))[0])
+        path = np.vstack(q)
+        travelled = np.vstack([np.zeros((1, path.shape[1])), np.cumsum(np.abs(np.diff(path, axis=0)), axis=0)])
+        return np.concatenate(tau), travelled
+
+    def _rest_weights(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(m, n) how much of the old rest error and of the new one each joint carries at the instants tau (m,)
+        of the move (s after its start)."""
+        grid, travelled = self._travel
+        n = travelled.shape[1]
+        take_up = np.full(n, TAKE_UP_RAD) if self.limits.take_up is None else np.asarray(self.limits.take_up)
+        total = travelled[-1]
+        s = np.column_stack([np.interp(tau, grid, travelled[:, j]) for j in range(n)])
+        done = np.clip(tau / self.duration, 0.0, 1.0)[:, None] * np.ones(n)
+        leaving_fraction = np.where(total >= 2 * take_up, np.clip(s / take_up, 0.0, 1.0), done)
+        arriving_fraction = np.where(total >= 2 * take_up, np.clip(1 - (total - s) / take_up, 0.0, 1.0), done)
+        return 1 - _smoothstep(leaving_fraction), _smoothstep(arriving_fraction)
 
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Joint positions and velocities at time t (s) as the encoders see them."""
