@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 import yaml
 
+from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, Recovery
+from scara_cpa_ros.identification.collector import STREAM_GRACE_NS, Collector, Identify, PublishCalibration, Recovery
 from scara_cpa_ros.identification.status import CalibrationStatus, Phase
+from scara_cpa_ros.sequencing import Event, SweepEvent
 from scara_cpa_ros.sequencing.plan_file import paper_plan, plan_document, with_campaign_id
 from scara_cpa_ros.sequencing.sequencer import Answer
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
@@ -156,3 +158,24 @@ def test_the_first_joint_state_publishes_the_status_at_once_and_the_next_ones_wa
     assert first.counts.joint_states_received == 1
     assert collector.joint_state(2, ["joint1", "joint2"], 2, [0.0, 0.0]) == []
     assert _statuses(collector.tick(3))[-1].counts.joint_states_received == 2
+
+
+def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent():
+    """Under load the stream's last batches come after the last sweep's end: the node waits until neither an
+    end nor a batch has come for STREAM_GRACE_NS, so that it identifies what its bag holds."""
+    text = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, text)
+    for sweep, joint in ((1, 1), (2, 2)):
+        collector.sweep_event(10 * sweep, SweepEvent("campaign-c", sweep, joint, Event.START, 10 * sweep).encode())
+        collector.sweep_event(
+            10 * sweep + 5, SweepEvent("campaign-c", sweep, joint, Event.END, 10 * sweep + 5).encode()
+        )
+    now = 100
+    for _ in range(20):  # a batch every 0.1 s, for 2 s after the last end
+        now += 100_000_000
+        collector.stream_batch(now, np.array([now]), np.zeros((1, 3)), "laser_tracker")
+        assert not any(isinstance(a, Identify) for a in collector.joint_state(now, ["joint1", "joint2"], now, [0, 0]))
+    quiet = now + STREAM_GRACE_NS
+    assert not any(isinstance(a, Identify) for a in collector.tick(quiet - 1))
+    assert any(isinstance(a, Identify) for a in collector.tick(quiet))

@@ -25,11 +25,11 @@ def _recorded(
     tracker_hz: float = 1000.0,
     stream_from_s: float = -LEAD_S + 0.05,
     stream=None,
-    replayed_after_ns: int = 0,
+    events_last: bool = False,
 ):
     """The stream of one sweep as the graph gives it: joint states at 100 Hz, readings at tracker_hz from
     stream_from_s after the sweep's start, on a clock offset_s ahead, and the events; into `stream` (a new
-    SweepStream by default)."""
+    SweepStream by default); the events after everything else, or in their place."""
     rng = np.random.default_rng(1)
     model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
     start = start_pose(SWEEP, ROBOT.joints[0])
@@ -39,7 +39,9 @@ def _recorded(
     assert not move.stretched
     duration = points[-1][0]
     stream = stream or SweepStream(PLAN, ROBOT.joint_names, "c")
-    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS), START_NS + replayed_after_ns)
+    start = SweepEvent("c", 1, 1, Event.START, START_NS)
+    if not events_last:
+        stream.event(start)
     for t in np.arange(-LEAD_S, duration + 0.3, 0.01):
         stream.joint_state(ROBOT.joint_names, START_NS + round(t * 1e9), move.state(max(t, 0.0))[0])
     truth_s = np.arange(stream_from_s, duration + 0.25, 1 / tracker_hz)
@@ -47,10 +49,10 @@ def _recorded(
     p = p + rng.normal(0.0, 1e-5, p.shape)
     stamps = START_NS + np.round((truth_s + offset_s) * 1e9).astype(np.int64)
     for chunk in range(0, len(stamps), 10):
-        arrival = START_NS + round((truth_s[min(chunk + 9, len(stamps) - 1)] + 0.002) * 1e9)
-        stream.batch(arrival + replayed_after_ns, stamps[chunk : chunk + 10], p[chunk : chunk + 10], "laser_tracker")
-    end_ns = START_NS + round((duration + 0.3) * 1e9)
-    stream.event(SweepEvent("c", 1, 1, Event.END, end_ns), end_ns + replayed_after_ns)
+        stream.batch(stamps[chunk : chunk + 10], p[chunk : chunk + 10], "laser_tracker")
+    stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + round((duration + 0.3) * 1e9)))
+    if events_last:
+        stream.event(start)
     return stream, move
 
 
@@ -72,19 +74,20 @@ def test_each_reading_is_tied_to_the_joints_at_its_stamp_on_the_robot_s_clock(of
     assert np.all((taken[:, 0] >= SWEEP.low) & (taken[:, 0] <= SWEEP.high))
 
 
-def test_a_replay_hours_later_pairs_as_the_recording_did():
-    """A replay's batches and events arrive at the replay's time; the joint states keep their stamps."""
-    (recorded,), _ = _recorded(0.0037)[0].paired()
-    (replayed,), problems = _recorded(0.0037, replayed_after_ns=3 * 3600 * 10**9)[0].paired()
+def test_readings_that_come_before_their_sweep_s_start_or_after_its_end_are_tied_by_their_stamps():
+    """Under load, or in a replay, the stream's batches come before or after the events that bound them: each
+    reading is tied by its stamps, whatever the order (live as from the bag)."""
+    (in_order,), _ = _recorded(0.0037)[0].paired()
+    (events_last,), problems = _recorded(0.0037, events_last=True)[0].paired()
     assert problems == []
-    np.testing.assert_array_equal(replayed.stamps_ns, recorded.stamps_ns)
-    np.testing.assert_array_equal(replayed.q, recorded.q)
+    np.testing.assert_array_equal(events_last.stamps_ns, in_order.stamps_ns)
+    np.testing.assert_array_equal(events_last.q, in_order.q)
 
 
 def test_a_sweep_not_swept_to_its_end_is_not_paired_and_says_so():
     stream = SweepStream(PLAN, ROBOT.joint_names, "c")
-    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS), START_NS)
-    stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + 10**9, complete=False), START_NS + 10**9)
+    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS))
+    stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + 10**9, complete=False))
     assert not stream.complete
     assert stream.paired() == ([], ["continuous sweep 1 (joint 1): never swept to its end (paused, aborted, or not "
                                     "recorded): not used"])  # fmt: skip
@@ -92,9 +95,9 @@ def test_a_sweep_not_swept_to_its_end_is_not_paired_and_says_so():
 
 def test_events_of_another_campaign_or_sweep_are_set_aside():
     stream = SweepStream(PLAN, ROBOT.joint_names, "c")
-    assert "of campaign d" in stream.event(SweepEvent("d", 1, 1, Event.START, 0), 0)
-    assert "not one of the plan's" in stream.event(SweepEvent("c", 2, 1, Event.START, 0), 0)
-    assert "not one of the plan's" in stream.event(SweepEvent("c", 1, 2, Event.START, 0), 0)
+    assert "of campaign d" in stream.event(SweepEvent("d", 1, 1, Event.START, 0))
+    assert "not one of the plan's" in stream.event(SweepEvent("c", 2, 1, Event.START, 0))
+    assert "not one of the plan's" in stream.event(SweepEvent("c", 1, 2, Event.START, 0))
 
 
 def test_a_stream_that_starts_with_the_robot_already_moving_is_refused():
@@ -105,7 +108,7 @@ def test_a_stream_that_starts_with_the_robot_already_moving_is_refused():
 
 def test_an_empty_or_bad_batch_keeps_nothing_and_says_why():
     stream = SweepStream(PLAN, ROBOT.joint_names, "c")
-    assert stream.batch(START_NS, np.zeros(0, dtype=np.int64), np.zeros((0, 3)), "laser_tracker") is None
-    assert "frame 'map'" in stream.batch(START_NS, np.array([START_NS]), np.zeros((1, 3)), "map")
-    assert "non-finite" in stream.batch(START_NS, np.array([START_NS]), np.full((1, 3), np.nan), "laser_tracker")
+    assert stream.batch(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), "laser_tracker") is None
+    assert "frame 'map'" in stream.batch(np.array([START_NS]), np.zeros((1, 3)), "map")
+    assert "non-finite" in stream.batch(np.array([START_NS]), np.full((1, 3), np.nan), "laser_tracker")
     assert stream.readings == 0

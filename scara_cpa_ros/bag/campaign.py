@@ -141,24 +141,23 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
         elif message.topic in pose_topics:
             tied.add_pose(stamp_ns(msg.header.stamp), sweep_of_pose_topic(message.topic) or 0, msg.position)
         elif stream is not None:
-            reason = _add_to_stream(stream, message.topic, msg, message.log_time_ns)
+            reason = _add_to_stream(stream, message.topic, msg)
             rejected += [reason] if reason else []
     return RecordedCampaign(plan, names, tied, plan_text, stream, tuple(rejected))
 
 
-def _add_to_stream(stream: SweepStream, topic: str, msg: Any, log_time_ns: int) -> str | None:
-    """A recorded message of a continuous sweep into its stream (the batch arrived when it was recorded);
-    why it was set aside, if it was."""
+def _add_to_stream(stream: SweepStream, topic: str, msg: Any) -> str | None:
+    """A recorded message of a continuous sweep into its stream; why it was set aside, if it was."""
     if topic == JOINT_STATES:
         stream.joint_state(msg.name, stamp_ns(msg.header.stamp), msg.position)
         return None
     try:
         if topic == SEQUENCER_SWEEP:
-            return stream.event(SweepEvent.decode(msg.data), log_time_ns)
+            return stream.event(SweepEvent.decode(msg.data))
         stamps, p = stream_points(stamp_ns(msg.header.stamp), np.asarray(msg.data, dtype=np.uint8).tobytes())
     except (SweepEventError, StreamError) as error:
         return f"a {topic} message set aside: {error}"
-    return stream.batch(log_time_ns, stamps, p, msg.header.frame_id)
+    return stream.batch(stamps, p, msg.header.frame_id)
 
 
 def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...], start_ns: int) -> None:

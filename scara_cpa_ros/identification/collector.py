@@ -36,9 +36,11 @@ EARLY = 10_000
 COLLECTING_PERIOD_NS = 500_000_000
 """A `collecting` status at most this often while points come in."""
 STREAM_GRACE_NS = 500_000_000
-"""The last sweep's end published, its stream's last batches and joint states may still be on their way
-(they come on other topics): identified this much later, at the first joint state or tick after it. The
-readings a sweep uses were streamed at least 0.5 s before its end (its ramp down and 0.3 s at rest)."""
+"""The last sweep's end in, its stream's last batches and joint states may still be on their way (they come
+on other topics, and a loaded node takes them late): identified once neither an end nor a batch has come
+for this long, at the first joint state or tick after it..."""
+STREAM_WAIT_LIMIT_NS = 30_000_000_000
+"""...or this long after the last end came, were the stream never to fall silent (a tracker left streaming)."""
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,8 @@ class Collector:
         """What came for the stream before the plan did (a latched plan can be delivered late)."""
         self._swept_ns: int | None = None
         """When the last continuous sweep's end came."""
+        self._batch_ns = 0
+        """When the last batch of the stream came."""
         self.identification: Identification | None = None
         self.readings_received = 0
         self.repeats_received = 0
@@ -247,11 +251,12 @@ class Collector:
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
         """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""
         self.readings_received += len(stamps_ns)
+        self._batch_ns = now_ns
         if self.stream is None:
             if self.plan is None:
-                self._early_stream.append(lambda stream: stream.batch(now_ns, stamps_ns, p_tracker, frame_id))
+                self._early_stream.append(lambda stream: stream.batch(stamps_ns, p_tracker, frame_id))
             return []
-        reason = self.stream.batch(now_ns, stamps_ns, p_tracker, frame_id)
+        reason = self.stream.batch(stamps_ns, p_tracker, frame_id)
         return [self.notice(Level.WARN, reason)] if reason else []
 
     def sweep_event(self, now_ns: int, text: str) -> list[Action]:
@@ -262,9 +267,9 @@ class Collector:
             return [self.notice(Level.WARN, f"a /sequencer/sweep message set aside: {error}")]
         if self.stream is None:
             if self.plan is None:
-                self._early_stream.append(lambda stream: stream.event(event, now_ns))
+                self._early_stream.append(lambda stream: stream.event(event))
             return []
-        reason = self.stream.event(event, now_ns)
+        reason = self.stream.event(event)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
     def recorded(self, plan: Plan, tied: TiedPoints, stream: SweepStream | None = None) -> list[Action]:
@@ -279,7 +284,8 @@ class Collector:
         swept = self.stream is None or self.stream.complete
         if swept and self.stream is not None:
             self._swept_ns = self._swept_ns if self._swept_ns is not None else now_ns
-            swept = now_ns - self._swept_ns >= STREAM_GRACE_NS
+            quiet = now_ns - max(self._swept_ns, self._batch_ns) >= STREAM_GRACE_NS
+            swept = quiet or now_ns - self._swept_ns >= STREAM_WAIT_LIMIT_NS
         if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
             if self._identify_asked:
                 return []

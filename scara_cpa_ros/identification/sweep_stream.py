@@ -21,10 +21,7 @@ from scara_cpa_ros.stamps import NS_PER_S
 
 GAP_S = 0.05
 """A gap in the stream's stamps at least this long between two sweeps' readings: the stream was off (it is
-off for the move to the next sweep's start, its settling and dwell); and how early a sweep's first
-readings may arrive before its stream is switched on."""
-SPLIT_SEARCH_S = 0.5
-"""How far from where arrival puts it the gap between two sweeps' readings is looked for."""
+off for the move to the next sweep's start, its settling and dwell)."""
 EDGE_FRACTION = 0.01
 """Readings this close (a fraction of the sweep's range) to either end of the constant-speed stretch are
 left out: the travel that tells them is measured, with the tracker's noise and the robot's defects."""
@@ -79,9 +76,8 @@ class _Growing:
 
 
 class SweepStream:
-    """Collects, in any order, the joint states (in the plan's joint order), the stream's batches (with when
-    each arrived, on the robot's clock) and the sweeps' events; `paired()` ties the readings of each sweep
-    swept to its end."""
+    """Collects, in any order, the joint states (in the plan's joint order), the stream's batches and the
+    sweeps' events; `paired()` ties the readings of each sweep swept to its end, by their stamps alone."""
 
     def __init__(
         self, plan: Plan, joint_names: Sequence[str], campaign_id: str | None = None, frame_id: str = TRACKER_FRAME
@@ -91,11 +87,10 @@ class SweepStream:
         self.campaign_id = campaign_id
         self.frame_id = frame_id
         self._states = _Growing(1 + len(plan.joint_types))
-        self._readings = _Growing(5)
-        """stamp (ns, as float of the stamp less the first one), x, y, z, arrival (ns less the first)."""
+        self._readings = _Growing(4)
+        """stamp (ns, as float of the stamp less the first one), x, y, z."""
         self._origin_ns: int | None = None
-        self._events: dict[SweepEvent, int] = {}
-        """Each event with when it arrived (the batches' clock: the live node's, or the recorder's)."""
+        self._events: set[SweepEvent] = set()
         self.readings = 0
 
     def _relative(self, ns: np.ndarray | int) -> np.ndarray:
@@ -111,7 +106,7 @@ class SweepStream:
         if ordered is not None and np.all(np.isfinite(ordered[0])):
             self._states.add(np.concatenate([self._relative(stamp_ns).reshape(1), ordered[0]]))
 
-    def batch(self, arrival_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> str | None:
+    def batch(self, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> str | None:
         """Keeps a batch of the stream; returns why it was set aside, if it was."""
         if frame_id != self.frame_id:
             return f"a stream batch in frame {frame_id!r}, not {self.frame_id!r}: set aside"
@@ -120,19 +115,17 @@ class SweepStream:
         if not len(stamps_ns):
             return None  # an empty batch: nothing to keep
         stamps = self._relative(stamps_ns)
-        arrival = np.full(len(stamps), self._relative(arrival_ns))
-        self._readings.add(np.column_stack([stamps, p_tracker, arrival]))
+        self._readings.add(np.column_stack([stamps, p_tracker]))
         self.readings += len(stamps)
         return None
 
-    def event(self, event: SweepEvent, arrival_ns: int) -> str | None:
-        """Keeps a sweep's start or end, arrived at arrival_ns (the clock of the batches' arrivals: in a replay
-        not that of its stamp); returns why it was set aside, if it was."""
+    def event(self, event: SweepEvent) -> str | None:
+        """Keeps a sweep's start or end; returns why it was set aside, if it was."""
         if self.campaign_id is not None and event.campaign_id != self.campaign_id:
             return f"a sweep event of campaign {event.campaign_id}, not {self.campaign_id}: set aside"
         if not 1 <= event.sweep <= len(self.plan.continuous) or event.joint != self._sweep(event.sweep).joint:
             return f"a sweep event names sweep {event.sweep} of joint {event.joint}, not one of the plan's: set aside"
-        self._events.setdefault(event, arrival_ns)
+        self._events.add(event)
         return None
 
     def _sweep(self, number: int) -> ContinuousSweep:
@@ -154,40 +147,53 @@ class SweepStream:
         """Whether every continuous sweep of the plan was swept to its end."""
         return len(self._intervals()) == len(self.plan.continuous)
 
-    def _owners(self, arrival: np.ndarray) -> np.ndarray:
-        """(m,) the start stamp (relative, ns) of the sweep run each reading belongs to, by when it arrived
-        beside the run's events' arrivals (nan: none). The stream is switched on just before a sweep's start is
-        published and off before its end is; what arrives between a sweep's end and the next one's start is
-        split at the middle (then at the gap in the stamps, _split_at_gaps). Nothing but the order of the
-        arrivals is relied on beyond LEAD_S: a replay at another rate compresses them."""
+    def _runs(self) -> list[tuple[float, float]]:
+        """Every run of every sweep, complete or cut short: its start and its end (relative ns, robot clock; an
+        end not in yet: +inf), in the order of the starts."""
         origin = self._origin_ns or 0
-        starts = sorted((t - origin, e.stamp_ns - origin) for e, t in self._events.items() if e.event == Event.START)
-        ends = sorted(t - origin for e, t in self._events.items() if e.event == Event.END)
-        owner = np.full(len(arrival), np.nan)
-        previous = -math.inf
-        for j, (start, run) in enumerate(starts):
-            end = next((e for e in ends if e >= start), math.inf)
-            following = starts[j + 1][0] if j + 1 < len(starts) else math.inf
-            closed = min((end + following) / 2, following) if math.isfinite(following) else end + NS_PER_S
-            opened = max(start - (LEAD_S + GAP_S) * NS_PER_S, previous)
-            owner[(arrival >= opened) & (arrival < closed)] = run
-            previous = closed
-        return owner
+        events = sorted(self._events, key=lambda e: (e.stamp_ns, e.event == Event.START))
+        runs = []
+        for i, event in enumerate(events):
+            if event.event == Event.START:
+                end = next((e.stamp_ns for e in events[i + 1 :] if e.sweep == event.sweep), None)
+                runs.append((float(event.stamp_ns - origin), math.inf if end is None else float(end - origin)))
+        return runs
 
-    def _split_at_gaps(self, stamps: np.ndarray, owner: np.ndarray) -> np.ndarray:
-        """The owners by arrival, each change of owner moved to the widest gap in the stamps near it: the
-        stream was off between two sweeps, whatever the latency of each batch (stamps sorted)."""
-        owner = owner.copy()
-        for i in np.flatnonzero(owner[1:] != owner[:-1]) + 1:
-            if np.isnan(owner[i]) and np.isnan(owner[i - 1]):
-                continue
-            near = np.flatnonzero(np.abs(stamps - stamps[i]) < SPLIT_SEARCH_S * NS_PER_S)
-            gaps = np.diff(stamps[near])
-            if not len(gaps) or gaps.max() < GAP_S * NS_PER_S:
-                continue
-            split = near[0] + int(np.argmax(gaps)) + 1
-            before, after = owner[i - 1], owner[i]
-            owner[near[0] : split], owner[split : near[-1] + 1] = before, after
+    def _owners(self, stamps: np.ndarray) -> np.ndarray:
+        """(m,) the start (relative ns) of the run each reading belongs to, by its stamp (nan: none).
+
+        The stream is off between runs, so its readings come in stretches apart by a gap in their stamps; each
+        stretch belongs to the run its stamps fall in, on the tracker's clock: each run streams from LEAD_S
+        before its start to its end, offset by the tracker's clock, which is found as the offset that puts the
+        most of the stretches inside the runs. When and in which order readings and events arrive does not count
+        (a loaded node, a replay at another rate, the receiver's clock)."""
+        owner = np.full(len(stamps), np.nan)
+        runs = self._runs()
+        if not len(stamps) or not runs:
+            return owner
+        cut = np.flatnonzero(np.diff(stamps) >= GAP_S * NS_PER_S) + 1
+        first, last = np.r_[0, cut], np.r_[cut, len(stamps)] - 1
+        opened = np.array([start - LEAD_S * NS_PER_S for start, _ in runs])
+        closed = np.array([end for _, end in runs])
+        closed = np.where(np.isfinite(closed), closed, np.r_[opened[1:], math.inf])
+        # The offset puts some run's edge on some stretch's edge; the longest stretches are the sweeps (the
+        # others: a stream left on, a beam break's pieces), so they alone are tried, however many others there are.
+        longest = np.argsort(stamps[first] - stamps[last])[: 2 * len(runs)]
+        candidates = np.unique(np.concatenate([np.subtract.outer(stamps[first[longest]], opened).ravel(),
+                                               np.subtract.outer(stamps[last[longest]], closed).ravel()]))  # fmt: skip
+        candidates = candidates[np.isfinite(candidates)]
+
+        def overlap(offset: float) -> np.ndarray:
+            """(stretches, runs) how much of each stretch each run holds, the tracker's clock `offset` ahead (ns,
+            and 1 for the instant of a stretch of one reading)."""
+            low = np.maximum(stamps[first][:, None], opened[None, :] + offset)
+            high = np.minimum(stamps[last][:, None], closed[None, :] + offset)
+            return np.where(high >= low, high - low + 1.0, 0.0)
+
+        best = overlap(max(candidates, key=lambda c: float(overlap(c).max(axis=1).sum())))
+        for i, j in enumerate(np.argmax(best, axis=1)):
+            if best[i, j] > 0:
+                owner[first[i] : last[i] + 1] = runs[j][0]
         return owner
 
     def paired(self) -> tuple[list[PairedSweep], list[str]]:
@@ -195,7 +201,7 @@ class SweepStream:
         intervals = self._intervals()
         readings = self._readings.array()
         readings = readings[np.argsort(readings[:, 0], kind="stable")]
-        owner = self._split_at_gaps(readings[:, 0], self._owners(readings[:, 4]))
+        owner = self._owners(readings[:, 0])
         states = self._states.array()
         origin = self._origin_ns or 0
         paired, problems = [], []
