@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 import numpy as np
@@ -271,8 +272,8 @@ def test_a_restart_resumes_from_the_progress_file(tmp_path):
     progress = ProgressFile(tmp_path / "progress.yaml", "the plan's text")
     assert progress.load() is None
 
-    def save(done):
-        progress.save("campaign-1", done)
+    def save(done, swept):
+        progress.save("campaign-1", done, swept)
 
     first = FakeCell(_sequencer(save=save))
     assert first.run_until(lambda: first.core.stop == 2)
@@ -294,7 +295,7 @@ def test_a_restart_resumes_from_the_progress_file(tmp_path):
 
 
 def test_a_progress_file_that_cannot_be_written_pauses_before_the_tie():
-    def refuse(_done):
+    def refuse(_done, _swept):
         raise ProgressFileError("progress.yaml: cannot save the progress (No space left on device): free space")
 
     cell = FakeCell(_sequencer(save=refuse))
@@ -394,7 +395,8 @@ CONTINUOUS = ContinuousSweep(1, np.array([0.0, -0.5]), np.deg2rad(-10.0), np.deg
 
 class FakeSweepCell(FakeCell):
     """A FakeCell whose robot also follows a commanded sweep in time, and whose tracker switches its
-    continuous mode at the next step (or never, `stream_silent`)."""
+    continuous mode at the next step (or never, `stream_silent`) and streams a reading a millisecond while it
+    is on, each batch delivered `stream_latency_ns` late."""
 
     def __init__(self, sequencer: Sequencer) -> None:
         self.sweep: CommandSweep | None = None
@@ -402,7 +404,38 @@ class FakeSweepCell(FakeCell):
         self.stream_silent = False
         self.far_end_unseen = False
         """No joint state while the joint is beyond the sweep's `high` (a fast sweep between two states)."""
+        self.broken_runs = 0
+        """The next runs of the stream in which the beam breaks, 0.5 s after it was switched on."""
+        self.gap_runs = 0
+        """The next runs of the stream that lose 0.1 s of readings, 0.5 s after it was switched on."""
+        self.stream_latency_ns = 0
+        self._streaming = False
+        self._stream_on_ns = self._stream_next_ns = 0
+        self._broken = self._gap = False
+        self._in_flight: list[tuple[int, np.ndarray]] = []
         super().__init__(sequencer)
+
+    def _stream(self) -> None:
+        """The readings due up to now, and the batches whose latency has passed."""
+        if self._streaming:
+            stamps = np.arange(self._stream_next_ns, self.now + 1, 1_000_000)
+            since = stamps - self._stream_on_ns
+            keep = ~(
+                (self._broken & (since >= 500_000_000)) | (self._gap & (since >= 500_000_000) & (since < 600_000_000))
+            )
+            if len(stamps):
+                self._stream_next_ns = int(stamps[-1]) + 1_000_000
+                self._in_flight.append((self.now + self.stream_latency_ns, stamps[keep]))
+        while self._in_flight and self._in_flight[0][0] <= self.now:
+            self.take(self.core.stream_batch(self.now, self._in_flight.pop(0)[1]))
+
+    def _switched(self, switch: SwitchStream) -> None:
+        self._stream()
+        self._streaming = switch.on
+        if switch.on:
+            self._stream_on_ns = self._stream_next_ns = self.now
+            self._broken, self._gap = self.broken_runs > 0, self.gap_runs > 0
+            self.broken_runs, self.gap_runs = max(0, self.broken_runs - 1), max(0, self.gap_runs - 1)
 
     def take(self, actions: list) -> list:
         for action in actions:
@@ -426,6 +459,7 @@ class FakeSweepCell(FakeCell):
                 self.sweep = None
             if moving:
                 self.now += STEP_NS
+                self._stream()
                 if not (self.far_end_unseen and position[0] >= CONTINUOUS.high):
                     self.take(self.core.joint_state(self.now, self.now, position, np.array([0.5, 0.0])))
                 self.take(self.core.tick(self.now, True, True))
@@ -433,8 +467,10 @@ class FakeSweepCell(FakeCell):
         switches, self.switches = self.switches, []
         for switch in switches:
             if not self.stream_silent:
+                self._switched(switch)
                 self.take(self.core.stream_reply(self.now, switch.request, True, "continuous mode"))
         super().step()
+        self._stream()
 
 
 def _sweeping_sequencer(timing=TIMING) -> Sequencer:
@@ -480,6 +516,69 @@ def test_a_sweep_paused_midway_is_published_as_incomplete_and_swept_again_on_res
     assert cell.run_until(lambda: _done(cell))
     assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [
         (Event.START, True), (Event.END, False), (Event.START, True), (Event.END, True)]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "broken, why", [("broken_runs", "the stream stopped early: its readings span 0.50 s of"),
+                    ("gap_runs", "the stream broke: no reading for 0.10 s")]
+)  # fmt: skip
+def test_a_sweep_whose_stream_broke_or_lost_readings_is_swept_again_with_a_warning(broken, why):
+    cell = FakeSweepCell(_sweeping_sequencer())
+    setattr(cell, broken, 2)
+    assert cell.run_until(lambda: _done(cell))
+    assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [
+        (Event.START, True), (Event.END, False)] * 2 + [(Event.START, True), (Event.END, True)]  # fmt: skip
+    warnings = [line.text for line in cell.of(Log) if line.level == Level.WARN]
+    assert len(warnings) == 2 and "sweeping it again (run 3 of 3)" in warnings[1]
+    assert f"continuous sweep 1 of 1 (joint 1): {why}" in warnings[0]
+
+
+def test_a_sweep_whose_stream_breaks_in_every_run_ends_the_campaign_with_one_error_naming_it():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    cell.broken_runs = 99
+    assert cell.run_until(lambda: cell.core.state == State.ABORTED)
+    errors = [line.text for line in cell.of(Log) if line.level == Level.ERROR]
+    assert len(errors) == 1 and re.fullmatch(
+        r"continuous sweep 1 of 1 \(joint 1\): not streamed whole in 3 runs \(the last: the stream stopped early: "
+        r"its readings span 0\.50 s of 2\.\d\d s\): the campaign ends without it",
+        errors[0],
+    )
+    assert len(cell.of(CommandSweep)) == 3 and not any(e.complete for e in cell.of(SweepEvent) if e.event == Event.END)
+
+
+def test_a_sweep_waits_for_its_stream_s_late_batches_before_it_is_judged():
+    cell = FakeSweepCell(_sweeping_sequencer())
+    cell.stream_latency_ns = 700_000_000
+    assert cell.run_until(lambda: _done(cell))
+    assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [(Event.START, True), (Event.END, True)]
+    assert not [line for line in cell.of(Log) if line.level != Level.OK]
+
+
+def test_a_restarted_sequencer_sweeps_again_only_the_sweeps_its_progress_file_does_not_hold(tmp_path):
+    progress = ProgressFile(tmp_path / "progress.yaml", "the plan's text")
+
+    def save(done, swept):
+        progress.save("c1", done, swept)
+
+    plan = Plan(PLAN.joint_types, PLAN.sweep[:1], PLAN.q[:1], (CONTINUOUS, CONTINUOUS))
+    robot = read_robot(shipped_robot_file(PLAN.joint_types))
+    detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
+    first = FakeSweepCell(Sequencer(plan, detector, TIMING, (), save, robot, "c1"))
+    assert first.run_until(lambda: first.core.swept == 1)
+    saved = progress.load()
+    ends = [e for e in first.of(SweepEvent) if e.event == Event.END]
+    assert [(r.sweep, r.start_ns, r.end_ns) for r in saved.swept] == [
+        (1, first.of(SweepEvent)[0].stamp_ns, ends[0].stamp_ns)
+    ]
+    second = FakeSweepCell(Sequencer(plan, detector, TIMING, saved.done, save, robot, "c1", saved.swept))
+    assert second.logged("resuming at continuous sweep 2 of 2 (joint 1)")
+    assert second.run_until(lambda: _done(second))
+    assert {e.sweep for e in second.of(SweepEvent)} == {2} and len(progress.load().swept) == 2
+    with pytest.raises(ProgressFileError, match="continuous sweeps are not the plan's"):
+        Sequencer(plan, detector, TIMING, (), save, robot, "c1", saved.swept)
+    (tmp_path / "progress.yaml").write_text(progress.path.read_text().replace("sweep: 1", "sweep: 2"))
+    with pytest.raises(ProgressFileError, match="not a sequencer progress file"):
+        progress.load()
 
 
 def test_a_tracker_that_never_switches_its_continuous_mode_pauses_the_campaign():

@@ -160,14 +160,16 @@ class CampaignSession:
             )
 
     def _run_until(self, deadline: float, what: str, received: Callable[[], Any], progress: CampaignProgress,
-                   shown: Any, failing: Any, failure: str) -> Any:  # fmt: skip
+                   shown: Any, failing: dict[str, Any]) -> Any:  # fmt: skip
         """Until `received()` gives the document: the progress of the node `shown` on `progress`, the run
-        given up on an ERROR of the node `failing` or at the deadline."""
+        given up on an ERROR of one of the nodes `failing` (what its failure is called: its status watch) or at
+        the deadline."""
         try:
             while (document := received()) is None:
                 self._check_deadline(deadline, what)
-                if failing.error:
-                    raise ScaraCpaError(f"{failure}: {failing.error}")
+                for failure, watch in failing.items():
+                    if watch.error:
+                        raise ScaraCpaError(f"{failure}: {watch.error}")
                 progress.show(shown)
                 self.spin(0.1)
         finally:
@@ -179,8 +181,9 @@ class CampaignSession:
         monitor = self.monitor
         progress = CampaignProgress(len(self.options.plan))
         document: CalibrationDocument = self._run_until(deadline, "calibration", lambda: monitor.calibration, progress,
-                                                        monitor.sequencer, monitor.identification,
-                                                        "identification failed")  # fmt: skip
+                                                        monitor.sequencer,
+                                                        {"identification failed": monitor.identification,
+                                                         "the campaign stopped": monitor.sequencer})  # fmt: skip
         return document
 
     def run_until_measured(self, deadline: float) -> None:
@@ -192,7 +195,7 @@ class CampaignSession:
             return True if status is not None and status.state == State.DONE else None
 
         self._run_until(deadline, "measurement", done, CampaignProgress(len(self.options.plan)), monitor.sequencer,
-                        monitor.sequencer, "the sequencer failed")  # fmt: skip
+                        {"the sequencer failed": monitor.sequencer})  # fmt: skip
 
     def run_until_verified(self, deadline: float) -> VerificationDocument:
         """The pose test's document, once the verifier has measured both passes."""
@@ -200,8 +203,8 @@ class CampaignSession:
         monitor = self.monitor
         progress = CampaignProgress(len(PASSES) * len(self.options.pose_test), node="verifier")
         document: VerificationDocument = self._run_until(deadline, "verification", lambda: monitor.verification,
-                                                         progress, monitor.verifier, monitor.verifier,
-                                                         "verification failed")  # fmt: skip
+                                                         progress, monitor.verifier,
+                                                         {"verification failed": monitor.verifier})  # fmt: skip
         return document
 
     def close(self) -> None:

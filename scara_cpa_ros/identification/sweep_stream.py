@@ -15,13 +15,10 @@ from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.identification.geometry import circle_fit, line_fit, plane_fit
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.robot.description import in_joint_order
-from scara_cpa_ros.sequencing.continuous import LEAD_S, Event, SweepEvent
+from scara_cpa_ros.sequencing.continuous import GAP_S, LEAD_S, Event, SweepEvent
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.stamps import NS_PER_S
 
-GAP_S = 0.05
-"""A gap in the stream's stamps at least this long between two sweeps' readings: the stream was off (it is
-off for the move to the next sweep's start, its settling and dwell)."""
 EDGE_FRACTION = 0.01
 """Readings this close (a fraction of the sweep's range) to either end of the constant-speed stretch are
 left out: the travel that tells them is measured, with the tracker's noise and the robot's defects."""

@@ -18,7 +18,7 @@ from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_na
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
-from scara_cpa_ros.nodes.qos import RELIABLE
+from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
@@ -81,8 +81,8 @@ class ScaraSim(ScaraCpaNode):
         self.rng = np.random.default_rng(p.seed)
         self.clock = InstrumentClock(jitter_s=p.stamp_jitter_s)
         self.move = JointMove.plan(self._sim_time(), start, start, start, start, self.limits)
-        self.joint_pub = self.create_publisher(JointState, JOINT_STATES, RELIABLE)
-        self.target_pub = self.create_publisher(PointCloud2, SIM_TRUE_TARGET, RELIABLE)
+        self.joint_pub = self.create_publisher(JointState, JOINT_STATES, STREAMED)
+        self.target_pub = self.create_publisher(PointCloud2, SIM_TRUE_TARGET, STREAMED)
         self.truth_spacing_ns = NS_PER_S / (p.true_target_rate_hz * self.time_scale)
         """Wall time between two samples of the true target."""
         self.truth_next_ns = self.get_clock().now().nanoseconds

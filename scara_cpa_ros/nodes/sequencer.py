@@ -11,19 +11,20 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.parameter import Parameter
 from rclpy.subscription import Subscription
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import sequencing, topics
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.errors import StreamError
 from scara_cpa_ros.files import read_text
 from scara_cpa_ros.graph.parameters import SequencerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import joint_trajectory, to_stamp
-from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
+from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, STREAMED, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.sequencing import (
     Answer,
@@ -58,7 +59,7 @@ class SequencerNode(ScaraCpaNode):
         self.set_parameters([Parameter("campaign_id", value=campaign_id)])
         save = partial(progress.save, campaign_id) if progress else None
         self.core = sequencing.Sequencer(plan, p.detector(plan.joint_types), p.timing(), saved.done if saved else (),
-                                         save, robot, campaign_id)  # fmt: skip
+                                         save, robot, campaign_id, saved.swept if saved else ())  # fmt: skip
         self.driver = StopDriver(self, robot, self.core, self._handle)
         self.command_pub = self.create_publisher(JointTrajectory, topics.joint_trajectory_topic(p.controller), RELIABLE)
         plan_pub = self.create_publisher(String, topics.PLAN, LATCHED)
@@ -70,6 +71,9 @@ class SequencerNode(ScaraCpaNode):
         )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
+        if plan.continuous:
+            # Watched to know each sweep's stream whole: a run with a gap or cut short is swept again.
+            self.create_subscription(PointCloud2, topics.TRACKER_STREAM, self._on_stream, STREAMED)
         # Offered only for continuous sweeps, as the pose topics are for the plan's stopped sweeps.
         self.sweep_pub = self.create_publisher(String, topics.SEQUENCER_SWEEP, TIED) if plan.continuous else None
         self.create_service(Trigger, topics.SEQUENCER_START, self._on_start)
@@ -121,6 +125,14 @@ class SequencerNode(ScaraCpaNode):
         result = future.result()
         success, message = (result.success, result.message) if result is not None else (False, "no answer")
         self.driver.perform(self.core.stream_reply(self.driver.now(), request, success, message))
+
+    def _on_stream(self, batch: PointCloud2) -> None:
+        try:
+            stamps, _ = topics.stream_points(stamp_ns(batch.header.stamp), bytes(batch.data))
+        except StreamError as error:
+            self.get_logger().warning(f"a {topics.TRACKER_STREAM} batch set aside: {error}")
+            return
+        self.driver.perform(self.core.stream_batch(self.driver.now(), stamps))
 
     def _on_reading(self, reading: PointStamped) -> None:
         self.driver.perform(self.core.reading(self.driver.now(), stamp_ns(reading.header.stamp)))

@@ -19,8 +19,9 @@ from scara_cpa_ros.graph.parameters import TrackerSimParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
-from scara_cpa_ros.nodes.qos import RELIABLE, TIED
+from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED, TIED
 from scara_cpa_ros.sim.instruments import InstrumentClock, TrackerNoise
+from scara_cpa_ros.sim.stream import ContinuousStream
 from scara_cpa_ros.sim.target import TargetTrack
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
@@ -65,14 +66,13 @@ class TrackerSim(ScaraCpaNode):
         self.lost = 0
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
-        self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, RELIABLE)
+        self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, STREAMED)
         self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
         # Reentrant: a measurement under way waits in its callback, and other requests must not wait behind it.
         self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=ReentrantCallbackGroup())
         self.continuous_rate = p.continuous_rate_hz
-        self.continuous = False
-        self.continuous_next_ns = 0
-        self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, RELIABLE)
+        self.continuous = ContinuousStream(p.continuous_rate_hz, p.beam_break_probability)
+        self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
         self.continuous_timer: Timer | None = None
         self.continuous_status_timer: Timer | None = None
@@ -105,20 +105,17 @@ class TrackerSim(ScaraCpaNode):
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         rate = f"{self.continuous_rate:g} Hz on {TRACKER_STREAM}"
-        if request.data and not self.continuous:
-            self.continuous_next_ns = self.get_clock().now().nanoseconds
+        # A wake-up every 10 ms while it streams (and publishes what it took), the status every second while on.
+        if request.data and self.continuous_timer is None:
             self.continuous_timer = self.create_timer(0.01, self._continuous_batch)
+        if request.data and self.continuous_status_timer is None:
             streaming = f"streaming at {rate}"
             self.continuous_status_timer = self.create_timer(1.0, lambda: self._status(Level.OK, streaming))
-        elif not request.data and self.continuous_timer is not None and self.continuous_status_timer is not None:
-            # A wake-up every 10 ms, and the status every second, only while it streams.
-            self.destroy_timer(self.continuous_timer)
-            self.destroy_timer(self.continuous_status_timer)
-            self.continuous_timer = self.continuous_status_timer = None
-        self.continuous = bool(request.data)
-        state = f"on at {rate}" if self.continuous else "off"
+        self.continuous.switch(bool(request.data), self.get_clock().now().nanoseconds, self.rng)
+        state = f"on at {rate}" if self.continuous.on else "off"
         response.success, response.message = True, f"continuous mode {state}"
         self._status(Level.OK, response.message)
+        self._continuous_batch()
         return response
 
     def _stamped(self, true_ns: np.ndarray) -> np.ndarray:
@@ -134,26 +131,35 @@ class TrackerSim(ScaraCpaNode):
         count = int(elapsed // spacing) + 1 if elapsed >= 0 else 0
         count = count if most is None else min(count, most)
         stamps = next_ns + np.round(np.arange(count) * spacing).astype(np.int64)
-        if not count:
-            return stamps, np.zeros((0, 3))
-        return stamps, self.noise.measure(self.target.at(stamps), np.zeros(count, dtype=bool), self.rng)
+        return stamps, self._measured(stamps)
+
+    def _measured(self, stamps: np.ndarray) -> np.ndarray:
+        """(n, 3) readings of where the target was at the instants `stamps`."""
+        if not len(stamps):
+            return np.zeros((0, 3))
+        return self.noise.measure(self.target.at(stamps), np.zeros(len(stamps), dtype=bool), self.rng)
 
     def _continuous_batch(self) -> None:
         """Continuous mode: every 10 ms, the readings since the last batch in one PointCloud2."""
-        if not self.continuous:
+        due = self.continuous.due(self.get_clock().now().nanoseconds, self.target)
+        if due.lost:
+            self.lost += due.lost
+            self._status(Level.WARN, f"{due.lost} continuous readings lost: the true target at their instants is "
+                                     "no longer known (the simulation fell behind)")  # fmt: skip
+        if due.broke:
+            self._status(Level.WARN, "beam break: the stream stopped; switch the continuous mode off and on again")
+        if not self.continuous.active and self.continuous_timer is not None:
+            self.destroy_timer(self.continuous_timer)
+            self.continuous_timer = None
+        if not self.continuous.on and self.continuous_status_timer is not None:
+            self.destroy_timer(self.continuous_status_timer)
+            self.continuous_status_timer = None
+        if not len(due.stamps_ns):
             return
-        now = self.get_clock().now().nanoseconds
-        if not self._in_view(now):
-            self.continuous_next_ns = now
-            return  # no target in view: nothing to stream
-        stamps, readings = self._readings_since(self.continuous_next_ns, self.continuous_rate)
-        if not len(stamps):
-            return
-        self.continuous_next_ns = int(stamps[-1] + round(NS_PER_S / self.continuous_rate))
-        stamped = self._stamped(stamps)
+        stamped = self._stamped(due.stamps_ns)
         offsets = (stamped - stamped[0]) / NS_PER_S
-        self.stream_pub.publish(stream_cloud(int(stamped[0]), offsets, readings, TRACKER_FRAME))
-        self.streamed += len(readings)
+        self.stream_pub.publish(stream_cloud(int(stamped[0]), offsets, self._measured(due.stamps_ns), TRACKER_FRAME))
+        self.streamed += len(due.stamps_ns)
 
     def _stream(self) -> None:
         if not self.target.latest_ns or (

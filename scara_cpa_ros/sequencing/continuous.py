@@ -13,6 +13,7 @@ from scara_cpa_ros.errors import SweepEventError
 from scara_cpa_ros.robot.description import RobotJoint
 from scara_cpa_ros.robot.trajectory import Point
 from scara_cpa_ros.sequencing.plan import ContinuousSweep
+from scara_cpa_ros.stamps import NS_PER_S
 
 RAMP_ACCELERATION_RATIO = 0.25
 """The ramps to and from a sweep's speed take this fraction of the joint's acceleration limit: gentle on
@@ -21,6 +22,12 @@ each segment against a rest-to-rest move (scara_sim does: that allows up to half
 LEAD_S = 0.3
 """The sweep's trajectory starts this long after it is commanded: the tracker streams the robot at rest
 first (the pairing finds the motion's start in the readings), and the command reaches the controller."""
+GAP_S = 0.05
+"""A gap in the stream's stamps at least this long: the stream was off (between two sweeps: the move to the
+next start, its settling and dwell) or broke (a beam break, readings lost)."""
+STREAM_QUIET_S = 1.0
+"""The stream switched off, its last batches may still be on their way: the sweep is judged once its
+readings span it, or once no batch has come for this long."""
 FORMAT = "scara_cpa_ros/sweep_event"
 FORMAT_VERSION = 1
 
@@ -104,3 +111,44 @@ class SweepEvent:
             raise SweepEventError(f"event {document.get('event')!r} is neither start nor end") from None
         return cls(document["campaign_id"], integers["sweep"], integers["joint"], event, integers["stamp_ns"],
                    document["complete"])  # fmt: skip
+
+
+class StreamWatch:
+    """What the tracker streamed for one run of a sweep, as its batches come (their first and last stamps, on
+    the tracker's clock, and when each came, on the robot's): whether the readings cover the run whole."""
+
+    def __init__(self) -> None:
+        self._first_ns: int | None = None
+        """The first reading's stamp (tracker's clock)."""
+        self._last_ns = 0
+        self._heard_ns = 0
+        self.broken: str | None = None
+        """Why the stream is not whole (the first gap in its stamps), once it is known."""
+
+    def batch(self, now_ns: int, stamps_ns: np.ndarray) -> None:
+        """A batch of the stream, come at now_ns: its readings' stamps, in order."""
+        if not len(stamps_ns):
+            return
+        self._heard_ns = now_ns
+        stamps = np.asarray(stamps_ns, dtype=np.int64)
+        before = np.r_[self._last_ns if self._first_ns is not None else stamps[0], stamps[:-1]]
+        gap = int(np.max(stamps - before))
+        if gap >= GAP_S * NS_PER_S and self.broken is None:
+            self.broken = f"the stream broke: no reading for {gap / NS_PER_S:.2f} s"
+        self._first_ns = int(stamps[0]) if self._first_ns is None else self._first_ns
+        self._last_ns = max(self._last_ns, int(stamps[-1]))
+
+    def verdict(self, now_ns: int, off_ns: int, needed_ns: int) -> str | None:
+        """Once the stream is off (its reply came at off_ns): '' the run streamed whole, a reason it did not, None
+        not known yet (batches may still be on their way). needed_ns: how long its readings must span."""
+        if self.broken is not None:
+            return self.broken
+        span = self._last_ns - self._first_ns if self._first_ns is not None else 0
+        if span >= needed_ns:
+            return ""
+        if now_ns - max(self._heard_ns, off_ns) < STREAM_QUIET_S * NS_PER_S:
+            return None
+        if self._first_ns is None:
+            return "no reading streamed"
+        needed = needed_ns / NS_PER_S
+        return f"the stream stopped early: its readings span {span / NS_PER_S:.2f} s of {needed:.2f} s"

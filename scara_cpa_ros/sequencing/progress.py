@@ -1,4 +1,5 @@
-"""The sequencer's progress file: the stops measured so far with their ties, so that a restart resumes."""
+"""The sequencer's progress file: the stops measured so far with their ties, and the continuous sweeps swept
+whole, so that a restart resumes."""
 
 from __future__ import annotations
 
@@ -26,9 +27,20 @@ class TiedStop:
 
 
 @dataclass(frozen=True)
+class SweptRun:
+    """A continuous sweep streamed whole: its start and end events' stamps (robot clock, ns) name its run."""
+
+    sweep: int
+    """1-based, in the plan's order of continuous sweeps."""
+    start_ns: int
+    end_ns: int
+
+
+@dataclass(frozen=True)
 class SavedProgress:
     campaign_id: str
     done: tuple[TiedStop, ...]
+    swept: tuple[SweptRun, ...] = ()
 
 
 def _tied_stop(record: Any) -> TiedStop:
@@ -38,8 +50,16 @@ def _tied_stop(record: Any) -> TiedStop:
     return TiedStop(int(record["stop"]), int(record["sweep"]), int(record["stamp_ns"]), tuple(float(v) for v in q))
 
 
+def _swept_runs(records: Any) -> tuple[SweptRun, ...]:
+    runs = tuple(SweptRun(int(r["sweep"]), int(r["start_ns"]), int(r["end_ns"])) for r in records)
+    if [r.sweep for r in runs] != list(range(1, len(runs) + 1)):
+        raise ValueError("swept")  # sweeps are swept in the plan's order, each once whole
+    return runs
+
+
 class ProgressFile:
-    """YAML: `plan` (the plan file's text), `campaign_id`, `done` (one entry per tied stop)."""
+    """YAML: `plan` (the plan file's text), `campaign_id`, `done` (one entry per tied stop), `swept` (one entry
+    per continuous sweep swept whole; none in a file of an earlier version)."""
 
     def __init__(self, path: Path, plan_text: str) -> None:
         self.path = path
@@ -52,18 +72,20 @@ class ProgressFile:
         try:
             document = yaml.safe_load(self.path.read_text(encoding="utf-8"))
             same_plan = document["plan"] == self.plan_text
-            progress = SavedProgress(str(document["campaign_id"]), tuple(_tied_stop(r) for r in document["done"]))
+            progress = SavedProgress(str(document["campaign_id"]), tuple(_tied_stop(r) for r in document["done"]),
+                                     _swept_runs(document.get("swept", [])))  # fmt: skip
         except (OSError, UnicodeDecodeError, yaml.YAMLError, TypeError, KeyError, ValueError):
             raise ProgressFileError(f"{self.path}: not a sequencer progress file: remove it to start over") from None
         if not same_plan:
             raise ProgressFileError(f"{self.path} is the progress of another plan: remove it to start over")
         return progress
 
-    def save(self, campaign_id: str, done: Sequence[TiedStop]) -> None:
+    def save(self, campaign_id: str, done: Sequence[TiedStop], swept: Sequence[SweptRun] = ()) -> None:
         document = {
             "plan": self.plan_text,
             "campaign_id": campaign_id,
             "done": [{"stop": s.stop, "sweep": s.sweep, "stamp_ns": s.stamp_ns, "q": list(s.q)} for s in done],
+            "swept": [{"sweep": r.sweep, "start_ns": r.start_ns, "end_ns": r.end_ns} for r in swept],
         }
         try:
             write_atomically(self.path, yaml.safe_dump(document))

@@ -1,6 +1,7 @@
 """The campaign as a state machine, free of ROS: events in, actions out.
 
-Its node feeds it joint states, the tracker's measure and continuous-mode replies, readings, ticks (with
+Its node feeds it joint states, the tracker's measure and continuous-mode replies, readings, the stream's
+batches, ticks (with
 the time) and the operator's start, pause, resume and abort; each returns the actions to take: command a
 pose or a continuous sweep, ask the tracker to measure or to stream, tie a reading to its pose, publish a
 sweep's start and end, publish the status, log a line, answer. The plan's stops come first, then its
@@ -19,9 +20,17 @@ import numpy as np
 from scara_cpa_ros.errors import ProgressFileError
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.trajectory import Point
-from scara_cpa_ros.sequencing.continuous import LEAD_S, Event, SweepEvent, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.continuous import (
+    GAP_S,
+    LEAD_S,
+    Event,
+    StreamWatch,
+    SweepEvent,
+    start_pose,
+    sweep_trajectory,
+)
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
-from scara_cpa_ros.sequencing.progress import TiedStop
+from scara_cpa_ros.sequencing.progress import SweptRun, TiedStop
 from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 from scara_cpa_ros.stamps import NS_PER_S
@@ -96,6 +105,7 @@ class _Sweeping(Enum):
     RUNNING = "sweeping"
     AT_REST = "back at its start: streaming the robot at rest"
     STREAM_OFF = "switching the tracker's continuous mode off"
+    CHECKING = "waiting for the stream's last readings"
 
 
 class Sequencer:
@@ -108,19 +118,26 @@ class Sequencer:
         detector: StandstillDetector,
         timing: Timing | None = None,
         done: Sequence[TiedStop] = (),
-        save_progress: Callable[[Sequence[TiedStop]], None] | None = None,
+        save_progress: Callable[[Sequence[TiedStop], Sequence[SweptRun]], None] | None = None,
         robot: RobotDescription | None = None,
         campaign_id: str = "",
+        swept: Sequence[SweptRun] = (),
     ) -> None:
         """`robot` (its limits time the continuous sweeps) is needed for a plan that has some. A restart
-        sweeps every continuous sweep again (the progress file keeps stops only)."""
+        resumes after the stops `done` and the continuous sweeps `swept` whole (its progress file's)."""
         if plan.continuous and robot is None:
             raise ValueError("a plan with continuous sweeps needs its robot")
+        if len(swept) > len(plan.continuous) or (swept and len(done) < len(plan)):
+            raise ProgressFileError("the progress file's continuous sweeps are not the plan's: remove it to start over")
         self.plan = plan
         self.robot = robot
         self.campaign_id = campaign_id
-        self.swept = 0
-        """Continuous sweeps done."""
+        self.swept_runs = list(swept)
+        self._watch = StreamWatch()
+        """The stream of the sweep's run under way."""
+        self._sweep_tries = 0
+        """Runs of the sweep under way whose stream was not whole."""
+        self._off_ns = 0
         self._sweeping = _Sweeping.TO_START
         self._past_middle = False
         self._sweep_start_ns = 0
@@ -161,6 +178,11 @@ class Sequencer:
         self._measured_here = 0
 
     # --- what it is at --------------------------------------------------------------------
+    @property
+    def swept(self) -> int:
+        """Continuous sweeps done: the index of the sweep under way."""
+        return len(self.swept_runs)
+
     @property
     def stop(self) -> int:
         """Stops done: the index of the stop under way."""
@@ -206,7 +228,7 @@ class Sequencer:
         out: list[Action] = []
         if self.done:
             out.append(TiePose(self.done[-1], ()))
-            out.append(Log(Level.OK, f"resuming at stop {self.stop + 1} of {len(self.plan)}"))
+            out.append(Log(Level.OK, f"resuming at {self._where()}"))
         return [*out, self.status()]
 
     def start(self, now_ns: int) -> list[Action]:
@@ -357,11 +379,52 @@ class Sequencer:
                     *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]  # fmt: skip
         if self._sweeping != _Sweeping.STREAM_OFF:
             return []
-        out: list[Action] = [self._event(Event.END, self._sweep_end_ns)]
+        out: list[Action] = []
         if not success:
             out.append(Log(Level.WARN, f"{self._where()}: the tracker's continuous mode did not switch off: {message}"))
+        self._sweeping, self._off_ns = _Sweeping.CHECKING, now_ns
+        return [*out, *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False),
+                *self._judge(now_ns)]  # fmt: skip
+
+    def stream_batch(self, now_ns: int, stamps_ns: np.ndarray) -> list[Action]:
+        """A batch of the tracker's stream: its readings' stamps (the tracker's clock)."""
+        self._advance_clock(now_ns)
+        if self.state != State.SWEEPING or self._sweeping == _Sweeping.TO_START:
+            return []
+        self._watch.batch(now_ns, stamps_ns)
+        return self._judge(now_ns) if self._sweeping == _Sweeping.CHECKING else []
+
+    def _judge(self, now_ns: int) -> list[Action]:
+        """The run just streamed: the sweep swept, or swept again, or the campaign ended without it."""
+        # The tracker streamed from before its reply to the switch on (LEAD_S before the start) to after it was
+        # asked to switch off (the end): its readings span that, but for the spacing and jitter of their stamps.
+        streamed_ns = self._sweep_end_ns - (self._sweep_start_ns - round(LEAD_S * NS_PER_S))
+        verdict = self._watch.verdict(now_ns, self._off_ns, streamed_ns - round(GAP_S * NS_PER_S))
+        if verdict is None:
+            return []
         where = self._where()
-        self.swept += 1
+        if verdict:
+            self._sweep_tries += 1
+            self.lost_readings += 1
+            out: list[Action] = [self._event(Event.END, self._sweep_end_ns, complete=False)]
+            tries = self.timing.max_retries + 1
+            if self._sweep_tries >= tries:
+                detail = (
+                    f"{where}: not streamed whole in {tries} runs (the last: {verdict}): the campaign ends without it"
+                )
+                return [*out, *self._set(State.ABORTED, detail, Level.ERROR)]
+            warning = Log(Level.WARN, f"{where}: {verdict}; sweeping it again (run {self._sweep_tries + 1} of {tries})")
+            return [*out, warning, *self._command_or_finish(now_ns)]
+        run = SweptRun(self.swept + 1, self._sweep_start_ns, self._sweep_end_ns)
+        # Saved before its end is published: a restart then sweeps it again only if the file does not hold it.
+        if self._save_progress is not None:
+            try:
+                self._save_progress(self.done, [*self.swept_runs, run])
+            except ProgressFileError as error:
+                return self._set(State.PAUSED, f"{where}: not kept: {error}", Level.ERROR)
+        out = [self._event(Event.END, self._sweep_end_ns)]
+        self.swept_runs.append(run)
+        self._sweep_tries = 0
         self._measured_here += 1
         self._active_at_last_tie_ns = self._active_ns
         return [*out, Log(Level.OK, f"{where} swept"), *self._command_or_finish(now_ns)]
@@ -422,6 +485,8 @@ class Sequencer:
         return SweepEvent(self.campaign_id, self.swept + 1, self._sweep().joint, event, stamp_ns, complete)
 
     def _switch_stream(self, now_ns: int, on: bool) -> list[Action]:
+        if on:
+            self._watch = StreamWatch()
         self._sweeping = _Sweeping.STREAM_ON if on else _Sweeping.STREAM_OFF
         self._request += 1
         self._request_ns = now_ns
@@ -431,6 +496,8 @@ class Sequencer:
     def _sweep_tick(self, now_ns: int) -> list[Action]:
         """A continuous sweep's timeouts: the tracker's reply to a switch, the robot's sweep."""
         timing = self.timing
+        if self._sweeping == _Sweeping.CHECKING:
+            return self._judge(now_ns)
         if self._sweeping == _Sweeping.AT_REST:
             # As long at rest as before the sweep: the pairing finds the motion's end in the readings.
             if now_ns - self._request_ns < LEAD_S * NS_PER_S:
@@ -459,7 +526,7 @@ class Sequencer:
             return []
         self._request += 1
         out: list[Action] = [SwitchStream(False, self._request)]
-        if self._sweeping in (_Sweeping.RUNNING, _Sweeping.AT_REST, _Sweeping.STREAM_OFF):
+        if self._sweeping in (_Sweeping.RUNNING, _Sweeping.AT_REST, _Sweeping.STREAM_OFF, _Sweeping.CHECKING):
             out.append(self._event(Event.END, now_ns, complete=False))
         return out
 
@@ -497,7 +564,7 @@ class Sequencer:
         # Saved before it is published: a restart then re-sends it rather than measures the stop again.
         if self._save_progress is not None:
             try:
-                self._save_progress([*self.done, tied])
+                self._save_progress([*self.done, tied], self.swept_runs)
             except ProgressFileError as error:
                 return self._set(State.PAUSED, f"stop {self.stop + 1}: not tied: {error}", Level.ERROR)
         where = self._where()

@@ -7,8 +7,9 @@ from collections import deque
 
 import numpy as np
 
-KEPT_NS = 1_000_000_000
-"""Samples older than this, before the newest, are forgotten."""
+KEPT_NS = 5_000_000_000
+"""Samples older than this, before the newest, are forgotten (a loaded tracker may be this late with its
+continuous readings)."""
 
 
 class TargetTrack:
@@ -23,6 +24,11 @@ class TargetTrack:
             self._batches.append((np.asarray(stamps_ns, np.int64), np.asarray(p, float).reshape(-1, 3)))
         while len(self._batches) > 1 and self._batches[0][0][-1] < self.latest_ns - KEPT_NS:
             self._batches.popleft()
+
+    @property
+    def earliest_ns(self) -> int:
+        """The instant of the oldest sample still held; 0 before any."""
+        return int(self._batches[0][0][0]) if self._batches else 0
 
     @property
     def latest_ns(self) -> int:
