@@ -53,6 +53,10 @@ class BagError(ScaraCpaError):
     """A bag cannot be read, written or recovered as asked."""
 
 
+class NothingRecordedError(BagError):
+    """A bag to recover holds not one complete record: there is nothing in it to keep."""
+
+
 class ProgressFileError(ScaraCpaError):
     """A sequencer progress file is unreadable, of another plan, or cannot be written."""
 

@@ -220,6 +220,14 @@ def node_processes(domain: int) -> list[int]:
     return pids
 
 
+def node_pid(domain: int, node: str) -> int:
+    """The node's PID, as the graph starts it (`python -m scara_cpa_ros.nodes.start <node> --ros-args ...`)."""
+    for pid in node_processes(domain):
+        if f"scara_cpa_ros.nodes.start\0{node}\0".encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
+            return pid
+    raise AssertionError(f"no {node} process on domain {domain}")
+
+
 def end_node_processes(domain: int) -> list[int]:
     """Ends, by PID, any node still running on the domain (a test that failed halfway)."""
     left = node_processes(domain)

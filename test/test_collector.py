@@ -179,3 +179,24 @@ def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent()
     quiet = now + STREAM_GRACE_NS
     assert not any(isinstance(a, Identify) for a in collector.tick(quiet - 1))
     assert any(isinstance(a, Identify) for a in collector.tick(quiet))
+
+
+def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_points_come():
+    """The node performs each Identify the collector returns: a failure it asked for itself must be one ERROR,
+    not one for each joint state or tick that follows."""
+    text = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, text)
+    for sweep, joint in ((1, 1), (2, 2)):
+        for event, stamp in ((Event.START, 10 * sweep), (Event.END, 10 * sweep + 5)):
+            collector.sweep_event(stamp, SweepEvent("campaign-c", sweep, joint, event, stamp).encode())
+    errors = 0
+    now = STREAM_GRACE_NS
+    for _ in range(5):  # no reading at all: nothing to identify from
+        now += 100_000_000
+        for action in [*collector.joint_state(now, ["joint1", "joint2"], now, [0, 0]), *collector.tick(now)]:
+            if isinstance(action, Identify):
+                errors += sum(isinstance(a, Log) and a.level == Level.ERROR for a in collector.identify())
+    assert errors == 1
+    collector.stream_batch(now, np.array([now]), np.zeros((1, 3)), "laser_tracker")
+    assert any(isinstance(a, Identify) for a in collector.tick(now + STREAM_GRACE_NS))

@@ -4,14 +4,28 @@ streams on a clock of its own; the offset and the calibration, live and from the
 from __future__ import annotations
 
 import re
+import signal
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from graph_helpers import assert_calibration_near_truth, run_campaign, run_scara_cpa, wait_for
+from graph_helpers import (
+    assert_calibration_near_truth,
+    assert_no_traceback,
+    log_text,
+    node_pid,
+    node_processes,
+    probe_node,
+    run_campaign,
+    run_scara_cpa,
+    scara_cpa_process,
+    wait_for,
+)
 
 from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.bag.reader import BagReader
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
@@ -92,3 +106,102 @@ def test_a_replay_of_the_bag_into_identification_gives_the_bag_s_calibration(swe
     for name, entry in live["parameters"].items():
         # The same readings and joint states, summed in another order: equal far below their std.
         assert abs(document["parameters"][name]["value"] - entry["value"]) <= 1e-6 * (entry["std"] or 1.0), name
+
+
+@pytest.mark.timeout(600)
+def test_a_campaign_interrupted_at_any_moment_stops_every_node_and_leaves_a_complete_bag_or_says_there_is_none(
+    tmp_path, domain
+):
+    for after_s, sig in ((1, signal.SIGINT), (3, signal.SIGTERM), (6, signal.SIGINT), (10, signal.SIGTERM)):
+        name = f"cut_{after_s}"
+        args = ("campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory",
+                tmp_path, "--name", name, "--domain-id", domain)  # fmt: skip
+        with scara_cpa_process(*args, domain=domain, sigint_ignored=True) as process:
+            time.sleep(after_s)
+            process.send_signal(sig)
+            _, err = process.communicate(timeout=120)
+        bag = tmp_path / name
+        assert "Traceback" not in err, err
+        assert node_processes(domain) == [], after_s
+        assert_no_traceback(tmp_path / f"{name}.logs")
+        if process.returncode == 0:
+            assert (bag / "metadata.yaml").exists(), after_s  # the campaign was over before the signal
+            continue
+        assert process.returncode == 130, (after_s, err)
+        if bag.exists():
+            assert f"every node stopped; the bag {bag} is complete" in err, err
+            assert PLAN in BagReader(bag).topics  # complete and readable, however little it holds
+        else:
+            assert "every node stopped; no bag was recorded" in err, err
+            assert "is complete" not in err
+
+
+@pytest.mark.timeout(300)
+def test_the_identification_node_stopped_while_its_identification_fails_says_so_once_and_ends_cleanly(
+    tmp_path, domain, graph
+):
+    from sensor_msgs.msg import JointState, PointCloud2
+    from std_msgs.msg import String
+
+    from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
+    from scara_cpa_ros.nodes.qos import LATCHED, STREAMED, TIED
+    from scara_cpa_ros.sequencing import Event, SweepEvent, with_campaign_id
+
+    graph.start("identification", {"model": "vector"})
+    log = tmp_path / "logs" / "identification.log"
+    with probe_node(domain) as probe:
+        node = probe.node
+        plan = node.create_publisher(String, PLAN, LATCHED)
+        events = node.create_publisher(String, SEQUENCER_SWEEP, TIED)
+        stream = node.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
+        states = node.create_publisher(JointState, JOINT_STATES, STREAMED)
+        assert probe.spin_until(lambda: stream.get_subscription_count() and states.get_subscription_count(), 60)
+        plan.publish(String(data=with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "c")))
+        now = node.get_clock().now().nanoseconds
+        for sweep, joint in ((1, 1), (2, 2)):
+            for event, stamp in ((Event.START, now), (Event.END, now + 1000)):
+                events.publish(String(data=SweepEvent("c", sweep, joint, event, stamp).encode()))
+        # Readings, but no joint state within a sweep: nothing can be paired, the identification fails.
+        stream.publish(stream_cloud(now, np.zeros(3), np.ones((3, 3)), "laser_tracker"))
+
+        def joint_state() -> None:
+            state = JointState(name=["joint1", "joint2"], position=[0.0, 0.0])
+            state.header.stamp = to_stamp(node.get_clock().now().nanoseconds + 10**10)
+            states.publish(state)
+
+        timer = node.create_timer(0.05, joint_state)
+        assert probe.spin_until(lambda: "no calibration published" in log_text(log), 60), log_text(log)
+        probe.spin(2.0)  # a joint state every 50 ms: none may identify the same points again
+        node.destroy_timer(timer)
+        for _ in range(50):
+            joint_state()  # still coming as the node is stopped: its last drain takes them
+        graph.stop()
+    assert log_text(log).count("no calibration published") == 1, log_text(log)
+
+
+@pytest.mark.timeout(400)
+def test_a_sequencer_and_an_identification_node_killed_after_the_first_sweep_sweep_only_the_rest(tmp_path, domain):
+    import os
+
+    args = ("campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory", tmp_path,
+            "--name", "killed", "--domain-id", domain, "--seed", SEED)  # fmt: skip
+    out = []
+    with scara_cpa_process(*args, domain=domain) as process:
+        for line in process.stdout:
+            out.append(line)
+            if line.startswith("measured 1 of 2") and len([o for o in out if o.startswith("measured 1 of 2")]) == 1:
+                for node in ("sequencer", "identification"):
+                    os.kill(node_pid(domain, node), signal.SIGKILL)
+        process.wait(60)
+        err = process.stderr.read()
+    text = "".join(out)
+    assert process.returncode == 0, text + err
+    for node in ("sequencer", "identification"):
+        assert f"node {node} stopped (killed by signal 9): started it again" in text
+    recorded = read_campaign(tmp_path / "killed")
+    starts = [e.sweep for e in recorded.stream._events if e.event.value == "start"]
+    assert starts.count(1) == 1, starts  # swept whole before the kill: not again
+    assert "recovered 0 tied points and" in log_text(tmp_path / "killed.logs" / "identification.log")
+    live = yaml.safe_load((tmp_path / "killed.calibration.yaml").read_text())
+    from_bag = recorded.points
+    assert live["fit"]["points"] == len(from_bag)

@@ -15,6 +15,7 @@ from graph_helpers import (
     allocate_domain,
     assert_calibration_near_truth,
     end_node_processes,
+    node_pid,
     node_processes,
     read_until_measured,
     release_domain,
@@ -175,13 +176,6 @@ def test_a_full_disk_stops_the_recording_cleanly_and_keeps_what_was_written(tmp_
         assert reader.message_count > 100
 
 
-def _pid_of(domain: int, node: str) -> int:
-    for pid in node_processes(domain):
-        if f"scara_cpa_ros.nodes.{node}".encode() in Path(f"/proc/{pid}/cmdline").read_bytes():
-            return pid
-    raise AssertionError(f"no {node} process on domain {domain}")
-
-
 @pytest.mark.timeout(400)
 def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_path, domain):
     import os
@@ -202,7 +196,7 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
             if line.startswith("measured "):
                 done = int(line.split()[1])
                 for at in [k for k in kills if k <= done]:
-                    os.kill(_pid_of(domain, kills.pop(at)), signal.SIGKILL)
+                    os.kill(node_pid(domain, kills.pop(at)), signal.SIGKILL)
         process.wait(60)
         err = process.stderr.read()
     text = "".join(out)

@@ -283,6 +283,7 @@ def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain, sig
         _, err = process.communicate(timeout=60)
     assert process.returncode == 130
     assert "interrupted: stopping every node" in err and "Traceback" not in err
+    assert f"every node stopped; the bag {tmp_path / 'interrupted'} is complete" in err
     assert node_processes(domain) == []
     with Reader(tmp_path / "interrupted") as reader:
         assert reader.message_count > 0

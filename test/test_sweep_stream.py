@@ -112,3 +112,28 @@ def test_an_empty_or_bad_batch_keeps_nothing_and_says_why():
     assert "frame 'map'" in stream.batch(np.array([START_NS]), np.zeros((1, 3)), "map")
     assert "non-finite" in stream.batch(np.array([START_NS]), np.full((1, 3), np.nan), "laser_tracker")
     assert stream.readings == 0
+
+
+def test_a_restarted_node_s_stream_merged_with_what_the_bag_held_pairs_as_one_stream_of_it_all():
+    whole, _ = _recorded(0.0037)
+    (expected,), _ = whole.paired()
+    # The bag held the first half of what came (the stream's readings, the joint states, the events) and a
+    # restarted node took the rest, and some of the bag's again.
+    recorded = SweepStream(PLAN, ROBOT.joint_names, "c")
+    live = SweepStream(PLAN, ROBOT.joint_names, "c")
+    readings, states = whole._readings.array(), whole._states.array()
+    origin = whole._origin_ns
+    half, overlap = len(readings) // 2, len(readings) // 2 - 50
+    recorded.batch(origin + readings[:half, 0].astype(np.int64), readings[:half, 1:], "laser_tracker")
+    live.batch(origin + readings[overlap:, 0].astype(np.int64), readings[overlap:, 1:], "laser_tracker")
+    for row in states:
+        (recorded if row[0] < readings[half, 0] else live).joint_state(ROBOT.joint_names, origin + int(row[0]), row[1:])
+    for event in whole._events:
+        (recorded if event.event == Event.START else live).event(event)
+    live.merge(recorded)
+    assert live.readings == len(readings) and live.complete
+    paired, problems = live.paired()
+    assert problems == []
+    (merged,) = paired
+    np.testing.assert_array_equal(merged.stamps_ns, expected.stamps_ns)
+    np.testing.assert_allclose(merged.q, expected.q, atol=1e-12)

@@ -92,8 +92,8 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     """The plan (from /sequencer/plan) and the readings paired with their poses, and a continuous sweep's
     stream, joint states and events.
 
-    in_progress reads a bag still being recorded (or interrupted): every complete record so far, its tied
-    points only (a restarted identification node recovers those; the stream is not decoded).
+    in_progress reads a bag still being recorded (or interrupted): every complete record so far (what a
+    restarted identification node recovers).
     """
     if in_progress:
         if not bag_files(path):
@@ -128,7 +128,7 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     except (yaml.YAMLError, PlanFileError) as error:
         raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
     tied = TiedPoints(plan.joint_types)
-    paired = plan.continuous and swept and not in_progress
+    paired = plan.continuous and swept
     stream = SweepStream(plan, names, campaign_id_of(plan_text)) if paired else None
     decoded = wanted if stream is not None else wanted - set(_STREAM_TOPICS)
     rejected: list[str] = []

@@ -14,7 +14,7 @@ from scara_cpa_ros.bag.mcap_records import FileRecords, read_records
 from scara_cpa_ros.bag.metadata import BagSummary, FileSummary, TopicRecord, write_metadata
 from scara_cpa_ros.bag.reader import BagMessage, file_messages
 from scara_cpa_ros.bag.types import type_hash
-from scara_cpa_ros.errors import BagError
+from scara_cpa_ros.errors import BagError, NothingRecordedError
 
 
 def needs_recovery(records: FileRecords) -> bool:
@@ -53,7 +53,7 @@ def complete_file(records: FileRecords) -> FileRecords:
     if kept.exists():
         raise BagError(f"{mcap_path.parent}: already recovered ({kept.name} is there): the bag is complete")
     if not records.channels:
-        raise BagError(f"{mcap_path}: no complete record in the file: nothing can be recovered")
+        raise NothingRecordedError(f"{mcap_path}: no complete record in the file: nothing can be recovered")
     staging = mcap_path.with_name(f".{mcap_path.name}.recovering")
     staging.unlink(missing_ok=True)
     with McapFile(staging, records.custom_data) as rewritten:
@@ -97,7 +97,7 @@ def recover_bag(path: Path) -> Recovery:
     and writes metadata.yaml (as ros2 bag reindex)."""
     files = bag_files(path)
     if not files:
-        raise BagError(f"{path}: no .mcap file to recover: give the bag directory the recorder wrote")
+        raise NothingRecordedError(f"{path}: no .mcap file to recover: give the bag directory the recorder wrote")
     records = [read_records(f) for f in files]
     damaged = [r for r in records if needs_recovery(r)]
     if not damaged and (path / "metadata.yaml").exists():

@@ -4,16 +4,18 @@ restarted where they can pick up, and stopped with the bag complete."""
 from __future__ import annotations
 
 import os
+import shutil
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from scara_cpa_ros.bag.recover import recover_bag
+from scara_cpa_ros.bag.recover import bag_files, recover_bag
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
 from scara_cpa_ros.cli.progress import CampaignProgress
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import NothingRecordedError, ScaraCpaError
 from scara_cpa_ros.graph import Graph, graph_environment
 from scara_cpa_ros.graph.restarts import Restarts, stopped
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
@@ -70,8 +72,11 @@ class CampaignSession:
             yield self
             self.finish_recording()
         except KeyboardInterrupt:
+            print("interrupted: stopping every node", file=sys.stderr, flush=True)
+            self.close()
             bag = self.options.files.bag
-            print(f"interrupted: stopping every node; the bag {bag} is kept complete", file=sys.stderr)
+            kept = f"the bag {bag} is complete" if (bag / "metadata.yaml").exists() else "no bag was recorded"
+            print(f"every node stopped; {kept}", file=sys.stderr)
             raise
         finally:
             self.close()
@@ -208,6 +213,16 @@ class CampaignSession:
         return document
 
     def close(self) -> None:
+        """Every node stopped (a second Ctrl-C or SIGTERM meanwhile waits: no node is left running), the bag
+        completed from what is on disk if the recorder could not finish it, or removed if it holds nothing."""
+        handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            self._close()
+        finally:
+            for sig, handler in handlers.items():
+                signal.signal(sig, handler)
+
+    def _close(self) -> None:
         if self.monitor is not None:
             import rclpy
 
@@ -219,6 +234,13 @@ class CampaignSession:
         bag = self.options.files.bag
         if bag.exists() and not (bag / "metadata.yaml").exists():
             # The recorder was ended before it finished its bag: complete it from what is on disk.
-            recovery = recover_bag(bag)
+            try:
+                recovery = recover_bag(bag)
+            except NothingRecordedError as error:
+                if len(bag_files(bag)) > 1:
+                    raise  # the file of a split bag: the others may hold data, which is never removed
+                shutil.rmtree(bag)  # not one message in it: there is no bag, and none is claimed
+                print(f"the recorder had recorded nothing when it stopped ({error}): no bag", file=sys.stderr)
+                return
             print(f"the recorder did not finish {bag} in time: recovered it ({recovery.messages} messages)",
                   file=sys.stderr)  # fmt: skip

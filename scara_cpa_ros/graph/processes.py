@@ -82,7 +82,7 @@ class Graph:
         typed = parameters is not None and not isinstance(parameters, Mapping)
         if typed and not isinstance(parameters, NODE_PARAMETERS[node]):
             raise ValueError(f"{type(parameters).__name__} are not the parameters of {node}")
-        command = [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args"]
+        command = [sys.executable, "-m", "scara_cpa_ros.nodes.start", node, "--ros-args"]
         for key, value in given_items(parameters) if typed else dict(parameters or {}).items():
             command += ["-p", f"{key}:={_parameter_text(value)}"]
         log = None

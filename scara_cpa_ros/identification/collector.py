@@ -56,13 +56,14 @@ class PublishCalibration:
 
 @dataclass(frozen=True)
 class Recovery:
-    """What a restarted node found in its campaign's bag so far: the plan recorded and the tied points,
-    or why nothing could be read."""
+    """What a restarted node found in its campaign's bag so far: the plan recorded, the tied points and the
+    continuous sweeps' stream, or why nothing could be read."""
 
     source: str
     plan_text: str = ""
     tied: TiedPoints | None = None
     problem: str | None = None
+    stream: SweepStream | None = None
 
 
 Action = CalibrationStatus | Log | Identify | PublishCalibration | Answer
@@ -108,6 +109,8 @@ class Collector:
         self._swept_ns: int | None = None
         """When the last continuous sweep's end came."""
         self._batch_ns = 0
+        self._failed_on: tuple[int, int, int] | None = None
+        """The points an identification failed on."""
         """When the last batch of the stream came."""
         self.identification: Identification | None = None
         self.readings_received = 0
@@ -200,9 +203,13 @@ class Collector:
             text = f"{recovery.source} is from another campaign (its plan differs; {ids}): not used"
             return [self.notice(Level.WARN, text)]
         self.tied.merge(recovery.tied)
+        swept = ""
+        if recovery.stream is not None and self.stream is not None:
+            self.stream.merge(recovery.stream)
+            swept = f" and {recovery.stream.readings} continuous readings"
         return [
-            self.notice(Level.OK, f"recovered {len(self.tied)} points from {recovery.source}"),
-            Log(Level.OK, f"recovered {len(self.tied)} tied points from {recovery.source}"),
+            self.notice(Level.OK, f"recovered {len(self.tied)} points{swept} from {recovery.source}"),
+            Log(Level.OK, f"recovered {len(self.tied)} tied points{swept} from {recovery.source}"),
         ]
 
     def reading(
@@ -287,8 +294,8 @@ class Collector:
             quiet = now_ns - max(self._swept_ns, self._batch_ns) >= STREAM_GRACE_NS
             swept = quiet or now_ns - self._swept_ns >= STREAM_WAIT_LIMIT_NS
         if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
-            if self._identify_asked:
-                return []
+            if self._identify_asked or self._failed_on == self._data():
+                return []  # asked already, or failed on these very points: one ERROR, not one an event
             self._identify_asked = True
             return [Identify()]
         if count and (self._collecting_ns is None or now_ns - self._collecting_ns > COLLECTING_PERIOD_NS):
@@ -305,7 +312,19 @@ class Collector:
         message = "identified" if done else "identification failed: see /calibration/status"
         return [*out, Answer(done, message)]
 
+    def _data(self) -> tuple[int, int, int]:
+        """What the points so far are: the tied ones, the quarantined ones, the stream's readings."""
+        assert self.tied is not None
+        return len(self.tied), len(self.tied.quarantined), self.stream.readings if self.stream is not None else 0
+
     def identify(self) -> list[Action]:
+        """Identifies from the good points (see _identify); a failure is not tried again on its own until new
+        points come."""
+        out = self._identify()
+        self._failed_on = None if any(isinstance(a, PublishCalibration) for a in out) else self._data()
+        return out
+
+    def _identify(self) -> list[Action]:
         """Identifies from the good points: those a sweep check names, and the outliers the fit finds,
         are quarantined with the reason; the calibration is written (if asked) before it is published."""
         assert self.tied is not None

@@ -66,6 +66,12 @@ class _Growing:
     def add(self, rows: np.ndarray) -> None:
         self._chunks.append(np.asarray(rows, dtype=float).reshape(-1, self._width))
 
+    def deduplicate(self) -> None:
+        """Keeps the first row of each value of the first column (a stamp), in the order of that column."""
+        rows = self.array()
+        _, first = np.unique(rows[:, 0], return_index=True)
+        self._chunks = [rows[first]]
+
     def array(self) -> np.ndarray:
         if len(self._chunks) > 1:
             self._chunks = [np.vstack(self._chunks)]
@@ -115,6 +121,22 @@ class SweepStream:
         self._readings.add(np.column_stack([stamps, p_tracker]))
         self.readings += len(stamps)
         return None
+
+    def merge(self, other: SweepStream) -> None:
+        """Everything `other` collected (a restarted node's, from the campaign's bag so far) kept here too; a
+        reading both hold is kept once."""
+        if other._origin_ns is None:
+            self._events |= other._events
+            return
+        shift = float(other._origin_ns - (self._origin_ns if self._origin_ns is not None else other._origin_ns))
+        self._origin_ns = other._origin_ns if self._origin_ns is None else self._origin_ns
+        for mine, theirs in ((self._states, other._states), (self._readings, other._readings)):
+            rows = theirs.array().copy()
+            rows[:, 0] += shift
+            mine.add(rows)
+            mine.deduplicate()
+        self._events |= other._events
+        self.readings = len(self._readings.array())
 
     def event(self, event: SweepEvent) -> str | None:
         """Keeps a sweep's start or end; returns why it was set aside, if it was."""
@@ -200,6 +222,7 @@ class SweepStream:
         readings = readings[np.argsort(readings[:, 0], kind="stable")]
         owner = self._owners(readings[:, 0])
         states = self._states.array()
+        states = states[np.argsort(states[:, 0], kind="stable")]
         origin = self._origin_ns or 0
         paired, problems = [], []
         for number, sweep in enumerate(self.plan.continuous, start=1):

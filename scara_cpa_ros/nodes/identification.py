@@ -106,6 +106,8 @@ class IdentificationNode(ScaraCpaNode):
         return None
 
     def _perform(self, actions: list[Any]) -> Answer | None:
+        if not self.context.ok():
+            return None  # stopping: what the last drain took is counted, nothing more is published
         answer = None
         for action in actions:
             match action:
@@ -140,7 +142,7 @@ class IdentificationNode(ScaraCpaNode):
             # After a restart: what the campaign's bag holds so far (the collector checks it is this campaign's).
             try:
                 recorded = read_campaign(self.recover_from, in_progress=True)
-                recovery = Recovery(str(self.recover_from), recorded.plan_text, recorded.tied)
+                recovery = Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream)
             except ScaraCpaError as error:
                 recovery = Recovery(str(self.recover_from), problem=str(error))
         self._perform(self.collector.plan_received(self._now(), message.data, recovery))

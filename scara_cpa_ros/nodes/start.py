@@ -1,0 +1,27 @@
+"""Starts a node of the graph by its module name: a Ctrl-C (SIGINT) that comes while its modules are still
+being imported ends it quietly, exit 130, rather than with a KeyboardInterrupt traceback in its log."""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+from types import FrameType
+
+
+def _quiet(signum: int, _frame: FrameType | None) -> None:
+    raise SystemExit(128 + signum)
+
+
+def main() -> int:
+    signal.signal(signal.SIGINT, _quiet)
+    node = sys.argv.pop(1)
+    module = importlib.import_module(f"scara_cpa_ros.nodes.{node}")
+    # From here nodes.base.run takes a Ctrl-C as the clean stop it is (rclpy then installs its own handler).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    code: int = module.main()
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
