@@ -9,6 +9,7 @@ import json
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -644,6 +645,10 @@ def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_pa
     graph.start("sequencer", {"plan_file": str(plan_file), "measure_timeout_s": 1.0})
     log = tmp_path / "logs" / "sequencer.log"
     assert wait_for_log(log, "campaign complete", 120), log.read_text()
+    # The recorder takes up the pose topic once it discovers the sequencer's publisher, which on a loaded
+    # machine can be after the campaign's few stops: their latched history then reaches it.
+    wait_for_recorder(tmp_path / "logs", [sweep_pose_topic(1)])
+    time.sleep(1.0)
     graph.stop()
     assert "measuring again" not in log.read_text()
     assert len(_bag_messages(tmp_path / "offset", sweep_pose_topic(1))) == 5

@@ -74,9 +74,7 @@ class CampaignSession:
         except KeyboardInterrupt:
             print("interrupted: stopping every node", file=sys.stderr, flush=True)
             self.close()
-            bag = self.options.files.bag
-            kept = f"the bag {bag} is complete" if (bag / "metadata.yaml").exists() else "no bag was recorded"
-            print(f"every node stopped; {kept}", file=sys.stderr)
+            print(f"every node stopped; {self.bag_left()}", file=sys.stderr)
             raise
         finally:
             self.close()
@@ -99,12 +97,14 @@ class CampaignSession:
         recording = 1 + any(node.name == "identification" for node in self.graph.nodes)
         needed = {joint_trajectory_topic(DEFAULT_CONTROLLER): 2, TRACKER_POINT: recording + 1}
         needed |= {sweep_pose_topic(int(k)): recording for k in set(self.options.plan.sweep)}
-        if self.options.plan.continuous:
-            # The sweeps' streams, from their first reading: the recorder, the identification (and the sequencer).
-            needed |= {SEQUENCER_SWEEP: 2, TRACKER_STREAM: 2, JOINT_STATES: 3}
+        continuous = bool(self.options.plan.continuous)
+        if continuous:
+            # The sweeps' streams, from their first reading: the recorder, the identification and the sequencer
+            # (which watches the stream: with it alone beside the recorder, a sweep could stream unheard).
+            needed |= {SEQUENCER_SWEEP: 2, TRACKER_STREAM: 3, JOINT_STATES: 3}
         if self.options.pose_test is not None:
             needed |= {verification_pose_topic(name): 1 for name in PASSES}
-            needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2 + bool(self.options.plan.continuous)}
+            needed |= {COMPENSATOR_TRAJECTORY: 2, TRACKER_STREAM: 2 + 2 * continuous}
         return needed
 
     def _wait_for_listeners(self, timeout_s: float) -> None:
@@ -211,6 +211,11 @@ class CampaignSession:
                                                          progress, monitor.verifier,
                                                          {"verification failed": monitor.verifier})  # fmt: skip
         return document
+
+    def bag_left(self) -> str:
+        """What the campaign leaves, once closed: its bag (complete), or none."""
+        bag = self.options.files.bag
+        return f"the bag {bag} is complete" if (bag / "metadata.yaml").exists() else "no bag was recorded"
 
     def close(self) -> None:
         """Every node stopped (a second Ctrl-C or SIGTERM meanwhile waits: no node is left running), the bag

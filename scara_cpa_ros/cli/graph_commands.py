@@ -152,7 +152,7 @@ def launch(args: argparse.Namespace) -> None:
         pass
     finally:
         session.close()
-        print(f"every node stopped; bag: {options.files.bag}", file=sys.stderr)
+        print(f"every node stopped; {session.bag_left()}", file=sys.stderr)
 
 
 def replay(args: argparse.Namespace) -> int:

@@ -89,15 +89,22 @@ class Graph:
         if self.log_directory is not None:
             self.log_directory.mkdir(parents=True, exist_ok=True)
             log = (self.log_directory / f"{name or node}.log").open("ab")
-        process = subprocess.Popen(
-            command,
-            env=graph_environment(self.domain_id),
-            stdout=log if log else subprocess.DEVNULL,
-            stderr=subprocess.STDOUT if log else subprocess.DEVNULL,
-            stdin=subprocess.DEVNULL,
-        )
-        started = NodeProcess(name or node, process, log, node, parameters if typed else dict(parameters or {}))
-        self.nodes.append(started)
+        # SIGINT blocked from the fork until nodes.start has its handler: one that comes while Python is still
+        # starting is held for it, not a 'Fatal Python error' and a traceback in the node's log.
+        # Held here too until the node is listed: a Ctrl-C between the two would leave it running, unknown to stop.
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            process = subprocess.Popen(
+                command,
+                env=graph_environment(self.domain_id),
+                stdout=log if log else subprocess.DEVNULL,
+                stderr=subprocess.STDOUT if log else subprocess.DEVNULL,
+                stdin=subprocess.DEVNULL,
+            )
+            started = NodeProcess(name or node, process, log, node, parameters if typed else dict(parameters or {}))
+            self.nodes.append(started)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         return started
 
     def restart(self, dead: NodeProcess, changes: Mapping[str, object] | None = None) -> NodeProcess:

@@ -194,6 +194,22 @@ class Collector:
             out += self._add_reading(now_ns, reading.stamp_ns, reading.frame_id, reading.p_tracker)
         return out + self._set(Phase.COLLECTING) + self._check_complete(now_ns)
 
+    def top_up(self, recovery: Recovery) -> list[Action]:
+        """What the campaign's bag holds now, read again just before a restarted node identifies: the readings
+        streamed before its own subscriptions were matched (a reading it holds already is kept once)."""
+        if recovery.tied is None or recovery.plan_text != self._plan_text or self.tied is None:
+            return []  # said when the node recovered
+        before = (len(self.tied), self.stream.readings if self.stream is not None else 0)
+        self.tied.merge(recovery.tied)
+        if recovery.stream is not None and self.stream is not None:
+            self.stream.merge(recovery.stream)
+        after = (len(self.tied), self.stream.readings if self.stream is not None else 0)
+        if after == before:
+            return []
+        text = (f"topped up from {recovery.source}: {after[0] - before[0]} tied points and {after[1] - before[1]} "
+                "continuous readings that had not reached this node")  # fmt: skip
+        return [Log(Level.OK, text)]
+
     def _recover(self, recovery: Recovery) -> list[Action]:
         assert self.tied is not None
         if recovery.tied is None:
@@ -341,7 +357,8 @@ class Collector:
             self._quarantined |= {p.stamp_ns: p for p in named if p.stamp_ns is not None}
             out.append(self.notice(Level.WARN, f"quarantined {len(named)} points: {reason}"))
         if outcome.identification is None:
-            return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: {outcome.failure}")
+            why = "".join(f"; {problem}" for problem in problems)
+            return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: {outcome.failure}{why}")
         self.identification = result = outcome.identification
         document = CalibrationDocument.of(result, self.source, list(self._quarantined.values()))
         problem = None if self._write is None else self._write(document)

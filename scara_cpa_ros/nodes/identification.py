@@ -74,6 +74,8 @@ class IdentificationNode(ScaraCpaNode):
         self.create_service(Trigger, topics.CALIBRATION_IDENTIFY, self._on_identify)
         self.create_timer(1.0, lambda: self._perform(self.collector.tick(self._now())))
         self.readings: DrainedSubscriptions | None = None
+        self.recovered = False
+        """Started again mid-campaign: the bag is read again before identifying (Collector.top_up)."""
         if p.bag:
             campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
             self._perform(self.collector.recorded(campaign.plan, campaign.tied, campaign.stream))
@@ -116,6 +118,8 @@ class IdentificationNode(ScaraCpaNode):
                 case Log(level=level, text=text):
                     log_line(self, level, text)
                 case Identify():
+                    if self.recovered:
+                        self._perform(self.collector.top_up(self._recovery()))
                     self._perform(self.collector.identify())
                 case PublishCalibration(identification=result, document=document):
                     self._publish(result, document)
@@ -136,15 +140,20 @@ class IdentificationNode(ScaraCpaNode):
             return
         self.description_pub.publish(String(data=urdf_text(result.model, robot, self.collector.source)))
 
+    def _recovery(self) -> Recovery:
+        """What the campaign's bag holds so far (the collector checks it is this campaign's)."""
+        assert self.recover_from is not None
+        try:
+            recorded = read_campaign(self.recover_from, in_progress=True)
+        except ScaraCpaError as error:
+            return Recovery(str(self.recover_from), problem=str(error))
+        return Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream)
+
     def _on_plan(self, message: String) -> None:
         recovery = None
         if self.collector.plan is None and self.recover_from is not None and self.recover_from.exists():
-            # After a restart: what the campaign's bag holds so far (the collector checks it is this campaign's).
-            try:
-                recorded = read_campaign(self.recover_from, in_progress=True)
-                recovery = Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream)
-            except ScaraCpaError as error:
-                recovery = Recovery(str(self.recover_from), problem=str(error))
+            recovery = self._recovery()  # after a restart
+            self.recovered = True
         self._perform(self.collector.plan_received(self._now(), message.data, recovery))
 
     def _taken(self, topic: str, message: Any, received_ns: int) -> None:

@@ -1,5 +1,6 @@
-"""Starts a node of the graph by its module name: a Ctrl-C (SIGINT) that comes while its modules are still
-being imported ends it quietly, exit 130, rather than with a KeyboardInterrupt traceback in its log."""
+"""Starts a node of the graph by its module name: a Ctrl-C (SIGINT) that comes while Python starts (the graph
+holds it blocked until then) or while the node's modules are imported ends it quietly, exit 130, rather than
+with a traceback in its log."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ def _quiet(signum: int, _frame: FrameType | None) -> None:
 
 def main() -> int:
     signal.signal(signal.SIGINT, _quiet)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     node = sys.argv.pop(1)
     module = importlib.import_module(f"scara_cpa_ros.nodes.{node}")
     # From here nodes.base.run takes a Ctrl-C as the clean stop it is (rclpy then installs its own handler).
