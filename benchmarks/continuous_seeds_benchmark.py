@@ -3,13 +3,14 @@
 For each seed: `scara-cpa campaign --no-verify` of the shipped continuous plan, of the continuous plan that
 `scara-cpa plan paper_robot.yaml --continuous` designs, and of the paper's 56 stops, at the default time scale
 and with the tracker's clock 3.7 ms ahead; meanwhile `--load` busy processes (default 2, one a core) compete
-for the CPU. Prints, for each run: whether it completed, the worst |error/std| of its parameters against the
-simulator's truth, the prediction error at the campaign's 500 validation poses, and for a continuous one how
-far `identify BAG` is from the live calibration (in stds); then, over the seeds, for each plan: completions, the
-worst |error/std|, the RMS of error/std over every parameter and seed, the mean prediction error (mean, spread)
-and the per-seed ratio of a continuous campaign's to the stopped one's.
+for the CPU. Prints, for each run: whether it completed, the worst |error/std| of its parameters (the clock
+offset's too) against the simulator's truth, the prediction error at the campaign's 500 validation poses, and
+for a continuous one how far `identify BAG` is from the live calibration (in stds) and how many sweeps were
+swept again; then, over the seeds, for each plan: completions, the worst |error/std|, the RMS of error/std over
+every parameter and seed, the mean prediction error (mean, spread) and the per-seed ratio of a continuous
+campaign's to the stopped one's.
 
-.venv/bin/python benchmarks/continuous_seeds_benchmark.py [--seeds 1-10] [--load 2]
+.venv/bin/python benchmarks/continuous_seeds_benchmark.py [--seeds 1-10] [--load 2] [--directory D]
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ class Outcome:
     mean_mm: dict[int, float] = field(default_factory=dict)
     live_vs_bag: list[float] = field(default_factory=list)
     """The largest |live - bag| of a run's parameters, in stds."""
+    swept_again: int = 0
+    """Sweeps the sequencer swept again (their stream broke or stopped early)."""
 
 
 def _busy() -> None:
@@ -57,14 +60,19 @@ def _busy() -> None:
 
 
 def _z(document: dict[str, Any], seed: int, plan_path: Path) -> dict[str, float]:
-    """Each parameter's error/std against the truth the campaign of `seed` simulated, in its gauge."""
+    """Each parameter's error/std against the truth the campaign of `seed` simulated, in its gauge, and the
+    clock offset's against the simulated one."""
     robot_path = shipped_robot_file(("revolute", "revolute"))
     truth = simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(seed))
     model = CalibrationDocument.decode(dict(document), Path("calibration")).model
     plan, _ = read_plan(plan_path)
     truth_here = express_in_gauge_of(truth, model, validation_plan(plan, 300, np.random.default_rng(0)).q)
-    return {name: (entry["value"] - truth_here.parameters[name]) / entry["std"]
-            for name, entry in document["parameters"].items() if entry.get("std")}  # fmt: skip
+    z = {name: (entry["value"] - truth_here.parameters[name]) / entry["std"]
+         for name, entry in document["parameters"].items() if entry.get("std")}  # fmt: skip
+    offset = document.get("time_offset")
+    if offset and offset.get("std"):
+        z["time_offset"] = (offset["value"] - OFFSET_MS * 1e-3) / offset["std"]
+    return z
 
 
 def _live_vs_bag(bag: Path, live: dict[str, Any], directory: Path) -> float:
@@ -86,6 +94,8 @@ def _campaign(directory: Path, name: str, plan: Path, seed: int, outcome: Outcom
     if run.returncode != 0:
         return f"FAILED in {elapsed:.0f} s: {(run.stderr.strip().splitlines() or ['?'])[-1]}"
     outcome.completed += 1
+    again = (run.stdout + run.stderr).count("sweeping it again")
+    outcome.swept_again += again
     live = yaml.safe_load((directory / f"{name}.calibration.yaml").read_text())
     z = _z(live, seed, plan)
     outcome.z += z.values()
@@ -93,6 +103,7 @@ def _campaign(directory: Path, name: str, plan: Path, seed: int, outcome: Outcom
     if mean:
         outcome.mean_mm[seed] = float(mean.group(1))
     line = f"{elapsed:.0f} s, worst |error/std| {max(abs(v) for v in z.values()):.2f}, mean {mean and mean.group(1)} mm"
+    line += f", {again} sweeps swept again" if again else ""
     if read_plan(plan)[0].continuous:
         outcome.live_vs_bag.append(_live_vs_bag(directory / name, live, directory))
         line += f", live - bag at most {outcome.live_vs_bag[-1]:.4f} std"
@@ -108,6 +119,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
     parser.add_argument("--load", type=int, default=2, help="busy processes beside the campaigns")
+    parser.add_argument("--directory", type=Path, help="where the bags and logs go (default: a temporary one)")
     args = parser.parse_args()
     print(f"machine: {machine()}; {args.load} busy processes beside; tracker clock {OFFSET_MS:g} ms ahead")
     load = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
@@ -115,7 +127,8 @@ def main() -> None:
         process.start()
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            directory = Path(tmp)
+            directory = args.directory or Path(tmp)
+            directory.mkdir(parents=True, exist_ok=True)
             designed = directory / "designed_continuous_plan.yaml"
             robot = str(config_file("paper_robot.yaml"))
             subprocess.run([sys.executable, "-m", "scara_cpa_ros.cli.main", "plan", robot, "-o", str(designed),
@@ -138,7 +151,10 @@ def main() -> None:
               f"RMS error/std {np.sqrt(np.mean(z**2)):.2f}; prediction mean {means.mean():.4f} mm (spread "
               f"{means.min():.4f}-{means.max():.4f})")  # fmt: skip
         if outcome.live_vs_bag:
-            print(f"  live - identify BAG: at most {max(outcome.live_vs_bag):.4f} std")
+            print(
+                f"  live - identify BAG: at most {max(outcome.live_vs_bag):.4f} std; {outcome.swept_again} sweeps "
+                "swept again"
+            )
         ratios = [outcome.mean_mm[s] / stopped[s] for s in outcome.mean_mm if s in stopped]
         if ratios and label != "stopped (56 stops)":
             print(

@@ -33,8 +33,10 @@ def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_st
     """Over 20 simulated robots: |predicted - true| <= 2u for about 95 % of the coordinates at random poses,
     and the parameters' errors over their std have an RMS near 1 (measured: 94.0 % and 1.02 for the paper's
     arm, 95.0 % and 1.01 for the four-axis robot; for the paper's sweeps measured continuously, whose
-    thousands of readings share the rest errors of the joints each sweep holds still, 96.1 % and 0.96)."""
-    inside, total, ratios = 0, 0, []
+    thousands of readings share the rest errors of the joints each sweep holds still, 93.1 % and 1.06, and
+    the clock offset's error over its std an RMS of 1.31: 12.4 while the stds took a held joint's error as
+    one constant over the sweep, not going from one rest error to the next)."""
+    inside, total, ratios, offsets = 0, 0, [], []
     for seed in range(ROBOTS):
         rng = np.random.default_rng(seed)
         truth, plan = defective(truth_of(), rng), plan_of()
@@ -47,11 +49,15 @@ def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_st
         for name, std in result.covariance.std().items():
             if name in truth.parameters:
                 ratios.append((result.model.parameters[name] - true_here.parameters[name]) / std)
+        if result.time_offset_s is not None and result.time_offset_std_s:
+            offsets.append((result.time_offset_s - 3.7e-3) / result.time_offset_std_s)
     coverage = inside / total
     rms = float(np.sqrt(np.mean(np.square(ratios))))
     print(f"coverage {coverage:.3f}, RMS of error/std {rms:.3f}")
     assert 0.92 <= coverage <= 0.98, f"coverage {coverage:.3f}"
     assert 0.85 <= rms <= 1.15, f"RMS of error/std {rms:.3f} over {len(ratios)} parameters"
+    offset_rms = float(np.sqrt(np.mean(np.square(offsets)))) if offsets else 0.0
+    assert offset_rms <= 2.0, f"the clock offset's RMS of error/std {offset_rms:.2f}"
 
 
 def _rows(text: str) -> list[dict[str, str]]:

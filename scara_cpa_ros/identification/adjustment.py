@@ -192,7 +192,12 @@ def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[i
 
 def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.ndarray, points: PointSet) -> np.ndarray:
     """(free, free) what the held joints' rest errors shared by each continuous sweep's readings add to the
-    free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals."""
+    free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals.
+
+    A held joint goes from the error it came to rest with to the one it rests with after the sweep (the
+    reaction of the swept joint, a controller's integral action): two draws of the robot's repeatability, the
+    one weighing less and the other more as the sweep goes on (its rows are in time order, out then back).
+    The drift is what the clock offset feels: out and back see it at other times."""
     groups = held_joint_groups(points)
     added = np.zeros((jac.shape[1], jac.shape[1]))
     if not groups:
@@ -202,10 +207,13 @@ def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.nd
     normal = jac.T @ jac
     by_point = jac.reshape(len(points), 3, -1)
     for rows, joints in groups:
-        effects = np.einsum("nif,nik->fk", by_point[rows], columns[rows])  # J' c of each joint's error
-        for k in joints:
-            shift = np.linalg.solve(normal, effects[:, k])
-            added += stds[k] ** 2 * np.outer(shift, shift)
+        jac_rows, column_rows = by_point[rows], columns[rows]
+        whole = np.einsum("nif,nik->fk", jac_rows, column_rows)  # J' c of each joint's error
+        after = np.einsum("n,nif,nik->fk", np.linspace(0.0, 1.0, len(jac_rows)), jac_rows, column_rows)
+        for effects in (whole - after, after):  # the error it came with, the one it goes to
+            for k in joints:
+                shift = np.linalg.solve(normal, effects[:, k])
+                added += stds[k] ** 2 * np.outer(shift, shift)
     return added
 
 
