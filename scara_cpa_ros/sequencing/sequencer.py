@@ -1,11 +1,10 @@
 """The campaign as a state machine, free of ROS: events in, actions out.
 
 Its node feeds it joint states, the tracker's measure and continuous-mode replies, readings, the stream's
-batches, ticks (with
-the time) and the operator's start, pause, resume and abort; each returns the actions to take: command a
-pose or a continuous sweep, ask the tracker to measure or to stream, tie a reading to its pose, publish a
-sweep's start and end, publish the status, log a line, answer. The plan's stops come first, then its
-continuous sweeps.
+batches, ticks (with the time) and the operator's start, pause, resume and abort; each returns the actions
+to take: command a pose or a continuous sweep, ask the tracker to measure or to stream, tie a reading to its
+pose, publish a sweep's start and end, publish the status, log a line, answer. The plan's stops come first,
+then its continuous sweeps, each swept again while its stream is not whole.
 """
 
 from __future__ import annotations
