@@ -33,9 +33,9 @@ def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_st
     """Over 20 simulated robots: |predicted - true| <= 2u for about 95 % of the coordinates at random poses,
     and the parameters' errors over their std have an RMS near 1 (measured: 94.0 % and 1.02 for the paper's
     arm, 95.0 % and 1.01 for the four-axis robot; for the paper's sweeps measured continuously, whose
-    thousands of readings share the rest errors of the joints each sweep holds still, 93.1 % and 1.06, and
+    thousands of readings share the rest errors of the joints each sweep holds still, 96.1 % and 0.96, and
     the clock offset's error over its std an RMS of 1.31: 12.4 while the stds took a held joint's error as
-    one constant over the sweep, not going from one rest error to the next)."""
+    one constant over the sweep, without its drift from one rest error to the next)."""
     inside, total, ratios, offsets = 0, 0, [], []
     for seed in range(ROBOTS):
         rng = np.random.default_rng(seed)

@@ -194,14 +194,28 @@ def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.nd
     """(free, free) what the held joints' rest errors shared by each continuous sweep's readings add to the
     free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals.
 
-    A held joint goes from the error it came to rest with to the one it rests with after the sweep (the
-    reaction of the swept joint, a controller's integral action): two draws of the robot's repeatability, the
-    one weighing less and the other more as the sweep goes on (its rows are in time order, out then back).
-    The drift is what the clock offset feels: out and back see it at other times."""
+    A held joint's error over a sweep is taken as its mean, one draw of the robot's repeatability, and a drift
+    from the sweep's start to its end, linear in its readings' order (out then back: time order), the
+    difference of two draws (the error it came to rest with and the one it goes to, as the swept joint's
+    reaction and a controller's integral action move it). Out and back see the drift at other times: it is
+    what the clock offset's std counts."""
     groups = held_joint_groups(points)
     added = np.zeros((jac.shape[1], jac.shape[1]))
     if not groups:
         return added
+    columns = problem.joint_columns(x)
+    stds = ReadingNoise().joint_stds(points.joint_types)
+    normal = jac.T @ jac
+    by_point = jac.reshape(len(points), 3, -1)
+    for rows, joints in groups:
+        jac_rows, column_rows = by_point[rows], columns[rows]
+        mean = np.einsum("nif,nik->fk", jac_rows, column_rows)  # J' c of each joint's error
+        drift = np.einsum("n,nif,nik->fk", np.linspace(-0.5, 0.5, len(jac_rows)), jac_rows, column_rows)
+        for effects, variance in ((mean, 1.0), (drift, 2.0)):
+            for k in joints:
+                shift = np.linalg.solve(normal, effects[:, k])
+                added += variance * stds[k] ** 2 * np.outer(shift, shift)
+    return added
     columns = problem.joint_columns(x)
     stds = ReadingNoise().joint_stds(points.joint_types)
     normal = jac.T @ jac
