@@ -41,14 +41,55 @@ def read_text(path: Path, encoding: str = "utf-8") -> str:
     return text
 
 
+class _StrictLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses a mapping with a key given twice, which PyYAML reads as the last value."""
+
+
+def _mapping(loader: _StrictLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    seen: set[Any] = set()
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue  # `<<: *anchor`: the keys given beside it override the anchor's, as YAML says
+        key = loader.construct_object(key_node)
+        try:
+            twice = key in seen
+        except TypeError:
+            continue  # an unhashable key: construct_mapping says so
+        if twice:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"the key {key!r} is given twice (which one is meant?)", key_node.start_mark
+            )
+        seen.add(key)
+    return loader.construct_mapping(node)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+
+
+def load_yaml(text: str) -> Any:
+    """A YAML document, as yaml.safe_load reads it but for a key given twice: a yaml.YAMLError (every document
+    this package reads goes through here)."""
+    return yaml.load(text, Loader=_StrictLoader)
+
+
+def yaml_problem(error: Exception) -> str:
+    """What is wrong with a YAML text, in a few words and where (a MarkedYAMLError's problem and line)."""
+    if isinstance(error, yaml.MarkedYAMLError) and error.problem:
+        where = f" at line {error.problem_mark.line + 1}" if error.problem_mark is not None else ""
+        return f"{error.problem}{where}"
+    return type(error).__name__
+
+
 def read_yaml(path: Path, error: type[ScaraCpaError], missing: str, unreadable: str = "") -> Any:
     """The YAML document of a file; `error` says in one line that it is missing (with the hint `missing`)
     or not YAML (with `unreadable`)."""
     try:
-        return yaml.safe_load(read_text(path))
+        return load_yaml(read_text(path))
     except FileNotFoundError:
         raise error(f"{path}: {missing}") from None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as caught:
+    except yaml.YAMLError as caught:
+        raise error(f"{path}: cannot be read as YAML ({yaml_problem(caught)}){unreadable}") from None
+    except (OSError, UnicodeDecodeError) as caught:
         raise error(f"{path}: cannot be read as YAML ({type(caught).__name__}){unreadable}") from None
 
 

@@ -56,6 +56,22 @@ HEAD = "format: scara_cpa_ros/plan\nformat_version: 1\n"
             "sweep 1 home needs 1 values",
         ),
         ("a: [", "cannot be read as YAML"),
+        # Read otherwise than written (issue 26): YAML's true is 1, and PyYAML keeps a key's last value.
+        (
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            "sweeps: [{joint: true, home: [0], values: [1, 2]}]\n",
+            "sweep 1 needs joint: a joint number from 1 to 1",
+        ),
+        (
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            "stops: [{sweep: true, q: [1]}]\n",
+            "stop 1 needs sweep: a joint number from 1 to 1",
+        ),
+        (
+            HEAD + "units: {angle: deg, length: mm}\njoints: [{name: j, type: revolute}]\n"
+            "sweeps:\n  - joint: 1\n    home: [0]\n    from: 0\n    to: 90\n    step: 5\n    step: 50\n",
+            r"cannot be read as YAML \(the key 'step' is given twice \(which one is meant\?\) at line 11\)",
+        ),
     ],
 )
 def test_plan_file_errors(text, message, tmp_path):

@@ -18,6 +18,7 @@ from scara_cpa_ros.bag.writer import BagWriter
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.errors import BagError, PlanFileError, StreamError, SweepEventError
+from scara_cpa_ros.files import load_yaml
 from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
 from scara_cpa_ros.sequencing.continuous import SweepEvent
@@ -124,7 +125,7 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             )
     plan_text = next(decode(m.data, m.type_name).data for m in messages if m.topic == PLAN)
     try:
-        plan, names = plan_from_document(yaml.safe_load(plan_text or ""), path / PLAN.lstrip("/"))
+        plan, names = plan_from_document(load_yaml(plan_text or ""), path / PLAN.lstrip("/"))
     except (yaml.YAMLError, PlanFileError) as error:
         raise BagError(f"{path}: the recorded plan is unusable ({error})") from None
     tied = TiedPoints(plan.joint_types)

@@ -9,7 +9,7 @@ from typing import Any
 import yaml
 
 from scara_cpa_ros.errors import BagError
-from scara_cpa_ros.files import read_text, write_atomically
+from scara_cpa_ros.files import load_yaml, read_text, write_atomically
 
 METADATA_VERSION = 9
 ROS_DISTRO = "jazzy"
@@ -126,7 +126,7 @@ def read_metadata(directory: Path) -> dict[str, Any]:
             f"{directory}: no metadata.yaml (the recording was interrupted?): run scara-cpa bag recover {directory}"
         )
     try:
-        document = yaml.safe_load(read_text(path))
+        document = load_yaml(read_text(path))
         info = document["rosbag2_bagfile_information"]
         files = info["relative_file_paths"]
     except (OSError, yaml.YAMLError, TypeError, KeyError):

@@ -7,14 +7,13 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from scara_cpa_ros.bag.mcap_file import McapFile
 from scara_cpa_ros.bag.mcap_records import FileRecords, read_records
 from scara_cpa_ros.bag.metadata import BagSummary, FileSummary, TopicRecord, write_metadata
 from scara_cpa_ros.bag.reader import BagMessage, file_messages
 from scara_cpa_ros.bag.types import type_hash
 from scara_cpa_ros.errors import BagError, NothingRecordedError
+from scara_cpa_ros.files import load_yaml
 
 
 def needs_recovery(records: FileRecords) -> bool:
@@ -28,7 +27,7 @@ def summarize(records: FileRecords, summary: BagSummary) -> dict[str, str]:
     for channel in records.channels.values():
         schema = records.schemas.get(channel.schema_id)
         if schema is not None and channel.topic not in topics:
-            offered = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]")) or []
+            offered = load_yaml(channel.metadata.get("offered_qos_profiles", "[]")) or []
             # A type this tool does not know keeps the hash its writer gave, or none.
             known = channel.metadata.get("topic_type_hash", "")
             try:
@@ -60,7 +59,7 @@ def complete_file(records: FileRecords) -> FileRecords:
         for channel in records.channels.values():
             schema = records.schemas.get(channel.schema_id)
             if schema is not None:
-                offered = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "[]")) or []
+                offered = load_yaml(channel.metadata.get("offered_qos_profiles", "[]")) or []
                 rewritten.add_topic(channel.topic, schema.name, offered)
         for message in sorted(records.messages, key=lambda m: m.log_time):
             topic_type = records.topic_type(message.channel_id)

@@ -20,6 +20,7 @@ import yaml
 
 from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.errors import ScaraCpaError, SweepEventError
+from scara_cpa_ros.files import load_yaml
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.identification.quarantine import identify_robustly
@@ -172,7 +173,7 @@ class Collector:
         if self.plan is not None:
             return []
         try:
-            self.plan, self.joint_names = plan_from_document(yaml.safe_load(text), Path("/sequencer/plan"))
+            self.plan, self.joint_names = plan_from_document(load_yaml(text), Path("/sequencer/plan"))
         except (ScaraCpaError, yaml.YAMLError) as error:
             return self._set(Phase.FAILED, Level.ERROR, f"the campaign's plan is unusable: {error}")
         self._plan_text = text

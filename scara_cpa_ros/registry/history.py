@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from scara_cpa_ros.files import load_yaml
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import parameter_unit
@@ -98,9 +98,7 @@ def _encode_entry(entry: HistoryEntry) -> dict[str, Any]:
 
 
 def _document(calibration: StoredCalibration) -> CalibrationDocument:
-    return CalibrationDocument.decode(
-        yaml.safe_load(calibration.document), Path(f"registry calibration #{calibration.id}")
-    )
+    return CalibrationDocument.decode(load_yaml(calibration.document), Path(f"registry calibration #{calibration.id}"))
 
 
 def _steps(document: CalibrationDocument, before: CalibrationDocument | None) -> tuple[ParameterStep, ...]:
@@ -144,7 +142,7 @@ def robot_history(serial: str, calibrations: list[StoredCalibration], checks: li
         document = _document(calibration)
         change = None
         if before is not None:
-            robot = robot_from_document(yaml.safe_load(calibration.robot_description), Path("registry"))
+            robot = robot_from_document(load_yaml(calibration.robot_description), Path("registry"))
             change = _position_change(document, before, check_poses(robot, POSES))
         entries.append(HistoryEntry(calibration, document, _steps(document, before), change))
         before = document

@@ -7,7 +7,7 @@ import json
 from dataclasses import dataclass
 from typing import Any
 
-import yaml
+from scara_cpa_ros.files import load_yaml
 
 
 @dataclass(frozen=True)
@@ -89,5 +89,5 @@ class Recorded:
 def document_sha256(text: str) -> str:
     """The SHA-256 of a calibration document's content (its YAML read, then written as sorted JSON): the same
     calibration whatever its layout."""
-    content: Any = yaml.safe_load(text)
+    content: Any = load_yaml(text)
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()

@@ -37,6 +37,11 @@ def _refuse_unknown(entry: dict[str, Any], fields: tuple[str, ...], where: str, 
         raise PlanFileError(f"{path}: {where} has an unknown field {unknown[0]!r}: it has {', '.join(fields)}")
 
 
+def _is_joint(value: Any, joints: int) -> bool:
+    """Whether a field names a joint: an integer from 1 to `joints` (not true, which YAML makes 1)."""
+    return isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= joints
+
+
 def _numbers(value: Any, what: str, path: Path, one: bool = False) -> list[float]:
     """The number, or list of numbers, of a field; `one` refuses a list."""
     values = value if isinstance(value, list) and not one else [value]
@@ -132,7 +137,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
     continuous: list[ContinuousSweep] = []
     for index, stop in enumerate(_entries(document, "stops", path), start=1):
         # The explicit form: one entry per measurement, as exported from recorded points.
-        if not isinstance(stop, dict) or stop.get("sweep") not in range(1, len(types) + 1):
+        if not isinstance(stop, dict) or not _is_joint(stop.get("sweep"), len(types)):
             raise PlanFileError(f"{path}: stop {index} needs sweep: a joint number from 1 to {len(types)}")
         _refuse_unknown(stop, _STOP_FIELDS, f"stop {index}", path)
         q = _numbers(stop.get("q"), f"stop {index} q", path)
@@ -142,7 +147,7 @@ def plan_from_document(document: Any, path: Path) -> tuple[Plan, tuple[str, ...]
         poses.append(np.array(q) * scale)
     for index, sweep in enumerate(_entries(document, "sweeps", path), start=1):
         where = f"sweep {index}"
-        if not isinstance(sweep, dict) or sweep.get("joint") not in range(1, len(types) + 1):
+        if not isinstance(sweep, dict) or not _is_joint(sweep.get("joint"), len(types)):
             raise PlanFileError(f"{path}: {where} needs joint: a joint number from 1 to {len(types)}")
         mode = sweep.get("mode", "stopped")
         if mode not in MODES:

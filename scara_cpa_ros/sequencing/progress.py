@@ -11,7 +11,7 @@ from typing import Any
 import yaml
 
 from scara_cpa_ros.errors import ProgressFileError
-from scara_cpa_ros.files import write_atomically
+from scara_cpa_ros.files import load_yaml, write_atomically
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class ProgressFile:
         if not self.path.exists():
             return None
         try:
-            document = yaml.safe_load(self.path.read_text(encoding="utf-8"))
+            document = load_yaml(self.path.read_text(encoding="utf-8"))
             same_plan = document["plan"] == self.plan_text
             progress = SavedProgress(str(document["campaign_id"]), tuple(_tied_stop(r) for r in document["done"]),
                                      _swept_runs(document.get("swept", [])))  # fmt: skip
