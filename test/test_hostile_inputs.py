@@ -596,6 +596,26 @@ def _continuous_cases(tmp: Path) -> dict[str, list]:
     return cases
 
 
+def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
+    """Issue 26's: registries named so that they cannot be used, and documents that would be read otherwise
+    than written (a key given twice, true for a joint number)."""
+    cases: dict[str, list[object]] = {
+        f"registry list --registry {url}": ["registry", "list", "--registry", url]
+        for url in ("postgresql://u@127.0.0.1:abc/db", "postgresql://u@[::1/db", "sqlite://",
+                    "postgresql://u@127.0.0.1:70000/db")
+    }  # fmt: skip
+    robot = Path(__file__).resolve().parents[1] / "scara_cpa_ros" / "config" / "paper_robot.yaml"
+    for name, sweeps in {
+        "a key given twice": "sweeps:\n  - {joint: 1, home: [0, -30], from: -15, to: 90, step: 5, step: 50}\n",
+        "joint: true": "sweeps:\n  - {joint: true, home: [0, -30], from: -15, to: 90, step: 5}\n",
+    }.items():
+        path = tmp / f"plan read otherwise {name}.yaml"
+        path.write_text(PLAN_HEAD + JOINTS + sweeps)
+        cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
+        cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
+    return cases
+
+
 def _snapshot(directory: Path) -> dict[str, tuple[int, ...]]:
     """Every path under `directory` with what a write, a replacement or a chmod changes (hashing the
     corpus's 30 MB of bags twice a case took longer than the cases)."""
@@ -610,7 +630,7 @@ def _snapshot(directory: Path) -> dict[str, tuple[int, ...]]:
 def corpus(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("corpus")
     cases = _cases(tmp)
-    second_pass = _second_pass_cases(tmp) | _continuous_cases(tmp)
+    second_pass = _second_pass_cases(tmp) | _continuous_cases(tmp) | _third_pass_cases(tmp)
     assert not cases.keys() & second_pass.keys()
     return tmp, cases | second_pass, len(second_pass)
 
@@ -638,3 +658,27 @@ def test_every_bad_input_is_one_line_exit_2_and_touches_nothing(corpus, capsys):
         elif _snapshot(tmp) != before or not Path("/dev/null").is_char_device() or Path("/dev/null").stat() != null:
             failures.append(f"{name}: a file was written or changed")
     assert not failures, "\n".join(failures)
+
+
+@pytest.mark.parametrize(
+    "environment, expected",
+    [({"XDG_DATA_HOME": "/dev/null"}, "the default registry's directory /dev/null/scara_cpa_ros cannot be made"),
+     ({"SCARA_CPA_REGISTRY": "  "}, "SCARA_CPA_REGISTRY is '  ': give an SQLite file")],
+)  # fmt: skip
+def test_a_registry_the_environment_names_badly_is_refused_in_one_line(environment, expected, monkeypatch, capsys):
+    monkeypatch.delenv("SCARA_CPA_REGISTRY", raising=False)
+    for name, value in environment.items():
+        monkeypatch.setenv(name, value)
+    assert main(["registry", "list"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and expected in err, err
+
+
+@pytest.mark.parametrize(
+    "url", ["postgresql://u:s3cret@127.0.0.1:1/db", "postgresql://u@127.0.0.1:1/db?password=s3cret&sslmode=disable",
+            "postgresql://u:s3cret@127.0.0.1:abc/db"]
+)  # fmt: skip
+def test_a_registry_s_password_is_never_printed(url, capsys):
+    assert main(["registry", "list", "--registry", url]) == 2
+    captured = capsys.readouterr()
+    assert "s3cret" not in captured.out + captured.err and "***" in captured.out + captured.err, captured

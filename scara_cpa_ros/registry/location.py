@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 from sqlalchemy.engine import URL, make_url
@@ -25,22 +26,44 @@ def registry_url(given: str | None) -> URL:
     else the default SQLite file (its directory made). postgresql:// is taken with psycopg 3."""
     if given is not None and not given.strip():
         raise RegistryError(f"registry {given!r}: {_FORMS}")
-    text = given or os.environ.get(ENVIRONMENT) or ""
+    environment = os.environ.get(ENVIRONMENT)
+    if given is None and environment is not None and environment and not environment.strip():
+        raise RegistryError(f"{ENVIRONMENT} is {environment!r}: {_FORMS}, or unset it")
+    text = given or environment or ""
     if not text:
-        path = default_path()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return URL.create("sqlite", database=str(path))
+        return _default()
     if "://" not in text:
         return _sqlite(Path(text), text)
     try:
         url = make_url(text)
-    except ArgumentError:
-        raise RegistryError(f"registry {text!r} is not a URL: {_FORMS}") from None
-    if url.drivername in ("postgresql", "postgresql+psycopg"):
+        port = url.port  # a port that is not a number is only found when asked for
+    except (ArgumentError, ValueError):
+        raise RegistryError(f"registry {redacted(text)!r} is not a URL: {_FORMS}") from None
+    if url.drivername in ("postgresql", "postgresql+psycopg") and (port is None or 0 < port < 65536):
         return url.set(drivername="postgresql+psycopg")
     if url.drivername == "sqlite" and url.database and url.database != ":memory:":
         return _sqlite(Path(url.database), text)
-    raise RegistryError(f"registry {display(url)}: {_FORMS}")
+    raise RegistryError(f"registry {redacted(text)}: {_FORMS}")
+
+
+def _default() -> URL:
+    path = default_path()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise RegistryError(f"the default registry's directory {path.parent} cannot be made ({error.strerror}): set "
+                            "XDG_DATA_HOME to a writable directory, or give --registry") from None  # fmt: skip
+    return URL.create("sqlite", database=str(path))
+
+
+_SECRET = re.compile(r"(?i)((?:^|[?&;\s])(?:[a-z_]*pass[a-z_]*|[a-z_]*secret[a-z_]*|sslkey)=)[^&;\s]*")
+"""A query or connection-string entry that holds a secret: its value is never printed."""
+
+
+def redacted(text: str) -> str:
+    """A registry as the user gave it, its password (in the URL or its query) replaced by ***."""
+    text = re.sub(r"(://[^/@:]*:)[^@/]*@", r"\1***@", text)
+    return _SECRET.sub(r"\1***", text)
 
 
 _FORMS = "give an SQLite file (PATH or sqlite:///PATH) or a PostgreSQL server (postgresql://USER@HOST:PORT/DATABASE)"
@@ -58,4 +81,4 @@ def display(url: URL) -> str:
     """The URL as a person reads it: an SQLite file's path, a server's URL without its password."""
     if url.get_backend_name() == "sqlite":
         return str(url.database)
-    return url.set(drivername=url.get_backend_name()).render_as_string(hide_password=True)
+    return redacted(url.set(drivername=url.get_backend_name()).render_as_string(hide_password=True))
