@@ -613,6 +613,12 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         path.write_text(PLAN_HEAD + JOINTS + sweeps)
         cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
+    endless = tmp / "continuous plan at 1e-300 deg a s.yaml"
+    endless.write_text(PLAN_HEAD + JOINTS + "sweeps:\n  - {joint: 1, mode: continuous, home: [0, -30], from: -15, "
+                       "to: 90, speed: 1.0e-300}\n  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, "
+                       "speed: 60}\n")  # fmt: skip
+    cases["plan --evaluate: a sweep of 1e-300 deg a s"] = ["plan", robot, "--evaluate", endless]
+    cases["campaign --check: a sweep of 1e-300 deg a s"] = ["campaign", "--check", "--plan", endless]
     return cases
 
 

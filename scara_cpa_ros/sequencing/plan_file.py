@@ -20,6 +20,9 @@ FORMAT = "scara_cpa_ros/plan"
 FORMAT_VERSION = 1
 MAX_STOPS = 100_000
 """More stops than a campaign can measure (a day at a stop a second): refused before anything is expanded."""
+MAX_SWEEP_S = 600.0
+"""A continuous sweep longer than this at its speed, out and back (its readings at 1 kHz more than a campaign
+is identified from): refused before its poses are made."""
 _CAMPAIGN_ID = "# campaign_id: "
 _FIELDS = ("format", "format_version", "units", "joints", "sweeps", "stops")
 _UNIT_FIELDS = ("angle", "length")
@@ -98,6 +101,10 @@ def _continuous_sweep(sweep: dict[str, Any], joint: int, home: list[float], scal
     start, stop, speed = (_numbers(sweep[key], f"{where} {key}", path, one=True)[0] for key in ("from", "to", "speed"))
     if not (stop > start and speed > 0):
         raise PlanFileError(f"{path}: {where} needs from < to and a positive speed")
+    duration_s = 2 * (stop - start) / speed
+    if duration_s > MAX_SWEEP_S:
+        raise PlanFileError(f"{path}: {where} takes {duration_s:.3g} s out and back at speed {speed:g}: give a speed "
+                            f"that sweeps it within {MAX_SWEEP_S:g} s")  # fmt: skip
     unit = scale[joint - 1]
     return ContinuousSweep(joint, np.array(home) * scale, start * unit, stop * unit, speed * unit)
 
