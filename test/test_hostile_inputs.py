@@ -613,6 +613,8 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         path.write_text(PLAN_HEAD + JOINTS + sweeps)
         cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
+    cases["history of a serial with a newline"] = ["history", "SER\nIAL", "--registry", tmp / "none.sqlite"]
+    cases["registry add --serial ''"] = ["registry", "add", tmp / "none.yaml", "--robot", robot, "--serial", ""]
     endless = tmp / "continuous plan at 1e-300 deg a s.yaml"
     endless.write_text(PLAN_HEAD + JOINTS + "sweeps:\n  - {joint: 1, mode: continuous, home: [0, -30], from: -15, "
                        "to: 90, speed: 1.0e-300}\n  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, "

@@ -291,6 +291,15 @@ def _upgrade(args: argparse.Namespace) -> None:
         print(f"the registry {display(url)} upgraded: schema {before} -> {after}, every record kept")
 
 
+def serial_argument(text: str) -> str:
+    """A robot's serial as typed: refused blank, or with a control character (no serial has one: a newline
+    pasted with it would split the error that names it)."""
+    if not text.strip() or any(ord(c) < 32 or ord(c) == 127 for c in text):
+        raise argparse.ArgumentTypeError(f"the serial {text!r} is blank or has a control character: give it as "
+                                         "scara-cpa registry list shows it")  # fmt: skip
+    return text
+
+
 def add_commands(commands: argparse._SubParsersAction, parser_class: type[argparse.ArgumentParser]) -> None:
     p = commands.add_parser("registry", help="the calibrations of every robot: add, list, get, upgrade")
     verbs = p.add_subparsers(dest="verb", required=True, parser_class=parser_class)
@@ -298,8 +307,9 @@ def add_commands(commands: argparse._SubParsersAction, parser_class: type[argpar
     v.add_argument("calibration", type=Path, help="calibration YAML (scara-cpa identify --output)")
     v.add_argument("--robot", type=Path, required=True, help="the robot's description YAML (with its serial)")
     v.add_argument("--bag", type=Path, help="the campaign's bag: its plan, campaign id, date, tracker and SHA-256")
-    v.add_argument("--serial", help="the robot's serial number (default: its description's; a simulated campaign's "
-                                    "robot is SERIAL-seedN)")  # fmt: skip
+    v.add_argument("--serial", type=serial_argument,
+                   help="the robot's serial number (default: its description's; a simulated campaign's robot is "
+                        "SERIAL-seedN)")  # fmt: skip
     add_registry_option(v)
     v.set_defaults(run=_add)
     v = verbs.add_parser("list", help="every robot and its calibrations")
@@ -307,7 +317,7 @@ def add_commands(commands: argparse._SubParsersAction, parser_class: type[argpar
     add_registry_option(v)
     v.set_defaults(run=_list)
     v = verbs.add_parser("get", help="write a robot's calibration (the latest, a campaign's, or the one at a date)")
-    v.add_argument("serial", help="the robot's serial number")
+    v.add_argument("serial", type=serial_argument, help="the robot's serial number")
     which = v.add_mutually_exclusive_group()
     which.add_argument("--campaign", metavar="ID", help="the calibration of this campaign")
     which.add_argument("--at", metavar="DATE", help="the calibration in force at this ISO 8601 date (UTC)")
@@ -322,7 +332,7 @@ def add_commands(commands: argparse._SubParsersAction, parser_class: type[argpar
     p = commands.add_parser(
         "history", help="a robot's calibrations over time: each parameter's change, the drift checks"
     )
-    p.add_argument("serial", help="the robot's serial number")
+    p.add_argument("serial", type=serial_argument, help="the robot's serial number")
     p.add_argument("--json", action="store_true", help="print one JSON document")
     p.add_argument("-o", "--output", type=Path, help="also write the history as an HTML page")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
