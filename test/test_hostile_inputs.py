@@ -615,6 +615,11 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
     cases["history of a serial with a newline"] = ["history", "SER\nIAL", "--registry", tmp / "none.sqlite"]
     cases["registry add --serial ''"] = ["registry", "add", tmp / "none.yaml", "--robot", robot, "--serial", ""]
+    (tmp / "drift" / "X.logs").mkdir(parents=True)
+    cases["check-drift --name X with X.logs there"] = ["check-drift", "--name", "X", "--bag-directory", tmp / "drift",
+                                                       "--registry", tmp / "none.sqlite"]  # fmt: skip
+    cases["campaign --check --name X with X.logs there"] = ["campaign", "--check", "--name", "X", "--bag-directory",
+                                                            tmp / "drift"]  # fmt: skip
     endless = tmp / "continuous plan at 1e-300 deg a s.yaml"
     endless.write_text(PLAN_HEAD + JOINTS + "sweeps:\n  - {joint: 1, mode: continuous, home: [0, -30], from: -15, "
                        "to: 90, speed: 1.0e-300}\n  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, "

@@ -54,7 +54,7 @@ class CampaignFiles:
             directory / f"{name}.report.html",
             directory / f"{name}.logs",
         )
-        for path in (files.bag, files.calibration, files.verification, files.report):
+        for path in (files.bag, files.calibration, files.verification, files.report, files.logs):
             if path.exists():
                 raise ScaraCpaError(f"{path} exists: choose another --name; a campaign never replaces one")
         return files

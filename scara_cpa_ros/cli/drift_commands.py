@@ -14,7 +14,7 @@ import yaml
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
-from scara_cpa_ros.cli.campaign_options import CampaignOptions, check_graph_options
+from scara_cpa_ros.cli.campaign_options import CampaignFiles, CampaignOptions, check_graph_options
 from scara_cpa_ros.cli.campaign_session import CampaignSession
 from scara_cpa_ros.cli.graph_commands import graph_options
 from scara_cpa_ros.cli.registry_commands import (
@@ -107,6 +107,8 @@ def _print_report(report: DriftReport, joint_types: tuple[str, ...]) -> None:
 
 def check_drift(args: argparse.Namespace) -> int:
     _check(args)
+    if args.name is not None:
+        CampaignFiles.named(args.bag_directory, args.name)  # refused before the registry is opened
     robot_path = args.robot or shipped_robot_file(("revolute", "revolute"))
     robot = read_robot(robot_path)
     serial = simulated_serial(robot_serial(robot, robot_path), args.seed)
