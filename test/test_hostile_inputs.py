@@ -695,3 +695,14 @@ def test_a_registry_s_password_is_never_printed(url, capsys):
     assert main(["registry", "list", "--registry", url]) == 2
     captured = capsys.readouterr()
     assert "s3cret" not in captured.out + captured.err and "***" in captured.out + captured.err, captured
+
+
+@pytest.mark.parametrize("value", ["999", "-1", "233", "abc", "1e2"])
+def test_a_ros_domain_id_in_the_environment_is_checked_as_domain_id_is(value, monkeypatch, capsys):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    assert main(["campaign", "--check"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"scara-cpa: error: ROS_DOMAIN_ID={value!r} in the environment is not one of 0-232, the ROS "
+        "domains of one machine: set it to one of them, or unset it\n"
+    )

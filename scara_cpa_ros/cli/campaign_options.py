@@ -118,6 +118,8 @@ def check_graph_options(args: argparse.Namespace) -> None:
     """The options of the simulated graph (cli.graph_commands.graph_options), each refused in one line."""
     if args.domain_id is not None:
         check_domain_id(args.domain_id)
+    else:
+        default_domain_id()  # the environment's ROS_DOMAIN_ID, checked before any node starts
     if not (math.isfinite(args.time_scale) and 0 < args.time_scale <= 100):
         raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
     if not 0 <= args.beam_breaks < 1:

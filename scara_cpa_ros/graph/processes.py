@@ -29,15 +29,18 @@ def check_domain_id(domain_id: int) -> int:
     return domain_id
 
 
-def check_environment_domain() -> None:
-    """Refuses, with a ScaraCpaError, a ROS_DOMAIN_ID in the environment that DDS cannot use (it would print
-    its own errors, then fail or join no graph)."""
+def check_environment_domain() -> int | None:
+    """The ROS_DOMAIN_ID of the environment (None: unset or blank); a ScaraCpaError for one that DDS cannot use
+    (it would print its own errors, then fail or join no graph)."""
     given = os.environ.get("ROS_DOMAIN_ID", "")
-    if given.strip() and not (given.strip().isdigit() and int(given) <= MAX_DOMAIN_ID):
+    if not given.strip():
+        return None
+    if not (given.strip().isdigit() and int(given) <= MAX_DOMAIN_ID):
         raise ScaraCpaError(
             f"ROS_DOMAIN_ID={given!r} in the environment is not one of 0-{MAX_DOMAIN_ID}, the ROS domains of one "
             "machine: set it to one of them, or unset it"
         )
+    return int(given)
 
 
 def graph_environment(domain_id: int) -> dict[str, str]:
@@ -47,8 +50,10 @@ def graph_environment(domain_id: int) -> dict[str, str]:
 
 
 def default_domain_id() -> int:
-    """A domain of its own for each campaign started on this machine (from the process id)."""
-    return 100 + os.getpid() % 100
+    """The environment's ROS_DOMAIN_ID (checked), else a domain of its own for each campaign started on this
+    machine (from the process id)."""
+    environment = check_environment_domain()
+    return environment if environment is not None else 100 + os.getpid() % 100
 
 
 Parameters = Any | Mapping[str, object]
