@@ -62,8 +62,10 @@ _MEASURED = re.compile(r"^measured stamp_ns=(\d+)$")
 
 
 def joint_trajectory_topic(controller: str) -> str:
-    """Where a JointTrajectoryController named `controller` takes trajectory_msgs/JointTrajectory."""
-    return f"/{controller.strip('/')}/joint_trajectory"
+    """Where a JointTrajectoryController named `controller` (relative, or absolute from its leading /) takes
+    trajectory_msgs/JointTrajectory. A malformed name stays malformed (`abc/` gives `/abc//joint_trajectory`),
+    for rclpy to refuse: it is never read as another."""
+    return f"/{controller.removeprefix('/')}/joint_trajectory"
 
 
 def verification_pose_topic(pass_name: str) -> str:

@@ -25,8 +25,9 @@ def _cases(tmp: Path) -> dict[str, tuple[str, list[str], dict[str, str]]]:
     negative.write_text(yaml.safe_dump(document))
     out = tmp / "out"
     cases: dict[str, tuple[str, list[str], dict[str, str]]] = {
-        f"{node} controller 'bad name!'": (node, ["-p", "controller:=bad name!"], {})
+        f"{node} controller {name!r}": (node, ["-p", f"controller:={name}"], {})
         for node in ("scara_sim", "sequencer", "compensator", "verifier")
+        for name in ("bad name!", "abc/")
     }
     cases |= {
         f"scara_sim {parameter}": ("scara_sim", ["-p", parameter], {})
