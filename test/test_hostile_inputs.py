@@ -58,6 +58,8 @@ POINTS = {
     "joint 1 missing": "sweep,q2_deg,x_mm,y_mm,z_mm\n1,0,1,2,3\n",
     "no z": "sweep,q1_deg,q2_deg,x_mm,y_mm\n1,0,0,1,2\n",
     "duplicated column": "sweep,q1_deg,q2_deg,x_mm,x_mm,y_mm,z_mm\n1,0,0,1,1,2,3\n",
+    "a joint 0": "sweep,q0_deg,q1_deg,x_mm,y_mm,z_mm\n1,0,0,1,2,3\n",
+    "8 values under 6 columns": "sweep,q1_deg,q2_deg,x_mm,y_mm,z_mm\n1,0,0,1,2,3,4,5\n",
     "x twice in two units": "sweep,q1_deg,q2_deg,x_mm,x_m,y_mm,z_mm\n1,0,0,1,0.001,2,3\n",
     "joint in grad": "sweep,q1_grad,q2_deg,x_mm,y_mm,z_mm\n1,0,0,1,2,3\n",
     "text in a cell": _csv(lambda lines: _set_cell(lines, 3, 3, "abc")),

@@ -94,6 +94,10 @@ def _open_rows(path: Path) -> _Rows:
         header = [cell.strip() for cell in numbered[0][1]]
         rows = _Rows(text, header, np.array([n for n, _ in numbered[1:]], dtype=int), None,
                      [row for _, row in numbered[1:]])  # fmt: skip
+        for line, row in numbered[1:]:
+            if len(row) != len(header):
+                raise PointsFileError(f"{path}, line {line}: {len(row)} values under a header of {len(header)} "
+                                      "columns: give one value per column")  # fmt: skip
     repeated = sorted({name for name in rows.header if name and rows.header.count(name) > 1})
     if repeated:
         raise PointsFileError(f"{path}: column {repeated[0]} appears {rows.header.count(repeated[0])} times: keep one")
@@ -107,6 +111,8 @@ def _numbered_columns(path: Path, header: list[str], pattern: re.Pattern[str], w
         match = pattern.match(name)
         if match:
             joint = int(match.group(1))
+            if joint < 1:
+                raise PointsFileError(f"{path}: column {name}: joints are numbered from 1 (q1 is joint 1, at the base)")
             if joint in found:
                 raise PointsFileError(f"{path}: joint {joint} has two columns {what}: keep one")
             found[joint] = (index, match.group(2))
