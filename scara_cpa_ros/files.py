@@ -120,9 +120,15 @@ def _staged(path: Path, text: str) -> Path:
 def write_atomically(path: Path, text: str) -> None:
     """Replaces `path` with `text` all at once: a reader sees the old file or the new, never a part.
 
-    Raises OSError (the temporary file removed) when the directory refuses the write.
+    Raises OSError (the temporary file removed) when the directory refuses the write; an interrupt removes it
+    too.
     """
-    os.replace(_staged(path, text), path)
+    temporary = _staged(path, text)
+    try:
+        os.replace(temporary, path)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
 
 
 def check_output(path: Path, inputs: Sequence[Path] = (), force: bool = False) -> None:
@@ -183,9 +189,15 @@ def write_outputs(outputs: Sequence[tuple[Path, str]], inputs: Sequence[Path] = 
     try:
         for path, text in outputs:
             staged.append((_staged(path, text), path))
-    except OSError as error:
+        while staged:
+            path = staged[0][1]
+            os.replace(*staged[0])
+            staged.pop(0)
+    except BaseException as error:  # an interrupt too: no temporary file is left behind
         for temporary, _ in staged:
             temporary.unlink(missing_ok=True)
-        raise OutputError(f"{path}: cannot be written ({error.strerror}): free space or choose another path") from None
-    for temporary, path in staged:
-        os.replace(temporary, path)
+        if isinstance(error, OSError):
+            raise OutputError(
+                f"{path}: cannot be written ({error.strerror}): free space or choose another path"
+            ) from None
+        raise

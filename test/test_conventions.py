@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from scara_cpa_ros.bag.qos import INFINITE_NS, matching_policies, offered_qos
-from scara_cpa_ros.files import write_atomically
+from scara_cpa_ros.files import write_atomically, write_outputs
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.identify import identify
@@ -80,6 +80,25 @@ def test_a_failed_whole_file_write_removes_its_temporary(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "fsync", full_disk)
     with pytest.raises(OSError, match="No space left"):
         write_atomically(path, "new")
+    assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["file.yaml"]
+
+
+@pytest.mark.parametrize("write", ["atomically", "outputs"])
+def test_an_interrupt_at_the_rename_leaves_no_temporary_file(write, tmp_path, monkeypatch):
+    """Ctrl-C, or SIGTERM (cli.main makes it one), at the moment the temporary output exists (issue 26: it was
+    left in 4 of 4 runs at SIGTERM)."""
+    path, other = tmp_path / "file.yaml", tmp_path / "other.yaml"
+    path.write_text("old")
+
+    def interrupted(*_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        if write == "atomically":
+            write_atomically(path, "new")
+        else:
+            write_outputs([(other, "a"), (path, "new")], force=True)
     assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["file.yaml"]
 
 

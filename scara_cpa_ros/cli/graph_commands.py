@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -59,16 +58,6 @@ def _expected_repeatability(options: CampaignOptions, truth: VectorModel, rng: n
           f"(90 % of {test.cycles}-cycle tests within {low:.4f}-{high:.4f} mm)")  # fmt: skip
 
 
-def _sigterm_as_interrupt() -> None:
-    """SIGTERM ends a campaign as Ctrl-C does (cli.main makes SIGINT one): every node stopped, the bag
-    complete."""
-
-    def interrupt(_signum: int, _frame: object) -> None:
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, interrupt)
-
-
 def _print_check(options: CampaignOptions, registry: str) -> None:
     """What the campaign would do, without a graph: the plan's sweeps, its robot, the time it takes."""
     plan, robot = options.plan, options.robot
@@ -108,7 +97,6 @@ def campaign(args: argparse.Namespace) -> int:
     if args.check:
         _print_check(options, registry_line)
         return 0
-    _sigterm_as_interrupt()
     started = time.monotonic()
     files = options.files
     print(f"campaign on ROS domain {options.domain} (localhost only), plan {options.plan_path}, "
@@ -135,7 +123,6 @@ def campaign(args: argparse.Namespace) -> int:
 def launch(args: argparse.Namespace) -> None:
     options = CampaignOptions.of(args)
     truth = simulated_truth(options.robot, options.robot_path, np.random.default_rng(options.seed))
-    _sigterm_as_interrupt()
     print(f"graph on ROS domain {options.domain} (localhost only); Ctrl-C stops every node")
     session = CampaignSession(options)
     try:

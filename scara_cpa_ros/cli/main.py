@@ -53,11 +53,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupt(_signum: int, _frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def _interruptible() -> None:
     """Ctrl-C (SIGINT) is a KeyboardInterrupt even when the command was started with it ignored, as a
-    script's background job is: `kill -INT` then stops a campaign as a terminal's Ctrl-C does."""
+    script's background job is: `kill -INT` then stops a campaign as a terminal's Ctrl-C does. So is SIGTERM:
+    every command ends as Ctrl-C ends it (a campaign's nodes stopped and its bag complete, an output's
+    temporary file removed), exit 130."""
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, _interrupt)
 
 
 def main(argv: list[str] | None = None) -> int:
