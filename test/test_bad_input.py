@@ -61,7 +61,7 @@ CASES = {
     "infinite": (_with_rows(_set(7, 4, "inf")), r"points\.csv, line 7, column y_mm: inf is not a finite number"),
     "short line": (
         _with_rows(lambda rows: rows[3].pop()),
-        r"points\.csv, line 5: no value for column z_mm: every line needs every column",
+        r"points\.csv, line 5: 5 values under a header of 6 columns: give one value per column",
     ),
     "fractional sweep": (_with_rows(_set(3, 0, "1.5")), r"points\.csv, line 3, column sweep: the sweep is a joint"),
     "a joint without a sweep": (

@@ -183,8 +183,6 @@ def _coordinate_columns(path: Path, header: list[str]) -> tuple[list[int], list[
 
 
 def _number(path: Path, line: int, row: list[str], index: int, column: str) -> float:
-    if index >= len(row):
-        raise PointsFileError(f"{path}, line {line}: no value for column {column}: every line needs every column")
     cell = row[index].strip()
     try:
         value = float(cell)
