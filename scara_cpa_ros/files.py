@@ -19,9 +19,28 @@ _READ: set[tuple[int, int]] = set()
 inputs, the files beside them it took, a xacro's includes alike."""
 
 
+_KEPT: dict[Path, tuple[str, str]] = {}
+"""Paths, there or not yet, that belong to what this process reads (a bag's side files, an SQLite registry's
+journal and WAL files), each with what it is and the one kind of output it takes ('' none): no other output
+may be written onto one, even with --force."""
+
+
+CALIBRATION_OUTPUT = "calibration"
+"""The kind of output a calibration file is (identification.calibration_file writes it): the only one a bag's
+calibration beside it takes."""
+
+
 def forget_reads() -> None:
     """A command starts: what an earlier one in this process read is not its input."""
     _READ.clear()
+    _KEPT.clear()
+
+
+def note_kept(paths: Sequence[Path], what: str, takes: str = "") -> None:
+    """`paths` are `what` (e.g. "the registry's files"): never an output, whether they exist yet or not, but
+    one of the kind `takes` (a bag's calibration beside it, which identify writes)."""
+    for path in paths:
+        _KEPT[path.resolve()] = (what, takes)
 
 
 def note_read(path: Path) -> None:
@@ -131,10 +150,13 @@ def write_atomically(path: Path, text: str) -> None:
         raise
 
 
-def check_output(path: Path, inputs: Sequence[Path] = (), force: bool = False) -> None:
+def check_output(path: Path, inputs: Sequence[Path] = (), force: bool = False, kind: str = "") -> None:
     """Refuses, with an OutputError, an output that exists and is not a regular file, is a file the command
     read (note_read) or one of `inputs` (not read yet), exists without force, or lies in a directory that
-    does not exist."""
+    does not exist, or is one of the files note_kept keeps (unless the output is of the `kind` it takes)."""
+    what, takes = _KEPT.get(path.resolve(), ("", ""))
+    if what and not (takes and kind == takes):
+        raise OutputError(f"{path} is one of {what}: write the output to another path")
     if path.exists():
         if not path.is_file():
             raise OutputError(f"{path} exists and is not a regular file (a directory, a device...): choose a file path")
@@ -177,14 +199,16 @@ def output_directory(path: Path, what: str) -> Path:
     return path
 
 
-def write_outputs(outputs: Sequence[tuple[Path, str]], inputs: Sequence[Path] = (), force: bool = False) -> None:
+def write_outputs(
+    outputs: Sequence[tuple[Path, str]], inputs: Sequence[Path] = (), force: bool = False, kind: str = ""
+) -> None:
     """Writes every output, or none: all are checked (check_output, and two outputs are never one
     file), staged beside their paths, and only then renamed into place."""
     paths = [path for path, _ in outputs]
     if len({p.resolve() for p in paths}) < len(paths):
         raise OutputError(f"{', '.join(map(str, paths))}: two outputs are the same file: give each its own path")
     for path in paths:
-        check_output(path, inputs, force)
+        check_output(path, inputs, force, kind)
     staged: list[tuple[Path, Path]] = []
     try:
         for path, text in outputs:

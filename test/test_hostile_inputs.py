@@ -617,6 +617,15 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
     cases["history of a serial with a newline"] = ["history", "SER\nIAL", "--registry", tmp / "none.sqlite"]
     cases["registry add --serial ''"] = ["registry", "add", tmp / "none.yaml", "--robot", robot, "--serial", ""]
+    bag = tmp / "sides" / BAG.name
+    shutil.copytree(BAG, bag)
+    (bag.parent / f"{bag.name}.calibration.yaml").write_text("a calibration\n")
+    (bag.parent / f"{bag.name}.verification.json").write_text("{}\n")
+    for side in (f"{bag.name}.calibration.yaml", f"{bag.name}.verification.json", "metadata.yaml"):
+        at = bag / side if side == "metadata.yaml" else bag.parent / side
+        cases[f"export BAG onto {side} --force"] = ["export", bag, at, "--force"]
+    cases["identify BAG --output BAG.verification.json --force"] = [
+        "identify", bag, "--output", bag.parent / f"{bag.name}.verification.json", "--force"]  # fmt: skip
     (tmp / "drift" / "X.logs").mkdir(parents=True)
     cases["check-drift --name X with X.logs there"] = ["check-drift", "--name", "X", "--bag-directory", tmp / "drift",
                                                        "--registry", tmp / "none.sqlite"]  # fmt: skip

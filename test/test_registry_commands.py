@@ -66,9 +66,15 @@ def test_a_calibration_is_added_once_listed_and_given_back_whole(calibrations, r
     date = robot["calibrations"][0]["date"]
     run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "--at", "2000-01-01", "-o", tmp_path / "x.yaml", *registry)
     assert run.code == 2 and "no calibration at or before 2000-01-01" in run.err
-    if not registry:  # the registry's own file is never an output, --force or not
-        run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "-o", own_registry, "--force")
-        assert run.code == 2 and "is an input of this command" in run.err
+    if not registry:  # the registry's own files are never an output, --force or not, there yet or not
+        for own in (
+            own_registry,
+            *(own_registry.with_name(own_registry.name + x) for x in ("-wal", "-shm", "-journal")),
+        ):
+            for command in (["registry", "get", "SIM-PAPER-SCARA"], ["history", "SIM-PAPER-SCARA"]):
+                run = scara_cpa(*command, "-o", own, "--force")
+                assert run.code == 2 and f"{own} is one of the registry {own_registry}'s files" in run.err, run.err
+        assert scara_cpa("registry", "list").code == 0 and own_registry.exists()
     run = scara_cpa("history", "NO-SUCH", *registry)
     assert run.code == 2 and "robot NO-SUCH: no calibration in the registry" in run.err
     assert "(robots: SIM-PAPER-SCARA)" in run.err

@@ -11,6 +11,7 @@ from typing import Any
 from scara_cpa_ros.bag.mcap_records import FileRecords, read_records
 from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.errors import BagError
+from scara_cpa_ros.files import CALIBRATION_OUTPUT, note_kept
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,21 @@ def file_messages(records: FileRecords) -> list[BagMessage]:
     return sorted(messages, key=lambda m: m.log_time_ns)
 
 
+def side_files(bag: Path) -> tuple[Path, Path]:
+    """The files a campaign writes beside its bag, which a report reads where the bag lacks them: its
+    calibration, and its pose test's document."""
+    return bag.parent / f"{bag.name}.calibration.yaml", bag.parent / f"{bag.name}.verification.json"
+
+
+def keep_bag(bag: Path) -> None:
+    """The bag's own files and its side files are never an output of a command that reads it (files.note_kept),
+    but for a calibration onto its calibration beside it."""
+    calibration, verification = side_files(bag)
+    inside = sorted(bag.iterdir()) if bag.is_dir() else []
+    note_kept([verification, *inside], f"the bag {bag}'s files")
+    note_kept([calibration], f"the bag {bag}'s files (it takes a calibration alone)", CALIBRATION_OUTPUT)
+
+
 class BagReader:
     """A bag as rosbag2 lays it out: metadata.yaml and its MCAP files, each read and checked whole
     when the bag is opened (a damaged bag is refused before anything is done with it)."""
@@ -39,6 +55,7 @@ class BagReader:
         if not path.is_dir():
             raise BagError(f"{path}: no such bag directory: give a directory with metadata.yaml and a .mcap file")
         self.path = path
+        keep_bag(path)
         self.info = read_metadata(path)
         self.files = [path / name for name in self.info["relative_file_paths"]]
         missing = [f.name for f in self.files if not f.exists()]

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from scara_cpa_ros.bag.campaign import read_campaign, write_campaign_bag
-from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.reader import BagReader, keep_bag
 from scara_cpa_ros.bag.recover import recover_bag
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
@@ -75,12 +75,12 @@ def bag_from_csv(args: argparse.Namespace) -> None:
 
 
 def export(args: argparse.Namespace) -> None:
-    inputs = list(args.bag.iterdir()) if args.bag.is_dir() else []
-    check_output(args.points, inputs, args.force)  # before the bag is read, not after
+    keep_bag(args.bag)
+    check_output(args.points, force=args.force)  # before the bag is read, not after
     campaign = read_campaign(args.bag)
     for reason in campaign.rejected:
         sys.stderr.write(f"scara-cpa: warning: {reason}\n")
-    write_outputs([(args.points, points_csv_text(campaign.points))], inputs, args.force)
+    write_outputs([(args.points, points_csv_text(campaign.points))], force=args.force)
     print(f"exported {len(campaign.points)} tied points of {args.bag} to {args.points}")
 
 

@@ -15,7 +15,7 @@ from typing import Any
 from sqlalchemy.engine import URL
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.reader import BagReader, side_files
 from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import RegistryError, ScaraCpaError
 from scara_cpa_ros.files import read_text, write_outputs
@@ -31,7 +31,7 @@ from scara_cpa_ros.registry import (
 )
 from scara_cpa_ros.registry.history import History, robot_history
 from scara_cpa_ros.report.history import history_page
-from scara_cpa_ros.report.sources import side_files, tracker_name
+from scara_cpa_ros.report.sources import tracker_name
 from scara_cpa_ros.robot import SERIAL, SERIAL_FORM, RobotDescription, read_robot
 from scara_cpa_ros.topics import TRACKER_STATUS
 from scara_cpa_ros.units import PARAMETER_DISPLAY

@@ -6,9 +6,9 @@ import argparse
 import time
 from pathlib import Path
 
+from scara_cpa_ros.bag.reader import side_files
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.report import campaign_report
-from scara_cpa_ros.report.sources import side_files
 
 
 def default_report_path(bag: Path) -> Path:

@@ -8,7 +8,7 @@ from pathlib import Path
 import yaml
 
 from scara_cpa_ros.errors import CalibrationFileError
-from scara_cpa_ros.files import read_yaml, write_outputs
+from scara_cpa_ros.files import CALIBRATION_OUTPUT, read_yaml, write_outputs
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.model.vector_model import VectorModel
 
@@ -23,7 +23,7 @@ def write_calibration(
 ) -> None:
     """Writes the document as YAML, all at once: a failed write leaves no partial file; never onto
     one of the inputs, nor onto anything but a regular file (files.write_outputs)."""
-    write_outputs([(path, calibration_yaml(document))], inputs, force=overwrite)
+    write_outputs([(path, calibration_yaml(document))], inputs, force=overwrite, kind=CALIBRATION_OUTPUT)
 
 
 def read_calibration_document(path: Path) -> CalibrationDocument:

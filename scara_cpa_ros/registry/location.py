@@ -10,6 +10,7 @@ from sqlalchemy.engine import URL, make_url
 from sqlalchemy.exc import ArgumentError
 
 from scara_cpa_ros.errors import RegistryError
+from scara_cpa_ros.files import note_kept
 
 ENVIRONMENT = "SCARA_CPA_REGISTRY"
 """The environment variable naming the registry when no --registry is given."""
@@ -53,7 +54,7 @@ def _default() -> URL:
     except OSError as error:
         raise RegistryError(f"the default registry's directory {path.parent} cannot be made ({error.strerror}): set "
                             "XDG_DATA_HOME to a writable directory, or give --registry") from None  # fmt: skip
-    return URL.create("sqlite", database=str(path))
+    return _kept(path)
 
 
 _SECRET = re.compile(r"(?i)((?:^|[?&;\s])(?:[a-z_]*pass[a-z_]*|[a-z_]*secret[a-z_]*|sslkey)=)[^&;\s]*")
@@ -74,7 +75,18 @@ def _sqlite(path: Path, given: str) -> URL:
         raise RegistryError(f"registry {given}: is a directory: give the path of a registry file in it")
     if not path.parent.is_dir():
         raise RegistryError(f"registry {given}: no directory {path.parent}: make it, or give another path")
-    return URL.create("sqlite", database=str(path.resolve()))
+    return _kept(path.resolve())
+
+
+def _kept(path: Path) -> URL:
+    """An SQLite registry's URL; its file and the journal and WAL files SQLite keeps beside it are never an
+    output (files.note_kept)."""
+    note_kept([path, *(path.with_name(path.name + suffix) for suffix in SIDE_SUFFIXES)], f"the registry {path}'s files")
+    return URL.create("sqlite", database=str(path))
+
+
+SIDE_SUFFIXES = ("-wal", "-shm", "-journal")
+"""The files SQLite keeps beside a database."""
 
 
 def display(url: URL) -> str:

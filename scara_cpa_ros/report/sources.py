@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from scara_cpa_ros.bag.campaign import RecordedCampaign, read_campaign
-from scara_cpa_ros.bag.reader import BagReader
+from scara_cpa_ros.bag.reader import BagReader, side_files
 from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import ReportError, ScaraCpaError
 from scara_cpa_ros.files import read_text, read_yaml
@@ -63,12 +63,6 @@ def _last_json(bag: BagReader, topic: str) -> Any:
         return json.loads(texts[-1])
     except ValueError:
         raise ReportError(f"{bag.path}: the last message on {topic} is not JSON: the bag is not a campaign's") from None
-
-
-def side_files(bag: Path) -> tuple[Path, Path]:
-    """The files a campaign writes beside its bag, which a report reads where the bag lacks them: its
-    calibration, and its pose test's document."""
-    return bag.parent / f"{bag.name}.calibration.yaml", bag.parent / f"{bag.name}.verification.json"
 
 
 def _calibration(bag: BagReader) -> CalibrationDocument:
