@@ -180,3 +180,25 @@ def test_a_campaign_whose_registry_is_unreachable_says_so_in_one_line_and_keeps_
         (stored,) = opened.calibrations("SIM-PAPER-SCARA-seed1")
     assert stored.campaign_id and stored.bag_sha256 and stored.iso9283 and stored.tracker
     assert stored.document == calibration.read_text()
+
+
+@pytest.mark.parametrize("damage", ["a bit flipped in a1", "a document replaced by a: 1"])
+def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_record(
+    damage, calibrations, scara_cpa, tmp_path, own_registry
+):
+    import sqlite3
+
+    first, _ = calibrations
+    assert scara_cpa("registry", "add", first, "--robot", ROBOT).code == 0
+    with sqlite3.connect(own_registry) as database:
+        (document,) = database.execute("SELECT document FROM calibrations WHERE id = 1").fetchone()
+        a1 = yaml.safe_load(document)["parameters"]["a1"]["value"]
+        changed = document.replace(repr(a1), repr(a1 - 0.001), 1) if damage.startswith("a bit") else "a: 1\n"
+        assert changed != document
+        database.execute("UPDATE calibrations SET document = ? WHERE id = 1", (changed,))
+    for command in (["registry", "get", "SIM-PAPER-SCARA", "-o", tmp_path / "got.yaml"],
+                    ["history", "SIM-PAPER-SCARA"]):  # fmt: skip
+        run = scara_cpa(*command)
+        assert run.code == 2 and "calibration #1 of robot SIM-PAPER-SCARA: its document does not match" in run.err
+        assert len(run.err.strip().splitlines()) <= 2 and "Traceback" not in run.err  # the registry: line, the error
+    assert not (tmp_path / "got.yaml").exists()

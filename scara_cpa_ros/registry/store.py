@@ -10,6 +10,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any, TypeVar
 
+import yaml
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
@@ -27,6 +28,7 @@ from scara_cpa_ros.registry.records import (
     RobotSummary,
     StoredCalibration,
     StoredDriftCheck,
+    document_sha256,
 )
 from scara_cpa_ros.registry.schema import SCHEMA_HEAD, calibrations, drift_checks, robots
 
@@ -259,6 +261,17 @@ _CALIBRATIONS = select(calibrations, robots.c.name.label("robot_name")).join(rob
 
 
 def _calibration(row: Row[Any]) -> StoredCalibration:
+    """A stored calibration, its document checked against the SHA-256 recorded with it: a record changed
+    outside scara-cpa (a bit flipped, a document replaced) is refused, never given out."""
+    try:
+        matches = isinstance(row.document, str) and document_sha256(row.document) == row.document_sha256
+    except (yaml.YAMLError, TypeError, ValueError):
+        matches = False
+    if not matches:
+        raise RegistryError(
+            f"calibration #{row.id} of robot {row.serial}: its document does not match the SHA-256 recorded with it "
+            "(the registry was changed outside scara-cpa): restore the registry from a backup"
+        )
     return StoredCalibration(**{name: getattr(row, name) for name in StoredCalibration.__dataclass_fields__})
 
 
