@@ -17,7 +17,7 @@ from alembic import command
 from sqlalchemy import inspect, text
 
 from scara_cpa_ros.errors import RegistryError
-from scara_cpa_ros.registry import CalibrationEntry, DriftCheckEntry, Registry, registry_url
+from scara_cpa_ros.registry import CalibrationEntry, DriftCheckEntry, Registry, document_sha256, registry_url
 from scara_cpa_ros.registry.store import _alembic
 
 DOCUMENT = yaml.safe_dump({"format": "scara_cpa_ros/calibration", "source": "points.csv", "parameters": {}})
@@ -155,8 +155,8 @@ def test_an_older_schema_is_refused_until_upgraded_and_keeps_every_record(url, s
         connection.execute(text("INSERT INTO robots VALUES ('SN-9', 'old robot', 5)"))
         connection.execute(text(
             "INSERT INTO calibrations (serial, campaign_id, date_ns, recorded_ns, robot_description, document, "
-            "document_sha256, method, points) VALUES ('SN-9', 'old', 5, 6, 'robot', 'source: old', 'abc', 'cpa', 56)"
-        ))  # fmt: skip
+            "document_sha256, method, points) VALUES ('SN-9', 'old', 5, 6, 'robot', 'source: old', :sha, 'cpa', 56)"
+        ), {"sha": document_sha256("source: old")})  # fmt: skip
     registry.close()
     with pytest.raises(RegistryError, match="schema 0001 is older than this version's 0002: run scara-cpa registry"):
         Registry.open(registry_url(url))

@@ -202,3 +202,27 @@ def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_re
         assert run.code == 2 and "calibration #1 of robot SIM-PAPER-SCARA: its document does not match" in run.err
         assert len(run.err.strip().splitlines()) <= 2 and "Traceback" not in run.err  # the registry: line, the error
     assert not (tmp_path / "got.yaml").exists()
+
+
+@pytest.mark.parametrize("kind", ["another application's database", "an empty file"])
+def test_a_file_that_is_not_a_registry_is_refused_and_left_as_it_was(kind, calibrations, scara_cpa, tmp_path):
+    import sqlite3
+
+    other = tmp_path / "other.db"
+    if kind == "an empty file":
+        other.touch()
+    else:
+        with sqlite3.connect(other) as database:  # DELETE journal mode, as most applications leave it
+            database.execute("CREATE TABLE notes (text TEXT)")
+            database.execute("INSERT INTO notes VALUES ('kept')")
+    before = other.read_bytes()
+    for command in (["registry", "list"], ["history", "SIM-PAPER-SCARA"], ["registry", "upgrade"],
+                    ["registry", "get", "SIM-PAPER-SCARA", "-o", tmp_path / "got.yaml"],
+                    ["registry", "add", calibrations[0], "--robot", ROBOT]):  # fmt: skip
+        run = scara_cpa(*command, "--registry", other)
+        assert (
+            run.code == 2
+            and f"registry {other}: " in run.err
+            and "not a registry" in run.err.replace("its tables are not a registry's", "not a registry")
+        ), run.err
+    assert other.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["other.db"]

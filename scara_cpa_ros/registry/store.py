@@ -3,6 +3,7 @@ one transaction."""
 
 from __future__ import annotations
 
+import sqlite3
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -36,6 +37,8 @@ MIGRATIONS = Path(__file__).with_name("migrations")
 BUSY_TIMEOUT_S = 60.0
 """How long a writer waits for another's transaction on an SQLite registry before it gives up."""
 CONNECT_TIMEOUT_S = 10
+EMPTY_WAIT_S = 2.0
+"""An empty SQLite file is waited for this long before it is refused: another command may be making it."""
 _T = TypeVar("_T")
 
 
@@ -91,6 +94,7 @@ class Registry:
         upgrade`), one of a newer refused too."""
         if not create:
             _refuse_missing_file(url)
+        _refuse_foreign_file(url)
         registry = cls(url)
         with registry._transaction() as connection:
             revision = registry._revision(connection)
@@ -109,6 +113,7 @@ class Registry:
         """Brings the registry to this version's schema, every record kept; (the revision before, after). One
         that is not there is refused: a mistyped location would otherwise become a new, empty registry."""
         _refuse_missing_file(url)
+        _refuse_foreign_file(url)
         registry = cls(url)
         try:
             with registry._transaction() as connection:
@@ -291,6 +296,37 @@ def _reason(error: DBAPIError) -> str:
 
 def _none_yet(url: URL) -> str:
     return f"registry {display(url)}: no registry there yet (a campaign or scara-cpa registry add makes one)"
+
+
+def _refuse_foreign_file(url: URL) -> None:
+    """An SQLite file that is there is read, read-only, before anything is written to it or any pragma set
+    (WAL mode changes its header): refused unless it is a registry, so that no other application's database,
+    nor an empty file, is changed by opening it. A database of no table at all is taken (nothing in it to
+    change: another command may be making the registry this very moment), and so is an empty file that one
+    fills within EMPTY_WAIT_S."""
+    if url.get_backend_name() != "sqlite":
+        return
+    path = Path(str(url.database))
+    deadline = time.monotonic() + EMPTY_WAIT_S
+    while path.exists() and not path.stat().st_size and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if not path.exists():
+        return
+    if not path.stat().st_size:
+        raise RegistryError(f"registry {path}: an empty file, not a registry: give a registry, or a path where none "
+                            "is yet")  # fmt: skip
+    try:
+        database = sqlite3.connect(f"{path.as_uri()}?mode=ro", uri=True)
+        try:
+            tables = {row[0] for row in database.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        finally:
+            database.close()
+    except sqlite3.Error as error:
+        raise RegistryError(f"registry {path}: not an SQLite database ({error}): give a registry, or a path where "
+                            "none is yet") from None  # fmt: skip
+    if tables and ("alembic_version" not in tables or not {t.name for t in (robots, calibrations)} <= tables):
+        raise RegistryError(f"registry {path}: its tables are not a registry's: give a registry, or a path where "
+                            "none is yet")  # fmt: skip
 
 
 def _refuse_missing_file(url: URL) -> None:
