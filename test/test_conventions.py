@@ -159,3 +159,16 @@ def test_the_campaign_id_header_keeps_the_plan_readable():
     assert campaign_id_of(text) is None
     plan, _ = plan_from_document(yaml.safe_load(published), Path("plan"))
     np.testing.assert_array_equal(plan.q, paper_plan().q)
+
+
+def test_a_date_given_to_at_is_the_end_of_what_it_names():
+    from scara_cpa_ros.cli.registry_commands import parse_date
+
+    day_end = parse_date("2026-12-16T00:00:00.000000Z") - 1
+    assert parse_date("2026-12-15") == parse_date("20261215") == day_end == parse_date("2026-W51-2")
+    assert (
+        parse_date("2026-W51") == parse_date("2026-12-20")
+        and parse_date("2026-12-15T03:56Z") == parse_date("2026-12-15T03:57:00.000000Z") - 1
+    )
+    assert parse_date("2026-12-15T03:56:12Z") == parse_date("2026-12-15T03:56:13.000000Z") - 1
+    assert parse_date("2026-12-15T03:56:12.25+01:00") == 1797303372250000000

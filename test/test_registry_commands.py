@@ -66,6 +66,11 @@ def test_a_calibration_is_added_once_listed_and_given_back_whole(calibrations, r
     date = robot["calibrations"][0]["date"]
     run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "--at", "2000-01-01", "-o", tmp_path / "x.yaml", *registry)
     assert run.code == 2 and "no calibration at or before 2000-01-01" in run.err
+    # The very date the listing shows (to the second; the record keeps its microseconds) takes its calibration.
+    for at in (date, date.replace("-", "").replace(":", "")[:8]):
+        run = scara_cpa("registry", "get", "SIM-PAPER-SCARA", "--at", at, "-o", tmp_path / "at.yaml", "--force",
+                        *registry)  # fmt: skip
+        assert run.code == 0 and ("calibration #1 " in run.out or "calibration #2 " in run.out), run.err
     if not registry:  # the registry's own files are never an output, --force or not, there yet or not
         for own in (
             own_registry,

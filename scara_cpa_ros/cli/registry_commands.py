@@ -7,6 +7,7 @@ import argparse
 import datetime
 import hashlib
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -49,15 +50,6 @@ def open_registry(given: str | None, create: bool = False) -> Registry:
     url = registry_url(given)
     print(f"registry: {display(url)}", file=sys.stderr)
     return Registry.open(url, create)
-
-
-def registry_files(given: str | None) -> list[Path]:
-    """The files of an SQLite registry (with its WAL), which no output may replace, --force or not."""
-    url = registry_url(given)
-    if url.get_backend_name() != "sqlite":
-        return []
-    database = Path(str(url.database))
-    return [database, database.with_name(database.name + "-wal"), database.with_name(database.name + "-shm")]
 
 
 def robot_serial(robot: RobotDescription, path: Path) -> str:
@@ -152,19 +144,38 @@ def iso_date(ns: int) -> str:
     return datetime.datetime.fromtimestamp(ns / 1e9, datetime.UTC).isoformat(timespec="seconds").replace("+00:00", "Z")
 
 
+DATE_FORMS = (
+    "2026-12-17 or 20261217 (the end of that day), 2026-W51 or 2026-W51-4 (the end of that week or day), "
+    "2026-12-17T14:30Z, 2026-12-17T14:30:12.5+01:00"
+)
+"""The forms --at takes (ISO 8601; UTC unless it says otherwise), as registry.md lists them."""
+
+
 def parse_date(text: str) -> int:
-    """An ISO 8601 date or date and time (UTC unless it says otherwise), ns since the epoch: the end of a bare
-    day, so that --at 2026-12-17 takes that day's calibrations."""
+    """An ISO 8601 date or date and time (UTC unless it says otherwise), ns since the epoch, to the second it
+    names: the end of a bare day (or week), so that --at 2026-12-17 takes that day's calibrations, and the end
+    of the second a time names, so that the very date `registry list` shows takes its calibration."""
+    given = text.strip()
     try:
-        moment = datetime.datetime.fromisoformat(text)
+        if "T" in given or " " in given:
+            moment = datetime.datetime.fromisoformat(given)
+            seconds = given.split("T" if "T" in given else " ", 1)[1]
+            whole = not re.search(r"\d\d:\d\d:\d\d\.", seconds)
+            end = datetime.timedelta(seconds=1 if re.search(r"\d\d:\d\d:\d\d", seconds) else 60) if whole else None
+        else:
+            week = re.fullmatch(r"(\d{4})-?W(\d\d)(?:-?([1-7]))?", given)
+            if week:
+                day = datetime.date.fromisocalendar(int(week[1]), int(week[2]), int(week[3] or 7))
+            else:
+                day = datetime.date.fromisoformat(given)
+            moment, end = datetime.datetime.combine(day, datetime.time()), datetime.timedelta(days=1)
     except ValueError:
-        example = "e.g. 2026-12-17 or 2026-12-17T14:30Z"
-        raise RegistryError(f"--at {text!r} is not a date: give an ISO 8601 date, {example}") from None
-    if len(text) == 10:
-        moment += datetime.timedelta(days=1, microseconds=-1)
+        raise RegistryError(f"--at {text!r} is not a date: give an ISO 8601 date, e.g. {DATE_FORMS}") from None
     if moment.tzinfo is None:
         moment = moment.replace(tzinfo=datetime.UTC)
-    return int(moment.timestamp() * 1e9)
+    # Exact to the ns: a float of seconds since the epoch loses the microseconds a stored date keeps.
+    ns = (moment - datetime.datetime(1970, 1, 1, tzinfo=datetime.UTC)) // datetime.timedelta(microseconds=1) * 1000
+    return ns + (end // datetime.timedelta(microseconds=1) * 1000 - 1 if end is not None else 0)
 
 
 def calibrations_of(registry: Registry, serial: str) -> list[StoredCalibration]:
@@ -232,7 +243,7 @@ def _get(args: argparse.Namespace) -> None:
     else:
         chosen = found
     calibration = chosen[-1]
-    write_outputs([(args.output, calibration.document)], registry_files(args.registry), force=args.force)
+    write_outputs([(args.output, calibration.document)], force=args.force)
     print(f"calibration #{calibration.id} of robot {args.serial} ({iso_date(calibration.date_ns)}, campaign "
           f"{calibration.campaign_id or '(from a CSV)'}) written to {args.output}")  # fmt: skip
 
@@ -272,7 +283,7 @@ def _history(args: argparse.Namespace) -> None:
     with open_registry(args.registry) as registry:
         history = robot_history(args.serial, calibrations_of(registry, args.serial), registry.drift_checks(args.serial))
     if args.output is not None:
-        write_outputs([(args.output, history_page(history))], registry_files(args.registry), force=args.force)
+        write_outputs([(args.output, history_page(history))], force=args.force)
     if args.json:
         print(json.dumps(history.encode(), indent=2))
     else:
