@@ -17,6 +17,7 @@ ROW = "1,0,-30,100,200,300\n"
 PLAN_HEAD = "format: scara_cpa_ros/plan\nformat_version: 1\nunits: {angle: deg, length: mm}\n"
 JOINTS = "joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]\n"
 BAG = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
+CONTINUOUS_PLAN = Path(__file__).resolve().parents[1] / "scara_cpa_ros" / "config" / "paper_continuous_plan.yaml"
 
 
 def _paper_lines() -> list[str]:
@@ -577,7 +578,7 @@ def _continuous_cases(tmp: Path) -> dict[str, list]:
             "-1",
         ],
         "simulate --time-offset-ms nan": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "nan"],
-        "simulate --time-offset-ms 5000": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "5000"],
+        "simulate --time-offset-ms 20000": ["simulate", tmp / "sim.csv", "--plan", plan, "--time-offset-ms", "20000"],
         "simulate --rate-hz 0": ["simulate", tmp / "sim.csv", "--plan", plan, "--rate-hz", "0"],
     }
     slow = tmp / "continuous plan at 0.01 deg a s.yaml"
@@ -631,6 +632,24 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
                                                        "--registry", tmp / "none.sqlite"]  # fmt: skip
     cases["campaign --check --name X with X.logs there"] = ["campaign", "--check", "--name", "X", "--bag-directory",
                                                             tmp / "drift"]  # fmt: skip
+    simulated = tmp / "continuous simulated.csv"
+    assert main(["simulate", str(simulated), "--plan", str(CONTINUOUS_PLAN), "--time-offset-ms", "3.7"]) == 0
+    rows = [line.split(",") for line in simulated.read_text().splitlines()]
+    header, first_of_2 = rows[0], next(r for r in rows[1:] if r[0] == "2")
+    edits = {
+        "every speed in millionths": lambda column, row: (
+            str(float(row[column]) * 1e-6) if header[column].startswith("dq") else row[column]
+        ),
+        "joint 2 given a speed but never moving": lambda column, row: (
+            first_of_2[column] if header[column] == "q2_deg" and row[0] == "2" else row[column]
+        ),
+    }
+    for name, edit in edits.items():
+        path = tmp / f"continuous points {name}.csv"
+        lines = [",".join(header), *(",".join(edit(c, row) for c in range(len(row))) for row in rows[1:])]
+        path.write_text("\n".join(lines) + "\n")
+        cases[f"identify continuous: {name}"] = ["identify", path, "--output", tmp / "offset.yaml"]
+    simulated.unlink()
     endless = tmp / "continuous plan at 1e-300 deg a s.yaml"
     endless.write_text(PLAN_HEAD + JOINTS + "sweeps:\n  - {joint: 1, mode: continuous, home: [0, -30], from: -15, "
                        "to: 90, speed: 1.0e-300}\n  - {joint: 2, mode: continuous, home: [50, 0], from: -100, to: 30, "

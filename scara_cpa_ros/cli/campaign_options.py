@@ -14,6 +14,7 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph import check_domain_id, default_domain_id
 from scara_cpa_ros.identification.identify import METHODS
+from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.planning.observability import check_identifiable
 from scara_cpa_ros.robot import RobotDescription
 from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read_plan_for_robot
@@ -124,10 +125,11 @@ def check_graph_options(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--time-scale {args.time_scale:g}: give simulated seconds per wall second, in (0, 100]")
     if not 0 <= args.beam_breaks < 1:
         raise ScaraCpaError(f"--beam-breaks {args.beam_breaks:g}: give a probability in [0, 1)")
-    if not (math.isfinite(args.tracker_clock_offset_ms) and abs(args.tracker_clock_offset_ms) <= 10_000):
-        raise ScaraCpaError(
-            f"--tracker-clock-offset-ms {args.tracker_clock_offset_ms:g}: give at most 10000 ms either way"
-        )
+    if not (
+        math.isfinite(args.tracker_clock_offset_ms) and abs(args.tracker_clock_offset_ms) <= MAX_TIME_OFFSET_S * 1e3
+    ):
+        raise ScaraCpaError(f"--tracker-clock-offset-ms {args.tracker_clock_offset_ms:g}: give at most "
+                            f"{MAX_TIME_OFFSET_S * 1e3:g} ms either way")  # fmt: skip
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):

@@ -15,6 +15,7 @@ from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.residuals import prediction_errors
+from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.robot.robot_file import robot_for_joints
@@ -50,8 +51,9 @@ def simulate(args: argparse.Namespace) -> None:
         check_plan_fits(plan, names, described, args.plan)
     if not 1 <= args.validation_count <= MAX_VALIDATION:
         raise ScaraCpaError(f"--validation-count {args.validation_count}: give 1 to {MAX_VALIDATION} points")
-    if not (math.isfinite(args.time_offset_ms) and abs(args.time_offset_ms) <= 1000.0):
-        raise ScaraCpaError(f"--time-offset-ms {args.time_offset_ms}: give the tracker clock's offset within 1000 ms")
+    if not (math.isfinite(args.time_offset_ms) and abs(args.time_offset_ms) <= MAX_TIME_OFFSET_S * 1e3):
+        raise ScaraCpaError(f"--time-offset-ms {args.time_offset_ms}: give the tracker clock's offset within "
+                            f"{MAX_TIME_OFFSET_S * 1e3:g} ms")  # fmt: skip
     if not (math.isfinite(args.rate_hz) and 1.0 <= args.rate_hz <= MAX_RATE_HZ):
         raise ScaraCpaError(f"--rate-hz {args.rate_hz}: give a tracker rate of 1 to {MAX_RATE_HZ:g} Hz")
     readings = len(plan) + plan.readings(args.rate_hz)

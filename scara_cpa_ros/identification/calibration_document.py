@@ -20,6 +20,7 @@ from scara_cpa_ros.identification.monte_carlo import MonteCarlo, TrackerMpe
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import Quarantined
 from scara_cpa_ros.identification.residuals import ErrorFigures, JointForm
+from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, component_unit
 from scara_cpa_ros.model.vector_model import (
     PRISMATIC,
@@ -81,8 +82,6 @@ class TimeOffset:
     """None where the method gives none (cpa, dh1, dh2 take it from the sweeps' phases)."""
 
 
-MAX_TIME_OFFSET_S = 10.0
-"""Clocks of one cell that differ by more are not synchronised at all: no reading can be tied to a pose."""
 TIME_UNITS = {"s": 1.0, "ms": 1e-3}
 
 

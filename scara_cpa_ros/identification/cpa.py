@@ -18,7 +18,12 @@ from scipy.spatial.transform import RigidTransform, Rotation
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import SweepError
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep, SweepLimits, circular_mean, fit_sweeps
-from scara_cpa_ros.identification.time_offset import check_both_directions, moving_sweeps, time_offset_estimate
+from scara_cpa_ros.identification.time_offset import (
+    check_both_directions,
+    check_plausible_offset,
+    moving_sweeps,
+    time_offset_estimate,
+)
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, axis_frame, rotation_z
 
 
@@ -112,6 +117,7 @@ def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
         return _construction(points, limits)
     check_both_directions(points)
     offset = time_offset_estimate(_construction(points, limits).sweeps)
+    check_plausible_offset(offset, "the sweeps' phases")
     construction = _construction(points.at_time_offset(offset), limits)
     return CpaResult(construction.model, construction.sweeps, offset)
 

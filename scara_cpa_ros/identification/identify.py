@@ -20,6 +20,7 @@ from scara_cpa_ros.identification.adjustment import (
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
+from scara_cpa_ros.identification.time_offset import check_plausible_offset
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
 from scara_cpa_ros.robot.scara_size import geometry_problem
@@ -168,6 +169,8 @@ def identify(
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
     construction = construction or cpa(points, limits)
     fit = _METHODS[method](construction, points, vector)
+    if fit.time_offset_s is not None:
+        check_plausible_offset(fit.time_offset_s, f"the {method} model's fit")
     problem = geometry_problem(fit.model.parameters, points.joint_types)
     if problem:
         raise ScaraCpaError(f"the {method} model identified is no SCARA's: {problem}")

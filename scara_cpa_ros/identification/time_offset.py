@@ -11,6 +11,18 @@ from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
 
 MOVING = 1e-6
 """rad/s or m/s: a joint slower than this stood still at the reading."""
+MAX_TIME_OFFSET_S = 10.0
+"""Clocks of one cell that differ by more are not synchronised at all: no reading can be tied to a pose. The
+one bound of the clock offset: identified, read from a calibration, simulated, or given to a campaign."""
+
+
+def check_plausible_offset(offset_s: float, what: str) -> None:
+    """Refuses, with an IdentifiabilityError, a clock offset beyond MAX_TIME_OFFSET_S that `what` gives."""
+    if not abs(offset_s) <= MAX_TIME_OFFSET_S:
+        raise IdentifiabilityError(
+            f"{what} give a clock offset of {offset_s:.4g} s, more than clocks of one cell differ "
+            f"({MAX_TIME_OFFSET_S:g} s): check the joint speeds' unit (dq<k>_deg_s, _rad_s, _mm_s, _m_s)"
+        )
 
 
 def moving_sweeps(points: PointSet) -> list[int]:
@@ -25,7 +37,14 @@ def check_both_directions(points: PointSet) -> None:
     a lag of the readings then shifts every point of the sweep alike, as the joint's zero offset does."""
     assert points.dq is not None
     for k in moving_sweeps(points):
-        speeds = points.dq[points.sweep == k, k - 1]
+        rows = points.sweep == k
+        speeds = points.dq[rows, k - 1]
+        moving = np.abs(speeds) > MOVING
+        if np.ptp(points.q[rows][moving, k - 1]) == 0.0:
+            raise IdentifiabilityError(
+                f"sweep {k}: joint {k} is given a speed at its readings but its value never changes: the speeds "
+                "contradict the joint values (a continuous sweep's joint moves; a stopped sweep has no speeds)"
+            )
         if not (np.any(speeds > MOVING) and np.any(speeds < -MOVING)):
             raise IdentifiabilityError(
                 f"sweep {k} moved joint {k} one way only: the clock offset cannot be told from joint {k}'s zero "
