@@ -129,7 +129,7 @@ def test_a_campaign_interrupted_at_any_moment_stops_every_node_and_leaves_a_comp
             continue
         assert process.returncode == 130, (after_s, err)
         if bag.exists():
-            assert f"every node stopped; the bag {bag} is complete" in err, err
+            assert f"the bag {bag} is complete" in err, err  # every node stopped, or after it was
             assert PLAN in BagReader(bag).topics  # complete and readable, however little it holds
         else:
             assert "every node stopped; no bag was recorded" in err, err

@@ -137,3 +137,20 @@ def test_a_restarted_node_s_stream_merged_with_what_the_bag_held_pairs_as_one_st
     (merged,) = paired
     np.testing.assert_array_equal(merged.stamps_ns, expected.stamps_ns)
     np.testing.assert_allclose(merged.q, expected.q, atol=1e-12)
+
+
+def test_a_stream_left_on_across_a_restarted_sweep_gives_the_complete_run_its_own_readings():
+    """A sequencer killed after its sweep's start (the tracker left streaming, no end published) and started
+    again sweeps it anew: one stretch of readings spans both runs, and the complete one keeps its readings."""
+    stream = SweepStream(PLAN, ROBOT.joint_names, "c")
+    stream.event(SweepEvent("c", 1, 1, Event.START, START_NS - 30 * 10**9))
+    model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
+    at_rest = model.target_in_tracker(start_pose(SWEEP, ROBOT.joints[0])[None, :])[0]
+    stamps = START_NS + 3_700_000 + np.arange(-30_300, -250) * 1_000_000
+    p = at_rest + np.random.default_rng(2).normal(0.0, 1e-5, (len(stamps), 3))
+    for chunk in range(0, len(stamps), 10):
+        stream.batch(stamps[chunk : chunk + 10], p[chunk : chunk + 10], "laser_tracker")
+    (alone,), _ = _recorded(0.0037)[0].paired()
+    paired, problems = _recorded(0.0037, stream=stream)[0].paired()
+    assert problems == [] and len(paired) == 1
+    np.testing.assert_array_equal(paired[0].stamps_ns, alone.stamps_ns)

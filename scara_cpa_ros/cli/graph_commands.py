@@ -107,15 +107,23 @@ def campaign(args: argparse.Namespace) -> int:
         deadline = time.monotonic() + options.timeout_s
         document = session.run_until_calibrated(deadline)
         verification = session.run_until_verified(deadline) if options.pose_test is not None else None
-    _report(options, truth, document, rng)
-    if verification is not None:
-        print("\n" + summary_table(verification))
-        _expected_repeatability(options, truth, rng)
-        print(f"verification: {files.verification}")
-    print(f"bag: {files.bag}\ncalibration: {files.calibration}")
-    print(write_report(files.bag, files.report, options.robot_path))
-    robot = (options.robot, options.robot_path)
-    recorded = record_campaign(registry, serial, robot, files.calibration, files.bag)
+    try:
+        _report(options, truth, document, rng)
+        if verification is not None:
+            print("\n" + summary_table(verification))
+            _expected_repeatability(options, truth, rng)
+            print(f"verification: {files.verification}")
+        print(f"bag: {files.bag}\ncalibration: {files.calibration}")
+        print(write_report(files.bag, files.report, options.robot_path))
+        robot = (options.robot, options.robot_path)
+        recorded = record_campaign(registry, serial, robot, files.calibration, files.bag)
+    except KeyboardInterrupt:
+        print(
+            f"interrupted after every node stopped; the bag {files.bag} is complete and its calibration written; "
+            f"make what is missing with scara-cpa report {files.bag} and scara-cpa registry add",
+            file=sys.stderr,
+        )
+        raise
     print(f"wall time: {time.monotonic() - started:.1f} s")
     return 0 if recorded else 1
 

@@ -184,8 +184,9 @@ class SweepStream:
         The stream is off between runs, so its readings come in stretches apart by a gap in their stamps; each
         stretch belongs to the run its stamps fall in, on the tracker's clock: each run streams from LEAD_S
         before its start to its end, offset by the tracker's clock, which is found as the offset that puts the
-        most of the stretches inside the runs. When and in which order readings and events arrive does not count
-        (a loaded node, a replay at another rate, the receiver's clock)."""
+        most of the stretches inside the runs; a stretch over several runs is shared among them at their
+        windows' edges. When and in which order readings and events arrive does not count (a loaded node, a
+        replay at another rate, the receiver's clock)."""
         owner = np.full(len(stamps), np.nan)
         runs = self._runs()
         if not len(stamps) or not runs:
@@ -209,10 +210,22 @@ class SweepStream:
             high = np.minimum(stamps[last][:, None], closed[None, :] + offset)
             return np.where(high >= low, high - low + 1.0, 0.0)
 
-        best = overlap(max(candidates, key=lambda c: float(overlap(c).max(axis=1).sum())))
-        for i, j in enumerate(np.argmax(best, axis=1)):
-            if best[i, j] > 0:
-                owner[first[i] : last[i] + 1] = runs[j][0]
+        offset = max(candidates, key=lambda c: float(overlap(c).max(axis=1).sum()))
+        best = overlap(offset)
+        for i, row in enumerate(best):
+            held = np.flatnonzero(row > 0)
+            if len(held) == 1:
+                owner[first[i] : last[i] + 1] = runs[held[0]][0]
+            elif len(held) > 1:
+                # A stretch over several runs (the stream left on across a restart of the sequencer): each
+                # reading to the latest run whose window holds it, or to the nearest of them.
+                part = slice(first[i], last[i] + 1)
+                start, end = opened[held] + offset, closed[held] + offset
+                at = stamps[part][:, None]
+                distance = np.maximum(start[None, :] - at, 0.0) + np.maximum(at - end[None, :], 0.0)
+                latest = np.where(distance == 0.0, start[None, :], -np.inf)
+                choice = np.where(np.isfinite(latest.max(axis=1)), latest.argmax(axis=1), distance.argmin(axis=1))
+                owner[part] = np.array([runs[j][0] for j in held])[choice]
         return owner
 
     def paired(self) -> tuple[list[PairedSweep], list[str]]:
