@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.bag.recover import bag_files, recover_bag
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
 from scara_cpa_ros.cli.progress import CampaignProgress
@@ -249,3 +250,5 @@ class CampaignSession:
                 return
             print(f"the recorder did not finish {bag} in time: recovered it ({recovery.messages} messages)",
                   file=sys.stderr)  # fmt: skip
+        if bag.exists() and len(bag_files(bag)) == 1 and not read_metadata(bag).get("message_count"):
+            shutil.rmtree(bag)  # complete but empty (stopped before the plan was published): no bag is claimed
