@@ -216,19 +216,6 @@ def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.nd
                 shift = np.linalg.solve(normal, effects[:, k])
                 added += variance * stds[k] ** 2 * np.outer(shift, shift)
     return added
-    columns = problem.joint_columns(x)
-    stds = ReadingNoise().joint_stds(points.joint_types)
-    normal = jac.T @ jac
-    by_point = jac.reshape(len(points), 3, -1)
-    for rows, joints in groups:
-        jac_rows, column_rows = by_point[rows], columns[rows]
-        whole = np.einsum("nif,nik->fk", jac_rows, column_rows)  # J' c of each joint's error
-        after = np.einsum("n,nif,nik->fk", np.linspace(0.0, 1.0, len(jac_rows)), jac_rows, column_rows)
-        for effects in (whole - after, after):  # the error it came with, the one it goes to
-            for k in joints:
-                shift = np.linalg.solve(normal, effects[:, k])
-                added += stds[k] ** 2 * np.outer(shift, shift)
-    return added
 
 
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
