@@ -596,6 +596,15 @@ def _continuous_cases(tmp: Path) -> dict[str, list]:
         path = tmp / f"calibration time offset {name}.yaml"
         path.write_text(yaml.safe_dump(document))
         cases[f"predict: a time offset {name}"] = ["predict", path, joints]
+    document = _calibration()
+    document["frames"] = {"tracker": "map", "base": "world"}
+    elsewhere = tmp / "calibration in map and world.yaml"
+    elsewhere.write_text(yaml.safe_dump(document))
+    robot = Path(__file__).resolve().parents[1] / "scara_cpa_ros" / "config" / "paper_robot.yaml"
+    for command in (["predict", elsewhere, joints], ["compensate", elsewhere, joints],
+                    ["correct-joints", elsewhere, joints], ["urdf", elsewhere, tmp / "frames.urdf"],
+                    ["registry", "add", elsewhere, "--robot", robot, "--registry", tmp / "frames.sqlite"]):  # fmt: skip
+        cases[f"{command[0]} {command[1] if command[0] == 'registry' else ''}: frames map and world"] = command
     return cases
 
 

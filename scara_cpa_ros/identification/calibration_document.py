@@ -215,6 +215,7 @@ class CalibrationDocument:
         method = document.get("model")
         if method not in METHODS:
             raise CalibrationFileError(f"{path}: model {method!r} is not one of {', '.join(METHODS)}: identify again")
+        _check_frames(fields)
         types = _joint_types(fields)
         parameters, std = _parameters(fields, types)
         std.update(_base_std(fields))
@@ -324,6 +325,22 @@ class _Fields:
         if not str(key).isdigit() or int(str(key)) < 1:
             raise self.refuse(f"{where} names {key!r}, not a joint number: identify again, or correct it")
         return int(str(key))
+
+
+def _check_frames(fields: _Fields) -> None:
+    """The frames the document says it is in, if it says: ours (laser_tracker, scara_base), or refused. Every
+    reader (predict, compensate, correct-joints, urdf, the registry) takes its points and base there: a
+    calibration in other frames would be read in them and the URDF written with ours."""
+    frames = fields.document.get("frames")
+    if frames is None:
+        return
+    frames = fields.mapping(frames, "frames")
+    for key, ours in (("tracker", TRACKER_FRAME), ("base", BASE_FRAME)):
+        if frames.get(key, ours) != ours:
+            raise fields.refuse(
+                f"frames.{key} is {frames.get(key)!r}: this version's calibrations are in {ours} (frames.tracker "
+                f"{TRACKER_FRAME}, frames.base {BASE_FRAME}): identify again from points in them"
+            )
 
 
 def _joint_types(fields: _Fields) -> tuple[str, ...]:
