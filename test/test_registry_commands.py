@@ -187,9 +187,13 @@ def test_a_campaign_whose_registry_is_unreachable_says_so_in_one_line_and_keeps_
     assert stored.document == calibration.read_text()
 
 
-@pytest.mark.parametrize("damage", ["a bit flipped in a1", "a document replaced by a: 1"])
+@pytest.mark.parametrize(
+    "damage, problem",
+    [("a bit flipped in a1", "its document does not match"), ("a document replaced by a: 1", "its document does not"),
+     ("date_ns of 1e30", "its date_ns is 1e+30, not an instant"), ("date_ns as text", "its date_ns is 'soon'")],
+)  # fmt: skip
 def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_record(
-    damage, calibrations, scara_cpa, tmp_path, own_registry
+    damage, problem, calibrations, scara_cpa, tmp_path, own_registry
 ):
     import sqlite3
 
@@ -198,13 +202,18 @@ def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_re
     with sqlite3.connect(own_registry) as database:
         (document,) = database.execute("SELECT document FROM calibrations WHERE id = 1").fetchone()
         a1 = yaml.safe_load(document)["parameters"]["a1"]["value"]
-        changed = document.replace(repr(a1), repr(a1 - 0.001), 1) if damage.startswith("a bit") else "a: 1\n"
-        assert changed != document
-        database.execute("UPDATE calibrations SET document = ? WHERE id = 1", (changed,))
+        if damage.startswith("date_ns"):
+            database.execute(
+                "UPDATE calibrations SET date_ns = ? WHERE id = 1", (1e30 if "1e30" in damage else "soon",)
+            )
+        else:
+            changed = document.replace(repr(a1), repr(a1 - 0.001), 1) if damage.startswith("a bit") else "a: 1\n"
+            assert changed != document
+            database.execute("UPDATE calibrations SET document = ? WHERE id = 1", (changed,))
     for command in (["registry", "get", "SIM-PAPER-SCARA", "-o", tmp_path / "got.yaml"],
                     ["history", "SIM-PAPER-SCARA"]):  # fmt: skip
         run = scara_cpa(*command)
-        assert run.code == 2 and "calibration #1 of robot SIM-PAPER-SCARA: its document does not match" in run.err
+        assert run.code == 2 and f"calibration #1 of robot SIM-PAPER-SCARA: {problem}" in run.err, run.err
         assert len(run.err.strip().splitlines()) <= 2 and "Traceback" not in run.err  # the registry: line, the error
     assert not (tmp_path / "got.yaml").exists()
 

@@ -3,6 +3,7 @@ one transaction."""
 
 from __future__ import annotations
 
+import math
 import sqlite3
 import time
 from collections.abc import Callable, Iterator
@@ -37,6 +38,8 @@ MIGRATIONS = Path(__file__).with_name("migrations")
 BUSY_TIMEOUT_S = 60.0
 """How long a writer waits for another's transaction on an SQLite registry before it gives up."""
 CONNECT_TIMEOUT_S = 10
+MAX_INSTANT_NS = 32503680000 * 10**9
+"""3000-01-01 in ns since the epoch: a stored instant beyond is no date scara-cpa wrote."""
 EMPTY_WAIT_S = 2.0
 """An empty SQLite file is waited for this long before it is refused: another command may be making it."""
 _T = TypeVar("_T")
@@ -277,11 +280,29 @@ def _calibration(row: Row[Any]) -> StoredCalibration:
             f"calibration #{row.id} of robot {row.serial}: its document does not match the SHA-256 recorded with it "
             "(the registry was changed outside scara-cpa): restore the registry from a backup"
         )
+    _check_values(row, f"calibration #{row.id} of robot {row.serial}", ("date_ns", "recorded_ns"), ())
     return StoredCalibration(**{name: getattr(row, name) for name in StoredCalibration.__dataclass_fields__})
 
 
 def _drift_check(row: Row[Any]) -> StoredDriftCheck:
+    _check_values(row, f"drift check #{row.id} of robot {row.serial}", ("checked_ns",),
+                  ("statistic", "threshold", "false_alarm", "largest_deviation_m"))  # fmt: skip
     return StoredDriftCheck(**{name: getattr(row, name) for name in StoredDriftCheck.__dataclass_fields__})
+
+
+def _check_values(row: Row[Any], record: str, instants: tuple[str, ...], numbers: tuple[str, ...]) -> None:
+    """A stored record's instants (ns since the epoch, integers of this millennium) and numbers (finite) as
+    scara-cpa wrote them; a RegistryError naming the record and the column otherwise."""
+    for name in instants:
+        value = getattr(row, name)
+        if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < MAX_INSTANT_NS:
+            raise RegistryError(f"{record}: its {name} is {value!r}, not an instant (the registry was changed outside "
+                                "scara-cpa): restore the registry from a backup")  # fmt: skip
+    for name in numbers:
+        value = getattr(row, name)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise RegistryError(f"{record}: its {name} is {value!r}, not a finite number (the registry was changed "
+                                "outside scara-cpa): restore the registry from a backup")  # fmt: skip
 
 
 def _reason(error: DBAPIError) -> str:
