@@ -200,16 +200,20 @@ class Collector:
         streamed before its own subscriptions were matched (a reading it holds already is kept once)."""
         if recovery.tied is None or recovery.plan_text != self._plan_text or self.tied is None:
             return []  # said when the node recovered
-        before = (len(self.tied), self.stream.readings if self.stream is not None else 0)
-        self.tied.merge(recovery.tied)
-        if recovery.stream is not None and self.stream is not None:
-            self.stream.merge(recovery.stream)
-        after = (len(self.tied), self.stream.readings if self.stream is not None else 0)
-        if after == before:
+        tied, swept = self._merge(recovery)
+        if not (tied or swept):
             return []
-        text = (f"topped up from {recovery.source}: {after[0] - before[0]} tied points and {after[1] - before[1]} "
-                "continuous readings that had not reached this node")  # fmt: skip
+        text = (f"topped up from {recovery.source}: {tied} tied points and {swept} continuous readings that had "
+                "not reached this node")  # fmt: skip
         return [Log(Level.OK, text)]
+
+    def _merge(self, recovery: Recovery) -> tuple[int, int]:
+        """The recovered tied points and stream kept here too: how many of each were new."""
+        assert self.tied is not None and recovery.tied is not None
+        before = len(self.tied)
+        self.tied.merge(recovery.tied)
+        new = self.stream.merge(recovery.stream) if recovery.stream is not None and self.stream is not None else 0
+        return len(self.tied) - before, new
 
     def _recover(self, recovery: Recovery) -> list[Action]:
         assert self.tied is not None
@@ -219,11 +223,8 @@ class Collector:
             ids = f"campaign {campaign_id_of(recovery.plan_text)}, not {campaign_id_of(self._plan_text)}"
             text = f"{recovery.source} is from another campaign (its plan differs; {ids}): not used"
             return [self.notice(Level.WARN, text)]
-        self.tied.merge(recovery.tied)
-        swept = ""
-        if recovery.stream is not None and self.stream is not None:
-            self.stream.merge(recovery.stream)
-            swept = f" and {recovery.stream.readings} continuous readings"
+        _, new = self._merge(recovery)
+        swept = f" and {new} continuous readings" if recovery.stream is not None and self.stream is not None else ""
         return [
             self.notice(Level.OK, f"recovered {len(self.tied)} points{swept} from {recovery.source}"),
             Log(Level.OK, f"recovered {len(self.tied)} tied points{swept} from {recovery.source}"),

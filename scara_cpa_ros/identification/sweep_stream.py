@@ -122,12 +122,14 @@ class SweepStream:
         self.readings += len(stamps)
         return None
 
-    def merge(self, other: SweepStream) -> None:
+    def merge(self, other: SweepStream) -> int:
         """Everything `other` collected (a restarted node's, from the campaign's bag so far) kept here too; a
-        reading both hold is kept once."""
+        reading both hold, or this one received twice, is kept once. Returns how many readings were new."""
         if other._origin_ns is None:
             self._events |= other._events
-            return
+            return 0
+        self._readings.deduplicate()
+        before = len(self._readings.array())
         shift = float(other._origin_ns - (self._origin_ns if self._origin_ns is not None else other._origin_ns))
         self._origin_ns = other._origin_ns if self._origin_ns is None else self._origin_ns
         for mine, theirs in ((self._states, other._states), (self._readings, other._readings)):
@@ -137,6 +139,7 @@ class SweepStream:
             mine.deduplicate()
         self._events |= other._events
         self.readings = len(self._readings.array())
+        return self.readings - before
 
     def event(self, event: SweepEvent) -> str | None:
         """Keeps a sweep's start or end; returns why it was set aside, if it was."""

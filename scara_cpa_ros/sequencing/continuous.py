@@ -114,8 +114,8 @@ class SweepEvent:
 
 
 class StreamWatch:
-    """What the tracker streamed for one run of a sweep, as its batches come (their first and last stamps, on
-    the tracker's clock, and when each came, on the robot's): whether the readings cover the run whole."""
+    """What the tracker streamed for one run of a sweep, as its batches come (their readings' stamps, on the
+    tracker's clock, and when each came, on the robot's): whether the readings cover the run whole."""
 
     def __init__(self) -> None:
         self._first_ns: int | None = None
