@@ -3,16 +3,28 @@ statuses whose text comes from their values, a recovery of another campaign refu
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.identification.collector import STREAM_GRACE_NS, Collector, Identify, PublishCalibration, Recovery
+from scara_cpa_ros.identification.collector import (
+    BAG_READ_PERIOD_NS,
+    STREAM_GRACE_NS,
+    STREAM_WAIT_LIMIT_NS,
+    Collector,
+    Identify,
+    PublishCalibration,
+    ReadBag,
+    Recovery,
+)
 from scara_cpa_ros.identification.status import CalibrationStatus, Phase
+from scara_cpa_ros.identification.sweep_stream import SweepStream
 from scara_cpa_ros.sequencing import Event, SweepEvent
-from scara_cpa_ros.sequencing.plan_file import paper_plan, plan_document, with_campaign_id
+from scara_cpa_ros.sequencing.plan_file import paper_plan, plan_document, plan_from_document, with_campaign_id
 from scara_cpa_ros.sequencing.sequencer import Answer
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
 from scara_cpa_ros.status import Level, Log
@@ -200,3 +212,66 @@ def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_po
     assert errors == 1
     collector.stream_batch(now, np.array([now]), np.zeros((1, 3)), "laser_tracker")
     assert any(isinstance(a, Identify) for a in collector.tick(now + STREAM_GRACE_NS))
+
+
+CONTINUOUS_TEXT = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+JOINTS = ["joint1", "joint2"]
+
+
+def _bag(events: list[SweepEvent], last_state_ns: int | None) -> Recovery:
+    """What a restarted node reads of its campaign's bag: the sweeps' events, joint states to last_state_ns."""
+    plan, names = plan_from_document(yaml.safe_load(CONTINUOUS_TEXT), Path("plan"))
+    stream = SweepStream(plan, names, "campaign-c")
+    stream.batch(np.array([1]), np.zeros((1, 3)), "laser_tracker")
+    for event in events:
+        stream.event(event)
+    if last_state_ns is not None:
+        stream.joint_state(JOINTS, last_state_ns, [0.0, 0.0])
+    return Recovery("bag", CONTINUOUS_TEXT, TiedPoints(plan.joint_types), stream=stream)
+
+
+def _restarted_and_swept() -> tuple[Collector, list[SweepEvent], int]:
+    """A node started again after the first sweep: the second swept live, its stream silent since."""
+    events = [SweepEvent("campaign-c", s, s, e, 1000 * s + 500 * (e == Event.END)) for s in (1, 2)
+              for e in (Event.START, Event.END)]  # fmt: skip
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, CONTINUOUS_TEXT, _bag(events[:2], 1600))
+    for event in events[2:]:
+        collector.sweep_event(10, event.encode())
+    collector.joint_state(10, JOINTS, 2600, [0.0, 0.0])
+    return collector, events, STREAM_GRACE_NS + 10
+
+
+def test_a_restarted_node_identifies_once_its_bag_holds_every_sweep_to_its_end():
+    """What the recorder took last may not be on disk when the stream falls silent: a node that missed part of
+    a sweep reads the bag again, at most every BAG_READ_PERIOD_NS, until it holds the last end and a joint
+    state past it; only then does it identify."""
+    collector, events, now = _restarted_and_swept()
+    assert [a for a in collector.tick(now) if isinstance(a, ReadBag | Identify)] == [ReadBag()]
+    behind = collector.top_up(now, _bag(events, 2400))  # the last end in, not the joint states to it
+    assert not any(isinstance(a, ReadBag | Identify) for a in behind + collector.tick(now + 1))
+    now += BAG_READ_PERIOD_NS
+    assert [a for a in collector.tick(now) if isinstance(a, ReadBag | Identify)] == [ReadBag()]
+    assert not any(isinstance(a, Identify) for a in collector.top_up(now, _bag(events[:3], 2600)))  # no end yet
+    now += BAG_READ_PERIOD_NS
+    assert any(isinstance(a, ReadBag) for a in collector.tick(now))
+    assert any(isinstance(a, Identify) for a in collector.top_up(now, _bag(events, 2600)))
+
+
+def test_a_restarted_node_whose_bag_never_catches_up_says_so_and_identifies_from_what_it_holds():
+    collector, events, now = _restarted_and_swept()
+    unreadable = Recovery("bag", problem="bag: no complete record in the file")
+    warned = [s.message for s in _statuses(collector.top_up(now, unreadable) + collector.top_up(now, unreadable))]
+    assert warned == ["bag could not be read again: bag: no complete record in the file"]  # once, not each read
+    late = now + STREAM_WAIT_LIMIT_NS
+    actions = collector.top_up(late, _bag(events, 2400))
+    assert any(isinstance(a, Identify) for a in actions)
+    assert any("did not hold every sweep to its end within 30 s" in s.message for s in _statuses(actions))
+
+
+def test_a_restarted_node_of_a_stopped_plan_reads_its_bag_once_and_identifies():
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT, Recovery("bag", PLAN_TEXT, _tied(20)))
+    actions = _feed(collector, len(POINTS) - 20, start=20)
+    assert [a for a in actions if isinstance(a, ReadBag | Identify)] == [ReadBag()]
+    assert [a for a in collector.top_up(99, Recovery("bag", PLAN_TEXT, _tied(56))) if isinstance(a, Identify)]

@@ -41,12 +41,20 @@ STREAM_GRACE_NS = 500_000_000
 on other topics, and a loaded node takes them late): identified once neither an end nor a batch has come
 for this long, at the first joint state or tick after it..."""
 STREAM_WAIT_LIMIT_NS = 30_000_000_000
-"""...or this long after the last end came, were the stream never to fall silent (a tracker left streaming)."""
+"""...or this long after the last end came, were the stream never to fall silent (a tracker left streaming);
+a restarted node also waits, this long at most, for the campaign's bag to hold each sweep to its end."""
+BAG_READ_PERIOD_NS = 500_000_000
+"""A restarted node reads its campaign's bag again at most this often while the bag is behind the stream."""
 
 
 @dataclass(frozen=True)
 class Identify:
     """Every planned point is in: identify now (collector.identify)."""
+
+
+@dataclass(frozen=True)
+class ReadBag:
+    """A restarted node: read the campaign's bag again (collector.top_up) before identifying."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +75,7 @@ class Recovery:
     stream: SweepStream | None = None
 
 
-Action = CalibrationStatus | Log | Identify | PublishCalibration | Answer
+Action = CalibrationStatus | Log | Identify | ReadBag | PublishCalibration | Answer
 
 
 @dataclass(frozen=True)
@@ -126,6 +134,11 @@ class Collector:
         self._collecting_ns: int | None = None
         self._identify_asked = False
         """An Identify is on its way: the completeness rule asks once per batch of events."""
+        self._bag_behind = False
+        """Started again mid-campaign: what the node missed is in the bag, read again until it holds every
+        sweep to its end (what the recorder took last may not be on disk yet)."""
+        self._bag_read_ns: int | None = None
+        self._bag_problem: str | None = None
 
     # --- statuses -------------------------------------------------------------------------
     def _counts(self) -> Counts:
@@ -195,17 +208,34 @@ class Collector:
             out += self._add_reading(now_ns, reading.stamp_ns, reading.frame_id, reading.p_tracker)
         return out + self._set(Phase.COLLECTING) + self._check_complete(now_ns)
 
-    def top_up(self, recovery: Recovery) -> list[Action]:
-        """What the campaign's bag holds now, read again just before a restarted node identifies: the readings
-        streamed before its own subscriptions were matched (a reading it holds already is kept once)."""
-        if recovery.tied is None or recovery.plan_text != self._plan_text or self.tied is None:
-            return []  # said when the node recovered
-        tied, swept = self._merge(recovery)
-        if not (tied or swept):
-            return []
-        text = (f"topped up from {recovery.source}: {tied} tied points and {swept} continuous readings that had "
-                "not reached this node")  # fmt: skip
-        return [Log(Level.OK, text)]
+    def top_up(self, now_ns: int, recovery: Recovery) -> list[Action]:
+        """What the campaign's bag holds now, read again before a restarted node identifies: the readings
+        streamed before its own subscriptions were matched (a reading it holds already is kept once). The node
+        identifies once the bag holds every sweep to its end, or the wait is over (STREAM_WAIT_LIMIT_NS)."""
+        assert self.tied is not None
+        out: list[Action] = []
+        held = True
+        if recovery.tied is None:
+            if recovery.problem != self._bag_problem:
+                out.append(self.notice(Level.WARN, f"{recovery.source} could not be read again: {recovery.problem}"))
+            self._bag_problem, held = recovery.problem, False
+        elif recovery.plan_text == self._plan_text:  # another campaign's bag was said so when the node recovered
+            tied, swept = self._merge(recovery)
+            if tied or swept:
+                out.append(Log(Level.OK, f"topped up from {recovery.source}: {tied} tied points and {swept} "
+                                         "continuous readings that had not reached this node"))  # fmt: skip
+            ours, theirs = self.stream, recovery.stream
+            held = ours is None or (theirs is not None and theirs.holds_ends_of(ours))
+        # A stopped plan's points are all in once identified (the bag is read once); a stream's may not be.
+        waited = self.stream is None or self._swept_ns is None or now_ns - self._swept_ns >= STREAM_WAIT_LIMIT_NS
+        self._bag_behind = not (held or waited)
+        if not held and waited and self.stream is not None:
+            text = (
+                f"{recovery.source} did not hold every sweep to its end within "
+                f"{STREAM_WAIT_LIMIT_NS / 1e9:g} s of the last: identified from what this node holds"
+            )
+            out.append(self.notice(Level.WARN, text))
+        return out + self._check_complete(now_ns)
 
     def _merge(self, recovery: Recovery) -> tuple[int, int]:
         """The recovered tied points and stream kept here too: how many of each were new."""
@@ -218,12 +248,14 @@ class Collector:
     def _recover(self, recovery: Recovery) -> list[Action]:
         assert self.tied is not None
         if recovery.tied is None:
+            self._bag_behind = True  # it may be readable once the recorder has written more
             return [self.notice(Level.WARN, f"nothing recovered from {recovery.source}: {recovery.problem}")]
         if recovery.plan_text != self._plan_text:
             ids = f"campaign {campaign_id_of(recovery.plan_text)}, not {campaign_id_of(self._plan_text)}"
             text = f"{recovery.source} is from another campaign (its plan differs; {ids}): not used"
             return [self.notice(Level.WARN, text)]
         _, new = self._merge(recovery)
+        self._bag_behind = True
         swept = f" and {new} continuous readings" if recovery.stream is not None and self.stream is not None else ""
         return [
             self.notice(Level.OK, f"recovered {len(self.tied)} points{swept} from {recovery.source}"),
@@ -314,6 +346,11 @@ class Collector:
         if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
             if self._identify_asked or self._failed_on == self._data():
                 return []  # asked already, or failed on these very points: one ERROR, not one an event
+            if self._bag_behind:
+                if self._bag_read_ns is not None and now_ns - self._bag_read_ns < BAG_READ_PERIOD_NS:
+                    return []
+                self._bag_read_ns = now_ns
+                return [ReadBag()]
             self._identify_asked = True
             return [Identify()]
         if count and (self._collecting_ns is None or now_ns - self._collecting_ns > COLLECTING_PERIOD_NS):

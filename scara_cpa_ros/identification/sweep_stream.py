@@ -141,6 +141,17 @@ class SweepStream:
         self.readings = len(self._readings.array())
         return self.readings - before
 
+    def holds_ends_of(self, other: SweepStream) -> bool:
+        """Whether this stream (a bag's so far) holds every sweep end `other` holds, and a joint state stamped
+        after the last of them: the recorder has written each sweep's joint states to its end."""
+        ends = [e.stamp_ns for e in other._events if e.event == Event.END]
+        if not ends:
+            return True
+        states = self._states.array()
+        if not other._events <= self._events or self._origin_ns is None or not len(states):
+            return False
+        return self._origin_ns + float(states[:, 0].max()) > max(ends)
+
     def event(self, event: SweepEvent) -> str | None:
         """Keeps a sweep's start or end; returns why it was set aside, if it was."""
         if self.campaign_id is not None and event.campaign_id != self.campaign_id:

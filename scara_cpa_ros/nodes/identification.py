@@ -22,7 +22,7 @@ from scara_cpa_ros.errors import ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
-from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, Recovery
+from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, ReadBag, Recovery
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
@@ -74,8 +74,6 @@ class IdentificationNode(ScaraCpaNode):
         self.create_service(Trigger, topics.CALIBRATION_IDENTIFY, self._on_identify)
         self.create_timer(1.0, lambda: self._perform(self.collector.tick(self._now())))
         self.readings: DrainedSubscriptions | None = None
-        self.recovered = False
-        """Started again mid-campaign: the bag is read again before identifying (Collector.top_up)."""
         if p.bag:
             campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
             self._perform(self.collector.recorded(campaign.plan, campaign.tied, campaign.stream))
@@ -117,9 +115,9 @@ class IdentificationNode(ScaraCpaNode):
                     self.status_pub.publish(diagnostic(self, "identification", action.report()))
                 case Log(level=level, text=text):
                     log_line(self, level, text)
+                case ReadBag():
+                    self._perform(self.collector.top_up(self._now(), self._recovery()))
                 case Identify():
-                    if self.recovered:
-                        self._perform(self.collector.top_up(self._recovery()))
                     self._perform(self.collector.identify())
                 case PublishCalibration(identification=result, document=document):
                     self._publish(result, document)
@@ -153,7 +151,6 @@ class IdentificationNode(ScaraCpaNode):
         recovery = None
         if self.collector.plan is None and self.recover_from is not None and self.recover_from.exists():
             recovery = self._recovery()  # after a restart
-            self.recovered = True
         self._perform(self.collector.plan_received(self._now(), message.data, recovery))
 
     def _taken(self, topic: str, message: Any, received_ns: int) -> None:
