@@ -137,3 +137,18 @@ def test_a_topic_of_an_unknown_type_is_left_aside(scara_cpa, tmp_path, monkeypat
         "player: error: message type my_msgs/msg/Thing is not installed here: leave its topic out; "
         "see msg_docs/topics.md for its parameters"
     ]
+
+
+def test_bag_from_csv_sets_aside_a_point_of_no_sweep_as_identify_does(scara_cpa, tmp_path):
+    """A row of sweep 0 has no place in a plan: bag from-csv leaves it out with the warning identify gives the
+    CSV, and the bag identifies as the CSV does."""
+    lines = appendix_a_points().read_text().splitlines()
+    points = tmp_path / "with sweep 0.csv"
+    points.write_text("\n".join([lines[0], "0" + lines[1][1:], *lines[1:]]) + "\n")
+    from_csv = scara_cpa("identify", points, "--json")
+    assert scara_cpa("bag", "from-csv", points, tmp_path / "bag").err == from_csv.err
+    from_bag = scara_cpa("identify", tmp_path / "bag", "--json")
+    assert from_csv.code == from_bag.code == 0 and "line 2 (sweep 0) set aside" in from_csv.err
+    bag_parameters = json.loads(from_bag.out)["parameters"]
+    for name, entry in json.loads(from_csv.out)["parameters"].items():
+        assert bag_parameters[name]["value"] == pytest.approx(entry["value"], abs=1e-12)

@@ -665,6 +665,28 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
                        "speed: 60}\n")  # fmt: skip
     cases["plan --evaluate: a sweep of 1e-300 deg a s"] = ["plan", robot, "--evaluate", endless]
     cases["campaign --check: a sweep of 1e-300 deg a s"] = ["campaign", "--check", "--plan", endless]
+    joint_2 = "  - {joint: 2, home: [50, 0], from: -100, to: 30, step: 5}\n"
+    for name, sweep_1 in {
+        "continuous from -15 to -14.999 deg": "{joint: 1, mode: continuous, home: [0, -30], from: -15, to: -14.999, "
+        "speed: 60}",
+        "values 0, 10 three times": "{joint: 1, home: [0, -30], values: [0, 10, 0, 10, 0, 10]}",
+        "a 0.5 deg sweep": "{joint: 1, home: [0, -30], from: 0, to: 0.5, step: 0.1}",
+        "continuous, 0.088 s at constant speed": "{joint: 1, mode: continuous, home: [0, -30], from: -15, to: 0, "
+        "speed: 170}",
+    }.items():
+        path = tmp / f"plan the identification refuses {name}.yaml"
+        path.write_text(PLAN_HEAD + JOINTS + f"sweeps:\n  - {sweep_1}\n" + joint_2)
+        cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
+        cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
+        cases[f"simulate --plan: {name}"] = ["simulate", tmp / "never.csv", "--plan", path]
+    calibration = BAG.parent / "paper_plan_campaign.calibration.yaml"
+    from_csv = tmp / "calibration of a points file.yaml"
+    assert main(["identify", str(appendix_a_points()), "--output", str(from_csv)]) == 0
+    paper_bag = BAG.parent / "paper_plan_campaign"
+    for name, (of, bag) in {"another campaign's bag": (calibration, BAG),
+                            "a points file's calibration": (from_csv, paper_bag)}.items():  # fmt: skip
+        cases[f"registry add CAL --bag of {name}"] = ["registry", "add", of, "--robot", robot, "--bag", bag,
+                                                      "--registry", tmp / "none.sqlite"]  # fmt: skip
     return cases
 
 

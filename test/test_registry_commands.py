@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli.registry_commands import record_campaign
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text
@@ -187,10 +188,25 @@ def test_a_campaign_whose_registry_is_unreachable_says_so_in_one_line_and_keeps_
     assert stored.document == calibration.read_text()
 
 
+def test_a_calibration_identified_from_a_bag_names_its_campaign_and_is_recorded_with_that_bag_only(
+    scara_cpa, tmp_path, own_registry
+):
+    own, other = BAG, BAG.with_name("paper_appendix_a")
+    calibration = tmp_path / "of the bag.yaml"
+    assert scara_cpa("identify", own, "--output", calibration).code == 0
+    named = yaml.safe_load(calibration.read_text())["campaign_id"]
+    assert named == read_campaign(own).campaign_id != read_campaign(other).campaign_id
+    refused = scara_cpa("registry", "add", calibration, "--robot", ROBOT, "--bag", other)
+    assert refused.code == 2 and f"a calibration of campaign {named}, and {other} is the bag of campaign" in refused.err
+    assert not own_registry.exists()
+    assert scara_cpa("registry", "add", calibration, "--robot", ROBOT, "--bag", own).code == 0
+
+
 @pytest.mark.parametrize(
     "damage, problem",
     [("a bit flipped in a1", "its document does not match"), ("a document replaced by a: 1", "its document does not"),
-     ("date_ns of 1e30", "its date_ns is 1e+30, not an instant"), ("date_ns as text", "its date_ns is 'soon'")],
+     ("date_ns of 1e30", "its date_ns is 1e+30, not an instant"), ("date_ns as text", "its date_ns is 'soon'"),
+     ("a control character in the document", "its document does not match")],
 )  # fmt: skip
 def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_record(
     damage, problem, calibrations, scara_cpa, tmp_path, own_registry
@@ -207,7 +223,10 @@ def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_re
                 "UPDATE calibrations SET date_ns = ? WHERE id = 1", (1e30 if "1e30" in damage else "soon",)
             )
         else:
-            changed = document.replace(repr(a1), repr(a1 - 0.001), 1) if damage.startswith("a bit") else "a: 1\n"
+            changed = {"a bit flipped in a1": document.replace(repr(a1), repr(a1 - 0.001), 1),
+                       "a document replaced by a: 1": "a: 1\n",
+                       "a control character in the document": document.replace("model: ", "model: \x01", 1),
+                       }[damage]  # fmt: skip
             assert changed != document
             database.execute("UPDATE calibrations SET document = ? WHERE id = 1", (changed,))
     for command in (["registry", "get", "SIM-PAPER-SCARA", "-o", tmp_path / "got.yaml"],
@@ -216,6 +235,36 @@ def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_re
         assert run.code == 2 and f"calibration #1 of robot SIM-PAPER-SCARA: {problem}" in run.err, run.err
         assert len(run.err.strip().splitlines()) <= 2 and "Traceback" not in run.err  # the registry: line, the error
     assert not (tmp_path / "got.yaml").exists()
+    # A listing lists every record it can read and names the others: nothing is skipped silently.
+    assert scara_cpa("registry", "add", first, "--robot", ROBOT, "--serial", "SN-2").code == 0
+    listed = scara_cpa("registry", "list")
+    assert listed.code == 2 and "SN-2 (paper_scara): 1 calibrations" in listed.out, listed.out + listed.err
+    assert "SIM-PAPER-SCARA (paper_scara): 0 calibrations, 0 drift checks (1 records unreadable)" in listed.out
+    unreadable = f"scara-cpa: unreadable: calibration #1 of robot SIM-PAPER-SCARA: {problem}"
+    assert unreadable in listed.err and "1 records could not be read" in listed.err.splitlines()[-1], listed.err
+    robots = json.loads(scara_cpa("registry", "list", "--json").out)["robots"]
+    assert [(r["serial"], len(r["unreadable"])) for r in robots] == [("SIM-PAPER-SCARA", 1), ("SN-2", 0)]
+
+
+@pytest.mark.parametrize(
+    "damage, problem",
+    [("0000", "its schema revision '0000' is none scara-cpa ever wrote"), ("abc", "its schema revision 'abc' is"),
+     ("two rows", "its alembic_version table holds 2 schema revisions (0001, 0002), not one")],
+)  # fmt: skip
+def test_a_schema_revision_scara_cpa_never_wrote_is_refused_in_one_line(damage, problem, calibrations, scara_cpa,
+                                                                         own_registry):  # fmt: skip
+    import sqlite3
+
+    assert scara_cpa("registry", "add", calibrations[0], "--robot", ROBOT).code == 0
+    with sqlite3.connect(own_registry) as database:
+        if damage == "two rows":
+            database.execute("INSERT INTO alembic_version VALUES ('0001')")
+        else:
+            database.execute("UPDATE alembic_version SET version_num = ?", (damage,))
+    for command in (["registry", "list"], ["registry", "upgrade"], ["history", "SIM-PAPER-SCARA"]):
+        run = scara_cpa(*command)
+        assert run.code == 2 and problem in run.err and "Traceback" not in run.err, run.err
+        assert "restore the registry from a backup" in run.err.strip().splitlines()[-1]
 
 
 @pytest.mark.parametrize("kind", ["another application's database", "an empty file"])

@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 56000000000
   starting_time:
-    nanoseconds_since_epoch: 1797269705760141792
+    nanoseconds_since_epoch: 1798048562832597624
   message_count: 113
   topics_with_message_count:
   - topic_metadata:
@@ -16,12 +16,16 @@ rosbag2_bagfile_information:
         depth: 1
         reliability: reliable
         durability: transient_local
-        deadline: &id001
+        deadline:
           sec: 9223372036
           nsec: 854775807
-        lifespan: *id001
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
         liveliness: automatic
-        liveliness_lease_duration: *id001
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 1
@@ -34,12 +38,16 @@ rosbag2_bagfile_information:
         depth: 1000
         reliability: reliable
         durability: transient_local
-        deadline: &id002
+        deadline:
           sec: 9223372036
           nsec: 854775807
-        lifespan: *id002
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
         liveliness: automatic
-        liveliness_lease_duration: *id002
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
     message_count: 56
@@ -52,12 +60,16 @@ rosbag2_bagfile_information:
         depth: 1000
         reliability: reliable
         durability: transient_local
-        deadline: &id003
+        deadline:
           sec: 9223372036
           nsec: 854775807
-        lifespan: *id003
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
         liveliness: automatic
-        liveliness_lease_duration: *id003
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
     message_count: 26
@@ -70,12 +82,16 @@ rosbag2_bagfile_information:
         depth: 1000
         reliability: reliable
         durability: transient_local
-        deadline: &id004
+        deadline:
           sec: 9223372036
           nsec: 854775807
-        lifespan: *id004
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
         liveliness: automatic
-        liveliness_lease_duration: *id004
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
     message_count: 30
@@ -86,7 +102,7 @@ rosbag2_bagfile_information:
   files:
   - path: paper_appendix_a.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797269705760141792
+      nanoseconds_since_epoch: 1798048562832597624
     duration:
       nanoseconds: 56000000000
     message_count: 113

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import uuid
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -23,7 +24,7 @@ from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
 from scara_cpa_ros.sequencing.continuous import SweepEvent
 from scara_cpa_ros.sequencing.plan import Plan
-from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_document, plan_from_document
+from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_document, plan_from_document, with_campaign_id
 from scara_cpa_ros.stamps import stamp_ns, stamp_parts
 from scara_cpa_ros.topics import (
     JOINT_STATES,
@@ -173,7 +174,8 @@ def write_campaign_bag(path: Path, points: PointSet, joint_names: tuple[str, ...
     writer.add_topic(TRACKER_POINT, "geometry_msgs/msg/PointStamped", [offered_qos(1000)])
     for joint in sorted(set(int(s) for s in points.sweep)):
         writer.add_topic(sweep_pose_topic(joint), "sensor_msgs/msg/JointState", [offered_qos(1000)])
-    plan_text = yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False)
+    # A campaign of its own, as a sequencer's: a calibration identified from the bag names it.
+    plan_text = with_campaign_id(yaml.safe_dump(plan_document(plan, joint_names), sort_keys=False), uuid.uuid4().hex)
     writer.write(
         PLAN, start_ns, bytes(store.serialize_cdr(types["std_msgs/msg/String"](data=plan_text), "std_msgs/msg/String"))
     )

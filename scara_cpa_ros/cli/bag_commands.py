@@ -7,6 +7,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from scara_cpa_ros.bag.campaign import read_campaign, write_campaign_bag
 from scara_cpa_ros.bag.reader import BagReader, keep_bag
 from scara_cpa_ros.bag.recover import recover_bag
@@ -14,6 +16,7 @@ from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
+from scara_cpa_ros.identification.calibration_document import QuarantinedPoint
 from scara_cpa_ros.identification.quarantine import identify_robustly
 
 
@@ -66,7 +69,13 @@ def bag_from_csv(args: argparse.Namespace) -> None:
             f"{args.points}: a continuous campaign's points (joint speed columns): a campaign bag holds a stopped "
             "robot's poses in this version; identify the CSV itself"
         )
-    identify_robustly(points, "vector").required()  # a bag is made of the points identify would take, or none
+    outcome = identify_robustly(points, "vector")
+    outcome.required()  # a bag is made of the points identify would take, or none
+    # A point of no joint's sweep (label 0) has no place in a plan: set aside, as identify sets it aside.
+    unlabelled = [q for q in outcome.quarantined if not 1 <= q.sweep <= points.n_joints]
+    for q in map(QuarantinedPoint.of, unlabelled):
+        sys.stderr.write(f"scara-cpa: warning: {q.where} (sweep {q.sweep}) set aside: {q.reason}\n")
+    points = points.select(~np.isin(points.rows, [q.row for q in unlabelled]))
     for note in notes:
         sys.stderr.write(f"scara-cpa: warning: {note}\n")
     names = tuple(f"joint{k}" for k in range(1, points.n_joints + 1))

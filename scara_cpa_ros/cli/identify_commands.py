@@ -44,15 +44,17 @@ def identify_points(args: argparse.Namespace) -> None:
     if args.output:
         check_output(args.output, inputs, args.force)  # before the identification, not after
     stamps: list[int] | None = None  # a bag's points are named by stamp, a CSV's by line
+    campaign_id = None
     if args.points.is_dir():
         campaign = read_campaign(args.points)
         points, stamps, notes = campaign.points, campaign.stamps, list(campaign.rejected)
+        campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
     outcome = identify_robustly(points, args.model)
     result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
-    document = CalibrationDocument.of(result, str(args.points), quarantined, notes)
+    document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)
     if args.monte_carlo is not None:
         kept = points.select(np.isin(points.rows, [q.row for q in outcome.quarantined], invert=True))
         progress = WorkProgress("monte carlo", args.monte_carlo, "runs")

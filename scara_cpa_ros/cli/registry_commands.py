@@ -91,6 +91,7 @@ def calibration_entry(
     date_ns = time.time_ns()
     if bag is not None:
         campaign = read_campaign(bag, in_progress=True)
+        _check_of_bag(calibration, document.campaign_id, bag, campaign.campaign_id)
         reader = BagReader(bag)
         statuses = (decode(m.data, m.type_name) for m in reader.messages({TRACKER_STATUS}))
         verification = side_files(bag)[1]
@@ -108,6 +109,21 @@ def calibration_entry(
         sigma_m=document.fit.sigma_m if document.fit else None, date_ns=date_ns,
         bag_path=None if bag is None else str(bag.resolve()), **facts,
     )  # fmt: skip
+
+
+def _check_of_bag(calibration: Path, calibration_campaign: str | None, bag: Path, bag_campaign: str | None) -> None:
+    """A calibration is recorded with a bag only if it names that bag's campaign: the registry would otherwise
+    keep another campaign's plan, date and hash beside it."""
+    if bag_campaign is None:
+        raise RegistryError(f"--bag {bag}: its plan names no campaign (it was not recorded by a campaign): record "
+                            "the calibration without --bag")  # fmt: skip
+    if calibration_campaign is None:
+        raise RegistryError(f"{calibration}: it names no campaign (identified from a points file, or by an earlier "
+                            f"version), so it cannot be told to be of {bag}: identify the bag again (scara-cpa "
+                            f"identify {bag} --output CAL.yaml), or record it without --bag")  # fmt: skip
+    if calibration_campaign != bag_campaign:
+        raise RegistryError(f"{calibration}: a calibration of campaign {calibration_campaign}, and {bag} is the bag of "
+                            f"campaign {bag_campaign}: give the calibration's own bag")  # fmt: skip
 
 
 def recorded_line(recorded: Recorded, serial: str, registry: Registry) -> str:
@@ -208,19 +224,33 @@ def _summary(calibration: StoredCalibration) -> dict[str, Any]:
 
 def _list(args: argparse.Namespace) -> None:
     with open_registry(args.registry) as registry:
-        listing: list[dict[str, Any]] = [
-            {"serial": robot.serial, "name": robot.name, "drift_checks": robot.drift_checks,
-             "calibrations": [_summary(c) for c in registry.calibrations(robot.serial)]}
-            for robot in registry.robots()
-        ]  # fmt: skip
+        listing: list[dict[str, Any]] = []
+        for robot in registry.robots():
+            unreadable: list[str] = []
+            found = registry.calibrations(robot.serial, unreadable)
+            registry.drift_checks(robot.serial, unreadable)  # read to be named if damaged; only counted here
+            listing.append({"serial": robot.serial, "name": robot.name, "drift_checks": robot.drift_checks,
+                            "calibrations": [_summary(c) for c in found], "unreadable": unreadable})  # fmt: skip
+        where = registry.where
     if args.json:
         print(json.dumps({"robots": listing}, indent=2))
-        return
+    else:
+        _print_listing(listing)
+    damaged = [problem for robot in listing for problem in robot["unreadable"]]
+    for problem in damaged:
+        print(f"scara-cpa: unreadable: {problem}", file=sys.stderr)
+    if damaged:
+        raise RegistryError(f"registry {where}: {len(damaged)} records could not be read (named above; the others "
+                            "are listed): restore the registry from a backup")  # fmt: skip
+
+
+def _print_listing(listing: list[dict[str, Any]]) -> None:
     if not listing:
         print("no robot in the registry yet: a campaign records its calibration, or scara-cpa registry add")
     for robot in listing:
+        unreadable = f" ({len(robot['unreadable'])} records unreadable)" if robot["unreadable"] else ""
         print(f"{robot['serial']} ({robot['name']}): {len(robot['calibrations'])} calibrations, "
-              f"{robot['drift_checks']} drift checks")  # fmt: skip
+              f"{robot['drift_checks']} drift checks{unreadable}")  # fmt: skip
         for c in robot["calibrations"]:
             sigma = "-" if c["sigma_m"] is None else f"{c['sigma_m'] * 1e3:.4f} mm"
             print(f"  #{c['id']:<4} {c['date']}  campaign {c['campaign_id'] or '(from a CSV)'}  {c['method']}, "

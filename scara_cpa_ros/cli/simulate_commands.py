@@ -18,6 +18,7 @@ from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.model.vector_model import joint_code
 from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.planning.observability import check_identifiable
 from scara_cpa_ros.robot.robot_file import robot_for_joints
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ
@@ -49,6 +50,7 @@ def simulate(args: argparse.Namespace) -> None:
         robot = by_code[code]
         described, _ = robot_for_joints(plan.joint_types, None, f"the plan {args.plan}")
         check_plan_fits(plan, names, described, args.plan)
+        check_identifiable(plan, described, args.plan)  # a campaign the identification would refuse: none
     if not 1 <= args.validation_count <= MAX_VALIDATION:
         raise ScaraCpaError(f"--validation-count {args.validation_count}: give 1 to {MAX_VALIDATION} points")
     if not (math.isfinite(args.time_offset_ms) and abs(args.time_offset_ms) <= MAX_TIME_OFFSET_S * 1e3):

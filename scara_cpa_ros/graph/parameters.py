@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from scara_cpa_ros.parameters import field_default, ranged
+from scara_cpa_ros.sequencing.plan import JOINT_STATE_RATE_HZ
 from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
 from scara_cpa_ros.topics import (
@@ -57,7 +58,7 @@ class ScaraSimParameters:
     settle_frequency_hz: float = ranged(12.0, 0.0, 1000.0)
     repeatability_rad: float = ranged(RobotRepeatability.revolute_std_rad, 0.0, 0.01)
     repeatability_m: float = ranged(RobotRepeatability.prismatic_std_m, 0.0, 0.01)
-    publish_rate_hz: float = ranged(100.0, 0.1, 10_000.0)
+    publish_rate_hz: float = ranged(JOINT_STATE_RATE_HZ, 0.1, 10_000.0)
     true_target_rate_hz: float = ranged(1000.0, 1.0, 100_000.0)
     """Samples of the true target per simulated second, on /sim/true_target (simulation only)."""
     time_scale: float = ranged(1.0, 1e-3, 1000.0)

@@ -115,6 +115,9 @@ class CalibrationDocument:
     monte_carlo: MonteCarloRecord | None = None
     time_offset: TimeOffset | None = None
     """For a continuous campaign's calibration; None (the field absent) for a stopped robot's."""
+    campaign_id: str | None = None
+    """The campaign the points are of (its plan's campaign_id), live or from its bag; None (the field absent)
+    for a points file's: what `registry add --bag` checks the bag against."""
 
     @classmethod
     def of(
@@ -123,6 +126,7 @@ class CalibrationDocument:
         source: str,
         quarantined: Sequence[QuarantinedPoint] = (),
         notes: Sequence[str] = (),
+        campaign_id: str | None = None,
     ) -> CalibrationDocument:
         """The document of an identification; `notes` say what was done to the input before (e.g. repeated
         lines merged) and come first among its warnings, then the identification's plausibility warnings."""
@@ -142,6 +146,7 @@ class CalibrationDocument:
             tuple(quarantined),
             (*notes, *plausibility_warnings(identification)),
             time_offset=None if offset is None else TimeOffset(offset, identification.time_offset_std_s),
+            campaign_id=campaign_id,
         )
 
     def with_monte_carlo(self, record: MonteCarloRecord) -> CalibrationDocument:
@@ -196,6 +201,8 @@ class CalibrationDocument:
             document["monte_carlo"] = _encode_monte_carlo(self.monte_carlo)
         if self.time_offset is not None:
             document["time_offset"] = {"value": self.time_offset.value_s, "std": self.time_offset.std_s, "unit": "s"}
+        if self.campaign_id is not None:
+            document["campaign_id"] = self.campaign_id
         return document
 
     # --- the decoder ----------------------------------------------------------------------
@@ -239,6 +246,7 @@ class CalibrationDocument:
             fields.texts("warnings"),
             _monte_carlo(fields),
             _time_offset(fields),
+            fields.text("campaign_id") or None,
         )
 
 

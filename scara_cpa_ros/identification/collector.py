@@ -126,6 +126,7 @@ class Collector:
         self.repeats_received = 0
         self.joint_states_received = 0
         self._plan_text = ""
+        self._recorded_campaign: str | None = None
         self._quarantined: dict[int, QuarantinedPoint] = {}
         """Stamp -> the calibration document's entry of each point quarantined."""
         self._early_readings: deque[_Reading] = deque(maxlen=EARLY)
@@ -329,9 +330,11 @@ class Collector:
         reason = self.stream.event(event)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
-    def recorded(self, plan: Plan, tied: TiedPoints, stream: SweepStream | None = None) -> list[Action]:
-        """A campaign read from its bag: identified at once."""
-        self.plan, self.tied, self.stream = plan, tied, stream
+    def recorded(
+        self, plan: Plan, tied: TiedPoints, stream: SweepStream | None = None, campaign_id: str | None = None
+    ) -> list[Action]:
+        """A campaign (of `campaign_id`) read from its bag: identified at once."""
+        self.plan, self.tied, self.stream, self._recorded_campaign = plan, tied, stream, campaign_id
         return [*(self.notice(Level.WARN, reason) for reason in tied.rejected), Identify()]
 
     def _check_complete(self, now_ns: int) -> list[Action]:
@@ -399,7 +402,8 @@ class Collector:
             why = "".join(f"; {problem}" for problem in problems)
             return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: {outcome.failure}{why}")
         self.identification = result = outcome.identification
-        document = CalibrationDocument.of(result, self.source, list(self._quarantined.values()))
+        campaign_id = campaign_id_of(self._plan_text) if self._plan_text else self._recorded_campaign
+        document = CalibrationDocument.of(result, self.source, list(self._quarantined.values()), (), campaign_id)
         problem = None if self._write is None else self._write(document)
         not_written = "" if problem is None else f"; the calibration file was not written: {problem}"
         if problem is not None:

@@ -240,6 +240,16 @@ def _fit_prismatic(sweep: PointSet, joint: int, values: np.ndarray, limits: Swee
     return fitted
 
 
+def check_motion(points: PointSet, limits: SweepLimits | None = None) -> None:
+    """What the joint values alone must satisfy (a plan's, before anything is measured): each point labelled
+    with a joint, every joint swept, each sweep moving only its joint, over enough distinct poses and span;
+    raises SweepError naming the first problem, as fit_sweeps would."""
+    limits = limits or SweepLimits()
+    _check_labels(points)
+    for joint in range(1, points.n_joints + 1):
+        _check_motion(points.of_sweep(joint), joint, limits)
+
+
 def fit_sweeps(points: PointSet, limits: SweepLimits | None = None) -> dict[int, Sweep]:
     """Checks every sweep and fits its feature; raises SweepError naming the first problem found."""
     limits = limits or SweepLimits()

@@ -6,6 +6,7 @@ import dataclasses
 import os
 import sys
 import tempfile
+import time
 import warnings
 from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
@@ -27,6 +28,8 @@ from scara_cpa_ros.graph import check_environment_domain
 from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
+SHUTDOWN_RACE_S = 1.0
+"""How long a failed take waits for the context to say it is shut down before it is called a bug."""
 P = TypeVar("P")
 
 
@@ -137,6 +140,17 @@ def init_ros(args: list[str] | None = None, signals: bool = True) -> None:
         sys.stderr.write(held.read().decode(errors="replace"))
 
 
+def _shut_down_within(seconds: float) -> bool:
+    """Whether the ROS context is shut down, or is within `seconds` (rclpy's signal handler shuts it down from
+    its own thread: a take can fail before the context says it is no longer ok)."""
+    deadline = time.monotonic() + seconds
+    while rclpy.ok():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
 
@@ -164,7 +178,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             except RuntimeError:
                 # rclpy's race: a message taken just as a signal shut the context down fails to convert
                 # (ros/joint_state_publisher#117); that is the shutdown asked for, anything else a bug.
-                if rclpy.ok():
+                if not _shut_down_within(SHUTDOWN_RACE_S):
                     raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

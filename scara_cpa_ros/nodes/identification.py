@@ -76,7 +76,7 @@ class IdentificationNode(ScaraCpaNode):
         self.readings: DrainedSubscriptions | None = None
         if p.bag:
             campaign = read_campaign(Path(p.bag))  # an unusable bag: exit 2 at start
-            self._perform(self.collector.recorded(campaign.plan, campaign.tied, campaign.stream))
+            self._perform(self.collector.recorded(campaign.plan, campaign.tied, campaign.stream, campaign.campaign_id))
             return
         # Every topic it needs from the start: a replay that waits for its subscribers starts at once.
         self.create_subscription(String, topics.PLAN, self._on_plan, LATCHED)

@@ -86,6 +86,9 @@ class ScaraSim(ScaraCpaNode):
         self.truth_spacing_ns = NS_PER_S / (p.true_target_rate_hz * self.time_scale)
         """Wall time between two samples of the true target."""
         self.truth_next_ns = self.get_clock().now().nanoseconds
+        self.state_spacing_ns = NS_PER_S / (p.publish_rate_hz * self.time_scale)
+        """Wall time between two joint states."""
+        self.state_next_ns = self.truth_next_ns
         self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
         topic = joint_trajectory_topic(p.controller)
         self.create_subscription(JointTrajectory, topic, self._on_trajectory, RELIABLE)
@@ -138,12 +141,21 @@ class ScaraSim(ScaraCpaNode):
             self._status(Level.OK, f"following a trajectory of {len(points)} points, {self.move.duration:.3f} s")
 
     def _publish(self) -> None:
-        now = self.get_clock().now()
-        q, v = self.move.state(now.nanoseconds * 1e-9 * self.time_scale)
-        state = JointState(name=list(self.robot.joint_names), position=q.tolist(), velocity=v.tolist())
-        state.header.stamp = to_stamp(int(self.clock.stamps(np.array([now.nanoseconds]), 0, self.rng)[0]))
-        self.joint_pub.publish(state)
-        self._publish_truth(now.nanoseconds)
+        """The joint states read since the last tick, publish_rate_hz a simulated second (a robot's rate, not
+        a wall clock's: at time scale 12 a sweep's constant-speed part has its 100 Hz worth of states), each
+        stamped when read; the true target's batch."""
+        now_ns = self.get_clock().now().nanoseconds
+        first = max(self.state_next_ns, now_ns - NS_PER_S)
+        read_ns = first + np.round(np.arange(0.0, now_ns - first + 1, self.state_spacing_ns)).astype(np.int64)
+        if len(read_ns):
+            self.state_next_ns = int(read_ns[-1] + round(self.state_spacing_ns))
+            q, v = self.move.states(read_ns * 1e-9 * self.time_scale)
+            for at_ns, position, velocity in zip(self.clock.stamps(read_ns, 0, self.rng), q, v, strict=True):
+                state = JointState(name=list(self.robot.joint_names), position=position.tolist(),
+                                   velocity=velocity.tolist())  # fmt: skip
+                state.header.stamp = to_stamp(int(at_ns))
+                self.joint_pub.publish(state)
+        self._publish_truth(now_ns)
 
 
 def main(args: list[str] | None = None) -> int:

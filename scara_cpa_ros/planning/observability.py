@@ -8,12 +8,15 @@ from pathlib import Path
 
 import numpy as np
 
-from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.errors import IdentifiabilityError, SweepError
 from scara_cpa_ros.identification.adjustment import TrackerResiduals, refuse_if_unidentifiable, vector_free
+from scara_cpa_ros.identification.sweep_stream import MIN_JOINT_STATES, MIN_READINGS
+from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, Plan, continuous_poses
+from scara_cpa_ros.sequencing.plan import JOINT_STATE_RATE_HZ, STREAM_RATE_HZ, Plan, continuous_poses
 
 DEFAULT_NOISE_M = 1e-5
 """Per coordinate, one standard deviation: a laser tracker at 2-3 m (15 um + 6 um/m as a 95 % bound)."""
@@ -65,9 +68,35 @@ def check_identifiable(plan: Plan, robot: RobotDescription, path: Path) -> None:
     --check` and the campaign."""
     names = plan_names(robot.joint_types, plan)
     try:
+        check_motion(_planned_points(plan))
+        _check_steady_parts(plan)
         refuse_if_unidentifiable(_jacobian(robot.nominal_model(), names, plan), names)
-    except IdentifiabilityError as error:
+    except (IdentifiabilityError, SweepError) as error:
         raise IdentifiabilityError(f"{path}: the plan cannot identify the robot: {error}") from None
+
+
+def _check_steady_parts(plan: Plan) -> None:
+    """Each continuous sweep at constant speed long enough, each way, for the joint states and readings that
+    pairing it needs (identification.sweep_stream)."""
+    needed_s = max(MIN_JOINT_STATES / JOINT_STATE_RATE_HZ, MIN_READINGS / STREAM_RATE_HZ)
+    for number, sweep in enumerate(plan.continuous, start=1):
+        steady_s = (sweep.high - sweep.low) / sweep.speed
+        if steady_s < needed_s:
+            raise IdentifiabilityError(
+                f"continuous sweep {number} (joint {sweep.joint}) runs at constant speed for {steady_s:.3f} s each "
+                f"way, at least {needed_s:.3f} s is needed ({MIN_JOINT_STATES} joint states at "
+                f"{JOINT_STATE_RATE_HZ:g} Hz): lower its speed or widen it"
+            )
+
+
+def _planned_points(plan: Plan) -> PointSet:
+    """The joint values the identification will judge: the stops', and the readings' of each continuous sweep
+    at constant speed at the tracker's rate (where the target will be does not count: none is measured)."""
+    sweep, q = plan.sweep, plan.q
+    if plan.continuous:
+        labels, moving, _ = continuous_poses(plan.continuous, STREAM_RATE_HZ)
+        sweep, q = np.concatenate([sweep, labels]), np.vstack([q, moving])
+    return PointSet.from_arrays(sweep, q, np.zeros((len(q), 3)), plan.joint_types)
 
 
 class PlanEvaluator:

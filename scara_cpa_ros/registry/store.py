@@ -4,9 +4,10 @@ one transaction."""
 from __future__ import annotations
 
 import math
+import re
 import sqlite3
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -16,6 +17,7 @@ import yaml
 from alembic import command
 from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
+from alembic.script import ScriptDirectory
 from sqlalchemy import Connection, Engine, create_engine, event, func, inspect, select, text
 from sqlalchemy.dialects import postgresql, sqlite
 from sqlalchemy.engine import URL, Row
@@ -154,9 +156,21 @@ class Registry:
             "registry upgrade (every record is kept)"
         )
 
-    @staticmethod
-    def _revision(connection: Connection) -> str | None:
-        return MigrationContext.configure(connection).get_current_revision()
+    def _revision(self, connection: Connection) -> str | None:
+        """The schema revision alembic_version holds (None: no table, or no row); a RegistryError for one no
+        scara-cpa wrote: several rows, or one neither of its migrations nor a later version's number."""
+        heads = MigrationContext.configure(connection).get_current_heads()
+        changed = "(the registry was changed outside scara-cpa): restore the registry from a backup"
+        if len(heads) > 1:
+            raise RegistryError(f"registry {self.where}: its alembic_version table holds {len(heads)} schema "
+                                f"revisions ({', '.join(sorted(heads))}), not one {changed}")  # fmt: skip
+        revision = heads[0] if heads else None
+        known = {script.revision for script in ScriptDirectory(str(MIGRATIONS)).walk_revisions()}
+        later = revision is not None and re.fullmatch("[0-9]{4}", revision) is not None and revision > SCHEMA_HEAD
+        if revision is not None and revision not in known and not later:
+            raise RegistryError(f"registry {self.where}: its schema revision {revision!r} is none scara-cpa ever "
+                                f"wrote {changed}")  # fmt: skip
+        return revision
 
     def _begun(self) -> Connection:
         """A connection with its transaction begun. SQLite may say "database is locked" at once, whatever its
@@ -246,16 +260,19 @@ class Registry:
 
         return self._read(work)
 
-    def calibrations(self, serial: str) -> list[StoredCalibration]:
-        """The robot's calibrations in time order (of their campaigns, then of their recording)."""
+    def calibrations(self, serial: str, damaged: list[str] | None = None) -> list[StoredCalibration]:
+        """The robot's calibrations in time order (of their campaigns, then of their recording). A record
+        changed outside scara-cpa is a RegistryError, or, given `damaged`, what is wrong with it is put there
+        and the others are read (a listing names every record it could not read)."""
         query = _CALIBRATIONS.where(calibrations.c.serial == serial).order_by(
             calibrations.c.date_ns, calibrations.c.recorded_ns, calibrations.c.id
         )
-        return self._read(lambda connection: [_calibration(row) for row in connection.execute(query)])
+        return self._read(lambda connection: _readable(connection.execute(query), _calibration, damaged))
 
-    def drift_checks(self, serial: str) -> list[StoredDriftCheck]:
+    def drift_checks(self, serial: str, damaged: list[str] | None = None) -> list[StoredDriftCheck]:
+        """The robot's drift checks in time order; `damaged` as for calibrations."""
         query = select(drift_checks).where(drift_checks.c.serial == serial).order_by(drift_checks.c.checked_ns)
-        return self._read(lambda connection: [_drift_check(row) for row in connection.execute(query)])
+        return self._read(lambda connection: _readable(connection.execute(query), _drift_check, damaged))
 
     def record_drift_check(self, check: DriftCheckEntry) -> int:
         values = {name: getattr(check, name) for name in DriftCheckEntry.__dataclass_fields__}
@@ -266,6 +283,19 @@ class Registry:
 
 _ENTRY_COLUMNS = [name for name in CalibrationEntry.__dataclass_fields__ if name != "robot_name"]
 _CALIBRATIONS = select(calibrations, robots.c.name.label("robot_name")).join(robots)
+
+
+def _readable(rows: Iterable[Row[Any]], read: Callable[[Row[Any]], _T], damaged: list[str] | None) -> list[_T]:
+    """Each row read; one that cannot be raises, or, with `damaged`, is named there."""
+    out = []
+    for row in rows:
+        try:
+            out.append(read(row))
+        except RegistryError as error:
+            if damaged is None:
+                raise
+            damaged.append(str(error))
+    return out
 
 
 def _calibration(row: Row[Any]) -> StoredCalibration:

@@ -29,6 +29,8 @@ class ContinuousSweep:
 
 STREAM_RATE_HZ = 1000.0
 """A laser tracker's streaming rate: the readings a continuous sweep gives."""
+JOINT_STATE_RATE_HZ = 100.0
+"""The robot's /joint_states rate a plan is judged at (a 100 Hz ros2_control update rate; scara_sim's)."""
 
 
 def continuous_poses(sweeps: Sequence[ContinuousSweep], rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -206,6 +206,10 @@ class JointMove:
         q, v = self._states(np.array([t]), true=False)
         return q[0], v[0]
 
+    def states(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(m, n) joint positions and velocities at the times t (m,), s, as the encoders see them."""
+        return self._states(np.asarray(t, dtype=float), true=False)
+
     def true_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Where the joints really are, and how fast they move, at time t (s)."""
         q, v = self._states(np.array([t]), true=True)
