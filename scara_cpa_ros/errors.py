@@ -87,3 +87,7 @@ class SweepEventError(ScaraCpaError):
 
 class RegistryError(ScaraCpaError):
     """The calibration registry cannot be opened, read or written as asked (or refuses what it was given)."""
+
+
+class TpiError(ScaraCpaError):
+    """Bytes on an emScon TPI connection that are no packet of the header's."""

@@ -28,7 +28,15 @@ class ReadingNoise:
 
     def covariance(self, model: VectorModel, q: np.ndarray) -> np.ndarray:
         """(K, 3, 3) the covariance of each reading of the target at poses q, tracker frame, m^2."""
-        p = model.target_in_tracker(q)
+        tracker = self.tracker_covariance(model.target_in_tracker(q))
+        joints = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q))
+        joint_std = self.joint_stds(model.joint_types)
+        robot = np.einsum("nik,k,njk->nij", joints, joint_std**2, joints)
+        return np.asarray(tracker + robot)
+
+    def tracker_covariance(self, p: np.ndarray) -> np.ndarray:
+        """(K, 3, 3) the tracker's part alone, of readings at p (K, 3), tracker frame, m^2: far larger across
+        the beam than along it."""
         r = np.linalg.norm(p, axis=1)
         azimuth, elevation = np.arctan2(p[:, 1], p[:, 0]), np.arcsin(p[:, 2] / r)
         along = p / r[:, None]
@@ -42,7 +50,4 @@ class ReadingNoise:
             (std**2)[:, None, None] * np.einsum("ni,nj->nij", u, u)
             for std, u in zip(stds, (along, across_azimuth, across_elevation), strict=True)
         )
-        joints = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q))
-        joint_std = self.joint_stds(model.joint_types)
-        robot = np.einsum("nik,k,njk->nij", joints, joint_std**2, joints)
-        return np.asarray(tracker + robot)
+        return np.asarray(tracker)

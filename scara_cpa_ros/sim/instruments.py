@@ -21,6 +21,10 @@ class TrackerNoise:
     reseat_std_m: float = 8.0e-6
     """Per axis: where the target's centre lands after it is taken out of its nest and put back."""
 
+    def covariance(self, p_tracker: np.ndarray) -> np.ndarray:
+        """(N, 3, 3) each reading's covariance at p_tracker (N, 3), m^2, as the tracker states it a priori."""
+        return ReadingNoise(self.range_std_m, self.range_std_per_m, self.angle_std_rad).tracker_covariance(p_tracker)
+
     def measure(self, p_tracker: np.ndarray, reseated: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Readings of the true target positions p_tracker (N, 3), m; reseated (N,) marks re-seated targets."""
         p = p_tracker + reseated[:, None] * rng.normal(0.0, self.reseat_std_m, p_tracker.shape)
