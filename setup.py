@@ -26,6 +26,8 @@ setup(
             "scara-cpa = scara_cpa_ros.cli.main:main",
             "scara_sim = scara_cpa_ros.nodes.scara_sim:main",
             "tracker_sim = scara_cpa_ros.nodes.tracker_sim:main",
+            "leica_tracker = scara_cpa_ros.nodes.leica_tracker:main",
+            "emscon_sim = scara_cpa_ros.nodes.emscon_sim:main",
             "sequencer = scara_cpa_ros.nodes.sequencer:main",
             "recorder = scara_cpa_ros.nodes.recorder:main",
             "identification = scara_cpa_ros.nodes.identification:main",

@@ -17,6 +17,7 @@ SIM_TRUE_TARGET = "/sim/true_target"
 """Simulation only: the target's true position, from the simulated robot to the simulated tracker."""
 
 TRACKER_POINT = "/laser_tracker/point"
+TRACKER_POINT_COVARIANCE = "/laser_tracker/point_covariance"
 TRACKER_MEASURE = "/laser_tracker/measure"
 TRACKER_STATUS = "/laser_tracker/status"
 TRACKER_CONTINUOUS = "/laser_tracker/continuous"

@@ -140,8 +140,10 @@ def test_the_continuous_mode_gives_batches_on_one_clock_and_drops_bad_records():
     assert np.all(np.diff(batches[0].stamps_ns) == 1_000_000)
     assert batches[1].stamps_ns[0] - batches[0].stamps_ns[0] == 10**8
     assert np.allclose(batches[0].p.mean(axis=0), TARGET, atol=1e-5) and session.driver.dropped == 1
-    answer, readings = session.measure(9)  # out of the continuous mode first
-    assert answer.success and readings and not session.streaming
+    answer, readings = session.measure(9)  # out of the continuous mode for it, and back into it after
+    assert answer.success and readings and session.streaming
+    session._carry(session.driver.continuous(session.now, 6, False))
+    assert not session.streaming and ContinuousAnswer(6, True, "continuous mode switched") in session.out
 
 
 def test_a_silent_tracker_and_unreadable_bytes_each_give_one_error_and_a_reconnect():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import socket
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +11,9 @@ import numpy as np
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
 from scara_cpa_ros.graph.parameters import (
     CompensatorParameters,
+    EmsconSimParameters,
     IdentificationParameters,
+    LeicaTrackerParameters,
     RecorderParameters,
     ScaraSimParameters,
     SequencerParameters,
@@ -37,6 +40,30 @@ def simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Ge
     return defective(nominal, rng)
 
 
+def _tracker_nodes(options: CampaignOptions) -> list[tuple[str, Any]]:
+    """tracker_sim; or emscon_sim, an emScon server on a free loopback port, and leica_tracker reading it."""
+    measurement_s = FAST_POINT_S / options.time_scale
+    if options.tracker == "sim":
+        return [("tracker_sim", TrackerSimParameters(
+            seed=options.seed, beam_break_probability=options.beam_breaks,
+            continuous_rate_hz=CONTINUOUS_RATE_HZ * options.time_scale, clock_offset_s=options.tracker_clock_offset_s,
+            measurement_time_s=measurement_s,
+        ))]  # fmt: skip
+    port = free_loopback_port()
+    server = EmsconSimParameters(seed=options.seed, beam_break_probability=options.beam_breaks, port=port,
+                                 clock_offset_s=options.tracker_clock_offset_s)  # fmt: skip
+    rate_hz = min(CONTINUOUS_RATE_HZ * options.time_scale, 1000.0)  # whole ms apart (campaign_options refuses less)
+    driver = LeicaTrackerParameters(port=port, measurement_time_s=max(0.001, measurement_s), continuous_rate_hz=rate_hz)
+    return [("emscon_sim", server), ("leica_tracker", driver)]
+
+
+def free_loopback_port() -> int:
+    """A TCP port nothing listens on on 127.0.0.1 now (the system's choice)."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
 def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[str, Any]]:
     """Each node of the campaign with its parameters, in the order they are started: the recorder and the
     identification node first (they listen from the start), then the simulators, the sequencer and, for
@@ -61,14 +88,7 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
             ),
         ),
         ("scara_sim", simulated_robot),
-        (
-            "tracker_sim",
-            TrackerSimParameters(
-                seed=options.seed, beam_break_probability=options.beam_breaks,
-                continuous_rate_hz=CONTINUOUS_RATE_HZ * options.time_scale,
-                clock_offset_s=options.tracker_clock_offset_s, measurement_time_s=FAST_POINT_S / options.time_scale,
-            ),
-        ),
+        *_tracker_nodes(options),
         (
             "sequencer",
             SequencerParameters(

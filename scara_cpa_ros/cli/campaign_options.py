@@ -21,6 +21,8 @@ from scara_cpa_ros.sequencing import Plan, StopTiming, campaign_duration_s, read
 from scara_cpa_ros.verification import PASSES, PoseTest, iso_positions
 
 TIME_SCALE = 12.0
+TRACKERS = ("sim", "emscon")
+"""The simulated trackers a graph may run (--tracker)."""
 """The simulation's default speed, simulated seconds per wall second: the robot moves, settles and dwells,
 and the tracker streams and measures, twelve times faster than they would in a cell (a real robot runs at
 1); at 10 the main job took 83-94 s, its 358 stops each paying the tracker's fast point."""
@@ -74,6 +76,8 @@ class CampaignOptions:
     time_scale: float
     beam_breaks: float
     tracker_clock_offset_s: float
+    tracker: str
+    """sim (tracker_sim) or emscon (emscon_sim and the leica_tracker driver)."""
     domain: int
     estimate_s: float
     timeout_s: float
@@ -101,9 +105,14 @@ class CampaignOptions:
         """The options of a graph measuring `plan` (a campaign's, or a drift check's: `kind` names its files
         when --name does not), the graph options of `args` checked already (check_graph_options)."""
         estimate = estimate_s(plan, robot[0], args.time_scale, pose_test)
+        if args.tracker == "emscon" and plan.continuous and args.time_scale > 1:
+            raise ScaraCpaError(
+                f"--tracker emscon with a continuous plan at --time-scale {args.time_scale:g}: the TPI streams at most "
+                "1 kHz of wall time (lTimeSeparation in whole ms), so 1 kHz of simulated time needs --time-scale 1"
+            )
         return cls(
             plan_path, plan, *robot, pose_test, model, args.seed, args.time_scale,
-            args.beam_breaks, args.tracker_clock_offset_ms / 1e3,
+            args.beam_breaks, args.tracker_clock_offset_ms / 1e3, args.tracker,
             args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),
             CampaignFiles.named(args.bag_directory, _default_name(kind) if args.name is None else args.name),

@@ -129,6 +129,16 @@ class CampaignSession:
                                     f"logs in {self.options.files.logs}")  # fmt: skip
             self.spin(0.1)
 
+    def _wait_for_tracker(self, timeout_s: float) -> None:
+        """Until leica_tracker says it is ready: connected to emscon_sim, the tracker set up (a measurement
+        asked before then fails, and the sequencer's retries could be spent on it)."""
+        deadline = time.monotonic() + timeout_s
+        while not self.monitor.tracker_ready:
+            if time.monotonic() > deadline:
+                raise ScaraCpaError(f"the leica_tracker driver was not ready within {timeout_s:g} s: see "
+                                    f"{self.options.files.logs / 'leica_tracker.log'}")  # fmt: skip
+            self.spin(0.1)
+
     def wait_for_recording(self, timeout_s: float = 30.0) -> None:
         """Starts the sequencer once everything it publishes is listened to."""
         from std_srvs.srv import Trigger
@@ -136,6 +146,8 @@ class CampaignSession:
         self._wait_for_listeners(timeout_s)
         if self.options.plan.continuous:
             self._wait_for_joint_states(timeout_s)
+        if self.options.tracker == "emscon":
+            self._wait_for_tracker(timeout_s)
         client = self.monitor.create_client(Trigger, SEQUENCER_START)
         while not client.wait_for_service(timeout_sec=0.1):
             self.spin(0.1)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
-from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, CampaignOptions
+from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, TRACKERS, CampaignOptions
 from scara_cpa_ros.cli.campaign_session import CampaignSession
 from scara_cpa_ros.cli.registry_commands import add_registry_option, campaign_serial, record_campaign
 from scara_cpa_ros.cli.report_commands import write_report
@@ -172,6 +172,9 @@ def graph_options(p: argparse.ArgumentParser, robot_default: str) -> None:
     p.add_argument("--time-scale", type=float, default=TIME_SCALE,
                    help=f"simulated seconds per wall second (default {TIME_SCALE:g}; real hardware: 1)")  # fmt: skip
     p.add_argument("--beam-breaks", type=float, default=0.02, help="probability of a lost reading (default 0.02)")
+    p.add_argument("--tracker", choices=TRACKERS, default="sim",
+                   help="the simulated tracker: sim (tracker_sim, on the ROS graph) or emscon (emscon_sim, an "
+                        "emScon TPI server on loopback, read by the leica_tracker driver; default sim)")  # fmt: skip
     p.add_argument("--tracker-clock-offset-ms", type=float, default=0.0,
                    help="the simulated tracker's clock ahead of the robot's, ms (default 0; a continuous plan "
                         "identifies it)")  # fmt: skip

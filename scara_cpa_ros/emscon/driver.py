@@ -47,6 +47,7 @@ BACKOFF_S = (0.5, 1.0, 2.0, 4.0, 8.0)
 _START = CommandPacket(Command.START_MEASUREMENT)
 _STOP = CommandPacket(Command.STOP_MEASUREMENT)
 _STATIONARY = CommandPacket(Command.SET_MEASUREMENT_MODE, (int(MeasMode.STATIONARY),))
+_CONTINUOUS = CommandPacket(Command.SET_MEASUREMENT_MODE, (int(MeasMode.CONTINUOUS_TIME),))
 
 
 @dataclass(frozen=True)
@@ -189,6 +190,12 @@ class TpiDriver:
         """Bytes that are no packet (a TpiError): the stream cannot be read on; one ERROR and a reconnect."""
         return self.lost_connection(f"unreadable bytes from the tracker: {reason}")
 
+    def state(self) -> Status:
+        """What the driver is doing, said again every second (a campaign starts once it says `ready`)."""
+        if self.ready:
+            return Status(Level.OK, f"ready: {self.readings} readings, {self.lost} lost")
+        return Status(Level.WARN, "not ready: connecting to the tracker and setting it up")
+
     # --- commands ----------------------------------------------------------------------------------
     def _send_next(self, now_ns: int) -> list[Action]:
         if self._sent is not None or not self._queue:
@@ -215,9 +222,11 @@ class TpiDriver:
             return [MeasureAnswer(request, False, "a measurement is under way: measure again once it is answered")]
         self._measurement = _Measurement(request, now_ns + self.settings.measurement_time_ms * 500_000)
         if self._continuous:
-            self._queue += [(_STOP, None), (_STATIONARY, None)]
-            self._continuous = False
-        self._queue.append((_START, request))
+            # The tracker measures stationary points out of its continuous mode only: the stream stops for the
+            # measurement and starts again after it (the mode stays as it was asked for).
+            self._queue += [(_STOP, None), (_STATIONARY, None), (_START, request), (_CONTINUOUS, None), (_START, None)]
+        else:
+            self._queue.append((_START, request))
         return self._send_next(now_ns)
 
     def continuous(self, now_ns: int, request: int, on: bool) -> list[Action]:
@@ -228,8 +237,7 @@ class TpiDriver:
             return [ContinuousAnswer(request, True, f"continuous mode {'on' if on else 'off'} already")]
         tag = -request - 1  # a continuous request, told from a measurement's by its sign
         if on:
-            self._queue += [(CommandPacket(Command.SET_MEASUREMENT_MODE, (int(MeasMode.CONTINUOUS_TIME),)), None),
-                            (_START, tag)]  # fmt: skip
+            self._queue += [(_CONTINUOUS, None), (_START, tag)]
         else:
             self._queue += [(_STOP, None), (_STATIONARY, tag)]
         self._continuous = on

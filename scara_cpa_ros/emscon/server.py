@@ -137,9 +137,10 @@ class TpiServer:
         if command == Command.START_MEASUREMENT:
             return self._start(now_ns)
         if command == Command.STOP_MEASUREMENT:
+            # The readings taken up to the stop go before its reply, as a tracker empties its buffer.
             stopped = [Stream(False)] if self.streaming else []
             self.streaming = False
-            return [self._reply(command, ResultStatus.ALL_OK), *stopped]
+            return [*stopped, self._reply(command, ResultStatus.ALL_OK)]
         return [self._reply(command, ResultStatus.NOT_IMPLEMENTED)]
 
     @staticmethod
@@ -265,9 +266,9 @@ class TpiServer:
                             covariance=c, apriori_covariance=c)  # fmt: skip
 
     def stream(self, instants_ns: np.ndarray, p_true: np.ndarray, broken: bool = False) -> list[Action]:
-        """A continuous packet of readings at the robot-clock instants (n,) of the true positions (n, 3); a
-        broken beam adds one record of ES_MS_PrismError."""
-        if not self.streaming or not (len(instants_ns) or broken):
+        """A continuous packet of readings at the robot-clock instants (n,) of the true positions (n, 3) (those
+        taken before a stop too); a broken beam adds one record of ES_MS_PrismError."""
+        if not (len(instants_ns) or broken):
             return []
         values, std, covar = self._in_units(np.asarray(p_true, dtype=float).reshape(-1, 3))
         status = np.zeros(len(values), dtype=np.int32)

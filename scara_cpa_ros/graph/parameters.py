@@ -68,7 +68,9 @@ class ScaraSimParameters:
 
 
 @dataclass(frozen=True)
-class TrackerSimParameters:
+class TrackerNoiseParameters:
+    """A simulated tracker's noise (sim.instruments.TrackerNoise), the true target's freshness, its seed."""
+
     range_std_m: float = ranged(TrackerNoise.range_std_m, 0.0, 0.01)
     range_std_per_m: float = ranged(TrackerNoise.range_std_per_m, 0.0, 0.001)
     angle_std_rad: float = ranged(TrackerNoise.angle_std_rad, 0.0, 0.01)
@@ -77,6 +79,44 @@ class TrackerSimParameters:
     beam_break_probability: float = ranged(0.02, 0.0, 0.99)
     max_target_age_s: float = ranged(0.2, 0.001, 60.0)
     seed: int = ranged(1, *SEED_RANGE)
+
+    def noise(self) -> TrackerNoise:
+        return TrackerNoise(self.range_std_m, self.range_std_per_m, self.angle_std_rad, self.reseat_std_m)
+
+
+@dataclass(frozen=True)
+class EmsconSimParameters(TrackerNoiseParameters):
+    port: int = ranged(700, 1, 65535)
+    """On loopback only."""
+    clock_offset_s: float = ranged(0.0, -10.0, 10.0)
+    """The tracker's clock minus the robot's: its records' lTime1, lTime2 are on its own clock."""
+
+
+@dataclass(frozen=True)
+class LeicaTrackerParameters:
+    host: str = "127.0.0.1"
+    port: int = ranged(700, 1, 65535)
+    length_unit: str = "mm"
+    """What the tracker is set to send lengths in (m, mm, um, ft, yd, in); the driver converts."""
+    angle_unit: str = "deg"
+    """rad, deg or gon."""
+    coordinates: str = "RHR"
+    """RHR (Cartesian) or SCW (spherical: Hz clockwise, zenith angle, distance); the driver converts."""
+    measurement_time_s: float = ranged(0.5, 0.001, 60.0)
+    """A stationary measurement's time (lMeasTime, whole ms)."""
+    continuous_rate_hz: float = ranged(1000.0, 0.02, 1000.0)
+    """The continuous time mode's rate (lTimeSeparation, whole ms: 1000 Hz at most)."""
+    packet_rate: int = ranged(10, 3, 10)
+    """ES_SP_TcpDataPacketRate: continuous packets a second."""
+    reflector: int = ranged(-1, -1, 10000)
+    """The tracker's internal reflector id to set (-1: keep the tracker's)."""
+    initialize: bool = False
+    """Send Initialize at connect (a tracker just powered on)."""
+    connect_timeout_s: float = ranged(5.0, 0.1, 60.0)
+
+
+@dataclass(frozen=True)
+class TrackerSimParameters(TrackerNoiseParameters):
     stream_rate_hz: float = ranged(0.0, 0.0, 100_000.0)
     stream_wait_for_subscribers: int = ranged(0, 0, 1000)
     stream_count: int = ranged(0, 0, 10**12)
@@ -167,6 +207,8 @@ class VerifierParameters(StoppedRobotRule):
 NODE_PARAMETERS: dict[str, type[Any]] = {
     "scara_sim": ScaraSimParameters,
     "tracker_sim": TrackerSimParameters,
+    "emscon_sim": EmsconSimParameters,
+    "leica_tracker": LeicaTrackerParameters,
     "sequencer": SequencerParameters,
     "recorder": RecorderParameters,
     "identification": IdentificationParameters,

@@ -18,7 +18,7 @@ from scara_cpa_ros.identification.calibration_document import CalibrationDocumen
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import LeanNode
 from scara_cpa_ros.nodes.diagnostics import status_report
-from scara_cpa_ros.nodes.qos import LATCHED
+from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
 from scara_cpa_ros.sequencing.status import SequencerStatus
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
@@ -26,6 +26,7 @@ from scara_cpa_ros.topics import (
     CALIBRATION_STATUS,
     RECORDER_STATUS,
     SEQUENCER_STATUS,
+    TRACKER_STATUS,
     VERIFICATION_RESULT,
     VERIFICATION_STATUS,
 )
@@ -73,6 +74,9 @@ class CampaignMonitor(LeanNode):
         for topic, watch in ((SEQUENCER_STATUS, self.sequencer), (VERIFICATION_STATUS, self.verifier),
                              (CALIBRATION_STATUS, self.identification), (RECORDER_STATUS, self.recorder)):  # fmt: skip
             self.create_subscription(DiagnosticArray, topic, self._guarded(watch.take), LATCHED)
+        self.tracker_ready = False
+        """Whether the tracker driver has said it is `ready` (leica_tracker, once connected and set up)."""
+        self.create_subscription(DiagnosticArray, TRACKER_STATUS, self._guarded(self._on_tracker), RELIABLE)
         self.create_subscription(String, CALIBRATION_RESULT, self._guarded(self._on_calibration), LATCHED)
         self.create_subscription(String, VERIFICATION_RESULT, self._guarded(self._on_verification), LATCHED)
 
@@ -86,6 +90,11 @@ class CampaignMonitor(LeanNode):
                 self.refused = str(error)
 
         return guarded
+
+    def _on_tracker(self, array: DiagnosticArray) -> None:
+        self.tracker_ready = self.tracker_ready or any(
+            status_report(s).message.startswith("ready") for s in array.status
+        )
 
     def _on_calibration(self, message: String) -> None:
         self.calibration = CalibrationDocument.decode(json.loads(message.data), Path(CALIBRATION_RESULT))

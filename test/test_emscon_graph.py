@@ -1,0 +1,102 @@
+"""leica_tracker against emscon_sim through real TPI bytes on loopback: the tracker driver contract
+(check-tracker), a server killed and started again, a second client refused, and a server that sends bytes
+that are no packet."""
+
+from __future__ import annotations
+
+import socket
+import struct
+import threading
+import time
+
+import pytest
+from graph_helpers import log_text, run_scara_cpa, wait_for_target_in_view
+
+from scara_cpa_ros.emscon.packets import ErrorResponse, decode
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.mark.timeout(180)
+@pytest.mark.parametrize("units", [{"length_unit": "in", "angle_unit": "gon", "coordinates": "SCW"}, {}])
+def test_check_tracker_passes_the_leica_driver_on_emscon_sim(units, domain, graph):
+    port = _free_port()
+    graph.start("scara_sim")
+    graph.start("emscon_sim", {"port": port, "beam_break_probability": 0.2, "seed": 4})
+    graph.start("leica_tracker", {"port": port, "measurement_time_s": 0.05, **units})
+    wait_for_target_in_view(domain)
+    run = run_scara_cpa("check-tracker", "--domain-id", domain, "--samples", 15, domain=domain, timeout=150)
+    print(run.stdout)
+    assert run.returncode == 0, run.stdout + run.stderr
+    lines = run.stdout.splitlines()
+    assert [line.split(".")[0] for line in lines[:9]] == [f"PASS {k}" for k in range(1, 10)]
+
+
+@pytest.mark.timeout(120)
+def test_a_second_client_is_refused_with_the_header_s_status(graph):
+    port = _free_port()
+    graph.start("emscon_sim", {"port": port})
+    deadline = time.monotonic() + 60
+    first = None
+    while first is None:
+        try:
+            first = socket.create_connection(("127.0.0.1", port), timeout=1)
+        except OSError:
+            assert time.monotonic() < deadline
+            time.sleep(0.2)
+    with first, socket.create_connection(("127.0.0.1", port), timeout=5) as second:
+        data = second.recv(64)
+    assert decode(data) == ErrorResponse(64, 10011)  # ES_C_Unknown, ES_RS_MultiConnectionsNotAllowed
+
+
+def _garbage_server(port: int, stop: threading.Event, payload: bytes) -> None:
+    """Accepts each connection, sends `payload`, and keeps it open until the driver closes it."""
+    with socket.socket() as listener:
+        listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        listener.bind(("127.0.0.1", port))
+        listener.listen(4)
+        listener.settimeout(0.2)
+        while not stop.is_set():
+            try:
+                connection, _ = listener.accept()
+            except TimeoutError:
+                continue
+            with connection:
+                connection.sendall(payload)
+                connection.settimeout(0.2)
+                while not stop.is_set():
+                    try:
+                        if connection.recv(4096) == b"":
+                            break
+                    except TimeoutError:
+                        continue
+                    except OSError:
+                        break
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(
+    "payload",
+    [struct.pack("<ii", 4, 0), struct.pack("<ii", 20, 8) + bytes(12), struct.pack("<ii", 16, 77) + bytes(8)],
+    ids=["short", "wrong size", "no type"],
+)
+def test_bytes_that_are_no_packet_give_one_error_and_a_reconnect_never_a_traceback(payload, graph, tmp_path):
+    port = _free_port()
+    stop = threading.Event()
+    server = threading.Thread(target=_garbage_server, args=(port, stop, payload), daemon=True)
+    server.start()
+    try:
+        graph.start("leica_tracker", {"port": port})
+        log = tmp_path / "logs" / "leica_tracker.log"
+        deadline = time.monotonic() + 60
+        while log_text(log).count("unreadable bytes from the tracker") < 2:  # refused, connected again, refused
+            assert time.monotonic() < deadline, log_text(log)
+            time.sleep(0.2)
+    finally:
+        stop.set()
+        server.join(5)
+    assert "Traceback" not in log_text(log)
