@@ -100,3 +100,33 @@ def test_bytes_that_are_no_packet_give_one_error_and_a_reconnect_never_a_traceba
         stop.set()
         server.join(5)
     assert "Traceback" not in log_text(log)
+
+
+@pytest.mark.timeout(400)
+def test_a_campaign_through_tpi_measures_every_stop_once_though_its_server_is_killed(tmp_path, domain):
+    import os
+    import signal
+
+    from graph_helpers import node_pid, scara_cpa_process
+
+    from scara_cpa_ros.bag.campaign import read_campaign
+
+    args = ("campaign", "--tracker", "emscon", "--no-verify", "--bag-directory", tmp_path, "--name", "tpi",
+            "--domain-id", domain, "--seed", 5)  # fmt: skip
+    out, killed = [], False
+    with scara_cpa_process(*args, domain=domain) as process:
+        for line in process.stdout:
+            out.append(line)
+            if not killed and line.startswith("measured ") and int(line.split()[1]) >= 20:
+                os.kill(node_pid(domain, "emscon_sim"), signal.SIGKILL)
+                killed = True
+        process.wait(60)
+        err = process.stderr.read()
+    text = "".join(out)
+    assert process.returncode == 0, text + err
+    assert killed and "node emscon_sim stopped (killed by signal 9): started it again" in text
+    recorded = read_campaign(tmp_path / "tpi")
+    assert len(recorded.points) == 56 and not recorded.rejected  # every stop once
+    driver_log = log_text(tmp_path / "tpi.logs" / "leica_tracker.log")
+    assert "[ERROR]" in driver_log and "; connecting again in 0.5 s" in driver_log  # one ERROR, then backoff
+    assert "Traceback" not in driver_log

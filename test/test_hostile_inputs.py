@@ -679,6 +679,8 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
         cases[f"simulate --plan: {name}"] = ["simulate", tmp / "never.csv", "--plan", path]
+    cases["campaign --check --tracker emscon of a continuous plan at time scale 12"] = [
+        "campaign", "--check", "--tracker", "emscon", "--plan", CONTINUOUS_PLAN]  # fmt: skip
     calibration = BAG.parent / "paper_plan_campaign.calibration.yaml"
     from_csv = tmp / "calibration of a points file.yaml"
     assert main(["identify", str(appendix_a_points()), "--output", str(from_csv)]) == 0

@@ -58,6 +58,11 @@ def _cases(tmp: Path) -> dict[str, tuple[str, list[str], dict[str, str]]]:
         "compensator calibration of a1 < 0": ("compensator", ["-p", f"calibration:={negative}"], {}),
         "player bag missing": ("player", ["-p", f"bag:={tmp / 'no_such_bag'}"], {}),
         "sequencer plan_file missing": ("sequencer", ["-p", f"plan_file:={tmp / 'no_plan.yaml'}"], {}),
+        "leica_tracker length_unit furlong": ("leica_tracker", ["-p", "length_unit:=furlong"], {}),
+        "leica_tracker coordinates LHRX": ("leica_tracker", ["-p", "coordinates:=LHRX"], {}),
+        "leica_tracker continuous_rate_hz 5000": ("leica_tracker", ["-p", "continuous_rate_hz:=5000.0"], {}),
+        "leica_tracker port 0": ("leica_tracker", ["-p", "port:=0"], {}),
+        "emscon_sim port 70000": ("emscon_sim", ["-p", "port:=70000"], {}),
     }  # fmt: skip
     return cases
 

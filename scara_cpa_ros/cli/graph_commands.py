@@ -103,6 +103,10 @@ def campaign(args: argparse.Namespace) -> int:
           f"{len(options.plan)} stops, time scale {options.time_scale:g}, about {options.estimate_s:.0f} s, "
           f"logs in {files.logs}")  # fmt: skip
     print(registry_line)
+    if options.tracker == "emscon":
+        simulated_hz = 1000.0 / options.time_scale
+        print(f"tracker: emscon_sim read by leica_tracker through emScon TPI on loopback; its stream at most 1 kHz "
+              f"of wall time ({simulated_hz:g} Hz simulated at time scale {options.time_scale:g})")  # fmt: skip
     with CampaignSession(options).running(campaign_nodes(options, truth)) as session:
         deadline = time.monotonic() + options.timeout_s
         document = session.run_until_calibrated(deadline)

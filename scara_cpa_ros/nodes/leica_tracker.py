@@ -12,6 +12,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.service import Service
 from rclpy.task import Future
 from sensor_msgs.msg import PointCloud2
 from std_srvs.srv import SetBool, Trigger
@@ -82,9 +83,11 @@ class LeicaTracker(ScaraCpaNode):
         self.covariance_pub = self.create_publisher(PoseWithCovarianceStamped, TRACKER_POINT_COVARIANCE, TIED)
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
-        group = ReentrantCallbackGroup()  # a request waits for the tracker in its callback; others go on
-        self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=group)
-        self.create_service(SetBool, TRACKER_CONTINUOUS, self._continuous, callback_group=group)
+        self.group = ReentrantCallbackGroup()  # a request waits for the tracker in its callback; others go on
+        self.offered: list[Service] = []
+        """Offered while the tracker is ready only: without them the sequencer and the verifier wait, as for a
+        silent tracker, rather than spend their retries on a tracker that is not there."""
+        self.in_flight = 0
         self.sock: socket.socket | None = None
         self.connecting_since: int | None = None
         self.connect_at = 0
@@ -101,6 +104,7 @@ class LeicaTracker(ScaraCpaNode):
 
     # --- the connection ---------------------------------------------------------------------------
     def _poll(self) -> None:
+        self._offer_services()
         now = self._now()
         if self.sock is None and now >= self.connect_at:
             self._connect(now)
@@ -110,6 +114,17 @@ class LeicaTracker(ScaraCpaNode):
             self._read(now)
             self._flush()
         self._perform(self.driver.tick(now))
+
+    def _offer_services(self) -> None:
+        if self.driver.ready and not self.offered:
+            self.offered = [
+                self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=self.group),
+                self.create_service(SetBool, TRACKER_CONTINUOUS, self._continuous, callback_group=self.group),
+            ]
+        elif not self.driver.ready and self.offered and not self.in_flight:  # each request answered first
+            for service in self.offered:
+                self.destroy_service(service)
+            self.offered = []
 
     def _connect(self, now: int) -> None:
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
@@ -231,8 +246,12 @@ class LeicaTracker(ScaraCpaNode):
         self.next_request += 1
         future = Future(executor=self.executor)
         self.requests[request] = future
-        self._perform(actions(request))
-        result: tuple[bool, str] = await future
+        self.in_flight += 1
+        try:
+            self._perform(actions(request))
+            result: tuple[bool, str] = await future
+        finally:
+            self.in_flight -= 1
         return result
 
     async def _measure(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
