@@ -56,13 +56,19 @@ def test_a_bit_flip_anywhere_is_refused_or_changes_nothing(name, flips, tmp_path
 
 
 def _corrupt_chunk_copy(directory: Path) -> Path:
-    """The campaign bag with one bit flipped inside a chunk half-way through the file."""
-    size = (BAGS / "paper_plan_campaign" / "paper_plan_campaign.mcap").stat().st_size
-    for offset in range(size // 2, size, 101):
-        bag = _flipped_copy("paper_plan_campaign", offset, directory)
-        if read_records(bag / "paper_plan_campaign.mcap").corrupt:
-            return bag
-    raise AssertionError("no chunk found after the middle of the file")
+    """The campaign bag with one bit flipped inside the first chunk past the middle of the file (found from the
+    file's chunk index, not by trying offsets: each try copies and reads 3 MB)."""
+    from mcap.reader import make_reader
+
+    mcap = BAGS / "paper_plan_campaign" / "paper_plan_campaign.mcap"
+    with mcap.open("rb") as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    chunk = min((c for c in summary.chunk_indexes if c.chunk_start_offset > mcap.stat().st_size // 2),
+                key=lambda c: c.chunk_start_offset)  # fmt: skip
+    bag = _flipped_copy("paper_plan_campaign", chunk.chunk_start_offset + chunk.chunk_length // 2, directory)
+    assert read_records(bag / "paper_plan_campaign.mcap").corrupt
+    return bag
 
 
 def test_a_corrupt_chunk_is_named_by_file_and_byte(scara_cpa, tmp_path):
