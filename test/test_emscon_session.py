@@ -162,3 +162,36 @@ def test_a_reply_for_a_command_not_pending_is_set_aside():
     session = Session(TrackerUnits())
     out = session.driver.packet(session.now, ErrorResponse(Command.SET_UNITS, ResultStatus.WRONG_PARAMETER))
     assert [a.level for a in out] == [Level.WARN]
+
+
+def test_a_second_client_refused_is_one_clear_error():
+    session = Session(TrackerUnits())
+    out = session.driver.packet(session.now, ErrorResponse(Command.UNKNOWN, ResultStatus.MULTI_CONNECTIONS_NOT_ALLOWED))
+    errors = [a for a in out if isinstance(a, Status) and a.level == Level.ERROR]
+    assert len(errors) == 1 and "refuses a second client" in errors[0].message and isinstance(out[-1], Reconnect)
+
+
+def test_packets_in_any_order_never_raise_and_never_give_a_reading_no_measurement_asked_for():
+    """Replies to nothing, results unasked, errors of any command, in random order, between real requests."""
+    from scara_cpa_ros.emscon.packets import CommandReply, MultiResult, SingleResult, StatusChange
+
+    rng = np.random.default_rng(11)
+    session = Session(TrackerUnits(), failures=0.3, seed=2)
+    driver = session.driver
+    single = SingleResult(0, 0, False, (900.0, -1600.0, -350.0), (0.01,) * 3, 0.02, (0.01,) * 3, 0.02, 20, 1013, 45)
+    multi = MultiResult(0, 1, False, 20, 1013, 45, np.zeros(2, np.int32), np.ones((2, 2), np.int64), np.ones((2, 3)))
+    readings_asked = 0
+    for trial in range(2000):
+        choice = int(rng.integers(6))
+        before = sum(isinstance(a, Reading) for a in session.out)
+        if choice == 0:
+            answer, _ = session.measure(trial)
+            readings_asked += answer.success
+            continue
+        status, command = int(rng.integers(0, 13)), int(rng.choice(list(Command)))
+        packet = [CommandReply(command, status), ErrorResponse(int(rng.integers(0, 150)), status),
+                  StatusChange(int(rng.integers(1000))), single, multi][choice - 1]  # fmt: skip
+        session._carry(driver.packet(session.now, packet))
+        if driver._measurement is None:
+            assert sum(isinstance(a, Reading) for a in session.out) == before  # no reading no one asked for
+    assert readings_asked == driver.readings

@@ -248,6 +248,9 @@ class TpiDriver:
         match packet:
             case CommandReply():
                 return self._reply(now_ns, packet.command, packet.status)
+            case ErrorResponse(status=ResultStatus.MULTI_CONNECTIONS_NOT_ALLOWED):
+                return self.lost_connection("the server refuses a second client (ES_RS_MultiConnectionsNotAllowed): "
+                                            "close the other program connected to it")  # fmt: skip
             case ErrorResponse(command=command, status=status):
                 if self._sent is not None and command == self._sent[0].command:
                     return self._reply(now_ns, command, status)
