@@ -35,3 +35,11 @@ def test_every_node_declares_its_parameter_set():
     for node, parameters in NODE_PARAMETERS.items():
         source = (ROOT / "scara_cpa_ros" / "nodes" / f"{node}.py").read_text()
         assert re.search(rf"self\.declare\(\s*{parameters.__name__}\(", source), node
+
+
+def test_the_recorder_s_topics_are_documented_as_they_are():
+    from scara_cpa_ros.graph.parameters import DEFAULT_TOPICS
+
+    docs = (ROOT / "msg_docs" / "topics.md").read_text()
+    row = next(line for line in docs.splitlines() if line.startswith("| `topics` | `/sequencer/plan`"))
+    assert re.findall(r"`(/[^`]+)`", row.split(" | ")[1]) == DEFAULT_TOPICS

@@ -9,6 +9,7 @@ import struct
 import threading
 import time
 
+import numpy as np
 import pytest
 from graph_helpers import log_text, run_scara_cpa, wait_for_target_in_view
 
@@ -53,8 +54,9 @@ def test_a_second_client_is_refused_with_the_header_s_status(graph):
     assert decode(data) == ErrorResponse(64, 10011)  # ES_C_Unknown, ES_RS_MultiConnectionsNotAllowed
 
 
-def _garbage_server(port: int, stop: threading.Event, payload: bytes) -> None:
-    """Accepts each connection, sends `payload`, and keeps it open until the driver closes it."""
+def _garbage_server(port: int, stop: threading.Event, payload: bytes, close: bool = False) -> None:
+    """Accepts each connection, sends `payload`, and keeps it open until the driver closes it (or, with
+    `close`, closes it at once)."""
     with socket.socket() as listener:
         listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         listener.bind(("127.0.0.1", port))
@@ -67,6 +69,8 @@ def _garbage_server(port: int, stop: threading.Event, payload: bytes) -> None:
                 continue
             with connection:
                 connection.sendall(payload)
+                if close:
+                    continue
                 connection.settimeout(0.2)
                 while not stop.is_set():
                     try:
@@ -78,22 +82,29 @@ def _garbage_server(port: int, stop: threading.Event, payload: bytes) -> None:
                         break
 
 
+RANDOM = bytes(np.random.default_rng(5).integers(0, 256, 300, dtype=np.uint8))
+UNREADABLE = "unreadable bytes from the tracker"
+
+
 @pytest.mark.timeout(120)
 @pytest.mark.parametrize(
-    "payload",
-    [struct.pack("<ii", 4, 0), struct.pack("<ii", 20, 8) + bytes(12), struct.pack("<ii", 16, 77) + bytes(8)],
-    ids=["short", "wrong size", "no type"],
-)
-def test_bytes_that_are_no_packet_give_one_error_and_a_reconnect_never_a_traceback(payload, graph, tmp_path):
+    "payload, close, said",
+    [(struct.pack("<ii", 4, 0), False, UNREADABLE), (struct.pack("<ii", 20, 8) + bytes(12), False, UNREADABLE),
+     (struct.pack("<ii", 16, 77) + bytes(8), False, UNREADABLE), (RANDOM, False, UNREADABLE),
+     (struct.pack("<ii", 204, 9) + bytes(100), True, "the tracker closed the connection")],
+    ids=["short", "wrong size", "no type", "random bytes", "truncated"],
+)  # fmt: skip
+def test_bytes_that_are_no_packet_give_one_error_and_a_reconnect_never_a_traceback(payload, close, said, graph,
+                                                                                     tmp_path):  # fmt: skip
     port = _free_port()
     stop = threading.Event()
-    server = threading.Thread(target=_garbage_server, args=(port, stop, payload), daemon=True)
+    server = threading.Thread(target=_garbage_server, args=(port, stop, payload, close), daemon=True)
     server.start()
     try:
         graph.start("leica_tracker", {"port": port})
         log = tmp_path / "logs" / "leica_tracker.log"
         deadline = time.monotonic() + 60
-        while log_text(log).count("unreadable bytes from the tracker") < 2:  # refused, connected again, refused
+        while log_text(log).count(said) < 2:  # refused, connected again, refused
             assert time.monotonic() < deadline, log_text(log)
             time.sleep(0.2)
     finally:
@@ -127,6 +138,9 @@ def test_a_campaign_through_tpi_measures_every_stop_once_though_its_server_is_ki
     assert killed and "node emscon_sim stopped (killed by signal 9): started it again" in text
     recorded = read_campaign(tmp_path / "tpi")
     assert len(recorded.points) == 56 and not recorded.rejected  # every stop once
+    # The same calibration within its noise as through tracker_sim (0.003-0.005 mm at 500 held-out poses).
+    mean_mm = float(text.split("validation poses against the true robot: mean ", 1)[1].split(" mm", 1)[0])
+    assert mean_mm < 0.01, text
     driver_log = log_text(tmp_path / "tpi.logs" / "leica_tracker.log")
     assert "[ERROR]" in driver_log and "; connecting again in 0.5 s" in driver_log  # one ERROR, then backoff
     assert "Traceback" not in driver_log
