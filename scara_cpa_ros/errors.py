@@ -57,6 +57,10 @@ class NothingRecordedError(BagError):
     """A bag to recover holds not one complete record: there is nothing in it to keep."""
 
 
+class NoCampaignYetError(BagError):
+    """A bag (being recorded) that holds no campaign's data yet: no file, no plan, or nothing to identify."""
+
+
 class ProgressFileError(ScaraCpaError):
     """A sequencer progress file is unreadable, of another plan, or cannot be written."""
 

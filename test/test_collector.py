@@ -275,3 +275,11 @@ def test_a_restarted_node_of_a_stopped_plan_reads_its_bag_once_and_identifies():
     actions = _feed(collector, len(POINTS) - 20, start=20)
     assert [a for a in actions if isinstance(a, ReadBag | Identify)] == [ReadBag()]
     assert [a for a in collector.top_up(99, Recovery("bag", PLAN_TEXT, _tied(56))) if isinstance(a, Identify)]
+
+
+def test_a_campaign_just_begun_recovers_nothing_and_says_nothing_of_it():
+    """The bag exists from the recorder's start, with no campaign data in it yet: no WARN (the node reads it
+    again before it identifies, as a restarted one does)."""
+    collector = Collector("vector", "live campaign")
+    actions = collector.plan_received(0, CONTINUOUS_TEXT, Recovery("bag"))
+    assert not [s for s in _statuses(actions) if s.level != Level.OK]

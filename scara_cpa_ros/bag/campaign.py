@@ -18,7 +18,7 @@ from scara_cpa_ros.bag.types import decode, jazzy_typestore
 from scara_cpa_ros.bag.writer import BagWriter
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.tied_points import TiedPoints
-from scara_cpa_ros.errors import BagError, PlanFileError, StreamError, SweepEventError
+from scara_cpa_ros.errors import BagError, NoCampaignYetError, PlanFileError, StreamError, SweepEventError
 from scara_cpa_ros.files import load_yaml
 from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
@@ -99,18 +99,18 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     """
     if in_progress:
         if not bag_files(path):
-            raise BagError(f"{path}: no recording there yet")
+            raise NoCampaignYetError(f"{path}: no recording there yet")
         messages = list(recorded_messages(path))
         topics = {m.topic for m in messages}
     else:
         bag = BagReader(path)
         topics = set(bag.topics)
     if PLAN not in topics:
-        raise BagError(f"{path}: the bag has no {PLAN}: it is not a campaign recording (record {PLAN} too)")
+        raise NoCampaignYetError(f"{path}: the bag has no {PLAN}: it is not a campaign recording (record {PLAN} too)")
     pose_topics = {t for t in topics if sweep_of_pose_topic(t) is not None}
     swept = all(t in topics for t in _STREAM_TOPICS)
     if not swept and (TRACKER_POINT not in topics or not pose_topics):
-        raise BagError(
+        raise NoCampaignYetError(
             f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose, nor a continuous sweep's "
             f"{', '.join(_STREAM_TOPICS)}: nothing to identify"
         )

@@ -66,7 +66,8 @@ class PublishCalibration:
 @dataclass(frozen=True)
 class Recovery:
     """What a restarted node found in its campaign's bag so far: the plan recorded, the tied points and the
-    continuous sweeps' stream, or why nothing could be read."""
+    continuous sweeps' stream, or why nothing could be read (no `tied` and no `problem`: the bag holds no
+    campaign data yet)."""
 
     source: str
     plan_text: str = ""
@@ -250,6 +251,8 @@ class Collector:
         assert self.tied is not None
         if recovery.tied is None:
             self._bag_behind = True  # it may be readable once the recorder has written more
+            if recovery.problem is None:
+                return []  # no campaign data in it yet: a campaign just begun
             return [self.notice(Level.WARN, f"nothing recovered from {recovery.source}: {recovery.problem}")]
         if recovery.plan_text != self._plan_text:
             ids = f"campaign {campaign_id_of(recovery.plan_text)}, not {campaign_id_of(self._plan_text)}"

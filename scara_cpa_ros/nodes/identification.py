@@ -18,7 +18,7 @@ from visualization_msgs.msg import MarkerArray
 
 from scara_cpa_ros import topics
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.errors import ScaraCpaError, StreamError
+from scara_cpa_ros.errors import NoCampaignYetError, ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
@@ -143,6 +143,8 @@ class IdentificationNode(ScaraCpaNode):
         assert self.recover_from is not None
         try:
             recorded = read_campaign(self.recover_from, in_progress=True)
+        except NoCampaignYetError:
+            return Recovery(str(self.recover_from))  # a campaign just begun: nothing to recover, and nothing wrong
         except ScaraCpaError as error:
             return Recovery(str(self.recover_from), problem=str(error))
         return Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream)
