@@ -590,19 +590,20 @@ def test_the_tracker_streams_1_khz_batches_only_in_continuous_mode(domain, graph
 def test_the_tracker_stamps_on_its_own_clock(domain, graph):
     """Its clock 2 s ahead of the robot's: the measure reply, its reading and the stream carry stamps 2 s
     after the robot's time of the reading (the target where it was at the robot's instant)."""
-    from geometry_msgs.msg import PointStamped
+    from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
     from sensor_msgs.msg import PointCloud2
     from std_srvs.srv import SetBool, Trigger
 
     from scara_cpa_ros.nodes.qos import TIED
-    from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, measured_stamp_ns
+    from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, TRACKER_POINT_COVARIANCE, measured_stamp_ns
 
     graph.start("scara_sim")
     graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
-    readings, batches = [], []
+    readings, batches, stated = [], [], []
     with probe_node(domain) as probe:
         # The readings' own QoS (latched, msg_docs/topics.md): a match that comes after the reading still has it.
         probe.node.create_subscription(PointStamped, TRACKER_POINT, readings.append, TIED)
+        probe.node.create_subscription(PoseWithCovarianceStamped, TRACKER_POINT_COVARIANCE, stated.append, TIED)
         probe.node.create_subscription(PointCloud2, TRACKER_STREAM, batches.append, 100)
         measure = probe.node.create_client(Trigger, TRACKER_MEASURE)
         continuous = probe.node.create_client(SetBool, "/laser_tracker/continuous")
@@ -618,7 +619,7 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
                 break
             probe.spin(0.3)
         assert answers, "the tracker never measured"
-        assert probe.spin_until(lambda: bool(readings), 30)
+        assert probe.spin_until(lambda: bool(readings) and bool(stated), 30)
         future = continuous.call_async(SetBool.Request(data=True))
         assert probe.spin_until(future.done, 30)
         assert probe.spin_until(lambda: len(batches) >= 5, 30)
@@ -626,6 +627,12 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
     asked_ns, answered_ns, stamp = answers[0]
     assert stamp is not None and asked_ns + 1.99e9 < stamp < answered_ns + 2.01e9  # measured between the two
     assert _stamp(readings[0]) == stamp
+    # Its stated covariance beside it: of its stamp, far smaller along the beam than across it.
+    assert _stamp(stated[0]) == stamp
+    covariance = np.array(stated[0].pose.covariance).reshape(6, 6)[:3, :3]
+    beam = np.array([readings[0].point.x, readings[0].point.y, readings[0].point.z])
+    beam /= np.linalg.norm(beam)
+    assert 0 < beam @ covariance @ beam < 0.5 * np.trace(covariance)
     lead_s = (_stamp(batches[-1]) - received_ns) / 1e9
     assert 0.5 < lead_s < 2.05, lead_s  # 2 s ahead, less the batch's age when it arrived (<= 0 on one clock)
 

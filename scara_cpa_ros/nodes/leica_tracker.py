@@ -8,7 +8,6 @@ import select
 import socket
 from typing import Any
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from rclpy.callback_groups import ReentrantCallbackGroup
@@ -36,7 +35,7 @@ from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.graph.parameters import LeicaTrackerParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
-from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
+from scara_cpa_ros.nodes.messages import stated_covariance, stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED, TIED
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.status import Level, StatusReport
@@ -232,13 +231,7 @@ class LeicaTracker(ScaraCpaNode):
         point.header.frame_id = TRACKER_FRAME
         point.point.x, point.point.y, point.point.z = (float(c) for c in reading.p)
         self.point_pub.publish(point)
-        stated = PoseWithCovarianceStamped()
-        stated.header = point.header
-        stated.pose.pose.position = point.point
-        covariance = np.zeros((6, 6))
-        covariance[:3, :3] = reading.covariance
-        stated.pose.covariance = covariance.ravel().tolist()
-        self.covariance_pub.publish(stated)
+        self.covariance_pub.publish(stated_covariance(point, reading.covariance))
 
     # --- requests ----------------------------------------------------------------------------------
     async def _ask(self, actions: Any) -> tuple[bool, str]:

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from builtin_interfaces.msg import Duration, Time
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from sensor_msgs.msg import PointCloud2, PointField
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
@@ -80,3 +80,16 @@ def stream_cloud(first_ns: int, offsets_s: np.ndarray, p: np.ndarray, frame_id: 
     cloud.header.stamp = to_stamp(first_ns)
     cloud.header.frame_id = frame_id
     return cloud
+
+
+def stated_covariance(reading: PointStamped, covariance: np.ndarray) -> PoseWithCovarianceStamped:
+    """A reading's covariance as the tracker states it (3, 3), m^2, on /laser_tracker/point_covariance: the
+    reading's header and position, the x, y, z block of a 6 x 6 covariance (the rotation's rows are 0)."""
+    stated = PoseWithCovarianceStamped()
+    stated.header = reading.header
+    stated.pose.pose.position = reading.point
+    stated.pose.pose.orientation.w = 0.0
+    full = np.zeros((6, 6))
+    full[:3, :3] = covariance
+    stated.pose.covariance = full.ravel().tolist()
+    return stated

@@ -7,7 +7,7 @@ from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.task import Future
 from rclpy.timer import Timer
@@ -18,7 +18,7 @@ from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.graph.parameters import TrackerSimParameters
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic
-from scara_cpa_ros.nodes.messages import stream_cloud, to_stamp
+from scara_cpa_ros.nodes.messages import stated_covariance, stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED, TIED
 from scara_cpa_ros.sim.instruments import InstrumentClock, TrackerNoise
 from scara_cpa_ros.sim.stream import ContinuousStream
@@ -30,6 +30,7 @@ from scara_cpa_ros.topics import (
     TRACKER_CONTINUOUS,
     TRACKER_MEASURE,
     TRACKER_POINT,
+    TRACKER_POINT_COVARIANCE,
     TRACKER_STATUS,
     TRACKER_STREAM,
     measure_reply,
@@ -65,6 +66,7 @@ class TrackerSim(ScaraCpaNode):
         self.readings = 0
         self.lost = 0
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
+        self.covariance_pub = self.create_publisher(PoseWithCovarianceStamped, TRACKER_POINT_COVARIANCE, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, STREAMED)
         self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
@@ -238,6 +240,7 @@ class TrackerSim(ScaraCpaNode):
             reading.header.frame_id = TRACKER_FRAME
             reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
             self.point_pub.publish(reading)
+            self.covariance_pub.publish(stated_covariance(reading, self.noise.covariance(p[None, :])[0]))
             self.readings += 1
             self._status(Level.OK, f"reading {self.readings}")
 
