@@ -99,9 +99,11 @@ def test_history_shows_each_parameter_s_change_and_its_significance(calibrations
     a2 = second["parameters"]["a2"]
     documents = [yaml.safe_load(c.read_text())["parameters"]["a2"] for c in calibrations]
     assert a2["change"] == pytest.approx(documents[1]["value"] - documents[0]["value"], abs=1e-12)
-    assert a2["significance"] == pytest.approx(abs(a2["change"]) / a2["change_std"])
+    assert a2["significance"] == pytest.approx(a2["change"] / a2["change_std"])  # signed as the change
+    fixed = [p for p in second["parameters"].values() if p["change_std"] == 0]
+    assert fixed and all(p["significance"] is None for p in fixed)  # dtheta1 = 0 by convention: no figure
     # The same robot measured twice: no parameter moved beyond its uncertainty, nor did the target.
-    assert all(p["significance"] < 4 for p in second["parameters"].values() if p["significance"] is not None)
+    assert all(abs(p["significance"]) < 4 for p in second["parameters"].values() if p["significance"] is not None)
     change = second["position_change"]
     assert 0 < change["largest_m"] < 4 * change["u_m"]
     html = page.read_text()

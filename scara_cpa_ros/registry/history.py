@@ -35,12 +35,12 @@ class ParameterStep:
 
     @property
     def significance(self) -> float | None:
-        """The change over its combined std: beyond 3, the robot moved more than the calibrations can tell."""
-        if self.change is None or self.change_std is None:
+        """The change over its combined std, signed as the change: beyond 3 either way, the robot moved more than
+        the calibrations can tell. None for the first calibration, and for a parameter both fix by convention
+        (its std 0: there is no figure)."""
+        if self.change is None or not self.change_std:
             return None
-        if self.change_std == 0:
-            return 0.0 if self.change == 0 else None  # fixed by convention, yet changed: no figure
-        return abs(self.change) / self.change_std
+        return self.change / self.change_std
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,8 @@ def page(title: str, made_by: str, sections: Sequence[str]) -> str:
     return (
         f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{escape(title)}</title>'
         f"<style>{STYLE}</style></head><body><h1>{escape(title)}</h1>"
-        f'<p class="note">{escape(made_by)}; lengths in mm, angles in degrees where a person reads them.</p>'
+        f'<p class="note">{escape(made_by)}; lengths in mm where a person reads them, every other unit where its '
+        "table or figure gives it (a joint's angle in degrees, a model angle such as dtheta in rad).</p>"
         + "".join(sections)
         + "</body></html>\n"
     )
