@@ -283,3 +283,41 @@ def test_a_campaign_just_begun_recovers_nothing_and_says_nothing_of_it():
     collector = Collector("vector", "live campaign")
     actions = collector.plan_received(0, CONTINUOUS_TEXT, Recovery("bag"))
     assert not [s for s in _statuses(actions) if s.level != Level.OK]
+
+
+def test_a_stated_covariance_is_waited_for_and_its_absence_said_once():
+    """Readings that carry a covariance weight the fit: with every point in, a last covariance may still be on
+    its way; after COVARIANCE_WAIT_NS the points are identified unweighted, with one WARN."""
+    from scara_cpa_ros.identification.collector import COVARIANCE_WAIT_NS
+
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT)
+    for k in range(len(POINTS) - 1):
+        collector.covariance(0, STAMPS[k], np.eye(3) * 1e-10)
+    actions = _feed(collector, len(POINTS))
+    assert not any(isinstance(a, Identify) for a in actions)
+    late = collector.tick(COVARIANCE_WAIT_NS + 100)
+    warned = [s.message for s in _statuses(late) if s.level == Level.WARN]
+    assert warned == ["1 points came without the covariance their tracker states: the fit is unweighted"]
+    assert any(isinstance(a, Identify) for a in late)
+
+
+def test_points_with_every_covariance_stated_are_identified_weighted():
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT)
+    for k in range(len(POINTS)):
+        assert collector.covariance(0, STAMPS[k], np.diag([1e-10, 2e-10, 1e-10])) == []
+    actions = _run(collector, _feed(collector, len(POINTS)))
+    assert any(isinstance(a, PublishCalibration) for a in actions)
+    assert collector.tied.point_set().covariance is not None
+
+
+@pytest.mark.parametrize(
+    "covariance, problem",
+    [(np.ones((2, 2)), "not a symmetric 3 x 3"), (np.diag([1e-10, -1e-10, 1e-10]), "not positive definite"),
+     (np.full((3, 3), np.nan), "not a symmetric"), (np.triu(np.ones((3, 3))), "not a symmetric")],
+)  # fmt: skip
+def test_a_stated_covariance_that_is_no_covariance_is_set_aside(covariance, problem):
+    tied = _tied(3)
+    assert problem in (tied.add_covariance(STAMPS[0], covariance) or "")
+    assert tied.point_set().covariance is None

@@ -143,3 +143,41 @@ def test_bad_monte_carlo_requests_are_refused_in_one_line(scara_cpa, campaign, a
     _, points, _ = campaign
     run = scara_cpa("identify", points, *args)
     assert run.code == 2 and len(run.err.splitlines()) == 1 and run.out == ""
+
+
+def _far(truth, metres: float):
+    """The same robot with the tracker `metres` away along the paper's line of sight."""
+    from scipy.spatial.transform import RigidTransform
+
+    base = truth.T_tracker_base
+    return truth.with_base(RigidTransform.from_components(base.translation / np.linalg.norm(base.translation) * metres,
+                                                          base.rotation))  # fmt: skip
+
+
+def test_a_far_tracker_s_stated_covariances_weight_the_fit_and_its_uncertainty_still_covers_the_truth():
+    """At 7 m a tracker's angle noise is 7 times its range noise across the beam: weighting each reading by its
+    stated covariance (generalized least squares) predicts better (measured over 20 robots: 0.0226 against
+    0.0251 mm, mean at 200 poses), and 2u still covers about 95 % of the coordinates (95.7 %)."""
+    from dataclasses import replace
+
+    from scara_cpa_ros.sim.instruments import TrackerNoise
+
+    tracker, plan = TrackerNoise(angle_std_rad=1e-5), paper_plan()
+    errors = {False: [], True: []}
+    inside, total = 0, 0
+    for seed in range(ROBOTS):
+        rng = np.random.default_rng(seed)
+        truth = _far(defective(paper_truth(), rng), 7.0)
+        points = simulate_campaign(truth, plan, rng, tracker=tracker)
+        q = validation_plan(plan, 200, rng).q
+        for weighted in (False, True):
+            given = replace(points, covariance=tracker.covariance(points.p_tracker)) if weighted else points
+            result = identify(given, "vector")
+            error = np.abs(result.model.target_in_tracker(q) - truth.target_in_tracker(q))
+            errors[weighted].append(float(np.linalg.norm(error, axis=1).mean()))
+            if weighted:
+                inside += int((error <= 2 * position_std(result.model, result.covariance, q)).sum())
+                total += error.size
+                assert 5e-6 < result.sigma_m < 1e-4  # still a length: metres of residual per coordinate
+    assert np.mean(errors[True]) < 0.95 * np.mean(errors[False]), errors
+    assert 0.92 <= inside / total <= 0.98, inside / total

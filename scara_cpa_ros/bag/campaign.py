@@ -31,6 +31,7 @@ from scara_cpa_ros.topics import (
     PLAN,
     SEQUENCER_SWEEP,
     TRACKER_POINT,
+    TRACKER_POINT_COVARIANCE,
     TRACKER_STREAM,
     stream_points,
     sweep_of_pose_topic,
@@ -80,6 +81,7 @@ class RecordedCampaign:
 _CAMPAIGN_TYPES = {
     PLAN: "std_msgs/msg/String",
     TRACKER_POINT: "geometry_msgs/msg/PointStamped",
+    TRACKER_POINT_COVARIANCE: "geometry_msgs/msg/PoseWithCovarianceStamped",
     "pose": "sensor_msgs/msg/JointState",
     SEQUENCER_SWEEP: "std_msgs/msg/String",
     TRACKER_STREAM: "sensor_msgs/msg/PointCloud2",
@@ -114,7 +116,7 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             f"{path}: the bag has no {TRACKER_POINT} or no /calibration/sweep_<k>/pose, nor a continuous sweep's "
             f"{', '.join(_STREAM_TOPICS)}: nothing to identify"
         )
-    wanted = {PLAN, TRACKER_POINT, *pose_topics, *(_STREAM_TOPICS if swept else ())}
+    wanted = {PLAN, TRACKER_POINT, TRACKER_POINT_COVARIANCE, *pose_topics, *(_STREAM_TOPICS if swept else ())}
     if not in_progress:
         messages = list(bag.messages(wanted))
     for message in messages:
@@ -142,6 +144,9 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             tied.add_reading(stamp_ns(msg.header.stamp), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
         elif message.topic in pose_topics:
             tied.add_pose(stamp_ns(msg.header.stamp), sweep_of_pose_topic(message.topic) or 0, msg.position)
+        elif message.topic == TRACKER_POINT_COVARIANCE:
+            covariance = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
+            tied.add_covariance(stamp_ns(msg.header.stamp), covariance)
         elif stream is not None:
             reason = _add_to_stream(stream, message.topic, msg)
             rejected += [reason] if reason else []

@@ -25,6 +25,9 @@ class PointSet:
     dq: np.ndarray | None = None
     """(N, n_joints): the joint speeds at each reading's stamp (rad/s, m/s), for points measured while the
     robot moved (continuous acquisition); None for a stopped robot's."""
+    covariance: np.ndarray | None = None
+    """(N, 3, 3): each reading's covariance as its tracker states it, tracker frame, m^2; None unless every
+    point has one (the vector adjustment then weights each reading by it)."""
 
     def __post_init__(self) -> None:
         n = len(self.sweep)
@@ -32,6 +35,8 @@ class PointSet:
             raise PointsFileError("points, joint values and sweep labels differ in number: each point needs all three")
         if self.dq is not None and self.dq.shape != self.q.shape:
             raise PointsFileError("joint speeds and joint values differ in number: give a speed for every joint value")
+        if self.covariance is not None and self.covariance.shape != (n, 3, 3):
+            raise PointsFileError("readings and their covariances differ in number: give a 3 x 3 one for every point")
 
     @classmethod
     def from_arrays(
@@ -42,12 +47,14 @@ class PointSet:
         joint_types: tuple[str, ...],
         rows: np.ndarray | None = None,
         dq: np.ndarray | None = None,
+        covariance: np.ndarray | None = None,
     ) -> PointSet:
         sweep = np.asarray(sweep, dtype=int)
         rows = np.arange(1, len(sweep) + 1) if rows is None else np.asarray(rows, dtype=int)
         speeds = None if dq is None else np.asarray(dq, dtype=float)
+        stated = None if covariance is None else np.asarray(covariance, dtype=float)
         return cls(sweep, np.asarray(q, dtype=float), np.asarray(p_tracker, dtype=float), tuple(joint_types), rows,
-                   speeds)  # fmt: skip
+                   speeds, stated)  # fmt: skip
 
     def __len__(self) -> int:
         return len(self.sweep)
@@ -64,17 +71,21 @@ class PointSet:
     def select(self, mask: np.ndarray) -> PointSet:
         """The points where mask is true."""
         dq = None if self.dq is None else self.dq[mask]
-        return PointSet(self.sweep[mask], self.q[mask], self.p_tracker[mask], self.joint_types, self.rows[mask], dq)
+        covariance = None if self.covariance is None else self.covariance[mask]
+        return PointSet(self.sweep[mask], self.q[mask], self.p_tracker[mask], self.joint_types, self.rows[mask], dq,
+                        covariance)  # fmt: skip
 
     def joined(self, other: PointSet) -> PointSet:
         """These points, then `other`'s (of the same joints), rows numbered anew; a stopped robot's speeds
-        are 0 beside a continuous campaign's."""
+        are 0 beside a continuous campaign's; covariances only if both sets have them."""
         speeds = None
         if self.dq is not None or other.dq is not None:
             speeds = np.vstack([np.zeros_like(p.q) if p.dq is None else p.dq for p in (self, other)])
+        both = self.covariance is not None and other.covariance is not None
+        covariance = np.concatenate([self.covariance, other.covariance]) if both else None
         return PointSet.from_arrays(
             np.concatenate([self.sweep, other.sweep]), np.vstack([self.q, other.q]),
-            np.vstack([self.p_tracker, other.p_tracker]), self.joint_types, dq=speeds,
+            np.vstack([self.p_tracker, other.p_tracker]), self.joint_types, dq=speeds, covariance=covariance,
         )  # fmt: skip
 
     def at_time_offset(self, time_offset_s: float) -> PointSet:
@@ -83,7 +94,7 @@ class PointSet:
         if self.dq is None or time_offset_s == 0.0:
             return self
         q = self.q - self.dq * time_offset_s
-        return PointSet(self.sweep, q, self.p_tracker, self.joint_types, self.rows, self.dq)
+        return PointSet(self.sweep, q, self.p_tracker, self.joint_types, self.rows, self.dq, self.covariance)
 
     def of_sweep(self, joint: int) -> PointSet:
         return self.select(self.sweep == joint)

@@ -28,6 +28,8 @@ class TiedPoints:
         self.frame_id = frame_id
         self._readings: dict[int, tuple[float, float, float]] = {}
         self._poses: dict[int, tuple[int, np.ndarray]] = {}
+        self._covariances: dict[int, np.ndarray] = {}
+        """Stamp -> the covariance the tracker states for that reading (3, 3), m^2."""
         self._quarantined: dict[int, str] = {}
         self._latest_reading_ns = 0
         self._arrivals: deque[tuple[int, int]] = deque()
@@ -73,6 +75,7 @@ class TiedPoints:
         while self._arrivals and newest_ns - self._arrivals[0][0] > UNCLAIMED_HORIZON_NS:
             _, stamp = self._arrivals.popleft()
             if stamp not in self._poses and self._readings.pop(stamp, None) is not None:
+                self._covariances.pop(stamp, None)
                 self.forgotten += 1
 
     def add_pose(self, stamp_ns: int, sweep: int, pose: Sequence[float] | np.ndarray) -> str | None:
@@ -93,13 +96,39 @@ class TiedPoints:
         self._poses[stamp_ns] = (sweep, q)
         return None
 
+    def add_covariance(self, stamp_ns: int, covariance: np.ndarray) -> str | None:
+        """Keeps the covariance the tracker states for the reading of this stamp (3, 3), m^2; returns why it
+        was set aside, if it was (a point without one makes the fit unweighted)."""
+        c = np.asarray(covariance, dtype=float)
+        scale = float(np.max(np.abs(c))) if c.size and np.all(np.isfinite(c)) else 0.0
+        if c.shape != (3, 3) or not scale or np.max(np.abs(c - c.T)) > 1e-9 * scale:
+            return self._reject(f"the covariance stated for the reading at {stamp_ns} ns is not a symmetric 3 x 3 "
+                                "matrix: set aside")  # fmt: skip
+        c = (c + c.T) / 2
+        if np.linalg.eigvalsh(c)[0] <= 0:
+            return self._reject(f"the covariance stated for the reading at {stamp_ns} ns is not positive definite: "
+                                "set aside")  # fmt: skip
+        if stamp_ns in self._covariances and not np.array_equal(self._covariances[stamp_ns], c):
+            return self._reject(f"a second covariance for the reading at {stamp_ns} ns: the first is kept")
+        self._covariances[stamp_ns] = c
+        return None
+
+    @property
+    def covariances_missing(self) -> int:
+        """Paired points without a stated covariance, when some have one (0 when none has)."""
+        stamps = self.paired_stamps
+        have = sum(1 for s in stamps if s in self._covariances)
+        return len(stamps) - have if have else 0
+
     def merge(self, other: TiedPoints) -> None:
-        """Adds another collection's readings and poses (e.g. recovered from a bag)."""
+        """Adds another collection's readings, poses and covariances (e.g. recovered from a bag)."""
         # Poses first: a reading whose pose is already here is never forgotten as unclaimed.
         for stamp, (sweep, q) in other._poses.items():
             self.add_pose(stamp, sweep, q)
         for stamp, p in other._readings.items():
             self.add_reading(stamp, self.frame_id, p)
+        for stamp, c in other._covariances.items():
+            self.add_covariance(stamp, c)
 
     @property
     def paired_stamps(self) -> list[int]:
@@ -124,12 +153,15 @@ class TiedPoints:
         return len(self.paired_stamps)
 
     def point_set(self) -> PointSet:
-        """The paired points; rows number them 1, 2, ... in stamp order (the order of the stops)."""
+        """The paired points; rows number them 1, 2, ... in stamp order (the order of the stops); with their
+        stated covariances when every one has one."""
         stamps = self.paired_stamps
         n = len(self.joint_types)
+        stated = bool(stamps) and all(s in self._covariances for s in stamps)
         return PointSet.from_arrays(
             np.array([self._poses[s][0] for s in stamps], dtype=int),
             np.array([self._poses[s][1] for s in stamps]).reshape(len(stamps), n),
             np.array([self._readings[s] for s in stamps]).reshape(len(stamps), 3),
             self.joint_types,
+            covariance=np.array([self._covariances[s] for s in stamps]) if stated else None,
         )

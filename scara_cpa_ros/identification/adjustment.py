@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Collection
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -47,7 +48,8 @@ class Adjustment:
     std: dict[str, float]
     """Standard deviation of each free parameter, model parameters and base components alike."""
     sigma_m: float
-    """Residual standard deviation of one coordinate (a posteriori), m."""
+    """Residual standard deviation of one coordinate (a posteriori), m: of the residuals in metres, weighted
+    fit or not."""
     condition_number: float
     """Of the Jacobian with columns scaled to unit norm."""
     dof: int
@@ -56,11 +58,16 @@ class Adjustment:
     covariance: np.ndarray | None = None
     """(free, free) of the free parameters and base components together, SI, a posteriori."""
     residuals: np.ndarray | None = None
-    """(3N,) at the solution, point by point."""
+    """(3N,) at the solution, point by point: m, or, where the points carry stated covariances, weighted by
+    them (each point's residual times the inverse of its covariance's Cholesky factor: no unit)."""
     jacobian: np.ndarray | None = None
-    """(3N, free) of the residuals at the solution."""
+    """(3N, free) of the residuals at the solution (weighted as they are)."""
     time_offset_s: float | None = None
     """The fitted TIME_OFFSET (its std in `std`), when it was free."""
+    residuals_m: np.ndarray | None = None
+    """(3N,) at the solution in metres, weighted fit or not."""
+    weighted: bool = False
+    """Whether each reading was weighted by its stated covariance (generalized least squares)."""
 
 
 def _perturbed(model: VectorModel, names: list[str], x: np.ndarray) -> VectorModel:
@@ -190,7 +197,8 @@ def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[i
     return groups
 
 
-def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.ndarray, points: PointSet) -> np.ndarray:
+def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.ndarray, points: PointSet,
+                            whitening: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
     """(free, free) what the held joints' rest errors shared by each continuous sweep's readings add to the
     free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals.
 
@@ -204,6 +212,8 @@ def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.nd
     if not groups:
         return added
     columns = problem.joint_columns(x)
+    if whitening is not None:  # the effects weighted as the residuals are (`jac` is of the weighted residuals)
+        columns = np.einsum("nij,njk->nik", whitening, columns)
     stds = ReadingNoise().joint_stds(points.joint_types)
     normal = jac.T @ jac
     by_point = jac.reshape(len(points), 3, -1)
@@ -274,11 +284,13 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
         points, time_offset_s = points.at_time_offset(time_offset_s), 0.0
     problem = TrackerResiduals(model, names, points.q, points.p_tracker, points.dq, time_offset_s)
     x0 = problem.start()
-    residuals, jacobian = problem.residuals, problem.jacobian
+    whitening = None if points.covariance is None else whitening_of(points.covariance)
+    residuals, jacobian = _weighted(problem, whitening)
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     start_jacobian = jacobian(x0)
     refuse_if_unidentifiable(start_jacobian, names)
-    problem.keep_jacobian(x0, start_jacobian)
+    if whitening is None:  # the problem's own Jacobian at x0, kept for the solver's first call
+        problem.keep_jacobian(x0, start_jacobian)
     del start_jacobian
     try:
         fit = least_squares(residuals, x0, jac=jacobian, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-14,
@@ -291,12 +303,39 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     jac = fit.jac
     condition = refuse_if_unidentifiable(jac, names)
     dof = n_equations - len(names)
-    sigma = float(np.sqrt(2.0 * fit.cost / dof))
-    covariance = sigma**2 * np.linalg.inv(jac.T @ jac) + shared_error_covariance(problem, fit.x, jac, points)
+    # The variance factor: of the residuals as fitted (a weighted fit's is 1 when the stated covariances hold).
+    factor = float(np.sqrt(2.0 * fit.cost / dof))
+    shared = shared_error_covariance(problem, fit.x, jac, points, whitening)
+    covariance = factor**2 * np.linalg.inv(jac.T @ jac) + shared
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
     solved = _perturbed(model, names, fit.x)
     offset = float(fit.x[names.index(TIME_OFFSET)]) if TIME_OFFSET in names else None
-    return Adjustment(solved, std, sigma, condition, dof, tuple(names), covariance, fit.fun, jac, offset)
+    metres = problem.residuals(fit.x).copy() if whitening is not None else fit.fun
+    sigma_m = float(np.sqrt(metres @ metres / dof))
+    return Adjustment(solved, std, sigma_m, condition, dof, tuple(names), covariance, fit.fun, jac, offset, metres,
+                      whitening is not None)  # fmt: skip
+
+
+def whitening_of(covariance: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) the inverse of each covariance's Cholesky factor: a reading's residual times it has the
+    identity for its covariance."""
+    return np.asarray(np.linalg.inv(np.linalg.cholesky(covariance)))
+
+
+def _weighted(problem: TrackerResiduals, whitening: np.ndarray | None) -> tuple[Any, Any]:
+    """The residual and Jacobian functions the solver fits: the problem's, each point's rows weighted by its
+    whitening where there is one (generalized least squares)."""
+    if whitening is None:
+        return problem.residuals, problem.jacobian
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        return np.asarray(np.einsum("nij,nj->ni", whitening, problem.residuals(x).reshape(-1, 3)).ravel())
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        J = problem.jacobian(x)
+        return np.asarray(np.einsum("nij,njk->nik", whitening, J.reshape(-1, 3, J.shape[1])).reshape(J.shape))
+
+    return residuals, jacobian
 
 
 def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarray) -> VectorModel:

@@ -43,6 +43,9 @@ for this long, at the first joint state or tick after it..."""
 STREAM_WAIT_LIMIT_NS = 30_000_000_000
 """...or this long after the last end came, were the stream never to fall silent (a tracker left streaming);
 a restarted node also waits, this long at most, for the campaign's bag to hold each sweep to its end."""
+COVARIANCE_WAIT_NS = 2_000_000_000
+"""Every point in, a stated covariance still missing (readings that carry one weight the fit): waited for
+this long, then the points are identified unweighted, with a WARN."""
 BAG_READ_PERIOD_NS = 500_000_000
 """A restarted node reads its campaign's bag again at most this often while the bag is behind the stream."""
 
@@ -131,6 +134,10 @@ class Collector:
         self._quarantined: dict[int, QuarantinedPoint] = {}
         """Stamp -> the calibration document's entry of each point quarantined."""
         self._early_readings: deque[_Reading] = deque(maxlen=EARLY)
+        self._early_covariances: deque[tuple[int, np.ndarray]] = deque(maxlen=EARLY)
+        self._covariance_wait_ns: int | None = None
+        """Since when every point is in but some stated covariance is not."""
+        self._unweighted_said = False
         self._early_poses: deque[_Pose] = deque(maxlen=EARLY)
         self._state = CalibrationStatus(Phase.WAITING, Level.OK, self._counts(), "starting")
         self._collecting_ns: int | None = None
@@ -173,8 +180,10 @@ class Collector:
         return [self._recounted(), *self._after_sweeps(now_ns)]
 
     def _after_sweeps(self, now_ns: int) -> list[Action]:
-        """Once the last sweep's end is in, whether its grace is over (events of its stream no longer come)."""
-        return self._check_complete(now_ns) if self._swept_ns is not None else []
+        """Once the last sweep's end is in, whether its grace is over (events of its stream no longer come); once
+        every point is in, whether the wait for a missing stated covariance is."""
+        waiting = self._swept_ns is not None or self._covariance_wait_ns is not None
+        return self._check_complete(now_ns) if waiting else []
 
     def _recounted(self) -> CalibrationStatus:
         """The last state with the counts of now, kept as the state."""
@@ -208,6 +217,8 @@ class Collector:
         while self._early_readings:
             reading = self._early_readings.popleft()
             out += self._add_reading(now_ns, reading.stamp_ns, reading.frame_id, reading.p_tracker)
+        while self._early_covariances:
+            out += self.covariance(now_ns, *self._early_covariances.popleft())
         return out + self._set(Phase.COLLECTING) + self._check_complete(now_ns)
 
     def top_up(self, now_ns: int, recovery: Recovery) -> list[Action]:
@@ -289,6 +300,14 @@ class Collector:
             return [self.notice(Level.WARN, reason)]
         return self._check_complete(now_ns) if tied.is_paired(stamp_ns) else []  # its pose came first
 
+    def covariance(self, now_ns: int, stamp_ns: int, covariance: np.ndarray) -> list[Action]:
+        """The covariance the tracker states for the reading of this stamp (/laser_tracker/point_covariance)."""
+        if self.tied is None:
+            self._early_covariances.append((stamp_ns, np.asarray(covariance, dtype=float)))
+            return []
+        reason = self.tied.add_covariance(stamp_ns, covariance)
+        return [self.notice(Level.WARN, reason)] if reason else self._check_complete(now_ns)
+
     def pose(self, now_ns: int, sweep: int, stamp_ns: int, q: Sequence[float]) -> list[Action]:
         """A reading's tied pose, from /calibration/sweep_<sweep>/pose."""
         if self.tied is None:
@@ -352,13 +371,22 @@ class Collector:
         if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
             if self._identify_asked or self._failed_on == self._data():
                 return []  # asked already, or failed on these very points: one ERROR, not one an event
+            missing = self.tied.covariances_missing
+            unweighted: list[Action] = []
+            if missing and not self._unweighted_said:
+                self._covariance_wait_ns = now_ns if self._covariance_wait_ns is None else self._covariance_wait_ns
+                if now_ns - self._covariance_wait_ns < COVARIANCE_WAIT_NS:
+                    return []  # the stated covariance of a last reading may still be on its way
+                self._unweighted_said = True
+                text = f"{missing} points came without the covariance their tracker states: the fit is unweighted"
+                unweighted = [self.notice(Level.WARN, text)]
             if self._bag_behind:
                 if self._bag_read_ns is not None and now_ns - self._bag_read_ns < BAG_READ_PERIOD_NS:
-                    return []
+                    return unweighted
                 self._bag_read_ns = now_ns
-                return [ReadBag()]
+                return [*unweighted, ReadBag()]
             self._identify_asked = True
-            return [Identify()]
+            return [*unweighted, Identify()]
         if count and (self._collecting_ns is None or now_ns - self._collecting_ns > COLLECTING_PERIOD_NS):
             self._collecting_ns = now_ns
             return self._set(Phase.COLLECTING)

@@ -33,6 +33,10 @@ _CPA_NOTES = (
     "dtheta{r}: mean over the joint-{r} sweep of the angle, about axis {r} from x{r}, of each projected point "
     "minus its q{r}; the paper takes this angle at the pose q{r} = 0 alone.",
 )
+WEIGHTED_NOTE = (
+    "each reading weighted by the covariance its tracker states (generalized least squares); "
+    "fit.sigma is of the residuals in metres all the same"
+)
 _NOTES = {
     "cpa": _CPA_NOTES,
     "vector": (
@@ -176,6 +180,8 @@ def identify(
         raise ScaraCpaError(f"the {method} model identified is no SCARA's: {problem}")
     revolute_joints = [k for k, kind in enumerate(points.joint_types, start=1) if kind == REVOLUTE]
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
+    if fit.adjustment is not None and fit.adjustment.weighted:
+        notes += (WEIGHTED_NOTE,)
     all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]
     return Identification(
         method=method,

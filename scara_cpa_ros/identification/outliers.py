@@ -57,4 +57,7 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
     critical = float(fdtri(3, dof - 3, 1 - FALSE_ALARM / n))  # the F(3, dof - 3) quantile
     if statistic[worst] <= critical:
         return None
-    return Outlier(worst, float(np.linalg.norm(r[worst])), float(np.sqrt(statistic[worst])), float(np.sqrt(critical)))
+    # The test runs on the residuals as fitted (weighted ones: each reading's own noise); its size is in metres.
+    metres = (residuals if fit.residuals_m is None else fit.residuals_m).reshape(n, 3)
+    return Outlier(worst, float(np.linalg.norm(metres[worst])), float(np.sqrt(statistic[worst])),
+                   float(np.sqrt(critical)))  # fmt: skip

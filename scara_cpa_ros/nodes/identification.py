@@ -8,8 +8,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, PoseArray, TransformStamped
+from geometry_msgs.msg import PointStamped, PoseArray, PoseWithCovarianceStamped, TransformStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
@@ -88,6 +89,7 @@ class IdentificationNode(ScaraCpaNode):
         for topic in self.poses:
             self.readings.add(JointState, topic, TIED)
         self.readings.add(PointStamped, topics.TRACKER_POINT, _READINGS_QOS, raw=True)
+        self.readings.add(PoseWithCovarianceStamped, topics.TRACKER_POINT_COVARIANCE, _READINGS_QOS)
         self.readings.add(PointCloud2, topics.TRACKER_STREAM, _STREAM_QOS)
         self.readings.add(JointState, topics.JOINT_STATES, _STREAM_QOS)
         self.create_subscription(String, topics.SEQUENCER_SWEEP, self._on_sweep, TIED)
@@ -165,6 +167,9 @@ class IdentificationNode(ScaraCpaNode):
                 self._perform([self.collector.notice(Level.WARN, f"{error}: set aside")])
                 return
             self._perform(self.collector.reading(self._now(), stamp, frame_id, position))
+        elif topic == topics.TRACKER_POINT_COVARIANCE:
+            covariance = np.asarray(message.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
+            self._perform(self.collector.covariance(self._now(), stamp_ns(message.header.stamp), covariance))
         elif topic == topics.TRACKER_STREAM:
             try:
                 stamps, p = stream_points(stamp_ns(message.header.stamp), bytes(message.data))
