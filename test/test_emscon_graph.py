@@ -91,8 +91,9 @@ UNREADABLE = "unreadable bytes from the tracker"
     "payload, close, said",
     [(struct.pack("<ii", 4, 0), False, UNREADABLE), (struct.pack("<ii", 20, 8) + bytes(12), False, UNREADABLE),
      (struct.pack("<ii", 16, 77) + bytes(8), False, UNREADABLE), (RANDOM, False, UNREADABLE),
-     (struct.pack("<ii", 204, 9) + bytes(100), True, "the tracker closed the connection")],
-    ids=["short", "wrong size", "no type", "random bytes", "truncated"],
+     (struct.pack("<ii", 204, 9) + bytes(100), True, "the tracker closed the connection"),
+     (struct.pack("<ii", 2**30, 10) + bytes(64), False, "more than the 1048576 this driver takes")],
+    ids=["short", "wrong size", "no type", "random bytes", "truncated", "oversized"],
 )  # fmt: skip
 def test_bytes_that_are_no_packet_give_one_error_and_a_reconnect_never_a_traceback(payload, close, said, graph,
                                                                                      tmp_path):  # fmt: skip

@@ -51,6 +51,7 @@ from scara_cpa_ros.topics import (
     JOINT_STATES,
     PLAN,
     TRACKER_POINT,
+    TRACKER_POINT_COVARIANCE,
     TRACKER_STREAM,
     VERIFICATION_RESULT,
     joint_trajectory_topic,
@@ -184,7 +185,8 @@ def test_replay_into_identification_equals_live_and_latches_for_late_subscribers
 
     replayed = tmp_path / "replayed.calibration.yaml"
     graph.start("identification", {"output": str(replayed)})
-    topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
+    # The readings' stated covariances too: they weight the fit (msg_docs/topics.md).
+    topics = [PLAN, TRACKER_POINT, TRACKER_POINT_COVARIANCE, sweep_pose_topic(1), sweep_pose_topic(2)]
     run = run_scara_cpa(
         "replay", live["bag"], "--rate", "5", "--wait-for-subscribers", "20", "--domain-id", domain,
         "--topics", *topics, domain=domain, timeout=120,
@@ -595,7 +597,7 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
     from std_srvs.srv import SetBool, Trigger
 
     from scara_cpa_ros.nodes.qos import TIED
-    from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, TRACKER_POINT_COVARIANCE, measured_stamp_ns
+    from scara_cpa_ros.topics import TRACKER_MEASURE, TRACKER_POINT, measured_stamp_ns
 
     graph.start("scara_sim")
     graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})

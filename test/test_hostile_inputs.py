@@ -679,6 +679,15 @@ def _third_pass_cases(tmp: Path) -> dict[str, list[object]]:
         cases[f"plan --evaluate: {name}"] = ["plan", robot, "--evaluate", path]
         cases[f"campaign --check: {name}"] = ["campaign", "--check", "--plan", path]
         cases[f"simulate --plan: {name}"] = ["simulate", tmp / "never.csv", "--plan", path]
+    lines = appendix_a_points().read_text().splitlines()
+    for name, (columns, cells) in {"five covariance columns": ("cov_xx_mm2,cov_xy_mm2,cov_xz_mm2,cov_yy_mm2,"
+                                                               "cov_yz_mm2", "1e-4,0,0,1e-4,0"),
+                                   "a covariance not positive definite": (",".join(
+                                       ["cov_xx_mm2", "cov_xy_mm2", "cov_xz_mm2", "cov_yy_mm2", "cov_yz_mm2",
+                                        "cov_zz_mm2"]), "1e-4,0,0,-1e-4,0,1e-4")}.items():  # fmt: skip
+        path = tmp / f"points with {name}.csv"
+        path.write_text("\n".join([f"{lines[0]},{columns}", *(f"{line},{cells}" for line in lines[1:])]) + "\n")
+        cases[f"identify: {name}"] = ["identify", path]
     cases["campaign --check --tracker emscon of a continuous plan at time scale 12"] = [
         "campaign", "--check", "--tracker", "emscon", "--plan", CONTINUOUS_PLAN]  # fmt: skip
     calibration = BAG.parent / "paper_plan_campaign.calibration.yaml"

@@ -181,3 +181,25 @@ def test_a_far_tracker_s_stated_covariances_weight_the_fit_and_its_uncertainty_s
                 assert 5e-6 < result.sigma_m < 1e-4  # still a length: metres of residual per coordinate
     assert np.mean(errors[True]) < 0.95 * np.mean(errors[False]), errors
     assert 0.92 <= inside / total <= 0.98, inside / total
+
+
+def test_stated_covariances_go_through_a_points_csv_and_weight_it_alike(tmp_path):
+    from dataclasses import replace
+
+    from scara_cpa_ros.data.points_csv import read_points_csv
+    from scara_cpa_ros.sim.instruments import TrackerNoise
+
+    rng = np.random.default_rng(2)
+    tracker = TrackerNoise(angle_std_rad=1e-5)
+    truth = _far(defective(paper_truth(), rng), 7.0)
+    points = simulate_campaign(truth, paper_plan(), rng, tracker=tracker)
+    points = replace(points, covariance=tracker.covariance(points.p_tracker))
+    path = tmp_path / "stated.csv"
+    path.write_text(points_csv_text(points))
+    read = read_points_csv(path)
+    assert read.covariance is not None and np.allclose(read.covariance, points.covariance, rtol=1e-8, atol=0)
+    direct, through = identify(points, "vector"), identify(read, "vector")
+    assert any("weighted by the covariance" in note for note in through.notes)
+    stds = direct.covariance.std()
+    for name, value in direct.model.parameters.items():
+        assert through.model.parameters[name] == pytest.approx(value, abs=1e-3 * stds.get(name, 1e-6))

@@ -33,6 +33,9 @@ _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 _SPEED_COLUMN = re.compile(r"^dq(\d+)_(deg|rad|mm|m)_s$")
 _MAX_SPEED = 100.0
 """rad/s or m/s: beyond any SCARA joint's speed (a direct-drive axis turns at about 10 rad/s)."""
+COVARIANCE_COLUMNS = ("cov_xx_mm2", "cov_xy_mm2", "cov_xz_mm2", "cov_yy_mm2", "cov_yz_mm2", "cov_zz_mm2")
+"""A reading's stated covariance, mm^2, when its tracker gave one: all six or none."""
+_COVARIANCE_INDEX = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 
 
 @dataclass
@@ -262,7 +265,28 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
         types,
         rows=rows.lines,
         dq=None if speeds is None else _table(path, rows, *speeds),
+        covariance=_covariances(path, rows),
     )
+
+
+def _covariances(path: Path, rows: _Rows) -> np.ndarray | None:
+    """(N, 3, 3) the readings' stated covariances (m^2) from the six cov columns, if the file has them; each a
+    symmetric positive definite matrix, or the line is named."""
+    present = [name for name in COVARIANCE_COLUMNS if name in rows.header]
+    if not present:
+        return None
+    if len(present) != len(COVARIANCE_COLUMNS):
+        missing = ", ".join(name for name in COVARIANCE_COLUMNS if name not in present)
+        raise PointsFileError(f"{path}: covariance columns without {missing}: give all six, or none")
+    values = _table(path, rows, [rows.header.index(name) for name in COVARIANCE_COLUMNS], [1e-6] * 6)
+    covariance = np.zeros((len(values), 3, 3))
+    for k, (i, j) in enumerate(_COVARIANCE_INDEX):
+        covariance[:, i, j] = covariance[:, j, i] = values[:, k]
+    bad = np.flatnonzero(np.linalg.eigvalsh(covariance)[:, 0] <= 0)
+    if bad.size:
+        raise PointsFileError(f"{path}, line {rows.lines[bad[0]]}: its covariance is not positive definite: correct "
+                              "it, or remove the cov columns")  # fmt: skip
+    return covariance
 
 
 def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -301,14 +325,21 @@ def write_joints_csv(
 
 def write_points_csv(stream: TextIO, points: PointSet) -> None:
     """Points in the CSV layout above, in mm and degrees (mm for prismatic joints), 6 decimals; the joint
-    speeds after the joints (deg/s, mm/s) for a continuous campaign's."""
+    speeds after the joints (deg/s, mm/s) for a continuous campaign's; the readings' stated covariances last
+    (mm^2, 10 significant digits) when they have them."""
     joint_columns, scales = _human_joint_columns(points.joint_types)
     speed_columns = [] if points.dq is None else [f"d{name}_s" for name in joint_columns]
     joints = points.q * scales if points.dq is None else np.hstack([points.q * scales, points.dq * scales])
     writer = csv.writer(stream, lineterminator="\n")
-    writer.writerow(["sweep", *joint_columns, *speed_columns, "x_mm", "y_mm", "z_mm"])
-    for sweep, q, p in zip(points.sweep, joints, points.p_tracker * 1e3, strict=True):
-        writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p)])
+    stated = points.covariance is not None
+    writer.writerow(
+        ["sweep", *joint_columns, *speed_columns, "x_mm", "y_mm", "z_mm", *(COVARIANCE_COLUMNS if stated else ())]
+    )
+    covariances = np.zeros((len(points), 0))
+    if points.covariance is not None:
+        covariances = np.column_stack([points.covariance[:, i, j] for i, j in _COVARIANCE_INDEX]) * 1e6
+    for sweep, q, p, c in zip(points.sweep, joints, points.p_tracker * 1e3, covariances, strict=True):
+        writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p), *(f"{v:.9e}" for v in c)])
 
 
 def points_csv_text(points: PointSet) -> str:
