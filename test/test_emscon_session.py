@@ -195,3 +195,17 @@ def test_packets_in_any_order_never_raise_and_never_give_a_reading_no_measuremen
         if driver._measurement is None:
             assert sum(isinstance(a, Reading) for a in session.out) == before  # no reading no one asked for
     assert readings_asked == driver.readings
+
+
+def test_a_pose_measured_again_carries_the_re_seating_error_as_tracker_sim_s_does():
+    from scara_cpa_ros.emscon.packets import SingleResult
+
+    server = TpiServer(TrackerNoise(0.0, 0.0, 0.0, reseat_std_m=8e-6), np.random.default_rng(3))
+    values = []
+    for _ in range(50):
+        server.command(0, CommandPacket(Command.START_MEASUREMENT))
+        (result,) = [a.packet for a in server.measured(TARGET) if isinstance(a.packet, SingleResult)]
+        values.append(np.array(result.values) * 1e-3)  # mm, the default units
+    assert np.allclose(values[0], TARGET, atol=1e-12)  # the first: nothing to re-seat, and no other noise
+    spread = np.std(np.array(values[1:]), axis=0)
+    assert np.all((4e-6 < spread) & (spread < 12e-6)), spread  # each repeat: the target put back, 8 um a coordinate

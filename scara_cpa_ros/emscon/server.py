@@ -97,11 +97,13 @@ class TpiServer:
     """One client's session with the simulated tracker."""
 
     def __init__(self, noise: TrackerNoise, rng: np.random.Generator, failure_probability: float = 0.0,
-                 clock_offset_ns: int = 0) -> None:  # fmt: skip
+                 clock_offset_ns: int = 0, reseat_radius_m: float = 1e-3) -> None:  # fmt: skip
         """`clock_offset_ns`: the tracker's clock minus the robot's; its lTime1, lTime2 are its seconds and
-        microseconds."""
+        microseconds. A stationary measurement within `reseat_radius_m` of the one before is of the target taken
+        out of its nest and put back (a plan's repeats): it carries the re-seating error, as tracker_sim's."""
         self.noise, self.rng, self.failure_probability = noise, rng, failure_probability
-        self.clock_offset_ns = clock_offset_ns
+        self.clock_offset_ns, self.reseat_radius_m = clock_offset_ns, reseat_radius_m
+        self._last_measured: np.ndarray | None = None
         self.settings = _Settings()
         self._pending: tuple[bool, int] | None = None
         """A stationary measurement under way: whether its reply went before it, and the command's number."""
@@ -235,13 +237,16 @@ class TpiServer:
         if p_true is None or command < 0:
             result = self._single(np.zeros(3), MEASUREMENT_FAILED, extended)
         else:
-            result = self._single(np.asarray(p_true, dtype=float), ResultStatus.ALL_OK, extended)
+            truth = np.asarray(p_true, dtype=float)
+            last, self._last_measured = self._last_measured, truth
+            reseated = last is not None and float(np.linalg.norm(truth - last)) < self.reseat_radius_m
+            result = self._single(truth, ResultStatus.ALL_OK, extended, reseated)
         return [Send(result), *([] if reply_first else [self._reply(Command.START_MEASUREMENT, ResultStatus.ALL_OK)])]
 
-    def _in_units(self, p_true: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Readings of true positions (n, 3), m: their values, stds (n, 3) and covariances 12, 13, 23 (n, 3) in
-        the units and coordinate system type set."""
-        p = self.noise.measure(p_true, np.zeros(len(p_true), dtype=bool), self.rng)
+    def _in_units(self, p_true: np.ndarray, reseated: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Readings of true positions (n, 3), m (of a re-seated target: one stationary reading): their values,
+        stds (n, 3) and covariances 12, 13, 23 (n, 3) in the units and coordinate system type set."""
+        p = self.noise.measure(p_true, np.full(len(p_true), reseated), self.rng)
         units = self.settings.units
         values = units.from_metres(p)
         if units.system == CoordinateSystemType.RHR:
@@ -256,10 +261,12 @@ class TpiServer:
         std = np.sqrt(np.einsum("nii->ni", covariance))
         return values, std, covariance[:, [0, 0, 1], [1, 2, 2]]
 
-    def _single(self, p_true: np.ndarray, status: ResultStatus, extended: bool) -> SingleResult:
+    def _single(self, p_true: np.ndarray, status: ResultStatus, extended: bool, reseated: bool = False) -> SingleResult:
         ok = status == ResultStatus.ALL_OK
         zero = (0.0, 0.0, 0.0)
-        values, std, covar = (_triple(a[0]) for a in self._in_units(p_true[None, :])) if ok else (zero, zero, zero)
+        values, std, covar = (
+            (_triple(a[0]) for a in self._in_units(p_true[None, :], reseated)) if ok else (zero, zero, zero)
+        )
         total = float(np.sqrt(np.sum(np.square(std))))
         c = covar if extended else None
         return SingleResult(int(status), int(MeasMode.STATIONARY), False, values, std, total, std, total, *ENVIRONMENT,

@@ -107,7 +107,8 @@ class EmsconSim(ScaraCpaNode):
         connection.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.client, self.reader, self.outgoing = connection, PacketReader(), bytearray()
         offset_ns = round(self.p.clock_offset_s * NS_PER_S)
-        self.session = TpiServer(self.p.noise(), self.rng, self.p.beam_break_probability, offset_ns)
+        self.session = TpiServer(self.p.noise(), self.rng, self.p.beam_break_probability, offset_ns,
+                                 self.p.reseat_radius_m)  # fmt: skip
         self.measures, self.stream = [], None
         self.get_logger().info(f"client {address[0]}:{address[1]} connected")
 
