@@ -215,7 +215,8 @@ class TpiDriver:
 
     # --- requests ------------------------------------------------------------------------------------
     def measure(self, now_ns: int, request: int) -> list[Action]:
-        """A /laser_tracker/measure request: a stationary measurement (leaving the continuous mode first)."""
+        """A /laser_tracker/measure request: a stationary measurement (out of the continuous mode, if it is on,
+        and back into it after)."""
         if not self.ready:
             return [MeasureAnswer(request, False, "the tracker is not connected and set up yet: measure again")]
         if self._measurement is not None:
