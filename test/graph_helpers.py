@@ -26,6 +26,8 @@ from scara_cpa_ros.sim.campaign import validation_plan
 LOCKS = Path("/tmp/scara_cpa_ros_test_domains")
 SCARA_CPA = [sys.executable, "-m", "scara_cpa_ros.cli.main"]
 
+ONCE_PLAN = Path(__file__).resolve().parent / "data" / "once_continuous_plan.yaml"
+"""The paper's ranges swept continuously once each: where sweeping each range six times does not matter."""
 TIME_SCALE = 3.0
 """Simulated seconds per wall second in graph tests: shorter moves, the same logic."""
 SHORT_PLAN = """

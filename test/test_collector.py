@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from graph_helpers import ONCE_PLAN
 
-from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.identification.collector import (
     BAG_READ_PERIOD_NS,
@@ -175,7 +175,7 @@ def test_the_first_joint_state_publishes_the_status_at_once_and_the_next_ones_wa
 def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent():
     """Under load the stream's last batches come after the last sweep's end: the node waits until neither an
     end nor a batch has come for STREAM_GRACE_NS, so that it identifies what its bag holds."""
-    text = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+    text = with_campaign_id(ONCE_PLAN.read_text(), "campaign-c")
     collector = Collector("vector", "live campaign")
     collector.plan_received(0, text)
     for sweep, joint in ((1, 1), (2, 2)):
@@ -196,7 +196,7 @@ def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent()
 def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_points_come():
     """The node performs each Identify the collector returns: a failure it asked for itself must be one ERROR,
     not one for each joint state or tick that follows."""
-    text = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+    text = with_campaign_id(ONCE_PLAN.read_text(), "campaign-c")
     collector = Collector("vector", "live campaign")
     collector.plan_received(0, text)
     for sweep, joint in ((1, 1), (2, 2)):
@@ -214,7 +214,7 @@ def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_po
     assert any(isinstance(a, Identify) for a in collector.tick(now + STREAM_GRACE_NS))
 
 
-CONTINUOUS_TEXT = with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "campaign-c")
+CONTINUOUS_TEXT = with_campaign_id(ONCE_PLAN.read_text(), "campaign-c")
 JOINTS = ["joint1", "joint2"]
 
 

@@ -4,6 +4,7 @@ identified with the vector model (simulated campaigns, points CSVs with joint sp
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from scipy.spatial import cKDTree
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
 from scara_cpa_ros.errors import IdentifiabilityError, PointsFileError
+from scara_cpa_ros.identification.adjustment import held_joint_groups
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
@@ -22,7 +24,7 @@ from scara_cpa_ros.sim.continuous import simulate_continuous
 
 OFFSET_S = 3.7e-3
 CONTINUOUS_PLAN = config_file("paper_continuous_plan.yaml").read_text()
-"""The paper's joint ranges and homes, swept at 60 deg/s both ways."""
+"""The paper's joint ranges and homes, swept at 60 deg/s both ways, each range six times."""
 
 
 def _plan(tmp_path, text: str = CONTINUOUS_PLAN) -> Plan:
@@ -72,7 +74,8 @@ def test_points_with_speed_columns_read_back_as_written_and_identify_with_the_of
     np.testing.assert_allclose(read.dq, points.dq, atol=1e-8)
     run = scara_cpa("identify", tmp_path / "points.csv", "--output", tmp_path / "cal.yaml")
     assert run.code == 0, run.err
-    assert "time offset (tracker clock minus robot clock): 3.7" in run.out
+    offset = re.search(r"time offset \(tracker clock minus robot clock\): (\S+) ms", run.out)
+    assert offset and float(offset.group(1)) == pytest.approx(OFFSET_S * 1e3, abs=1e-3)
     document = yaml.safe_load((tmp_path / "cal.yaml").read_text())
     assert document["time_offset"]["unit"] == "s"
     assert document["time_offset"]["value"] == pytest.approx(OFFSET_S, abs=1e-4)
@@ -108,7 +111,7 @@ def test_speed_columns_of_other_joints_are_refused(header, message, tmp_path):
 
 def test_a_continuous_sweep_is_read_in_si_and_checked_against_the_robot(tmp_path, scara_cpa):
     plan = _plan(tmp_path)
-    assert len(plan) == 0 and len(plan.continuous) == 2
+    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1] * 6 + [2] * 6  # each range six times
     first = plan.continuous[0]
     assert (first.joint, first.low, first.high, first.speed) == pytest.approx(
         (1, np.deg2rad(-15), np.deg2rad(90), np.deg2rad(60))
@@ -189,3 +192,18 @@ def test_an_out_and_a_back_reading_that_coincide_by_chance_are_no_copied_point(t
     p[back[j]] = p[out[i]] + 3e-7
     fit = identify(dataclasses.replace(points, p_tracker=p), "vector")
     assert abs(fit.time_offset_s - OFFSET_S) <= max(1e-4, 3 * fit.time_offset_std_s)
+
+
+def test_each_sweep_of_a_range_shares_its_own_held_joint_rest_errors_not_the_other_sweeps(tmp_path):
+    """Sweeps of the same range at the same home are told apart by their order (out, back, out, back): the
+    covariance counts one draw of each held joint's rest error per sweep, so sweeping again averages them."""
+    plan = _plan(tmp_path)
+    rng = np.random.default_rng(2)
+    points = simulate_campaign(defective(paper_truth(), rng), plan, rng, time_offset_s=OFFSET_S, rate_hz=100.0)
+    groups = held_joint_groups(points)
+    assert len(groups) == len(plan.continuous) == 12
+    assert points.dq is not None
+    for (rows, held), sweep in zip(groups, plan.continuous, strict=True):
+        speeds = points.dq[rows, sweep.joint - 1]
+        assert held == [2 - sweep.joint] and speeds[0] > 0 and speeds[-1] < 0
+        assert np.count_nonzero(np.diff(np.sign(speeds))) == 1  # one out, one back

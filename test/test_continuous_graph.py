@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from graph_helpers import (
+    ONCE_PLAN,
     assert_calibration_near_truth,
     assert_no_traceback,
     log_text,
@@ -62,7 +63,7 @@ def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_th
     assert_calibration_near_truth(document, truth, plan, k=4.0, mean_m=10e-6, max_m=20e-6)
     report = swept["bag"].with_name("swept.report.html").read_text()
     shown = re.search(r"tracker clock offset</td><td>(-?[\d.]+) ms", report)
-    assert shown and abs(float(shown.group(1)) - OFFSET_MS) < 0.01 and "continuous sweep 2: joint 2" in report
+    assert shown and abs(float(shown.group(1)) - OFFSET_MS) < 0.01 and "continuous sweep 7: joint 2" in report
     assert "Residuals against the joint, out and back (continuous sweeps)" in report
 
 
@@ -114,7 +115,7 @@ def test_a_campaign_interrupted_at_any_moment_stops_every_node_and_leaves_a_comp
 ):
     for after_s, sig in ((1, signal.SIGINT), (3, signal.SIGTERM), (6, signal.SIGINT), (10, signal.SIGTERM)):
         name = f"cut_{after_s}"
-        args = ("campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory",
+        args = ("campaign", "--plan", ONCE_PLAN, "--no-verify", "--bag-directory",
                 tmp_path, "--name", name, "--domain-id", domain)  # fmt: skip
         with scara_cpa_process(*args, domain=domain, sigint_ignored=True) as process:
             time.sleep(after_s)
@@ -156,7 +157,7 @@ def test_the_identification_node_stopped_while_its_identification_fails_says_so_
         stream = node.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
         states = node.create_publisher(JointState, JOINT_STATES, STREAMED)
         assert probe.spin_until(lambda: stream.get_subscription_count() and states.get_subscription_count(), 60)
-        plan.publish(String(data=with_campaign_id(config_file("paper_continuous_plan.yaml").read_text(), "c")))
+        plan.publish(String(data=with_campaign_id(ONCE_PLAN.read_text(), "c")))
         now = node.get_clock().now().nanoseconds
         for sweep, joint in ((1, 1), (2, 2)):
             for event, stamp in ((Event.START, now), (Event.END, now + 1000)):
@@ -183,7 +184,7 @@ def test_the_identification_node_stopped_while_its_identification_fails_says_so_
 def test_a_sequencer_and_an_identification_node_killed_after_the_first_sweep_sweep_only_the_rest(tmp_path, domain):
     import os
 
-    args = ("campaign", "--plan", config_file("paper_continuous_plan.yaml"), "--no-verify", "--bag-directory", tmp_path,
+    args = ("campaign", "--plan", ONCE_PLAN, "--no-verify", "--bag-directory", tmp_path,
             "--name", "killed", "--domain-id", domain, "--seed", SEED)  # fmt: skip
     out = []
     with scara_cpa_process(*args, domain=domain) as process:

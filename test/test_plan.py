@@ -87,7 +87,7 @@ def test_a_swept_joint_carries_no_rest_error_at_speed_and_a_held_one_keeps_its_o
     encoder says (before, it carried a blend of both through the whole sweep, one error shared by every
     reading: the continuous campaign's bias on the graph, issue 25)."""
     robot = read_robot(shipped_robot_file(("revolute", "revolute")))
-    sweep = read_plan(config_file("paper_continuous_plan.yaml"))[0].continuous[1]
+    sweep = read_plan(config_file("paper_continuous_plan.yaml"))[0].continuous[-1]
     joint = robot.joints[1]
     start = start_pose(sweep, joint)
     before, after = np.array([1e-5, -2e-5]), np.array([3e-5, 1e-5])

@@ -11,10 +11,11 @@ from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import read_points_csv
 from scara_cpa_ros.identification.identify import identify
-from scara_cpa_ros.planning.design import design, designed_plan
+from scara_cpa_ros.planning.design import SWEEPS_PER_RANGE, design, designed_plan
 from scara_cpa_ros.planning.observability import PlanEvaluator
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
+from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, simulate_campaign
 
@@ -77,7 +78,7 @@ def test_a_continuous_plan_sweeps_the_designed_ranges_both_ways_within_the_limit
     plan, names = read_plan(path)
     check_plan_fits(plan, names, robot, path)  # the ramps within the joint limits too
     stopped, _ = read_plan(designed)
-    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1, 2]
+    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1] * SWEEPS_PER_RANGE + [2] * SWEEPS_PER_RANGE
     for sweep in plan.continuous:
         values = stopped.q[stopped.sweep == sweep.joint, sweep.joint - 1]
         assert values.min() - 1e-6 <= sweep.low < sweep.high <= values.max() + 1e-6  # the same ranges, or narrower
@@ -86,7 +87,22 @@ def test_a_continuous_plan_sweeps_the_designed_ranges_both_ways_within_the_limit
     figures = evaluator.figures(plan)
     assert "time_offset" in figures.predicted_std
     assert figures.position_u_max_m < evaluator.figures(stopped).position_u_max_m
-    assert "swept continuously both ways" in path.read_text().splitlines()[0]
+    assert f"swept continuously both ways, {SWEEPS_PER_RANGE} times each" in path.read_text().splitlines()[0]
+    # The readings of a sweep share the rest errors of the joints it holds: one sweep a range predicts less well.
+    once = Plan(plan.joint_types, plan.sweep, plan.q, plan.continuous[::SWEEPS_PER_RANGE])
+    assert figures.position_u_max_m < 0.6 * evaluator.figures(once).position_u_max_m
+
+
+def test_how_many_times_a_continuous_plan_sweeps_each_range_is_asked_for_with_continuous_and_in_range(tmp_path, capsys):
+    path = tmp_path / "continuous.yaml"
+    assert main(["plan", str(PAPER_ROBOT), "-o", str(path), "--continuous", "--sweeps", "2"]) == 0
+    assert [s.joint for s in read_plan(path)[0].continuous] == [1, 1, 2, 2]
+    capsys.readouterr()
+    for args in (["--sweeps", "2"], ["--continuous", "--sweeps", "0"], ["--continuous", "--sweeps", "51"]):
+        assert main(["plan", str(PAPER_ROBOT), "-o", str(tmp_path / "other.yaml"), *args]) == 2
+        err = capsys.readouterr().err
+        assert f"--sweeps {args[-1]}: give 1 to 50 sweeps a range, with --continuous" in err
+        assert len(err.splitlines()) == 1
 
 
 def test_a_four_axis_plan_is_designed_and_identifies():

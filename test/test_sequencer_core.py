@@ -500,6 +500,20 @@ def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publish
     assert SweepEvent.decode(events[1].encode()) == events[1]
 
 
+def test_each_run_of_a_sweep_approaches_its_start_with_the_held_joints_moved_away_first():
+    """So that each run comes to rest afresh in the joints it holds: no two share a rest error."""
+    cell = FakeSweepCell(_sweeping_sequencer())
+    cell.broken_runs = 1
+    assert cell.run_until(lambda: _done(cell))
+    robot = read_robot(shipped_robot_file(PLAN.joint_types))
+    start = sequencing.start_pose(CONTINUOUS, robot.joints[0])
+    approach = start - np.array([0.0, sequencing.APPROACH_RAD])
+    moves = [np.asarray(c.q) for c in cell.of(CommandPose)][1:]  # after the stop's
+    assert len(moves) == 4 and len(cell.of(CommandSweep)) == 2  # the run whose stream broke, and the next
+    for move, expected in zip(moves, [approach, start, approach, start], strict=True):
+        np.testing.assert_allclose(move, expected)
+
+
 def test_a_sweep_ends_even_when_no_joint_state_shows_the_joint_beyond_its_range():
     cell = FakeSweepCell(_sweeping_sequencer())
     cell.far_end_unseen = True

@@ -32,10 +32,12 @@ def _continuous_plan() -> Plan:
 def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_std(truth_of, plan_of):
     """Over 20 simulated robots: |predicted - true| <= 2u for about 95 % of the coordinates at random poses,
     and the parameters' errors over their std have an RMS near 1 (measured: 94.0 % and 1.02 for the paper's
-    arm, 95.0 % and 1.01 for the four-axis robot; for the paper's sweeps measured continuously, whose
-    thousands of readings share the rest errors of the joints each sweep holds still, 96.1 % and 0.96, and
-    the clock offset's error over its std an RMS of 1.31: 12.4 while the stds took a held joint's error as
-    one constant over the sweep, without its drift from one rest error to the next)."""
+    arm, 95.0 % and 1.01 for the four-axis robot). For the paper's ranges swept continuously six times
+    each, whose thousands of readings share the rest errors of the joints each sweep holds still, the stds
+    count a held joint's mean error over a sweep as a whole draw of its repeatability (a real joint held still
+    keeps the error it came to rest with), where the simulator's goes from one draw to the next over the sweep:
+    so they may be wider than the simulator's by up to 1.4 in that part (measured: 97.4 % and 0.80 over these
+    20 robots, 96.8 % and 0.93 over 80; the clock offset's error over its std an RMS of 1.5)."""
     inside, total, ratios, offsets = 0, 0, [], []
     for seed in range(ROBOTS):
         rng = np.random.default_rng(seed)
@@ -55,7 +57,8 @@ def test_predicted_positions_cover_the_truth_and_parameter_errors_match_their_st
     rms = float(np.sqrt(np.mean(np.square(ratios))))
     print(f"coverage {coverage:.3f}, RMS of error/std {rms:.3f}")
     assert 0.92 <= coverage <= 0.98, f"coverage {coverage:.3f}"
-    assert 0.85 <= rms <= 1.15, f"RMS of error/std {rms:.3f} over {len(ratios)} parameters"
+    least = 0.75 if plan.continuous else 0.85
+    assert least <= rms <= 1.15, f"RMS of error/std {rms:.3f} over {len(ratios)} parameters"
     offset_rms = float(np.sqrt(np.mean(np.square(offsets)))) if offsets else 0.0
     assert offset_rms <= 2.0, f"the clock offset's RMS of error/std {offset_rms:.2f}"
 

@@ -15,7 +15,7 @@ from typing import Any
 from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.bag.recover import bag_files, recover_bag
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
-from scara_cpa_ros.cli.progress import CampaignProgress
+from scara_cpa_ros.cli.progress import CampaignProgress, counted
 from scara_cpa_ros.errors import NothingRecordedError, ScaraCpaError
 from scara_cpa_ros.graph import Graph, graph_environment
 from scara_cpa_ros.graph.restarts import Restarts, stopped
@@ -197,7 +197,8 @@ class CampaignSession:
     def run_until_calibrated(self, deadline: float) -> CalibrationDocument:
         """The calibration, once the identification node has published it; the sequencer's progress shown."""
         monitor = self.monitor
-        progress = CampaignProgress(len(self.options.plan))
+        plan = self.options.plan
+        progress = CampaignProgress(len(plan), unit=counted(len(plan), len(plan.continuous)))
         document: CalibrationDocument = self._run_until(deadline, "calibration", lambda: monitor.calibration, progress,
                                                         monitor.sequencer,
                                                         {"identification failed": monitor.identification,

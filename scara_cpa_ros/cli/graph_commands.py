@@ -99,8 +99,9 @@ def campaign(args: argparse.Namespace) -> int:
         return 0
     started = time.monotonic()
     files = options.files
+    swept = f" and {len(options.plan.continuous)} continuous sweeps" if options.plan.continuous else ""
     print(f"campaign on ROS domain {options.domain} (localhost only), plan {options.plan_path}, "
-          f"{len(options.plan)} stops, time scale {options.time_scale:g}, about {options.estimate_s:.0f} s, "
+          f"{len(options.plan)} stops{swept}, time scale {options.time_scale:g}, about {options.estimate_s:.0f} s, "
           f"logs in {files.logs}")  # fmt: skip
     print(registry_line)
     if options.tracker == "emscon":

@@ -15,7 +15,15 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.uncertainty import component_unit
 from scara_cpa_ros.model.vector_model import REVOLUTE
-from scara_cpa_ros.planning.design import DesignedSweep, Spacing, continuous_sweeps, design, designed_plan, plan_text
+from scara_cpa_ros.planning.design import (
+    SWEEPS_PER_RANGE,
+    DesignedSweep,
+    Spacing,
+    continuous_sweeps,
+    design,
+    designed_plan,
+    plan_text,
+)
 from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures, check_identifiable
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot
@@ -23,6 +31,9 @@ from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
 from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
+
+MAX_SWEEPS_PER_RANGE = 50
+"""Sweeps of a range at most: beyond, the rest errors are averaged far below the tracker's noise."""
 
 
 def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
@@ -80,6 +91,10 @@ def plan(args: argparse.Namespace) -> None:
     ):
         raise ScaraCpaError("--min-spacing-deg and --min-spacing-mm must be positive")
     speeds = _continuous_speeds(args, robot) if args.continuous else None
+    if args.sweeps is not None and (speeds is None or not 1 <= args.sweeps <= MAX_SWEEPS_PER_RANGE):
+        raise ScaraCpaError(
+            f"--sweeps {args.sweeps}: give 1 to {MAX_SWEEPS_PER_RANGE} sweeps a range, with --continuous"
+        )
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
@@ -93,9 +108,10 @@ def plan(args: argparse.Namespace) -> None:
     how = ""
     if speeds is not None:
         # The stops' ranges and homes, found by the same criterion, swept continuously both ways.
-        written = continuous_sweeps(robot, sweeps, speeds)
+        times = SWEEPS_PER_RANGE if args.sweeps is None else args.sweeps
+        written = continuous_sweeps(robot, sweeps, speeds, times)
         designed = Plan(robot.joint_types, np.zeros(0, dtype=int), np.zeros((0, len(robot.joints))), written)
-        how = f", the ranges of {stops} stops swept continuously both ways"
+        how = f", the ranges of {stops} stops swept continuously both ways, {times} times each"
     figures = evaluator.figures(designed)
     header = (
         f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}){how} in "
@@ -139,6 +155,9 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
                    help="with --continuous: a revolute joint's speed, deg/s (default 60)")  # fmt: skip
     p.add_argument("--speed-mm-s", type=float, default=50.0,
                    help="with --continuous: a prismatic joint's speed, mm/s (default 50)")  # fmt: skip
+    p.add_argument("--sweeps", type=int,
+                   help=f"with --continuous: how many times each range is swept, each time approached afresh "
+                        f"(default {SWEEPS_PER_RANGE})")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
     p.set_defaults(run=plan)

@@ -16,8 +16,13 @@ from scara_cpa_ros.status import Level
 if TYPE_CHECKING:
     from scara_cpa_ros.nodes.monitor import StatusWatch
 
-_BAR_FORMAT = "{desc}measured {n_fmt} of {total_fmt} stops |{bar}| {elapsed}{postfix}"
+_BAR_FORMAT = "{desc}measured {n_fmt} of {total_fmt} {unit} |{bar}| {elapsed}{postfix}"
 """The sequencer's ETA (its postfix) rather than tqdm's rate: a stop's pace varies with its move."""
+
+
+def counted(stops: int, sweeps: int) -> str:
+    """What a campaign's progress counts: its stops, its continuous sweeps, or both."""
+    return "sweeps" if not stops and sweeps else "stops and sweeps" if sweeps else "stops"
 
 
 def _columns(stream: TextIO) -> int:
@@ -31,17 +36,17 @@ class CampaignProgress:
     """Stops measured and ETA; each WARN or ERROR of the node measuring them (the sequencer, the verifier)
     on a line of its own that stays."""
 
-    def __init__(self, total: int, stream: TextIO | None = None, node: str = "sequencer") -> None:
+    def __init__(self, total: int, stream: TextIO | None = None, node: str = "sequencer", unit: str = "stops") -> None:
         self.stream = stream or sys.stdout
-        self.total = total
+        self.total, self.unit = total, unit
         self.node = node
         self._prefix = "" if node == "sequencer" else f"{node}: "
         self._bar = None
         if self.stream.isatty():
             # A terminal that reports no width (some pseudo-terminals) gets a fixed one, not an empty bar.
             size = {} if _columns(self.stream) else {"ncols": 100, "nrows": 24}
-            self._bar = tqdm(total=total, file=self.stream, dynamic_ncols=not size, bar_format=_BAR_FORMAT,
-                             desc=self._prefix, **size)  # fmt: skip
+            self._bar = tqdm(total=total, file=self.stream, dynamic_ncols=not size, unit=unit,
+                             bar_format=_BAR_FORMAT, desc=self._prefix, **size)  # fmt: skip
         self._shown = ""
 
     def problem(self, level: Level, message: str) -> None:
@@ -59,7 +64,8 @@ class CampaignProgress:
             self._bar.set_postfix_str(f"ETA {eta_s:.0f} s" if eta_s is not None else "", refresh=False)
             self._bar.refresh()
             return
-        line = f"{self._prefix}measured {stop} of {total} stops" + (f", ETA {eta_s:.0f} s" if eta_s is not None else "")
+        eta = f", ETA {eta_s:.0f} s" if eta_s is not None else ""
+        line = f"{self._prefix}measured {stop} of {total} {self.unit}{eta}"
         if line != self._shown:
             print(line, file=self.stream, flush=True)
             self._shown = line

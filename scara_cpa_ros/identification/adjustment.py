@@ -177,9 +177,10 @@ class TrackerResiduals:
 
 
 def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[int]]]:
-    """Each continuous sweep's rows (a slice where they follow each other) and the joints it holds still (0-based).
-    The readings of a sweep share those joints' rest errors (one draw of the robot's repeatability each), which
-    no number of readings averages out."""
+    """Each continuous sweep: its rows (a slice where they follow each other) and the joints it holds still
+    (0-based). The readings of a sweep share those joints' rest errors (one draw of the robot's repeatability
+    each), which no number of readings averages out; each sweep comes to rest afresh
+    (sequencing.continuous.APPROACH_RAD), so sweeps of the same range draw their own."""
     if points.dq is None:
         return []
     moving = np.flatnonzero(np.any(points.dq != 0, axis=1))
@@ -191,9 +192,15 @@ def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[i
     groups: list[tuple[np.ndarray | slice, list[int]]] = []
     for g in range(int(group.max()) + 1 if len(group) else 0):
         rows = moving[group.ravel() == g]
-        contiguous = rows[-1] - rows[0] + 1 == len(rows)
-        joints = [k for k in range(points.n_joints) if k != points.sweep[rows[0]] - 1]
-        groups.append((slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else rows, joints))
+        joint = points.sweep[rows[0]] - 1
+        # A sweep is out, then back (rows in time order): the next of the range starts where the direction
+        # turns to the first's again.
+        direction = np.sign(points.dq[rows, joint])
+        starts = np.flatnonzero((direction[1:] == direction[0]) & (direction[:-1] != direction[0])) + 1
+        joints = [k for k in range(points.n_joints) if k != joint]
+        for swept in np.split(rows, starts):
+            contiguous = swept[-1] - swept[0] + 1 == len(swept)
+            groups.append((slice(int(swept[0]), int(swept[-1]) + 1) if contiguous else swept, joints))
     return groups
 
 

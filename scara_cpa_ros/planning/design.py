@@ -25,6 +25,11 @@ from scara_cpa_ros.units import describe_joint_value, display_scales, joint_unit
 
 REPEATS_PER_SWEEP = 4
 """Poses measured twice, the target re-seated between: as the paper's plan, 4 per sweep."""
+SWEEPS_PER_RANGE = 6
+"""How many times a designed continuous plan sweeps each range: the readings of one sweep share the rest
+errors of the joints it holds still, so its thousands of readings predict the robot no better than a few
+stops; six sweeps of the range, each approached afresh, average them (over seeds 1-20 of the simulator, the
+mean prediction error at 500 poses at most 0.47 of the paper's 56 stops', against up to 1.25 for one)."""
 _SEARCH_POSES = 500
 """Check poses while searching; the plan's figures are then taken over planning.observability's full set."""
 
@@ -152,10 +157,11 @@ def design(
 
 
 def continuous_sweeps(
-    robot: RobotDescription, sweeps: list[DesignedSweep], speeds: np.ndarray
+    robot: RobotDescription, sweeps: list[DesignedSweep], speeds: np.ndarray, times: int = SWEEPS_PER_RANGE
 ) -> tuple[ContinuousSweep, ...]:
-    """Each designed sweep measured continuously, both ways, at speeds[k] (SI) for joint k: the range of its
-    stops, narrowed where the ramps to and from that speed would pass the joint's limits."""
+    """Each designed sweep measured continuously, both ways, at speeds[k] (SI) for joint k, `times` times in a
+    row: the range of its stops, narrowed where the ramps to and from that speed would pass the joint's
+    limits."""
     continuous = []
     for sweep in sweeps:
         k = sweep.joint - 1
@@ -168,7 +174,7 @@ def continuous_sweeps(
                 f"{describe_joint_value(ramp, joint.type)} to reach its speed and as much to stop, more than its "
                 "range leaves: lower the speed"
             )
-        continuous.append(ContinuousSweep(sweep.joint, sweep.home, float(low), float(high), float(speeds[k])))
+        continuous += [ContinuousSweep(sweep.joint, sweep.home, float(low), float(high), float(speeds[k]))] * times
     return tuple(continuous)
 
 

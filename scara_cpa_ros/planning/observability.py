@@ -10,7 +10,12 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, SweepError
-from scara_cpa_ros.identification.adjustment import TrackerResiduals, refuse_if_unidentifiable, vector_free
+from scara_cpa_ros.identification.adjustment import (
+    TrackerResiduals,
+    refuse_if_unidentifiable,
+    shared_error_covariance,
+    vector_free,
+)
 from scara_cpa_ros.identification.sweep_stream import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
@@ -52,13 +57,14 @@ def plan_names(joint_types: tuple[str, ...], plan: Plan) -> list[str]:
     return vector_free(joint_types, continuous=bool(plan.continuous))
 
 
+def _problem(model: VectorModel, names: list[str], points: PointSet) -> TrackerResiduals:
+    """The adjustment of `names` at the planned points (their targets where `model` puts them)."""
+    return TrackerResiduals(model, names, points.q, dq=points.dq)
+
+
 def _jacobian(model: VectorModel, names: list[str], plan: Plan) -> np.ndarray:
     """At the plan's stops, and at each reading of its continuous sweeps at the tracker's rate."""
-    q, dq = plan.q, None
-    if plan.continuous:
-        _, moving, speeds = continuous_poses(plan.continuous, STREAM_RATE_HZ)
-        q, dq = np.vstack([plan.q, moving]), np.vstack([np.zeros_like(plan.q), speeds])
-    problem = TrackerResiduals(model, names, q, dq=dq)
+    problem = _problem(model, names, _planned_points(plan))
     return problem.jacobian(problem.start())
 
 
@@ -90,13 +96,15 @@ def _check_steady_parts(plan: Plan) -> None:
 
 
 def _planned_points(plan: Plan) -> PointSet:
-    """The joint values the identification will judge: the stops', and the readings' of each continuous sweep
-    at constant speed at the tracker's rate (where the target will be does not count: none is measured)."""
-    sweep, q = plan.sweep, plan.q
-    if plan.continuous:
-        labels, moving, _ = continuous_poses(plan.continuous, STREAM_RATE_HZ)
-        sweep, q = np.concatenate([sweep, labels]), np.vstack([q, moving])
-    return PointSet.from_arrays(sweep, q, np.zeros((len(q), 3)), plan.joint_types)
+    """The joint values (and speeds) the identification will judge: the stops', and the readings' of each
+    continuous sweep at constant speed at the tracker's rate (where the target will be does not count: none is
+    measured)."""
+    if not plan.continuous:
+        return PointSet.from_arrays(plan.sweep, plan.q, np.zeros((len(plan.q), 3)), plan.joint_types)
+    labels, moving, speeds = continuous_poses(plan.continuous, STREAM_RATE_HZ)
+    sweep, q = np.concatenate([plan.sweep, labels]), np.vstack([plan.q, moving])
+    dq = np.vstack([np.zeros_like(plan.q), speeds])
+    return PointSet.from_arrays(sweep, q, np.zeros((len(q), 3)), plan.joint_types, dq=dq)
 
 
 class PlanEvaluator:
@@ -114,12 +122,18 @@ class PlanEvaluator:
         """The predicted covariance of plan_names (the free parameters, then the time offset of a continuous
         plan), and the condition number; an IdentifiabilityError when the plan cannot identify them."""
         names = plan_names(self.robot.joint_types, plan)
-        J = _jacobian(self.model, names, plan)
+        points = _planned_points(plan)
+        problem = _problem(self.model, names, points)
+        x = problem.start()
+        J = problem.jacobian(x)
         condition = refuse_if_unidentifiable(J, names)
         # From J's SVD, not the inverse of J^T J: that squares a condition of up to 1e8 beyond what a float
         # holds, and can give a negative variance.
         _, s, Vt = np.linalg.svd(J, full_matrices=False)
-        return self.noise_m**2 * (Vt.T / s**2) @ Vt, condition
+        # A continuous sweep's readings share the rest errors of the joints it holds still, which no number
+        # of readings averages out, only more sweeps do: as the identification's covariance counts them.
+        shared = shared_error_covariance(problem, x, J, points)
+        return self.noise_m**2 * (Vt.T / s**2) @ Vt + shared, condition
 
     def position_u(self, covariance: np.ndarray) -> np.ndarray:
         """(check poses,) standard uncertainty of the predicted position at each check pose, m (the time

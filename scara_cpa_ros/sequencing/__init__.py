@@ -1,6 +1,14 @@
 """The campaign's sequence, free of ROS: the plan, the stopped-robot rule, the sequencer's state machine."""
 
-from scara_cpa_ros.sequencing.continuous import Event, SweepEvent, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.continuous import (
+    APPROACH_M,
+    APPROACH_RAD,
+    Event,
+    SweepEvent,
+    approach_pose,
+    start_pose,
+    sweep_trajectory,
+)
 from scara_cpa_ros.sequencing.feasibility import (
     StopTiming,
     campaign_duration_s,
@@ -38,6 +46,8 @@ from scara_cpa_ros.sequencing.standstill import (
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 
 __all__ = [
+    "APPROACH_M",
+    "APPROACH_RAD",
     "DEFAULT_DWELL_S",
     "FAST_POINT_S",
     "Action",
@@ -61,6 +71,7 @@ __all__ = [
     "TiePose",
     "TiedStop",
     "Timing",
+    "approach_pose",
     "campaign_duration_s",
     "campaign_id_of",
     "check_plan_fits",

@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 
 from scara_cpa_ros.errors import SweepEventError
-from scara_cpa_ros.robot.description import RobotJoint
+from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.robot.description import RobotDescription, RobotJoint
 from scara_cpa_ros.robot.trajectory import Point
 from scara_cpa_ros.sequencing.plan import ContinuousSweep
 from scara_cpa_ros.stamps import NS_PER_S
@@ -28,6 +29,13 @@ next start, its settling and dwell) or broke (a beam break, readings lost)."""
 STREAM_QUIET_S = 1.0
 """The stream switched off, its last batches may still be on their way: the sweep is judged once its
 readings span it, or once no batch has come for this long."""
+APPROACH_RAD = float(np.deg2rad(1.0))
+"""How far each joint a sweep holds still is moved away before its start pose is approached: well beyond the
+travel in which a joint takes up its rest error (sim.motion: 0.11 deg), so that each sweep (and each run of
+it swept again) comes to rest afresh in each held joint, as every stop does, and no two sweeps of a range
+share a held joint's rest error (a joint commanded to stay where it is keeps the error it has)."""
+APPROACH_M = 1e-3
+"""The same for a prismatic joint."""
 FORMAT = "scara_cpa_ros/sweep_event"
 FORMAT_VERSION = 1
 
@@ -40,6 +48,21 @@ def ramp_length(sweep: ContinuousSweep, joint: RobotJoint) -> float:
 def start_pose(sweep: ContinuousSweep, joint: RobotJoint) -> np.ndarray:
     """Where the sweep starts and ends, at rest: its ramp's length below `low`, the other joints at home."""
     pose: np.ndarray = sweep.ends(ramp_length(sweep, joint))[0]
+    return pose
+
+
+def approach_pose(sweep: ContinuousSweep, robot: RobotDescription) -> np.ndarray:
+    """Where the robot goes before the sweep's start pose: that pose with each held joint APPROACH_RAD (or
+    APPROACH_M) below it, or above where its lower limit leaves no room (not moved where neither does)."""
+    pose = start_pose(sweep, robot.joints[sweep.joint - 1])
+    for k, joint in enumerate(robot.joints):
+        if k == sweep.joint - 1:
+            continue
+        away = APPROACH_RAD if joint.type == REVOLUTE else APPROACH_M
+        if pose[k] - away >= joint.lower:
+            pose[k] -= away
+        elif pose[k] + away <= joint.upper:
+            pose[k] += away
     return pose
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from scara_cpa_ros.errors import PlanFileError
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing.continuous import LEAD_S, ramp_length, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.continuous import LEAD_S, approach_pose, ramp_length, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, FAST_POINT_S
@@ -93,12 +93,15 @@ def campaign_duration_s(
 ) -> float:
     """The campaign's estimated wall time, s: each move within the joint limits, from `start` (default: every
     joint at 0) to the first stop and then stop to stop, each stop's settling, dwell and measurement, then
-    each continuous sweep from its start pose and back, at `time_scale` robot seconds a wall second; and each
-    stop's and sweep's latency (a sweep streams the robot at rest LEAD_S before its trajectory and as long after)."""
-    starts = [start_pose(s, robot.joints[s.joint - 1]) for s in plan.continuous]
-    poses = np.vstack([np.zeros(len(plan.joint_types)) if start is None else start, plan.q, *starts])
+    each continuous sweep's approach and start poses and the sweep from there and back, at `time_scale` robot
+    seconds a wall second; and each arrival's and sweep's latency (a sweep streams the robot at rest LEAD_S
+    before its trajectory and as long after)."""
+    starts = [(approach_pose(s, robot), start_pose(s, robot.joints[s.joint - 1])) for s in plan.continuous]
+    poses = np.vstack([np.zeros(len(plan.joint_types)) if start is None else start, plan.q, *itertools.chain(*starts)])
     moves = sum(robot.move_duration(a, b) for a, b in itertools.pairwise(poses))
     sweeps = sum(sweep_trajectory(s, robot.joints[s.joint - 1])[-1][0] for s in plan.continuous)
-    count = len(plan) + len(plan.continuous)
-    robot_s = moves + sweeps + count * (timing.settle_s + 2 * timing.dwell_s) + len(plan) * timing.measurement_s
-    return robot_s / time_scale + count * timing.latency_s + 2 * len(plan.continuous) * LEAD_S
+    stop_s = timing.settle_s + 2 * timing.dwell_s + timing.measurement_s
+    sweep_s = 2 * timing.settle_s + 3 * timing.dwell_s  # its approach pose (a dwell there), then its start pose
+    robot_s = moves + sweeps + len(plan) * stop_s + len(plan.continuous) * sweep_s
+    arrivals = len(plan) + 2 * len(plan.continuous)
+    return robot_s / time_scale + arrivals * timing.latency_s + 2 * len(plan.continuous) * LEAD_S

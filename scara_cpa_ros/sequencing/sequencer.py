@@ -25,6 +25,7 @@ from scara_cpa_ros.sequencing.continuous import (
     Event,
     StreamWatch,
     SweepEvent,
+    approach_pose,
     start_pose,
     sweep_trajectory,
 )
@@ -99,6 +100,7 @@ Action = (
 class _Sweeping(Enum):
     """Where a continuous sweep is."""
 
+    TO_APPROACH = "to its approach pose"
     TO_START = "to its start"
     STREAM_ON = "switching the tracker's continuous mode on"
     RUNNING = "sweeping"
@@ -328,8 +330,11 @@ class Sequencer:
                 self.detector.reset(np.asarray(self._goal), now_ns)
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
         if self.state == State.MOVING and stopped:
-            arrived = self._switch_stream(now_ns, True) if self.stop >= len(self.plan) else self._measure(now_ns)
-            return [*back, *arrived]
+            if self.stop < len(self.plan):
+                return [*back, *self._measure(now_ns)]
+            if self._sweeping == _Sweeping.TO_APPROACH:
+                return [*back, *self._to_start(now_ns)]
+            return [*back, *self._switch_stream(now_ns, True)]
         if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and self._past_middle and stopped:
             self._sweeping, self._request_ns = _Sweeping.AT_REST, now_ns
             return self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)
@@ -459,16 +464,23 @@ class Sequencer:
 
     def _command_or_finish(self, now_ns: int) -> list[Action]:
         if self.stop < len(self.plan):
-            goal, where = self.plan.q[self.stop], self._where()
-        elif self.swept < len(self.plan.continuous):
+            return self._command(now_ns, self.plan.q[self.stop], self._where())
+        if self.swept < len(self.plan.continuous):
             assert self.robot is not None
-            sweep = self._sweep()
-            goal = start_pose(sweep, self.robot.joints[sweep.joint - 1])
-            self._sweeping = _Sweeping.TO_START
-            where = f"{self._where()}: {self._sweeping.value}"
-        else:
-            swept = f", {self.swept} continuous sweeps swept" if self.plan.continuous else ""
-            return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured{swept}")
+            self._sweeping = _Sweeping.TO_APPROACH
+            return self._command(now_ns, approach_pose(self._sweep(), self.robot),
+                                 f"{self._where()}: {self._sweeping.value}")  # fmt: skip
+        swept = f", {self.swept} continuous sweeps swept" if self.plan.continuous else ""
+        return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured{swept}")
+
+    def _to_start(self, now_ns: int) -> list[Action]:
+        assert self.robot is not None
+        sweep = self._sweep()
+        self._sweeping = _Sweeping.TO_START
+        return self._command(now_ns, start_pose(sweep, self.robot.joints[sweep.joint - 1]),
+                             f"{self._where()}: {self._sweeping.value}")  # fmt: skip
+
+    def _command(self, now_ns: int, goal: np.ndarray, where: str) -> list[Action]:
         self._goal = tuple(float(v) for v in goal)
         self._command_ns = now_ns
         self._active_at_command_ns = self._active_ns
