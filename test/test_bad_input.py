@@ -174,10 +174,13 @@ def test_a_bad_point_is_set_aside_by_line_and_listed_in_the_calibration(case, sc
     run = scara_cpa("identify", write_csv(text), "--output", output)
     assert run.code == 0, run.err
     warnings = run.err.splitlines()
-    assert warnings and all(w.startswith("scara-cpa: warning: line ") and " set aside: " in w for w in warnings)
+    # The paper's real arm leaves structure against both joints (test_lack_of_fit): said, beside the points set aside.
+    set_aside = [w for w in warnings if "leaves structure in the residuals" not in w]
+    assert set_aside and all(w.startswith("scara-cpa: warning: line ") and " set aside: " in w for w in set_aside)
     assert re.search(message, warnings[0]), warnings[0]
     quarantined = yaml.safe_load(output.read_text())["quarantined"]
-    assert [f"line {q['line']}" for q in quarantined] == [w.split(" (sweep")[0].split("warning: ")[1] for w in warnings]
+    named = [w.split(" (sweep")[0].split("warning: ")[1] for w in set_aside]
+    assert [f"line {q['line']}" for q in quarantined] == named
     assert all(q["reason"] and q["sweep"] >= 1 and q["residual_m"] is None for q in quarantined)
 
 

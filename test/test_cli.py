@@ -17,7 +17,8 @@ PAPER = appendix_a_points()
 
 def test_identify_prints_a_readable_table(scara_cpa):
     run = scara_cpa("identify", PAPER)
-    assert run.code == 0 and run.err == ""
+    # The paper's real arm leaves structure against each joint's value (test_lack_of_fit): one line each.
+    assert run.code == 0 and [line.split("joint ")[1][:1] for line in run.err.splitlines()] == ["1", "2"]
     lines = run.out.splitlines()
     assert lines[1].split() == ["parameter", "value", "unit", "std"]
     a1 = next(line for line in lines if line.startswith("a1 "))

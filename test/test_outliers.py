@@ -88,7 +88,8 @@ def test_implausible_calibrations_are_warned_about(paper_points):
     from scara_cpa_ros.identification.plausibility import plausibility_warnings
     from scara_cpa_ros.sim.campaign import defective
 
-    assert plausibility_warnings(identify(paper_points, "vector")) == []
+    paper = plausibility_warnings(identify(paper_points, "vector"))  # the real arm's joint errors: test_lack_of_fit
+    assert [w.split("joint ")[1][0] for w in paper] == ["1", "2"] and all("leaves structure" in w for w in paper)
     rng = np.random.default_rng(0)
     truth, plan = defective(paper_truth(), rng), paper_plan()
     exact = PointSet.from_arrays(plan.sweep, plan.q, truth.target_in_tracker(plan.q), plan.joint_types)

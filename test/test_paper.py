@@ -69,4 +69,6 @@ def test_vector_is_never_worse_than_cpa_on_its_own_data(paper_points):
     assert vector.residuals.overall.rms_m <= cpa.residuals.overall.rms_m
     assert vector.condition_number < 100
     assert all(vector.std[name] > 0 for name in vector.model.parameters if name != "dtheta1")
-    assert vector.std["dtheta1"] == 0.0 and vector.std["base_tz"] == 0.0
+    # dtheta1 is held at 0 (the gauge); its std is the structure the real arm leaves against joint 1's value,
+    # counted as an unknown offset of its zero (test_lack_of_fit).
+    assert vector.std["dtheta1"] == pytest.approx(vector.lack_of_fit[0].structure) and vector.std["base_tz"] == 0.0

@@ -18,6 +18,7 @@ from scara_cpa_ros.identification.adjustment import (
     vector_free,
 )
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
+from scara_cpa_ros.identification.lack_of_fit import LackOfFit, lack_of_fit, widened
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.time_offset import check_plausible_offset
@@ -80,6 +81,9 @@ class Identification:
     stopped robot's."""
     time_offset_std_s: float | None = None
     """Its std, where the method fits it (vector)."""
+    lack_of_fit: tuple[LackOfFit, ...] = ()
+    """The joints whose sweeps the model leaves structure in beyond the noise and the stated uncertainty; each
+    one's structure is counted in `covariance` and `std` as an unknown offset of the joint's zero."""
 
 
 def _std(adjustment: Adjustment | None, fixed: set[str], names: list[str]) -> dict[str, float | None]:
@@ -183,17 +187,25 @@ def identify(
     if fit.adjustment is not None and fit.adjustment.weighted:
         notes += (WEIGHTED_NOTE,)
     all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]
+    std = _std(fit.adjustment, fit.fixed, all_names)
+    covariance = _covariance(fit.adjustment) if method == "vector" else None
+    at_offset = points.at_time_offset(fit.time_offset_s or 0.0)
+    findings = lack_of_fit(fit.model, at_offset, covariance)
+    if covariance is not None and findings:
+        covariance = widened(covariance, findings, points.joint_types)
+        std |= covariance.std()
     return Identification(
         method=method,
         model=fit.model,
-        std=_std(fit.adjustment, fit.fixed, all_names),
+        std=std,
         sigma_m=fit.adjustment.sigma_m if fit.adjustment else None,
         condition_number=fit.adjustment.condition_number if fit.adjustment else None,
-        residuals=residuals(fit.model, points.at_time_offset(fit.time_offset_s or 0.0)),
+        residuals=residuals(fit.model, at_offset),
         forms=joint_forms(construction.sweeps),
         notes=notes,
         sweeps=construction.sweeps,
-        covariance=_covariance(fit.adjustment) if method == "vector" else None,
+        covariance=covariance,
         time_offset_s=fit.time_offset_s,
         time_offset_std_s=fit.adjustment.std.get(TIME_OFFSET) if fit.adjustment else None,
+        lack_of_fit=findings,
     )

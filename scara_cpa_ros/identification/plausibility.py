@@ -54,6 +54,8 @@ def plausibility_warnings(identification: Identification) -> list[str]:
                 f"{name} is poorly determined (std {std:.3g} {unit}, more than the {WEAK_STD[unit]:g} {unit} of a "
                 f"defect it should find): measure a wider sweep of joint {joint}, with more poses"
             )
+    for finding in identification.lack_of_fit:
+        warnings.append(finding.warning(model.joint_types[finding.joint - 1], identification.method))
     condition = identification.condition_number
     if condition is not None and condition > WEAK_CONDITION:
         warnings.append(

@@ -10,6 +10,7 @@ from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
 from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, Plan
 from scara_cpa_ros.sim.continuous import simulate_continuous
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
+from scara_cpa_ros.sim.joint_errors import JointErrors
 
 # The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
 PAPER_T_TRACKER_BASE = RigidTransform.from_components(
@@ -65,17 +66,24 @@ def simulate_campaign(
     robot: RobotRepeatability | None = None,
     time_offset_s: float = 0.0,
     rate_hz: float = STREAM_RATE_HZ,
+    joint_errors: JointErrors | None = None,
 ) -> PointSet:
     """The points a campaign of `plan` measures on the robot `truth`: its stops tied to the commanded poses,
-    then its continuous sweeps' readings at `rate_hz`, the tracker's clock `time_offset_s` ahead."""
+    then its continuous sweeps' readings at `rate_hz`, the tracker's clock `time_offset_s` ahead; with
+    `joint_errors`, the target where each joint's output side puts it (the stops approached in the plan's
+    order from every joint at 0)."""
     tracker = tracker or TrackerNoise()
     robot = robot or RobotRepeatability()
     reached = robot.reached(plan.q, truth.joint_types, rng)
+    if joint_errors is not None and len(plan.q):
+        lag, _ = joint_errors.along(np.vstack([np.zeros(plan.q.shape[1]), plan.q]), np.zeros(plan.q.shape[1]))
+        reached = joint_errors.output(reached, lag[1:])
     readings = tracker.measure(truth.target_in_tracker(reached), plan.repeated, rng)
     stopped = PointSet.from_arrays(plan.sweep, plan.q, readings, truth.joint_types)
     if not plan.continuous:
         return stopped
-    return stopped.joined(simulate_continuous(truth, plan.continuous, rng, rate_hz, time_offset_s, tracker, robot))
+    swept = simulate_continuous(truth, plan.continuous, rng, rate_hz, time_offset_s, tracker, robot, joint_errors)
+    return stopped.joined(swept)
 
 
 def validation_plan(plan: Plan, count: int, rng: np.random.Generator) -> Plan:

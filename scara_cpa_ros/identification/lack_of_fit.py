@@ -1,0 +1,223 @@
+"""Lack of fit: the structure a calibration leaves in its residuals against each swept joint's value, tested
+against the readings' own noise at a stated false-alarm rate, and counted in the covariance until a model
+of it is fitted."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import chi2
+from scipy.stats import f as f_distribution
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification.adjustment import held_joint_groups
+from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
+from scara_cpa_ros.model.jacobian import joint_columns
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
+
+FALSE_ALARM = 0.01
+"""The chance that a joint the model fully describes is said to leave structure, per joint and fit."""
+MAX_BINS = 24
+"""Bins of the joint's range, per direction of travel, at most."""
+MIN_PER_BIN = 4
+DRIFT_DEGREE = 3
+"""Each continuous sweep's drift in time order left out of the test: a cubic, as a held joint goes from one
+rest error to the next over a sweep (sim.motion's smooth step is one)."""
+LEAST_STRUCTURE_M = 1e-7
+"""A structure smaller than this at the target is below any tracker's resolution: not said."""
+"""Points a bin holds at least, on average: with fewer, the bins are fewer."""
+
+
+@dataclass(frozen=True)
+class LackOfFit:
+    """What the residuals of one swept joint's points show against its value, beyond their noise."""
+
+    joint: int
+    structure: float
+    """The RMS of the residuals' bin means beyond their noise, in the joint's unit (rad, m): the joint error
+    the model leaves."""
+    at_target_m: float
+    """Its RMS at the target, m."""
+    statistic: float
+    """Sum over the bins of (mean / its standard error)^2."""
+    threshold: float
+    """The statistic's quantile at 1 - FALSE_ALARM for a joint the model describes (chi-square, one degree of
+    freedom a bin)."""
+    bins: int
+    stated_u_m: float = 0.0
+    """The RMS of the position uncertainty the calibration states at the joint's points, m: a structure
+    within it (the held joints' rest errors, averaged into the geometry, leave one) is what the covariance
+    counts already."""
+
+    @property
+    def found(self) -> bool:
+        return self.statistic > self.threshold and self.at_target_m > max(self.stated_u_m, LEAST_STRUCTURE_M)
+
+    def warning(self, joint_type: str, method: str) -> str:
+        structure = f"{self.structure * 1e6:.1f} {'urad' if joint_type == REVOLUTE else 'um'}"
+        return (
+            f"the {method} model leaves structure in the residuals against joint {self.joint}'s value: {structure} "
+            f"RMS ({self.at_target_m * 1e3:.4f} mm at the target; {self.statistic:.0f} against {self.threshold:.0f}"
+            f" over {self.bins} bins, {FALSE_ALARM:.0%} false alarms): a joint error beyond geometry (transmission "
+            "error, lost motion) or a model too simple; its RMS is counted in the stds and u until the terms are "
+            "identified; sweep the joint continuously both ways, at two speeds, to identify them"
+        )
+
+
+def _along_joint(model: VectorModel, points: PointSet, joint: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's residual along its joint's motion, in the joint's unit (how far the joint would move the
+    model's target towards the reading), and the target's motion per unit of the joint (m)."""
+    column = joint_columns(model, points.q)[:, :, joint - 1]
+    residual = model.T_tracker_base.inv().rotation.apply(points.p_tracker - model.target_in_tracker(points.q))
+    norm = np.linalg.norm(column, axis=1)
+    return np.einsum("ni,ni->n", residual, column) / norm**2, norm
+
+
+def _runs(points: PointSet, joint: int) -> np.ndarray:
+    """(N,) which continuous sweep of the joint each point belongs to (0, 1, ...; -1 for a stop)."""
+    run = np.full(len(points), -1)
+    for k, (rows, _) in enumerate(g for g in held_joint_groups(points) if points.sweep[_first(g[0])] == joint):
+        run[rows] = k
+    return run
+
+
+def _first(rows: np.ndarray | slice) -> int:
+    return int(rows.start) if isinstance(rows, slice) else int(rows[0])
+
+
+def _without_drift(along: np.ndarray, run: np.ndarray) -> np.ndarray:
+    """The residuals less each continuous sweep's polynomial in time order (DRIFT_DEGREE): what the held
+    joints' rest errors do over a sweep, which is no function of the swept joint's value (the covariance
+    counts their mean and linear drift already: adjustment.shared_error_covariance)."""
+    out = along.copy()
+    for k in np.unique(run[run >= 0]):
+        index = np.flatnonzero(run == k)  # in time order: out, then back
+        order = np.linspace(-0.5, 0.5, len(index))
+        out[index] -= np.polyval(np.polyfit(order, along[index], DRIFT_DEGREE), order)
+    return out
+
+
+def _bins(q: np.ndarray) -> np.ndarray:
+    """Each value's bin of the range, MAX_BINS at most, MIN_PER_BIN points a bin on average at least."""
+    count = max(1, min(MAX_BINS, len(q) // MIN_PER_BIN))
+    edges = np.linspace(q.min(), q.max(), count + 1)
+    return np.clip(np.searchsorted(edges, q, side="right") - 1, 0, count - 1)
+
+
+@dataclass(frozen=True)
+class _Test:
+    statistic: float
+    """Of the bin means against their noise."""
+    threshold: float
+    bins: int
+    excess: float
+    """Sum over the bins of (mean^2 - its noise variance) times its points."""
+    points: int
+
+
+def _between_sweeps(value: np.ndarray, which: np.ndarray, run: np.ndarray) -> _Test | None:
+    """Bin means of two or more sweeps against the spread of each sweep's own: what repeats from sweep to
+    sweep is a function of the joint's value, what does not (noise, drift) is noise. F-test."""
+    runs = np.unique(run)
+    means = np.full((which.max() + 1, len(runs)), np.nan)
+    for j, k in enumerate(runs):
+        mine = run == k
+        n = np.bincount(which[mine], minlength=means.shape[0])
+        total = np.bincount(which[mine], weights=value[mine], minlength=means.shape[0])
+        means[n > 0, j] = total[n > 0] / n[n > 0]
+    full = ~np.isnan(means).any(axis=1)  # bins every sweep reaches
+    means = means[full]
+    if len(means) < 2:
+        return None
+    bins, sweeps = means.shape
+    mean = means.mean(axis=1)
+    spread = float(np.sum((means - mean[:, None]) ** 2) / (bins * (sweeps - 1)))  # one sweep's bin mean
+    if spread <= 0:
+        return None
+    statistic = float(np.sum(sweeps * mean**2) / bins / spread)
+    threshold = float(f_distribution.ppf(1 - FALSE_ALARM, bins, bins * (sweeps - 1)))
+    excess = float(np.sum(mean**2 - spread / sweeps)) * len(value) / bins
+    return _Test(statistic * bins, threshold * bins, bins, excess, len(value))
+
+
+def _against_neighbours(value: np.ndarray, q: np.ndarray, which: np.ndarray) -> _Test | None:
+    """Bin means of one sweep (or of stops) against the noise that successive differences in the joint's order
+    give, so that a structure smooth over a few points does not count as noise. Chi-square test."""
+    order = np.argsort(q, kind="stable")
+    noise = float(np.sum(np.diff(value[order]) ** 2) / (2 * (len(value) - 1)))
+    n = np.bincount(which)
+    mean = np.bincount(which, weights=value)[n > 0] / n[n > 0]
+    n = n[n > 0]
+    if len(n) < 2 or noise <= 0:
+        return None
+    statistic = float(np.sum(n * mean**2) / noise)
+    return _Test(statistic, float(chi2.ppf(1 - FALSE_ALARM, len(n))), len(n), float(np.sum(n * mean**2 - noise)),
+                 int(n.sum()))  # fmt: skip
+
+
+def joint_lack_of_fit(model: VectorModel, points: PointSet, joint: int,
+                      covariance: ParameterCovariance | None = None) -> LackOfFit | None:  # fmt: skip
+    """The test of one joint's sweep points, each direction of travel apart (None: too few points): the sum
+    of the directions' statistics against the sum of their thresholds; and the position uncertainty that
+    `covariance` states at them."""
+    kept = points.select(points.sweep == joint)
+    if len(kept) < 2 * MIN_PER_BIN:
+        return None
+    along, norm = _along_joint(model, kept, joint)
+    run = _runs(kept, joint)
+    along = _without_drift(along, run)
+    direction = np.zeros(len(kept)) if kept.dq is None else np.sign(kept.dq[:, joint - 1])
+    tests = []
+    for way in np.unique(direction):
+        rows = direction == way
+        q, value = kept.q[rows, joint - 1], along[rows]
+        if len(value) < 2 * MIN_PER_BIN:
+            continue
+        which = _bins(q)
+        several = len(np.unique(run[rows])) > 1 and (run[rows] >= 0).all()
+        test = _between_sweeps(value, which, run[rows]) if several else _against_neighbours(value, q, which)
+        if test is not None:
+            tests.append(test)
+    if not tests:
+        return None
+    structure = float(np.sqrt(max(0.0, sum(t.excess for t in tests) / sum(t.points for t in tests))))
+    stated = 0.0
+    if covariance is not None:
+        u = position_std(model, covariance, kept.q[:: max(1, len(kept) // 200)])  # a few hundred: enough
+        stated = float(np.sqrt(np.mean(np.sum(u**2, axis=1))))
+    statistic, threshold, bins = (sum(getattr(t, a) for t in tests) for a in ("statistic", "threshold", "bins"))
+    return LackOfFit(joint, structure, structure * float(np.sqrt(np.mean(norm**2))), statistic, threshold,
+                     int(bins), stated)  # fmt: skip
+
+
+def lack_of_fit(model: VectorModel, points: PointSet, covariance: ParameterCovariance | None = None
+                ) -> tuple[LackOfFit, ...]:  # fmt: skip
+    """The joints whose sweep points the model leaves structure in, beyond what `covariance` states."""
+    tests = (joint_lack_of_fit(model, points, joint, covariance) for joint in range(1, points.n_joints + 1))
+    return tuple(t for t in tests if t is not None and t.found)
+
+
+def zero_of(joint: int, joint_type: str) -> str | None:
+    """The parameter that moves the target as the joint's own value does: its zero offset (dtheta1 too, which
+    the gauge holds at 0); None for a prismatic joint, whose zero the model leaves to the next joint's d."""
+    return f"dtheta{joint}" if joint_type == REVOLUTE else None
+
+
+def widened(covariance: ParameterCovariance, findings: tuple[LackOfFit, ...], joint_types: tuple[str, ...]
+            ) -> ParameterCovariance:  # fmt: skip
+    """The covariance with each finding's structure counted as an unknown offset of its joint's zero, its
+    variance added to the zero's (dtheta1 joins the names for it), so that every reader's u covers what the
+    model leaves, at its RMS."""
+    names, matrix = list(covariance.names), covariance.matrix
+    for finding in findings:
+        name = zero_of(finding.joint, joint_types[finding.joint - 1])
+        if name is None:
+            continue
+        if name not in names:
+            names.append(name)
+            matrix = np.pad(matrix, ((0, 1), (0, 1)))
+        k = names.index(name)
+        matrix = matrix.copy()
+        matrix[k, k] += finding.structure**2
+    return ParameterCovariance(tuple(names), matrix)
