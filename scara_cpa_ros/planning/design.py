@@ -28,7 +28,7 @@ REPEATS_PER_SWEEP = 4
 SWEEPS_PER_RANGE = 6
 """How many times a designed continuous plan sweeps each range: the readings of one sweep share the rest
 errors of the joints it holds still, so its thousands of readings predict the robot no better than a few
-stops; six sweeps of the range, each approached afresh, average them (over seeds 1-20 of the simulator, the
+stops; six sweeps of the range, each approached afresh, average them (offline, over seeds 1-20 of the simulator, the
 mean prediction error at 500 poses at most 0.47 of the paper's 56 stops', against up to 1.25 for one)."""
 _SEARCH_POSES = 500
 """Check poses while searching; the plan's figures are then taken over planning.observability's full set."""
