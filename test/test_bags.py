@@ -146,7 +146,8 @@ def test_bag_from_csv_sets_aside_a_point_of_no_sweep_as_identify_does(scara_cpa,
     points = tmp_path / "with sweep 0.csv"
     points.write_text("\n".join([lines[0], "0" + lines[1][1:], *lines[1:]]) + "\n")
     from_csv = scara_cpa("identify", points, "--json")
-    assert scara_cpa("bag", "from-csv", points, tmp_path / "bag").err == from_csv.err
+    set_aside = [line for line in from_csv.err.splitlines() if "leaves structure in the residuals" not in line]
+    assert scara_cpa("bag", "from-csv", points, tmp_path / "bag").err.splitlines() == set_aside
     from_bag = scara_cpa("identify", tmp_path / "bag", "--json")
     assert from_csv.code == from_bag.code == 0 and "line 2 (sweep 0) set aside" in from_csv.err
     bag_parameters = json.loads(from_bag.out)["parameters"]

@@ -441,7 +441,8 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
         values = {kv.key: kv.value for kv in status.values}
         assert set(values) == {"model", "state", "points", "stops", "quarantined", "readings_received",
                                "mean_residual_mm", "max_residual_mm", "joint_states_received"}, values  # fmt: skip
-        assert status.message == "calibrated from 56 points"
+        # The paper's real arm leaves structure against each joint (test_lack_of_fit): a WARN each, then calibrated.
+        assert status.message == "calibrated from 56 points" or "leaves structure in the residuals" in status.message
         assert values["points"] == "56" and values["quarantined"] == "0"
         assert 0.0 < float(values["mean_residual_mm"]) < float(values["max_residual_mm"]) < 0.2
 

@@ -112,8 +112,15 @@ def _indefinite_covariance(document: dict) -> None:
 
 CALIBRATIONS = {
     "format other": _set("format", "other"),
-    "format_version 2": _set("format_version", 2),
+    "format_version 3": _set("format_version", 3),
     "format_version as text": _set("format_version", "1"),
+    "a transmission error in a version-1 document": lambda d: d["parameters"].update(
+        te1c1={"value": 1e-5, "unit": "rad", "std": None}
+    ),
+    "a joint error of a joint the robot has not": lambda d: (
+        d.update(format_version=2),
+        d["parameters"].update(te3c1={"value": 1e-5, "unit": "rad", "std": None}),
+    ),
     "format_version true": _set("format_version", True),
     "model neural": _set("model", "neural"),
     "no model": lambda d: d.pop("model"),

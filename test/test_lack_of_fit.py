@@ -55,7 +55,7 @@ def test_an_arm_with_joint_errors_is_said_to_leave_structure_and_its_stds_count_
         assert result.std[f"dtheta{finding.joint}"] >= finding.structure  # the zero's std counts it
     warnings = [w for w in plausibility_warnings(result) if "leaves structure" in w]
     assert len(warnings) == 2 and "against joint 1's value" in warnings[0] and "urad RMS" in warnings[0]
-    assert "transmission error, lost motion" in warnings[0] and "at two speeds" in warnings[0]
+    assert "transmission error, lost motion" in warnings[0] and "--joint-errors K" in warnings[0]
     # The widened u covers more of what the model leaves at poses approached from either side (measured over
     # seeds 0-9: 79 % of coordinates within 2u for 56 stops, 48 % for six sweeps of each range, against 51 %
     # and 26 % unwidened: the lost motion hides in the clock offset at one speed, which only two speeds tell

@@ -33,6 +33,23 @@ def _positive(value: float, flag: str, least: float = 1e-9) -> float:
     return value
 
 
+MAX_JOINT_ERROR_ORDER = 8
+"""The highest harmonic of a joint's transmission error --joint-errors fits: 8 per output turn (45 deg a
+period) is what a sweep of 100 deg or more can tell from geometry; a wave generator's ripple is far above."""
+
+
+def joint_error_order(text: str) -> int:
+    """--joint-errors: `none` (0) or the highest order K of each revolute joint's transmission error."""
+    if text == "none":
+        return 0
+    if not text.isdigit() or not 1 <= int(text) <= MAX_JOINT_ERROR_ORDER:
+        raise ScaraCpaError(
+            f"--joint-errors {text}: give none, or the highest order of each joint's transmission error, 1 to "
+            f"{MAX_JOINT_ERROR_ORDER}"
+        )
+    return int(text)
+
+
 def identify_points(args: argparse.Namespace) -> None:
     constant_mm = _positive(args.mpe_mm, "--mpe-mm")
     noise = TrackerMpe(constant_mm * 1e-3, _positive(args.mpe_mm_per_m, "--mpe-mm-per-m", 0) * 1e-3)
@@ -51,7 +68,7 @@ def identify_points(args: argparse.Namespace) -> None:
         campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
-    outcome = identify_robustly(points, args.model)
+    outcome = identify_robustly(points, args.model, joint_errors=joint_error_order(args.joint_errors))
     result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)
@@ -64,12 +81,12 @@ def identify_points(args: argparse.Namespace) -> None:
         finally:
             progress.close()
         document = document.with_monte_carlo(MonteCarloRecord(spread, noise, args.seed))
-    # Said only once a calibration comes: a refused input gets its one line.
+    if args.output:
+        write_calibration(args.output, document, overwrite=args.force, inputs=inputs)
+    # Said only once a calibration is there (written, if asked): a refused input or output gets its one line.
     quarantine_lines = [f"{q.where} (sweep {q.sweep}) set aside: {q.reason}" for q in quarantined]
     for warning in [*quarantine_lines, *document.warnings]:
         sys.stderr.write(f"{PROG}: warning: {warning}\n")
-    if args.output:
-        write_calibration(args.output, document, overwrite=args.force, inputs=inputs)
     if args.json:
         print(json.dumps(document.encode(), indent=2))
     else:
@@ -104,6 +121,9 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser("identify", help="identify a model from a points CSV or a campaign bag")
     p.add_argument("points", type=Path, help="CSV (sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm) or a bag directory")
     p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
+    p.add_argument("--joint-errors", default="none", metavar="none|K",
+                   help="fit each revolute joint's transmission error, harmonics 1 to K of its angle (vector model; "
+                        "default none)")  # fmt: skip
     p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
     p.add_argument("--force", action="store_true", help="replace an existing --output file")
     p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")

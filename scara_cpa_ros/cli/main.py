@@ -9,19 +9,6 @@ import threading
 import warnings
 from typing import NoReturn
 
-from scara_cpa_ros.cli import (
-    bag_commands,
-    check_commands,
-    compensation_commands,
-    drift_commands,
-    graph_commands,
-    identify_commands,
-    plan_commands,
-    registry_commands,
-    report_commands,
-    simulate_commands,
-    urdf_commands,
-)
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import forget_reads
 
@@ -37,6 +24,22 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    # The commands' modules (numpy, scipy, rclpy, SQLAlchemy: seconds on a loaded machine) load here, after
+    # main has made SIGINT and SIGTERM a KeyboardInterrupt: a signal meanwhile is the quiet exit 130.
+    from scara_cpa_ros.cli import (
+        bag_commands,
+        check_commands,
+        compensation_commands,
+        drift_commands,
+        graph_commands,
+        identify_commands,
+        plan_commands,
+        registry_commands,
+        report_commands,
+        simulate_commands,
+        urdf_commands,
+    )
+
     parser = _Parser(prog=PROG, description="Identify a SCARA's geometric defects from laser-tracker points (CPA).")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     identify_commands.add_commands(commands)
@@ -70,7 +73,10 @@ def _interruptible() -> None:
 def main(argv: list[str] | None = None) -> int:
     forget_reads()
     _interruptible()
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        return 130
     try:
         with warnings.catch_warnings():
             # numpy's floating-point warnings are the symptom of a problem each command checks and names.

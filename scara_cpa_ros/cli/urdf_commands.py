@@ -4,17 +4,28 @@ reads, on its own or put into the user's URDF."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import write_outputs
 from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.model.vector_model import is_joint_error_name
 from scara_cpa_ros.robot import robot_for_joints
 from scara_cpa_ros.urdf import merged_urdf, read_robot_xml, urdf_text
 
 
 def urdf(args: argparse.Namespace) -> None:
     model = read_calibration(args.calibration)
+    errors = [name for name in model.parameters if is_joint_error_name(name)]
+    if errors:
+        # A URDF joint is an axis and an origin: no angle-dependent error, no direction-dependent one.
+        sys.stderr.write(
+            f"scara-cpa: warning: {args.calibration} models joint errors beyond geometry ({', '.join(errors)}) that a "
+            "URDF cannot carry: the URDF has the geometric part only; compensate with scara-cpa compensate or the "
+            "compensator node to apply them\n"
+        )
+        model = model.with_joint_errors(0, lost_motion=False)
     if args.into is not None:
         if not args.joints:
             raise ScaraCpaError("--into needs --joints: the URDF's joints of the calibrated chain, joint 1 first")

@@ -14,7 +14,14 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
 from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
 from scara_cpa_ros.model.reading_noise import ReadingNoise
-from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, parameter_names
+from scara_cpa_ros.model.vector_model import (
+    ChainFrames,
+    VectorModel,
+    is_joint_error_name,
+    lost_motion_names,
+    parameter_names,
+    transmission_names,
+)
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
 """Small rotation (rad) about, and translation (m) along, the base frame's own axes x1, y1, z1."""
@@ -30,10 +37,15 @@ TIME_OFFSET = "time_offset"
 Fitted for points measured while the robot moved (PointSet.dq)."""
 
 
-def vector_free(joint_types: tuple[str, ...], continuous: bool = False) -> list[str]:
-    """What the vector model's adjustment fits: every model parameter and base component but GAUGE_FIXED,
-    and the time offset of a continuous campaign's points."""
+def vector_free(joint_types: tuple[str, ...], continuous: bool = False, order: int = 0) -> list[str]:
+    """What the vector model's adjustment fits: every model parameter and base component but GAUGE_FIXED;
+    with `order`, each revolute joint's transmission-error coefficients of orders 1 to `order` and, for a
+    continuous campaign's points (which show each direction of travel), its lost motion; and the time offset
+    of a continuous campaign's points."""
     free = [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n not in GAUGE_FIXED]
+    free += transmission_names(joint_types, order)
+    if order and continuous:
+        free += lost_motion_names(joint_types)
     return [*free, TIME_OFFSET] if continuous else free
 
 
@@ -114,19 +126,31 @@ class TrackerResiduals:
         start = {**dict.fromkeys(BASE_COMPONENTS, 0.0), TIME_OFFSET: self.time_offset_s, **self.model.parameters}
         return np.array([start[n] for n in self.names])
 
-    def _joints(self, x: np.ndarray) -> np.ndarray:
-        """The joint values at each reading's instant: shifted back by the time offset when it is free."""
-        if TIME_OFFSET not in self.names:
-            return self.q
+    def _joints(self, x: np.ndarray, model: VectorModel) -> np.ndarray:
+        """The joint values at each reading's instant (shifted back by the time offset when it is free), as the
+        chain takes them: each moving joint's lost motion in its direction of travel."""
+        q = self.q
+        if TIME_OFFSET in self.names:
+            assert self.dq is not None
+            q = q - self.dq * x[self.names.index(TIME_OFFSET)]
+        if self.dq is not None and model.lost_motion.any():
+            q = model.approached(q, self.directions)
+        return np.asarray(q)
+
+    @property
+    def directions(self) -> np.ndarray:
+        """(N, n) each joint's direction of travel to its value: a moving joint's, and +1 for a joint a continuous
+        sweep holds still (sequencing.continuous.approach_pose brings it from below); 0 at a stop (unknown)."""
         assert self.dq is not None
-        return np.asarray(self.q - self.dq * x[self.names.index(TIME_OFFSET)])
+        moving = np.any(self.dq != 0, axis=1, keepdims=True)
+        return np.where(self.dq != 0, np.sign(self.dq), np.where(moving, 1.0, 0.0))
 
     def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
         key = np.asarray(x, dtype=float).tobytes()
         if self._last is None or self._last[0] != key:
             self._last = None  # the old frames go before the new ones come (at 10^6 poses, 150 MB)
             perturbed = _perturbed(self.model, self.names, x)
-            self._last = (key, perturbed, perturbed.frames(self._joints(x)))
+            self._last = (key, perturbed, perturbed.frames(self._joints(x, perturbed)))
         return self._last[1], self._last[2]
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
@@ -155,20 +179,27 @@ class TrackerResiduals:
             if name in BASE_COMPONENTS[3:]:
                 out[:, :, column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
         chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
-        q = self._joints(x)
+        q = self._joints(x, perturbed)
         for name, derivative in target_columns(perturbed, q, chain):
             if name in chain_columns:
                 out[:, :, chain_columns[name]] = derivative @ R_turned.T
-        if TIME_OFFSET in self.names:
-            assert self.dq is not None
-            along = np.einsum("nij,nj->ni", joint_columns(perturbed, q, chain), self.dq)
-            out[:, :, self.names.index(TIME_OFFSET)] = -along @ R_turned.T
+        lost = [(column, name) for column, name in enumerate(self.names) if name.startswith("lm")]
+        if TIME_OFFSET in self.names or lost:
+            joints = joint_columns(perturbed, q, chain)
+            for column, name in lost:  # the joint turned by it in its direction of travel (none at rest)
+                k = int(name[2:]) - 1
+                direction = np.zeros(len(q)) if self.dq is None else self.directions[:, k]
+                out[:, :, column] = (direction[:, None] * joints[:, :, k]) @ R_turned.T
+            if TIME_OFFSET in self.names:
+                assert self.dq is not None
+                along = np.einsum("nij,nj->ni", joints, self.dq)
+                out[:, :, self.names.index(TIME_OFFSET)] = -along @ R_turned.T
         return out.reshape(3 * len(self.q), len(self.names))
 
     def joint_columns(self, x: np.ndarray) -> np.ndarray:
         """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
         perturbed, chain = self._chain(x)
-        columns = joint_columns(perturbed, self._joints(x), chain)
+        columns = joint_columns(perturbed, self._joints(x, perturbed), chain)
         return np.asarray(np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns))
 
     def keep_jacobian(self, x: np.ndarray, jacobian: np.ndarray) -> None:
@@ -236,8 +267,11 @@ def shared_error_covariance(problem: TrackerResiduals, x: np.ndarray, jac: np.nd
 
 
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
-    """The free parameters, base components and time offset, in the adjustment's order."""
-    return [n for n in (*parameter_names(joint_types), *BASE_COMPONENTS, TIME_OFFSET) if n in free]
+    """The free parameters, base components, transmission-error coefficients and time offset, in the
+    adjustment's order."""
+    terms = [n for n in free if is_joint_error_name(n)]  # in the order given
+    return [*(n for n in (*parameter_names(joint_types), *BASE_COMPONENTS) if n in free), *terms,
+            *([TIME_OFFSET] if TIME_OFFSET in free else [])]  # fmt: skip
 
 
 def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:

@@ -26,7 +26,9 @@ from scara_cpa_ros.model.vector_model import (
     PRISMATIC,
     REVOLUTE,
     VectorModel,
+    is_joint_error_name,
     joint_code,
+    joint_error_joint,
     parameter_names,
     parameter_unit,
 )
@@ -34,7 +36,11 @@ from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.units import PARAMETER_UNITS
 
 FORMAT = "scara_cpa_ros/calibration"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""The latest: a calibration may carry each revolute joint's errors beyond geometry among its parameters
+(transmission error `te<k>c<m>`, `te<k>s<m>`; lost motion `lm<k>`). One without writes version 1, which
+every earlier reader reads."""
+READABLE_VERSIONS = (1, 2)
 MONTE_CARLO_CONFIDENCE = 0.95
 """The share of a coordinate's errors the tracker's MPE bounds (its std is the MPE / 1.96)."""
 _COVARIANCE_HINT = "identify again, or remove the field (predictions then have no uncertainty)"
@@ -163,7 +169,7 @@ class CalibrationDocument:
         model, std = self.model, self.std
         document: dict[str, Any] = {
             "format": FORMAT,
-            "format_version": FORMAT_VERSION,
+            "format_version": FORMAT_VERSION if any(map(is_joint_error_name, model.parameters)) else 1,
             "model": self.method,
             "joint_types": list(model.joint_types),
             "frames": {"tracker": TRACKER_FRAME, "base": BASE_FRAME},
@@ -215,16 +221,17 @@ class CalibrationDocument:
         if not isinstance(document, dict) or document.get("format") != FORMAT:
             raise CalibrationFileError(f"{path}: not a scara_cpa_ros calibration file (format: {FORMAT} is missing)")
         version = fields.required("format_version")
-        if isinstance(version, bool) or version != FORMAT_VERSION:
+        if isinstance(version, bool) or version not in READABLE_VERSIONS:
             raise CalibrationFileError(
-                f"{path}: format_version {version!r} is not {FORMAT_VERSION}: identify again with this version"
+                f"{path}: format_version {version!r} is not one this reads (1, {FORMAT_VERSION}): identify again "
+                "with this version"
             )
         method = document.get("model")
         if method not in METHODS:
             raise CalibrationFileError(f"{path}: model {method!r} is not one of {', '.join(METHODS)}: identify again")
         _check_frames(fields)
         types = _joint_types(fields)
-        parameters, std = _parameters(fields, types)
+        parameters, std = _parameters(fields, types, joint_errors=version >= 2)
         std.update(_base_std(fields))
         try:
             model = VectorModel(types, parameters, _base(fields))
@@ -235,7 +242,7 @@ class CalibrationDocument:
             str(method),
             model,
             std,
-            _covariance(fields, types, std),
+            _covariance(fields, types, std, tuple(n for n in parameters if is_joint_error_name(n))),
             overall,
             per_sweep,
             _forms(fields),
@@ -360,12 +367,16 @@ def _joint_types(fields: _Fields) -> tuple[str, ...]:
     return tuple(types)
 
 
-def _parameters(fields: _Fields, types: tuple[str, ...]) -> tuple[dict[str, float], dict[str, float | None]]:
-    """Every parameter in SI and its std: in the unit it says (converted), finite and of a SCARA's size."""
+def _parameters(fields: _Fields, types: tuple[str, ...], joint_errors: bool
+                ) -> tuple[dict[str, float], dict[str, float | None]]:  # fmt: skip
+    """Every parameter in SI and its std: in the unit it says (converted), finite and of a SCARA's size; a
+    version-2 document's transmission-error coefficients too, of its revolute joints."""
     entries = fields.required("parameters")
     if not isinstance(entries, dict):
         raise fields.refuse("parameters must map each parameter's name to its value, unit and std")
-    expected = parameter_names(types)
+    revolute = {k for k, kind in enumerate(types, start=1) if kind == REVOLUTE}
+    terms = [n for n in entries if joint_errors and isinstance(n, str) and joint_error_joint(n) in revolute]
+    expected = (*parameter_names(types), *terms)
     missing = [name for name in expected if name not in entries]
     unexpected = [str(name) for name in entries if name not in expected]
     if missing or unexpected:
@@ -437,14 +448,14 @@ def _base_std(fields: _Fields) -> dict[str, float | None]:
 
 
 def _covariance(
-    fields: _Fields, types: tuple[str, ...], stated: Mapping[str, float | None]
+    fields: _Fields, types: tuple[str, ...], stated: Mapping[str, float | None], terms: tuple[str, ...] = ()
 ) -> ParameterCovariance | None:
     """The covariance, refused unless it is a symmetric, positive definite SI matrix over known names whose
     diagonal is the square of the stds the document states."""
     field = fields.document.get("covariance")
     if field is None:
         return None
-    known = (*parameter_names(types), *BASE_COMPONENTS)
+    known = (*parameter_names(types), *BASE_COMPONENTS, *terms)
     if not isinstance(field, dict) or set(field) != {"names", "units", "matrix"}:
         raise fields.refuse(f"covariance needs exactly names, units and matrix: {_COVARIANCE_HINT}")
     names, units = field["names"], field["units"]

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError
 from scara_cpa_ros.identification.adjustment import (
     BASE_COMPONENTS,
     GAUGE_FIXED,
@@ -23,7 +23,7 @@ from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_f
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.time_offset import check_plausible_offset
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance
-from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, parameter_names
+from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, is_joint_error_name, parameter_names
 from scara_cpa_ros.robot.scara_size import geometry_problem
 
 _CPA_NOTES = (
@@ -104,12 +104,33 @@ def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
     return ParameterCovariance(names, adjustment.covariance[np.ix_(kept, kept)])
 
 
-def vector_adjustment(construction: CpaResult, points: PointSet) -> Adjustment:
+def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0) -> Adjustment:
     """The vector model's adjustment started from the construction, with the time offset free for a
-    continuous campaign's points (started where the construction found it)."""
+    continuous campaign's points (started where the construction found it), and each revolute joint's
+    transmission error up to the order `joint_errors` (0: none; started at 0)."""
     offset = construction.time_offset_s
-    free = vector_free(points.joint_types, continuous=offset is not None)
-    return adjust(construction.model, points, free, 0.0 if offset is None else offset)
+    free = vector_free(points.joint_types, continuous=offset is not None, order=joint_errors)
+    lost_motion = any(n.startswith("lm") for n in free)
+    if lost_motion:
+        check_two_speeds(points)
+    start = construction.model.with_joint_errors(joint_errors, lost_motion)
+    return adjust(start, points, free, 0.0 if offset is None else offset)
+
+
+def check_two_speeds(points: PointSet) -> None:
+    """Refuses (IdentifiabilityError) continuous points from which lost motion and the clock offset cannot be
+    told apart: at one speed both shift a joint's readings by a constant each way, and only the offset's
+    grows with the speed, so some joint must be swept at two speeds (1 % apart at least)."""
+    assert points.dq is not None
+    for k in range(points.n_joints):
+        speeds = np.abs(points.dq[points.dq[:, k] != 0, k])
+        if len(speeds) and speeds.max() > 1.01 * speeds.min():
+            return
+    raise IdentifiabilityError(
+        "lost motion and the tracker's clock offset cannot be told apart: every joint is swept at one speed (each "
+        "shifts the readings each way alike); sweep a joint at two speeds (scara_cpa_ros/config/"
+        "paper_joint_errors_plan.yaml), or identify with --joint-errors none"
+    )
 
 
 @dataclass(frozen=True)
@@ -122,22 +143,22 @@ class _Fit:
     """Where the method puts the clock offset of a continuous campaign (None for a stopped robot's)."""
 
 
-def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None) -> _Fit:
+def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
     return _Fit(construction.model, None, {"dtheta1"}, construction.time_offset_s)
 
 
-def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None) -> _Fit:
-    adjustment = vector or vector_adjustment(construction, points)
+def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None, joint_errors: int) -> _Fit:
+    adjustment = vector or vector_adjustment(construction, points, joint_errors)
     return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED}, adjustment.time_offset_s)
 
 
-def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
+def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
     fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
     model = construction.model.with_parameters(**dict.fromkeys(fixed, 0.0))
     return _Fit(model, None, fixed, construction.time_offset_s)
 
 
-def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None) -> _Fit:
+def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
     model_names = parameter_names(points.joint_types)
     axes = {x for x in model_names if x[0] == "I"}
     restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))
@@ -157,7 +178,7 @@ def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None) 
     return _Fit(model, adjustment, fixed, construction.time_offset_s)
 
 
-_Method = Callable[[CpaResult, PointSet, Adjustment | None], _Fit]
+_Method = Callable[[CpaResult, PointSet, Adjustment | None, int], _Fit]
 _METHODS: dict[str, _Method] = {"vector": _vector, "cpa": _cpa, "dh1": _dh1, "dh2": _dh2}
 METHODS = tuple(_METHODS)
 
@@ -168,15 +189,19 @@ def identify(
     limits: SweepLimits | None = None,
     construction: CpaResult | None = None,
     vector: Adjustment | None = None,
+    joint_errors: int = 0,
 ) -> Identification:
     """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data.
 
     construction, vector: the points' CPA and vector adjustment when they were already computed.
+    joint_errors: the highest order of each revolute joint's transmission error the vector model fits (0: none).
     """
     if method not in _METHODS:
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
+    if joint_errors and method != "vector":
+        raise ScaraCpaError(f"the {method} model fits no joint errors: give --joint-errors none, or --model vector")
     construction = construction or cpa(points, limits)
-    fit = _METHODS[method](construction, points, vector)
+    fit = _METHODS[method](construction, points, vector, joint_errors)
     if fit.time_offset_s is not None:
         check_plausible_offset(fit.time_offset_s, f"the {method} model's fit")
     problem = geometry_problem(fit.model.parameters, points.joint_types)
@@ -186,7 +211,8 @@ def identify(
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
     if fit.adjustment is not None and fit.adjustment.weighted:
         notes += (WEIGHTED_NOTE,)
-    all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS]
+    terms = [n for n in fit.model.parameters if is_joint_error_name(n)]
+    all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS, *terms]
     std = _std(fit.adjustment, fit.fixed, all_names)
     covariance = _covariance(fit.adjustment) if method == "vector" else None
     at_offset = points.at_time_offset(fit.time_offset_s or 0.0)

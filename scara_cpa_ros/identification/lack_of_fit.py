@@ -54,14 +54,17 @@ class LackOfFit:
     def found(self) -> bool:
         return self.statistic > self.threshold and self.at_target_m > max(self.stated_u_m, LEAST_STRUCTURE_M)
 
-    def warning(self, joint_type: str, method: str) -> str:
+    def warning(self, joint_type: str, method: str, counted: bool) -> str:
+        """The line said: the joint, the size, and what to do; `counted`: whether the stds count it."""
         structure = f"{self.structure * 1e6:.1f} {'urad' if joint_type == REVOLUTE else 'um'}"
+        stds = "its RMS is counted in the stds and u; " if counted else f"the {method} model states no uncertainty; "
         return (
             f"the {method} model leaves structure in the residuals against joint {self.joint}'s value: {structure} "
             f"RMS ({self.at_target_m * 1e3:.4f} mm at the target; {self.statistic:.0f} against {self.threshold:.0f}"
             f" over {self.bins} bins, {FALSE_ALARM:.0%} false alarms): a joint error beyond geometry (transmission "
-            "error, lost motion) or a model too simple; its RMS is counted in the stds and u until the terms are "
-            "identified; sweep the joint continuously both ways, at two speeds, to identify them"
+            f"error, lost motion) or a model too simple; {stds}identify the joint errors (identify --joint-errors K, "
+            "a higher K if given) from continuous sweeps both ways at two speeds "
+            "(scara_cpa_ros/config/paper_joint_errors_plan.yaml)"
         )
 
 

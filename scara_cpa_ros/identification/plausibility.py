@@ -55,7 +55,8 @@ def plausibility_warnings(identification: Identification) -> list[str]:
                 f"defect it should find): measure a wider sweep of joint {joint}, with more poses"
             )
     for finding in identification.lack_of_fit:
-        warnings.append(finding.warning(model.joint_types[finding.joint - 1], identification.method))
+        counted = identification.covariance is not None
+        warnings.append(finding.warning(model.joint_types[finding.joint - 1], identification.method, counted))
     condition = identification.condition_number
     if condition is not None and condition > WEAK_CONDITION:
         warnings.append(

@@ -42,14 +42,14 @@ class RobustFit:
         return self.identification
 
 
-def _vector_fit(construction: CpaResult, points: PointSet) -> Adjustment | None:
+def _vector_fit(construction: CpaResult, points: PointSet, joint_errors: int) -> Adjustment | None:
     try:
-        return vector_adjustment(construction, points)
+        return vector_adjustment(construction, points, joint_errors)
     except IdentifiabilityError:
         return None  # no test without a vector fit: the method's own fit says what it can
 
 
-def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS) -> RobustFit:
+def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS, joint_errors: int = 0) -> RobustFit:
     """Identifies with `method` from the points that pass every check: the points a sweep check names,
     then the largest outlier of the vector adjustment (outliers.largest_outlier), are quarantined one
     round at a time and the fit is run again."""
@@ -58,10 +58,10 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
     for _ in range(max_rounds):
         try:
             construction = cpa(kept)
-            vector = _vector_fit(construction, kept)
+            vector = _vector_fit(construction, kept, joint_errors if method == "vector" else 0)
             outlier = largest_outlier(kept, vector) if vector else None
             if outlier is None:
-                result = identify(kept, method, construction=construction, vector=vector)
+                result = identify(kept, method, construction=construction, vector=vector, joint_errors=joint_errors)
                 return RobustFit(result, tuple(quarantined), None)
         except SweepError as error:
             if not error.rows:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TIME_OFFSET, TrackerResiduals
-from scara_cpa_ros.model.jacobian import target_columns
+from scara_cpa_ros.model.jacobian import joint_columns, target_columns
 from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 
 
@@ -55,6 +55,14 @@ def position_jacobian(model: VectorModel, names: tuple[str, ...], q: np.ndarray,
 def position_std(
     model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
 ) -> np.ndarray:
-    """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m."""
+    """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m: of the parameters, and of a
+    direction of approach not known (each joint's lost motion either way about the mean of both)."""
     J = position_jacobian(model, covariance.names, q, frame)
-    return np.asarray(np.sqrt(np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)))
+    variance = np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)
+    lost = model.lost_motion
+    if lost.any():
+        columns = joint_columns(model, q)
+        if frame == "tracker":
+            columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns)
+        variance = variance + np.einsum("nik,k->ni", columns**2, lost**2)
+    return np.asarray(np.sqrt(variance))

@@ -8,10 +8,12 @@ from scara_cpa_ros.model.vector_model import (
     ChainFrames,
     VectorModel,
     axis_frame,
+    is_joint_error_name,
     joint_code,
     joint_types_from_code,
     parameter_names,
     parameter_unit,
+    transmission_names,
 )
 
 __all__ = [
@@ -23,8 +25,10 @@ __all__ = [
     "VectorModel",
     "axis_frame",
     "inverse_kinematics",
+    "is_joint_error_name",
     "joint_code",
     "joint_types_from_code",
     "parameter_names",
     "parameter_unit",
+    "transmission_names",
 ]

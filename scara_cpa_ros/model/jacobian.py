@@ -41,6 +41,7 @@ def target_columns(
     q = np.atleast_2d(np.asarray(q, dtype=float))
     P = model.parameters
     chain = chain or model.frames(q)
+    output = model.output_angles(q)
     p = chain.p_base_target
     for k, kind in enumerate(model.joint_types, start=1):
         R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
@@ -52,10 +53,16 @@ def target_columns(
             for name, dA in zip((f"I{k}", f"J{k}"), _axis_frame_derivatives(P[f"I{k}"], P[f"J{k}"]), strict=True):
                 yield name, np.einsum("nij,nj->ni", M, u @ (dA @ A.T).T)
         if kind == REVOLUTE:
-            theta = q[:, k - 1] + P[f"dtheta{k}"]
+            theta = output[:, k - 1] + P[f"dtheta{k}"]
             yield f"dtheta{k}", np.cross(R_k[:, :, 2], p - O_k)
             yield f"a{k}", np.cos(theta)[:, None] * R_k[:, :, 0] + np.sin(theta)[:, None] * R_k[:, :, 1]
     yield f"d{model.n_joints}", chain.R_base_joint[-1][:, :, 2]
+    for joint, part, order, _ in model.transmission:
+        # A coefficient turns the joint by its harmonic of the encoder's angle: as dtheta does, scaled.
+        R_k, O_k = chain.R_base_joint[joint - 1], chain.p_base_joint[joint - 1]
+        angle = order * q[:, joint - 1]
+        harmonic = np.cos(angle) if part == "c" else np.sin(angle)
+        yield f"te{joint}{part}{order}", harmonic[:, None] * np.cross(R_k[:, :, 2], p - O_k)
 
 
 def joint_columns(model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None) -> np.ndarray:

@@ -50,9 +50,51 @@ def parameter_names(joint_types: Sequence[str]) -> tuple[str, ...]:
     return tuple(names)
 
 
+def transmission_names(joint_types: Sequence[str], order: int) -> tuple[str, ...]:
+    """The transmission-error coefficients of orders 1 to `order` of each revolute joint k: te{k}c{m} and
+    te{k}s{m}, rad, so that the joint's output angle is q_k + sum over m of te{k}c{m} cos(m q_k) + te{k}s{m}
+    sin(m q_k) (the encoder reads q_k, the motor's side; the target moves with the output's)."""
+    return tuple(f"te{k}{part}{m}" for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE
+                 for m in range(1, order + 1) for part in "cs")  # fmt: skip
+
+
+def transmission_term(name: str) -> tuple[int, str, int] | None:
+    """(joint, 'c' or 's', order) of a transmission-error coefficient's name; None for another name."""
+    if not name.startswith("te"):
+        return None
+    for part in "cs":
+        joint, found, order = name[2:].partition(part)
+        if found and joint.isdigit() and order.isdigit() and int(order) > 0:
+            return int(joint), part, int(order)
+    return None
+
+
+def lost_motion_names(joint_types: Sequence[str]) -> tuple[str, ...]:
+    """The lost motion of each revolute joint k, lm{k}, rad: half the width of its hysteresis, so that the
+    output angle is b past the encoder's after travel in the positive direction and b short of it after travel
+    in the negative one (taken up within a fraction of a degree of a reversal); from an unknown direction,
+    the mean of both."""
+    return tuple(f"lm{k}" for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE)
+
+
+def joint_error_joint(name: str) -> int | None:
+    """The joint of a joint error's parameter (a transmission-error coefficient, a lost motion); None for a
+    geometric parameter."""
+    term = transmission_term(name)
+    if term is not None:
+        return term[0]
+    digits = name[2:]
+    return int(digits) if name.startswith("lm") and digits.isdigit() and int(digits) > 0 else None
+
+
+def is_joint_error_name(name: str) -> bool:
+    return joint_error_joint(name) is not None
+
+
 def parameter_unit(name: str) -> str:
-    """SI unit of a model parameter: m for lengths, rad for angles, 1 for direction cosines."""
-    if name.startswith("dtheta"):
+    """SI unit of a model parameter: m for lengths, rad for angles (a joint error's terms too), 1 for
+    direction cosines."""
+    if name.startswith("dtheta") or is_joint_error_name(name):
         return "rad"
     if name[0] in "ad":
         return "m"
@@ -112,7 +154,12 @@ class VectorModel:
 
     def __post_init__(self) -> None:
         expected = set(parameter_names(self.joint_types))
-        given = set(self.parameters)
+        errors = {n for n in self.parameters if is_joint_error_name(n)}
+        given = set(self.parameters) - errors
+        revolute = {k for k, kind in enumerate(self.joint_types, start=1) if kind == REVOLUTE}
+        strange = sorted(n for n in errors if joint_error_joint(n) not in revolute)
+        if strange:
+            raise ModelError(f"joint errors {', '.join(strange)} are of no revolute joint")
         if expected != given:
             missing = ", ".join(sorted(expected - given)) or "none"
             extra = ", ".join(sorted(given - expected)) or "none"
@@ -145,6 +192,25 @@ class VectorModel:
             raise ModelError(f"unknown parameters {', '.join(sorted(unknown))}")
         return VectorModel(self.joint_types, {**self.parameters, **updates}, self.T_tracker_base)
 
+    def with_joint_errors(self, order: int, lost_motion: bool) -> VectorModel:
+        """A copy whose revolute joints carry transmission-error coefficients of orders 1 to `order` and, if
+        `lost_motion`, a lost motion (the values it has kept, the others 0), and no other joint error."""
+        geometry = {n: v for n, v in self.parameters.items() if not is_joint_error_name(n)}
+        names = (*transmission_names(self.joint_types, order), *(lost_motion_names(self.joint_types) if lost_motion
+                                                                  else ()))  # fmt: skip
+        terms = {n: float(self.parameters.get(n, 0.0)) for n in names}
+        return VectorModel(self.joint_types, {**geometry, **terms}, self.T_tracker_base)
+
+    @property
+    def lost_motion(self) -> np.ndarray:
+        """(n,) each joint's lost motion (0 where the model has none), rad."""
+        return np.array([float(self.parameters.get(f"lm{k}", 0.0)) for k in range(1, self.n_joints + 1)])
+
+    def approached(self, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        """The joint values the model's chain takes for encoder values q reached travelling in `direction`
+        (each joint's sign: +1, -1, or 0 unknown: the mean of both)."""
+        return np.asarray(self._joints(q) + np.sign(direction) * self.lost_motion)
+
     def with_base(self, T_tracker_base: RigidTransform) -> VectorModel:
         """A copy with another base frame."""
         return VectorModel(self.joint_types, dict(self.parameters), T_tracker_base)
@@ -155,9 +221,29 @@ class VectorModel:
             raise ModelError(f"joint values have {q.shape[1]} columns, the model has {self.n_joints} joints")
         return q
 
-    def frames(self, q: np.ndarray) -> ChainFrames:
-        """Joint frames and target for joint values q, shape (N, n_joints), in the base frame."""
+    @property
+    def transmission(self) -> tuple[tuple[int, str, int, float], ...]:
+        """Each transmission-error coefficient: (joint, 'c' or 's', order, value, rad)."""
+        terms = ((transmission_term(n), v) for n, v in self.parameters.items())
+        return tuple((*t, float(v)) for t, v in terms if t is not None)
+
+    def output_angles(self, q: np.ndarray) -> np.ndarray:
+        """(N, n) the joints' output values at the encoder values q: each revolute joint's transmission error
+        added (the same q where the model has none)."""
         q = self._joints(q)
+        terms = self.transmission
+        if not terms:
+            return q
+        out = q.copy()
+        for joint, part, order, value in terms:
+            angle = order * q[:, joint - 1]
+            out[:, joint - 1] += value * (np.cos(angle) if part == "c" else np.sin(angle))
+        return out
+
+    def frames(self, q: np.ndarray) -> ChainFrames:
+        """Joint frames and target for joint values q, shape (N, n_joints), in the base frame (the joints' output
+        values: the transmission error added to the encoders')."""
+        q = self.output_angles(q)
         P = self.parameters
         R = np.broadcast_to(np.eye(3), (q.shape[0], 3, 3))
         p = np.broadcast_to(np.zeros(3), (q.shape[0], 3))  # O1, the origin: no memory per pose

@@ -17,7 +17,7 @@ from scara_cpa_ros.identification.sweeps import SweepLimits
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE
 from scara_cpa_ros.planning.observability import PlanEvaluator, check_poses
 from scara_cpa_ros.robot.description import RobotDescription
-from scara_cpa_ros.sequencing.continuous import ramp_length
+from scara_cpa_ros.sequencing.continuous import approach_away, ramp_length
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan, sweep_plan
 from scara_cpa_ros.sequencing.plan_file import FORMAT as PLAN_FORMAT
 from scara_cpa_ros.sequencing.plan_file import FORMAT_VERSION as PLAN_FORMAT_VERSION
@@ -174,7 +174,11 @@ def continuous_sweeps(
                 f"{describe_joint_value(ramp, joint.type)} to reach its speed and as much to stop, more than its "
                 "range leaves: lower the speed"
             )
-        continuous += [ContinuousSweep(sweep.joint, sweep.home, float(low), float(high), float(speeds[k]))] * times
+        # Each held joint approached from below (sequencing.continuous.approach_pose): room for it kept, and a
+        # micro-unit more, so that the file's rounding keeps it.
+        least = robot.lower + [approach_away(j.type) + 1e-6 for j in robot.joints]
+        home = np.where(np.arange(len(robot.joints)) == k, sweep.home, np.maximum(sweep.home, least))
+        continuous += [ContinuousSweep(sweep.joint, home, float(low), float(high), float(speeds[k]))] * times
     return tuple(continuous)
 
 

@@ -51,18 +51,20 @@ def start_pose(sweep: ContinuousSweep, joint: RobotJoint) -> np.ndarray:
     return pose
 
 
+def approach_away(joint_type: str) -> float:
+    """How far below its value a held joint is approached from (APPROACH_RAD or APPROACH_M)."""
+    return APPROACH_RAD if joint_type == REVOLUTE else APPROACH_M
+
+
 def approach_pose(sweep: ContinuousSweep, robot: RobotDescription) -> np.ndarray:
-    """Where the robot goes before the sweep's start pose: that pose with each held joint APPROACH_RAD (or
-    APPROACH_M) below it, or above where its lower limit leaves no room (not moved where neither does)."""
+    """Where the robot goes before the sweep's start pose: that pose with each held joint approach_away below
+    it, so that every held joint comes to its value travelling in the positive direction, as the
+    identification takes it (its lost motion one way; a plan that leaves no room is refused:
+    sequencing.feasibility)."""
     pose = start_pose(sweep, robot.joints[sweep.joint - 1])
     for k, joint in enumerate(robot.joints):
-        if k == sweep.joint - 1:
-            continue
-        away = APPROACH_RAD if joint.type == REVOLUTE else APPROACH_M
-        if pose[k] - away >= joint.lower:
-            pose[k] -= away
-        elif pose[k] + away <= joint.upper:
-            pose[k] += away
+        if k != sweep.joint - 1:
+            pose[k] -= approach_away(joint.type)
     return pose
 
 

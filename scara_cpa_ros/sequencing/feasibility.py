@@ -11,7 +11,14 @@ import numpy as np
 from scara_cpa_ros.errors import PlanFileError
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing.continuous import LEAD_S, approach_pose, ramp_length, start_pose, sweep_trajectory
+from scara_cpa_ros.sequencing.continuous import (
+    LEAD_S,
+    approach_away,
+    approach_pose,
+    ramp_length,
+    start_pose,
+    sweep_trajectory,
+)
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import read_plan
 from scara_cpa_ros.sequencing.standstill import DEFAULT_DWELL_S, FAST_POINT_S
@@ -50,6 +57,13 @@ def _check_continuous_fits(sweep: ContinuousSweep, robot: RobotDescription, plan
             f"{where} runs at {describe_joint_value(sweep.speed, j.type)}/s, faster than its limit "
             f"{describe_joint_value(j.velocity, j.type)}/s: lower the speed"
         )
+    for k, held in enumerate(robot.joints):
+        if k != sweep.joint - 1 and sweep.home[k] - approach_away(held.type) < held.lower:
+            raise PlanFileError(
+                f"{where} holds {held.name} at {describe_joint_value(sweep.home[k], held.type)}, less than "
+                f"{describe_joint_value(approach_away(held.type), held.type)} above its lower limit: the sweep "
+                "approaches a held joint from below; move its home off the limit"
+            )
     ramp = ramp_length(sweep, j)
     reach = sweep.ends(ramp)
     outside = robot.outside_limits(reach)

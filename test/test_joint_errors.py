@@ -1,0 +1,135 @@
+"""Joint errors beyond geometry identified: each revolute joint's transmission error (harmonics of its angle) and
+lost motion, from continuous sweeps at two speeds; carried by a version-2 calibration and applied by its readers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.points_csv import points_csv_text
+from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.model.jacobian import target_columns
+from scara_cpa_ros.sequencing import read_plan
+from scara_cpa_ros.sequencing.plan_file import paper_plan
+from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
+from scara_cpa_ros.sim.joint_errors import JointErrors
+
+TWO_SPEEDS = config_file("paper_joint_errors_plan.yaml")
+OFFSET_S = 3.7e-3
+
+
+def _campaign(seed: int, plan, joint_errors: bool = True, rate_hz: float = 200.0):
+    rng = np.random.default_rng(seed)
+    truth = defective(paper_truth(), rng)
+    errors = JointErrors.drawn(truth.joint_types, np.random.default_rng(1000 + seed)) if joint_errors else None
+    points = simulate_campaign(truth, plan, rng, time_offset_s=OFFSET_S, rate_hz=rate_hz, joint_errors=errors)
+    return truth, errors, points, rng
+
+
+def _mean_error_mm(model, truth, errors, q, direction) -> float:
+    """At poses q each approached in `direction` (the predictor told it), against the true arm."""
+    true_q = q if errors is None else errors.output(q, direction * [j.lost_motion for j in errors.joints])
+    predicted = model.target_in_tracker(model.approached(q, direction))
+    return float(np.linalg.norm(predicted - truth.target_in_tracker(true_q), axis=1).mean() * 1e3)
+
+
+def test_two_speeds_identify_the_transmission_error_and_the_lost_motion_and_predict_many_times_better():
+    """Measured over seeds 0-5: a mean error of 0.0017 mm with the terms against 0.0220 mm without."""
+    plan, _ = read_plan(TWO_SPEEDS)
+    truth, errors, points, rng = _campaign(1, plan)
+    geometric = identify(points, "vector")
+    with_terms = identify(points, "vector", joint_errors=3)
+    assert [f.joint for f in geometric.lack_of_fit] == [1, 2] and with_terms.lack_of_fit == ()
+    q = validation_plan(plan, 300, rng).q
+    direction = np.sign(rng.uniform(-1, 1, q.shape))
+    without, with_ = (_mean_error_mm(r.model, truth, errors, q, direction) for r in (geometric, with_terms))
+    assert with_ <= 0.3 * without, (with_, without)
+    lost = with_terms.model.lost_motion
+    np.testing.assert_allclose(lost, [j.lost_motion for j in errors.joints], atol=5e-6)
+    assert with_terms.time_offset_s == pytest.approx(OFFSET_S, abs=2e-6)
+    assert {"lm1", "lm2", "te1c3", "te2s1"} <= set(with_terms.covariance.names)
+
+
+def test_lost_motion_at_one_speed_is_refused_by_name():
+    plan, _ = read_plan(config_file("paper_continuous_plan.yaml"))
+    _, _, points, _ = _campaign(2, plan, rate_hz=100.0)
+    with pytest.raises(IdentifiabilityError, match=r"lost motion and the tracker's clock offset cannot be told apart"):
+        identify(points, "vector", joint_errors=2)
+
+
+def test_the_terms_cost_a_geometric_arm_nothing_on_validation():
+    """Joint errors off: the terms come out near 0 and the predictions as good as without them."""
+    plan, _ = read_plan(TWO_SPEEDS)
+    truth, _, points, rng = _campaign(3, plan, joint_errors=False)
+    q = validation_plan(plan, 300, rng).q
+    none = identify(points, "vector")
+    terms = identify(points, "vector", joint_errors=3)
+    zero = np.zeros_like(q)
+    assert _mean_error_mm(terms.model, truth, None, q, zero) <= 1.5 * _mean_error_mm(none.model, truth, None, q, zero)
+    stopped = simulate_campaign(truth, paper_plan(), np.random.default_rng(4))
+    assert identify(stopped, "vector", joint_errors=2).lack_of_fit == ()
+
+
+def test_a_transmission_coefficient_s_column_is_its_harmonic_of_the_joint_s_turn():
+    model = paper_truth().with_joint_errors(2, lost_motion=False).with_parameters(te1c1=2e-5, te2s2=-3e-5)
+    q = np.random.default_rng(0).uniform(-1, 1, (6, 2))
+    columns = dict(target_columns(model, q))
+    for name in ("te1c1", "te2s2", "a2", "dtheta2"):
+        step = 1e-7
+        up, down = (model.with_parameters(**{name: model.parameters[name] + s}) for s in (step, -step))
+        numeric = (up.target_in_base(q) - down.target_in_base(q)) / (2 * step)
+        np.testing.assert_allclose(columns[name], numeric, atol=1e-8)
+
+
+@pytest.fixture(scope="module")
+def calibrated(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("joint_errors")
+    plan, _ = read_plan(TWO_SPEEDS)
+    _, _, points, _ = _campaign(5, plan, rate_hz=100.0)
+    (folder / "points.csv").write_text(points_csv_text(points))
+    return folder
+
+
+def test_a_calibration_with_joint_errors_is_version_2_and_its_readers_apply_them(calibrated, scara_cpa):
+    folder = calibrated
+    run = scara_cpa("identify", folder / "points.csv", "--joint-errors", "3", "--output", folder / "cal.yaml")
+    assert run.code == 0, run.err
+    document = yaml.safe_load((folder / "cal.yaml").read_text())
+    assert document["format_version"] == 2 and document["parameters"]["lm1"]["unit"] == "rad"
+    model = read_calibration(folder / "cal.yaml")
+    assert model.lost_motion.all() and len(model.transmission) == 12
+    (folder / "joints.csv").write_text("q1_deg,q2_deg\n10,-40\n80,-100\n")
+    predicted = scara_cpa("predict", folder / "cal.yaml", folder / "joints.csv")
+    assert predicted.code == 0, predicted.err
+    rows = [list(map(float, line.split(","))) for line in predicted.out.splitlines()[1:]]
+    q = np.deg2rad([[10, -40], [80, -100]])
+    np.testing.assert_allclose(np.array(rows)[:, :3], model.target_in_tracker(q) * 1e3, atol=1e-6)
+    # The compensated joints put the model's target, transmission error and all, where it was asked.
+    (folder / "targets.csv").write_text(
+        "x_mm,y_mm,z_mm\n" + "\n".join(",".join(f"{v:.6f}" for v in r[:3]) for r in rows)
+    )
+    compensated = scara_cpa("compensate", folder / "cal.yaml", folder / "targets.csv")
+    assert compensated.code == 0, compensated.err
+    joints = np.deg2rad([list(map(float, line.split(",")[:2])) for line in compensated.out.splitlines()[1:]])
+    np.testing.assert_allclose(model.target_in_tracker(joints) * 1e3, np.array(rows)[:, :3], atol=1e-4)
+    urdf = scara_cpa("urdf", folder / "cal.yaml", folder / "robot.urdf")
+    assert urdf.code == 0 and urdf.err.count("warning") == 1 and "URDF cannot carry" in urdf.err
+    plain = scara_cpa("identify", folder / "points.csv", "--output", folder / "plain.yaml")
+    assert plain.code == 0 and yaml.safe_load((folder / "plain.yaml").read_text())["format_version"] == 1
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--joint-errors", "9"], "--joint-errors 9: give none, or the highest order"),
+        (["--joint-errors", "two"], "--joint-errors two: give none"),
+        (["--joint-errors", "2", "--model", "cpa"], "the cpa model fits no joint errors"),
+    ],
+)
+def test_a_bad_joint_errors_request_is_one_line(calibrated, scara_cpa, args, message):
+    run = scara_cpa("identify", calibrated / "points.csv", *args)
+    assert run.code == 2 and message in run.err and len(run.err.splitlines()) == 1
