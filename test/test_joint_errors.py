@@ -12,6 +12,7 @@ from scara_cpa_ros.data.points_csv import points_csv_text
 from scara_cpa_ros.errors import IdentifiabilityError
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.sequencing import read_plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan
@@ -122,10 +123,23 @@ def test_a_calibration_with_joint_errors_is_version_2_and_its_readers_apply_them
     assert plain.code == 0 and yaml.safe_load((folder / "plain.yaml").read_text())["format_version"] == 1
 
 
+def test_auto_chooses_what_held_out_blocks_of_the_sweeps_support(paper_points):
+    """Measured over seeds 0-3 at 200 Hz: a geometric arm 0 in every plan; with harmonic-drive errors, order 2
+    with the lost motion from two speeds, orders 1-3 of the transmission error alone from one; the paper's 56
+    stops of a real arm, order 1."""
+    plan, _ = read_plan(TWO_SPEEDS)
+    assert supported_order(_campaign(0, plan, joint_errors=False)[2], 8) == (0, True)
+    assert supported_order(_campaign(0, plan)[2], 8) == (2, True)
+    one_speed, _ = read_plan(config_file("paper_continuous_plan.yaml"))
+    order, lost_motion = supported_order(_campaign(0, one_speed, rate_hz=100.0)[2], 8)
+    assert order >= 1 and not lost_motion
+    assert supported_order(paper_points, 8) == (1, False)
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--joint-errors", "9"], "--joint-errors 9: give none, or the highest order"),
+        (["--joint-errors", "9"], "--joint-errors 9: give none, auto, or the highest order"),
         (["--joint-errors", "two"], "--joint-errors two: give none"),
         (["--joint-errors", "2", "--model", "cpa"], "the cpa model fits no joint errors"),
     ],

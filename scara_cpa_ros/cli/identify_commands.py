@@ -20,7 +20,11 @@ from scara_cpa_ros.identification.calibration_document import CalibrationDocumen
 from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_document, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.monte_carlo import MAX_RUNS, TrackerMpe, check_request, monte_carlo
-from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.quarantine import (
+    MAX_JOINT_ERROR_ORDER,
+    identify_choosing_joint_errors,
+    identify_robustly,
+)
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.identification.uncertainty import position_std
 
@@ -33,19 +37,15 @@ def _positive(value: float, flag: str, least: float = 1e-9) -> float:
     return value
 
 
-MAX_JOINT_ERROR_ORDER = 8
-"""The highest harmonic of a joint's transmission error --joint-errors fits: 8 per output turn (45 deg a
-period) is what a sweep of 100 deg or more can tell from geometry; a wave generator's ripple is far above."""
-
-
-def joint_error_order(text: str) -> int:
-    """--joint-errors: `none` (0) or the highest order K of each revolute joint's transmission error."""
-    if text == "none":
-        return 0
+def joint_error_order(text: str) -> int | None:
+    """--joint-errors: `none` (0), `auto` (None: the orders the data support), or the highest order K of each
+    revolute joint's transmission error."""
+    if text in ("none", "auto"):
+        return 0 if text == "none" else None
     if not text.isdigit() or not 1 <= int(text) <= MAX_JOINT_ERROR_ORDER:
         raise ScaraCpaError(
-            f"--joint-errors {text}: give none, or the highest order of each joint's transmission error, 1 to "
-            f"{MAX_JOINT_ERROR_ORDER}"
+            f"--joint-errors {text}: give none, auto, or the highest order of each joint's transmission error, 1 "
+            f"to {MAX_JOINT_ERROR_ORDER}"
         )
     return int(text)
 
@@ -68,7 +68,11 @@ def identify_points(args: argparse.Namespace) -> None:
         campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
-    outcome = identify_robustly(points, args.model, joint_errors=joint_error_order(args.joint_errors))
+    order = joint_error_order(args.joint_errors)
+    if order is None:
+        outcome = identify_choosing_joint_errors(points, args.model)
+    else:
+        outcome = identify_robustly(points, args.model, joint_errors=order)
     result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)
@@ -121,9 +125,10 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p = commands.add_parser("identify", help="identify a model from a points CSV or a campaign bag")
     p.add_argument("points", type=Path, help="CSV (sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm) or a bag directory")
     p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
-    p.add_argument("--joint-errors", default="none", metavar="none|K",
-                   help="fit each revolute joint's transmission error, harmonics 1 to K of its angle (vector model; "
-                        "default none)")  # fmt: skip
+    p.add_argument("--joint-errors", default="none", metavar="none|auto|K",
+                   help="fit each revolute joint's transmission error, harmonics 1 to K of its angle, and from sweeps "
+                        "at two speeds its lost motion (vector model; auto: the orders the data support; default "
+                        "none)")  # fmt: skip
     p.add_argument("--output", type=Path, help="write the calibration YAML (SI) here")
     p.add_argument("--force", action="store_true", help="replace an existing --output file")
     p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")

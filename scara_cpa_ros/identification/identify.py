@@ -104,12 +104,16 @@ def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
     return ParameterCovariance(names, adjustment.covariance[np.ix_(kept, kept)])
 
 
-def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0) -> Adjustment:
+def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0, lost_motion: bool = True
+                      ) -> Adjustment:  # fmt: skip
     """The vector model's adjustment started from the construction, with the time offset free for a
     continuous campaign's points (started where the construction found it), and each revolute joint's
-    transmission error up to the order `joint_errors` (0: none; started at 0)."""
+    transmission error up to the order `joint_errors` (0: none; started at 0) with, for continuous points and
+    unless `lost_motion` is false, its lost motion."""
     offset = construction.time_offset_s
     free = vector_free(points.joint_types, continuous=offset is not None, order=joint_errors)
+    if not lost_motion:
+        free = [n for n in free if not n.startswith("lm")]
     lost_motion = any(n.startswith("lm") for n in free)
     if lost_motion:
         check_two_speeds(points)
@@ -117,15 +121,22 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     return adjust(start, points, free, 0.0 if offset is None else offset)
 
 
-def check_two_speeds(points: PointSet) -> None:
-    """Refuses (IdentifiabilityError) continuous points from which lost motion and the clock offset cannot be
-    told apart: at one speed both shift a joint's readings by a constant each way, and only the offset's
-    grows with the speed, so some joint must be swept at two speeds (1 % apart at least)."""
+def swept_at_two_speeds(points: PointSet) -> bool:
+    """Whether some joint of these continuous points is swept at two speeds (1 % apart at least)."""
     assert points.dq is not None
     for k in range(points.n_joints):
         speeds = np.abs(points.dq[points.dq[:, k] != 0, k])
         if len(speeds) and speeds.max() > 1.01 * speeds.min():
-            return
+            return True
+    return False
+
+
+def check_two_speeds(points: PointSet) -> None:
+    """Refuses (IdentifiabilityError) continuous points from which lost motion and the clock offset cannot be
+    told apart: at one speed both shift a joint's readings by a constant each way, and only the offset's
+    grows with the speed, so some joint must be swept at two speeds."""
+    if swept_at_two_speeds(points):
+        return
     raise IdentifiabilityError(
         "lost motion and the tracker's clock offset cannot be told apart: every joint is swept at one speed (each "
         "shifts the readings each way alike); sweep a joint at two speeds (scara_cpa_ros/config/"
@@ -143,22 +154,22 @@ class _Fit:
     """Where the method puts the clock offset of a continuous campaign (None for a stopped robot's)."""
 
 
-def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
+def _cpa(construction: CpaResult, _points: PointSet, _vector: Adjustment | None, _errors: tuple[int, bool]) -> _Fit:
     return _Fit(construction.model, None, {"dtheta1"}, construction.time_offset_s)
 
 
-def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None, joint_errors: int) -> _Fit:
-    adjustment = vector or vector_adjustment(construction, points, joint_errors)
+def _vector(construction: CpaResult, points: PointSet, vector: Adjustment | None, errors: tuple[int, bool]) -> _Fit:
+    adjustment = vector or vector_adjustment(construction, points, *errors)
     return _Fit(adjustment.model, adjustment, {"dtheta1", *GAUGE_FIXED}, adjustment.time_offset_s)
 
 
-def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
+def _dh1(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _errors: tuple[int, bool]) -> _Fit:
     fixed = {x for x in parameter_names(points.joint_types) if x[0] in "IJ" or x.startswith("dtheta")}
     model = construction.model.with_parameters(**dict.fromkeys(fixed, 0.0))
     return _Fit(model, None, fixed, construction.time_offset_s)
 
 
-def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _joint_errors: int) -> _Fit:
+def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None, _errors: tuple[int, bool]) -> _Fit:
     model_names = parameter_names(points.joint_types)
     axes = {x for x in model_names if x[0] == "I"}
     restricted = construction.model.with_parameters(**dict.fromkeys(axes, 0.0))
@@ -178,7 +189,7 @@ def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None, 
     return _Fit(model, adjustment, fixed, construction.time_offset_s)
 
 
-_Method = Callable[[CpaResult, PointSet, Adjustment | None, int], _Fit]
+_Method = Callable[[CpaResult, PointSet, Adjustment | None, tuple[int, bool]], _Fit]
 _METHODS: dict[str, _Method] = {"vector": _vector, "cpa": _cpa, "dh1": _dh1, "dh2": _dh2}
 METHODS = tuple(_METHODS)
 
@@ -190,18 +201,20 @@ def identify(
     construction: CpaResult | None = None,
     vector: Adjustment | None = None,
     joint_errors: int = 0,
+    lost_motion: bool = True,
 ) -> Identification:
     """Identifies the model named by `method` from the points; raises a ScaraCpaError on unusable data.
 
     construction, vector: the points' CPA and vector adjustment when they were already computed.
-    joint_errors: the highest order of each revolute joint's transmission error the vector model fits (0: none).
+    joint_errors: the highest order of each revolute joint's transmission error the vector model fits (0: none);
+    with it, continuous points' lost motion too, unless `lost_motion` is false.
     """
     if method not in _METHODS:
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
     if joint_errors and method != "vector":
         raise ScaraCpaError(f"the {method} model fits no joint errors: give --joint-errors none, or --model vector")
     construction = construction or cpa(points, limits)
-    fit = _METHODS[method](construction, points, vector, joint_errors)
+    fit = _METHODS[method](construction, points, vector, (joint_errors, lost_motion))
     if fit.time_offset_s is not None:
         check_plausible_offset(fit.time_offset_s, f"the {method} model's fit")
     problem = geometry_problem(fit.model.parameters, points.joint_types)

@@ -12,6 +12,7 @@ from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError, SweepError
 from scara_cpa_ros.identification.adjustment import Adjustment
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
 from scara_cpa_ros.identification.identify import Identification, identify, vector_adjustment
+from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.identification.outliers import largest_outlier
 
 MAX_ROUNDS = 20
@@ -42,14 +43,15 @@ class RobustFit:
         return self.identification
 
 
-def _vector_fit(construction: CpaResult, points: PointSet, joint_errors: int) -> Adjustment | None:
+def _vector_fit(construction: CpaResult, points: PointSet, joint_errors: int, lost_motion: bool) -> Adjustment | None:
     try:
-        return vector_adjustment(construction, points, joint_errors)
+        return vector_adjustment(construction, points, joint_errors, lost_motion)
     except IdentifiabilityError:
         return None  # no test without a vector fit: the method's own fit says what it can
 
 
-def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS, joint_errors: int = 0) -> RobustFit:
+def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS, joint_errors: int = 0,
+                      lost_motion: bool = True) -> RobustFit:  # fmt: skip
     """Identifies with `method` from the points that pass every check: the points a sweep check names,
     then the largest outlier of the vector adjustment (outliers.largest_outlier), are quarantined one
     round at a time and the fit is run again."""
@@ -58,10 +60,11 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
     for _ in range(max_rounds):
         try:
             construction = cpa(kept)
-            vector = _vector_fit(construction, kept, joint_errors if method == "vector" else 0)
+            vector = _vector_fit(construction, kept, joint_errors if method == "vector" else 0, lost_motion)
             outlier = largest_outlier(kept, vector) if vector else None
             if outlier is None:
-                result = identify(kept, method, construction=construction, vector=vector, joint_errors=joint_errors)
+                result = identify(kept, method, construction=construction, vector=vector, joint_errors=joint_errors,
+                                  lost_motion=lost_motion)  # fmt: skip
                 return RobustFit(result, tuple(quarantined), None)
         except SweepError as error:
             if not error.rows:
@@ -83,3 +86,18 @@ def identify_robustly(points: PointSet, method: str, max_rounds: int = MAX_ROUND
         quarantined.append(Quarantined(int(kept.rows[index]), int(kept.sweep[index]), outlier.residual_m, reason))
         kept = kept.select(np.arange(len(kept)) != index)
     return RobustFit(None, tuple(quarantined), f"more than {max_rounds} rounds of bad points")
+
+
+MAX_JOINT_ERROR_ORDER = 8
+"""The highest harmonic of a joint's transmission error fitted: 8 per output turn (45 deg a period) is what a
+sweep of 100 deg or more tells from geometry; a wave generator's ripple is far above."""
+
+
+def identify_choosing_joint_errors(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS) -> RobustFit:
+    """identify_robustly with the joint errors the data support (`--joint-errors auto`): the order
+    joint_error_choice.supported_order chooses by cross-validation, with the lost motion where some joint is
+    swept at two speeds (none for another method than vector)."""
+    if method != "vector":
+        return identify_robustly(points, method, max_rounds)
+    order, lost_motion = supported_order(points, MAX_JOINT_ERROR_ORDER)
+    return identify_robustly(points, method, max_rounds, joint_errors=order, lost_motion=lost_motion)
