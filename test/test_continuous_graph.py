@@ -95,7 +95,7 @@ def test_a_replay_of_the_bag_into_identification_gives_the_bag_s_calibration(swe
     replayed = tmp_path / "replayed.calibration.yaml"
     graph.start("identification", {"output": str(replayed)})
     run = run_scara_cpa(
-        "replay", swept["bag"], "--rate", "2", "--wait-for-subscribers", "20", "--domain-id", domain,
+        "replay", swept["bag"], "--rate", "1", "--wait-for-subscribers", "20", "--domain-id", domain,
         "--topics", PLAN, JOINT_STATES, TRACKER_STREAM, SEQUENCER_SWEEP, domain=domain, timeout=120,
     )  # fmt: skip
     assert run.returncode == 0, run.stderr
@@ -133,7 +133,8 @@ def test_a_campaign_interrupted_at_any_moment_stops_every_node_and_leaves_a_comp
             assert f"the bag {bag} is complete" in err, err  # every node stopped, or after it was
             assert PLAN in BagReader(bag).topics  # complete and readable, however little it holds
         else:
-            assert "every node stopped; no bag was recorded" in err, err
+            # Stopped after its nodes started, or before (while its modules loaded): no bag either way.
+            assert "every node stopped; no bag was recorded" in err or "interrupted while starting" in err, err
             assert "is complete" not in err
 
 

@@ -76,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
+        sys.stderr.write(f"{PROG}: interrupted while starting: nothing was run, no bag was recorded\n")
         return 130
     try:
         with warnings.catch_warnings():

@@ -1,0 +1,90 @@
+"""Joint errors beyond geometry, offline: the paper's arm with harmonic-drive errors (sim.joint_errors: orders 1-3
+of 10-40 urad, lost motion 60-80 urad wide), measured by the two-speed continuous plan
+(scara_cpa_ros/config/paper_joint_errors_plan.yaml), identified with `--joint-errors none`, `3` and `auto`.
+
+Prints, per seed and over the seeds: the mean and largest prediction error at 500 poses within the swept ranges,
+each approached from a random direction the predictor is told, with and without the terms; the share of
+coordinates within 2u; the order auto chose; and, once, the time and peak memory of one identification at 10^6
+continuous readings with the terms (`--readings`).
+
+.venv/bin/python benchmarks/joint_errors_benchmark.py [--seeds 1-10] [--rate-hz 200] [--readings 1000000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+import numpy as np
+from identify_benchmark import machine
+
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.identification.identify import identify
+from scara_cpa_ros.identification.joint_error_choice import supported_order
+from scara_cpa_ros.identification.uncertainty import position_std
+from scara_cpa_ros.sequencing import read_plan
+from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
+from scara_cpa_ros.sim.joint_errors import JointErrors
+
+OFFSET_S = 3.7e-3
+
+
+def _figures(result, truth, errors: JointErrors, q: np.ndarray, direction: np.ndarray) -> tuple[float, float, float]:
+    """Mean and largest error (mm) at poses q approached in `direction`, and the share within 2u."""
+    true = truth.target_in_tracker(errors.output(q, direction * [j.lost_motion for j in errors.joints]))
+    error = result.model.target_in_tracker(result.model.approached(q, direction)) - true
+    distance = np.linalg.norm(error, axis=1) * 1e3
+    inside = float(np.mean(np.abs(error) <= 2 * position_std(result.model, result.covariance, q)))
+    return float(distance.mean()), float(distance.max()), inside
+
+
+def _seeds(text: str) -> list[int]:
+    low, _, high = text.partition("-")
+    return list(range(int(low), int(high or low) + 1))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
+    parser.add_argument("--rate-hz", type=float, default=200.0, help="the tracker's stream rate simulated")
+    parser.add_argument("--readings", type=int, default=1_000_000, help="readings of the timed identification")
+    args = parser.parse_args()
+    plan, _ = read_plan(config_file("paper_joint_errors_plan.yaml"))
+    print(f"machine: {machine()}; plan paper_joint_errors_plan.yaml at {args.rate_hz:g} Hz")
+    rows = []
+    for seed in _seeds(args.seeds):
+        rng = np.random.default_rng(seed)
+        truth = defective(paper_truth(), rng)
+        errors = JointErrors.drawn(truth.joint_types, np.random.default_rng(1000 + seed))
+        points = simulate_campaign(truth, plan, rng, time_offset_s=OFFSET_S, rate_hz=args.rate_hz,
+                                   joint_errors=errors)  # fmt: skip
+        q = validation_plan(plan, 500, rng).q
+        direction = np.sign(rng.uniform(-1, 1, q.shape))
+        none = _figures(identify(points, "vector"), truth, errors, q, direction)
+        three = _figures(identify(points, "vector", joint_errors=3), truth, errors, q, direction)
+        order, _ = supported_order(points, 8)
+        rows.append((*none, *three, order))
+        print(f"seed {seed}: none mean {none[0]:.4f} max {none[1]:.4f} mm, 2u {none[2]:.0%}; --joint-errors 3 mean "
+              f"{three[0]:.4f} max {three[1]:.4f} mm, 2u {three[2]:.0%}; auto chose {order}", flush=True)  # fmt: skip
+    table = np.array(rows)
+    print(f"over {len(rows)} seeds: none mean {table[:, 0].mean():.4f} mm (max {table[:, 1].max():.4f}), "
+          f"--joint-errors 3 mean {table[:, 3].mean():.4f} mm (max {table[:, 4].max():.4f}); ratio "
+          f"{table[:, 3].mean() / table[:, 0].mean():.2f}; within 2u {table[:, 2].mean():.0%} and "
+          f"{table[:, 5].mean():.0%}; auto chose {sorted(set(table[:, 6].astype(int)))}")  # fmt: skip
+    rate = 1000.0 * args.readings / plan.readings(1000.0)
+    rng = np.random.default_rng(0)
+    truth = defective(paper_truth(), rng)
+    errors = JointErrors.drawn(truth.joint_types, rng)
+    points = simulate_campaign(truth, plan, rng, time_offset_s=OFFSET_S, rate_hz=rate, joint_errors=errors)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    started = time.perf_counter()
+    identify(points, "vector", joint_errors=3)
+    elapsed = time.perf_counter() - started
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(f"identify --joint-errors 3 at {len(points)} readings: {elapsed:.1f} s, peak memory {peak / 2**20:.2f} GiB "
+          f"(before it {before / 2**20:.2f} GiB)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
