@@ -71,7 +71,7 @@ def main() -> None:
     print(f"over {len(rows)} seeds: none mean {table[:, 0].mean():.4f} mm (max {table[:, 1].max():.4f}), "
           f"--joint-errors 3 mean {table[:, 3].mean():.4f} mm (max {table[:, 4].max():.4f}); ratio "
           f"{table[:, 3].mean() / table[:, 0].mean():.2f}; within 2u {table[:, 2].mean():.0%} and "
-          f"{table[:, 5].mean():.0%}; auto chose {sorted(set(table[:, 6].astype(int)))}")  # fmt: skip
+          f"{table[:, 5].mean():.0%}; auto chose {sorted({int(k) for k in table[:, 6]})}")  # fmt: skip
     rate = 1000.0 * args.readings / plan.readings(1000.0)
     rng = np.random.default_rng(0)
     truth = defective(paper_truth(), rng)

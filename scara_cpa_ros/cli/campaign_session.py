@@ -25,6 +25,7 @@ from scara_cpa_ros.topics import (
     COMPENSATOR_TRAJECTORY,
     DEFAULT_CONTROLLER,
     JOINT_STATES,
+    PLAN,
     SEQUENCER_START,
     SEQUENCER_SWEEP,
     TRACKER_POINT,
@@ -233,7 +234,8 @@ class CampaignSession:
 
     def close(self) -> None:
         """Every node stopped (a second Ctrl-C or SIGTERM meanwhile waits: no node is left running), the bag
-        completed from what is on disk if the recorder could not finish it, or removed if it holds nothing."""
+        completed from what is on disk if the recorder could not finish it, or removed if it holds no plan (the
+        campaign stopped before its sequencer published one: nothing in it belongs to a campaign)."""
         handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             self._close()
@@ -263,5 +265,14 @@ class CampaignSession:
                 return
             print(f"the recorder did not finish {bag} in time: recovered it ({recovery.messages} messages)",
                   file=sys.stderr)  # fmt: skip
-        if bag.exists() and len(bag_files(bag)) == 1 and not read_metadata(bag).get("message_count"):
-            shutil.rmtree(bag)  # complete but empty (stopped before the plan was published): no bag is claimed
+        if bag.exists() and len(bag_files(bag)) == 1 and not _holds_the_plan(read_metadata(bag)):
+            # Stopped before the sequencer published its plan (its nodes still starting): the joint states or
+            # readings recorded meanwhile belong to no campaign, so no bag is claimed.
+            shutil.rmtree(bag)
+
+
+def _holds_the_plan(info: dict[str, Any]) -> bool:
+    """Whether a bag's metadata (rosbag2_bagfile_information) counts a message of the campaign's plan."""
+    return any(
+        t["topic_metadata"]["name"] == PLAN and t["message_count"] for t in info.get("topics_with_message_count", [])
+    )
