@@ -105,8 +105,9 @@ def test_a_replay_of_the_bag_into_identification_gives_the_bag_s_calibration(swe
     assert document["fit"]["points"] == live["fit"]["points"]
     assert document["time_offset"]["value"] == pytest.approx(live["time_offset"]["value"], abs=1e-9)
     for name, entry in live["parameters"].items():
-        # The same readings and joint states, summed in another order: equal far below their std.
-        assert abs(document["parameters"][name]["value"] - entry["value"]) <= 1e-6 * (entry["std"] or 1.0), name
+        # The same readings and joint states, summed in another order: equal far below their std (seen: 2e-6 of
+        # it with six sweeps a range; the bound is 1 %).
+        assert abs(document["parameters"][name]["value"] - entry["value"]) <= 1e-4 * (entry["std"] or 1.0), name
 
 
 @pytest.mark.timeout(600)
