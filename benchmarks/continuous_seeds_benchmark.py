@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 import yaml
-from identify_benchmark import machine, timed_run
+from identify_benchmark import machine, seed_range, timed_run
 
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
@@ -110,11 +110,6 @@ def _campaign(directory: Path, name: str, plan: Path, seed: int, outcome: Outcom
     return line
 
 
-def _seeds(text: str) -> list[int]:
-    low, _, high = text.partition("-")
-    return list(range(int(low), int(high or low) + 1))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
@@ -136,7 +131,7 @@ def main() -> None:
             plans = {"shipped continuous": config_file("paper_continuous_plan.yaml"), "designed continuous": designed,
                      "stopped (56 stops)": config_file("paper_plan.yaml")}  # fmt: skip
             outcomes = {label: Outcome() for label in plans}
-            seeds = _seeds(args.seeds)
+            seeds = seed_range(args.seeds)
             for seed in seeds:
                 for k, (label, plan) in enumerate(plans.items()):
                     print(f"seed {seed}, {label}: {_campaign(directory, f's{seed}_{k}', plan, seed, outcomes[label])}",

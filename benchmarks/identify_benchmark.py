@@ -54,6 +54,12 @@ def timed_run(command: list[str]) -> tuple[float, subprocess.CompletedProcess[st
     return time.monotonic() - started, run
 
 
+def seed_range(text: str) -> list[int]:
+    """The seeds of --seeds: one, or a range such as 1-10."""
+    low, _, high = text.partition("-")
+    return list(range(int(low), int(high or low) + 1))
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:

@@ -17,7 +17,7 @@ import resource
 import time
 
 import numpy as np
-from identify_benchmark import machine
+from identify_benchmark import machine, seed_range
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.identify import identify
@@ -39,11 +39,6 @@ def _figures(result, truth, errors: JointErrors, q: np.ndarray, direction: np.nd
     return float(distance.mean()), float(distance.max()), inside
 
 
-def _seeds(text: str) -> list[int]:
-    low, _, high = text.partition("-")
-    return list(range(int(low), int(high or low) + 1))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
@@ -53,7 +48,7 @@ def main() -> None:
     plan, _ = read_plan(config_file("paper_joint_errors_plan.yaml"))
     print(f"machine: {machine()}; plan paper_joint_errors_plan.yaml at {args.rate_hz:g} Hz")
     rows = []
-    for seed in _seeds(args.seeds):
+    for seed in seed_range(args.seeds):
         rng = np.random.default_rng(seed)
         truth = defective(paper_truth(), rng)
         errors = JointErrors.drawn(truth.joint_types, np.random.default_rng(1000 + seed))
