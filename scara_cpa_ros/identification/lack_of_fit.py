@@ -11,9 +11,8 @@ from scipy.stats import chi2
 from scipy.stats import f as f_distribution
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import held_joint_groups
+from scara_cpa_ros.identification.adjustment import TrackerResiduals, held_joint_groups
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
-from scara_cpa_ros.model.jacobian import joint_columns
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
 
 FALSE_ALARM = 0.01
@@ -21,12 +20,12 @@ FALSE_ALARM = 0.01
 MAX_BINS = 24
 """Bins of the joint's range, per direction of travel, at most."""
 MIN_PER_BIN = 4
+"""Points a bin holds at least, on average: with fewer, the bins are fewer."""
 DRIFT_DEGREE = 3
 """Each continuous sweep's drift in time order left out of the test: a cubic, as a held joint goes from one
 rest error to the next over a sweep (sim.motion's smooth step is one)."""
 LEAST_STRUCTURE_M = 1e-7
 """A structure smaller than this at the target is below any tracker's resolution: not said."""
-"""Points a bin holds at least, on average: with fewer, the bins are fewer."""
 
 
 @dataclass(frozen=True)
@@ -40,10 +39,10 @@ class LackOfFit:
     at_target_m: float
     """Its RMS at the target, m."""
     statistic: float
-    """Sum over the bins of (mean / its standard error)^2."""
+    """Sum over the directions of travel of their bins' (mean / its standard error)^2."""
     threshold: float
-    """The statistic's quantile at 1 - FALSE_ALARM for a joint the model describes (chi-square, one degree of
-    freedom a bin)."""
+    """The sum of each direction's quantile at 1 - FALSE_ALARM for a joint the model describes (an F quantile
+    times the bins where two or more sweeps reach them, else chi-square, one degree of freedom a bin)."""
     bins: int
     stated_u_m: float = 0.0
     """The RMS of the position uncertainty the calibration states at the joint's points, m: a structure
@@ -70,9 +69,12 @@ class LackOfFit:
 
 def _along_joint(model: VectorModel, points: PointSet, joint: int) -> tuple[np.ndarray, np.ndarray]:
     """Each point's residual along its joint's motion, in the joint's unit (how far the joint would move the
-    model's target towards the reading), and the target's motion per unit of the joint (m)."""
-    column = joint_columns(model, points.q)[:, :, joint - 1]
-    residual = model.T_tracker_base.inv().rotation.apply(points.p_tracker - model.target_in_tracker(points.q))
+    model's target towards the reading), and the target's motion per unit of the joint (m): as the adjustment
+    has them, each joint's lost motion in its direction of travel."""
+    problem = TrackerResiduals(model, [], points.q, points.p_tracker, points.dq)
+    x = np.zeros(0)
+    column = problem.joint_columns(x)[:, :, joint - 1]  # tracker frame, as the residuals
+    residual = -problem.residuals(x).reshape(-1, 3)
     norm = np.linalg.norm(column, axis=1)
     return np.einsum("ni,ni->n", residual, column) / norm**2, norm
 
