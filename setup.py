@@ -23,7 +23,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "scara-cpa = scara_cpa_ros.cli.main:main",
+            "scara-cpa = scara_cpa_ros.cli.main:run",
             "scara_sim = scara_cpa_ros.nodes.scara_sim:main",
             "tracker_sim = scara_cpa_ros.nodes.tracker_sim:main",
             "leica_tracker = scara_cpa_ros.nodes.leica_tracker:main",

@@ -263,3 +263,32 @@ def test_every_file_written_is_an_ordinary_file_under_the_umask(umask, mode, sca
     written = [p for p in tmp_path.rglob("*") if p.is_file()]
     assert len(written) == 6  # the bag: its metadata.yaml and one MCAP file
     assert {p.name: oct(p.stat().st_mode & 0o777) for p in written} == {p.name: oct(mode) for p in written}
+
+
+# A signal while the commands' modules load, as CPython and rclpy let it out: across an exec() (a dataclass or a
+# namedtuple being made: CPython then ends the process by SIGINT unless told otherwise), and wrapped in an
+# ImportError (rclpy's C extension, when it comes during its initialization).
+_INTERRUPTED_IMPORT = {
+    "across an exec": 'exec("import os, signal, time\\nos.kill(os.getpid(), signal.SIGINT)\\ntime.sleep(5)")',
+    "wrapped in an ImportError": (
+        "import os, signal, time\n"
+        "try:\n    os.kill(os.getpid(), signal.SIGTERM); time.sleep(5)\n"
+        "except KeyboardInterrupt:\n    raise ImportError('initialization failed') from None"
+    ),
+}
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("how", list(_INTERRUPTED_IMPORT))
+def test_a_signal_while_the_command_starts_is_the_quiet_exit_130(how, tmp_path):
+    import subprocess
+    import sys
+
+    interrupted = "\n".join(["def build_parser():", *("    " + line for line in _INTERRUPTED_IMPORT[how].split("\n"))])
+    module = f"import scara_cpa_ros.cli.main as cli\n{interrupted}\ncli.build_parser = build_parser\ncli.run()\n"
+    (tmp_path / "interrupted_start.py").write_text(module)
+    # Run with -m, as the graph and the tests run scara-cpa: that is where CPython exits by SIGINT.
+    command = [sys.executable, "-m", "interrupted_start"]
+    run = subprocess.run(command, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert run.returncode == 130, run
+    assert run.stderr == "scara-cpa: interrupted while starting: nothing was run, no bag was recorded\n"

@@ -26,10 +26,12 @@ def _recorded(
     stream_from_s: float = -LEAD_S + 0.05,
     stream=None,
     events_last: bool = False,
+    lost_batches: tuple[int, ...] = (),
 ):
     """The stream of one sweep as the graph gives it: joint states at 100 Hz, readings at tracker_hz from
     stream_from_s after the sweep's start, on a clock offset_s ahead, and the events; into `stream` (a new
-    SweepStream by default); the events after everything else, or in their place."""
+    SweepStream by default); the events after everything else, or in their place; the batches numbered in
+    `lost_batches` (of 10 readings each) never arrive."""
     rng = np.random.default_rng(1)
     model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
     start = start_pose(SWEEP, ROBOT.joints[0])
@@ -49,6 +51,8 @@ def _recorded(
     p = p + rng.normal(0.0, 1e-5, p.shape)
     stamps = START_NS + np.round((truth_s + offset_s) * 1e9).astype(np.int64)
     for chunk in range(0, len(stamps), 10):
+        if chunk // 10 in lost_batches:
+            continue
         stream.batch(stamps[chunk : chunk + 10], p[chunk : chunk + 10], "laser_tracker")
     stream.event(SweepEvent("c", 1, 1, Event.END, START_NS + round((duration + 0.3) * 1e9)))
     if events_last:
@@ -82,6 +86,19 @@ def test_readings_that_come_before_their_sweep_s_start_or_after_its_end_are_tied
     assert problems == []
     np.testing.assert_array_equal(events_last.stamps_ns, in_order.stamps_ns)
     np.testing.assert_array_equal(events_last.q, in_order.q)
+
+
+def test_readings_that_never_arrived_are_said_and_the_sweep_paired_from_the_others():
+    """A replay faster than the machine can take, or a node that fell behind, loses batches of the stream: the
+    calibration is of fewer readings than the campaign took, and says so (live, it was silent)."""
+    (whole,), _ = _recorded(0.0)[0].paired()
+    (partial,), problems = _recorded(0.0, lost_batches=(40, 41, 90))[0].paired()
+    assert problems == [
+        "continuous sweep 1 (joint 1): 30 of its stream's 11280 readings did not arrive (gaps in their stamps, the "
+        "longest 0.021 s): paired from those that did; a replay too fast for this machine? replay it slower, or "
+        "identify the bag"
+    ]
+    assert len(partial.stamps_ns) < len(whole.stamps_ns)
 
 
 def test_a_sweep_not_swept_to_its_end_is_not_paired_and_says_so():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -56,7 +57,12 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _interrupt(_signum: int, _frame: object) -> None:
+_interrupted_by: list[int] = []
+"""The signals that interrupted this command, in order."""
+
+
+def _interrupt(signum: int, _frame: object) -> None:
+    _interrupted_by.append(signum)
     raise KeyboardInterrupt
 
 
@@ -66,7 +72,7 @@ def _interruptible() -> None:
     every command ends as Ctrl-C ends it (a campaign's nodes stopped and its bag complete, an output's
     temporary file removed), exit 130."""
     if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGINT, _interrupt)
         signal.signal(signal.SIGTERM, _interrupt)
 
 
@@ -75,7 +81,11 @@ def main(argv: list[str] | None = None) -> int:
     _interruptible()
     try:
         args = build_parser().parse_args(argv)
-    except KeyboardInterrupt:
+    except BaseException:
+        # An interrupt in the middle of an import may come out as another exception: rclpy's C extension
+        # wraps it in an ImportError. It is still the stop asked for.
+        if not _interrupted_by:
+            raise
         sys.stderr.write(f"{PROG}: interrupted while starting: nothing was run, no bag was recorded\n")
         return 130
     try:
@@ -93,5 +103,21 @@ def main(argv: list[str] | None = None) -> int:
     return int(code or 0)
 
 
+def run() -> NoReturn:
+    """The `scara-cpa` executable: exits with main's code. An interrupted command exits at once with 130, as
+    documented: else CPython (3.11, 3.12) may end it by SIGINT instead, if the KeyboardInterrupt crossed an
+    exec() on its way (a dataclass or a namedtuple being made), handled or not. Main has closed everything by
+    then."""
+    code = main()
+    if code == 130:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

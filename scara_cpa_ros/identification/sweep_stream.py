@@ -261,7 +261,15 @@ class SweepStream:
             first = start - LEAD_S * NS_PER_S
             during = states[(states[:, 0] >= first) & (states[:, 0] <= end)]
             revolute = self.plan.joint_types[sweep.joint - 1] == REVOLUTE
-            result = _pair(number, sweep, during, readings[owner == start], origin, revolute)
+            owned = readings[owner == start]
+            missing, longest_s = _missing(owned[:, 0])
+            if missing:
+                problems.append(
+                    f"{name}: {missing} of its stream's {len(owned) + missing} readings did not arrive (gaps in "
+                    f"their stamps, the longest {longest_s:.3f} s): paired from those that did; a replay too fast "
+                    "for this machine? replay it slower, or identify the bag"
+                )
+            result = _pair(number, sweep, during, owned, origin, revolute)
             if isinstance(result, str):
                 problems.append(f"{name}: {result}: not used")
             else:
@@ -297,6 +305,16 @@ def campaign_points(
     swept = swept.select(kept)
     joined = swept if points is None else points.joined(swept)
     return joined, [*stamps, *(int(s) for s in swept_stamps[kept])], problems
+
+
+def _missing(stamps: np.ndarray) -> tuple[int, float]:
+    """How many readings are missing from a run's stream (relative ns, sorted), by the gaps in their stamps
+    (the readings come 1/rate apart, none skipped), and the longest gap (s)."""
+    steps = np.diff(stamps)
+    if len(steps) < 2 or (period := float(np.median(steps))) <= 0.0:
+        return 0, 0.0
+    gaps = steps[steps > 1.5 * period]
+    return int(np.sum(np.round(gaps / period) - 1.0)), float(gaps.max(initial=0.0)) / NS_PER_S
 
 
 def _line(t: np.ndarray, q: np.ndarray) -> tuple[float, float, float]:
