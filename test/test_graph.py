@@ -294,6 +294,21 @@ def test_ctrl_c_stops_every_node_and_leaves_a_complete_bag(tmp_path, domain, sig
     assert poses >= 5
 
 
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_recording_recorder_stopped_by_a_signal_completes_its_bag(sig, tmp_path, graph):
+    """A node ends on Ctrl-C or SIGTERM in its own thread: rclpy's handlers shut the context down from another,
+    which raced the close (2 of 25 recorders stopped under load died of SIGSEGV, the bag without metadata)."""
+    recorder = graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "b", "topics": ["/joint_states"]})
+    graph.start("scara_sim", {"time_scale": TIME_SCALE})
+    wait_for_recorder(tmp_path / "logs", ["/joint_states"])
+    time.sleep(0.5)
+    recorder.process.send_signal(sig)
+    assert recorder.process.wait(60) == 0
+    assert (tmp_path / "b" / "metadata.yaml").exists()
+    assert wait_for_log(tmp_path / "logs" / "recorder.log", "recorder: bag closed", 10)
+
+
 def test_a_node_with_a_bad_parameter_says_so_in_one_line(domain):
     run = subprocess.run(
         [sys.executable, "-m", "scara_cpa_ros.nodes.scara_sim", "--ros-args", "-p", "time_scale:=-1.0"],

@@ -59,7 +59,7 @@ class CampaignSession:
         from scara_cpa_ros.nodes.base import init_ros
         from scara_cpa_ros.nodes.monitor import CampaignMonitor
 
-        init_ros(signals=False)  # Ctrl-C, SIGTERM: the command's KeyboardInterrupt, which stops the graph
+        init_ros()  # Ctrl-C, SIGTERM: the command's KeyboardInterrupt, which stops the graph
         self.monitor = CampaignMonitor()
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.monitor)

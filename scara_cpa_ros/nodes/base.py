@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import signal
 import sys
 import tempfile
-import time
+import threading
 import warnings
 from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar
@@ -15,7 +16,7 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterValueException, NameValidationException, ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.publisher import Publisher
@@ -28,8 +29,6 @@ from scara_cpa_ros.graph import check_environment_domain
 from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
-SHUTDOWN_RACE_S = 1.0
-"""How long a failed take waits for the context to say it is shut down before it is called a bug."""
 P = TypeVar("P")
 
 
@@ -117,19 +116,18 @@ def start_problem(error: Exception) -> str | None:
     return None
 
 
-def init_ros(args: list[str] | None = None, signals: bool = True) -> None:
+def init_ros(args: list[str] | None = None) -> None:
     """rclpy.init, after the environment's domain is checked (DDS would print its own errors first); a
-    ScaraCpaError for a command line rcl cannot read (`--ros-args -p` without its rule). Without
-    `signals`, rclpy installs no handlers: Ctrl-C stays Python's KeyboardInterrupt (a command's own)."""
+    ScaraCpaError for a command line rcl cannot read (`--ros-args -p` without its rule). rclpy installs no
+    signal handlers: Ctrl-C stays Python's KeyboardInterrupt, in the main thread (see run)."""
     check_environment_domain()
-    options = SignalHandlerOptions.ALL if signals else SignalHandlerOptions.NO
     # rcl logs its own ERROR line on stderr before it raises: held back, and shown only if init succeeds.
     with tempfile.TemporaryFile() as held:
         sys.stderr.flush()
         stderr_fd = os.dup(2)
         os.dup2(held.fileno(), 2)
         try:
-            rclpy.init(args=args, signal_handler_options=options)
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         except _rclpy.RCLError as error:
             reason = str(error).split(", at ")[0].removeprefix("failed to initialize rcl: ")
             raise ScaraCpaError(f"the ROS arguments cannot be read: {reason}") from None
@@ -140,19 +138,16 @@ def init_ros(args: list[str] | None = None, signals: bool = True) -> None:
         sys.stderr.write(held.read().decode(errors="replace"))
 
 
-def _shut_down_within(seconds: float) -> bool:
-    """Whether the ROS context is shut down, or is within `seconds` (rclpy's signal handler shuts it down from
-    its own thread: a take can fail before the context says it is no longer ok)."""
-    deadline = time.monotonic() + seconds
-    while rclpy.ok():
-        if time.monotonic() > deadline:
-            return False
-        time.sleep(0.01)
-    return True
+def _stop(_signum: int, _frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
+
+    Ctrl-C and SIGTERM are Python's KeyboardInterrupt in this thread, not rclpy's handlers: those shut the
+    context down from a thread of their own, which raced the node's close (2 of 25 recorders stopped under load
+    died of SIGSEGV while writing the bag's metadata). A spin waits 0.1 s at most, so a stop is as prompt.
 
     A node that cannot start (a bad parameter, an invalid name, a malformed ROS command line, an unusable
     file) says why in one line on stderr and exits with 2.
@@ -160,6 +155,9 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     warnings.simplefilter("ignore", RuntimeWarning)  # numpy's: the node checks and names what they signal
     node: ScaraCpaNode | None = None
     executor: SingleThreadedExecutor | None = None
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, _stop)
     try:
         try:
             init_ros(args)
@@ -172,15 +170,9 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             sys.stderr.write(f"{node_class.NODE_NAME}: error: {problem}; see msg_docs/topics.md for its parameters\n")
             return 2
         executor.add_node(node)
-        while rclpy.ok() and not node.finished:
-            try:
-                executor.spin_once(timeout_sec=0.1)
-            except RuntimeError:
-                # rclpy's race: a message taken just as a signal shut the context down fails to convert
-                # (ros/joint_state_publisher#117); that is the shutdown asked for, anything else a bug.
-                if not _shut_down_within(SHUTDOWN_RACE_S):
-                    raise
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
         pass
     finally:
         if executor is not None:
@@ -196,7 +188,7 @@ def in_this_process(make: Callable[[], Node], work: Callable[[Node, SingleThread
     """Runs `work(node, executor)` on a node made by `make` in this process (a command's probe), then
     ends the node and the ROS context whatever happens. A probe that cannot start raises a ScaraCpaError
     (start_problem); Ctrl-C reaches the command as KeyboardInterrupt, rclpy's handlers not installed."""
-    init_ros(signals=False)
+    init_ros()
     try:
         node = make()
     except Exception as error:
