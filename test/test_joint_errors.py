@@ -14,6 +14,8 @@ from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.model.jacobian import target_columns
+from scara_cpa_ros.paper import appendix_a_points
+from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import read_plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
@@ -147,3 +149,54 @@ def test_auto_chooses_what_held_out_blocks_of_the_sweeps_support(paper_points):
 def test_a_bad_joint_errors_request_is_one_line(calibrated, scara_cpa, args, message):
     run = scara_cpa("identify", calibrated / "points.csv", *args)
     assert run.code == 2 and message in run.err and len(run.err.splitlines()) == 1
+
+
+def _rows(out: str) -> np.ndarray:
+    return np.array([list(map(float, line.split(","))) for line in out.splitlines()[1:]])
+
+
+def test_the_readers_take_each_joint_s_direction_from_its_dq_column(calibrated, scara_cpa, tmp_path):
+    """The direction a joint came from decides which side of its lost motion it is on: predict, compensate and
+    correct-joints apply it; a direction not given (no column, an empty cell, 0) is the mean of both, its
+    lost motion counted in u."""
+    calibration = tmp_path / "cal.yaml"
+    assert scara_cpa("identify", calibrated / "points.csv", "--joint-errors", "2", "--output", calibration).code == 0
+    model = read_calibration(calibration)
+    (tmp_path / "joints.csv").write_text("q1_deg,q2_deg,dq1_deg_s,dq2_deg_s\n10,-40,5,-5\n10,-40,-5,0\n10,-40,,\n")
+    predicted = scara_cpa("predict", calibration, tmp_path / "joints.csv")
+    assert predicted.code == 0, predicted.err
+    rows = _rows(predicted.out)
+    q = np.deg2rad([[10, -40]] * 3)
+    direction = np.array([[1.0, -1.0], [-1.0, 0.0], [0.0, 0.0]])
+    np.testing.assert_allclose(rows[:, :3], model.target_in_tracker(model.approached(q, direction)) * 1e3, atol=1e-6)
+    assert np.linalg.norm(rows[0, :3] - rows[2, :3]) > 0.005  # about 2 lm at 0.3-0.5 m
+    assert np.all(rows[0, 3:] < rows[2, 3:])  # known directions: no lost motion in u
+    # Asked for those targets, approached so, the compensated joints put the model's target on them.
+    targets = "x_mm,y_mm,z_mm,dq1_deg_s,dq2_deg_s\n" + "\n".join(
+        ",".join([*(f"{v:.6f}" for v in r[:3]), *(f"{d:g}" for d in dq)]) for r, dq in zip(rows, direction, strict=True)
+    )
+    (tmp_path / "targets.csv").write_text(targets)
+    compensated = scara_cpa("compensate", calibration, tmp_path / "targets.csv")
+    assert compensated.code == 0, compensated.err
+    joints = np.deg2rad(_rows(compensated.out)[:, :2])
+    np.testing.assert_allclose(joints, q, atol=1e-8)
+    corrected = scara_cpa("correct-joints", calibration, tmp_path / "joints.csv")
+    assert corrected.code == 0, corrected.err
+    joints = np.deg2rad(_rows(corrected.out)[:, :2])
+    nominal = read_robot(shipped_robot_file(model.joint_types)).nominal_model()
+    reached = model.target_in_base(model.approached(joints, direction))
+    np.testing.assert_allclose(reached[:, :2], nominal.target_in_base(q)[:, :2], atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    ("header", "message"),
+    [
+        ("q1_deg,q2_deg,dq3_deg_s", "column dq3_deg_s is of joint 3, which has no joint column: remove it"),
+        ("q1_deg,q2_deg,dq1_mm_s", "column dq1_mm_s is a prismatic speed, joint 1 is revolute: use dq1_deg_s"),
+    ],
+)
+def test_a_direction_column_that_fits_no_joint_is_one_line(header, message, scara_cpa, tmp_path):
+    assert scara_cpa("identify", appendix_a_points(), "--output", tmp_path / "cal.yaml").code == 0
+    (tmp_path / "joints.csv").write_text(f"{header}\n10,-40,1\n")
+    run = scara_cpa("predict", tmp_path / "cal.yaml", tmp_path / "joints.csv")
+    assert run.code == 2 and message in run.err and len(run.err.splitlines()) == 1, run.err

@@ -45,14 +45,26 @@ def _within_limits(
 
 
 def _uncertainty_columns(
-    model: VectorModel, covariance: ParameterCovariance | None, q: np.ndarray, frame: str, path: Path
+    model: VectorModel,
+    covariance: ParameterCovariance | None,
+    q: np.ndarray,
+    direction: np.ndarray,
+    frame: str,
+    path: Path,
 ) -> dict[str, np.ndarray]:
-    """u_x_mm, u_y_mm, u_z_mm: the standard uncertainty of the position the joints q reach, in `frame`."""
+    """u_x_mm, u_y_mm, u_z_mm: the standard uncertainty of the position the joints q reach in `direction`, in
+    `frame`."""
     if covariance is None:
         sys.stderr.write(f"scara-cpa: warning: {no_covariance(path)}\n")
         return {}
-    u = position_std(model, covariance, q, frame) * 1e3
+    u = position_std(model, covariance, q, frame, direction) * 1e3
     return {f"u_{axis}_mm": u[:, k] for k, axis in enumerate("xyz")}
+
+
+def _commanded(model: VectorModel, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """The encoder values that put the chain at q when each joint comes in its direction (model.approached):
+    less its lost motion that way (none where the direction is unknown: the mean of both)."""
+    return np.asarray(q - np.sign(direction) * model.lost_motion)
 
 
 def compensate(args: argparse.Namespace) -> None:
@@ -60,7 +72,7 @@ def compensate(args: argparse.Namespace) -> None:
     model, covariance = calibration.model, calibration.covariance
     what = f"the calibration {args.calibration}"
     robot = robot_for_joints(model.joint_types, args.robot, what)[0] if args.robot else None
-    p_given, q_fixed, lines = read_positions_csv(args.targets, model.joint_types)
+    p_given, q_fixed, lines, direction = read_positions_csv(args.targets, model.joint_types)
     p_tracker = model.T_tracker_base.apply(p_given) if args.frame == "base" else p_given
     problems = {i: f"is {why}" for i, why in reach_problems(model, p_tracker, q_fixed).items()}
     if problems:
@@ -71,11 +83,11 @@ def compensate(args: argparse.Namespace) -> None:
     if not result.converged.all():
         stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
         raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
-    q = result.q
+    q = _commanded(model, result.q, direction)
     if robot is not None:
         q = _within_limits(robot, q, lines, args.targets, "try the other --elbow, or remove them")
     columns = {"error_mm": result.error_m * 1e3}
-    columns |= _uncertainty_columns(model, covariance, q, args.frame, args.calibration)
+    columns |= _uncertainty_columns(model, covariance, q, direction, args.frame, args.calibration)
     write_joints_csv(sys.stdout, q, model.joint_types, columns)
 
 
@@ -83,7 +95,7 @@ def correct(args: argparse.Namespace) -> None:
     calibration = read_calibration_document(args.calibration)
     model, covariance = calibration.model, calibration.covariance
     robot, _ = robot_for_joints(model.joint_types, args.robot, f"the calibration {args.calibration}")
-    q_nominal, types, lines = read_joints_csv(args.joints)
+    q_nominal, types, lines, direction = read_joints_csv(args.joints)
     check_joint_types(model.joint_types, types, args.joints)
     names = task_names(model.joint_types)
     outside = robot.outside_limits(q_nominal).any(axis=1)
@@ -98,14 +110,15 @@ def correct(args: argparse.Namespace) -> None:
     }
     if problems:
         raise ScaraCpaError(f"{args.joints}: {len(problems)} poses cannot be corrected: {_named(lines, problems)}")
-    q = _within_limits(robot, correction.q, lines, args.joints, "plan those poses away from the limits")
+    q = _within_limits(robot, _commanded(model, correction.q, direction), lines, args.joints,
+                       "plan those poses away from the limits")  # fmt: skip
     position = [k for k, name in enumerate(names) if name != "turn"]
     columns = {"error_mm": np.linalg.norm(correction.error[:, position], axis=1) * 1e3}
     if "z" not in names:
         columns["height_mm"] = correction.height_m * 1e3  # the 2R arm's joints cannot change it
     if "turn" in names:
         columns["turn_error_deg"] = np.rad2deg(correction.error[:, names.index("turn")])
-    columns |= _uncertainty_columns(model, covariance, q, "base", args.calibration)
+    columns |= _uncertainty_columns(model, covariance, q, direction, "base", args.calibration)
     write_joints_csv(sys.stdout, q, model.joint_types, columns)
 
 

@@ -104,12 +104,12 @@ def identify_points(args: argparse.Namespace) -> None:
 def predict(args: argparse.Namespace) -> None:
     document = read_calibration_document(args.calibration)
     model, covariance = document.model, document.covariance
-    q, types, _ = read_joints_csv(args.joints)
+    q, types, _, direction = read_joints_csv(args.joints)
     check_joint_types(model.joint_types, types, args.joints)
     if covariance is None:
         sys.stderr.write(f"{PROG}: warning: {no_covariance(args.calibration)}\n")
-    u = position_std(model, covariance, q) if covariance is not None else None
-    write_positions_csv(sys.stdout, model.target_in_tracker(q), u)
+    u = position_std(model, covariance, q, direction=direction) if covariance is not None else None
+    write_positions_csv(sys.stdout, model.target_in_tracker(model.approached(q, direction)), u)
 
 
 def compare(args: argparse.Namespace) -> None:

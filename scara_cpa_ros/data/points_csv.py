@@ -159,16 +159,36 @@ def _speed_columns(path: Path, header: list[str], types: tuple[str, ...]) -> tup
                 "remove every dq column (a stopped robot's points)"
             )
         index, unit = found.pop(joint)
-        if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
-            raise PointsFileError(
-                f"{path}: column {header[index]} is a {'revolute' if unit in ANGLE_UNITS else 'prismatic'} speed, "
-                f"joint {joint} is {kind}: use dq{joint}_{'deg' if kind == REVOLUTE else 'mm'}_s"
-            )
+        _check_speed_unit(path, header[index], unit, joint, kind)
         indices.append(index)
         scales.append(ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit])
     if found:
         raise PointsFileError(f"{path}: speed column of joint {min(found)}, which has no joint column: remove it")
     return indices, scales
+
+
+def _check_speed_unit(path: Path, column: str, unit: str, joint: int, kind: str) -> None:
+    if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
+        raise PointsFileError(
+            f"{path}: column {column} is a {'revolute' if unit in ANGLE_UNITS else 'prismatic'} speed, joint {joint} "
+            f"is {kind}: use dq{joint}_{'deg' if kind == REVOLUTE else 'mm'}_s"
+        )
+
+
+def _directions(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray:
+    """(N, n) each joint's direction, the sign of its dq<k> column: the way it moved, or approached its pose
+    from (a joint's lost motion depends on it); 0, unknown, for a joint without the column, an empty cell or 0."""
+    direction = np.zeros((len(rows), len(types)))
+    for joint, (index, unit) in _numbered_columns(path, rows.header, _SPEED_COLUMN, "of speed, dq<k>_<unit>_s").items():
+        column = rows.header[index]
+        if joint > len(types):
+            raise PointsFileError(f"{path}: column {column} is of joint {joint}, which has no joint column: remove it")
+        _check_speed_unit(path, column, unit, joint, types[joint - 1])
+        cells = (row[index].strip() if index < len(row) else "" for row in rows.cells)
+        lined = zip(rows.lines, cells, strict=True)
+        values = [_number(path, line, [cell], 0, column) if cell else 0.0 for line, cell in lined]
+        direction[:, joint - 1] = np.sign(values)
+    return direction
 
 
 def _coordinate_columns(path: Path, header: list[str]) -> tuple[list[int], list[float]]:
@@ -218,14 +238,14 @@ def _table(path: Path, rows: _Rows, indices: list[int], scales: list[float]) -> 
     return table
 
 
-def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
-    """Joint values (SI), joint types and each row's line number, from the q columns of a CSV; other
-    columns are ignored."""
+def read_joints_csv(path: Path) -> tuple[np.ndarray, tuple[str, ...], np.ndarray, np.ndarray]:
+    """Joint values (SI), joint types, each row's line number and each joint's direction (see _directions),
+    from the q and dq columns of a CSV; other columns are ignored."""
     rows = _open_rows(path)
     indices, scales, types = _joint_columns(path, rows.header)
     if not len(rows):
         raise PointsFileError(f"{path}: the file has a header but no lines of joint values")
-    return _table(path, rows, indices, scales), types, rows.lines
+    return _table(path, rows, indices, scales), types, rows.lines, _directions(path, rows, types)
 
 
 def check_joint_types(expected: tuple[str, ...], types: tuple[str, ...], path: Path) -> None:
@@ -289,9 +309,11 @@ def _covariances(path: Path, rows: _Rows) -> np.ndarray | None:
     return covariance
 
 
-def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Requested target positions (m), the joint values given beside them (SI, zero where absent),
-    and each one's line number."""
+def read_positions_csv(
+    path: Path, joint_types: tuple[str, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Requested target positions (m), the joint values given beside them (SI, zero where absent), each one's
+    line number, and the direction each joint is to approach its value from (see _directions)."""
     rows = _open_rows(path)
     xyz_indices, xyz_scales = _coordinate_columns(path, rows.header)
     if not len(rows):
@@ -302,7 +324,7 @@ def read_positions_csv(path: Path, joint_types: tuple[str, ...]) -> tuple[np.nda
         if types != joint_types[: len(types)]:
             raise PointsFileError(f"{path}: the joint columns' units do not fit the calibration's joint types")
         q[:, : len(types)] = _table(path, rows, joint_indices, joint_scales)
-    return _table(path, rows, xyz_indices, xyz_scales), q, rows.lines
+    return _table(path, rows, xyz_indices, xyz_scales), q, rows.lines, _directions(path, rows, joint_types)
 
 
 def _human_joint_columns(joint_types: tuple[str, ...]) -> tuple[list[str], np.ndarray]:

@@ -98,6 +98,14 @@ def _base_delta(names: list[str], x: np.ndarray) -> np.ndarray:
     return delta
 
 
+def travel_directions(dq: np.ndarray) -> np.ndarray:
+    """(N, n) each joint's direction of travel to its value, from the points' joint speeds: a moving joint's,
+    and +1 for a joint a continuous sweep holds still (sequencing.continuous.approach_pose brings it from
+    below); 0 at a stop (unknown)."""
+    moving = np.any(dq != 0, axis=1, keepdims=True)
+    return np.where(dq != 0, np.sign(dq), np.where(moving, 1.0, 0.0))
+
+
 class TrackerResiduals:
     """Predicted minus measured tracker points (3N,), and their Jacobian (3N, free), at x: the values of
     the free `names` (a base component as a turn or shift of the model's base frame, 0 at the model; the
@@ -111,9 +119,12 @@ class TrackerResiduals:
     """
 
     def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None,
-                 dq: np.ndarray | None = None, time_offset_s: float = 0.0):  # fmt: skip
+                 dq: np.ndarray | None = None, time_offset_s: float = 0.0,
+                 direction: np.ndarray | None = None):  # fmt: skip
         self.model, self.names, self.q = model, names, np.atleast_2d(q)
         self.p_tracker, self.dq, self.time_offset_s = p_tracker, dq, time_offset_s
+        self.direction = direction if direction is not None or dq is None else travel_directions(dq)
+        """(N, n) each joint's direction of travel to its value (model.approached), or None: all unknown."""
         if TIME_OFFSET in names and dq is None:
             raise ModelError("the time offset is fitted only for points with joint speeds (a continuous campaign)")
         self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
@@ -133,17 +144,9 @@ class TrackerResiduals:
         if TIME_OFFSET in self.names:
             assert self.dq is not None
             q = q - self.dq * x[self.names.index(TIME_OFFSET)]
-        if self.dq is not None and model.lost_motion.any():
-            q = model.approached(q, self.directions)
+        if self.direction is not None and model.lost_motion.any():
+            q = model.approached(q, self.direction)
         return np.asarray(q)
-
-    @property
-    def directions(self) -> np.ndarray:
-        """(N, n) each joint's direction of travel to its value: a moving joint's, and +1 for a joint a continuous
-        sweep holds still (sequencing.continuous.approach_pose brings it from below); 0 at a stop (unknown)."""
-        assert self.dq is not None
-        moving = np.any(self.dq != 0, axis=1, keepdims=True)
-        return np.where(self.dq != 0, np.sign(self.dq), np.where(moving, 1.0, 0.0))
 
     def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
         key = np.asarray(x, dtype=float).tobytes()
@@ -188,7 +191,7 @@ class TrackerResiduals:
             joints = joint_columns(perturbed, q, chain)
             for column, name in lost:  # the joint turned by it in its direction of travel (none at rest)
                 k = int(name[2:]) - 1
-                direction = np.zeros(len(q)) if self.dq is None else self.directions[:, k]
+                direction = np.zeros(len(q)) if self.direction is None else self.direction[:, k]
                 out[:, :, column] = (direction[:, None] * joints[:, :, k]) @ R_turned.T
             if TIME_OFFSET in self.names:
                 assert self.dq is not None

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TIME_OFFSET, TrackerResiduals
-from scara_cpa_ros.model.jacobian import joint_columns, target_columns
+from scara_cpa_ros.model.jacobian import joint_columns
 from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 
 
@@ -37,32 +37,43 @@ class ParameterCovariance:
         return {name: float(np.sqrt(self.matrix[i, i])) for i, name in enumerate(self.names)}
 
 
-def position_jacobian(model: VectorModel, names: tuple[str, ...], q: np.ndarray, frame: str) -> np.ndarray:
-    """(N, 3, len(names)) derivative of the predicted target at poses q with respect to the named
-    parameters and base components: in the tracker frame, or in the identified base frame (where the
-    base components do not move it)."""
+def position_jacobian(
+    model: VectorModel, names: tuple[str, ...], q: np.ndarray, frame: str, direction: np.ndarray | None = None
+) -> np.ndarray:
+    """(N, 3, len(names)) derivative of the predicted target at poses q, each joint reached in its `direction`
+    (None: all unknown), with respect to the named parameters and base components: in the tracker frame, or in
+    the identified base frame (where the base components do not move it)."""
     q = np.atleast_2d(q)
+    problem = TrackerResiduals(model, list(names), q, direction=direction)
+    out = problem.jacobian(problem.start()).reshape(len(q), 3, len(names))
     if frame == "tracker":
-        problem = TrackerResiduals(model, list(names), q)
-        return problem.jacobian(problem.start()).reshape(len(q), 3, len(names))
-    out = np.zeros((len(q), 3, len(names)))
-    for name, derivative in target_columns(model, q):
-        if name in names:
-            out[:, :, names.index(name)] = derivative
-    return out
+        return out
+    R_tracker_base = model.T_tracker_base.rotation.as_matrix()
+    out = np.einsum("ji,njk->nik", R_tracker_base, out)  # the chain's columns back in the base frame
+    for column, name in enumerate(names):
+        if name in BASE_COMPONENTS:
+            out[:, :, column] = 0.0
+    return np.asarray(out)
 
 
 def position_std(
-    model: VectorModel, covariance: ParameterCovariance, q: np.ndarray, frame: str = "tracker"
+    model: VectorModel,
+    covariance: ParameterCovariance,
+    q: np.ndarray,
+    frame: str = "tracker",
+    direction: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m: of the parameters, and of a
-    direction of approach not known (each joint's lost motion either way about the mean of both)."""
-    J = position_jacobian(model, covariance.names, q, frame)
+    """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m, each joint reached in its
+    `direction` (model.approached; None: all unknown): of the parameters, and, where a joint's direction is
+    unknown (0), of its lost motion either way about the mean of both."""
+    q = np.atleast_2d(q)
+    unknown = np.ones(q.shape) if direction is None else (np.sign(direction) == 0).astype(float)
+    J = position_jacobian(model, covariance.names, q, frame, direction)
     variance = np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)
     lost = model.lost_motion
     if lost.any():
-        columns = joint_columns(model, q)
+        columns = joint_columns(model, model.approached(q, np.zeros(q.shape) if direction is None else direction))
         if frame == "tracker":
             columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns)
-        variance = variance + np.einsum("nik,k->ni", columns**2, lost**2)
+        variance = variance + np.einsum("nik,nk->ni", columns**2, unknown * lost**2)
     return np.asarray(np.sqrt(variance))
