@@ -17,7 +17,7 @@ from scara_cpa_ros.errors import TrajectoryError
 from scara_cpa_ros.nodes.messages import joint_trajectory
 from scara_cpa_ros.nodes.qos import RELIABLE
 from scara_cpa_ros.robot import read_robot
-from scara_cpa_ros.robot.trajectory import rest_to_rest, trajectory_points
+from scara_cpa_ros.robot.trajectory import approach_directions, correct_trajectory, rest_to_rest, trajectory_points
 from scara_cpa_ros.sequencing import StandstillDetector
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 from scara_cpa_ros.stamps import stamp_ns
@@ -35,6 +35,18 @@ def _trajectory(names, points) -> JointTrajectory:
         point.time_from_start = Duration(sec=int(seconds), nanosec=round(seconds % 1 * 1e9))
         trajectory.points.append(point)
     return trajectory
+
+
+def test_each_point_is_corrected_for_the_lost_motion_of_the_way_each_joint_comes_to_it():
+    """The sign of a point's velocity, else of its move from the point before (or from where the robot is);
+    a joint that does not move is of unknown direction: the mean of both, no lost motion taken off."""
+    q = np.deg2rad([[10.0, -40.0], [30.0, -40.0], [20.0, -40.0]])
+    points = [(1.0, q[0], None, None), (2.0, q[1], np.array([0.1, 0.0]), None), (3.0, q[2], np.zeros(2), None)]
+    np.testing.assert_array_equal(approach_directions(points, None), [[0, 0], [1, 0], [-1, 0]])
+    np.testing.assert_array_equal(approach_directions(points, np.deg2rad([20.0, -50.0])), [[-1, 1], [1, 0], [-1, 0]])
+    identified = ROBOT.nominal_model().with_joint_errors(0, lost_motion=True).with_parameters(lm1=7e-5, lm2=-3e-5)
+    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT, np.deg2rad([20.0, -50.0]))])
+    np.testing.assert_allclose(corrected - q, [[7e-5, 3e-5], [-7e-5, 0.0], [7e-5, 0.0]], atol=1e-12)
 
 
 def test_a_trajectory_is_read_in_the_robots_joint_order():

@@ -61,12 +61,6 @@ def _uncertainty_columns(
     return {f"u_{axis}_mm": u[:, k] for k, axis in enumerate("xyz")}
 
 
-def _commanded(model: VectorModel, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """The encoder values that put the chain at q when each joint comes in its direction (model.approached):
-    less its lost motion that way (none where the direction is unknown: the mean of both)."""
-    return np.asarray(q - np.sign(direction) * model.lost_motion)
-
-
 def compensate(args: argparse.Namespace) -> None:
     calibration = read_calibration_document(args.calibration)
     model, covariance = calibration.model, calibration.covariance
@@ -83,7 +77,7 @@ def compensate(args: argparse.Namespace) -> None:
     if not result.converged.all():
         stuck = ", ".join(str(lines[i]) for i in np.flatnonzero(~result.converged)[:5])
         raise ScaraCpaError(f"{args.targets}: no joint values found for lines {stuck}: check that they are reachable")
-    q = _commanded(model, result.q, direction)
+    q = model.commanded(result.q, direction)
     if robot is not None:
         q = _within_limits(robot, q, lines, args.targets, "try the other --elbow, or remove them")
     columns = {"error_mm": result.error_m * 1e3}
@@ -110,7 +104,7 @@ def correct(args: argparse.Namespace) -> None:
     }
     if problems:
         raise ScaraCpaError(f"{args.joints}: {len(problems)} poses cannot be corrected: {_named(lines, problems)}")
-    q = _within_limits(robot, _commanded(model, correction.q, direction), lines, args.joints,
+    q = _within_limits(robot, model.commanded(correction.q, direction), lines, args.joints,
                        "plan those poses away from the limits")  # fmt: skip
     position = [k for k, name in enumerate(names) if name != "turn"]
     columns = {"error_mm": np.linalg.norm(correction.error[:, position], axis=1) * 1e3}

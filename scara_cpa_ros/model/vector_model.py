@@ -211,6 +211,11 @@ class VectorModel:
         (each joint's sign: +1, -1, or 0 unknown: the mean of both)."""
         return np.asarray(self._joints(q) + np.sign(direction) * self.lost_motion)
 
+    def commanded(self, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        """The encoder values that put the chain at q when each joint comes in `direction` (the inverse of
+        approached: its lost motion that way taken off; none where the direction is unknown)."""
+        return np.asarray(self._joints(q) - np.sign(direction) * self.lost_motion)
+
     def with_base(self, T_tracker_base: RigidTransform) -> VectorModel:
         """A copy with another base frame."""
         return VectorModel(self.joint_types, dict(self.parameters), T_tracker_base)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
 
@@ -20,13 +21,14 @@ from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
 from scara_cpa_ros.nodes.messages import joint_trajectory
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
-from scara_cpa_ros.robot import RobotDescription, robot_for_joints
+from scara_cpa_ros.robot import RobotDescription, in_joint_order, robot_for_joints
 from scara_cpa_ros.robot.trajectory import correct_trajectory, trajectory_points
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
     COMPENSATOR_STATUS,
     COMPENSATOR_TRAJECTORY,
+    JOINT_STATES,
     joint_trajectory_topic,
 )
 
@@ -43,6 +45,8 @@ class CompensatorNode(ScaraCpaNode):
         self.robot_path = Path(p.robot) if p.robot else None
         self.model: VectorModel | None = None
         self.robot: RobotDescription | None = None
+        self.joint_state: JointState | None = None
+        """The robot's last: where a trajectory starts from, which tells the way its first point is approached."""
         self.status_pub = self.create_publisher(DiagnosticArray, COMPENSATOR_STATUS, LATCHED)
         self.controller_pub = self.create_publisher(JointTrajectory, joint_trajectory_topic(p.controller), RELIABLE)
         if p.calibration:
@@ -51,6 +55,7 @@ class CompensatorNode(ScaraCpaNode):
             self.create_subscription(String, CALIBRATION_RESULT, self._on_calibration, LATCHED)
             self._status(Level.OK, f"waiting for a calibration on {CALIBRATION_RESULT}")
         self.create_subscription(JointTrajectory, COMPENSATOR_TRAJECTORY, self._on_trajectory, RELIABLE)
+        self.create_subscription(JointState, JOINT_STATES, self._on_joint_state, 10)
 
     def _status(self, level: Level, message: str) -> None:
         self.status_pub.publish(diagnostic(self, "compensator", StatusReport(level, message)))
@@ -68,6 +73,14 @@ class CompensatorNode(ScaraCpaNode):
         except (ScaraCpaError, ValueError) as error:
             self._status(Level.ERROR, f"calibration refused, trajectories are not forwarded: {error}")
 
+    def _on_joint_state(self, state: JointState) -> None:
+        self.joint_state = state
+
+    def _joints_now(self, robot: RobotDescription) -> np.ndarray | None:
+        state = self.joint_state
+        ordered = None if state is None else in_joint_order(robot.joint_names, state.name, state.position, ())
+        return None if ordered is None or not np.all(np.isfinite(ordered[0])) else ordered[0]
+
     def _on_trajectory(self, trajectory: JointTrajectory) -> None:
         if self.model is None or self.robot is None:
             self._status(
@@ -76,7 +89,7 @@ class CompensatorNode(ScaraCpaNode):
             return
         try:
             points = trajectory_points(trajectory, self.robot)
-            corrected = correct_trajectory(points, self.model, self.robot)
+            corrected = correct_trajectory(points, self.model, self.robot, self._joints_now(self.robot))
         except ScaraCpaError as error:
             self._status(Level.ERROR, f"trajectory refused: {error}")
             return

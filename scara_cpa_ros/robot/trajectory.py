@@ -69,11 +69,24 @@ def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:
     return points
 
 
-def correct_trajectory(points: list[Point], identified: VectorModel, robot: RobotDescription) -> list[Point]:
+def approach_directions(points: list[Point], q_from: np.ndarray | None) -> np.ndarray:
+    """(N, n) the way each joint comes to each point: the sign of its velocity there, else (at rest there) of
+    its move from the point before, or from `q_from` (where the robot is) for the first; 0, unknown, where
+    neither tells."""
+    q = np.array([point[1] for point in points])
+    before = np.vstack([q[:1] if q_from is None else np.asarray(q_from)[None, :], q[:-1]])
+    v = np.array([np.zeros(q.shape[1]) if point[2] is None else point[2] for point in points])
+    return np.asarray(np.where(v != 0, np.sign(v), np.sign(q - before)))
+
+
+def correct_trajectory(
+    points: list[Point], identified: VectorModel, robot: RobotDescription, q_from: np.ndarray | None = None
+) -> list[Point]:
     """The trajectory with which the identified robot does what the robot's nominal geometry would do with
-    `points`: positions corrected (correct_joints), velocities and accelerations through the Jacobians
-    (velocity_map). A TrajectoryError names the first point that cannot be corrected; nothing is
-    half-corrected."""
+    `points`: positions corrected (correct_joints), each joint's lost motion taken off in the way it comes
+    to the point (approach_directions, from `q_from`, the robot's joints now, if known), velocities and
+    accelerations through the Jacobians (velocity_map). A TrajectoryError names the first point that cannot
+    be corrected; nothing is half-corrected."""
     nominal = robot.nominal_model()
     q_nominal = np.array([q for _, q, _, _ in points])
     correction = correct_joints(identified, nominal, q_nominal)
@@ -81,16 +94,17 @@ def correct_trajectory(points: list[Point], identified: VectorModel, robot: Robo
         if correction.singular[index] or not correction.converged[index]:
             why = "at a singularity" if correction.singular[index] else "out of reach"
             raise TrajectoryError(f"point {index + 1}: {why} of the identified robot: trajectory not forwarded")
-    beyond = robot.outside_limits(correction.q)
+    commanded = identified.commanded(correction.q, approach_directions(points, q_from))
+    beyond = robot.outside_limits(commanded)
     if beyond.any():
         index, j = (int(v) for v in np.argwhere(beyond)[0])
         joint = robot.joints[j]
-        value = describe_joint_value(correction.q[index, j], joint.type)
+        value = describe_joint_value(commanded[index, j], joint.type)
         raise TrajectoryError(
             f"point {index + 1}: corrected, {joint.name} is at {value}, beyond its limits: trajectory not forwarded"
         )
     M = velocity_map(identified, nominal, q_nominal, correction.q)
     return [
         (time, q, None if v is None else M[i] @ v, None if a is None else M[i] @ a)
-        for i, ((time, _, v, a), q) in enumerate(zip(points, correction.q, strict=True))
+        for i, ((time, _, v, a), q) in enumerate(zip(points, commanded, strict=True))
     ]
