@@ -27,10 +27,13 @@ from graph_helpers import (
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.bag.reader import BagReader
-from scara_cpa_ros.cli.campaign_nodes import simulated_truth
+from scara_cpa_ros.cli.campaign_nodes import simulated_joint_errors, simulated_truth, with_joint_errors
 from scara_cpa_ros.config import config_file
+from scara_cpa_ros.identification.calibration_file import read_calibration_document
+from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import read_plan
+from scara_cpa_ros.sim.campaign import validation_plan
 from scara_cpa_ros.topics import JOINT_STATES, PLAN, SEQUENCER_SWEEP, TRACKER_STREAM
 
 SEED = 3
@@ -208,3 +211,38 @@ def test_a_sequencer_and_an_identification_node_killed_after_the_first_sweep_swe
     live = yaml.safe_load((tmp_path / "killed.calibration.yaml").read_text())
     from_bag = recorded.points
     assert live["fit"]["points"] == len(from_bag)
+
+
+@pytest.mark.timeout(600)
+def test_an_arm_with_joint_errors_on_the_graph_is_said_to_misfit_and_identified_from_its_bag(tmp_path, scara_cpa):
+    """scara_sim with harmonic-drive errors (--sim-joint-errors): /joint_states the encoders', the target the
+    output side's. The live geometric calibration says it leaves structure against both joints; the bag's
+    two-speed sweeps identify the errors. Measured (seeds 1, 4): 0.022-0.028 mm mean against 0.0012-0.0040 mm,
+    2u holding 68 % against 100 % of the coordinates."""
+    seed, plan = 4, Path(__file__).resolve().parent / "data" / "two_speeds_once_plan.yaml"
+    run = run_campaign(tmp_path, "jointed", "--plan", plan, "--no-verify", "--seed", seed, "--sim-joint-errors",
+                       "--tracker-clock-offset-ms", OFFSET_MS)  # fmt: skip
+    misfit = [line for line in run.stderr.splitlines() if "leaves structure in the residuals" in line]
+    assert [re.search(r"against joint (\d)", line).group(1) for line in misfit] == ["1", "2"], run.stderr
+    assert (
+        scara_cpa("identify", tmp_path / "jointed", "--joint-errors", "3", "--output", tmp_path / "je.yaml").code == 0
+    )
+    robot_path = shipped_robot_file(("revolute", "revolute"))
+    truth = with_joint_errors(simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(seed)),
+                              simulated_joint_errors(("revolute", "revolute"), seed))  # fmt: skip
+    rng = np.random.default_rng(5)
+    q = validation_plan(read_plan(plan)[0], 300, rng).q
+    direction = np.sign(rng.uniform(-1.0, 1.0, q.shape))
+    true = truth.target_in_tracker(truth.approached(q, direction))
+    errors = {}
+    for name in ("jointed.calibration.yaml", "je.yaml"):
+        document = read_calibration_document(tmp_path / name)
+        model = document.model
+        error = model.target_in_tracker(model.approached(q, direction)) - true
+        u = position_std(model, document.covariance, q, direction=direction)
+        errors[name] = (float(np.linalg.norm(error, axis=1).mean()), float(np.mean(np.abs(error) <= 2 * u)))
+    assert errors["je.yaml"][0] <= 0.3 * errors["jointed.calibration.yaml"][0], errors
+    assert errors["je.yaml"][1] >= 0.9, errors
+    identified = read_calibration_document(tmp_path / "je.yaml")
+    for k in (1, 2):
+        assert abs(identified.model.parameters[f"lm{k}"] - truth.parameters[f"lm{k}"]) <= 4 * identified.std[f"lm{k}"]

@@ -14,10 +14,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _declared(node: str) -> set[str]:
-    """The parameter names a node declares: the fields of its parameter set (the true geometry of
-    scara_sim is a parameter per vector-model name, documented by name)."""
+    """The parameter names a node declares: the fields of its parameter set (a mapping field, scara_sim's true
+    geometry and joint errors, is a parameter per model name, documented by name)."""
     fields = dataclasses.fields(NODE_PARAMETERS[node])
-    return {f.name for f in fields if f.name != "geometry"}
+    return {f.name for f in fields if f.name not in ("geometry", "joint_errors")}
 
 
 @pytest.mark.parametrize("node", sorted(NODE_PARAMETERS))

@@ -9,7 +9,7 @@ import yaml
 
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text
-from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
@@ -19,7 +19,7 @@ from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import read_plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan
-from scara_cpa_ros.sim.joint_errors import JointErrors
+from scara_cpa_ros.sim.joint_errors import JointErrors, OutputSide, simulated_errors, simulated_names, simulated_values
 
 TWO_SPEEDS = config_file("paper_joint_errors_plan.yaml")
 OFFSET_S = 3.7e-3
@@ -200,3 +200,23 @@ def test_a_direction_column_that_fits_no_joint_is_one_line(header, message, scar
     (tmp_path / "joints.csv").write_text(f"{header}\n10,-40,1\n")
     run = scara_cpa("predict", tmp_path / "cal.yaml", tmp_path / "joints.csv")
     assert run.code == 2 and message in run.err and len(run.err.splitlines()) == 1, run.err
+
+
+def test_the_simulator_s_joint_error_parameters_round_trip_and_its_output_side_goes_on_stretch_after_stretch():
+    types = ("revolute", "revolute")
+    drawn = JointErrors.drawn(types, np.random.default_rng(7))
+    values = simulated_values(drawn, types)
+    assert set(values) == set(simulated_names(types)) and values["take_up1"] == drawn.joints[0].take_up
+    again = simulated_errors(values, types)
+    q = np.random.default_rng(8).uniform(-3, 3, 50)
+    for mine, theirs in zip(drawn.joints, again.joints, strict=True):
+        np.testing.assert_allclose(theirs.transmission(q), mine.transmission(q), atol=1e-15)
+        assert (theirs.lost_motion, theirs.take_up) == (mine.lost_motion, mine.take_up)
+    path = np.column_stack([np.sin(np.linspace(0, 9, 400)), np.linspace(0, 0.5, 400)])
+    whole = OutputSide(drawn, path[0]).output(path[1:])
+    pieces = OutputSide(drawn, path[0])
+    np.testing.assert_allclose(np.vstack([pieces.output(path[1:150]), pieces.output(path[150:])]), whole, atol=1e-15)
+    with pytest.raises(ScaraCpaError, match=r"parameter lm1 is 0\.5: a joint error is a finite angle within"):
+        simulated_errors({**values, "lm1": 0.5}, types)
+    with pytest.raises(ScaraCpaError, match="lm1 needs a travel that takes it up"):
+        simulated_errors({**values, "take_up1": 0.0}, types)

@@ -20,10 +20,11 @@ from scara_cpa_ros.graph.parameters import (
     TrackerSimParameters,
     VerifierParameters,
 )
-from scara_cpa_ros.model.vector_model import VectorModel, joint_code
+from scara_cpa_ros.model.vector_model import VectorModel, is_joint_error_name, joint_code
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
 from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, FAST_POINT_S
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
+from scara_cpa_ros.sim.joint_errors import ORDERS, JointErrors, simulated_values
 
 CONTINUOUS_RATE_HZ = 1000.0
 """The simulated tracker's continuous rate, per simulated second at every time scale (a Leica AT960 streams
@@ -38,6 +39,18 @@ def simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Ge
     shipped = code in _SHIPPED_TRUTHS and robot_path.resolve() == shipped_robot_file(robot.joint_types).resolve()
     nominal = _SHIPPED_TRUTHS[code]() if shipped else robot.nominal_model(PAPER_T_TRACKER_BASE)
     return defective(nominal, rng)
+
+
+def simulated_joint_errors(joint_types: tuple[str, ...], seed: int) -> JointErrors:
+    """The joint errors beyond geometry of the simulated arm of `seed` (--sim-joint-errors), drawn from a stream
+    of their own: its geometry is the same as without them."""
+    return JointErrors.drawn(joint_types, np.random.default_rng([seed, 28]))
+
+
+def with_joint_errors(truth: VectorModel, errors: JointErrors) -> VectorModel:
+    """The truth with `errors` as the model's terms (each lost motion taken up, as a pose is reached)."""
+    terms = {n: v for n, v in simulated_values(errors, truth.joint_types).items() if is_joint_error_name(n)}
+    return truth.with_joint_errors(max(ORDERS), lost_motion=True).with_parameters(**terms)
 
 
 def _tracker_nodes(options: CampaignOptions) -> list[tuple[str, Any]]:
@@ -73,11 +86,14 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
     dwell_s = DEFAULT_DWELL_S / options.time_scale
     simulated_robot = ScaraSimParameters(
         robot=robot,
-        geometry={name: float(value) for name, value in truth.parameters.items()},
+        geometry={name: float(value) for name, value in truth.parameters.items() if not is_joint_error_name(name)},
         base_translation=truth.T_tracker_base.translation.tolist(),
         base_rotation_xyzw=truth.T_tracker_base.rotation.as_quat().tolist(),
         seed=options.seed,
         time_scale=options.time_scale,
+        joint_errors=simulated_values(simulated_joint_errors(truth.joint_types, options.seed), truth.joint_types)
+        if options.sim_joint_errors
+        else {},
     )
     nodes: list[tuple[str, Any]] = [
         ("recorder", RecorderParameters(bag_directory=str(files.bag.parent), bag_name=files.bag.name)),

@@ -78,6 +78,8 @@ class CampaignOptions:
     tracker_clock_offset_s: float
     tracker: str
     """sim (tracker_sim) or emscon (emscon_sim and the leica_tracker driver)."""
+    sim_joint_errors: bool
+    """The simulated arm's joint errors beyond geometry (drawn from the seed), or none."""
     domain: int
     estimate_s: float
     timeout_s: float
@@ -112,7 +114,7 @@ class CampaignOptions:
             )
         return cls(
             plan_path, plan, *robot, pose_test, model, args.seed, args.time_scale,
-            args.beam_breaks, args.tracker_clock_offset_ms / 1e3, args.tracker,
+            args.beam_breaks, args.tracker_clock_offset_ms / 1e3, args.tracker, args.sim_joint_errors,
             args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),
             CampaignFiles.named(args.bag_directory, _default_name(kind) if args.name is None else args.name),

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
+from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_joint_errors, simulated_truth, with_joint_errors
 from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, TRACKERS, CampaignOptions
 from scara_cpa_ros.cli.campaign_session import CampaignSession
 from scara_cpa_ros.cli.registry_commands import add_registry_option, campaign_serial, record_campaign
@@ -34,12 +34,17 @@ def _report(options: CampaignOptions, truth: VectorModel, document: CalibrationD
     truth_here = express_in_gauge_of(truth, model, check.q)
     print(f"\ncalibration ({document.method} model, {document.points} points) beside the simulator's truth:")
     print(parameter_table(model, document.std, truth_here))
-    errors = np.linalg.norm(model.target_in_tracker(check.q) - truth.target_in_tracker(check.q), axis=1)
+    # Each joint comes to a pose one way or the other (its lost motion taken up), and the prediction is told which.
+    direction = np.sign(rng.uniform(-1.0, 1.0, check.q.shape)) if truth.lost_motion.any() else np.zeros(check.q.shape)
+    predicted = model.target_in_tracker(model.approached(check.q, direction))
+    errors = np.linalg.norm(predicted - truth.target_in_tracker(truth.approached(check.q, direction)), axis=1)
     print(f"prediction error at {len(check)} random validation poses against the true robot: "
           f"mean {errors.mean() * 1e3:.4f} mm, max {errors.max() * 1e3:.4f} mm")  # fmt: skip
     if document.overall is not None:
         print(f"residuals on the campaign's points: mean {document.overall.mean_m * 1e3:.4f} mm, "
               f"max {document.overall.max_m * 1e3:.4f} mm")  # fmt: skip
+    for warning in document.warnings:  # the identification's (lack of fit, ...): said, never hidden
+        sys.stderr.write(f"scara-cpa: warning: {warning}\n")
     if document.time_offset is not None:
         offset = document.time_offset
         std = "" if offset.std_s is None else f" (std {offset.std_s * 1e3:.4f} ms)"
@@ -90,6 +95,8 @@ def campaign(args: argparse.Namespace) -> int:
     options = CampaignOptions.of(args)
     rng = np.random.default_rng(options.seed)
     truth = simulated_truth(options.robot, options.robot_path, rng)
+    if options.sim_joint_errors:
+        truth = with_joint_errors(truth, simulated_joint_errors(truth.joint_types, options.seed))
     registry = registry_url(args.registry)
     serial = campaign_serial(options.robot, options.seed)
     recorded_as = f"robot {serial}" if serial else "not recorded: the robot description has no serial"
@@ -183,6 +190,9 @@ def graph_options(p: argparse.ArgumentParser, robot_default: str) -> None:
     p.add_argument("--tracker-clock-offset-ms", type=float, default=0.0,
                    help="the simulated tracker's clock ahead of the robot's, ms (default 0; a continuous plan "
                         "identifies it)")  # fmt: skip
+    p.add_argument("--sim-joint-errors", action="store_true",
+                   help="the simulated arm's joints have errors beyond geometry, drawn from the seed: harmonic "
+                        "drives' transmission errors and lost motion (default: none)")  # fmt: skip
 
 
 def _campaign_options(p: argparse.ArgumentParser) -> None:

@@ -100,6 +100,14 @@ class PointSet:
         return self.select(self.sweep == joint)
 
 
+def travel_directions(dq: np.ndarray) -> np.ndarray:
+    """(N, n) each joint's direction of travel to its value, from the points' joint speeds: a moving joint's,
+    and +1 for a joint a continuous sweep holds still (sequencing.continuous.approach_pose brings it from
+    below); 0 at a stop (unknown)."""
+    moving = np.any(dq != 0, axis=1, keepdims=True)
+    return np.where(dq != 0, np.sign(dq), np.where(moving, 1.0, 0.0))
+
+
 def merge_repeats(points: PointSet) -> tuple[PointSet, list[str]]:
     """Exact repeats of a point (same sweep, joint values and reading: a copied line, which would
     shrink the reported std) kept once; one note per repeat, naming both rows."""

@@ -66,6 +66,9 @@ class ScaraSimParameters:
     seed: int = ranged(0, *SEED_RANGE)
     stamp_jitter_s: float = ranged(0.0, 0.0, 0.01)
     """The std of a joint state's stamp about the instant its positions are of (a controller loop's)."""
+    joint_errors: dict[str, float] = field(default_factory=dict)
+    """The true joint errors beyond geometry, one parameter per name of sim.joint_errors.simulated_names
+    (te1c1, lm1, take_up1, ...); the node's default: all 0, none."""
 
 
 @dataclass(frozen=True)

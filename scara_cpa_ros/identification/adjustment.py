@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.spatial.transform import RigidTransform, Rotation
 
-from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.data.points import PointSet, travel_directions
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
 from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
 from scara_cpa_ros.model.reading_noise import ReadingNoise
@@ -96,14 +96,6 @@ def _base_delta(names: list[str], x: np.ndarray) -> np.ndarray:
         if name in BASE_COMPONENTS:
             delta[BASE_COMPONENTS.index(name)] = value
     return delta
-
-
-def travel_directions(dq: np.ndarray) -> np.ndarray:
-    """(N, n) each joint's direction of travel to its value, from the points' joint speeds: a moving joint's,
-    and +1 for a joint a continuous sweep holds still (sequencing.continuous.approach_pose brings it from
-    below); 0 at a stop (unknown)."""
-    moving = np.any(dq != 0, axis=1, keepdims=True)
-    return np.where(dq != 0, np.sign(dq), np.where(moving, 1.0, 0.0))
 
 
 class TrackerResiduals:

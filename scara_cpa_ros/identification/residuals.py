@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.data.points import PointSet, travel_directions
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
 from scara_cpa_ros.model.vector_model import VectorModel
 
@@ -44,8 +44,10 @@ class JointForm:
 
 
 def prediction_errors(model: VectorModel, points: PointSet) -> np.ndarray:
-    """Distance between each measured point and where the model puts the target."""
-    return np.asarray(np.linalg.norm(model.target_in_tracker(points.q) - points.p_tracker, axis=1))
+    """Distance between each measured point and where the model puts the target, each joint on the side of its
+    lost motion its travel gives (unknown at a stop: the mean of both)."""
+    q = points.q if points.dq is None else model.approached(points.q, travel_directions(points.dq))
+    return np.asarray(np.linalg.norm(model.target_in_tracker(q) - points.p_tracker, axis=1))
 
 
 def residuals(model: VectorModel, points: PointSet) -> Residuals:

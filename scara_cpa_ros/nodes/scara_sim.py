@@ -24,6 +24,7 @@ from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
 from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
 from scara_cpa_ros.sim.instruments import InstrumentClock
+from scara_cpa_ros.sim.joint_errors import OutputSide, simulated_errors, simulated_names
 from scara_cpa_ros.sim.motion import TAKE_UP_M, TAKE_UP_RAD, JointMove, MotionLimits
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
@@ -49,6 +50,7 @@ class ScaraSim(ScaraCpaNode):
                 base_translation=nominal.T_tracker_base.translation.tolist(),
                 base_rotation_xyzw=nominal.T_tracker_base.rotation.as_quat().tolist(),
                 initial_positions=[0.0] * len(types),
+                joint_errors=dict.fromkeys(simulated_names(types), 0.0),
             )
         )
         translation = np.array(p.base_translation, dtype=float)
@@ -72,6 +74,9 @@ class ScaraSim(ScaraCpaNode):
         start = np.array(p.initial_positions, float)
         if start.shape != (len(types),) or self.robot.outside_limits(start).any():
             raise ScaraCpaError(f"parameter initial_positions needs {len(types)} values within the joint limits")
+        errors = simulated_errors(p.joint_errors, types)
+        self.output_side = OutputSide(errors, start) if errors.any else None
+        """Where the target's joints are, beyond the encoders' values: None, a purely geometric arm."""
         self.limits = MotionLimits(
             self.robot.velocity, self.robot.acceleration, p.settle_ratio, p.settle_time_constant_s,
             p.settle_frequency_hz, np.array([TAKE_UP_RAD if t == REVOLUTE else TAKE_UP_M for t in types]),
@@ -108,7 +113,8 @@ class ScaraSim(ScaraCpaNode):
         if first * 1e-9 * self.time_scale > self.move.at_rest_s:
             stamps = stamps[-1:]
         self.truth_next_ns = int(stamps[-1] + round(self.truth_spacing_ns))
-        p = self.truth.target_in_tracker(self.move.true_positions(stamps * 1e-9 * self.time_scale))
+        q = self.move.true_positions(stamps * 1e-9 * self.time_scale)
+        p = self.truth.target_in_tracker(q if self.output_side is None else self.output_side.output(q))
         self.target_pub.publish(stream_cloud(int(stamps[0]), (stamps - stamps[0]) / NS_PER_S, p, TRACKER_FRAME))
 
     def _status(self, level: Level, message: str) -> None:

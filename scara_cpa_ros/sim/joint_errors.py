@@ -5,12 +5,14 @@ moves with the output side: output = encoder + transmission error + lost motion.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.model.vector_model import REVOLUTE, lost_motion_names, transmission_names, transmission_term
 
 ORDERS = (1, 2, 3)
 """Harmonics per output turn drawn for each revolute joint."""
@@ -51,6 +53,37 @@ class JointError:
         target = np.sign(travel) * self.lost_motion
         return np.asarray(np.where(travel == 0, lag, target + (lag - target) * np.exp(-np.abs(travel) / self.take_up)))
 
+    def along(self, path: np.ndarray, lag: float) -> np.ndarray:
+        """(N,) the lost motion's state at each value of a path of this joint (N,) that starts in the state
+        `lag`: between two reversals the travel since the last one takes it up (one exponential, so a stretch
+        of a thousand samples costs no loop)."""
+        steps = np.diff(np.asarray(path, dtype=float))
+        states = np.full(len(steps) + 1, float(lag))
+        moving = np.flatnonzero(steps)
+        if not len(moving) or self.take_up <= 0.0:
+            return states
+        signs = np.sign(steps[moving])
+        state = float(lag)
+        for stretch in np.split(np.arange(len(moving)), np.flatnonzero(np.diff(signs)) + 1):
+            at = moving[stretch]
+            target = signs[stretch[0]] * self.lost_motion
+            after = target + (state - target) * np.exp(-np.cumsum(np.abs(steps[at])) / self.take_up)
+            states[at + 1] = after
+            state = float(after[-1])
+        # A step of no travel keeps the state of the step before it.
+        changed = np.zeros(len(states), dtype=int)
+        changed[moving + 1] = moving + 1
+        return states[np.maximum.accumulate(changed)]
+
+    @classmethod
+    def of_coefficients(cls, terms: dict[int, tuple[float, float]], lost_motion: float, take_up: float) -> JointError:
+        """A joint's errors from the model's terms: per order m, the coefficients (c, s) of cos(m q) and sin(m q)
+        (VectorModel's te<k>c<m>, te<k>s<m>), its lost motion b (lm<k>) and take-up travel w."""
+        orders = tuple(sorted(m for m, (c, s) in terms.items() if c or s))
+        amplitudes = tuple(float(np.hypot(*terms[m])) for m in orders)
+        phases = tuple(float(np.arctan2(*terms[m])) for m in orders)  # a sin(m q + p) = a sin p cos + a cos p sin
+        return cls(tuple(float(m) for m in orders), amplitudes, phases, lost_motion, take_up)
+
 
 @dataclass(frozen=True)
 class JointErrors:
@@ -86,11 +119,76 @@ class JointErrors:
         """The lost-motion states (N, n) at each pose of a path (N, n) that starts in the states lag (n,), each
         joint moving one way between two poses; and the states at its end."""
         path = np.asarray(path, dtype=float)
-        states = np.empty_like(path)
-        state = np.asarray(lag, dtype=float).copy()
-        states[0] = state
-        steps = np.diff(path, axis=0)
-        for i, step in enumerate(steps, start=1):
-            state = np.array([j.after(s, d) for j, s, d in zip(self.joints, state, step, strict=True)], dtype=float)
-            states[i] = state
-        return states, state
+        states = np.column_stack([j.along(path[:, k], lag[k]) for k, j in enumerate(self.joints)])
+        return states, states[-1].copy()
+
+    @property
+    def any(self) -> bool:
+        return any(j.orders or j.lost_motion for j in self.joints)
+
+
+MAX_ERROR_RAD = 0.01
+"""A transmission coefficient or a lost motion at most: 0.6 deg, thirty times a harmonic drive's catalogue."""
+
+
+def simulated_names(joint_types: Sequence[str]) -> tuple[str, ...]:
+    """The simulator's joint-error parameters: per revolute joint k, the model's transmission coefficients of
+    orders 1 to 3 (te<k>c<m>, te<k>s<m>), its lost motion lm<k> and the travel that takes it up, take_up<k>
+    (rad each)."""
+    take_up = tuple(f"take_up{k}" for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE)
+    return (*transmission_names(joint_types, max(ORDERS)), *lost_motion_names(joint_types), *take_up)
+
+
+def simulated_values(errors: JointErrors, joint_types: Sequence[str]) -> dict[str, float]:
+    """The simulator's parameters (simulated_names) of `errors`, whose harmonics are of orders 1 to 3."""
+    values = dict.fromkeys(simulated_names(joint_types), 0.0)
+    for k, (kind, joint) in enumerate(zip(joint_types, errors.joints, strict=True), start=1):
+        if kind != REVOLUTE:
+            continue
+        for m, a, phase in zip(joint.orders, joint.amplitudes, joint.phases, strict=True):
+            values[f"te{k}c{int(m)}"], values[f"te{k}s{int(m)}"] = a * math.sin(phase), a * math.cos(phase)
+        values[f"lm{k}"], values[f"take_up{k}"] = joint.lost_motion, joint.take_up
+    return values
+
+
+def simulated_errors(values: Mapping[str, float], joint_types: Sequence[str]) -> JointErrors:
+    """The joint errors the simulator's parameters (simulated_names) give; a ScaraCpaError names a value that
+    no transmission gives."""
+    for name, value in values.items():
+        limit = 1.0 if name.startswith("take_up") else MAX_ERROR_RAD
+        if not (math.isfinite(value) and abs(value) <= limit) or (name.startswith("take_up") and value < 0):
+            raise ScaraCpaError(f"parameter {name} is {value!r}: a joint error is a finite angle within "
+                                f"{'0 and ' if name.startswith('take_up') else '+-'}{limit:g} rad")  # fmt: skip
+    joints = []
+    for k, kind in enumerate(joint_types, start=1):
+        if kind != REVOLUTE:
+            joints.append(JointError())
+            continue
+        terms: dict[int, list[float]] = {}
+        for name, value in values.items():
+            term = transmission_term(name)
+            if term is not None and term[0] == k:
+                terms.setdefault(term[2], [0.0, 0.0])["cs".index(term[1])] = value
+        lost, take_up = values.get(f"lm{k}", 0.0), values.get(f"take_up{k}", 0.0)
+        if lost and take_up <= 0.0:
+            raise ScaraCpaError(f"parameter take_up{k} is {take_up!r}: lm{k} needs a travel that takes it up, > 0 rad")
+        pairs = {m: (c, s) for m, (c, s) in terms.items()}
+        joints.append(JointError.of_coefficients(pairs, lost, take_up if take_up > 0 else 1e-3))
+    return JointErrors(tuple(joints))
+
+
+class OutputSide:
+    """The output side of a robot's joints as their encoders' path goes on, stretch after stretch: each
+    joint's lost motion carried from one stretch to the next."""
+
+    def __init__(self, errors: JointErrors, q: np.ndarray) -> None:
+        self.errors = errors
+        self._last = np.asarray(q, dtype=float).copy()
+        self._lag = np.zeros(len(self._last))
+
+    def output(self, path: np.ndarray) -> np.ndarray:
+        """(N, n) the output angles along the encoder values `path` (N, n), which follow the last ones given."""
+        path = np.atleast_2d(np.asarray(path, dtype=float))
+        lag, self._lag = self.errors.along(np.vstack([self._last, path]), self._lag)
+        self._last = path[-1].copy()
+        return self.errors.output(path, lag[1:])
