@@ -214,19 +214,27 @@ def test_a_sequencer_and_an_identification_node_killed_after_the_first_sweep_swe
 
 
 @pytest.mark.timeout(600)
-def test_an_arm_with_joint_errors_on_the_graph_is_said_to_misfit_and_identified_from_its_bag(tmp_path, scara_cpa):
+def test_an_arm_with_joint_errors_on_the_graph_is_identified_live_as_from_its_bag_and_misfit_without(
+    tmp_path, scara_cpa
+):
     """scara_sim with harmonic-drive errors (--sim-joint-errors): /joint_states the encoders', the target the
-    output side's. The live geometric calibration says it leaves structure against both joints; the bag's
-    two-speed sweeps identify the errors. Measured (seeds 1, 4): 0.022-0.028 mm mean against 0.0012-0.0040 mm,
-    2u holding 68 % against 100 % of the coordinates."""
+    output side's. The identification node fits the errors live (--joint-errors 3) as identify BAG does; the
+    geometric fit of the same bag says it leaves structure against both joints. Measured (seeds 1, 4):
+    0.022-0.028 mm mean without the terms against 0.0012-0.0040 mm with, 2u holding 68 % against 100 % of the
+    coordinates."""
     seed, plan = 4, Path(__file__).resolve().parent / "data" / "two_speeds_once_plan.yaml"
-    run = run_campaign(tmp_path, "jointed", "--plan", plan, "--no-verify", "--seed", seed, "--sim-joint-errors",
-                       "--tracker-clock-offset-ms", OFFSET_MS)  # fmt: skip
-    misfit = [line for line in run.stderr.splitlines() if "leaves structure in the residuals" in line]
-    assert [re.search(r"against joint (\d)", line).group(1) for line in misfit] == ["1", "2"], run.stderr
-    assert (
-        scara_cpa("identify", tmp_path / "jointed", "--joint-errors", "3", "--output", tmp_path / "je.yaml").code == 0
-    )
+    run_campaign(tmp_path, "jointed", "--plan", plan, "--no-verify", "--seed", seed, "--sim-joint-errors",
+                 "--joint-errors", "3", "--tracker-clock-offset-ms", OFFSET_MS)  # fmt: skip
+    bag = tmp_path / "jointed"
+    geometric = scara_cpa("identify", bag, "--output", tmp_path / "geometric.yaml")
+    misfit = [line for line in geometric.err.splitlines() if "leaves structure in the residuals" in line]
+    assert [re.search(r"against joint (\d)", line).group(1) for line in misfit] == ["1", "2"], geometric.err
+    assert scara_cpa("identify", bag, "--joint-errors", "3", "--output", tmp_path / "from_bag.yaml").code == 0
+    live, from_bag = (read_calibration_document(tmp_path / n) for n in ("jointed.calibration.yaml", "from_bag.yaml"))
+    assert set(live.model.parameters) == set(from_bag.model.parameters) and "lm2" in live.model.parameters
+    for name, std in live.std.items():
+        if std:
+            assert abs(live.model.parameters.get(name, 0.0) - from_bag.model.parameters.get(name, 0.0)) <= 0.01 * std
     robot_path = shipped_robot_file(("revolute", "revolute"))
     truth = with_joint_errors(simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(seed)),
                               simulated_joint_errors(("revolute", "revolute"), seed))  # fmt: skip
@@ -235,14 +243,13 @@ def test_an_arm_with_joint_errors_on_the_graph_is_said_to_misfit_and_identified_
     direction = np.sign(rng.uniform(-1.0, 1.0, q.shape))
     true = truth.target_in_tracker(truth.approached(q, direction))
     errors = {}
-    for name in ("jointed.calibration.yaml", "je.yaml"):
+    for name in ("geometric.yaml", "jointed.calibration.yaml"):
         document = read_calibration_document(tmp_path / name)
         model = document.model
         error = model.target_in_tracker(model.approached(q, direction)) - true
         u = position_std(model, document.covariance, q, direction=direction)
         errors[name] = (float(np.linalg.norm(error, axis=1).mean()), float(np.mean(np.abs(error) <= 2 * u)))
-    assert errors["je.yaml"][0] <= 0.3 * errors["jointed.calibration.yaml"][0], errors
-    assert errors["je.yaml"][1] >= 0.9, errors
-    identified = read_calibration_document(tmp_path / "je.yaml")
+    assert errors["jointed.calibration.yaml"][0] <= 0.3 * errors["geometric.yaml"][0], errors
+    assert errors["jointed.calibration.yaml"][1] >= 0.9, errors
     for k in (1, 2):
-        assert abs(identified.model.parameters[f"lm{k}"] - truth.parameters[f"lm{k}"]) <= 4 * identified.std[f"lm{k}"]
+        assert abs(live.model.parameters[f"lm{k}"] - truth.parameters[f"lm{k}"]) <= 4 * live.std[f"lm{k}"]

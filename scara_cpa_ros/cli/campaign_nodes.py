@@ -100,7 +100,8 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
         (
             "identification",
             IdentificationParameters(
-                model=options.model, output=str(files.calibration), recover_from=str(files.bag), robot=robot
+                model=options.model, output=str(files.calibration), recover_from=str(files.bag), robot=robot,
+                joint_errors=options.joint_errors,
             ),
         ),
         ("scara_sim", simulated_robot),

@@ -14,6 +14,7 @@ from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph import check_domain_id, default_domain_id
 from scara_cpa_ros.identification.identify import METHODS
+from scara_cpa_ros.identification.quarantine import joint_error_order
 from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.planning.observability import check_identifiable
 from scara_cpa_ros.robot import RobotDescription
@@ -72,6 +73,8 @@ class CampaignOptions:
     pose_test: PoseTest | None
     """None with --no-verify."""
     model: str
+    joint_errors: str
+    """What the identification node fits beyond geometry: none, auto or K (quarantine.joint_error_order)."""
     seed: int
     time_scale: float
     beam_breaks: float
@@ -97,12 +100,14 @@ class CampaignOptions:
         plan, _, robot, robot_path = read_plan_for_robot(Path(plan_path), args.robot)
         check_identifiable(plan, robot, Path(plan_path))
         pose_test = None if args.no_verify else PoseTest(iso_positions(robot), args.verify_cycles)
-        return cls.measuring(args, Path(plan_path), plan, (robot, robot_path), pose_test, args.model, "campaign")
+        joint_error_order(args.joint_errors, "--joint-errors")
+        return cls.measuring(args, Path(plan_path), plan, (robot, robot_path), pose_test, args.model, "campaign",
+                             args.joint_errors)  # fmt: skip
 
     @classmethod
     def measuring(
         cls, args: argparse.Namespace, plan_path: Path, plan: Plan, robot: tuple[RobotDescription, Path],
-        pose_test: PoseTest | None, model: str, kind: str,
+        pose_test: PoseTest | None, model: str, kind: str, joint_errors: str = "none",
     ) -> CampaignOptions:  # fmt: skip
         """The options of a graph measuring `plan` (a campaign's, or a drift check's: `kind` names its files
         when --name does not), the graph options of `args` checked already (check_graph_options)."""
@@ -113,7 +118,7 @@ class CampaignOptions:
                 "1 kHz of wall time (lTimeSeparation in whole ms), so 1 kHz of simulated time needs --time-scale 1"
             )
         return cls(
-            plan_path, plan, *robot, pose_test, model, args.seed, args.time_scale,
+            plan_path, plan, *robot, pose_test, model, joint_errors, args.seed, args.time_scale,
             args.beam_breaks, args.tracker_clock_offset_ms / 1e3, args.tracker, args.sim_joint_errors,
             args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),

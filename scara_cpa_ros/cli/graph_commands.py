@@ -199,6 +199,9 @@ def _campaign_options(p: argparse.ArgumentParser) -> None:
     graph_options(p, "the shipped one for the plan's joints")
     p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
     p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
+    p.add_argument("--joint-errors", default="none",
+                   help="joint errors beyond geometry the identification node fits: none, auto or the highest "
+                        "order K, as identify --joint-errors (default none)")  # fmt: skip
     p.add_argument(
         "--verify-cycles",
         type=int,

@@ -20,11 +20,7 @@ from scara_cpa_ros.identification.calibration_document import CalibrationDocumen
 from scara_cpa_ros.identification.calibration_file import no_covariance, read_calibration_document, write_calibration
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.monte_carlo import MAX_RUNS, TrackerMpe, check_request, monte_carlo
-from scara_cpa_ros.identification.quarantine import (
-    MAX_JOINT_ERROR_ORDER,
-    identify_choosing_joint_errors,
-    identify_robustly,
-)
+from scara_cpa_ros.identification.quarantine import identify_with_joint_errors, joint_error_order
 from scara_cpa_ros.identification.residuals import prediction_errors
 from scara_cpa_ros.identification.uncertainty import position_std
 
@@ -35,19 +31,6 @@ def _positive(value: float, flag: str, least: float = 1e-9) -> float:
     if not np.isfinite(value) or value < least:
         raise ScaraCpaError(f"{flag} {value:g}: give a finite value of at least {least:g} (mm)")
     return value
-
-
-def joint_error_order(text: str) -> int | None:
-    """--joint-errors: `none` (0), `auto` (None: the orders the data support), or the highest order K of each
-    revolute joint's transmission error."""
-    if text in ("none", "auto"):
-        return 0 if text == "none" else None
-    if not text.isdigit() or not 1 <= int(text) <= MAX_JOINT_ERROR_ORDER:
-        raise ScaraCpaError(
-            f"--joint-errors {text}: give none, auto, or the highest order of each joint's transmission error, 1 "
-            f"to {MAX_JOINT_ERROR_ORDER}"
-        )
-    return int(text)
 
 
 def identify_points(args: argparse.Namespace) -> None:
@@ -68,11 +51,7 @@ def identify_points(args: argparse.Namespace) -> None:
         campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
-    order = joint_error_order(args.joint_errors)
-    if order is None:
-        outcome = identify_choosing_joint_errors(points, args.model)
-    else:
-        outcome = identify_robustly(points, args.model, joint_errors=order)
+    outcome = identify_with_joint_errors(points, args.model, joint_error_order(args.joint_errors, "--joint-errors"))
     result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)

@@ -177,6 +177,8 @@ class IdentificationParameters:
     identify_when_complete: bool = True
     recover_from: str = ""
     robot: str = ""
+    joint_errors: str = "none"
+    """none, auto or the highest order K (identify --joint-errors)."""
 
 
 @dataclass(frozen=True)

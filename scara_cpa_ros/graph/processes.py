@@ -12,6 +12,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import IO, Any
 
+import yaml
+
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph.parameters import NODE_PARAMETERS, given_items
 
@@ -174,5 +176,10 @@ def _parameter_text(value: object) -> str:
     if isinstance(value, (list, tuple)):
         return "[" + ",".join(_parameter_text(v) for v in value) + "]"
     if isinstance(value, str):
-        return value if value else "''"
+        # rcl reads a value as YAML: a string that reads as another type (3, true), or as none, goes quoted.
+        try:
+            plain = bool(value) and isinstance(yaml.safe_load(value), str)
+        except yaml.YAMLError:
+            plain = False
+        return value if plain else "'" + value.replace("'", "''") + "'"
     return repr(value)

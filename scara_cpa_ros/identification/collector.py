@@ -23,7 +23,7 @@ from scara_cpa_ros.errors import ScaraCpaError, SweepEventError
 from scara_cpa_ros.files import load_yaml
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
 from scara_cpa_ros.identification.identify import Identification
-from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.quarantine import identify_with_joint_errors
 from scara_cpa_ros.identification.status import CalibrationStatus, Counts, Phase
 from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_points
 from scara_cpa_ros.sequencing.continuous import SweepEvent
@@ -106,9 +106,12 @@ class Collector:
         source: str,
         identify_when_complete: bool = True,
         write: Callable[[CalibrationDocument], str | None] | None = None,
+        joint_errors: int | None = 0,
     ) -> None:
-        """`write` keeps the calibration (a file) before it is published, or says why it cannot."""
+        """`write` keeps the calibration (a file) before it is published, or says why it cannot; `joint_errors`
+        the terms beyond geometry asked for (quarantine.joint_error_order)."""
         self.method = method
+        self.joint_errors = joint_errors
         self.source = source
         self.when_complete = identify_when_complete
         self._write = write
@@ -423,7 +426,7 @@ class Collector:
         if points is None:
             why = "".join(f"; {problem}" for problem in problems)
             return out + self._set(Phase.FAILED, Level.ERROR, f"no calibration published: no tied points{why}")
-        outcome = identify_robustly(points, self.method)
+        outcome = identify_with_joint_errors(points, self.method, self.joint_errors)
         for reason, group in groupby(outcome.quarantined, key=lambda q: q.reason):
             named = [QuarantinedPoint.of(q, stamps) for q in group]
             self.tied.quarantine_stamps([p.stamp_ns for p in named if p.stamp_ns is not None], reason)

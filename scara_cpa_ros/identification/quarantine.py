@@ -93,10 +93,28 @@ MAX_JOINT_ERROR_ORDER = 8
 sweep of 100 deg or more tells from geometry; a wave generator's ripple is far above."""
 
 
-def identify_choosing_joint_errors(points: PointSet, method: str, max_rounds: int = MAX_ROUNDS) -> RobustFit:
-    """identify_robustly with the joint errors the data support (`--joint-errors auto`): the order
-    joint_error_choice.supported_order chooses by cross-validation, with the lost motion where some joint is
-    swept at two speeds (none for another method than vector)."""
+def joint_error_order(text: str, what: str) -> int | None:
+    """A request of joint errors (`what`: the option or parameter that gives it): `none` (0), `auto` (None: the
+    orders the data support), or the highest order K of each revolute joint's transmission error; a
+    ScaraCpaError for another."""
+    if text in ("none", "auto"):
+        return 0 if text == "none" else None
+    if not text.isdigit() or not 1 <= int(text) <= MAX_JOINT_ERROR_ORDER:
+        raise ScaraCpaError(
+            f"{what} {text}: give none, auto, or the highest order of each joint's transmission error, 1 to "
+            f"{MAX_JOINT_ERROR_ORDER}"
+        )
+    return int(text)
+
+
+def identify_with_joint_errors(points: PointSet, method: str, order: int | None,
+                               max_rounds: int = MAX_ROUNDS) -> RobustFit:  # fmt: skip
+    """identify_robustly with the joint errors asked for (joint_error_order): those of orders 1 to `order` and
+    the lost motion, or, for None (`auto`), the order joint_error_choice.supported_order chooses by
+    cross-validation, with the lost motion where some joint is swept at two speeds (none for another method
+    than vector)."""
+    if order is not None:
+        return identify_robustly(points, method, max_rounds, joint_errors=order)
     if method != "vector":
         return identify_robustly(points, method, max_rounds)
     order, lost_motion = supported_order(points, MAX_JOINT_ERROR_ORDER)

@@ -24,6 +24,7 @@ from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
 from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, ReadBag, Recovery
+from scara_cpa_ros.identification.quarantine import joint_error_order
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
@@ -65,7 +66,8 @@ class IdentificationNode(ScaraCpaNode):
         self.robot_path = Path(p.robot) if p.robot else None
         if self.robot_path is not None:
             read_robot(self.robot_path)  # a bad description is refused at start, not after the campaign
-        self.collector = Collector(p.model, p.bag or "live campaign", p.identify_when_complete, self._write)
+        order = joint_error_order(p.joint_errors, "parameter joint_errors:")
+        self.collector = Collector(p.model, p.bag or "live campaign", p.identify_when_complete, self._write, order)
         self.result_pub = self.create_publisher(String, topics.CALIBRATION_RESULT, LATCHED)
         self.base_pub = self.create_publisher(TransformStamped, topics.CALIBRATION_BASE, LATCHED)
         self.axes_pub = self.create_publisher(PoseArray, topics.CALIBRATION_AXES, LATCHED)
