@@ -10,7 +10,10 @@ swept again; then, over the seeds, for each plan: completions, the worst |error/
 every parameter and seed, the mean prediction error (mean, spread) and the per-seed ratio of a continuous
 campaign's to the stopped one's.
 
-.venv/bin/python benchmarks/continuous_seeds_benchmark.py [--seeds 1-10] [--load 2] [--directory D]
+.venv/bin/python benchmarks/continuous_seeds_benchmark.py [--seeds 1-10] [--load 2] [--sweeps N] [--directory D]
+
+--sweeps N sweeps each range of both continuous plans N times (default: as shipped, and as `plan --continuous`
+designs, six).
 """
 
 from __future__ import annotations
@@ -110,11 +113,21 @@ def _campaign(directory: Path, name: str, plan: Path, seed: int, outcome: Outcom
     return line
 
 
+def _swept_times(plan: Path, times: int, out: Path) -> Path:
+    """The plan with each of its distinct continuous sweeps swept `times` times in a row, written to `out`."""
+    document = yaml.safe_load(plan.read_text())
+    distinct = list({yaml.safe_dump(s, sort_keys=True): s for s in document["sweeps"]}.values())
+    document["sweeps"] = [s for s in distinct for _ in range(times)]
+    out.write_text(yaml.safe_dump(document, sort_keys=False))
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
     parser.add_argument("--load", type=int, default=2, help="busy processes beside the campaigns")
     parser.add_argument("--directory", type=Path, help="where the bags and logs go (default: a temporary one)")
+    parser.add_argument("--sweeps", type=int, help="sweeps of each range (default: the plans' own, six)")
     args = parser.parse_args()
     print(f"machine: {machine()}; {args.load} busy processes beside; tracker clock {OFFSET_MS:g} ms ahead")
     load = [multiprocessing.Process(target=_busy, daemon=True) for _ in range(args.load)]
@@ -126,9 +139,13 @@ def main() -> None:
             directory.mkdir(parents=True, exist_ok=True)
             designed = directory / "designed_continuous_plan.yaml"
             robot = str(config_file("paper_robot.yaml"))
+            times = [] if args.sweeps is None else ["--sweeps", str(args.sweeps)]
             subprocess.run([sys.executable, "-m", "scara_cpa_ros.cli.main", "plan", robot, "-o", str(designed),
-                            "--continuous"], check=True, capture_output=True)  # fmt: skip
-            plans = {"shipped continuous": config_file("paper_continuous_plan.yaml"), "designed continuous": designed,
+                            "--continuous", *times], check=True, capture_output=True)  # fmt: skip
+            shipped = config_file("paper_continuous_plan.yaml")
+            if args.sweeps is not None:
+                shipped = _swept_times(shipped, args.sweeps, directory / "shipped_continuous_plan.yaml")
+            plans = {"shipped continuous": shipped, "designed continuous": designed,
                      "stopped (56 stops)": config_file("paper_plan.yaml")}  # fmt: skip
             outcomes = {label: Outcome() for label in plans}
             seeds = seed_range(args.seeds)

@@ -105,6 +105,29 @@ def test_how_many_times_a_continuous_plan_sweeps_each_range_is_asked_for_with_co
         assert len(err.splitlines()) == 1
 
 
+def test_a_plan_for_joint_errors_sweeps_at_two_speeds_and_an_evaluation_says_when_they_are_confounded(
+    scara_cpa, tmp_path
+):
+    """At one speed a joint's lost motion and the clock offset shift its readings alike: --two-speeds sweeps
+    half of each range's runs at half the speed, and --evaluate says which a plan is."""
+    path = tmp_path / "two_speeds.yaml"
+    run = scara_cpa("plan", PAPER_ROBOT, "-o", path, "--continuous", "--two-speeds", "--sweeps", "4")
+    assert run.code == 0, run.err
+    plan = read_plan(path)[0]
+    assert [(s.joint, round(np.rad2deg(s.speed))) for s in plan.continuous] == [
+        (1, 60), (1, 60), (1, 30), (1, 30), (2, 60), (2, 60), (2, 30), (2, 30)]  # fmt: skip
+    assert "lost motion told from the clock offset" in path.read_text()
+    cases = {path: True, config_file("paper_continuous_plan.yaml"): False,
+             config_file("paper_joint_errors_plan.yaml"): True, config_file("paper_plan.yaml"): None}  # fmt: skip
+    for given, identifiable in cases.items():
+        evaluated = scara_cpa("plan", PAPER_ROBOT, "--evaluate", given, "--json")
+        assert json.loads(evaluated.out)["lost_motion_identifiable"] is identifiable, given
+    text = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("paper_continuous_plan.yaml")).out
+    assert "lost motion confounded with the clock offset (every joint swept at one speed)" in text
+    refused = scara_cpa("plan", PAPER_ROBOT, "-o", tmp_path / "other.yaml", "--two-speeds")
+    assert refused.code == 2 and "--two-speeds: give it with --continuous" in refused.err
+
+
 def test_a_four_axis_plan_is_designed_and_identifies():
     robot = read_robot(FOUR_AXIS_ROBOT)
     evaluator = PlanEvaluator(robot)

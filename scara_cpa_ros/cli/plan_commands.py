@@ -45,6 +45,7 @@ def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
         "condition_number": figures.condition_number,
         "position_u_max_mm": figures.position_u_max_m * 1e3,
         "position_u_mean_mm": figures.position_u_mean_m * 1e3,
+        "lost_motion_identifiable": figures.lost_motion_identifiable,
     }
 
 
@@ -55,8 +56,15 @@ def figures_text(figures: PlanFigures, noise_m: float) -> str:
         f"condition number {figures.condition_number:.1f}",
         f"predicted position uncertainty over the joint ranges (k = 1): worst {figures.position_u_max_m * 1e3:.4f} mm,"
         f" mean {figures.position_u_mean_m * 1e3:.4f} mm",
-        f"{'parameter':<10} {'unit':<4} {'predicted std':>14}",
     ]
+    if figures.lost_motion_identifiable is not None:
+        lines.append(
+            "joint errors: lost motion told from the clock offset (a joint swept at two speeds)"
+            if figures.lost_motion_identifiable
+            else "joint errors: lost motion confounded with the clock offset (every joint swept at one speed): "
+            "identify --joint-errors refuses it; design with --two-speeds"
+        )
+    lines.append(f"{'parameter':<10} {'unit':<4} {'predicted std':>14}")
     for name, std in figures.predicted_std.items():
         unit, scale = PARAMETER_DISPLAY[component_unit(name)]
         lines.append(f"{name:<10} {unit:<4} {std * scale:>14.9f}")
@@ -95,6 +103,8 @@ def plan(args: argparse.Namespace) -> None:
         raise ScaraCpaError(
             f"--sweeps {args.sweeps}: give 1 to {MAX_SWEEPS_PER_RANGE} sweeps a range, with --continuous"
         )
+    if args.two_speeds and (speeds is None or (args.sweeps or SWEEPS_PER_RANGE) < 2):
+        raise ScaraCpaError("--two-speeds: give it with --continuous, and at least --sweeps 2")
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
@@ -109,9 +119,10 @@ def plan(args: argparse.Namespace) -> None:
     if speeds is not None:
         # The stops' ranges and homes, found by the same criterion, swept continuously both ways.
         times = SWEEPS_PER_RANGE if args.sweeps is None else args.sweeps
-        written = continuous_sweeps(robot, sweeps, speeds, times)
+        written = continuous_sweeps(robot, sweeps, speeds, times, args.two_speeds)
         designed = Plan(robot.joint_types, np.zeros(0, dtype=int), np.zeros((0, len(robot.joints))), written)
         how = f", the ranges of {stops} stops swept continuously both ways, {times} times each"
+        how += " (half at half the speed)" if args.two_speeds else ""
     figures = evaluator.figures(designed)
     header = (
         f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}){how} in "
@@ -155,6 +166,10 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
                    help="with --continuous: a revolute joint's speed, deg/s (default 60)")  # fmt: skip
     p.add_argument("--speed-mm-s", type=float, default=50.0,
                    help="with --continuous: a prismatic joint's speed, mm/s (default 50)")  # fmt: skip
+    p.add_argument("--two-speeds", action="store_true",
+                   help="with --continuous: sweep each range half of the times at the speed, half at half of "
+                        "it, so that identify --joint-errors tells each joint's lost motion from the clock "
+                        "offset")  # fmt: skip
     p.add_argument("--sweeps", type=int,
                    help=f"with --continuous: how many times each range is swept, each time approached afresh "
                         f"(default {SWEEPS_PER_RANGE})")  # fmt: skip

@@ -157,11 +157,16 @@ def design(
 
 
 def continuous_sweeps(
-    robot: RobotDescription, sweeps: list[DesignedSweep], speeds: np.ndarray, times: int = SWEEPS_PER_RANGE
+    robot: RobotDescription,
+    sweeps: list[DesignedSweep],
+    speeds: np.ndarray,
+    times: int = SWEEPS_PER_RANGE,
+    two_speeds: bool = False,
 ) -> tuple[ContinuousSweep, ...]:
     """Each designed sweep measured continuously, both ways, at speeds[k] (SI) for joint k, `times` times in a
-    row: the range of its stops, narrowed where the ramps to and from that speed would pass the joint's
-    limits."""
+    row (with `two_speeds`, the last half of them at half that speed: a joint's lost motion is then told from
+    the clock offset, which grows with the speed): the range of its stops, narrowed where the ramps to and
+    from that speed would pass the joint's limits."""
     continuous = []
     for sweep in sweeps:
         k = sweep.joint - 1
@@ -178,7 +183,9 @@ def continuous_sweeps(
         # micro-unit more, so that the file's rounding keeps it.
         least = robot.lower + [approach_away(j.type) + 1e-6 for j in robot.joints]
         home = np.where(np.arange(len(robot.joints)) == k, sweep.home, np.maximum(sweep.home, least))
-        continuous += [ContinuousSweep(sweep.joint, home, float(low), float(high), float(speeds[k]))] * times
+        slow = times // 2 if two_speeds else 0
+        at = [float(speeds[k])] * (times - slow) + [float(speeds[k]) / 2] * slow
+        continuous += [ContinuousSweep(sweep.joint, home, float(low), float(high), speed) for speed in at]
     return tuple(continuous)
 
 

@@ -40,6 +40,21 @@ class PlanFigures:
     position_u_mean_m: float
     """The standard uncertainty of the predicted position (root of the trace of its covariance) over the
     check poses: the largest and the mean, m."""
+    lost_motion_identifiable: bool | None
+    """Whether identify --joint-errors can tell the joints' lost motion from the clock offset (some joint swept
+    at two speeds); None for a plan without continuous sweeps."""
+
+
+def two_speed_joints(plan: Plan) -> tuple[int, ...]:
+    """The joints (1-based) a plan sweeps continuously at two speeds or more (1 % apart at least): at one
+    speed, a joint's lost motion and the tracker's clock offset both shift its readings each way alike (only
+    the offset grows with the speed), so identify --joint-errors needs one such joint."""
+    joints = []
+    for k in sorted({s.joint for s in plan.continuous}):
+        speeds = [s.speed for s in plan.continuous if s.joint == k]
+        if max(speeds) > 1.01 * min(speeds):
+            joints.append(k)
+    return tuple(joints)
 
 
 def check_poses(robot: RobotDescription, count: int = CHECK_POSES, seed: int = 0) -> np.ndarray:
@@ -157,4 +172,5 @@ class PlanEvaluator:
         u = self.position_u(covariance)
         names = plan_names(self.robot.joint_types, plan)
         std = dict(zip(names, map(float, np.sqrt(np.diag(covariance))), strict=True))
-        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()))
+        two_speeds = two_speed_joints(plan) != () if plan.continuous else None
+        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), two_speeds)
