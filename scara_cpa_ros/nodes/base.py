@@ -138,16 +138,24 @@ def init_ros(args: list[str] | None = None) -> None:
         sys.stderr.write(held.read().decode(errors="replace"))
 
 
-def _stop(_signum: int, _frame: object) -> None:
-    raise KeyboardInterrupt
+_stop_signals: list[int] = []
+"""The Ctrl-C and SIGTERM that came to this node's process, in order."""
+
+
+def _stop(signum: int, _frame: object) -> None:
+    _stop_signals.append(signum)
+    if len(_stop_signals) > 1:
+        raise KeyboardInterrupt  # a second signal interrupts a callback that takes too long
 
 
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
 
-    Ctrl-C and SIGTERM are Python's KeyboardInterrupt in this thread, not rclpy's handlers: those shut the
-    context down from a thread of their own, which raced the node's close (2 of 25 recorders stopped under load
-    died of SIGSEGV while writing the bag's metadata). A spin waits 0.1 s at most, so a stop is as prompt.
+    Ctrl-C and SIGTERM are handled in this thread, not by rclpy's handlers: those shut the context down from a
+    thread of their own, which raced the node's close (2 of 25 recorders stopped under load died of SIGSEGV
+    while writing the bag's metadata). The first stops the spin at its next turn (a spin waits 0.1 s at most):
+    raised inside rclpy, a KeyboardInterrupt comes out of pybind11 as a RuntimeError, its message lost; a
+    second interrupts the callback under way.
 
     A node that cannot start (a bad parameter, an invalid name, a malformed ROS command line, an unusable
     file) says why in one line on stderr and exits with 2.
@@ -156,7 +164,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     node: ScaraCpaNode | None = None
     executor: SingleThreadedExecutor | None = None
     if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGINT, _stop)
         signal.signal(signal.SIGTERM, _stop)
     try:
         try:
@@ -170,7 +178,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             sys.stderr.write(f"{node_class.NODE_NAME}: error: {problem}; see msg_docs/topics.md for its parameters\n")
             return 2
         executor.add_node(node)
-        while not node.finished:
+        while not node.finished and not _stop_signals:
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:
         pass

@@ -30,8 +30,7 @@ def main() -> int:
         if _stopped_by:
             return 128 + _stopped_by[0]
         raise
-    # From here nodes.base.run takes a Ctrl-C as the clean stop it is (rclpy then installs its own handler).
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    # nodes.base.run installs its own handler, the clean stop; until then a Ctrl-C is still the quiet exit.
     code: int = module.main()
     return code
 
