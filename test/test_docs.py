@@ -43,3 +43,10 @@ def test_the_recorder_s_topics_are_documented_as_they_are():
     docs = (ROOT / "msg_docs" / "topics.md").read_text()
     row = next(line for line in docs.splitlines() if line.startswith("| `topics` | `/sequencer/plan`"))
     assert re.findall(r"`(/[^`]+)`", row.split(" | ")[1]) == DEFAULT_TOPICS
+
+
+def test_the_drained_nodes_period_is_documented_as_it_is():
+    from scara_cpa_ros.nodes.drained import DRAIN_PERIOD_S
+
+    docs = (ROOT / "msg_docs" / "topics.md").read_text()
+    assert f"every {DRAIN_PERIOD_S * 1000:g} ms the recorder takes every message" in " ".join(docs.split())
