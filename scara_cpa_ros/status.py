@@ -46,3 +46,11 @@ def optional_number(text: str) -> float | None:
 def whole_number(text: str) -> int:
     """A status value that is a count; 0 when the status does not carry it."""
     return int(text) if text else 0
+
+
+@dataclass(frozen=True)
+class Answer:
+    """The reply to an operator's request (a std_srvs/Trigger's or SetBool's success and message)."""
+
+    success: bool
+    message: str

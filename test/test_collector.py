@@ -25,9 +25,8 @@ from scara_cpa_ros.identification.status import CalibrationStatus, Phase
 from scara_cpa_ros.identification.sweep_stream import SweepStream
 from scara_cpa_ros.sequencing import Event, SweepEvent
 from scara_cpa_ros.sequencing.plan_file import paper_plan, plan_document, plan_from_document, with_campaign_id
-from scara_cpa_ros.sequencing.sequencer import Answer
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign
-from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.status import Answer, Level, Log
 
 PLAN = paper_plan()
 PLAN_TEXT = with_campaign_id(yaml.safe_dump(plan_document(PLAN, ("joint1", "joint2"))), "campaign-a")

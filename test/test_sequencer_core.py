@@ -12,7 +12,6 @@ from scara_cpa_ros import sequencing
 from scara_cpa_ros.errors import ProgressFileError, SweepEventError
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import (
-    Answer,
     CommandPose,
     CommandSweep,
     ContinuousSweep,
@@ -30,7 +29,7 @@ from scara_cpa_ros.sequencing import (
     Timing,
     sweep_plan,
 )
-from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.status import Answer, Level, Log
 
 STEP_NS = 10_000_000
 PLAN = sweep_plan(("revolute", "revolute"), np.array([0.0, -0.5]), {1: np.deg2rad([0.0, 10.0, 20.0, 30.0])})

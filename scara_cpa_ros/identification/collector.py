@@ -29,8 +29,7 @@ from scara_cpa_ros.identification.sweep_stream import SweepStream, campaign_poin
 from scara_cpa_ros.sequencing.continuous import SweepEvent
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_from_document
-from scara_cpa_ros.sequencing.sequencer import Answer
-from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.status import Answer, Level, Log
 
 EARLY = 10_000
 """Readings and poses kept from before the plan arrives (a streaming tracker must not fill memory)."""

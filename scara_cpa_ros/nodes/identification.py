@@ -33,9 +33,8 @@ from scara_cpa_ros.nodes.drained import DrainedSubscriptions
 from scara_cpa_ros.nodes.messages import reading_from_cdr
 from scara_cpa_ros.nodes.qos import LATCHED, TIED
 from scara_cpa_ros.robot import read_robot, robot_for_joints
-from scara_cpa_ros.sequencing import Answer
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.status import Answer, Level, Log
 from scara_cpa_ros.topics import stream_points
 from scara_cpa_ros.urdf import urdf_text
 

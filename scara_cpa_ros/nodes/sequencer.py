@@ -27,7 +27,6 @@ from scara_cpa_ros.nodes.messages import joint_trajectory, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, STREAMED, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.sequencing import (
-    Answer,
     CommandPose,
     CommandSweep,
     SequencerStatus,
@@ -37,6 +36,7 @@ from scara_cpa_ros.sequencing import (
     TiePose,
 )
 from scara_cpa_ros.stamps import stamp_ns
+from scara_cpa_ros.status import Answer
 
 
 class SequencerNode(ScaraCpaNode):

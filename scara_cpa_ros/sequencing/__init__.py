@@ -28,7 +28,6 @@ from scara_cpa_ros.sequencing.plan_file import (
 from scara_cpa_ros.sequencing.progress import ProgressFile, SavedProgress, TiedStop
 from scara_cpa_ros.sequencing.sequencer import (
     Action,
-    Answer,
     CommandPose,
     CommandSweep,
     RequestMeasurement,
@@ -51,7 +50,6 @@ __all__ = [
     "DEFAULT_DWELL_S",
     "FAST_POINT_S",
     "Action",
-    "Answer",
     "CommandPose",
     "CommandSweep",
     "ContinuousSweep",

@@ -34,7 +34,7 @@ from scara_cpa_ros.sequencing.progress import SweptRun, TiedStop
 from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 from scara_cpa_ros.stamps import NS_PER_S
-from scara_cpa_ros.status import Level, Log
+from scara_cpa_ros.status import Answer, Level, Log
 
 _RECENT_READINGS = 20
 _RUNNING = (State.MOVING, State.MEASURING, State.READING, State.SWEEPING)
@@ -74,14 +74,6 @@ class TiePose:
     tied: TiedStop
     velocity: tuple[float, ...]
     """The joints' speed in the last joint state before the tie; empty for a tie sent again after a restart."""
-
-
-@dataclass(frozen=True)
-class Answer:
-    """The reply to an operator's request."""
-
-    success: bool
-    message: str
 
 
 Action = (
