@@ -121,14 +121,16 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     return adjust(start, points, free, 0.0 if offset is None else offset)
 
 
+def two_speeds(speeds: np.ndarray) -> bool:
+    """Whether a joint's sweep speeds (SI, any sign) hold two speeds, 1 % apart at least."""
+    speeds = np.abs(np.asarray(speeds, dtype=float))
+    return bool(len(speeds) and speeds.max() > 1.01 * speeds.min())
+
+
 def swept_at_two_speeds(points: PointSet) -> bool:
-    """Whether some joint of these continuous points is swept at two speeds (1 % apart at least)."""
+    """Whether some joint of these continuous points is swept at two speeds."""
     assert points.dq is not None
-    for k in range(points.n_joints):
-        speeds = np.abs(points.dq[points.dq[:, k] != 0, k])
-        if len(speeds) and speeds.max() > 1.01 * speeds.min():
-            return True
-    return False
+    return any(two_speeds(points.dq[points.dq[:, k] != 0, k]) for k in range(points.n_joints))
 
 
 def check_two_speeds(points: PointSet) -> None:

@@ -16,6 +16,7 @@ from scara_cpa_ros.identification.adjustment import (
     shared_error_covariance,
     vector_free,
 )
+from scara_cpa_ros.identification.identify import two_speeds
 from scara_cpa_ros.identification.sweep_stream import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
@@ -45,16 +46,12 @@ class PlanFigures:
     at two speeds); None for a plan without continuous sweeps."""
 
 
-def two_speed_joints(plan: Plan) -> tuple[int, ...]:
-    """The joints (1-based) a plan sweeps continuously at two speeds or more (1 % apart at least): at one
-    speed, a joint's lost motion and the tracker's clock offset both shift its readings each way alike (only
-    the offset grows with the speed), so identify --joint-errors needs one such joint."""
-    joints = []
-    for k in sorted({s.joint for s in plan.continuous}):
-        speeds = [s.speed for s in plan.continuous if s.joint == k]
-        if max(speeds) > 1.01 * min(speeds):
-            joints.append(k)
-    return tuple(joints)
+def lost_motion_identifiable(plan: Plan) -> bool:
+    """Whether a plan sweeps some joint continuously at two speeds: at one speed, a joint's lost motion and the
+    tracker's clock offset both shift its readings each way alike (only the offset grows with the speed), so
+    identify --joint-errors needs such a joint."""
+    joints = {s.joint for s in plan.continuous}
+    return any(two_speeds(np.array([s.speed for s in plan.continuous if s.joint == k])) for k in joints)
 
 
 def check_poses(robot: RobotDescription, count: int = CHECK_POSES, seed: int = 0) -> np.ndarray:
@@ -172,5 +169,5 @@ class PlanEvaluator:
         u = self.position_u(covariance)
         names = plan_names(self.robot.joint_types, plan)
         std = dict(zip(names, map(float, np.sqrt(np.diag(covariance))), strict=True))
-        two_speeds = two_speed_joints(plan) != () if plan.continuous else None
-        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), two_speeds)
+        identifiable = lost_motion_identifiable(plan) if plan.continuous else None
+        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), identifiable)
