@@ -67,12 +67,13 @@ def position_std(
     `direction` (model.approached; None: all unknown): of the parameters, and, where a joint's direction is
     unknown (0), of its lost motion either way about the mean of both."""
     q = np.atleast_2d(q)
-    unknown = np.ones(q.shape) if direction is None else (np.sign(direction) == 0).astype(float)
+    direction = np.zeros(q.shape) if direction is None else np.sign(direction)
     J = position_jacobian(model, covariance.names, q, frame, direction)
     variance = np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)
     lost = model.lost_motion
     if lost.any():
-        columns = joint_columns(model, model.approached(q, np.zeros(q.shape) if direction is None else direction))
+        unknown = direction == 0
+        columns = joint_columns(model, model.approached(q, direction))
         if frame == "tracker":
             columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns)
         variance = variance + np.einsum("nik,nk->ni", columns**2, unknown * lost**2)

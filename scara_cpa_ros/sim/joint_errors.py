@@ -76,12 +76,12 @@ class JointError:
         return states[np.maximum.accumulate(changed)]
 
     @classmethod
-    def of_coefficients(cls, terms: dict[int, tuple[float, float]], lost_motion: float, take_up: float) -> JointError:
+    def of_coefficients(cls, terms: Mapping[int, Sequence[float]], lost_motion: float, take_up: float) -> JointError:
         """A joint's errors from the model's terms: per order m, the coefficients (c, s) of cos(m q) and sin(m q)
         (VectorModel's te<k>c<m>, te<k>s<m>), its lost motion b (lm<k>) and take-up travel w."""
         orders = tuple(sorted(m for m, (c, s) in terms.items() if c or s))
-        amplitudes = tuple(float(np.hypot(*terms[m])) for m in orders)
-        phases = tuple(float(np.arctan2(*terms[m])) for m in orders)  # a sin(m q + p) = a sin p cos + a cos p sin
+        amplitudes = tuple(math.hypot(*terms[m]) for m in orders)
+        phases = tuple(math.atan2(*terms[m]) for m in orders)  # a sin(m q + p) = a sin p cos + a cos p sin
         return cls(tuple(float(m) for m in orders), amplitudes, phases, lost_motion, take_up)
 
 
@@ -172,8 +172,8 @@ def simulated_errors(values: Mapping[str, float], joint_types: Sequence[str]) ->
         lost, take_up = values.get(f"lm{k}", 0.0), values.get(f"take_up{k}", 0.0)
         if lost and take_up <= 0.0:
             raise ScaraCpaError(f"parameter take_up{k} is {take_up!r}: lm{k} needs a travel that takes it up, > 0 rad")
-        pairs = {m: (c, s) for m, (c, s) in terms.items()}
-        joints.append(JointError.of_coefficients(pairs, lost, take_up if take_up > 0 else 1e-3))
+        # Without lost motion the take-up travel is never used: the default keeps the error valid.
+        joints.append(JointError.of_coefficients(terms, lost, take_up if take_up > 0 else JointError.take_up))
     return JointErrors(tuple(joints))
 
 
