@@ -278,17 +278,32 @@ _INTERRUPTED_IMPORT = {
 }
 
 
+# Where the interrupted import is: as the commands' modules load, or in a command (a campaign's rclpy).
+_INTERRUPTED_PHASE = {
+    "while the command starts": (
+        "cli.build_parser = interrupted",
+        "scara-cpa: interrupted while starting: nothing was run, no bag was recorded\n",
+    ),
+    "while the command runs": (
+        "import argparse\nparser = argparse.ArgumentParser()\nparser.set_defaults(run=lambda _args: interrupted())\n"
+        "cli.build_parser = lambda: parser",
+        "",
+    ),
+}
+
+
 @pytest.mark.timeout(120)
+@pytest.mark.parametrize("phase", list(_INTERRUPTED_PHASE))
 @pytest.mark.parametrize("how", list(_INTERRUPTED_IMPORT))
-def test_a_signal_while_the_command_starts_is_the_quiet_exit_130(how, tmp_path):
+def test_a_signal_in_an_import_is_the_quiet_exit_130(how, phase, tmp_path):
     import subprocess
     import sys
 
-    interrupted = "\n".join(["def build_parser():", *("    " + line for line in _INTERRUPTED_IMPORT[how].split("\n"))])
-    module = f"import scara_cpa_ros.cli.main as cli\n{interrupted}\ncli.build_parser = build_parser\ncli.run()\n"
+    interrupted = "\n".join(["def interrupted():", *("    " + line for line in _INTERRUPTED_IMPORT[how].split("\n"))])
+    patch, stderr = _INTERRUPTED_PHASE[phase]
+    module = f"import scara_cpa_ros.cli.main as cli\n{interrupted}\n{patch}\ncli.run()\n"
     (tmp_path / "interrupted_start.py").write_text(module)
     # Run with -m, as the graph and the tests run scara-cpa: that is where CPython exits by SIGINT.
     command = [sys.executable, "-m", "interrupted_start"]
     run = subprocess.run(command, capture_output=True, text=True, timeout=60, cwd=tmp_path)
-    assert run.returncode == 130, run
-    assert run.stderr == "scara-cpa: interrupted while starting: nothing was run, no bag was recorded\n"
+    assert (run.returncode, run.stderr) == (130, stderr), run

@@ -165,9 +165,9 @@ def test_the_calibration_is_written_before_it_is_published(problem):
 
 def test_the_first_joint_state_publishes_the_status_at_once_and_the_next_ones_wait_for_the_tick():
     collector = Collector("vector", "live campaign")
-    (first,) = _statuses(collector.joint_state(1, ["joint1", "joint2"], 1, [0.0, 0.0]))
+    (first,) = _statuses(collector.joint_state(["joint1", "joint2"], 1, [0.0, 0.0]))
     assert first.counts.joint_states_received == 1
-    assert collector.joint_state(2, ["joint1", "joint2"], 2, [0.0, 0.0]) == []
+    assert collector.joint_state(["joint1", "joint2"], 2, [0.0, 0.0]) == []
     assert _statuses(collector.tick(3))[-1].counts.joint_states_received == 2
 
 
@@ -186,7 +186,8 @@ def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent()
     for _ in range(20):  # a batch every 0.1 s, for 2 s after the last end
         now += 100_000_000
         collector.stream_batch(now, np.array([now]), np.zeros((1, 3)), "laser_tracker")
-        assert not any(isinstance(a, Identify) for a in collector.joint_state(now, ["joint1", "joint2"], now, [0, 0]))
+        collector.joint_state(["joint1", "joint2"], now, [0, 0])
+        assert not any(isinstance(a, Identify) for a in collector.after_sweeps(now))  # the node's, after a drain
     quiet = now + STREAM_GRACE_NS
     assert not any(isinstance(a, Identify) for a in collector.tick(quiet - 1))
     assert any(isinstance(a, Identify) for a in collector.tick(quiet))
@@ -194,7 +195,7 @@ def test_a_continuous_campaign_is_identified_only_once_its_stream_falls_silent()
 
 def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_points_come():
     """The node performs each Identify the collector returns: a failure it asked for itself must be one ERROR,
-    not one for each joint state or tick that follows."""
+    not one for each drain or tick that follows."""
     text = with_campaign_id(ONCE_PLAN.read_text(), "campaign-c")
     collector = Collector("vector", "live campaign")
     collector.plan_received(0, text)
@@ -205,7 +206,7 @@ def test_an_identification_that_fails_is_not_tried_again_on_its_own_until_new_po
     now = STREAM_GRACE_NS
     for _ in range(5):  # no reading at all: nothing to identify from
         now += 100_000_000
-        for action in [*collector.joint_state(now, ["joint1", "joint2"], now, [0, 0]), *collector.tick(now)]:
+        for action in [*collector.after_sweeps(now), *collector.tick(now)]:
             if isinstance(action, Identify):
                 errors += sum(isinstance(a, Log) and a.level == Level.ERROR for a in collector.identify())
     assert errors == 1
@@ -237,7 +238,7 @@ def _restarted_and_swept() -> tuple[Collector, list[SweepEvent], int]:
     collector.plan_received(0, CONTINUOUS_TEXT, _bag(events[:2], 1600))
     for event in events[2:]:
         collector.sweep_event(10, event.encode())
-    collector.joint_state(10, JOINTS, 2600, [0.0, 0.0])
+    collector.joint_state(JOINTS, 2600, [0.0, 0.0])
     return collector, events, STREAM_GRACE_NS + 10
 
 

@@ -309,6 +309,44 @@ def test_a_recording_recorder_stopped_by_a_signal_completes_its_bag(sig, tmp_pat
     assert wait_for_log(tmp_path / "logs" / "recorder.log", "recorder: bag closed", 10)
 
 
+# A stop signal while a node's modules import, where Python lets it out: in one of importlib's callbacks (a
+# weakref's: an exception raised there is printed as 'ignored', with its traceback, and the import goes on).
+_INTERRUPTED_NODE_IMPORT = """
+import os, sys, time, types, weakref
+import scara_cpa_ros.nodes.start as start
+
+def import_module(name):
+    class Lock: pass
+    lock = Lock()
+    def released(_ref):
+        for sig in SIGNALS:
+            os.kill(os.getpid(), sig)
+        time.sleep(0.2)
+    ref = weakref.ref(lock, released)
+    del lock
+    time.sleep(0.2)
+    return types.SimpleNamespace(main=lambda: 0)
+
+start.importlib = types.SimpleNamespace(import_module=import_module)
+sys.argv[1:] = ["sequencer"]
+raise SystemExit(start.main())
+"""
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(
+    "signals, code",
+    [(["SIGINT"], 130), (["SIGTERM"], 143), (["SIGINT", "SIGTERM"], 130)],
+    ids=["SIGINT", "SIGTERM", "two"],
+)
+def test_a_signal_while_a_node_s_modules_import_ends_it_quietly_once_they_have(signals, code, tmp_path):
+    numbers = [int(getattr(signal, name)) for name in signals]
+    (tmp_path / "interrupted_node.py").write_text(f"SIGNALS = {numbers}\n{_INTERRUPTED_NODE_IMPORT}")
+    run = subprocess.run([sys.executable, "-m", "interrupted_node"], capture_output=True, text=True, timeout=60,
+                         cwd=tmp_path)  # fmt: skip
+    assert (run.returncode, run.stderr) == (code, "")
+
+
 def test_a_node_with_a_bad_parameter_says_so_in_one_line(domain):
     run = subprocess.run(
         [sys.executable, "-m", "scara_cpa_ros.nodes.scara_sim", "--ros-args", "-p", "time_scale:=-1.0"],

@@ -15,6 +15,7 @@ from typing import Any
 from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.bag.recover import bag_files, recover_bag
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
+from scara_cpa_ros.cli.interrupts import interrupted_by
 from scara_cpa_ros.cli.progress import CampaignProgress, counted
 from scara_cpa_ros.errors import NothingRecordedError, ScaraCpaError
 from scara_cpa_ros.graph import Graph, graph_environment
@@ -73,11 +74,13 @@ class CampaignSession:
             self.wait_for_recording()
             yield self
             self.finish_recording()
-        except KeyboardInterrupt:
+        except BaseException as error:
+            if not interrupted_by(error):
+                raise
             print("interrupted: stopping every node", file=sys.stderr, flush=True)
             self.close()
             print(f"every node stopped; {self.bag_left()}", file=sys.stderr)
-            raise
+            raise KeyboardInterrupt from None
         finally:
             self.close()
 

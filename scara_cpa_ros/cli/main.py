@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import sys
-import threading
 import warnings
 from typing import NoReturn
 
+from scara_cpa_ros.cli import interrupts
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import forget_reads
 
@@ -57,34 +56,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-_interrupted_by: list[int] = []
-"""The signals that interrupted this command, in order."""
-
-
-def _interrupt(signum: int, _frame: object) -> None:
-    _interrupted_by.append(signum)
-    raise KeyboardInterrupt
-
-
-def _interruptible() -> None:
-    """Ctrl-C (SIGINT) is a KeyboardInterrupt even when the command was started with it ignored, as a
-    script's background job is: `kill -INT` then stops a campaign as a terminal's Ctrl-C does. So is SIGTERM:
-    every command ends as Ctrl-C ends it (a campaign's nodes stopped and its bag complete, an output's
-    temporary file removed), exit 130."""
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, _interrupt)
-        signal.signal(signal.SIGTERM, _interrupt)
-
-
 def main(argv: list[str] | None = None) -> int:
     forget_reads()
-    _interruptible()
+    interrupts.make_interruptible()
     try:
         args = build_parser().parse_args(argv)
-    except BaseException:
-        # An interrupt in the middle of an import may come out as another exception: rclpy's C extension
-        # wraps it in an ImportError. It is still the stop asked for.
-        if not _interrupted_by:
+    except BaseException as error:
+        if not interrupts.interrupted_by(error):
             raise
         sys.stderr.write(f"{PROG}: interrupted while starting: nothing was run, no bag was recorded\n")
         return 130
@@ -96,10 +74,12 @@ def main(argv: list[str] | None = None) -> int:
     except ScaraCpaError as error:
         sys.stderr.write(f"{PROG}: error: {error}\n")
         return 2
-    except KeyboardInterrupt:
-        return 130
     except BrokenPipeError:
         return 0
+    except BaseException as error:
+        if not interrupts.interrupted_by(error):
+            raise
+        return 130
     return int(code or 0)
 
 

@@ -179,11 +179,12 @@ class Collector:
 
     def tick(self, now_ns: int) -> list[Action]:
         """The last state again, with the counts of now; an identification that waited for the stream."""
-        return [self._recounted(), *self._after_sweeps(now_ns)]
+        return [self._recounted(), *self.after_sweeps(now_ns)]
 
-    def _after_sweeps(self, now_ns: int) -> list[Action]:
+    def after_sweeps(self, now_ns: int) -> list[Action]:
         """Once the last sweep's end is in, whether its grace is over (events of its stream no longer come); once
-        every point is in, whether the wait for a missing stated covariance is."""
+        every point is in, whether the wait for a missing stated covariance is. Asked at each tick and after each
+        batch of joint states and stream (not at each message: a check costs more than a joint state)."""
         waiting = self._swept_ns is not None or self._covariance_wait_ns is not None
         return self._check_complete(now_ns) if waiting else []
 
@@ -318,17 +319,16 @@ class Collector:
         reason = self.tied.add_pose(stamp_ns, sweep, q)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
-    def joint_state(self, now_ns: int, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:
-        """A joint state on /joint_states, arrived at now_ns (kept for a plan's continuous sweeps; matched by
+    def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:
+        """A joint state on /joint_states (kept for a plan's continuous sweeps; matched by
         name). The first is an event: the campaign starts a continuous plan once the node takes them
-        (msg_docs/topics.md); after the last sweep's end, each may find its grace over."""
+        (msg_docs/topics.md)."""
         self.joint_states_received += 1
         if self.stream is not None:
             self.stream.joint_state(names, stamp_ns, position)
         elif self.plan is None:
             self._early_stream.append(lambda stream: stream.joint_state(list(names), stamp_ns, list(position)))
-        first = [self._recounted()] if self.joint_states_received == 1 else []
-        return [*first, *self._after_sweeps(now_ns)]
+        return [self._recounted()] if self.joint_states_received == 1 else []
 
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray, p_tracker: np.ndarray, frame_id: str) -> list[Action]:
         """A batch of the tracker's continuous mode (/laser_tracker/stream), arrived at now_ns."""

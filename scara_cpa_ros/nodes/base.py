@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import signal
 import sys
 import tempfile
 import threading
@@ -26,6 +25,7 @@ from rclpy.subscription import Subscription
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph import check_environment_domain
+from scara_cpa_ros.nodes import stop_requests
 from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
@@ -138,16 +138,6 @@ def init_ros(args: list[str] | None = None) -> None:
         sys.stderr.write(held.read().decode(errors="replace"))
 
 
-_stop_signals: list[int] = []
-"""The Ctrl-C and SIGTERM that came to this node's process, in order."""
-
-
-def _stop(signum: int, _frame: object) -> None:
-    _stop_signals.append(signum)
-    if len(_stop_signals) > 1:
-        raise KeyboardInterrupt  # a second signal interrupts a callback that takes too long
-
-
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
 
@@ -164,8 +154,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     node: ScaraCpaNode | None = None
     executor: SingleThreadedExecutor | None = None
     if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, _stop)
-        signal.signal(signal.SIGTERM, _stop)
+        stop_requests.handle(stop_requests.while_running)
     try:
         try:
             init_ros(args)
@@ -178,7 +167,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
             sys.stderr.write(f"{node_class.NODE_NAME}: error: {problem}; see msg_docs/topics.md for its parameters\n")
             return 2
         executor.add_node(node)
-        while not node.finished and not _stop_signals:
+        while not node.finished and not stop_requests.received:
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:
         pass

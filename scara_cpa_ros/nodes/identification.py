@@ -26,6 +26,7 @@ from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_cal
 from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, ReadBag, Recovery
 from scara_cpa_ros.identification.quarantine import joint_error_order
 from scara_cpa_ros.identification.status import CalibrationStatus
+from scara_cpa_ros.nodes import stop_requests
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.calibration_messages import axis_poses, base_transform, calibration_markers
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
@@ -85,7 +86,7 @@ class IdentificationNode(ScaraCpaNode):
         # At 1 kHz and more, the readings are taken in batches (nodes.drained), not a wake-up each. The poses
         # first in each batch: a reading is forgotten once readings 30 s newer came and no pose claimed it, and a
         # pose taken apart (by the executor) could lag a fast replay's readings by that much.
-        self.readings = DrainedSubscriptions(self, self._taken)
+        self.readings = DrainedSubscriptions(self, self._taken, self._drained)
         self.poses = {topics.sweep_pose_topic(k): k for k in range(1, topics.MAX_JOINTS + 1)}
         for topic in self.poses:
             self.readings.add(JointState, topic, TIED)
@@ -109,7 +110,7 @@ class IdentificationNode(ScaraCpaNode):
         return None
 
     def _perform(self, actions: list[Any]) -> Answer | None:
-        if not self.context.ok():
+        if stop_requests.received or not self.context.ok():
             return None  # stopping: what the last drain took is counted, nothing more is published
         answer = None
         for action in actions:
@@ -179,9 +180,10 @@ class IdentificationNode(ScaraCpaNode):
                 return
             self._perform(self.collector.stream_batch(received_ns, stamps, p, message.header.frame_id))
         else:
-            self._perform(
-                self.collector.joint_state(self._now(), message.name, stamp_ns(message.header.stamp), message.position)
-            )
+            self._perform(self.collector.joint_state(message.name, stamp_ns(message.header.stamp), message.position))
+
+    def _drained(self) -> None:
+        self._perform(self.collector.after_sweeps(self._now()))
 
     def _on_sweep(self, message: String) -> None:
         self._perform(self.collector.sweep_event(self._now(), message.data))
