@@ -253,3 +253,5 @@ def test_an_arm_with_joint_errors_on_the_graph_is_identified_live_as_from_its_ba
     assert errors["jointed.calibration.yaml"][1] >= 0.9, errors
     for k in (1, 2):
         assert abs(live.model.parameters[f"lm{k}"] - truth.parameters[f"lm{k}"]) <= 4 * live.std[f"lm{k}"]
+    report = (tmp_path / "jointed.report.html").read_text()
+    assert "Joint errors beyond geometry" in report and "error map" in report

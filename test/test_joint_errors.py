@@ -220,3 +220,26 @@ def test_the_simulator_s_joint_error_parameters_round_trip_and_its_output_side_g
         simulated_errors({**values, "lm1": 0.5}, types)
     with pytest.raises(ScaraCpaError, match="lm1 needs a travel that takes it up"):
         simulated_errors({**values, "take_up1": 0.0}, types)
+
+
+def test_the_error_map_of_each_joint_shows_its_readings_about_the_identified_curve_within_its_band():
+    """A joint's curve trades with the geometry (an order-1 transmission error moves the target much as a
+    shifted axis does): drawn over the residuals of the identified geometry, the readings scatter about it
+    (some 12-26 urad a reading) without a trend along the angle, each way, within its band (3-6 urad)."""
+    from scara_cpa_ros.report.error_map import error_maps
+
+    plan, _ = read_plan(TWO_SPEEDS)
+    _, errors, points, _ = _campaign(2, plan)
+    result = identify(points, "vector", joint_errors=3)
+    maps = error_maps(result.model, result.covariance, points.at_time_offset(result.time_offset_s))
+    assert [m.joint for m in maps] == [1, 2]
+    for m, true in zip(maps, errors.joints, strict=True):
+        assert m.lost_motion == pytest.approx(true.lost_motion, abs=4 * m.lost_motion_std)
+        assert 0 < np.median(m.band) < 10e-6
+        edges = np.linspace(m.q.min(), m.q.max(), 11)
+        bins = np.digitize(m.q, edges[1:-1])
+        off = m.residual - m.curve
+        for way in (1.0, -1.0):
+            for b in range(10):
+                rows = (bins == b) & (m.direction == way)
+                assert abs(off[rows].mean()) < np.median(m.band) + 5 * off.std() / np.sqrt(rows.sum()), (way, b)

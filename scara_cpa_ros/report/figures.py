@@ -12,6 +12,7 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.sweeps import RevoluteSweep, Sweep
 from scara_cpa_ros.identification.time_offset import moving_sweeps
 from scara_cpa_ros.model.vector_model import REVOLUTE
+from scara_cpa_ros.report.error_map import ErrorMap
 from scara_cpa_ros.verification.document import VerificationDocument
 
 if TYPE_CHECKING:
@@ -114,6 +115,36 @@ def direction_figure(points: PointSet, distances_m: np.ndarray) -> Figure:
         axis.set(xlabel=f"joint {k} ({'deg' if revolute else 'mm'})", ylabel="residual (mm)",
                  title=f"continuous sweep of joint {k}")  # fmt: skip
         axis.legend(fontsize=8, markerscale=4, loc="upper right")  # "best" searches thousands of points
+        axis.grid(alpha=0.3)
+    return figure
+
+
+MAX_DOTS = 4000
+"""The readings of each direction drawn at most in an error map (evenly taken): more only blacken it."""
+
+
+def error_map_figure(maps: list[ErrorMap]) -> Figure:
+    """Each joint's error beyond geometry against its angle (urad, deg): its readings' angular residuals, out and
+    back apart, under the identified curve each way with its 95 % band."""
+    figure = _figure(6 * len(maps), 3.6)
+    axes = figure.subplots(1, len(maps), squeeze=False)[0]
+    for axis, m in zip(axes, maps, strict=True):
+        for sign, colour, label in ((1.0, "tab:blue", "out"), (-1.0, "tab:red", "back")):
+            way = np.flatnonzero(m.direction == sign)
+            way = way[np.argsort(m.q[way])]
+            if not len(way):
+                continue
+            degrees = np.rad2deg(m.q[way])
+            shown = way[np.linspace(0, len(way) - 1, min(len(way), MAX_DOTS)).astype(int)]
+            axis.plot(np.rad2deg(m.q[shown]), m.residual[shown] * 1e6, ".", ms=1.5, alpha=0.4, color=colour,
+                      label=f"{label}: {len(way)} readings")  # fmt: skip
+            curve, band = m.curve[way] * 1e6, m.band[way] * 1e6
+            axis.plot(degrees, curve, "-", color=colour, lw=1.2)
+            axis.fill_between(degrees, curve - band, curve + band, color=colour, alpha=0.25, lw=0)
+        lost = f"lost motion {m.lost_motion * 1e6:.1f} +/- {m.lost_motion_std * 1e6:.1f} urad"
+        axis.set(xlabel=f"joint {m.joint} (deg)", ylabel="angular error (urad)",
+                 title=f"joint {m.joint}: identified error, 95 % band; {lost}")  # fmt: skip
+        axis.legend(fontsize=8, markerscale=6, loc="upper right")
         axis.grid(alpha=0.3)
     return figure
 

@@ -8,15 +8,17 @@ from pathlib import Path
 
 import numpy as np
 
-from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.data.points import PointSet, travel_directions
 from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.time_offset import moving_sweeps
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
+from scara_cpa_ros.report.error_map import error_maps
 from scara_cpa_ros.report.figures import (
     attained_figure,
     direction_figure,
+    error_map_figure,
     joint_figure,
     png,
     residual_figure,
@@ -218,7 +220,14 @@ def campaign_report(bag: Path, robot_path: Path | None = None) -> str:
         # A continuous campaign's joints at each reading's instant: its stamp less the clock offset.
         offset = src.calibration.time_offset
         taken = kept.at_time_offset(offset.value_s) if offset is not None else kept
-        distances = np.linalg.norm(model.target_in_tracker(taken.q) - kept.p_tracker, axis=1)
+        direction = None if taken.dq is None else travel_directions(taken.dq)
+        reached = taken.q if direction is None else model.approached(taken.q, direction)
+        distances = np.linalg.norm(model.target_in_tracker(reached) - kept.p_tracker, axis=1)
+        maps = error_maps(model, src.calibration.covariance, taken)
+        if maps:
+            sections.append("<h2>Joint errors beyond geometry</h2>")
+            caption = "Each joint's error map: its readings' angular residuals and the identified curve, out and back"
+            sections.append(image(png(error_map_figure(maps)), caption))
         sections.append("<h2>Residuals</h2>")
         sections.append(image(png(residual_figure(distances, kept.sweep)), "Residuals per point"))
         if moving_sweeps(kept):
