@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, assert_never
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -23,7 +23,14 @@ from scara_cpa_ros.errors import NoCampaignYetError, ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output
 from scara_cpa_ros.graph.parameters import IdentificationParameters
 from scara_cpa_ros.identification import METHODS, CalibrationDocument, write_calibration
-from scara_cpa_ros.identification.collector import Collector, Identify, PublishCalibration, ReadBag, Recovery
+from scara_cpa_ros.identification.collector import (
+    Action,
+    Collector,
+    Identify,
+    PublishCalibration,
+    ReadBag,
+    Recovery,
+)
 from scara_cpa_ros.identification.quarantine import joint_error_order
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes import stop_requests
@@ -109,7 +116,7 @@ class IdentificationNode(ScaraCpaNode):
             return str(error)
         return None
 
-    def _perform(self, actions: list[Any]) -> Answer | None:
+    def _perform(self, actions: list[Action]) -> Answer | None:
         if stop_requests.received or not self.context.ok():
             return None  # stopping: what the last drain took is counted, nothing more is published
         answer = None
@@ -127,6 +134,8 @@ class IdentificationNode(ScaraCpaNode):
                     self._publish(result, document)
                 case Answer():
                     answer = action
+                case _:
+                    assert_never(action)
         return answer
 
     def _publish(self, result: Any, document: CalibrationDocument) -> None:

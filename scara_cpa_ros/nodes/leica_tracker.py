@@ -6,7 +6,8 @@ from __future__ import annotations
 import errno
 import select
 import socket
-from typing import Any
+from collections.abc import Callable
+from typing import Any, assert_never
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
@@ -18,6 +19,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from scara_cpa_ros.emscon.coordinates import TrackerUnits
 from scara_cpa_ros.emscon.driver import (
+    Action,
     Batch,
     ContinuousAnswer,
     DriverSettings,
@@ -190,7 +192,7 @@ class LeicaTracker(ScaraCpaNode):
         self.sock, self.connecting_since = None, None
 
     # --- what the driver decides -------------------------------------------------------------------
-    def _perform(self, actions: list[Any]) -> None:
+    def _perform(self, actions: list[Action]) -> None:
         for action in actions:
             match action:
                 case SendPacket(packet=packet):
@@ -211,6 +213,8 @@ class LeicaTracker(ScaraCpaNode):
                     self.streamed += len(stamps)
                 case Status():
                     self._status(action)
+                case _:
+                    assert_never(action)
 
     def _status(self, status: Status, logged: bool = True) -> None:
         driver = self.driver
@@ -234,7 +238,7 @@ class LeicaTracker(ScaraCpaNode):
         self.covariance_pub.publish(stated_covariance(point, reading.covariance))
 
     # --- requests ----------------------------------------------------------------------------------
-    async def _ask(self, actions: Any) -> tuple[bool, str]:
+    async def _ask(self, actions: Callable[[int], list[Action]]) -> tuple[bool, str]:
         request = self.next_request
         self.next_request += 1
         future = Future(executor=self.executor)

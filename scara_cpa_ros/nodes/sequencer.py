@@ -5,7 +5,7 @@ from __future__ import annotations
 import uuid
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, assert_never
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
@@ -29,6 +29,7 @@ from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.sequencing import (
     CommandPose,
     CommandSweep,
+    RequestMeasurement,
     SequencerStatus,
     State,
     SweepEvent,
@@ -36,7 +37,7 @@ from scara_cpa_ros.sequencing import (
     TiePose,
 )
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.status import Answer
+from scara_cpa_ros.status import Answer, Log
 
 
 class SequencerNode(ScaraCpaNode):
@@ -86,7 +87,7 @@ class SequencerNode(ScaraCpaNode):
             self.driver.perform(self.core.start(self.driver.now()))
         self.create_timer(TICK_S, self._tick)
 
-    def _handle(self, actions: list[Any]) -> Answer | None:
+    def _handle(self, actions: list[sequencing.Action]) -> Answer | None:
         answer = None
         for action in actions:
             match action:
@@ -115,6 +116,10 @@ class SequencerNode(ScaraCpaNode):
                         self.joint_states = None
                 case Answer():
                     answer = action
+                case RequestMeasurement() | Log():
+                    raise AssertionError(f"{action} is the stop driver's to perform")
+                case _:
+                    assert_never(action)
         return answer
 
     def _tick(self) -> None:
@@ -137,7 +142,7 @@ class SequencerNode(ScaraCpaNode):
     def _on_reading(self, reading: PointStamped) -> None:
         self.driver.perform(self.core.reading(self.driver.now(), stamp_ns(reading.header.stamp)))
 
-    def _answer(self, actions: list[Any], response: Any) -> Any:
+    def _answer(self, actions: list[sequencing.Action], response: Any) -> Any:
         answer = self.driver.perform(actions)
         assert answer is not None
         response.success, response.message = answer.success, answer.message

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from functools import partial
-from typing import Any, Protocol
+from typing import Any, Generic, Protocol, TypeVar
 
 import numpy as np
 from rclpy.node import Node
@@ -28,22 +28,28 @@ TICK_S = 0.05
 (everything else it answers as it comes)."""
 
 
-class StopCore(Protocol):
+A = TypeVar("A")
+"""The actions of a core (its module's Action union)."""
+
+
+class StopCore(Protocol[A]):
     """A state machine that measures stops (sequencing.Sequencer, verification.PoseTestRun)."""
 
-    def tick(self, now_ns: int, robot_ready: bool, tracker_ready: bool) -> list[Any]: ...
+    def tick(self, now_ns: int, robot_ready: bool, tracker_ready: bool) -> list[A]: ...
 
-    def joint_state(self, now_ns: int, stamp_ns: int, position: np.ndarray, velocity: np.ndarray) -> list[Any]: ...
+    def joint_state(self, now_ns: int, stamp_ns: int, position: np.ndarray, velocity: np.ndarray) -> list[A]: ...
 
-    def measure_reply(self, now_ns: int, request: int, reading_stamp_ns: int | None, reason: str) -> list[Any]: ...
+    def measure_reply(self, now_ns: int, request: int, reading_stamp_ns: int | None, reason: str) -> list[A]: ...
 
 
-class StopDriver:
+class StopDriver(Generic[A]):
     """Feeds the core the joint states (in the robot's order), the tracker's replies as they come and the
     passing of time; performs its measurement requests and log lines, and hands every other action to
     `handle` (the node's), whose answer it returns."""
 
-    def __init__(self, node: Node, robot: RobotDescription, core: StopCore, handle: Callable[[list[Any]], Any]) -> None:
+    def __init__(
+        self, node: Node, robot: RobotDescription, core: StopCore[A], handle: Callable[[list[A]], Any]
+    ) -> None:
         self.node = node
         self.robot = robot
         self.core = core
@@ -55,9 +61,9 @@ class StopDriver:
     def now(self) -> int:
         return int(self.node.get_clock().now().nanoseconds)
 
-    def perform(self, actions: list[Any]) -> Any:
+    def perform(self, actions: list[A]) -> Any:
         """Asks the tracker to measure and logs lines; hands the other actions, in order, to `handle`."""
-        rest = []
+        rest: list[A] = []
         for action in actions:
             match action:
                 case RequestMeasurement(request=request):

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import assert_never
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
@@ -27,9 +27,9 @@ from scara_cpa_ros.nodes.messages import reading_of, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.robot import robot_for_joints
-from scara_cpa_ros.sequencing import CommandPose
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.status import Level
+from scara_cpa_ros.status import Level, Log
 from scara_cpa_ros.verification import (
     PASSES,
     Finished,
@@ -40,6 +40,7 @@ from scara_cpa_ros.verification import (
     VerificationDocument,
     VerifierStatus,
 )
+from scara_cpa_ros.verification.run import Action
 
 
 class VerifierNode(ScaraCpaNode):
@@ -104,13 +105,13 @@ class VerifierNode(ScaraCpaNode):
         except (ScaraCpaError, ValueError) as error:
             self._perform(self.run.refused(str(error)))
 
-    def _perform(self, actions: list[Any]) -> None:
+    def _perform(self, actions: list[Action]) -> None:
         if self.driver is not None:
             self.driver.perform(actions)
         else:
             self._handle(actions)
 
-    def _handle(self, actions: list[Any]) -> None:
+    def _handle(self, actions: list[Action]) -> None:
         for action in actions:
             match action:
                 case CommandPose(q=q):
@@ -130,6 +131,10 @@ class VerifierNode(ScaraCpaNode):
                         self.get_logger().error(action.message)
                 case Finished(document=document):
                     self.result_pub.publish(String(data=json.dumps(document.encode(), indent=1)))
+                case RequestMeasurement() | Log():
+                    raise AssertionError(f"{action} is the stop driver's to perform")
+                case _:
+                    assert_never(action)
 
     def _ask_continuous(self) -> None:
         """The tracker's continuous mode as wanted, asked once its service is there."""
