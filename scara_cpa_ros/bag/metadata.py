@@ -134,4 +134,5 @@ def read_metadata(directory: Path) -> dict[str, Any]:
     if info.get("storage_identifier") != "mcap" or not files:
         storage = info.get("storage_identifier")
         raise BagError(f"{directory}: only MCAP bags are read here (storage {storage!r})")
-    return info
+    read: dict[str, Any] = info
+    return read

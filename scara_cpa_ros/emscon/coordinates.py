@@ -38,7 +38,7 @@ class TrackerUnits:
 
     def to_metres(self, values: np.ndarray) -> np.ndarray:
         """(n, 3) dVal1-3 as the tracker gives them -> (n, 3) x, y, z in metres."""
-        v = np.asarray(values, dtype=float).reshape(-1, 3) * self._scales()
+        v: np.ndarray = np.asarray(values, dtype=float).reshape(-1, 3) * self._scales()
         if self.system == CoordinateSystemType.RHR:
             return v
         hz, zenith, d = v.T

@@ -129,11 +129,13 @@ def _validation(src: ReportSources, kept_points: PointSet) -> str:
     )
 
 
-def _stabilisation_curves(src: ReportSources, verification: VerificationDocument, nominal: VectorModel) -> dict:
+def _stabilisation_curves(
+    src: ReportSources, verification: VerificationDocument, nominal: VectorModel
+) -> dict[str, list[tuple[np.ndarray, np.ndarray]]]:
     dims = 2 if verification.planar else 3
     attained = {(e.name, r): figures.attained_base_m for e in verification.positions for r in REPORTED.values()
                 if (figures := e.figures(r)) is not None}  # fmt: skip
-    curves: dict[str, list] = {"before": [], "after": []}
+    curves: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {"before": [], "after": []}
     for a in verification.approaches:
         if not 1 <= a.cycle <= verification.stream_cycles:
             continue

@@ -50,7 +50,7 @@ class RobotRepeatability:
 
     def reached(self, q: np.ndarray, joint_types: tuple[str, ...], rng: np.random.Generator) -> np.ndarray:
         std = np.array([self.revolute_std_rad if t == REVOLUTE else self.prismatic_std_m for t in joint_types])
-        return q + rng.normal(0.0, 1.0, q.shape) * std
+        return np.asarray(q + rng.normal(0.0, 1.0, q.shape) * std)
 
 
 @dataclass(frozen=True)

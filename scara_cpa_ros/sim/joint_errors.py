@@ -113,7 +113,7 @@ class JointErrors:
         """(N, n) the output angles at the encoder angles q (N, n), with the lost-motion states lag (N, n)."""
         q = np.asarray(q, dtype=float)
         transmission = np.column_stack([j.transmission(q[:, k]) for k, j in enumerate(self.joints)])
-        return q + transmission + lag
+        return np.asarray(q + transmission + lag)
 
     def along(self, path: np.ndarray, lag: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The lost-motion states (N, n) at each pose of a path (N, n) that starts in the states lag (n,), each
