@@ -6,6 +6,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+from scara_cpa_ros.errors import StatusError
+
 
 class Level(IntEnum):
     """The levels of diagnostic_msgs/DiagnosticStatus: the one vocabulary of every status and log line."""
@@ -54,3 +56,40 @@ class Answer:
 
     success: bool
     message: str
+
+
+def _count(report: StatusReport, key: str) -> int:
+    text = report.value(key)
+    if not text.isdecimal():
+        raise StatusError(f"not a tracker status: {key} is {text!r}, not a decimal count")
+    return int(text)
+
+
+@dataclass(frozen=True)
+class TrackerStatus:
+    """A tracker driver's status on /laser_tracker/status (msg_docs/tracker_driver.md, clause 9): what happened,
+    the readings published and lost so far, and what this package's drivers add (the readings streamed, the
+    packets dropped, the instrument's make)."""
+
+    level: Level
+    message: str
+    readings: int
+    lost: int
+    streamed: int | None = None
+    dropped: int | None = None
+    """Packets set aside (leica_tracker: a measurement the tracker did not flag as good)."""
+    model: str = ""
+    """The instrument's make and model, as a report names it ('' when the driver does not say)."""
+
+    def report(self) -> StatusReport:
+        counts = {"readings": self.readings, "lost": self.lost, "streamed": self.streamed, "dropped": self.dropped}
+        values = {key: str(count) for key, count in counts.items() if count is not None}
+        return StatusReport(self.level, self.message, values | ({"model": self.model} if self.model else {}))
+
+    @classmethod
+    def from_report(cls, report: StatusReport) -> TrackerStatus:
+        """The status a tracker driver published; a StatusError when it lacks `readings` or `lost` as decimal
+        counts, or carries another count that is not one."""
+        optional = {key: _count(report, key) if report.value(key) else None for key in ("streamed", "dropped")}
+        return cls(report.level, report.message, _count(report, "readings"), _count(report, "lost"),
+                   optional["streamed"], optional["dropped"], report.value("model"))  # fmt: skip

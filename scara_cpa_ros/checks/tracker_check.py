@@ -8,9 +8,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from scara_cpa_ros.checks.verdict import Clause
+from scara_cpa_ros.errors import StatusError
 from scara_cpa_ros.frames import TRACKER_FRAME
 from scara_cpa_ros.stamps import NS_PER_S
-from scara_cpa_ros.status import Level
+from scara_cpa_ros.status import Level, StatusReport, TrackerStatus
 from scara_cpa_ros.topics import measured_stamp_ns
 
 REPLY_TIMEOUT_NS = 2 * NS_PER_S
@@ -137,9 +138,18 @@ def _failure_reply(obs: TrackerObservation) -> Clause:
     return Clause(8, "failure reply", not bad, seen)
 
 
+def _is_tracker_status(status: Status) -> bool:
+    try:
+        TrackerStatus.from_report(StatusReport(status.level, status.message, status.values))
+    except StatusError:
+        return False
+    return True
+
+
 def _status(obs: TrackerObservation) -> Clause:
-    without = [s for s in obs.statuses if not {"readings", "lost"} <= set(s.values)]
-    seen = f"{len(obs.statuses)} statuses for {len(obs.exchanges)} requests, {len(without)} without readings and lost"
+    without = [s for s in obs.statuses if not _is_tracker_status(s)]
+    seen = (f"{len(obs.statuses)} statuses for {len(obs.exchanges)} requests, {len(without)} without readings and "
+            "lost as decimal counts")  # fmt: skip
     return Clause(9, "status", len(obs.statuses) >= len(obs.exchanges) > 0 and not without, seen)
 
 

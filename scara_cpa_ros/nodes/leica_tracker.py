@@ -40,7 +40,7 @@ from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
 from scara_cpa_ros.nodes.messages import stated_covariance, stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED, TIED
 from scara_cpa_ros.stamps import NS_PER_S
-from scara_cpa_ros.status import Level, StatusReport
+from scara_cpa_ros.status import Level, TrackerStatus
 from scara_cpa_ros.topics import (
     TRACKER_CONTINUOUS,
     TRACKER_MEASURE,
@@ -218,14 +218,9 @@ class LeicaTracker(ScaraCpaNode):
 
     def _status(self, status: Status, logged: bool = True) -> None:
         driver = self.driver
-        counts = {
-            "readings": driver.readings,
-            "lost": driver.lost,
-            "dropped": driver.dropped,
-            "streamed": self.streamed,
-        }
-        values = {**{name: str(count) for name, count in counts.items()}, "model": self.model}
-        self.status_pub.publish(diagnostic(self, "laser_tracker", StatusReport(status.level, status.message, values)))
+        published = TrackerStatus(status.level, status.message, driver.readings, driver.lost, self.streamed,
+                                  driver.dropped, self.model)  # fmt: skip
+        self.status_pub.publish(diagnostic(self, "laser_tracker", published.report()))
         if logged and status.level != Level.OK:
             log_line(self, status.level, status.message)
 

@@ -24,7 +24,7 @@ from scara_cpa_ros.sim.instruments import InstrumentClock, TrackerNoise
 from scara_cpa_ros.sim.stream import ContinuousStream
 from scara_cpa_ros.sim.target import TargetTrack
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
-from scara_cpa_ros.status import Level, StatusReport
+from scara_cpa_ros.status import Level, TrackerStatus
 from scara_cpa_ros.topics import (
     SIM_TRUE_TARGET,
     TRACKER_CONTINUOUS,
@@ -97,13 +97,8 @@ class TrackerSim(ScaraCpaNode):
         return self.target.latest_ns > 0 and now_ns - self.target.latest_ns <= self.max_age_ns
 
     def _status(self, level: Level, message: str) -> None:
-        values = {
-            "readings": str(self.readings),
-            "lost": str(self.lost),
-            "streamed": str(self.streamed),
-            "model": MODEL,
-        }
-        self.status_pub.publish(diagnostic(self, "laser_tracker", StatusReport(level, message, values)))
+        status = TrackerStatus(level, message, self.readings, self.lost, self.streamed, model=MODEL)
+        self.status_pub.publish(diagnostic(self, "laser_tracker", status.report()))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         rate = f"{self.continuous_rate:g} Hz on {TRACKER_STREAM}"
