@@ -11,8 +11,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
 LAYERS = [
     "errors", "frames", "stamps", "status", "parameters", "files", "config", "paper", "topics",
     "model", "units", "robot", "urdf", "data", "sequencing", "identification", "planning", "verification", "drift",
-    "checks", "sim", "emscon", "registry",
-    "bag", "report", "graph", "nodes", "cli",
+    "checks", "sim", "emscon",
+    "bag", "registry", "report", "graph", "nodes", "cli",
 ]  # fmt: skip
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "std_msgs", "sensor_msgs", "geometry_msgs", "diagnostic_msgs",
                 "std_srvs", "visualization_msgs", "trajectory_msgs"}  # fmt: skip

@@ -1,5 +1,6 @@
 """The calibration registry: every calibration and drift check of every robot, in SQLite or PostgreSQL."""
 
+from scara_cpa_ros.registry.entry import calibration_entry
 from scara_cpa_ros.registry.location import ENVIRONMENT, display, registry_url
 from scara_cpa_ros.registry.records import (
     CalibrationEntry,
@@ -23,6 +24,7 @@ __all__ = [
     "RobotSummary",
     "StoredCalibration",
     "StoredDriftCheck",
+    "calibration_entry",
     "display",
     "document_sha256",
     "registry_url",

@@ -11,12 +11,12 @@ import numpy as np
 
 from scara_cpa_ros.bag.campaign import RecordedCampaign, read_campaign
 from scara_cpa_ros.bag.reader import BagReader, side_files
+from scara_cpa_ros.bag.tracker import tracker_name
 from scara_cpa_ros.bag.types import decode
-from scara_cpa_ros.errors import ReportError, ScaraCpaError, StatusError
+from scara_cpa_ros.errors import ReportError, ScaraCpaError
 from scara_cpa_ros.files import read_text, read_yaml
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.stamps import stamp_ns
-from scara_cpa_ros.status import Level, StatusReport, TrackerStatus
 from scara_cpa_ros.topics import (
     CALIBRATION_RESULT,
     TRACKER_POINT,
@@ -48,18 +48,6 @@ class ReportSources:
     tracker: str
     """The tracker's model and node, as its status gives them; '' when the bag has none."""
     start_ns: int | None
-
-
-def tracker_name(status: Any) -> str:
-    """The tracker's make (its TrackerStatus's `model`) with the node that publishes its status (a recorded
-    diagnostic_msgs/DiagnosticStatus), or that node alone; that node alone too for a status that is not a
-    tracker driver's."""
-    values = {kv.key: kv.value for kv in status.values}
-    try:
-        model = TrackerStatus.from_report(StatusReport(Level.OK, status.message, values)).model
-    except StatusError:
-        model = ""
-    return f"{model} ({status.hardware_id})" if model else status.hardware_id
 
 
 def _last_json(bag: BagReader, topic: str) -> Any:
