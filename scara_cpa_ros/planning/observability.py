@@ -17,7 +17,7 @@ from scara_cpa_ros.identification.adjustment import (
     vector_free,
 )
 from scara_cpa_ros.identification.identify import two_speeds
-from scara_cpa_ros.identification.sweep_stream import MIN_JOINT_STATES, MIN_READINGS
+from scara_cpa_ros.identification.sweep_pairing import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
