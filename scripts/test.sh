@@ -9,4 +9,5 @@ cd "$root"
 .venv/bin/mypy
 # Two workers (pytest-xdist): the graph tests mostly wait on simulated time, each on a ROS domain of its own;
 # the tests of one module fixture on one worker (conftest.py), so that each campaign fixture runs once.
-exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 -n 2 --dist loadgroup "$@" test
+# The 20 slowest printed at the end: where the suite's minutes go.
+exec .venv/bin/python -m pytest -p no:cacheprovider --timeout=600 -n 2 --dist loadgroup --durations=20 "$@" test
