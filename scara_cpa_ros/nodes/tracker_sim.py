@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from collections import deque
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -21,8 +20,7 @@ from scara_cpa_ros.nodes.diagnostics import diagnostic
 from scara_cpa_ros.nodes.messages import stated_covariance, stream_cloud, to_stamp
 from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED, TIED
 from scara_cpa_ros.sim.instruments import InstrumentClock, TrackerNoise
-from scara_cpa_ros.sim.stream import ContinuousStream
-from scara_cpa_ros.sim.target import TargetTrack
+from scara_cpa_ros.sim.tracker import SimulatedTracker, TrackerSettings
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, TrackerStatus
 from scara_cpa_ros.topics import (
@@ -49,31 +47,22 @@ class TrackerSim(ScaraCpaNode):
     def __init__(self) -> None:
         super().__init__()
         p = self.declare(TrackerSimParameters())
-        self.noise = TrackerNoise(p.range_std_m, p.range_std_per_m, p.angle_std_rad, p.reseat_std_m)
-        self.reseat_radius = p.reseat_radius_m
-        self.beam_break_probability = p.beam_break_probability
-        self.max_age_ns = int(p.max_target_age_s * NS_PER_S)
-        self.rng = np.random.default_rng(p.seed)
-        self.clock = InstrumentClock(p.clock_offset_s, p.clock_drift_ppm, p.stamp_jitter_s)
-        """Every stamp the tracker gives is on its own clock, the robot's (this node's) offset from it."""
-        self.clock_start_ns = self.get_clock().now().nanoseconds
-        self.target = TargetTrack()
-        """Where the target really is, as scara_sim samples it on /sim/true_target."""
-        self.last_measured: np.ndarray | None = None
-        self.measured: deque[tuple[int, int]] = deque()
-        """The instants of the measurements whose reading waits for the true target there, each with the
-        stamp the tracker's clock gives it."""
-        self.readings = 0
-        self.lost = 0
+        self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
+        settings = TrackerSettings(
+            TrackerNoise(p.range_std_m, p.range_std_per_m, p.angle_std_rad, p.reseat_std_m),
+            # Every stamp the tracker gives is on its own clock, the robot's (this node's) offset from it.
+            InstrumentClock(p.clock_offset_s, p.clock_drift_ppm, p.stamp_jitter_s),
+            p.beam_break_probability, self.measurement_ns, p.reseat_radius_m, int(p.max_target_age_s * NS_PER_S),
+            p.continuous_rate_hz,
+        )  # fmt: skip
+        self.tracker = SimulatedTracker(settings, np.random.default_rng(p.seed), self.get_clock().now().nanoseconds)
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.covariance_pub = self.create_publisher(PoseWithCovarianceStamped, TRACKER_POINT_COVARIANCE, TIED)
         self.status_pub = self.create_publisher(DiagnosticArray, TRACKER_STATUS, RELIABLE)
         self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, STREAMED)
-        self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
         # Reentrant: a measurement under way waits in its callback, and other requests must not wait behind it.
         self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=ReentrantCallbackGroup())
         self.continuous_rate = p.continuous_rate_hz
-        self.continuous = ContinuousStream(p.continuous_rate_hz, p.beam_break_probability)
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
         self.continuous_timer: Timer | None = None
@@ -89,15 +78,12 @@ class TrackerSim(ScaraCpaNode):
             self.create_timer(1.0, lambda: self._status(Level.OK, f"streaming at {self.stream_rate:g} Hz"))
 
     def _on_target(self, batch: PointCloud2) -> None:
-        self.target.add(*stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
+        self.tracker.target.add(*stream_points(stamp_ns(batch.header.stamp), bytes(batch.data)))
         self._publish_measured()
 
-    def _in_view(self, now_ns: int) -> bool:
-        """Whether the target's true position is known (a sample younger than max_target_age_s)."""
-        return self.target.latest_ns > 0 and now_ns - self.target.latest_ns <= self.max_age_ns
-
     def _status(self, level: Level, message: str) -> None:
-        status = TrackerStatus(level, message, self.readings, self.lost, self.streamed, model=MODEL)
+        tracker = self.tracker
+        status = TrackerStatus(level, message, tracker.readings, tracker.lost, self.streamed, model=MODEL)
         self.status_pub.publish(diagnostic(self, "laser_tracker", status.report()))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
@@ -108,15 +94,12 @@ class TrackerSim(ScaraCpaNode):
         if request.data and self.continuous_status_timer is None:
             streaming = f"streaming at {rate}"
             self.continuous_status_timer = self.create_timer(1.0, lambda: self._status(Level.OK, streaming))
-        self.continuous.switch(bool(request.data), self.get_clock().now().nanoseconds, self.rng)
-        state = f"on at {rate}" if self.continuous.on else "off"
+        self.tracker.switch_continuous(bool(request.data), self.get_clock().now().nanoseconds)
+        state = f"on at {rate}" if self.tracker.continuous.on else "off"
         response.success, response.message = True, f"continuous mode {state}"
         self._status(Level.OK, response.message)
         self._continuous_batch()
         return response
-
-    def _stamped(self, true_ns: np.ndarray) -> np.ndarray:
-        return self.clock.stamps(true_ns, self.clock_start_ns, self.rng)
 
     def _readings_since(self, next_ns: int, rate: float, most: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The readings due at `rate` from the instant next_ns up to the newest true position known (at most
@@ -124,42 +107,35 @@ class TrackerSim(ScaraCpaNode):
         Timed by the clock, not by the timer's ticks, so that a late tick neither overlaps the batch before
         nor leaves a gap."""
         spacing = NS_PER_S / rate
-        elapsed = min(self.get_clock().now().nanoseconds, self.target.latest_ns) - next_ns
+        elapsed = min(self.get_clock().now().nanoseconds, self.tracker.target.latest_ns) - next_ns
         count = int(elapsed // spacing) + 1 if elapsed >= 0 else 0
         count = count if most is None else min(count, most)
         stamps = next_ns + np.round(np.arange(count) * spacing).astype(np.int64)
-        return stamps, self._measured(stamps)
-
-    def _measured(self, stamps: np.ndarray) -> np.ndarray:
-        """(n, 3) readings of where the target was at the instants `stamps`."""
-        if not len(stamps):
-            return np.zeros((0, 3))
-        return self.noise.measure(self.target.at(stamps), np.zeros(len(stamps), dtype=bool), self.rng)
+        return stamps, self.tracker.readings_at(stamps)
 
     def _continuous_batch(self) -> None:
         """Continuous mode: every 10 ms, the readings since the last batch in one PointCloud2."""
-        due = self.continuous.due(self.get_clock().now().nanoseconds, self.target)
+        due, stamped, readings = self.tracker.continuous_due(self.get_clock().now().nanoseconds)
         if due.lost:
-            self.lost += due.lost
             self._status(Level.WARN, f"{due.lost} continuous readings lost: the true target at their instants is "
                                      "no longer known (the simulation fell behind)")  # fmt: skip
         if due.broke:
             self._status(Level.WARN, "beam break: the stream stopped; switch the continuous mode off and on again")
-        if not self.continuous.active and self.continuous_timer is not None:
+        continuous = self.tracker.continuous
+        if not continuous.active and self.continuous_timer is not None:
             self.destroy_timer(self.continuous_timer)
             self.continuous_timer = None
-        if not self.continuous.on and self.continuous_status_timer is not None:
+        if not continuous.on and self.continuous_status_timer is not None:
             self.destroy_timer(self.continuous_status_timer)
             self.continuous_status_timer = None
-        if not len(due.stamps_ns):
+        if not len(stamped):
             return
-        stamped = self._stamped(due.stamps_ns)
         offsets = (stamped - stamped[0]) / NS_PER_S
-        self.stream_pub.publish(stream_cloud(int(stamped[0]), offsets, self._measured(due.stamps_ns), TRACKER_FRAME))
-        self.streamed += len(due.stamps_ns)
+        self.stream_pub.publish(stream_cloud(int(stamped[0]), offsets, readings, TRACKER_FRAME))
+        self.streamed += len(stamped)
 
     def _stream(self) -> None:
-        if not self.target.latest_ns or (
+        if not self.tracker.target.latest_ns or (
             self.streamed == 0 and self.point_pub.get_subscription_count() < self.stream_subscribers
         ):
             return
@@ -170,7 +146,7 @@ class TrackerSim(ScaraCpaNode):
         if not len(stamps):
             return
         self.stream_next_ns = int(stamps[-1] + round(NS_PER_S / self.stream_rate))
-        for stamp, p in zip(self._stamped(stamps), readings, strict=True):
+        for stamp, p in zip(self.tracker.stamped(stamps), readings, strict=True):
             reading = PointStamped()
             reading.header.stamp = to_stamp(int(stamp))
             reading.header.frame_id = TRACKER_FRAME
@@ -185,19 +161,16 @@ class TrackerSim(ScaraCpaNode):
         """A measurement of measurement_time_s: answered at its end, its reading stamped at its middle (a fast
         point averages the samples of its window)."""
         start_ns = self.get_clock().now().nanoseconds
-        if self.rng.random() < self.beam_break_probability:
-            self.lost += 1
+        if self.tracker.beam_breaks():
             response.success, response.message = False, "beam break: no reading, measure again"
         elif self.measurement_ns:
             await self._elapsed(self.measurement_ns)
-        if not response.message and not self._in_view(self.get_clock().now().nanoseconds):
+        if not response.message and not self.tracker.in_view(self.get_clock().now().nanoseconds):
             response.success, response.message = False, "no target in view: the target position is not known"
         if response.message:
             self._status(Level.WARN, response.message)
             return response
-        instant = start_ns + self.measurement_ns // 2
-        stamp = int(self._stamped(np.array([instant]))[0])
-        self.measured.append((instant, stamp))
+        stamp = self.tracker.measured(start_ns)
         response.success, response.message = True, measure_reply(stamp)
         self._publish_measured()
         return response
@@ -215,29 +188,15 @@ class TrackerSim(ScaraCpaNode):
 
     def _publish_measured(self) -> None:
         """Each reading taken, once where the target was at its instant is known (scara_sim's next batch of
-        the true target); one that waited longer than max_target_age_s after its measurement's end is lost."""
-        now = self.get_clock().now().nanoseconds
-        while self.measured and now - (self.measured[0][0] + self.measurement_ns // 2) > self.max_age_ns:
-            self.measured.popleft()
-            self.lost += 1
-        while self.measured and self.measured[0][0] <= self.target.latest_ns:
-            instant, stamp = self.measured.popleft()
-            truth = self.target.at(np.array([instant]))[0]
-            # Measuring the pose measured last again means the target was taken out and put back in its nest
-            # (a plan's repeats); coming back to a pose after others (a pose test's cycles) does not.
-            reseated = (
-                self.last_measured is not None and np.linalg.norm(truth - self.last_measured) < self.reseat_radius
-            )
-            self.last_measured = truth
-            p = self.noise.measure(truth[None, :], np.array([reseated]), self.rng)[0]
+        the true target)."""
+        for measured in self.tracker.readings_due(self.get_clock().now().nanoseconds):
             reading = PointStamped()
-            reading.header.stamp = to_stamp(stamp)
+            reading.header.stamp = to_stamp(measured.stamp_ns)
             reading.header.frame_id = TRACKER_FRAME
-            reading.point.x, reading.point.y, reading.point.z = (float(c) for c in p)
+            reading.point.x, reading.point.y, reading.point.z = (float(c) for c in measured.p_tracker)
             self.point_pub.publish(reading)
-            self.covariance_pub.publish(stated_covariance(reading, self.noise.covariance(p[None, :])[0]))
-            self.readings += 1
-            self._status(Level.OK, f"reading {self.readings}")
+            self.covariance_pub.publish(stated_covariance(reading, measured.covariance))
+            self._status(Level.OK, f"reading {self.tracker.readings}")
 
     def close(self) -> None:
         if self.streamed and not self.stream_count:
