@@ -8,14 +8,13 @@ import pytest
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, StoppedRobotRule
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, StoppedRobotRule, SwitchStream
 from scara_cpa_ros.status import Level
 from scara_cpa_ros.verification import (
     Finished,
     PoseTestRun,
     PublishStop,
     RunSettings,
-    SetContinuous,
     VerificationDocument,
     VerifierStatus,
 )
@@ -48,7 +47,7 @@ class FakeCell:
                 self.q = self.run.core.plan.q[self.run.core.stop]
             elif isinstance(action, RequestMeasurement):
                 self.requests.append(action.request)
-            elif isinstance(action, SetContinuous):
+            elif isinstance(action, SwitchStream):
                 self.streaming = action.on
         self.actions += actions
 
@@ -104,11 +103,21 @@ def test_the_document_shows_the_calibration_s_effect_before_and_after(cell):
 
 
 def test_the_approaches_of_the_first_three_cycles_are_recorded_then_the_stream_is_off(cell):
-    switches = [a.on for a in cell.of(SetContinuous)]
+    switches = [a.on for a in cell.of(SwitchStream)]
     assert switches == [True, False, True, False, False]  # each pass's first three cycles, then the end
     [finished] = cell.of(Finished)
     streamed = [p.before.streamed_cycles for p in finished.document.positions]
     assert streamed == [3] * 5
+    requests = [a.request for a in cell.of(SwitchStream)]
+    assert requests == sorted(set(requests))  # each switch its own request, so that an old reply is told apart
+
+
+def test_a_continuous_mode_that_does_not_switch_is_a_warn_and_an_old_reply_nothing(cell):
+    last = cell.of(SwitchStream)[-1]
+    (warn,) = cell.run.stream_reply(0, last.request, False, "no target in view")
+    assert warn.level == Level.WARN and "did not switch off: no target in view" in warn.text
+    assert cell.run.stream_reply(0, last.request - 1, False, "late") == []
+    assert cell.run.stream_reply(0, last.request, True, "continuous mode off") == []
 
 
 def test_the_progress_is_the_whole_test_s(cell):

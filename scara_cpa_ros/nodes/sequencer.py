@@ -71,7 +71,6 @@ class SequencerNode(ScaraCpaNode):
             JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE
         )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
-        self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
         if plan.continuous:
             # Watched to know each sweep's stream whole: a run with a gap or cut short is swept again.
             self.create_subscription(PointCloud2, topics.TRACKER_STREAM, self._on_stream, STREAMED)
@@ -97,9 +96,6 @@ class SequencerNode(ScaraCpaNode):
                     trajectory = joint_trajectory(self.driver.robot.joint_names, points)
                     trajectory.header.stamp = to_stamp(start_ns)
                     self.command_pub.publish(trajectory)
-                case SwitchStream(on=on, request=request):
-                    future = self.continuous.call_async(SetBool.Request(data=on))
-                    future.add_done_callback(partial(self._stream_replied, request))
                 case SweepEvent():
                     assert self.sweep_pub is not None  # the core sweeps a plan's continuous sweeps only
                     self.sweep_pub.publish(String(data=action.encode()))
@@ -116,20 +112,15 @@ class SequencerNode(ScaraCpaNode):
                         self.joint_states = None
                 case Answer():
                     answer = action
-                case RequestMeasurement() | Log():
+                case RequestMeasurement() | SwitchStream() | Log():
                     raise AssertionError(f"{action} is the stop driver's to perform")
                 case _:
                     assert_never(action)
         return answer
 
     def _tick(self) -> None:
-        streams = not self.core.plan.continuous or self.continuous.service_is_ready()
+        streams = not self.core.plan.continuous or self.driver.continuous.service_is_ready()
         self.driver.tick(self.command_pub.get_subscription_count() > 0, streams)
-
-    def _stream_replied(self, request: int, future: Any) -> None:
-        result = future.result()
-        success, message = (result.success, result.message) if result is not None else (False, "no answer")
-        self.driver.perform(self.core.stream_reply(self.driver.now(), request, success, message))
 
     def _on_stream(self, batch: PointCloud2) -> None:
         try:

@@ -11,17 +11,17 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
-from std_srvs.srv import Trigger
+from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.nodes.diagnostics import log_line
 from scara_cpa_ros.nodes.messages import joint_trajectory
 from scara_cpa_ros.robot.description import RobotDescription, in_joint_order
 from scara_cpa_ros.robot.trajectory import rest_to_rest
-from scara_cpa_ros.sequencing.sequencer import RequestMeasurement
+from scara_cpa_ros.sequencing.sequencer import RequestMeasurement, SwitchStream
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Log
-from scara_cpa_ros.topics import TRACKER_MEASURE, measured_stamp_ns
+from scara_cpa_ros.topics import TRACKER_CONTINUOUS, TRACKER_MEASURE, measured_stamp_ns
 
 TICK_S = 0.05
 """How often the core is told the time: its timeouts, resends and statuses are of half a second and more
@@ -41,11 +41,14 @@ class StopCore(Protocol[A]):
 
     def measure_reply(self, now_ns: int, request: int, reading_stamp_ns: int | None, reason: str) -> list[A]: ...
 
+    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[A]: ...
+
 
 class StopDriver(Generic[A]):
     """Feeds the core the joint states (in the robot's order), the tracker's replies as they come and the
-    passing of time; performs its measurement requests and log lines, and hands every other action to
-    `handle` (the node's), whose answer it returns."""
+    passing of time; performs its measurement requests, its switches of the tracker's continuous mode (asked
+    once the tracker's service is there) and its log lines, and hands every other action to `handle` (the
+    node's), whose answer it returns."""
 
     def __init__(
         self, node: Node, robot: RobotDescription, core: StopCore[A], handle: Callable[[list[A]], Any]
@@ -55,6 +58,9 @@ class StopDriver(Generic[A]):
         self.core = core
         self._handle = handle
         self.tracker = node.create_client(Trigger, TRACKER_MEASURE)
+        self.continuous = node.create_client(SetBool, TRACKER_CONTINUOUS)
+        self._switch: SwitchStream | None = None
+        """The switch of the continuous mode to ask for once the tracker's service is there."""
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the robot's order (where a commanded move starts)."""
 
@@ -68,11 +74,26 @@ class StopDriver(Generic[A]):
             match action:
                 case RequestMeasurement(request=request):
                     self.tracker.call_async(Trigger.Request()).add_done_callback(partial(self._replied, request))
+                case SwitchStream():
+                    self._switch = action
+                    self._ask_switch()
                 case Log(level=level, text=text):
                     log_line(self.node, level, text)
                 case _:
                     rest.append(action)
         return self._handle(rest)
+
+    def _ask_switch(self) -> None:
+        switch = self._switch
+        if switch is not None and self.continuous.service_is_ready():
+            self._switch = None
+            future = self.continuous.call_async(SetBool.Request(data=switch.on))
+            future.add_done_callback(partial(self._switched, switch.request))
+
+    def _switched(self, request: int, future: Future) -> None:
+        result = future.result()
+        success, message = (result.success, result.message) if result is not None else (False, "no answer")
+        self.perform(self.core.stream_reply(self.now(), request, success, message))
 
     def _replied(self, request: int, future: Future) -> None:
         result = future.result()
@@ -91,6 +112,7 @@ class StopDriver(Generic[A]):
         (a move timed from nowhere would ask the controller for its whole way in an instant). `tracker_ready`:
         what else of the tracker's the core needs is there (its measure service is checked here)."""
         known = robot_ready and self.position is not None
+        self._ask_switch()
         self.perform(self.core.tick(self.now(), known, tracker_ready and self.tracker.service_is_ready()))
 
     def joint_state(self, state: JointState) -> None:

@@ -11,7 +11,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
-from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros import topics
@@ -27,7 +26,7 @@ from scara_cpa_ros.nodes.messages import reading_of, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.robot import robot_for_joints
-from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, SwitchStream
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Level, Log
 from scara_cpa_ros.verification import (
@@ -36,7 +35,6 @@ from scara_cpa_ros.verification import (
     PoseTestRun,
     PublishStop,
     RunSettings,
-    SetContinuous,
     VerificationDocument,
     VerifierStatus,
 )
@@ -56,8 +54,7 @@ class VerifierNode(ScaraCpaNode):
         if self.output is not None:
             check_output(self.output, force=True)  # refused at start, not once the test is measured
         self.run = PoseTestRun(p, RunSettings(p.cycles, p.band_m, p.time_scale), self._write)
-        self.driver: StopDriver | None = None
-        self.continuous_wanted, self.continuous_asked = False, False
+        self.driver: StopDriver[Action] | None = None
         self.status_pub = self.create_publisher(DiagnosticArray, topics.VERIFICATION_STATUS, LATCHED)
         self.result_pub = self.create_publisher(String, topics.VERIFICATION_RESULT, LATCHED)
         self.pose_pubs = {name: self.create_publisher(JointState, topics.verification_pose_topic(name), TIED)
@@ -66,7 +63,6 @@ class VerifierNode(ScaraCpaNode):
             "nominal": self.create_publisher(JointTrajectory, topics.joint_trajectory_topic(p.controller), RELIABLE),
             "compensated": self.create_publisher(JointTrajectory, topics.COMPENSATOR_TRAJECTORY, RELIABLE),
         }
-        self.continuous = self.create_client(SetBool, topics.TRACKER_CONTINUOUS)
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         self.create_subscription(PointCloud2, topics.TRACKER_STREAM, self._on_stream, RELIABLE)
         if p.calibration:
@@ -122,30 +118,20 @@ class VerifierNode(ScaraCpaNode):
                     pose = JointState(name=list(self.driver.robot.joint_names), position=list(q))
                     pose.header.stamp = to_stamp(stamp)
                     self.pose_pubs[pass_name].publish(pose)
-                case SetContinuous(on=on):
-                    self.continuous_wanted = on
-                    self._ask_continuous()
                 case VerifierStatus():
                     self.status_pub.publish(diagnostic(self, "verifier", action.report()))
                     if action.level == Level.ERROR:
                         self.get_logger().error(action.message)
                 case Finished(document=document):
                     self.result_pub.publish(String(data=json.dumps(document.encode(), indent=1)))
-                case RequestMeasurement() | Log():
+                case RequestMeasurement() | SwitchStream() | Log():
                     raise AssertionError(f"{action} is the stop driver's to perform")
                 case _:
                     assert_never(action)
 
-    def _ask_continuous(self) -> None:
-        """The tracker's continuous mode as wanted, asked once its service is there."""
-        if self.continuous_asked != self.continuous_wanted and self.continuous.service_is_ready():
-            self.continuous.call_async(SetBool.Request(data=self.continuous_wanted))
-            self.continuous_asked = self.continuous_wanted
-
     def _tick(self) -> None:
         if self.driver is None:
             return
-        self._ask_continuous()
         self.driver.tick(self.command_pubs[self.run.pass_name].get_subscription_count() > 0)
 
     def _on_stream(self, batch: PointCloud2) -> None:

@@ -11,7 +11,7 @@ from scara_cpa_ros.verification.evaluation import Approach, attained_in_base, ev
 from scara_cpa_ros.verification.iso9283 import PoseCharacteristics, Stabilisation, pose_characteristics, stabilisation
 from scara_cpa_ros.verification.positions import NAMES, PoseTestPositions, iso_positions
 from scara_cpa_ros.verification.procedure import PASSES, REPORTED, PoseTest
-from scara_cpa_ros.verification.run import Finished, PoseTestRun, PublishStop, RunSettings, SetContinuous
+from scara_cpa_ros.verification.run import Finished, PoseTestRun, PublishStop, RunSettings
 from scara_cpa_ros.verification.status import VerifierStatus
 
 __all__ = [
@@ -29,7 +29,6 @@ __all__ = [
     "PositionFigures",
     "PublishStop",
     "RunSettings",
-    "SetContinuous",
     "Stabilisation",
     "VerificationDocument",
     "VerifierStatus",

@@ -20,7 +20,7 @@ from scara_cpa_ros.model.joint_correction import correct_joints
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.sequencing.sequencer import Action as StopAction
-from scara_cpa_ros.sequencing.sequencer import CommandPose, RequestMeasurement, Sequencer, TiePose
+from scara_cpa_ros.sequencing.sequencer import CommandPose, RequestMeasurement, Sequencer, SwitchStream, TiePose
 from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 from scara_cpa_ros.stamps import NS_PER_S
@@ -37,13 +37,6 @@ KEPT_READINGS = 2000
 
 
 @dataclass(frozen=True)
-class SetContinuous:
-    """The tracker's continuous mode wanted on or off."""
-
-    on: bool
-
-
-@dataclass(frozen=True)
 class PublishStop:
     """A measured stop of the pass: its reading's stamp and the nominal joints commanded."""
 
@@ -57,7 +50,7 @@ class Finished:
     document: VerificationDocument
 
 
-Action = CommandPose | RequestMeasurement | Log | VerifierStatus | SetContinuous | PublishStop | Finished
+Action = CommandPose | RequestMeasurement | Log | VerifierStatus | SwitchStream | PublishStop | Finished
 
 
 @dataclass(frozen=True)
@@ -97,6 +90,8 @@ class PoseTestRun:
         self._stream: list[tuple[np.ndarray, np.ndarray]] = []
         """Batches of continuous readings since the last tie: stamps (n,), ns, and positions (n, 3)."""
         self._streaming = False
+        self._switch_request = 0
+        """The last SwitchStream's: a reply to an older one is ignored."""
         self._command_ns: int | None = None
 
     # --- set-up ---------------------------------------------------------------------------
@@ -219,9 +214,19 @@ class PoseTestRun:
 
     def _set_streaming(self, on: bool) -> list[Action]:
         self._streaming = on
+        self._switch_request += 1
         if not on:
             self._stream.clear()
-        return [SetContinuous(on)]
+        return [SwitchStream(on, self._switch_request)]
+
+    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:  # noqa: ARG002
+        """The tracker's answer to SwitchStream `request`: a mode that did not switch costs the approaches'
+        recording (a WARN), not the pose test (`now_ns` as every StopCore answer takes it: no timing here)."""
+        if success or request != self._switch_request:
+            return []
+        state = "on" if self._streaming else "off"
+        return [Log(Level.WARN, f"the tracker's continuous mode did not switch {state}: {message}: the approaches "
+                                "are not recorded")]  # fmt: skip
 
     def _finish(self) -> list[Action]:
         assert self.test is not None and self.robot is not None
