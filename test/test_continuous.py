@@ -24,7 +24,7 @@ from scara_cpa_ros.sim.continuous import simulate_continuous
 
 OFFSET_S = 3.7e-3
 CONTINUOUS_PLAN = config_file("paper_continuous_plan.yaml").read_text()
-"""The paper's joint ranges and homes, swept at 60 deg/s both ways, each range six times."""
+"""The paper's joint ranges and homes, swept at 60 deg/s both ways, each range twelve times."""
 
 
 def _plan(tmp_path, text: str = CONTINUOUS_PLAN) -> Plan:
@@ -111,7 +111,7 @@ def test_speed_columns_of_other_joints_are_refused(header, message, tmp_path):
 
 def test_a_continuous_sweep_is_read_in_si_and_checked_against_the_robot(tmp_path, scara_cpa):
     plan = _plan(tmp_path)
-    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1] * 6 + [2] * 6  # each range six times
+    assert len(plan) == 0 and [s.joint for s in plan.continuous] == [1] * 12 + [2] * 12  # each range twelve times
     first = plan.continuous[0]
     assert (first.joint, first.low, first.high, first.speed) == pytest.approx(
         (1, np.deg2rad(-15), np.deg2rad(90), np.deg2rad(60))
@@ -201,7 +201,7 @@ def test_each_sweep_of_a_range_shares_its_own_held_joint_rest_errors_not_the_oth
     rng = np.random.default_rng(2)
     points = simulate_campaign(defective(paper_truth(), rng), plan, rng, time_offset_s=OFFSET_S, rate_hz=100.0)
     groups = held_joint_groups(points)
-    assert len(groups) == len(plan.continuous) == 12
+    assert len(groups) == len(plan.continuous) == 24
     assert points.dq is not None
     for (rows, held), sweep in zip(groups, plan.continuous, strict=True):
         speeds = points.dq[rows, sweep.joint - 1]

@@ -20,7 +20,7 @@ from scara_cpa_ros.sim.joint_errors import JointError, JointErrors
 PLANS = {
     "56 stops": paper_plan,
     "each range swept once": lambda: read_plan(ONCE_PLAN)[0],
-    "each range swept six times": lambda: read_plan(config_file("paper_continuous_plan.yaml"))[0],
+    "each range swept twelve times": lambda: read_plan(config_file("paper_continuous_plan.yaml"))[0],
 }
 
 
@@ -46,8 +46,9 @@ def test_a_geometric_arm_is_not_said_to_leave_structure(plan_name):
 def test_an_arm_with_joint_errors_is_said_to_leave_structure_and_its_stds_count_it(plan_name):
     """Transmission errors of orders 1-3 (10-40 urad) and lost motion (60-80 urad wide): the geometric
     calibration leaves them, and says so, naming the joint and the size, and what to do (seed 0; over seeds
-    0-9, 20 of the 20 joints were flagged with six sweeps a range, 14 of 20 with one, 17 of 20 with 56 stops,
-    whose one direction of approach a sweep hides the lost motion in the joints' zeros)."""
+    0-9, 20 of the 20 joints were flagged with six sweeps a range, the shipped plan's then, 14 of 20 with one,
+    17 of 20 with 56 stops, whose one direction of approach a sweep hides the lost motion in the joints'
+    zeros)."""
     truth, errors, plan, result, rng = _identified(0, plan_name, True)
     assert [f.joint for f in result.lack_of_fit] == [1, 2]
     for finding in result.lack_of_fit:
@@ -57,9 +58,9 @@ def test_an_arm_with_joint_errors_is_said_to_leave_structure_and_its_stds_count_
     assert len(warnings) == 2 and "against joint 1's value" in warnings[0] and "urad RMS" in warnings[0]
     assert "transmission error, lost motion" in warnings[0] and "--joint-errors K" in warnings[0]
     # The widened u covers more of what the model leaves at poses approached from either side (measured over
-    # seeds 0-9: 79 % of coordinates within 2u for 56 stops, 48 % for six sweeps of each range, against 51 %
-    # and 26 % unwidened: the lost motion hides in the clock offset at one speed, which only two speeds tell
-    # apart, issue 28).
+    # seeds 0-9: 79 % of coordinates within 2u for 56 stops, 48 % for six sweeps of each range, the shipped
+    # plan's then, against 51 % and 26 % unwidened: the lost motion hides in the clock offset at one speed,
+    # which only two speeds tell apart, issue 28).
     q = validation_plan(plan, 200, rng).q
     lag = np.sign(rng.uniform(-1, 1, q.shape)) * [j.lost_motion for j in errors.joints]
     error = np.abs(result.model.target_in_tracker(q) - truth.target_in_tracker(errors.output(q, lag)))

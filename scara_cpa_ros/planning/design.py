@@ -25,11 +25,12 @@ from scara_cpa_ros.units import describe_joint_value, display_scales, joint_unit
 
 REPEATS_PER_SWEEP = 4
 """Poses measured twice, the target re-seated between: as the paper's plan, 4 per sweep."""
-SWEEPS_PER_RANGE = 6
+SWEEPS_PER_RANGE = 12
 """How many times a designed continuous plan sweeps each range: the readings of one sweep share the rest
 errors of the joints it holds still, so its thousands of readings predict the robot no better than a few
-stops; six sweeps of the range, each approached afresh, average them (offline, over seeds 1-20 of the simulator, the
-mean prediction error at 500 poses at most 0.47 of the paper's 56 stops', against up to 1.25 for one)."""
+stops; sweeps of the range, each approached afresh, average them. On the graph, over seeds 1-10, six left one
+seed's mean prediction error at 500 poses at 0.73 and 0.62 of the 56 stops' (docs/continuous.md), twelve at
+most half of it for every seed."""
 _SEARCH_POSES = 500
 """Check poses while searching; the plan's figures are then taken over planning.observability's full set."""
 
