@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -147,7 +148,8 @@ def test_simulate_writes_a_continuous_campaign_with_its_clock_offset(tmp_path, s
     assert "the tracker's clock 3.7 ms ahead" in run.out
     fit = identify(read_points_csv(tmp_path / "points.csv"), "vector")
     assert fit.time_offset_s == pytest.approx(OFFSET_S, abs=1e-4)
-    (tmp_path / "slow.yaml").write_text(CONTINUOUS_PLAN.replace("speed: 60", "speed: 1"))
+    once = (Path(__file__).resolve().parent / "data" / "once_continuous_plan.yaml").read_text()
+    (tmp_path / "slow.yaml").write_text(once.replace("speed: 60", "speed: 1"))
     too_many = scara_cpa("simulate", tmp_path / "more.csv", "--plan", tmp_path / "slow.yaml", "--rate-hz", "10000")
     assert too_many.code == 2 and "more than a points CSV holds" in too_many.err
 

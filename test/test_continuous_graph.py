@@ -66,7 +66,7 @@ def test_the_live_campaign_identifies_the_clock_offset_and_a_calibration_near_th
     assert_calibration_near_truth(document, truth, plan, k=4.0, mean_m=10e-6, max_m=20e-6)
     report = swept["bag"].with_name("swept.report.html").read_text()
     shown = re.search(r"tracker clock offset</td><td>(-?[\d.]+) ms", report)
-    assert shown and abs(float(shown.group(1)) - OFFSET_MS) < 0.01 and "continuous sweep 7: joint 2" in report
+    assert shown and abs(float(shown.group(1)) - OFFSET_MS) < 0.01 and "continuous sweep 13: joint 2" in report
     assert "Residuals against the joint, out and back (continuous sweeps)" in report
 
 

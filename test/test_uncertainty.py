@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 
 import numpy as np
@@ -22,7 +23,11 @@ ROBOTS = 20
 
 
 def _continuous_plan() -> Plan:
-    return read_plan(config_file("paper_continuous_plan.yaml"))[0]
+    """The shipped continuous plan's ranges, each swept six times (the figures below were measured so; the
+    shipped plan's twelve take twice the time to the same end)."""
+    shipped = read_plan(config_file("paper_continuous_plan.yaml"))[0]
+    by_joint = [[s for s in shipped.continuous if s.joint == k] for k in (1, 2)]
+    return dataclasses.replace(shipped, continuous=tuple(s for sweeps in by_joint for s in sweeps[:6]))
 
 
 @pytest.mark.parametrize(
