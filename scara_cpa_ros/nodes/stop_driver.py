@@ -68,7 +68,8 @@ class StopDriver(Generic[A]):
         return int(self.node.get_clock().now().nanoseconds)
 
     def perform(self, actions: list[A]) -> Any:
-        """Asks the tracker to measure and logs lines; hands the other actions, in order, to `handle`."""
+        """Asks the tracker to measure, switches its continuous mode, logs lines; hands the other actions, in
+        order, to `handle`."""
         rest: list[A] = []
         for action in actions:
             match action:

@@ -47,13 +47,12 @@ class TrackerSim(ScaraCpaNode):
     def __init__(self) -> None:
         super().__init__()
         p = self.declare(TrackerSimParameters())
-        self.measurement_ns = round(p.measurement_time_s * NS_PER_S)
         settings = TrackerSettings(
             TrackerNoise(p.range_std_m, p.range_std_per_m, p.angle_std_rad, p.reseat_std_m),
             # Every stamp the tracker gives is on its own clock, the robot's (this node's) offset from it.
             InstrumentClock(p.clock_offset_s, p.clock_drift_ppm, p.stamp_jitter_s),
-            p.beam_break_probability, self.measurement_ns, p.reseat_radius_m, int(p.max_target_age_s * NS_PER_S),
-            p.continuous_rate_hz,
+            p.beam_break_probability, round(p.measurement_time_s * NS_PER_S), p.reseat_radius_m,
+            int(p.max_target_age_s * NS_PER_S), p.continuous_rate_hz,
         )  # fmt: skip
         self.tracker = SimulatedTracker(settings, np.random.default_rng(p.seed), self.get_clock().now().nanoseconds)
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
@@ -62,7 +61,6 @@ class TrackerSim(ScaraCpaNode):
         self.create_subscription(PointCloud2, SIM_TRUE_TARGET, self._on_target, STREAMED)
         # Reentrant: a measurement under way waits in its callback, and other requests must not wait behind it.
         self.create_service(Trigger, TRACKER_MEASURE, self._measure, callback_group=ReentrantCallbackGroup())
-        self.continuous_rate = p.continuous_rate_hz
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
         self.create_service(SetBool, TRACKER_CONTINUOUS, self._on_continuous)
         self.continuous_timer: Timer | None = None
@@ -87,7 +85,7 @@ class TrackerSim(ScaraCpaNode):
         self.status_pub.publish(diagnostic(self, "laser_tracker", status.report()))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
-        rate = f"{self.continuous_rate:g} Hz on {TRACKER_STREAM}"
+        rate = f"{self.tracker.settings.continuous_rate_hz:g} Hz on {TRACKER_STREAM}"
         # A wake-up every 10 ms while it streams (and publishes what it took), the status every second while on.
         if request.data and self.continuous_timer is None:
             self.continuous_timer = self.create_timer(0.01, self._continuous_batch)
@@ -163,8 +161,8 @@ class TrackerSim(ScaraCpaNode):
         start_ns = self.get_clock().now().nanoseconds
         if self.tracker.beam_breaks():
             response.success, response.message = False, "beam break: no reading, measure again"
-        elif self.measurement_ns:
-            await self._elapsed(self.measurement_ns)
+        elif measurement_ns := self.tracker.settings.measurement_ns:
+            await self._elapsed(measurement_ns)
         if not response.message and not self.tracker.in_view(self.get_clock().now().nanoseconds):
             response.success, response.message = False, "no target in view: the target position is not known"
         if response.message:

@@ -40,12 +40,11 @@ class ErrorMap:
     """Its std, as the calibration states it."""
 
 
-def _terms(joint: int, q: np.ndarray, direction: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-    """(m, len(names)) each named term's effect on joint `joint`'s error, per radian of the term."""
+def _terms(q: np.ndarray, direction: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+    """(m, len(names)) the effect of each named term of one joint on its error, per radian of the term, at its
+    angles q and directions."""
     columns = np.zeros((len(q), len(names)))
     for i, name in enumerate(names):
-        if joint_error_joint(name) != joint:
-            continue
         term = transmission_term(name)
         if term is None:
             columns[:, i] = direction  # the lost motion: +lm out, -lm back
@@ -91,7 +90,7 @@ def error_maps(model: VectorModel, covariance: ParameterCovariance | None, point
         residual = np.einsum("ij,ij->i", path, off) / np.einsum("ij,ij->i", path, path)
         names = tuple(own)
         values = np.array([model.parameters[n] for n in names])
-        columns = _terms(joint, q[:, joint - 1], d[:, joint - 1], names)
+        columns = _terms(q[:, joint - 1], d[:, joint - 1], names)
         band, lost_std = np.zeros(len(q)), 0.0
         if covariance is not None and set(names) <= set(covariance.names):
             conditional = _given_the_rest(covariance, names)
