@@ -1,4 +1,5 @@
-"""The vector model's analytic Jacobian against central differences of the chain itself."""
+"""The vector model's analytic Jacobian against central differences of the chain itself, and the chunked
+problem the adjustment's solver fits against the whole one."""
 
 from __future__ import annotations
 
@@ -6,9 +7,15 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from scara_cpa_ros.identification.adjustment import TrackerResiduals, vector_free
+from scara_cpa_ros.config import config_file
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification import chunked
+from scara_cpa_ros.identification.adjustment import adjust, vector_free
+from scara_cpa_ros.identification.chunked import ChunkedResiduals, ReducedProblem
+from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals
 from scara_cpa_ros.model.jacobian import rotated_point_columns, target_columns
 from scara_cpa_ros.model.vector_model import parameter_names
+from scara_cpa_ros.sequencing import read_plan
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign
 
@@ -58,3 +65,58 @@ def test_the_adjustment_jacobian_is_the_derivative_of_its_residuals(truth, plan)
     x = problem.start() + rng.normal(0.0, 1e-3, len(problem.names))
     numeric = np.column_stack([(residuals(x + h) - residuals(x - h)) / (2 * STEP) for h in STEP * np.eye(len(x))])
     np.testing.assert_allclose(jacobian(x), numeric, rtol=0, atol=1e-8)
+
+
+def _weighted_campaign(seed: int):
+    """A continuous campaign's points, each with a stated covariance of its own (a weighted fit)."""
+    rng = np.random.default_rng(seed)
+    model = defective(paper_truth(), rng)
+    plan, _ = read_plan(config_file("paper_joint_errors_plan.yaml"))
+    points = simulate_campaign(model, plan, rng, time_offset_s=3.7e-3, rate_hz=40)
+    scale = rng.uniform(0.5, 2.0, len(points)) * 1e-10
+    covariance = np.einsum("n,ij->nij", scale, np.eye(3)) + 3e-11 * np.ones((3, 3))
+    weighted = PointSet.from_arrays(points.sweep, points.q, points.p_tracker, points.joint_types, dq=points.dq,
+                                    covariance=covariance)  # fmt: skip
+    return model, weighted, rng
+
+
+def test_the_reduced_problem_gives_the_solver_the_whole_problems_cost_gradient_and_normal_matrix():
+    model, points, rng = _weighted_campaign(5)
+    names = vector_free(model.joint_types, continuous=True)
+    problem = ChunkedResiduals(model, names, points, 3.7e-3, chunk_points=97)
+    x = problem.start() + rng.normal(0.0, 1e-5, len(names))
+    r, _ = problem.residuals(x)
+    J = problem.jacobian(x)
+    reduced = ReducedProblem(problem)
+    f, F = reduced.fun(x), reduced.jac(x)
+    assert f.shape == (len(names) + 1,)
+    np.testing.assert_allclose(f @ f, r @ r, rtol=1e-12)
+    np.testing.assert_allclose(F.T @ f, J.T @ r, rtol=1e-8, atol=1e-12 * np.abs(J.T @ r).max())
+    np.testing.assert_allclose(F.T @ F, J.T @ J, rtol=1e-8, atol=1e-12 * np.abs(J.T @ J).max())
+
+
+def test_the_factor_by_qr_is_the_factor_by_the_normal_matrix_and_takes_over_beyond_its_condition(monkeypatch):
+    model, points, _ = _weighted_campaign(6)
+    names = vector_free(model.joint_types, continuous=True)
+    problem = ChunkedResiduals(model, names, points, 3.7e-3, chunk_points=500)
+    x = problem.start()
+    by_normal = problem.factor(x)
+    monkeypatch.setattr(chunked, "GRAM_CONDITION", 1.0)  # every Jacobian beyond it
+    by_qr = problem.factor(x)
+    np.testing.assert_allclose(by_qr.normal, by_normal.normal, rtol=1e-9, atol=1e-12 * np.abs(by_normal.normal).max())
+    np.testing.assert_allclose(np.abs(by_qr.R.T @ by_qr.z), np.abs(by_normal.R.T @ by_normal.z), rtol=1e-8)
+    np.testing.assert_allclose(by_qr.rho, by_normal.rho, rtol=1e-6)
+
+
+def test_an_adjustment_does_not_depend_on_its_chunks(monkeypatch):
+    model, points, _ = _weighted_campaign(7)
+    free = vector_free(model.joint_types, continuous=True)
+    whole = adjust(model, points, free, 3.7e-3)
+    monkeypatch.setattr(chunked, "CHUNK_POINTS", 113)
+    chunks = adjust(model, points, free, 3.7e-3)
+    for name in whole.names:
+        assert abs(chunks.std[name] - whole.std[name]) <= 1e-6 * whole.std[name], name
+    scale = np.abs(whole.covariance).max()
+    np.testing.assert_allclose(chunks.covariance, whole.covariance, rtol=1e-6, atol=1e-9 * scale)
+    for name, value in whole.model.parameters.items():
+        assert abs(chunks.model.parameters[name] - value) <= 1e-3 * whole.std.get(name, 1.0), name

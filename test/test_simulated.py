@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from graph_helpers import assert_within_std
 
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, express_in_gauge_of
+from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.identify import METHODS, identify
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign, validation_plan
 from scara_cpa_ros.sim.instruments import TrackerNoise

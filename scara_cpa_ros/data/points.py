@@ -86,8 +86,8 @@ class PointSet:
         """Whether the points were measured while the robot moved (they carry joint speeds)."""
         return self.dq is not None
 
-    def select(self, mask: np.ndarray) -> PointSet:
-        """The points where mask is true."""
+    def select(self, mask: np.ndarray | slice) -> PointSet:
+        """The points where mask is true (or in the slice: views of these points' arrays)."""
         dq = None if self.dq is None else self.dq[mask]
         covariance = None if self.covariance is None else self.covariance[mask]
         approach = None if self.approach is None else self.approach[mask]

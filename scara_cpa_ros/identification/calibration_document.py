@@ -14,13 +14,13 @@ from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.errors import CalibrationFileError, ModelError
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, Identification
 from scara_cpa_ros.identification.monte_carlo import MonteCarlo, TrackerMpe
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import Quarantined
 from scara_cpa_ros.identification.residuals import ErrorFigures, JointForm
 from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, component_unit
 from scara_cpa_ros.model.vector_model import (
     PRISMATIC,

@@ -10,7 +10,7 @@ dtheta is finally turned into the base frame (x1 along x1' at q1 = 0, dtheta1 = 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import RigidTransform, Rotation
@@ -112,19 +112,19 @@ def absorb_dtheta1(model: VectorModel) -> VectorModel:
 
 def cpa(points: PointSet, limits: SweepLimits | None = None) -> CpaResult:
     """The paper's geometric construction, generalised to a chain of revolute and prismatic joints. For a
-    continuous campaign's points, made again at the clock offset the first one's sweeps give."""
+    continuous campaign's points, made at the clock offset their sweeps' phases give."""
     if not moving_sweeps(points):
-        return _construction(points, limits)
+        return _construction(fit_sweeps(points, limits), points.joint_types)
     check_both_directions(points)
-    offset = time_offset_estimate(_construction(points, limits).sweeps)
-    check_plausible_offset(offset, "the sweeps' phases")
-    construction = _construction(points.at_time_offset(offset), limits)
-    return CpaResult(construction.model, construction.sweeps, offset)
-
-
-def _construction(points: PointSet, limits: SweepLimits | None) -> CpaResult:
     sweeps = fit_sweeps(points, limits)
-    types = points.joint_types
+    offset = time_offset_estimate(sweeps)
+    check_plausible_offset(offset, "the sweeps' phases")
+    # A sweep's plane and circle (or line) are of the readings alone: at the offset only its joint values move.
+    shifted = {k: replace(s, points=s.points.at_time_offset(offset)) for k, s in sweeps.items()}
+    return CpaResult(_construction(shifted, points.joint_types).model, shifted, offset)
+
+
+def _construction(sweeps: dict[int, Sweep], types: tuple[str, ...]) -> CpaResult:
     n = len(types)
     first = sweeps[1]
     if not isinstance(first, RevoluteSweep):

@@ -9,19 +9,13 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError
-from scara_cpa_ros.identification.adjustment import (
-    BASE_COMPONENTS,
-    GAUGE_FIXED,
-    TIME_OFFSET,
-    Adjustment,
-    adjust,
-    vector_free,
-)
+from scara_cpa_ros.identification.adjustment import GAUGE_FIXED, Adjustment, adjust, vector_free
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.lack_of_fit import LackOfFit, counted, lack_of_fit
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.time_offset import check_plausible_offset
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TIME_OFFSET
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, is_joint_error_name, parameter_names
 from scara_cpa_ros.robot.scara_size import geometry_problem

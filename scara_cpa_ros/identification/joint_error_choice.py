@@ -7,8 +7,8 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.adjustment import TrackerResiduals
 from scara_cpa_ros.identification.identify import identify, swept_at_two_speeds
+from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals
 
 FOLDS = 4
 """Each sweep's range is cut into FOLDS * BLOCKS_PER_FOLD blocks; fold f holds every FOLDS-th block."""

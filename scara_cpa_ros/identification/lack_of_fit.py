@@ -11,13 +11,9 @@ from scipy.stats import chi2
 from scipy.stats import f as f_distribution
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import (
-    TIME_OFFSET,
-    Adjustment,
-    TrackerResiduals,
-    held_joint_groups,
-    whitening_of,
-)
+from scara_cpa_ros.identification.adjustment import Adjustment, held_joint_groups
+from scara_cpa_ros.identification.chunked import ChunkedResiduals
+from scara_cpa_ros.identification.tracker_residuals import TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
 from scara_cpa_ros.model.vector_model import (
     REVOLUTE,
@@ -266,7 +262,7 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     the swept ranges and 94-100 % over the joints' whole ranges, against 55-97 % and 55-94 % with the zeros alone.
     `points`: as fitted (at the fitted clock offset)."""
     model = adjustment.model
-    assert adjustment.covariance is not None and adjustment.jacobian is not None  # the vector adjustment's
+    assert adjustment.covariance is not None  # the vector adjustment's
     sizes = [f.structure for f in findings if model.joint_types[f.joint - 1] == REVOLUTE]
     names, matrix = list(adjustment.names), adjustment.covariance
     if sizes:
@@ -274,14 +270,10 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
         model = model.with_joint_errors(fitted + UNFITTED_ORDERS, lost_motion=True)
         unfitted = [n for n in (*transmission_names(model.joint_types, fitted + UNFITTED_ORDERS),
                                 *lost_motion_names(model.joint_types)) if n not in names]  # fmt: skip
-        problem = TrackerResiduals.of_points(model, unfitted, points)
-        J_t = problem.jacobian(problem.start()).copy()
-        if adjustment.weighted:  # as the fit's Jacobian is: of the weighted residuals
-            assert points.covariance is not None
-            J_t = np.einsum("nij,njk->nik", whitening_of(points.covariance), J_t.reshape(len(points), 3, -1))
-            J_t = J_t.reshape(3 * len(points), -1)
-        J = adjustment.jacobian
-        G = np.linalg.solve(J.T @ J, J.T @ J_t)
+        # J'J_t from the normal matrix of both: the model with the terms at 0 predicts as the fitted one does.
+        both = ChunkedResiduals(model, [*names, *unfitted], points)
+        normal, k = both.factor(both.start()).normal, len(names)
+        G = np.linalg.solve(normal[:k, :k], normal[:k, k:])
         P = max(sizes) ** 2 * np.eye(len(unfitted))
         matrix = np.block([[matrix + G @ P @ G.T, -G @ P], [-P @ G.T, P]])
         names += unfitted

@@ -9,8 +9,9 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TrackerResiduals, adjust
+from scara_cpa_ros.identification.adjustment import adjust
 from scara_cpa_ros.identification.identify import Identification
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TrackerResiduals
 from scara_cpa_ros.model.vector_model import VectorModel
 
 MAX_RUNS = 10_000

@@ -39,23 +39,24 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
     the vector adjustment and the residual variance of the fit without it:
     F_i = (r_i' Q_i^-1 r_i / 3) / (SSE_(i) / (dof - 3)), an F(3, dof - 3) variate for a clean point.
     `fit`: the vector adjustment of these points, when it was already made (else it is made here). The
-    test's figures do not depend on how the base frame's turn is parametrised, so its Jacobian serves.
 
     A streamed reading must also stand out from its neighbours along its sweep (_against_neighbours): a model
     that does not fully describe the robot leaves residuals far above the noise at thousands of readings, and
     they are lack of fit (lack_of_fit says so), not bad readings to set aside one by one.
     """
     fit = fit or adjust(cpa(points).model, points, vector_free(points.joint_types))
-    residuals, jacobian = fit.residuals, fit.jacobian
-    assert residuals is not None and jacobian is not None  # adjust() keeps both
-    n = len(points)
-    dof = 3 * n - jacobian.shape[1]
+    residuals, problem, x, factor = fit.residuals, fit.problem, fit.x, fit.factor
+    assert residuals is not None and problem is not None and x is not None and factor is not None  # adjust()'s
+    n, free = len(points), len(factor.z)
+    dof = 3 * n - free
     if dof <= 3:
         return None
     r = residuals.reshape(n, 3)
-    J = jacobian.reshape(n, 3, -1)
-    normal_inverse = np.linalg.pinv(jacobian.T @ jacobian)
-    Q = np.eye(3) - np.einsum("nik,njk->nij", J @ normal_inverse, J)
+    normal_inverse = np.linalg.pinv(factor.normal)
+    Q = np.empty((n, 3, 3))
+    for chunk in problem.chunks():
+        J = chunk.jacobian(x).reshape(-1, 3, free)
+        Q[chunk.rows] = np.eye(3) - np.einsum("nik,njk->nij", J @ normal_inverse, J)
     try:
         quadratic = np.einsum("ni,ni->n", r, np.linalg.solve(Q, r[:, :, None])[:, :, 0])
     except np.linalg.LinAlgError:  # a point the fit passes through exactly (leverage 1): no test of its own

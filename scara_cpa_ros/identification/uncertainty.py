@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS, TIME_OFFSET, TrackerResiduals
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.model.jacobian import joint_columns
 from scara_cpa_ros.model.vector_model import VectorModel, parameter_unit
 

@@ -41,28 +41,26 @@ def target_columns(
     q = np.atleast_2d(np.asarray(q, dtype=float))
     P = model.parameters
     chain = chain or model.frames(q)
-    output = model.output_angles(q)
     p = chain.p_base_target
+    turns = joint_columns(model, q, chain)
     for k, kind in enumerate(model.joint_types, start=1):
         R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
         if k > 1:
-            # R_k = M A_k, M the frame before joint k's axis: dp = M dA A^T M^T (p - O_k).
+            # R_k = M A_k, M the frame before joint k's axis, turns all after O_k: dp = R_k A_k' dA R_k' (p - O_k).
             A = axis_frame(P[f"I{k}"], P[f"J{k}"])
-            M = R_k @ A.T
-            u = np.einsum("nji,nj->ni", M, p - O_k)
-            for name, dA in zip((f"I{k}", f"J{k}"), _axis_frame_derivatives(P[f"I{k}"], P[f"J{k}"]), strict=True):
-                yield name, np.einsum("nij,nj->ni", M, u @ (dA @ A.T).T)
+            w = np.einsum("nji,nj->ni", R_k, p - O_k)
+            turned = np.stack([w @ (A.T @ dA).T for dA in _axis_frame_derivatives(P[f"I{k}"], P[f"J{k}"])], axis=2)
+            columns = np.einsum("nij,njk->nik", R_k, turned)
+            yield f"I{k}", columns[:, :, 0]
+            yield f"J{k}", columns[:, :, 1]
         if kind == REVOLUTE:
-            theta = output[:, k - 1] + P[f"dtheta{k}"]
-            yield f"dtheta{k}", np.cross(R_k[:, :, 2], p - O_k)
-            yield f"a{k}", np.cos(theta)[:, None] * R_k[:, :, 0] + np.sin(theta)[:, None] * R_k[:, :, 1]
+            yield f"dtheta{k}", turns[:, :, k - 1]
+            yield f"a{k}", chain.x_base_link[k - 1]
     yield f"d{model.n_joints}", chain.R_base_joint[-1][:, :, 2]
     for joint, part, order, _ in model.transmission:
         # A coefficient turns the joint by its harmonic of the encoder's angle: as dtheta does, scaled.
-        R_k, O_k = chain.R_base_joint[joint - 1], chain.p_base_joint[joint - 1]
-        angle = order * q[:, joint - 1]
-        harmonic = np.cos(angle) if part == "c" else np.sin(angle)
-        yield f"te{joint}{part}{order}", harmonic[:, None] * np.cross(R_k[:, :, 2], p - O_k)
+        wave = chain.waves[joint][:, order - 1]
+        yield f"te{joint}{part}{order}", (wave.real if part == "c" else wave.imag)[:, None] * turns[:, :, joint - 1]
 
 
 def joint_columns(model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None) -> np.ndarray:
@@ -75,8 +73,17 @@ def joint_columns(model: VectorModel, q: np.ndarray, chain: ChainFrames | None =
     columns = np.empty((len(q), 3, model.n_joints))
     for k, kind in enumerate(model.joint_types, start=1):
         R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
-        columns[:, :, k - 1] = np.cross(R_k[:, :, 2], p - O_k) if kind == REVOLUTE else R_k[:, :, 2]
+        columns[:, :, k - 1] = _cross(R_k[:, :, 2], p - O_k) if kind == REVOLUTE else R_k[:, :, 2]
     return columns
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of (N, 3) vectors, written out: twice numpy.cross's speed on the chain's arrays."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def rotvec_jacobian(rotvec: np.ndarray) -> np.ndarray:

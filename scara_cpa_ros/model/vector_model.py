@@ -116,6 +116,20 @@ def rotation_z(theta: np.ndarray) -> np.ndarray:
     return np.asarray(Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix())
 
 
+def stacked_product(R: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """R[n] @ A for each of the frames R (N, 3, 3): one product of (3N, 3) rows, a sixth of a stack's time."""
+    return np.asarray((np.reshape(R, (-1, 3)) @ A).reshape(np.shape(R)))
+
+
+def harmonics(angle: np.ndarray, order: int) -> np.ndarray:
+    """(N, order) exp(i m angle) for m = 1 to `order`: cos and sin of each harmonic, from one exponential."""
+    out = np.empty((len(angle), order), dtype=complex)
+    out[:, 0].real, out[:, 0].imag = np.cos(angle), np.sin(angle)
+    for m in range(1, order):
+        out[:, m] = out[:, m - 1] * out[:, 0]
+    return out
+
+
 def turned_about_z(R: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """R @ rotation_z(theta) for frames R (N, 3, 3): x and y turn in their plane, z stays. Written out
     because it runs on every pose of every fit, at a fraction of a general rotation product's cost."""
@@ -138,6 +152,12 @@ class ChainFrames:
     """Per joint, (N, 3): origin O_k of R_k, where axis k crosses the previous joint's plane."""
     p_base_target: np.ndarray
     """(N, 3): the target point."""
+    output: np.ndarray
+    """(N, n): the joints' output values the frames are at (VectorModel.output_angles)."""
+    x_base_link: list[np.ndarray]
+    """Per joint k, (N, 3): the direction x_k once joint k has turned (a revolute joint's link, along a_k)."""
+    waves: dict[int, np.ndarray]
+    """Per joint with a transmission error, (N, orders): the harmonics of its encoder value (harmonics)."""
 
 
 @dataclass(frozen=True)
@@ -235,36 +255,46 @@ class VectorModel:
     def output_angles(self, q: np.ndarray) -> np.ndarray:
         """(N, n) the joints' output values at the encoder values q: each revolute joint's transmission error
         added (the same q where the model has none)."""
+        return self._output(q)[0]
+
+    def _output(self, q: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """The output values, and the harmonics of each joint with a transmission error."""
         q = self._joints(q)
         terms = self.transmission
         if not terms:
-            return q
+            return q, {}
         out = q.copy()
-        for joint, part, order, value in terms:
-            angle = order * q[:, joint - 1]
-            out[:, joint - 1] += value * (np.cos(angle) if part == "c" else np.sin(angle))
-        return out
+        waves = {}
+        for joint in sorted({t[0] for t in terms}):
+            of_joint = [t for t in terms if t[0] == joint]
+            waves[joint] = harmonics(q[:, joint - 1], max(t[2] for t in of_joint))
+            for _, part, order, value in of_joint:
+                wave = waves[joint][:, order - 1]
+                out[:, joint - 1] += value * (wave.real if part == "c" else wave.imag)
+        return out, waves
 
     def frames(self, q: np.ndarray) -> ChainFrames:
         """Joint frames and target for joint values q, shape (N, n_joints), in the base frame (the joints' output
         values: the transmission error added to the encoders')."""
-        q = self.output_angles(q)
+        q, waves = self._output(q)
         P = self.parameters
         R = np.broadcast_to(np.eye(3), (q.shape[0], 3, 3))
         p = np.broadcast_to(np.zeros(3), (q.shape[0], 3))  # O1, the origin: no memory per pose
-        R_joint, p_joint = [], []
+        R_joint, p_joint, x_link = [], [], []
         for k, kind in enumerate(self.joint_types, start=1):
             if k > 1:
-                R = R @ axis_frame(P[f"I{k}"], P[f"J{k}"])
+                R = stacked_product(R, axis_frame(P[f"I{k}"], P[f"J{k}"]))
             R_joint.append(R)
             p_joint.append(p)
             if kind == REVOLUTE:
                 R = turned_about_z(R, q[:, k - 1] + P[f"dtheta{k}"])
+                x_link.append(R[:, :, 0])
                 p = p + P[f"a{k}"] * R[:, :, 0]
             else:
+                x_link.append(R[:, :, 0])
                 p = p + q[:, k - 1 : k] * R[:, :, 2]
         p_target = p + P[f"d{self.n_joints}"] * R[:, :, 2]
-        return ChainFrames(R_joint, p_joint, p_target)
+        return ChainFrames(R_joint, p_joint, p_target, q, x_link, waves)
 
     def target_in_base(self, q: np.ndarray) -> np.ndarray:
         """The target point O_{n+1} in the base frame R1 for each pose (paper eq. 12)."""

@@ -10,12 +10,8 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, SweepError
-from scara_cpa_ros.identification.adjustment import (
-    TrackerResiduals,
-    refuse_if_unidentifiable,
-    shared_error_covariance,
-    vector_free,
-)
+from scara_cpa_ros.identification.adjustment import refuse_if_unidentifiable, shared_error_covariance, vector_free
+from scara_cpa_ros.identification.chunked import ChunkedResiduals
 from scara_cpa_ros.identification.identify import two_speeds
 from scara_cpa_ros.identification.sweep_pairing import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
@@ -69,9 +65,9 @@ def plan_names(joint_types: tuple[str, ...], plan: Plan) -> list[str]:
     return vector_free(joint_types, continuous=bool(plan.continuous))
 
 
-def _problem(model: VectorModel, names: list[str], points: PointSet) -> TrackerResiduals:
+def _problem(model: VectorModel, names: list[str], points: PointSet) -> ChunkedResiduals:
     """The adjustment of `names` at the planned points (their targets where `model` puts them)."""
-    return TrackerResiduals(model, names, points.q, dq=points.dq)
+    return ChunkedResiduals(model, names, points)
 
 
 def _jacobian(model: VectorModel, names: list[str], plan: Plan) -> np.ndarray:
@@ -144,7 +140,7 @@ class PlanEvaluator:
         _, s, Vt = np.linalg.svd(J, full_matrices=False)
         # A continuous sweep's readings share the rest errors of the joints it holds still, which no number
         # of readings averages out, only more sweeps do: as the identification's covariance counts them.
-        shared = shared_error_covariance(problem, x, J, points)
+        shared = shared_error_covariance(problem, x, J.T @ J)
         return self.noise_m**2 * (Vt.T / s**2) @ Vt + shared, condition
 
     def position_u(self, covariance: np.ndarray) -> np.ndarray:

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import BASE_COMPONENTS
 from scara_cpa_ros.identification.identify import METHODS, identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.identification.time_offset import moving_sweeps
+from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS
 from scara_cpa_ros.model.vector_model import VectorModel, joint_code, parameter_unit
 from scara_cpa_ros.report.error_map import error_maps
 from scara_cpa_ros.report.figures import (

@@ -1,0 +1,199 @@
+"""An adjustment's residuals and Jacobian over many points, a chunk of points at a time: the QR factor of the
+Jacobian, and the reduced problem the solver fits in place of all 3N residuals."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_triangular
+
+from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals, start_values, whitening_of
+from scara_cpa_ros.model.vector_model import VectorModel
+
+CHUNK_POINTS = 16384
+"""Points a chunk: its Jacobian (3 rows a point, some 30 columns) is about 12 MB, so that at 10^6 readings a fit
+holds a chunk's frames and Jacobian, not the whole's 0.7 GB and 0.4 GB; and a chunk's arrays stay in cache."""
+
+
+GRAM_CONDITION = 1e5
+"""Up to this condition number of the column-scaled Jacobian, its factor comes from J'J (a Cholesky factor: a
+quarter of QR's time); beyond it J'J, its square, loses digits a float holds, and QR gives it."""
+
+
+def _cholesky_factor(normal: np.ndarray) -> np.ndarray | None:
+    """R, upper triangular, with R'R = normal, where the column-scaled normal's condition number is within
+    GRAM_CONDITION^2; else None."""
+    scale = np.sqrt(np.diag(normal))
+    if not np.all(scale > 0):
+        return None
+    try:
+        L = np.linalg.cholesky(normal / np.outer(scale, scale))
+    except np.linalg.LinAlgError:
+        return None
+    singular = np.linalg.svd(L, compute_uv=False)  # the column-scaled J's
+    if singular[0] > GRAM_CONDITION * singular[-1]:
+        return None
+    return np.asarray((scale[:, None] * L).T)
+
+
+def weighed(whitening: np.ndarray | None, values: np.ndarray) -> np.ndarray:
+    """Values of each point's residual (m, 3) or (m, 3, k), weighted as the residuals are (no change without a
+    whitening)."""
+    if whitening is None:
+        return values
+    if values.ndim == 2:
+        return np.asarray(np.einsum("nij,nj->ni", whitening, values))
+    return np.asarray(np.einsum("nij,njk->nik", whitening, values))
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """Some points' residuals, as fitted: their rows in the whole, their problem (the frames it computes go with
+    it) and their whitening (None: not weighted)."""
+
+    rows: slice
+    problem: TrackerResiduals
+    whitening: np.ndarray | None
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        """(m, 3) at x."""
+        return weighed(self.whitening, self.problem.residuals(x).reshape(-1, 3))
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        """(3m, free) at x, written into one array at each call (copy it to keep it)."""
+        J = self.problem.jacobian(x)
+        if self.whitening is None:
+            return J
+        return weighed(self.whitening, J.reshape(-1, 3, J.shape[1])).reshape(J.shape)
+
+    def joint_columns(self, x: np.ndarray) -> np.ndarray:
+        """(m, 3, n) the residuals' derivatives with respect to each joint's value at x."""
+        return weighed(self.whitening, self.problem.joint_columns(x))
+
+
+@dataclass(frozen=True)
+class Factor:
+    """[J r] = Q [[R, z], [0, rho]] at x, of the residuals r (3N,) and their Jacobian J (3N, free) as fitted."""
+
+    R: np.ndarray
+    """(free, free) upper triangular: J'J = R'R."""
+    z: np.ndarray
+    """(free,) Q'r: J'r = R'z."""
+    rho: float
+    """What no step of the linearized problem takes away: r'r = z'z + rho^2."""
+
+    @property
+    def normal(self) -> np.ndarray:
+        """J'J."""
+        return np.asarray(self.R.T @ self.R)
+
+
+class ChunkedResiduals:
+    """The residuals of `points` and their Jacobian at x, as TrackerResiduals.of_points gives them, weighted where
+    the points carry stated covariances (each reading's residual times the inverse of its covariance's Cholesky
+    factor: no unit) and taken CHUNK_POINTS points at a time."""
+
+    def __init__(self, model: VectorModel, names: list[str], points: PointSet, time_offset_s: float = 0.0,
+                 chunk_points: int | None = None):  # fmt: skip
+        self.model, self.names, self.points = model, names, points
+        self.time_offset_s = time_offset_s
+        self.chunk_points = CHUNK_POINTS if chunk_points is None else chunk_points
+
+    @property
+    def weighted(self) -> bool:
+        return self.points.covariance is not None
+
+    def start(self) -> np.ndarray:
+        """x at the model (its parameters' values, 0 for the base components)."""
+        return start_values(self.model, self.names, self.time_offset_s)
+
+    def chunks(self) -> Iterator[Chunk]:
+        """Each chunk of the points, in order."""
+        for first in range(0, len(self.points), self.chunk_points):
+            yield self._chunk(first)
+
+    def _chunk(self, first: int) -> Chunk:
+        rows = slice(first, min(first + self.chunk_points, len(self.points)))
+        part = self.points.select(rows)
+        whitening = None if part.covariance is None else whitening_of(part.covariance)
+        return Chunk(rows, TrackerResiduals.of_points(self.model, self.names, part, self.time_offset_s), whitening)
+
+    def residuals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(3N,) the residuals at x as fitted, and in metres (the same array where the points are not weighted)."""
+        fitted, metres = np.empty(3 * len(self.points)), np.empty(3 * len(self.points))
+        for chunk in self.chunks():
+            r = chunk.problem.residuals(x).reshape(-1, 3)
+            where = slice(3 * chunk.rows.start, 3 * chunk.rows.stop)
+            metres[where] = r.ravel()
+            fitted[where] = weighed(chunk.whitening, r).ravel()
+        return fitted, (metres if self.weighted else fitted)
+
+    def square_sum(self, x: np.ndarray) -> float:
+        """r'r at x, of the residuals as fitted."""
+        return float(sum(np.sum(chunk.residuals(x) ** 2) for chunk in self.chunks()))
+
+    def factor(self, x: np.ndarray) -> Factor:
+        """The factor of [J r] at x: from J'J, J'r and r'r summed chunk by chunk where the column-scaled J's
+        condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far)."""
+        free = len(self.names)
+        normal, gradient, square_sum = np.zeros((free, free)), np.zeros(free), 0.0
+        for chunk in self.chunks():
+            r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
+            normal += J.T @ J
+            gradient += J.T @ r
+            square_sum += float(r @ r)
+        R = _cholesky_factor(normal)
+        if R is None:
+            return self._qr_factor(x)
+        z = solve_triangular(R, gradient, trans="T")
+        return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))))
+
+    def _qr_factor(self, x: np.ndarray) -> Factor:
+        free = len(self.names)
+        upper = np.zeros((0, free + 1))
+        for chunk in self.chunks():
+            r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
+            upper = np.asarray(np.linalg.qr(np.vstack([upper, np.column_stack([J, r])]), mode="r"))
+        upper = np.vstack([upper, np.zeros((free + 1 - len(upper), free + 1))])
+        return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])))
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        """(3N, free) the whole Jacobian at x, as fitted: for a planner's points, not a campaign's 10^6 readings."""
+        return np.vstack([chunk.jacobian(x).copy() for chunk in self.chunks()])
+
+
+class ReducedProblem:
+    """What least_squares fits in place of the 3N residuals r(x) of a ChunkedResiduals: f(x) = (0, ..., 0, |r(x)|),
+    free + 1 values, with the Jacobian F = [(I - c w w') R; w' R], where [J r] = Q [[R, z], [0, rho]],
+    w = z / |r| and c = |r| / (|r| + rho). Then F'F = J'J and F'f = J'r: the cost, its gradient and the
+    Gauss-Newton matrix are the full problem's at every x, and so is every step the solver takes, on free + 1
+    rows in place of 3N. f needs the residuals alone (a trial step's), F the Jacobian (an accepted step's), as
+    the solver asks for them; the factor at the last x the Jacobian was taken at is kept."""
+
+    def __init__(self, problem: ChunkedResiduals):
+        self.problem = problem
+        self._factor: tuple[bytes, Factor] | None = None
+
+    def fun(self, x: np.ndarray) -> np.ndarray:
+        out = np.zeros(len(self.problem.names) + 1)
+        out[-1] = np.sqrt(self.problem.square_sum(x))
+        return out
+
+    def factor(self, x: np.ndarray) -> Factor:
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._factor is None or self._factor[0] != key:
+            self._factor = (key, self.problem.factor(x))
+        return self._factor[1]
+
+    def jac(self, x: np.ndarray) -> np.ndarray:
+        factor = self.factor(x)
+        norm = float(np.hypot(np.linalg.norm(factor.z), factor.rho))
+        if norm == 0.0:  # the points fitted exactly: no gradient
+            return np.vstack([factor.R, np.zeros(len(factor.z))])
+        w = factor.z / norm
+        c = norm / (norm + factor.rho)
+        wR = w @ factor.R
+        return np.vstack([factor.R - c * np.outer(w, wR), wR])

@@ -1,0 +1,147 @@
+"""Predicted minus measured tracker points of a vector model, and their analytic Jacobian, at the values of the
+parameters an adjustment frees."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import RigidTransform, Rotation
+
+from scara_cpa_ros.data.points import PointSet, travel_directions
+from scara_cpa_ros.errors import ModelError
+from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
+from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel
+
+BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
+"""Small rotation (rad) about, and translation (m) along, the base frame's own axes x1, y1, z1."""
+
+TIME_OFFSET = "time_offset"
+"""The tracker's clock minus the robot's, s: a reading stamped t was taken at the joints' q(t - offset).
+Fitted for points measured while the robot moved (PointSet.dq)."""
+
+
+def perturbed_model(model: VectorModel, names: list[str], x: np.ndarray) -> VectorModel:
+    """The model at x: the free parameters' values, its base frame turned and shifted by the base components'."""
+    values = dict(model.parameters)
+    values.update({name: float(value) for name, value in zip(names, x, strict=True) if name in model.parameters})
+    delta = _base_delta(names, x)
+    turn = RigidTransform.from_components(delta[3:], Rotation.from_rotvec(delta[:3]))
+    return VectorModel(model.joint_types, values, model.T_tracker_base * turn)
+
+
+def start_values(model: VectorModel, names: list[str], time_offset_s: float) -> np.ndarray:
+    """x at the model: the free parameters' values, 0 for the base components, the time offset given."""
+    start = {**dict.fromkeys(BASE_COMPONENTS, 0.0), TIME_OFFSET: time_offset_s, **model.parameters}
+    return np.array([start[n] for n in names])
+
+
+def _base_delta(names: list[str], x: np.ndarray) -> np.ndarray:
+    delta = np.zeros(6)
+    for name, value in zip(names, x, strict=True):
+        if name in BASE_COMPONENTS:
+            delta[BASE_COMPONENTS.index(name)] = value
+    return delta
+
+
+class TrackerResiduals:
+    """Predicted minus measured tracker points (3N,), and their Jacobian (3N, free), at x: the values of
+    the free `names` (a base component as a turn or shift of the model's base frame, 0 at the model; the
+    time offset as the joint values' shift back along their speeds `dq`, q - dq offset).
+
+    The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
+    moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
+    the base frame before T_tracker_base. It is written into the same array at each call (copy it to
+    keep it), column-major. The chain's frames at the last x are kept: the solver asks for the residuals and the
+    Jacobian at the same x.
+    """
+
+    def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None,
+                 dq: np.ndarray | None = None, time_offset_s: float = 0.0,
+                 direction: np.ndarray | None = None):  # fmt: skip
+        self.model, self.names, self.q = model, names, np.atleast_2d(q)
+        self.p_tracker, self.dq, self.time_offset_s = p_tracker, dq, time_offset_s
+        self.direction = direction if direction is not None or dq is None else travel_directions(dq)
+        """(N, n) each joint's direction of travel to its value (model.approached), or None: all unknown."""
+        if TIME_OFFSET in names and dq is None:
+            raise ModelError("the time offset is fitted only for points with joint speeds (a continuous campaign)")
+        self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
+        self._last: tuple[bytes, VectorModel, ChainFrames] | None = None
+        self._buffer: np.ndarray | None = None
+
+    @classmethod
+    def of_points(cls, model: VectorModel, names: list[str], points: PointSet, time_offset_s: float = 0.0
+                  ) -> TrackerResiduals:  # fmt: skip
+        """The residuals of `points`, each joint on the side of its lost motion its travel or approach gives."""
+        return cls(model, names, points.q, points.p_tracker, points.dq, time_offset_s, points.directions)
+
+    def start(self) -> np.ndarray:
+        """x at the model: its parameters' values, 0 for the base components."""
+        return start_values(self.model, self.names, self.time_offset_s)
+
+    def _joints(self, x: np.ndarray, model: VectorModel) -> np.ndarray:
+        """The joint values at each reading's instant (shifted back by the time offset when it is free), as the
+        chain takes them: each moving joint's lost motion in its direction of travel."""
+        q = self.q
+        if TIME_OFFSET in self.names:
+            assert self.dq is not None
+            q = q - self.dq * x[self.names.index(TIME_OFFSET)]
+        if self.direction is not None and model.lost_motion.any():
+            q = model.approached(q, self.direction)
+        return np.asarray(q)
+
+    def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._last is None or self._last[0] != key:
+            self._last = None  # the old frames go before the new ones come (at 10^6 poses, 150 MB)
+            perturbed = perturbed_model(self.model, self.names, x)
+            self._last = (key, perturbed, perturbed.frames(self._joints(x, perturbed)))
+        return self._last[1], self._last[2]
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        perturbed, chain = self._chain(x)
+        return np.asarray(perturbed.T_tracker_base.apply(chain.p_base_target) - self.p_tracker).ravel()
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        perturbed, chain = self._chain(x)
+        delta = _base_delta(self.names, x)
+        R_tracker_base = self._R_tracker_base
+        R_turned = R_tracker_base @ Rotation.from_rotvec(delta[:3]).as_matrix()
+        # One buffer, written again at each call, a column's values after each other: J is its transpose's view.
+        if self._buffer is None:
+            self._buffer = np.empty((len(self.names), len(self.q), 3))
+        out = self._buffer
+        turns = rotated_point_columns(delta[:3], chain.p_base_target)
+        for component, turn in zip(BASE_COMPONENTS[:3], turns, strict=True):
+            if component in self.names:
+                np.matmul(turn, R_tracker_base.T, out=out[self.names.index(component)])
+        for column, name in enumerate(self.names):
+            if name in BASE_COMPONENTS[3:]:
+                out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
+        chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
+        q = self._joints(x, perturbed)
+        for name, derivative in target_columns(perturbed, q, chain):
+            if name in chain_columns:
+                np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
+        lost = [(column, name) for column, name in enumerate(self.names) if name.startswith("lm")]
+        if TIME_OFFSET in self.names or lost:
+            joints = joint_columns(perturbed, q, chain)
+            for column, name in lost:  # the joint turned by it in its direction of travel (none at rest)
+                k = int(name[2:]) - 1
+                direction = np.zeros(len(q)) if self.direction is None else self.direction[:, k]
+                np.matmul(direction[:, None] * joints[:, :, k], R_turned.T, out=out[column])
+            if TIME_OFFSET in self.names:
+                assert self.dq is not None
+                along = np.einsum("nij,nj->ni", joints, self.dq)
+                np.matmul(-along, R_turned.T, out=out[self.names.index(TIME_OFFSET)])
+        return out.reshape(len(self.names), 3 * len(self.q)).T
+
+    def joint_columns(self, x: np.ndarray) -> np.ndarray:
+        """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
+        perturbed, chain = self._chain(x)
+        columns = joint_columns(perturbed, self._joints(x, perturbed), chain)
+        return np.asarray(np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns))
+
+
+def whitening_of(covariance: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) the inverse of each covariance's Cholesky factor: a reading's residual times it has the
+    identity for its covariance."""
+    return np.asarray(np.linalg.inv(np.linalg.cholesky(covariance)))
