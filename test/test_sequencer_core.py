@@ -29,6 +29,8 @@ from scara_cpa_ros.sequencing import (
     Timing,
     sweep_plan,
 )
+from scara_cpa_ros.sequencing.eta import EtaClock
+from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.status import Answer, Level, Log
 
 STEP_NS = 10_000_000
@@ -319,6 +321,25 @@ def test_a_progress_file_that_cannot_be_written_pauses_before_the_tie():
     assert cell.run_until(lambda: cell.core.state == State.PAUSED)
     assert cell.of(TiePose) == [] and cell.core.status().level == Level.ERROR
     assert "not tied: progress.yaml: cannot save the progress" in cell.core.status().message
+
+
+def test_the_eta_clock_counts_running_time_only_and_the_item_under_way():
+    clock = EtaClock()
+    assert clock.pace_s() is None and clock.eta_s(3) is None
+    clock.advance(0, running=False)
+    clock.started()
+    clock.advance(2 * NS_PER_S, running=True)  # 2 s on the first item
+    clock.finished()
+    clock.started()
+    assert clock.pace_s() == 2.0 and clock.eta_s(3) == 6.0
+    clock.advance(3 * NS_PER_S, running=True)  # 1 s into the next
+    assert clock.eta_s(3) == 5.0
+    clock.advance(60 * NS_PER_S, running=False)  # paused: nothing counts
+    assert clock.eta_s(3) == 5.0 and clock.now_ns == 60 * NS_PER_S
+    clock.advance(64 * NS_PER_S, running=True)  # longer than the pace: never below 0
+    assert clock.eta_s(1) == 0.0
+    clock.finished()
+    assert clock.pace_s() == 3.5  # 7 s running over two items
 
 
 def test_the_eta_is_the_remaining_stops_time_and_does_not_grow_while_paused():

@@ -29,6 +29,7 @@ from scara_cpa_ros.sequencing.continuous import (
     start_pose,
     sweep_trajectory,
 )
+from scara_cpa_ros.sequencing.eta import EtaClock
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.progress import SweptRun, TiedStop
 from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
@@ -167,12 +168,8 @@ class Sequencer:
         """The joints' last reported values (where a commanded move starts)."""
         self._approach = np.zeros(plan.q.shape[1])
         """Each joint's direction of approach to where it is going (TiedStop.approach)."""
-        # The ETA counts only the time spent on stops (not paused), of the stops measured by this run.
-        self._clock_ns: int | None = None
-        self._active_ns = 0
-        self._active_at_last_tie_ns = 0
-        self._active_at_command_ns = 0
-        self._measured_here = 0
+        self._clock = EtaClock()
+        """The time spent on stops and sweeps measured by this run, pauses not counted: the pace and the ETA."""
 
     # --- what it is at --------------------------------------------------------------------
     @property
@@ -186,17 +183,12 @@ class Sequencer:
         return len(self.done)
 
     def pace_s(self) -> float | None:
-        """The mean time of a stop measured by this run, not counting pauses; None before the first."""
-        return self._active_at_last_tie_ns / self._measured_here / NS_PER_S if self._measured_here else None
+        """The mean time of a stop or sweep measured by this run, not counting pauses; None before the first."""
+        return self._clock.pace_s()
 
     def eta_s(self) -> float | None:
-        """Time left at the pace so far: the mean time of a stop times the stops left, less the
-        time already spent on the current one. None before the first stop of this run is done."""
-        pace = self.pace_s()
-        if pace is None:
-            return None
-        spent_s = (self._active_ns - self._active_at_command_ns) / NS_PER_S  # frozen while paused
-        return max(0.0, pace * (self._items - self.stop - self.swept) - spent_s)
+        """Time left at the pace so far (EtaClock.eta_s); None before the first stop of this run is done."""
+        return self._clock.eta_s(self._items - self.stop - self.swept)
 
     def status(self) -> SequencerStatus:
         return SequencerStatus(
@@ -434,8 +426,7 @@ class Sequencer:
         out = [self._event(Event.END, self._sweep_end_ns)]
         self.swept_runs.append(run)
         self._sweep_tries = 0
-        self._measured_here += 1
-        self._active_at_last_tie_ns = self._active_ns
+        self._clock.finished()
         return [*out, Log(Level.OK, f"{where} swept"), *self._command_or_finish(now_ns)]
 
     def reading(self, now_ns: int, stamp_ns: int) -> list[Action]:
@@ -448,9 +439,7 @@ class Sequencer:
 
     # --- transitions ----------------------------------------------------------------------
     def _advance_clock(self, now_ns: int) -> None:
-        if self._clock_ns is not None and self.state in _RUNNING:
-            self._active_ns += max(0, now_ns - self._clock_ns)
-        self._clock_ns = now_ns
+        self._clock.advance(now_ns, self.state in _RUNNING)
 
     def _publish_status(self, now_ns: int) -> SequencerStatus:
         self._status_ns = now_ns
@@ -460,7 +449,7 @@ class Sequencer:
         """A change of state (or of what it is waiting for): one status, and the line in the log."""
         self.state, self.detail, self.level = state, detail, level
         out: list[Action] = [Log(level, detail)] if log else []
-        return [*out, self._publish_status(self._clock_ns or 0)]
+        return [*out, self._publish_status(self._clock.now_ns or 0)]
 
     def _resume(self) -> list[Action]:
         self._tracker_lost = False
@@ -488,7 +477,7 @@ class Sequencer:
     def _command(self, now_ns: int, goal: np.ndarray, where: str) -> list[Action]:
         self._goal = tuple(float(v) for v in goal)
         self._command_ns = now_ns
-        self._active_at_command_ns = self._active_ns
+        self._clock.started()
         self._tries = 0
         self._unfollowed = False
         if self._position is not None and len(self._position) == len(goal):
@@ -590,8 +579,7 @@ class Sequencer:
                 return self._set(State.PAUSED, f"stop {self.stop + 1}: not tied: {error}", Level.ERROR)
         where = self._where()
         self.done.append(tied)
-        self._measured_here += 1
-        self._active_at_last_tie_ns = self._active_ns
+        self._clock.finished()
         out: list[Action] = [TiePose(tied)]
         eta = self.eta_s()
         out.append(Log(Level.OK, f"{where} measured" + (f", ETA {eta:.0f} s" if eta is not None else "")))
