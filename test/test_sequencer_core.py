@@ -29,7 +29,9 @@ from scara_cpa_ros.sequencing import (
     Timing,
     sweep_plan,
 )
+from scara_cpa_ros.sequencing.continuous import LEAD_S
 from scara_cpa_ros.sequencing.eta import EtaClock
+from scara_cpa_ros.sequencing.sweep_cycle import Due, Phase, SweepCycle
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.status import Answer, Level, Log
 
@@ -671,3 +673,54 @@ def test_a_tracker_that_never_switches_its_continuous_mode_pauses_the_campaign()
 def test_a_malformed_sweep_event_is_refused_with_what_is_wrong(text, problem):
     with pytest.raises(SweepEventError, match=problem):
         SweepEvent.decode(text)
+
+
+def test_a_sweep_cycle_asks_for_each_switch_again_then_gives_up():
+    cycle = SweepCycle(CONTINUOUS)
+    cycle.to_approach()
+    cycle.to_start()
+    assert not cycle.began
+    cycle.switch(0, on=True)
+    assert cycle.phase == Phase.STREAM_ON and cycle.due(TIMING.measure_timeout_ns, TIMING) == Due.NOTHING
+    for tries in range(1, TIMING.max_retries + 1):
+        now = tries * (TIMING.measure_timeout_ns + 1)
+        assert cycle.due(now, TIMING) == Due.SWITCH_AGAIN
+        cycle.switch(now, on=True)
+    assert cycle.due(10 * NS_PER_S, TIMING) == Due.UNANSWERED
+    cycle.to_start()  # the next run asks afresh
+    cycle.switch(20 * NS_PER_S, on=True)
+    assert cycle.due(20 * NS_PER_S + TIMING.measure_timeout_ns + 1, TIMING) == Due.SWITCH_AGAIN
+
+
+def test_a_sweep_cycle_ends_its_run_at_rest_past_the_middle_and_judges_its_stream():
+    cycle = SweepCycle(CONTINUOUS)
+    cycle.to_start()
+    cycle.switch(0, on=True)
+    points = [(0.5, None, None, None), (4.0, None, None, None)]
+    cycle.switched_on(NS_PER_S, points)
+    assert cycle.phase == Phase.RUNNING and cycle.began
+    assert cycle.start_ns == NS_PER_S + round(LEAD_S * NS_PER_S) and cycle.duration_ns == 4 * NS_PER_S
+    middle = (CONTINUOUS.low + CONTINUOUS.high) / 2
+    assert not cycle.came_to_rest(2 * NS_PER_S)  # still at the start: not yet out and back
+    assert not cycle.passes_middle(np.array([middle - 0.01, -0.5]))
+    assert cycle.passes_middle(np.array([middle + 0.01, -0.5]))
+    assert not cycle.passes_middle(np.array([middle + 0.02, -0.5]))  # only the first past it
+    assert cycle.came_to_rest(6 * NS_PER_S) and cycle.phase == Phase.AT_REST
+    assert cycle.due(6 * NS_PER_S + round(LEAD_S * NS_PER_S) - 1, TIMING) == Due.NOTHING
+    end = 6 * NS_PER_S + round(LEAD_S * NS_PER_S)
+    assert cycle.due(end, TIMING) == Due.SWITCH_OFF and cycle.end_ns == end
+    cycle.switch(end, on=False)
+    cycle.switched_off(end + 1000)
+    assert cycle.due(end + 2000, TIMING) == Due.JUDGE
+    assert cycle.verdict(end + 2000) is None  # no batch yet: not known
+    stamps = np.arange(cycle.start_ns - round(LEAD_S * NS_PER_S), end, 5_000_000)
+    cycle.watch.batch(end + 3000, stamps)
+    assert cycle.verdict(end + 3000) == ""
+
+
+def test_a_sweep_cycle_gives_a_run_up_when_the_robot_overruns_its_trajectory():
+    cycle = SweepCycle(CONTINUOUS)
+    cycle.switched_on(0, [(2.0, None, None, None)])
+    overrun = cycle.start_ns + cycle.duration_ns + TIMING.settle_timeout_ns
+    assert cycle.due(overrun, TIMING) == Due.NOTHING
+    assert cycle.due(overrun + 1, TIMING) == Due.OVERRUN

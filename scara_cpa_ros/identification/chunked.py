@@ -101,6 +101,9 @@ class ChunkedResiduals:
         self.model, self.names, self.points = model, names, points
         self.time_offset_s = time_offset_s
         self.chunk_points = CHUNK_POINTS if chunk_points is None else chunk_points
+        # Points of one chunk keep theirs, and with it its frames at the last x: the solver asks for the residuals
+        # and then the Jacobian at the same x (a Monte Carlo's thousand small fits); many chunks' frames are not kept.
+        self._only = self._chunk(0) if len(points) <= self.chunk_points else None
 
     @property
     def weighted(self) -> bool:
@@ -112,6 +115,9 @@ class ChunkedResiduals:
 
     def chunks(self) -> Iterator[Chunk]:
         """Each chunk of the points, in order."""
+        if self._only is not None:
+            yield self._only
+            return
         for first in range(0, len(self.points), self.chunk_points):
             yield self._chunk(first)
 

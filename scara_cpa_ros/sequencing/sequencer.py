@@ -12,28 +12,20 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from enum import Enum
+from typing import assert_never
 
 import numpy as np
 
 from scara_cpa_ros.errors import ProgressFileError
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.trajectory import Point
-from scara_cpa_ros.sequencing.continuous import (
-    GAP_S,
-    LEAD_S,
-    Event,
-    StreamWatch,
-    SweepEvent,
-    approach_pose,
-    start_pose,
-    sweep_trajectory,
-)
+from scara_cpa_ros.sequencing.continuous import Event, SweepEvent, approach_pose, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.eta import EtaClock
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.progress import SweptRun, TiedStop
 from scara_cpa_ros.sequencing.standstill import StandstillDetector, Timing
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
+from scara_cpa_ros.sequencing.sweep_cycle import Due, Phase, SweepCycle
 from scara_cpa_ros.stamps import NS_PER_S
 from scara_cpa_ros.status import Answer, Level, Log
 
@@ -88,18 +80,6 @@ Action = (
 )
 
 
-class _Sweeping(Enum):
-    """Where a continuous sweep is."""
-
-    TO_APPROACH = "to its approach pose"
-    TO_START = "to its start"
-    STREAM_ON = "switching the tracker's continuous mode on"
-    RUNNING = "sweeping"
-    AT_REST = "back at its start: streaming the robot at rest"
-    STREAM_OFF = "switching the tracker's continuous mode off"
-    CHECKING = "waiting for the stream's last readings"
-
-
 class Sequencer:
     """Commands each stop of the plan, waits until the robot is still, measures, ties, goes on; then sweeps
     each continuous sweep out and back while the tracker streams."""
@@ -125,17 +105,8 @@ class Sequencer:
         self.robot = robot
         self.campaign_id = campaign_id
         self.swept_runs = list(swept)
-        self._watch = StreamWatch()
-        """The stream of the sweep's run under way."""
-        self._sweep_tries = 0
-        """Runs of the sweep under way whose stream was not whole."""
-        self._off_ns = 0
-        self._sweeping = _Sweeping.TO_START
-        self._past_middle = False
-        self._sweep_start_ns = 0
-        self._sweep_end_ns = 0
-        self._sweep_duration_ns = 0
-        """The commanded sweep's trajectory, from its start to its end at rest."""
+        self._cycle: SweepCycle | None = None
+        """The continuous sweep under way."""
         self._goal: tuple[float, ...] = ()
         self.detector = detector
         self.timing = timing or Timing()
@@ -202,6 +173,12 @@ class Sequencer:
 
     def _sweep(self) -> ContinuousSweep:
         return self.plan.continuous[self.swept]
+
+    @property
+    def _run(self) -> SweepCycle:
+        """The continuous sweep under way (made when it is first commanded)."""
+        assert self._cycle is not None
+        return self._cycle
 
     def _where(self) -> str:
         if self.stop < len(self.plan):
@@ -314,13 +291,8 @@ class Sequencer:
                 back = self._set(State.MOVING, f"{self._where()}: the robot answers again")
         self._heard_ns = now_ns
         self._position = np.asarray(position, dtype=float)
-        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and not self._past_middle:
-            sweep = self._sweep()
-            if position[sweep.joint - 1] > (sweep.low + sweep.high) / 2:
-                # Past the middle: from now on, the robot still at the start pose is the sweep's end. (Not "at
-                # the far end": the joint is beyond `high` for some milliseconds, between two joint states.)
-                self._past_middle = True
-                self.detector.reset(np.asarray(self._goal), now_ns)
+        if self.state == State.SWEEPING and self._run.passes_middle(self._position):
+            self.detector.reset(np.asarray(self._goal), now_ns)  # the start pose again: the run's end
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
         if self._unfollowed and self.detector.followed:
             self._unfollowed = False
@@ -329,12 +301,11 @@ class Sequencer:
         if self.state == State.MOVING and stopped:
             if self.stop < len(self.plan):
                 return [*back, *self._measure(now_ns)]
-            if self._sweeping == _Sweeping.TO_APPROACH:
+            if self._run.phase == Phase.TO_APPROACH:
                 return [*back, *self._to_start(now_ns)]
             return [*back, *self._switch_stream(now_ns, True)]
-        if self.state == State.SWEEPING and self._sweeping == _Sweeping.RUNNING and self._past_middle and stopped:
-            self._sweeping, self._request_ns = _Sweeping.AT_REST, now_ns
-            return self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)
+        if self.state == State.SWEEPING and stopped and self._run.came_to_rest(now_ns):
+            return self._set(State.SWEEPING, f"{self._where()}: {self._run.phase.value}", log=False)
         if back:
             return back
         if self.state in (State.MEASURING, State.READING) and not stopped:
@@ -365,67 +336,62 @@ class Sequencer:
         self._advance_clock(now_ns)
         if request != self._request or self.state != State.SWEEPING:
             return []
-        sweep = self._sweep()
-        if self._sweeping == _Sweeping.STREAM_ON:
+        run = self._run
+        if run.phase == Phase.STREAM_ON:
             if not success:
                 return self._set(State.PAUSED, f"{self._where()}: the tracker's continuous mode did not switch on: "
                                  f"{message}; resume to try again", Level.ERROR)  # fmt: skip
             assert self.robot is not None
-            self._sweeping, self._past_middle = _Sweeping.RUNNING, False
-            self._sweep_start_ns = now_ns + round(LEAD_S * NS_PER_S)
-            points = sweep_trajectory(sweep, self.robot.joints[sweep.joint - 1])
-            self._sweep_duration_ns = round(points[-1][0] * NS_PER_S)
-            event = self._event(Event.START, self._sweep_start_ns)
-            return [event, CommandSweep(points, self._sweep_start_ns),
-                    *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]  # fmt: skip
-        if self._sweeping != _Sweeping.STREAM_OFF:
+            points = sweep_trajectory(run.sweep, self.robot.joints[run.sweep.joint - 1])
+            run.switched_on(now_ns, points)
+            return [self._event(Event.START, run.start_ns), CommandSweep(points, run.start_ns),
+                    *self._set(State.SWEEPING, f"{self._where()}: {run.phase.value}", log=False)]  # fmt: skip
+        if run.phase != Phase.STREAM_OFF:
             return []
         out: list[Action] = []
         if not success:
             out.append(Log(Level.WARN, f"{self._where()}: the tracker's continuous mode did not switch off: {message}"))
-        self._sweeping, self._off_ns = _Sweeping.CHECKING, now_ns
-        return [*out, *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False),
+        run.switched_off(now_ns)
+        return [*out, *self._set(State.SWEEPING, f"{self._where()}: {run.phase.value}", log=False),
                 *self._judge(now_ns)]  # fmt: skip
 
     def stream_batch(self, now_ns: int, stamps_ns: np.ndarray) -> list[Action]:
         """A batch of the tracker's stream: its readings' stamps (the tracker's clock)."""
         self._advance_clock(now_ns)
-        if self.state != State.SWEEPING or self._sweeping == _Sweeping.TO_START:
+        if self.state != State.SWEEPING or self._run.phase == Phase.TO_START:
             return []
-        self._watch.batch(now_ns, stamps_ns)
-        return self._judge(now_ns) if self._sweeping == _Sweeping.CHECKING else []
+        self._run.watch.batch(now_ns, stamps_ns)
+        return self._judge(now_ns) if self._run.phase == Phase.CHECKING else []
 
     def _judge(self, now_ns: int) -> list[Action]:
         """The run just streamed: the sweep swept, or swept again, or the campaign ended without it."""
-        # The tracker streamed from before its reply to the switch on (LEAD_S before the start) to after it was
-        # asked to switch off (the end): its readings span that, but for the spacing and jitter of their stamps.
-        streamed_ns = self._sweep_end_ns - (self._sweep_start_ns - round(LEAD_S * NS_PER_S))
-        verdict = self._watch.verdict(now_ns, self._off_ns, streamed_ns - round(GAP_S * NS_PER_S))
+        run = self._run
+        verdict = run.verdict(now_ns)
         if verdict is None:
             return []
         where = self._where()
         if verdict:
-            self._sweep_tries += 1
+            run.failed_runs += 1
             self.lost_readings += 1
-            out: list[Action] = [self._event(Event.END, self._sweep_end_ns, complete=False)]
+            out: list[Action] = [self._event(Event.END, run.end_ns, complete=False)]
             tries = self.timing.max_retries + 1
-            if self._sweep_tries >= tries:
+            if run.failed_runs >= tries:
                 detail = (
                     f"{where}: not streamed whole in {tries} runs (the last: {verdict}): the campaign ends without it"
                 )
                 return [*out, *self._set(State.ABORTED, detail, Level.ERROR)]
-            warning = Log(Level.WARN, f"{where}: {verdict}; sweeping it again (run {self._sweep_tries + 1} of {tries})")
+            warning = Log(Level.WARN, f"{where}: {verdict}; sweeping it again (run {run.failed_runs + 1} of {tries})")
             return [*out, warning, *self._command_or_finish(now_ns)]
-        run = SweptRun(self.swept + 1, self._sweep_start_ns, self._sweep_end_ns)
+        swept = SweptRun(self.swept + 1, run.start_ns, run.end_ns)
         # Saved before its end is published: a restart then sweeps it again only if the file does not hold it.
         if self._save_progress is not None:
             try:
-                self._save_progress(self.done, [*self.swept_runs, run])
+                self._save_progress(self.done, [*self.swept_runs, swept])
             except ProgressFileError as error:
                 return self._set(State.PAUSED, f"{where}: not kept: {error}", Level.ERROR)
-        out = [self._event(Event.END, self._sweep_end_ns)]
-        self.swept_runs.append(run)
-        self._sweep_tries = 0
+        out = [self._event(Event.END, run.end_ns)]
+        self.swept_runs.append(swept)
+        self._cycle = None
         self._clock.finished()
         return [*out, Log(Level.OK, f"{where} swept"), *self._command_or_finish(now_ns)]
 
@@ -461,18 +427,20 @@ class Sequencer:
             return self._command(now_ns, self.plan.q[self.stop], self._where())
         if self.swept < len(self.plan.continuous):
             assert self.robot is not None
-            self._sweeping = _Sweeping.TO_APPROACH
+            self._cycle = self._cycle or SweepCycle(self._sweep())
+            self._cycle.to_approach()
             return self._command(now_ns, approach_pose(self._sweep(), self.robot),
-                                 f"{self._where()}: {self._sweeping.value}")  # fmt: skip
+                                 f"{self._where()}: {self._cycle.phase.value}")  # fmt: skip
         swept = f", {self.swept} continuous sweeps swept" if self.plan.continuous else ""
         return self._set(State.DONE, f"campaign complete: {len(self.plan)} stops measured{swept}")
 
     def _to_start(self, now_ns: int) -> list[Action]:
         assert self.robot is not None
-        sweep = self._sweep()
-        self._sweeping = _Sweeping.TO_START
-        return self._command(now_ns, start_pose(sweep, self.robot.joints[sweep.joint - 1]),
-                             f"{self._where()}: {self._sweeping.value}")  # fmt: skip
+        run = self._run
+        out = self._command(now_ns, start_pose(run.sweep, self.robot.joints[run.sweep.joint - 1]),
+                            f"{self._where()}: {Phase.TO_START.value}")  # fmt: skip
+        run.to_start()
+        return out
 
     def _command(self, now_ns: int, goal: np.ndarray, where: str) -> list[Action]:
         self._goal = tuple(float(v) for v in goal)
@@ -496,40 +464,34 @@ class Sequencer:
         return SweepEvent(self.campaign_id, self.swept + 1, self._sweep().joint, event, stamp_ns, complete)
 
     def _switch_stream(self, now_ns: int, on: bool) -> list[Action]:
-        if on:
-            self._watch = StreamWatch()
-        self._sweeping = _Sweeping.STREAM_ON if on else _Sweeping.STREAM_OFF
+        self._run.switch(now_ns, on)
         self._request += 1
-        self._request_ns = now_ns
         action = SwitchStream(on, self._request)
-        return [action, *self._set(State.SWEEPING, f"{self._where()}: {self._sweeping.value}", log=False)]
+        return [action, *self._set(State.SWEEPING, f"{self._where()}: {self._run.phase.value}", log=False)]
 
     def _sweep_tick(self, now_ns: int) -> list[Action]:
         """A continuous sweep's timeouts: the tracker's reply to a switch, the robot's sweep."""
-        timing = self.timing
-        if self._sweeping == _Sweeping.CHECKING:
-            return self._judge(now_ns)
-        if self._sweeping == _Sweeping.AT_REST:
-            # As long at rest as before the sweep: the pairing finds the motion's end in the readings.
-            if now_ns - self._request_ns < LEAD_S * NS_PER_S:
+        run = self._run
+        due = run.due(now_ns, self.timing)
+        match due:
+            case Due.NOTHING:
                 return []
-            self._sweep_end_ns = now_ns
-            return self._switch_stream(now_ns, False)
-        if self._sweeping in (_Sweeping.STREAM_ON, _Sweeping.STREAM_OFF):
-            if now_ns - self._request_ns <= timing.measure_timeout_ns:
-                return []
-            self._tries += 1
-            if self._tries > timing.max_retries:
-                ended = self._cut_sweep(now_ns)
-                return [*ended, *self._set(State.PAUSED, f"{self._where()}: the tracker did not answer a switch of its "
-                                           "continuous mode; resume to try again", Level.ERROR)]  # fmt: skip
-            return self._switch_stream(now_ns, self._sweeping == _Sweeping.STREAM_ON)
-        if now_ns - self._sweep_start_ns <= self._sweep_duration_ns + timing.settle_timeout_ns:
-            return []
-        ended = self._cut_sweep(now_ns)
-        detail = (f"{self._where()}: the robot did not finish the sweep within {self._sweep_duration_ns / NS_PER_S:.1f}"
-                  " s and the settle timeout; resume to sweep again")  # fmt: skip
-        return [*ended, *self._set(State.PAUSED, detail, Level.ERROR)]
+            case Due.JUDGE:
+                return self._judge(now_ns)
+            case Due.SWITCH_OFF:
+                return self._switch_stream(now_ns, False)
+            case Due.SWITCH_AGAIN:
+                return self._switch_stream(now_ns, run.phase == Phase.STREAM_ON)
+            case Due.UNANSWERED:
+                detail = (
+                    f"{self._where()}: the tracker did not answer a switch of its continuous mode; resume to try again"
+                )
+            case Due.OVERRUN:
+                detail = (f"{self._where()}: the robot did not finish the sweep within {run.duration_ns / NS_PER_S:.1f}"
+                          " s and the settle timeout; resume to sweep again")  # fmt: skip
+            case _:
+                assert_never(due)
+        return [*self._cut_sweep(now_ns), *self._set(State.PAUSED, detail, Level.ERROR)]
 
     def _cut_sweep(self, now_ns: int) -> list[Action]:
         """A sweep stopped short (paused, aborted, timed out): the stream off, its end published as incomplete."""
@@ -537,7 +499,7 @@ class Sequencer:
             return []
         self._request += 1
         out: list[Action] = [SwitchStream(False, self._request)]
-        if self._sweeping in (_Sweeping.RUNNING, _Sweeping.AT_REST, _Sweeping.STREAM_OFF, _Sweeping.CHECKING):
+        if self._run.began:
             out.append(self._event(Event.END, now_ns, complete=False))
         return out
 
