@@ -35,7 +35,7 @@ from identify_benchmark import machine, seed_range, timed_run
 from scara_cpa_ros.cli.campaign_nodes import simulated_truth
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import read_plan
 from scara_cpa_ros.sim.campaign import validation_plan
@@ -67,7 +67,7 @@ def _z(document: dict[str, Any], seed: int, plan_path: Path) -> dict[str, float]
     clock offset's against the simulated one."""
     robot_path = shipped_robot_file(("revolute", "revolute"))
     truth = simulated_truth(read_robot(robot_path), robot_path, np.random.default_rng(seed))
-    model = CalibrationDocument.decode(dict(document), Path("calibration")).model
+    model = decode_calibration(dict(document), "calibration").model
     plan, _ = read_plan(plan_path)
     truth_here = express_in_gauge_of(truth, model, validation_plan(plan, 300, np.random.default_rng(0)).q)
     z = {name: (entry["value"] - truth_here.parameters[name]) / entry["std"]

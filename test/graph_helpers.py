@@ -18,7 +18,7 @@ import numpy as np
 
 from scara_cpa_ros.graph import end_process
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sim.campaign import validation_plan
@@ -129,7 +129,7 @@ def assert_calibration_near_truth(document: Mapping[str, Any], truth: VectorMode
                                   mean_m: float | None = None, max_m: float | None = None) -> None:  # fmt: skip
     """A calibration document against the simulator's truth: parameters within k std, and the
     prediction error at random poses of the plan's ranges below mean_m / max_m (when given)."""
-    model = CalibrationDocument.decode(dict(document), Path("calibration")).model
+    model = decode_calibration(dict(document), "calibration").model
     check = validation_plan(plan, 300, np.random.default_rng(0))
     truth_here = express_in_gauge_of(truth, model, check.q)
     values = {name: entry["value"] for name, entry in document["parameters"].items()}

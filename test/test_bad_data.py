@@ -100,7 +100,7 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
     assert said("is in frame 'map', not 'laser_tracker': set aside")
     assert said("pose at 1000000000007 ns has 1 joint values, the robot 2: set aside")
     assert said("a stream batch of 7 bytes is not whole points of 32 bytes: set aside")
-    assert said("a /sequencer/sweep message set aside: not JSON")
+    assert said("a /sequencer/sweep message: not JSON")
     assert said(f"quarantined 1 points: in sweep 1, joint 2 moved by up to 5.000 deg (rows {moved + 1})")
     assert said("calibrated from 55 points; 1 readings without a pose not used")
     assert result["fit"]["points"] == 55 and len(result["quarantined"]) == 1

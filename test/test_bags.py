@@ -29,7 +29,7 @@ def test_committed_bags_decode_completely(name):
 
 def test_committed_campaign_identifies_to_its_calibration():
     campaign = read_campaign(BAGS / "paper_plan_campaign")
-    assert len(campaign.points) == 56 and not campaign.rejected
+    assert len(campaign.points) == 56 and not campaign.set_aside
     recorded = yaml.safe_load((BAGS / "paper_plan_campaign.calibration.yaml").read_text())
     result = identify(campaign.points, "vector")
     for name, value in result.model.parameters.items():

@@ -138,7 +138,7 @@ def test_a_campaign_through_tpi_measures_every_stop_once_though_its_server_is_ki
     assert process.returncode == 0, text + err
     assert killed and "node emscon_sim stopped (killed by signal 9): started it again" in text
     recorded = read_campaign(tmp_path / "tpi")
-    assert len(recorded.points) == 56 and not recorded.rejected  # every stop once
+    assert len(recorded.points) == 56 and not recorded.set_aside  # every stop once
     # The same calibration within its noise as through tracker_sim (0.003-0.005 mm at 500 held-out poses).
     mean_mm = float(text.split("validation poses against the true robot: mean ", 1)[1].split(" mm", 1)[0])
     assert mean_mm < 0.01, text

@@ -39,7 +39,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import NODES, end_process
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth
@@ -155,7 +155,7 @@ def test_the_campaign_commands_trajectories_and_publishes_the_calibrated_urdf(li
     ((_, description),) = _bag_messages(live["bag"], CALIBRATION_ROBOT_DESCRIPTION)
     (tmp_path / "robot.urdf").write_text(description.data)
     urdf = yourdfpy.URDF.load(str(tmp_path / "robot.urdf"), load_meshes=False, build_scene_graph=True)
-    model = CalibrationDocument.decode(yaml.safe_load(live["calibration"].read_text()), live["calibration"]).model
+    model = decode_calibration(yaml.safe_load(live["calibration"].read_text()), str(live["calibration"])).model
     for q in np.deg2rad([[10.0, -40.0], [75.0, 20.0]]):
         urdf.update_cfg({"joint1": q[0], "joint2": q[1]})
         p_tracker_target = urdf.get_transform(frame_to="target", frame_from="laser_tracker")[:3, 3]

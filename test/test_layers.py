@@ -9,7 +9,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
 
 # Lowest first: a module may import from its own part and from the parts before it, never after.
 LAYERS = [
-    "errors", "frames", "stamps", "status", "parameters", "files", "config", "paper", "topics",
+    "errors", "fields", "frames", "stamps", "status", "parameters", "files", "config", "paper", "topics",
     "model", "units", "robot", "urdf", "data", "sequencing", "identification", "planning", "verification", "drift",
     "checks", "sim", "emscon",
     "bag", "registry", "report", "graph", "nodes", "cli",

@@ -556,7 +556,7 @@ def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publish
     assert [s.on for s in cell.of(SwitchStream)] == [True, False]
     assert cell.logged("campaign complete: 1 stops measured, 1 continuous sweeps swept")
     assert cell.core.status().values["stop"] == cell.core.status().values["stops"] == "2"
-    assert SweepEvent.decode(events[1].encode()) == events[1]
+    assert SweepEvent.decode(events[1].encode(), "test") == events[1]
 
 
 def test_each_run_of_a_sweep_approaches_its_start_with_the_held_joints_moved_away_first():
@@ -672,7 +672,7 @@ def test_a_tracker_that_never_switches_its_continuous_mode_pauses_the_campaign()
 )  # fmt: skip
 def test_a_malformed_sweep_event_is_refused_with_what_is_wrong(text, problem):
     with pytest.raises(SweepEventError, match=problem):
-        SweepEvent.decode(text)
+        SweepEvent.decode(text, "test")
 
 
 def test_a_sweep_cycle_asks_for_each_switch_again_then_gives_up():

@@ -95,7 +95,7 @@ def test_tied_points_set_bad_ones_aside_and_merge_repeats():
     assert "has 1 joint values, the robot 2" in tied.add_pose(10, 1, [0.1])
     assert "names sweep 3" in tied.add_pose(10, 3, [0.1, 0.2])
     assert "arrived after a later one" in (tied.add_reading(5, "laser_tracker", (0.0, 0.0, 1.0)) or "")
-    assert len(tied.rejected) == 5
+    assert len(tied.set_aside) == 5
     tied.add_pose(10, 1, [0.1, 0.2])
     tied.add_pose(5, 1, [0.3, 0.2])
     tied.quarantine_stamps([tied.paired_stamps[1]], "a reason")

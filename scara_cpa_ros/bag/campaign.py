@@ -48,7 +48,7 @@ class RecordedCampaign:
     """The plan as recorded: the campaign's identity."""
     stream: SweepStream | None = None
     """A plan's continuous sweeps: the stream, the joint states and the sweeps' events recorded."""
-    stream_rejected: tuple[str, ...] = ()
+    stream_set_aside: tuple[str, ...] = ()
 
     @cached_property
     def _paired(self) -> tuple[PointSet | None, list[int], list[str]]:
@@ -69,9 +69,9 @@ class RecordedCampaign:
         return self._paired[1]
 
     @property
-    def rejected(self) -> list[str]:
+    def set_aside(self) -> list[str]:
         """Why a reading, pose, batch or event was set aside, and why a continuous sweep was not paired."""
-        return [*self.tied.rejected, *self.stream_rejected, *self._paired[2]]
+        return [*self.tied.set_aside, *self.stream_set_aside, *self._paired[2]]
 
     @property
     def campaign_id(self) -> str | None:
@@ -135,7 +135,7 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
     paired = plan.continuous and swept
     stream = SweepStream(plan, names, campaign_id_of(plan_text)) if paired else None
     decoded = wanted if stream is not None else wanted - set(_STREAM_TOPICS)
-    rejected: list[str] = []
+    set_aside: list[str] = []
     for message in messages:
         if message.topic == PLAN or message.topic not in decoded:
             continue
@@ -150,8 +150,8 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             tied.add_covariance(stamp_ns(msg.header.stamp), covariance)
         elif stream is not None:
             reason = _add_to_stream(stream, message.topic, msg)
-            rejected += [reason] if reason else []
-    return RecordedCampaign(plan, names, tied, plan_text, stream, tuple(rejected))
+            set_aside += [reason] if reason else []
+    return RecordedCampaign(plan, names, tied, plan_text, stream, tuple(set_aside))
 
 
 def _add_to_stream(stream: SweepStream, topic: str, msg: Any) -> str | None:
@@ -161,10 +161,12 @@ def _add_to_stream(stream: SweepStream, topic: str, msg: Any) -> str | None:
         return None
     try:
         if topic == SEQUENCER_SWEEP:
-            return stream.event(SweepEvent.decode(msg.data))
+            return stream.event(SweepEvent.decode(msg.data, f"a {topic} message"))
         stamps, p = stream_points(stamp_ns(msg.header.stamp), np.asarray(msg.data, dtype=np.uint8).tobytes())
-    except (SweepEventError, StreamError) as error:
-        return f"a {topic} message set aside: {error}"
+    except SweepEventError as error:
+        return f"{error}; set aside"
+    except StreamError as error:
+        return f"a {topic} message: {error}; set aside"
     return stream.batch(stamps, p, msg.header.frame_id)
 
 

@@ -87,7 +87,7 @@ def export(args: argparse.Namespace) -> None:
     keep_bag(args.bag)
     check_output(args.points, force=args.force)  # before the bag is read, not after
     campaign = read_campaign(args.bag)
-    for reason in campaign.rejected:
+    for reason in campaign.set_aside:
         sys.stderr.write(f"scara-cpa: warning: {reason}\n")
     write_outputs([(args.points, points_csv_text(campaign.points))], force=args.force)
     print(f"exported {len(campaign.points)} tied points of {args.bag} to {args.points}")

@@ -29,7 +29,7 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.drift import FALSE_ALARM, MAX_POSES, POSES, DriftReport, drift_check, drift_poses, usable_for_drift
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import load_yaml, write_outputs
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.registry import DriftCheckEntry
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
@@ -119,7 +119,7 @@ def check_drift(args: argparse.Namespace) -> int:
     with open_registry(args.registry) as registry:
         latest = calibrations_of(registry, serial)[-1]
     where = f"calibration #{latest.id} of robot {serial}"
-    document = CalibrationDocument.decode(load_yaml(latest.document), Path(where))
+    document = decode_calibration(load_yaml(latest.document), where)
     usable_for_drift(document, where)
     q = drift_poses(document, robot, args.poses)
     plan = Plan(robot.joint_types, np.ones(len(q), dtype=int), q)

@@ -47,7 +47,7 @@ def identify_points(args: argparse.Namespace) -> None:
     campaign_id = None
     if args.points.is_dir():
         campaign = read_campaign(args.points)
-        points, stamps, notes = campaign.points, campaign.stamps, list(campaign.rejected)
+        points, stamps, notes = campaign.points, campaign.stamps, list(campaign.set_aside)
         campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))

@@ -36,10 +36,10 @@ class TiedPoints:
         self._arrivals: deque[tuple[int, int]] = deque()
         """(arrival, stamp) of each reading kept, in the order they came."""
         self.forgotten = 0
-        self.rejected: list[str] = []
+        self.set_aside: list[str] = []
 
     def _reject(self, reason: str) -> str:
-        self.rejected.append(reason)
+        self.set_aside.append(reason)
         return reason
 
     def add_reading(

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Any
 
@@ -71,17 +70,6 @@ class DriftReport:
             "suspects": [{"name": s.name, "unit": s.unit, "change": s.change, "std": s.std, "explained": s.explained}
                          for s in self.suspects],
         }  # fmt: skip
-
-    @classmethod
-    def decode(cls, text: str) -> DriftReport:
-        """The report of a registry's drift check (the text `encode` gave it)."""
-        document = json.loads(text)
-        return cls(
-            np.array(document["q"], dtype=float), np.array(document["measured_m"], dtype=float),
-            np.array(document["predicted_m"], dtype=float), float(document["noise_m"]), float(document["statistic"]),
-            int(document["dof"]), float(document["false_alarm"]), float(document["threshold"]),
-            float(document["p_value"]), tuple(Suspect(**s) for s in document["suspects"]),
-        )  # fmt: skip
 
 
 def usable_for_drift(document: CalibrationDocument, where: str) -> np.ndarray:

@@ -2,6 +2,7 @@
 calibration document."""
 
 from scara_cpa_ros.identification.adjustment import Adjustment, adjust, express_in_gauge_of
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument, QuarantinedPoint
 from scara_cpa_ros.identification.calibration_file import read_calibration, read_calibration_document, write_calibration
 from scara_cpa_ros.identification.cpa import CpaResult, cpa
@@ -30,6 +31,7 @@ __all__ = [
     "adjust",
     "circle_fit",
     "cpa",
+    "decode_calibration",
     "express_in_gauge_of",
     "fit_sweeps",
     "identify",

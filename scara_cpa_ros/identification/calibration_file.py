@@ -9,6 +9,7 @@ import yaml
 
 from scara_cpa_ros.errors import CalibrationFileError
 from scara_cpa_ros.files import CALIBRATION_OUTPUT, read_yaml, write_outputs
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.model.vector_model import VectorModel
 
@@ -27,14 +28,14 @@ def write_calibration(
 
 
 def read_calibration_document(path: Path) -> CalibrationDocument:
-    """The calibration document of a file, every field checked (CalibrationDocument.decode)."""
+    """The calibration document of a file, every field checked (decode_calibration)."""
     document = read_yaml(
         path,
         CalibrationFileError,
         "no such file: give a calibration written by scara-cpa identify --output",
         ": give a calibration file",
     )
-    return CalibrationDocument.decode(document, path)
+    return decode_calibration(document, str(path))
 
 
 def read_calibration(path: Path) -> VectorModel:

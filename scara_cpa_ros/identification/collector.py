@@ -30,6 +30,7 @@ from scara_cpa_ros.sequencing.continuous import SweepEvent
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import campaign_id_of, plan_from_document
 from scara_cpa_ros.status import Answer, Level, Log
+from scara_cpa_ros.topics import SEQUENCER_SWEEP
 
 EARLY = 10_000
 """Readings and poses kept from before the plan arrives (a streaming tracker must not fill memory)."""
@@ -347,9 +348,9 @@ class Collector:
     def sweep_event(self, now_ns: int, text: str) -> list[Action]:
         """A continuous sweep's start or end (/sequencer/sweep)."""
         try:
-            event = SweepEvent.decode(text)
+            event = SweepEvent.decode(text, f"a {SEQUENCER_SWEEP} message")
         except SweepEventError as error:
-            return [self.notice(Level.WARN, f"a /sequencer/sweep message set aside: {error}")]
+            return [self.notice(Level.WARN, f"{error}; set aside")]
         if self.stream is None:
             if self.plan is None:
                 self._early_stream.append(lambda stream: stream.event(event))
@@ -362,7 +363,7 @@ class Collector:
     ) -> list[Action]:
         """A campaign (of `campaign_id`) read from its bag: identified at once."""
         self.plan, self.tied, self.stream, self._recorded_campaign = plan, tied, stream, campaign_id
-        return [*(self.notice(Level.WARN, reason) for reason in tied.rejected), Identify()]
+        return [*(self.notice(Level.WARN, reason) for reason in tied.set_aside), Identify()]
 
     def _check_complete(self, now_ns: int) -> list[Action]:
         if self.tied is None or self.plan is None or self.identification is not None:

@@ -14,7 +14,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.graph.parameters import CompensatorParameters
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
@@ -68,7 +68,7 @@ class CompensatorNode(ScaraCpaNode):
 
     def _on_calibration(self, message: String) -> None:
         try:
-            document = CalibrationDocument.decode(json.loads(message.data), Path(CALIBRATION_RESULT))
+            document = decode_calibration(json.loads(message.data), CALIBRATION_RESULT)
             self._use(document.model, CALIBRATION_RESULT)
         except (ScaraCpaError, ValueError) as error:
             self._status(Level.ERROR, f"calibration refused, trajectories are not forwarded: {error}")

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -14,6 +13,7 @@ from std_msgs.msg import String
 
 from scara_cpa_ros.bag.status import RecorderStatus
 from scara_cpa_ros.errors import ScaraCpaError
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.status import CalibrationStatus
 from scara_cpa_ros.nodes.base import LeanNode
@@ -97,7 +97,7 @@ class CampaignMonitor(LeanNode):
         )
 
     def _on_calibration(self, message: String) -> None:
-        self.calibration = CalibrationDocument.decode(json.loads(message.data), Path(CALIBRATION_RESULT))
+        self.calibration = decode_calibration(json.loads(message.data), CALIBRATION_RESULT)
 
     def _on_verification(self, message: String) -> None:
         self.verification = VerificationDocument.decode(json.loads(message.data), VERIFICATION_RESULT)

@@ -17,7 +17,7 @@ from scara_cpa_ros import topics
 from scara_cpa_ros.errors import ScaraCpaError, StreamError
 from scara_cpa_ros.files import check_output, write_atomically
 from scara_cpa_ros.graph.parameters import VerifierParameters
-from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
@@ -96,7 +96,7 @@ class VerifierNode(ScaraCpaNode):
         if self.driver is not None:
             return  # one verification per node: a later calibration is for another run
         try:
-            self._start(CalibrationDocument.decode(json.loads(message.data), Path(topics.CALIBRATION_RESULT)).model,
+            self._start(decode_calibration(json.loads(message.data), topics.CALIBRATION_RESULT).model,
                         topics.CALIBRATION_RESULT)  # fmt: skip
         except (ScaraCpaError, ValueError) as error:
             self._perform(self.run.refused(str(error)))

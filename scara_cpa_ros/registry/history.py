@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from scara_cpa_ros.files import load_yaml
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import parameter_unit
@@ -98,7 +99,7 @@ def _encode_entry(entry: HistoryEntry) -> dict[str, Any]:
 
 
 def _document(calibration: StoredCalibration) -> CalibrationDocument:
-    return CalibrationDocument.decode(load_yaml(calibration.document), Path(f"registry calibration #{calibration.id}"))
+    return decode_calibration(load_yaml(calibration.document), f"registry calibration #{calibration.id}")
 
 
 def _steps(document: CalibrationDocument, before: CalibrationDocument | None) -> tuple[ParameterStep, ...]:

@@ -68,8 +68,8 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
             [[a.stamp_ns if a.line is None else a.line, a.sweep,
               fixed(None if a.residual_m is None else a.residual_m * 1e3, 4), a.reason] for a in aside],
         )  # fmt: skip
-    for rejected in src.campaign.rejected:
-        out += f'<p class="note">reading or pose refused: {escape(rejected)}</p>'
+    for reason in src.campaign.set_aside:
+        out += f'<p class="note">reading or pose set aside: {escape(reason)}</p>'
     return out
 
 

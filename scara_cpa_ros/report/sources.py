@@ -15,6 +15,7 @@ from scara_cpa_ros.bag.tracker import tracker_name
 from scara_cpa_ros.bag.types import decode
 from scara_cpa_ros.errors import ReportError, ScaraCpaError
 from scara_cpa_ros.files import read_text, read_yaml
+from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.topics import (
@@ -72,7 +73,7 @@ def _calibration(bag: BagReader) -> CalibrationDocument:
             f"(scara-cpa identify {bag.path} --output {beside})"
         )
     try:
-        return CalibrationDocument.decode(document, where)
+        return decode_calibration(document, str(where))
     except ScaraCpaError as error:
         raise ReportError(f"{bag.path}: the campaign's calibration is unusable: {error}") from None
 
@@ -86,7 +87,7 @@ def _verification(bag: BagReader) -> VerificationDocument | None:
             document = json.loads(read_text(beside))
         except (OSError, ValueError) as error:
             raise ReportError(f"{beside}: not a verification document ({error})") from None
-    return None if document is None else VerificationDocument.decode(document, where)
+    return None if document is None else VerificationDocument.decode(document, str(where))
 
 
 def read_sources(path: Path) -> ReportSources:

@@ -115,25 +115,28 @@ class SweepEvent:
                            "stamp_ns": self.stamp_ns, "complete": self.complete})  # fmt: skip
 
     @classmethod
-    def decode(cls, text: str) -> SweepEvent:
-        """The event of a /sequencer/sweep message; a SweepEventError says what is wrong with it."""
+    def decode(cls, text: str, where: str) -> SweepEvent:
+        """The event of a /sequencer/sweep message's text (`where` names it); a SweepEventError says what is wrong
+        with it."""
         try:
             document: Any = json.loads(text)
         except json.JSONDecodeError as error:
-            raise SweepEventError(f"not JSON ({error.msg})") from None
+            raise SweepEventError(f"{where}: not JSON ({error.msg})") from None
         if not isinstance(document, dict) or document.get("format") != FORMAT:
-            raise SweepEventError(f"not a {FORMAT} document")
+            raise SweepEventError(f"{where}: not a {FORMAT} document")
         if document.get("format_version") != FORMAT_VERSION:
-            raise SweepEventError(f"format_version {document.get('format_version')!r}: this reads {FORMAT_VERSION}")
+            raise SweepEventError(
+                f"{where}: format_version {document.get('format_version')!r}: this reads {FORMAT_VERSION}"
+            )
         integers: dict[str, Any] = {name: document.get(name) for name in ("sweep", "joint", "stamp_ns")}
         bad = [n for n, v in integers.items() if not isinstance(v, int) or isinstance(v, bool) or v < 0]
         if bad or not isinstance(document.get("campaign_id"), str) or not isinstance(document.get("complete"), bool):
             what = ", ".join(bad) or "campaign_id or complete"
-            raise SweepEventError(f"{what} missing or malformed (sweep, joint, stamp_ns: integers >= 0)")
+            raise SweepEventError(f"{where}: {what} missing or malformed (sweep, joint, stamp_ns: integers >= 0)")
         try:
             event = Event(document.get("event"))
         except ValueError:
-            raise SweepEventError(f"event {document.get('event')!r} is neither start nor end") from None
+            raise SweepEventError(f"{where}: event {document.get('event')!r} is neither start nor end") from None
         return cls(document["campaign_id"], integers["sweep"], integers["joint"], event, integers["stamp_ns"],
                    document["complete"])  # fmt: skip
 

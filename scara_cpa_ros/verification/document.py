@@ -3,12 +3,12 @@ and the table a person reads of it."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, TypeGuard
+from typing import Any
 
 from scara_cpa_ros.errors import VerificationFileError
+from scara_cpa_ros.fields import Fields, is_count, is_number
 from scara_cpa_ros.verification.procedure import PASSES, REPORTED
 
 Position = tuple[float, ...]
@@ -96,15 +96,13 @@ class VerificationDocument:
         }
 
     @classmethod
-    def decode(cls, document: Any, where: object) -> VerificationDocument:
+    def decode(cls, document: Any, where: str) -> VerificationDocument:
         """The document read from JSON (`where` names the file or topic): every field a reader takes, each of
         its type, every position's cycles all there; a VerificationFileError names what is not."""
-        try:
-            return _decode(document)
-        except _DocumentError as problem:
-            raise VerificationFileError(
-                f"{where}: not a verification document ({problem}): see msg_docs/verification.md"
-            ) from None
+        fields = Fields(document, where, VerificationFileError, _HINT)
+        if not isinstance(document, dict):
+            raise fields.refuse(f"not a verification document (not a JSON object): {_HINT}")
+        return _decode(fields)
 
 
 def _encode_figures(figures: PassFigures) -> dict[str, Any]:
@@ -132,125 +130,93 @@ def _encode_position(position: PositionFigures) -> dict[str, Any]:
     return out
 
 
-class _DocumentError(Exception):
-    """What makes a document no verification document."""
-
-
-def _number(value: object) -> TypeGuard[int | float]:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _integer(value: object) -> TypeGuard[int]:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
-def _optional_number(figures: dict[str, Any], key: str) -> float | None:
-    value = figures.get(key)
-    if value is not None and not _number(value):
-        raise _DocumentError(f"has a {key} that is not a number")
-    return None if value is None else float(value)
-
-
-def _optional_count(figures: dict[str, Any], key: str) -> int | None:
-    value = figures.get(key)
-    if value is not None and not (_integer(value) and value >= 0):
-        raise _DocumentError(f"has a {key} that is not a count")
-    return value
+_HINT = "see msg_docs/verification.md"
 
 
 def _position(value: object, sizes: Sequence[int]) -> Position | None:
-    if isinstance(value, list) and len(value) in sizes and all(map(_number, value)):
+    if isinstance(value, list) and len(value) in sizes and all(map(is_number, value)):
         return tuple(float(v) for v in value)
     return None
 
 
-def _decode_figures(figures: object, cycles: int) -> PassFigures:
-    if not isinstance(figures, dict):
-        raise _DocumentError("is not an object")
-    for key in ("ap_mm", "rp_mm"):
-        if not _number(figures.get(key)):
-            raise _DocumentError(f"has no number {key}")
+def _decode_figures(fields: Fields, figures: object, cycles: int, field: str) -> PassFigures:
+    figures = fields.mapping(figures, field)
+    ap, rp = (fields.number(figures.get(key), f"{field}.{key}") for key in ("ap_mm", "rp_mm"))
     attained = figures.get("attained_base_m")
     if not isinstance(attained, list) or len(attained) != cycles:
-        raise _DocumentError(f"has no attained_base_m of {cycles} positions")
+        raise fields.refuse(f"{field}.attained_base_m is not {cycles} positions, one a cycle: {_HINT}")
     points = [_position(p, (3,)) for p in attained]
+    if any(p is None for p in points):
+        raise fields.refuse(f"{field}.attained_base_m has a position that is not 3 numbers: {_HINT}")
     barycentre = figures.get("barycentre_base_m")
     if barycentre is not None and _position(barycentre, (2, 3)) is None:
-        raise _DocumentError("has a barycentre_base_m that is not 2 or 3 numbers")
-    if any(p is None for p in points):
-        raise _DocumentError("has an attained position that is not 3 numbers")
+        raise fields.refuse(f"{field}.barycentre_base_m is not 2 or 3 numbers: {_HINT}")
     return PassFigures(
-        float(figures["ap_mm"]),
-        float(figures["rp_mm"]),
-        _optional_number(figures, "overshoot_mm"),
-        _optional_number(figures, "stabilization_time_s"),
+        ap,
+        rp,
+        fields.optional_number(figures.get("overshoot_mm"), f"{field}.overshoot_mm"),
+        fields.optional_number(figures.get("stabilization_time_s"), f"{field}.stabilization_time_s"),
         None if barycentre is None else _position(barycentre, (2, 3)),
         tuple(p for p in points if p is not None),
-        _optional_count(figures, "streamed_cycles"),
-        _optional_count(figures, "unsettled_cycles"),
-        _optional_number(figures, "height_error_mm"),
+        fields.optional_count(figures.get("streamed_cycles"), f"{field}.streamed_cycles"),
+        fields.optional_count(figures.get("unsettled_cycles"), f"{field}.unsettled_cycles"),
+        fields.optional_number(figures.get("height_error_mm"), f"{field}.height_error_mm"),
     )
 
 
-def _decode_position(k: int, entry: object, cycles: int) -> PositionFigures:
-    if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
-        raise _DocumentError(f"position {k} has no name")
+def _decode_position(fields: Fields, k: int, entry: object, cycles: int) -> PositionFigures:
+    field = f"positions[{k}]"
+    entry = fields.mapping(entry, field)
+    if not isinstance(entry.get("name"), str):
+        raise fields.refuse(f"{field} has no name: {_HINT}")
     commanded = _position(entry.get("commanded_base_m"), (3,))
     if commanded is None:
-        raise _DocumentError(f"position {entry['name']}: commanded_base_m is not 3 numbers")
-    reported = {}
-    for name in REPORTED.values():
-        try:
-            reported[name] = _decode_figures(entry[name], cycles) if name in entry else None
-        except _DocumentError as problem:
-            raise _DocumentError(f"position {entry['name']}: {name} {problem}") from None
+        raise fields.refuse(f"{field}.commanded_base_m is not 3 numbers: {_HINT}")
+    reported = {
+        name: _decode_figures(fields, entry[name], cycles, f"{field}.{name}") if name in entry else None
+        for name in REPORTED.values()
+    }
     return PositionFigures(entry["name"], commanded, reported["before"], reported["after"])
 
 
-def _decode(document: object) -> VerificationDocument:
-    if not isinstance(document, dict):
-        raise _DocumentError("it is not a JSON object")
-    if not isinstance(document.get("standard"), str):
-        raise _DocumentError("no standard")
+def _decode(fields: Fields) -> VerificationDocument:
+    document = fields.document
+    standard = document.get("standard")
+    if not isinstance(standard, str):
+        raise fields.refuse(f"standard is missing or not text: {_HINT}")
     cycles = document.get("cycles")
-    if not _integer(cycles) or cycles < 2:
-        raise _DocumentError("cycles is not a whole number of 2 or more")
+    if not is_count(cycles) or cycles < 2:
+        raise fields.refuse(f"cycles is {cycles!r}, not a whole number of 2 or more: {_HINT}")
     stream_cycles = document.get("stream_cycles")
-    if not _integer(stream_cycles) or not 0 <= stream_cycles <= cycles:
-        raise _DocumentError("stream_cycles is not a whole number from 0 to cycles")
-    band = document.get("band_mm")
-    if not _number(band) or band <= 0:
-        raise _DocumentError("band_mm is not a positive number")
-    time_scale = document.get("time_scale", 1.0)
-    if not _number(time_scale) or time_scale <= 0:
-        raise _DocumentError("time_scale is not a positive number")
-    robot = document.get("robot", "")
-    if not isinstance(robot, str):
-        raise _DocumentError("robot is not text")
+    if not is_count(stream_cycles) or stream_cycles > cycles:
+        raise fields.refuse(f"stream_cycles is {stream_cycles!r}, not a whole number from 0 to cycles: {_HINT}")
+    band = fields.number(document.get("band_mm"), "band_mm")
+    time_scale = fields.number(document.get("time_scale", 1.0), "time_scale")
+    if band <= 0 or time_scale <= 0:
+        raise fields.refuse(f"band_mm and time_scale must be positive: {_HINT}")
+    robot = fields.text("robot")
     if document.get("plane") not in ("xy", "xyz"):
-        raise _DocumentError("plane is neither xy nor xyz")
+        raise fields.refuse(f"plane is {document.get('plane')!r}, neither xy nor xyz: {_HINT}")
     entries = document.get("positions")
     if not isinstance(entries, list) or not entries:
-        raise _DocumentError("no positions")
-    positions = tuple(_decode_position(k, entry, cycles) for k, entry in enumerate(entries, start=1))
+        raise fields.refuse(f"positions is no list of positions: {_HINT}")
+    positions = tuple(_decode_position(fields, k, entry, cycles) for k, entry in enumerate(entries, start=1))
     names = [p.name for p in positions]
     approaches = document.get("approaches")
     if not isinstance(approaches, list):
-        raise _DocumentError("no approaches")
+        raise fields.refuse(f"approaches is no list: {_HINT}")
     records = []
     for k, a in enumerate(approaches, start=1):
         if not (isinstance(a, dict) and a.get("pass") in PASSES and a.get("position") in names
-                and _integer(a.get("cycle")) and 0 <= a["cycle"] <= cycles
-                and _integer(a.get("command_stamp_ns")) and _integer(a.get("reading_stamp_ns"))):  # fmt: skip
-            raise _DocumentError(
-                f"approach {k} is not a pass, a position, a cycle from 0 to cycles and two stamps in ns"
+                and is_count(a.get("cycle")) and a["cycle"] <= cycles
+                and is_count(a.get("command_stamp_ns")) and is_count(a.get("reading_stamp_ns"))):  # fmt: skip
+            raise fields.refuse(
+                f"approaches[{k}] is not a pass, a position, a cycle from 0 to cycles and two stamps in ns: {_HINT}"
             )
         records.append(ApproachRecord(a["pass"], a["position"], a["cycle"], a["command_stamp_ns"],
                                       a["reading_stamp_ns"]))  # fmt: skip
-    return VerificationDocument(
-        document["standard"], cycles, stream_cycles, float(band), document["plane"], positions, tuple(records),
-        robot, float(time_scale),
-    )  # fmt: skip
+    return VerificationDocument(standard, cycles, stream_cycles, band, document["plane"], positions, tuple(records),
+                                robot, time_scale)  # fmt: skip
 
 
 def summary_table(document: VerificationDocument) -> str:
