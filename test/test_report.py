@@ -146,16 +146,28 @@ def test_the_iso_9283_table_fits_a_1280_pixel_window(report, tmp_path):
 @pytest.mark.parametrize(
     ("change", "problem"),
     [
-        (lambda d: d.pop("positions"), "no positions"),
-        (lambda d: d.update(cycles="30"), "cycles is not a whole number of 2 or more"),
-        (lambda d: d.update(plane="z"), "plane is neither xy nor xyz"),
-        (lambda d: d["positions"][1].pop("name"), "position 2 has no name"),
-        (lambda d: d["positions"][0].update(commanded_base_m=[0.3, 0.0]), "position P1: commanded_base_m is not 3"),
-        (lambda d: d["positions"][2]["after"].update(ap_mm=None), "position P3: after has no number ap_mm"),
-        (lambda d: d["positions"][3]["before"]["attained_base_m"].pop(), "position P4: before has no attained_base_m"),
-        (lambda d: d["positions"][4]["after"].update(overshoot_mm="big"), "overshoot_mm that is not a number"),
-        (lambda d: d["approaches"][5].update(cycle=99), "approach 6 is not a pass, a position, a cycle"),
-        (lambda d: d.clear() or d.update(x=1), "no standard"),
+        (lambda d: d.pop("positions"), "positions is no list of positions"),
+        (lambda d: d.update(cycles="30"), "cycles is '30', not a whole number of 2 or more"),
+        (lambda d: d.update(plane="z"), "plane is 'z', neither xy nor xyz"),
+        (lambda d: d["positions"][1].pop("name"), "positions[2] has no name"),
+        (
+            lambda d: d["positions"][0].update(commanded_base_m=[0.3, 0.0]),
+            "positions[1].commanded_base_m is not 3 numbers",
+        ),
+        (
+            lambda d: d["positions"][2]["after"].update(ap_mm=None),
+            "positions[3].after.ap_mm is None, not a finite number",
+        ),
+        (
+            lambda d: d["positions"][3]["before"]["attained_base_m"].pop(),
+            "positions[4].before.attained_base_m is not 30 positions",
+        ),
+        (
+            lambda d: d["positions"][4]["after"].update(overshoot_mm="big"),
+            "positions[5].after.overshoot_mm is 'big', not a finite number",
+        ),
+        (lambda d: d["approaches"][5].update(cycle=99), "approaches[6] is not a pass, a position, a cycle"),
+        (lambda d: d.clear() or d.update(x=1), "standard is missing or not text"),
     ],
 )
 def test_a_broken_verification_document_beside_the_bag_is_refused_in_one_line(change, problem, tmp_path, scara_cpa):
@@ -169,6 +181,6 @@ def test_a_broken_verification_document_beside_the_bag_is_refused_in_one_line(ch
     (tmp_path / "paper_appendix_a.verification.json").write_text(json.dumps(document))
     run = scara_cpa("report", bag)
     assert run.code == 2 and len(run.err.strip().splitlines()) == 1, run.err
-    assert run.err.startswith(f"scara-cpa: error: {tmp_path}/paper_appendix_a.verification.json: not a verification")
+    assert run.err.startswith(f"scara-cpa: error: {tmp_path}/paper_appendix_a.verification.json: ")
     assert problem in run.err and "see msg_docs/verification.md" in run.err
     assert not (tmp_path / "paper_appendix_a.report.html").exists()
