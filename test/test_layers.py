@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import tomllib
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "scara_cpa_ros"
@@ -135,3 +136,15 @@ def test_the_package_s_public_api_is_every_name_it_lists():
 
     assert set(scara_cpa_ros.__all__) == set(scara_cpa_ros._PUBLIC)
     assert all(getattr(scara_cpa_ros, name) is not None for name in scara_cpa_ros.__all__)
+
+
+def test_mypy_s_strict_flags_cover_every_module_but_the_nodes_and_the_command_line():
+    config = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())
+    strict = next(o["module"] for o in config["tool"]["mypy"]["overrides"] if o.get("disallow_untyped_defs"))
+
+    def covered(module: str) -> bool:
+        # mypy's pattern a.* matches a and every module below it
+        return any(module == p or (p.endswith(".*") and (module + ".").startswith(p[:-1])) for p in strict)
+
+    plain = [m for m in _modules() if m.split(".")[1:2] not in (["nodes"], ["cli"])]
+    assert [m for m in plain if not covered(m)] == []
