@@ -16,9 +16,9 @@ from typing import Any
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.bag.metadata import read_metadata
 from scara_cpa_ros.bag.recover import bag_files, recover_bag
+from scara_cpa_ros.cli.bars import CampaignBar, counted
 from scara_cpa_ros.cli.campaign_options import CampaignOptions
 from scara_cpa_ros.cli.interrupts import interrupted_by
-from scara_cpa_ros.cli.progress import CampaignProgress, counted
 from scara_cpa_ros.errors import BagError, NoCampaignYetError, NothingRecordedError, ScaraCpaError
 from scara_cpa_ros.graph import Graph, graph_environment
 from scara_cpa_ros.graph.restarts import Restarts, stopped
@@ -199,9 +199,9 @@ class CampaignSession:
                 f"no {what} within {self.options.timeout_s:g} s: see the logs in {self.options.files.logs}"
             )
 
-    def _run_until(self, deadline: float, what: str, received: Callable[[], Any], progress: CampaignProgress,
+    def _run_until(self, deadline: float, what: str, received: Callable[[], Any], bar: CampaignBar,
                    shown: Any, failing: dict[str, Any]) -> Any:  # fmt: skip
-        """Until `received()` gives the document: the progress of the node `shown` on `progress`, the run
+        """Until `received()` gives the document: the progress of the node `shown` on its `bar`, the run
         given up on an ERROR of one of the nodes `failing` (what its failure is called: its status watch) or at
         the deadline."""
         try:
@@ -210,18 +210,18 @@ class CampaignSession:
                 for failure, watch in failing.items():
                     if watch.error:
                         raise ScaraCpaError(f"{failure}: {watch.error}")
-                progress.show(shown)
+                bar.show(shown)
                 self.spin(0.1)
         finally:
-            progress.close()
+            bar.close()
         return document
 
     def run_until_calibrated(self, deadline: float) -> CalibrationDocument:
         """The calibration, once the identification node has published it; the sequencer's progress shown."""
         monitor = self.monitor
         plan = self.options.plan
-        progress = CampaignProgress(len(plan), unit=counted(len(plan), len(plan.continuous)))
-        document: CalibrationDocument = self._run_until(deadline, "calibration", lambda: monitor.calibration, progress,
+        bar = CampaignBar(len(plan), unit=counted(len(plan), len(plan.continuous)))
+        document: CalibrationDocument = self._run_until(deadline, "calibration", lambda: monitor.calibration, bar,
                                                         monitor.sequencer,
                                                         {"identification failed": monitor.identification,
                                                          "the campaign stopped": monitor.sequencer})  # fmt: skip
@@ -235,16 +235,16 @@ class CampaignSession:
             status = monitor.sequencer.last
             return True if status is not None and status.state == State.DONE else None
 
-        self._run_until(deadline, "measurement", done, CampaignProgress(len(self.options.plan)), monitor.sequencer,
+        self._run_until(deadline, "measurement", done, CampaignBar(len(self.options.plan)), monitor.sequencer,
                         {"the sequencer failed": monitor.sequencer})  # fmt: skip
 
     def run_until_verified(self, deadline: float) -> VerificationDocument:
         """The pose test's document, once the verifier has measured both passes."""
         assert self.options.pose_test is not None
         monitor = self.monitor
-        progress = CampaignProgress(len(PASSES) * len(self.options.pose_test), node="verifier")
+        bar = CampaignBar(len(PASSES) * len(self.options.pose_test), node="verifier")
         document: VerificationDocument = self._run_until(deadline, "verification", lambda: monitor.verification,
-                                                         progress, monitor.verifier,
+                                                         bar, monitor.verifier,
                                                          {"verification failed": monitor.verifier})  # fmt: skip
         return document
 

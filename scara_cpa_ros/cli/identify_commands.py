@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from scara_cpa_ros.bag.campaign import read_campaign
-from scara_cpa_ros.cli.progress import WorkProgress
+from scara_cpa_ros.cli.bars import WorkBar
 from scara_cpa_ros.cli.tables import comparison_table, identification_report, monte_carlo_table
 from scara_cpa_ros.data.points import merge_repeats
 from scara_cpa_ros.data.points_csv import check_joint_types, read_joints_csv, read_points_csv, write_positions_csv
@@ -57,12 +57,12 @@ def identify_points(args: argparse.Namespace) -> None:
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)
     if args.monte_carlo is not None:
         kept = points.select(np.isin(points.rows, [q.row for q in outcome.quarantined], invert=True))
-        progress = WorkProgress("monte carlo", args.monte_carlo, "runs")
+        bar = WorkBar("monte carlo", args.monte_carlo, "runs")
         try:
             spread = monte_carlo(result, kept, args.monte_carlo, noise, np.random.default_rng(args.seed),
-                                 progress.update)  # fmt: skip
+                                 bar.update)  # fmt: skip
         finally:
-            progress.close()
+            bar.close()
         document = document.with_monte_carlo(MonteCarloRecord(spread, noise, args.seed))
     if args.output:
         write_calibration(args.output, document, overwrite=args.force, inputs=inputs)

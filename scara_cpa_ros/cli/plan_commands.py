@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from scara_cpa_ros.cli.progress import WorkProgress
+from scara_cpa_ros.cli.bars import WorkBar
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import check_output, write_outputs
 from scara_cpa_ros.identification.uncertainty import component_unit
@@ -108,11 +108,11 @@ def plan(args: argparse.Namespace) -> None:
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
-    progress = WorkProgress(f"designing a plan of {stops} stops", 0, "plan evaluations at most")
+    bar = WorkBar(f"designing a plan of {stops} stops", 0, "plan evaluations at most")
     try:
-        sweeps = design(robot, evaluator, stops, spacing, progress=progress.update)
+        sweeps = design(robot, evaluator, stops, spacing, progress=bar.update)
     finally:
-        progress.close()
+        bar.close()
     designed = designed_plan(robot.joint_types, sweeps)
     written: list[DesignedSweep] | tuple[ContinuousSweep, ...] = sweeps
     how = ""

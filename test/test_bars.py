@@ -5,7 +5,7 @@ from __future__ import annotations
 import io
 import re
 
-from scara_cpa_ros.cli.progress import CampaignProgress
+from scara_cpa_ros.cli.bars import CampaignBar
 from scara_cpa_ros.status import Level
 
 
@@ -21,14 +21,14 @@ def _screen(text: str) -> list[str]:
 
 
 def _run(stream: io.StringIO) -> None:
-    progress = CampaignProgress(5, stream)
-    progress.update(1, 5, None)
-    progress.update(2, 5, 12.0)
-    progress.problem(Level.ERROR, "stopped: stop 3: the robot did not stop within 5 s")
-    progress.update(2, 5, 12.0)
-    progress.problem(Level.WARN, "measuring: stop 3: the tracker gave no answer; measuring again")
-    progress.update(5, 5, 0.0)
-    progress.close()
+    bar = CampaignBar(5, stream)
+    bar.update(1, 5, None)
+    bar.update(2, 5, 12.0)
+    bar.problem(Level.ERROR, "stopped: stop 3: the robot did not stop within 5 s")
+    bar.update(2, 5, 12.0)
+    bar.problem(Level.WARN, "measuring: stop 3: the tracker gave no answer; measuring again")
+    bar.update(5, 5, 0.0)
+    bar.close()
 
 
 def test_on_a_terminal_the_progress_is_one_line_and_a_stall_stays_above_it():

@@ -1,5 +1,5 @@
-"""Progress on a terminal: the campaign's, one line updated in place (tqdm), plain lines when not a terminal;
-a long computation's, said with its estimate before it runs on."""
+"""Bars on a terminal: the campaign's, one line updated in place (tqdm), plain lines when not a terminal; a long
+computation's, said with its estimate before it runs on."""
 
 from __future__ import annotations
 
@@ -32,7 +32,7 @@ def _columns(stream: TextIO) -> int:
         return 0
 
 
-class CampaignProgress:
+class CampaignBar:
     """Stops measured and ETA; each WARN or ERROR of the node measuring them (the sequencer, the verifier)
     on a line of its own that stays."""
 
@@ -50,7 +50,7 @@ class CampaignProgress:
         self._shown = ""
 
     def problem(self, level: Level, message: str) -> None:
-        """A WARN or ERROR of the node: written above the progress line, never overwritten by it."""
+        """A WARN or ERROR of the node: written above the bar, never overwritten by it."""
         line = f"{self.node} {level.name}: {message}"
         if self._bar is not None:
             self._bar.write(line, file=self.stream)
@@ -90,7 +90,7 @@ LONG_S = 5.0
 """A computation expected to take longer than this says so, with its estimate, and shows its progress."""
 
 
-class WorkProgress:
+class WorkBar:
     """A computation of `total` steps (or as many as its updates say) on stderr: after its first step, when
     the steps left will take longer than LONG_S, one line with the estimate, then a bar (on a terminal);
     nothing for short work."""
