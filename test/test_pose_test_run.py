@@ -9,7 +9,7 @@ import pytest
 
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, StoppedRobotRule, SwitchStream
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, StoppedRobotRule, SwitchContinuous
 from scara_cpa_ros.status import Level, Log
 from scara_cpa_ros.verification import (
     Finished,
@@ -37,7 +37,7 @@ class FakeCell:
         self.run = run
         self.break_ns = break_ns
         self.broken = False
-        self.switches: list[SwitchStream] = []
+        self.switches: list[SwitchContinuous] = []
         self.now = 0
         self.actions: list = []
         self.commanded: list[tuple[str, tuple[float, ...]]] = []
@@ -52,7 +52,7 @@ class FakeCell:
                 self.q = self.run.core.plan.q[self.run.core.stop]
             elif isinstance(action, RequestMeasurement):
                 self.requests.append(action.request)
-            elif isinstance(action, SwitchStream):
+            elif isinstance(action, SwitchContinuous):
                 self.switches.append(action)
         self.actions += actions
 
@@ -63,7 +63,8 @@ class FakeCell:
         for switch in switches:
             self.broken = self.broken and not (self.streaming and not switch.on)
             self.streaming = switch.on
-            self.take(run.stream_reply(now, switch.request, True, f"continuous mode {'on' if switch.on else 'off'}"))
+            mode = f"continuous mode {'on' if switch.on else 'off'}"
+            self.take(run.continuous_reply(now, switch.request, True, mode))
         if self.break_ns is not None and now >= self.break_ns and self.streaming:
             self.broken, self.break_ns = True, None
         if self.q is not None:
@@ -119,12 +120,12 @@ def test_the_document_shows_the_calibration_s_effect_before_and_after(cell):
 
 
 def test_the_approaches_of_the_first_three_cycles_are_recorded_then_the_stream_is_off(cell):
-    switches = [a.on for a in cell.of(SwitchStream)]
+    switches = [a.on for a in cell.of(SwitchContinuous)]
     assert switches == [True, False, True, False, False]  # each pass's first three cycles, then the end
     [finished] = cell.of(Finished)
     streamed = [p.before.streamed_cycles for p in finished.document.positions]
     assert streamed == [3] * 5
-    requests = [a.request for a in cell.of(SwitchStream)]
+    requests = [a.request for a in cell.of(SwitchContinuous)]
     assert requests == sorted(set(requests))  # each switch its own request, so that an old reply is told apart
 
 
@@ -138,7 +139,7 @@ def test_a_stream_that_breaks_is_switched_off_and_on_again_and_only_the_approach
     warns = [a for a in broken.of(Log) if a.level == Level.WARN]
     assert len(warns) == 1 and "the tracker's stream stopped (no reading for 1.0 s)" in warns[0].text
     assert "switched off and on again; the approach under way is not recorded" in warns[0].text
-    switches = [a.on for a in broken.of(SwitchStream)]
+    switches = [a.on for a in broken.of(SwitchContinuous)]
     assert switches == [True, False, True, False, True, False, False]
     [finished] = broken.of(Finished)
     before = [p.before.streamed_cycles for p in finished.document.positions]
@@ -152,11 +153,11 @@ def test_a_stream_that_breaks_is_switched_off_and_on_again_and_only_the_approach
 
 
 def test_a_continuous_mode_that_does_not_switch_is_a_warn_and_an_old_reply_nothing(cell):
-    last = cell.of(SwitchStream)[-1]
-    (warn,) = cell.run.stream_reply(0, last.request, False, "no target in view")
+    last = cell.of(SwitchContinuous)[-1]
+    (warn,) = cell.run.continuous_reply(0, last.request, False, "no target in view")
     assert warn.level == Level.WARN and "did not switch off: no target in view" in warn.text
-    assert cell.run.stream_reply(0, last.request - 1, False, "late") == []
-    assert cell.run.stream_reply(0, last.request, True, "continuous mode off") == []
+    assert cell.run.continuous_reply(0, last.request - 1, False, "late") == []
+    assert cell.run.continuous_reply(0, last.request, True, "continuous mode off") == []
 
 
 def test_the_progress_is_the_whole_test_s(cell):

@@ -24,7 +24,7 @@ from scara_cpa_ros.sequencing import (
     StandstillDetector,
     State,
     SweepEvent,
-    SwitchStream,
+    SwitchContinuous,
     TiePose,
     Timing,
     sweep_plan,
@@ -459,7 +459,7 @@ class FakeSweepCell(FakeCell):
 
     def __init__(self, sequencer: Sequencer) -> None:
         self.sweep: CommandSweep | None = None
-        self.switches: list[SwitchStream] = []
+        self.switches: list[SwitchContinuous] = []
         self.stream_silent = False
         self.far_end_unseen = False
         """No joint state while the joint is beyond the sweep's `high` (a fast sweep between two states)."""
@@ -488,7 +488,7 @@ class FakeSweepCell(FakeCell):
         while self._in_flight and self._in_flight[0][0] <= self.now:
             self.take(self.core.stream_batch(self.now, self._in_flight.pop(0)[1]))
 
-    def _switched(self, switch: SwitchStream) -> None:
+    def _switched(self, switch: SwitchContinuous) -> None:
         self._stream()
         self._streaming = switch.on
         if switch.on:
@@ -502,7 +502,7 @@ class FakeSweepCell(FakeCell):
                 self.sweep = action
             elif isinstance(action, CommandPose):
                 self.sweep = None
-            elif isinstance(action, SwitchStream):
+            elif isinstance(action, SwitchContinuous):
                 self.switches.append(action)
         return super().take(actions)
 
@@ -527,7 +527,7 @@ class FakeSweepCell(FakeCell):
         for switch in switches:
             if not self.stream_silent:
                 self._switched(switch)
-                self.take(self.core.stream_reply(self.now, switch.request, True, "continuous mode"))
+                self.take(self.core.continuous_reply(self.now, switch.request, True, "continuous mode"))
         super().step()
         self._stream()
 
@@ -553,7 +553,7 @@ def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publish
         (Event.START, 1, 1, True, "c1"), (Event.END, 1, 1, True, "c1")]  # fmt: skip
     assert events[0].stamp_ns == sweep.start_ns
     assert events[1].stamp_ns >= sweep.start_ns + sweep.points[-1][0] * 1e9
-    assert [s.on for s in cell.of(SwitchStream)] == [True, False]
+    assert [s.on for s in cell.of(SwitchContinuous)] == [True, False]
     assert cell.logged("campaign complete: 1 stops measured, 1 continuous sweeps swept")
     assert cell.core.status().values["stop"] == cell.core.status().values["stops"] == "2"
     assert SweepEvent.decode(events[1].encode(), "test") == events[1]
@@ -584,7 +584,7 @@ def test_a_sweep_paused_midway_is_published_as_incomplete_and_swept_again_on_res
     cell = FakeSweepCell(_sweeping_sequencer())
     assert cell.run_until(lambda: cell.sweep is not None and cell.goal[0] > CONTINUOUS.low)
     cell.take(cell.core.pause(cell.now))
-    assert cell.of(SweepEvent)[-1].complete is False and cell.of(SwitchStream)[-1].on is False
+    assert cell.of(SweepEvent)[-1].complete is False and cell.of(SwitchContinuous)[-1].on is False
     cell.take(cell.core.resume(cell.now))
     assert cell.run_until(lambda: _done(cell))
     assert [(e.event, e.complete) for e in cell.of(SweepEvent)] == [

@@ -33,7 +33,7 @@ from scara_cpa_ros.sequencing import (
     SequencerStatus,
     State,
     SweepEvent,
-    SwitchStream,
+    SwitchContinuous,
     TiePose,
 )
 from scara_cpa_ros.stamps import stamp_ns
@@ -113,7 +113,7 @@ class SequencerNode(ScaraCpaNode):
                         self.joint_states = None
                 case Answer():
                     answer = action
-                case RequestMeasurement() | SwitchStream() | Log():
+                case RequestMeasurement() | SwitchContinuous() | Log():
                     raise AssertionError(f"{action} is the stop driver's to perform")
                 case _:
                     assert_never(action)

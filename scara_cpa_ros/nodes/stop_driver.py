@@ -18,7 +18,7 @@ from scara_cpa_ros.nodes.diagnostics import log_line
 from scara_cpa_ros.nodes.messages import joint_trajectory
 from scara_cpa_ros.robot.description import RobotDescription, in_joint_order
 from scara_cpa_ros.robot.trajectory import rest_to_rest
-from scara_cpa_ros.sequencing.sequencer import RequestMeasurement, SwitchStream
+from scara_cpa_ros.sequencing.sequencer import RequestMeasurement, SwitchContinuous
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Log
 from scara_cpa_ros.topics import TRACKER_CONTINUOUS, TRACKER_MEASURE, measured_stamp_ns
@@ -41,7 +41,7 @@ class StopCore(Protocol[A]):
 
     def measure_reply(self, now_ns: int, request: int, reading_stamp_ns: int | None, reason: str) -> list[A]: ...
 
-    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[A]: ...
+    def continuous_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[A]: ...
 
 
 class StopDriver(Generic[A]):
@@ -59,7 +59,7 @@ class StopDriver(Generic[A]):
         self._handle = handle
         self.tracker = node.create_client(Trigger, TRACKER_MEASURE)
         self.continuous = node.create_client(SetBool, TRACKER_CONTINUOUS)
-        self._switch: SwitchStream | None = None
+        self._switch: SwitchContinuous | None = None
         """The switch of the continuous mode to ask for once the tracker's service is there."""
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the robot's order (where a commanded move starts)."""
@@ -75,7 +75,7 @@ class StopDriver(Generic[A]):
             match action:
                 case RequestMeasurement(request=request):
                     self.tracker.call_async(Trigger.Request()).add_done_callback(partial(self._replied, request))
-                case SwitchStream():
+                case SwitchContinuous():
                     self._switch = action
                     self._ask_switch()
                 case Log(level=level, text=text):
@@ -94,7 +94,7 @@ class StopDriver(Generic[A]):
     def _switched(self, request: int, future: Future) -> None:
         result = future.result()
         success, message = (result.success, result.message) if result is not None else (False, "no answer")
-        self.perform(self.core.stream_reply(self.now(), request, success, message))
+        self.perform(self.core.continuous_reply(self.now(), request, success, message))
 
     def _replied(self, request: int, future: Future) -> None:
         result = future.result()

@@ -26,7 +26,7 @@ from scara_cpa_ros.nodes.messages import reading_of, to_stamp
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE, TIED
 from scara_cpa_ros.nodes.stop_driver import TICK_S, StopDriver
 from scara_cpa_ros.robot import robot_for_joints
-from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, SwitchStream
+from scara_cpa_ros.sequencing import CommandPose, RequestMeasurement, SwitchContinuous
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Level, Log
 from scara_cpa_ros.verification import (
@@ -125,7 +125,7 @@ class VerifierNode(ScaraCpaNode):
                         self.get_logger().error(action.message)
                 case Finished(document=document):
                     self.result_pub.publish(String(data=json.dumps(document.encode(), indent=1)))
-                case RequestMeasurement() | SwitchStream() | Log():
+                case RequestMeasurement() | SwitchContinuous() | Log():
                     raise AssertionError(f"{action} is the stop driver's to perform")
                 case _:
                     assert_never(action)

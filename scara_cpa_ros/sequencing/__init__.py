@@ -32,7 +32,7 @@ from scara_cpa_ros.sequencing.sequencer import (
     CommandSweep,
     RequestMeasurement,
     Sequencer,
-    SwitchStream,
+    SwitchContinuous,
     TiePose,
 )
 from scara_cpa_ros.sequencing.standstill import (
@@ -65,7 +65,7 @@ __all__ = [
     "StopTiming",
     "StoppedRobotRule",
     "SweepEvent",
-    "SwitchStream",
+    "SwitchContinuous",
     "TiePose",
     "TiedStop",
     "Timing",

@@ -46,7 +46,7 @@ class RequestMeasurement:
 
 
 @dataclass(frozen=True)
-class SwitchStream:
+class SwitchContinuous:
     """The tracker's continuous mode on or off."""
 
     on: bool
@@ -70,7 +70,7 @@ class TiePose:
 Action = (
     CommandPose
     | RequestMeasurement
-    | SwitchStream
+    | SwitchContinuous
     | CommandSweep
     | SweepEvent
     | TiePose
@@ -303,7 +303,7 @@ class Sequencer:
                 return [*back, *self._measure(now_ns)]
             if self._run.phase == Phase.TO_APPROACH:
                 return [*back, *self._to_start(now_ns)]
-            return [*back, *self._switch_stream(now_ns, True)]
+            return [*back, *self._switch_continuous(now_ns, True)]
         if self.state == State.SWEEPING and stopped and self._run.came_to_rest(now_ns):
             return self._set(State.SWEEPING, f"{self._where()}: {self._run.phase.value}", log=False)
         if back:
@@ -331,8 +331,8 @@ class Sequencer:
         detail = f"{self._where()}: reading at {reading_stamp_ns} ns"
         return [*self._set(State.READING, detail, log=False), *self._tie(now_ns)]
 
-    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:
-        """The tracker's answer to SwitchStream `request`."""
+    def continuous_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:
+        """The tracker's answer to SwitchContinuous `request`."""
         self._advance_clock(now_ns)
         if request != self._request or self.state != State.SWEEPING:
             return []
@@ -463,10 +463,10 @@ class Sequencer:
     def _event(self, event: Event, stamp_ns: int, complete: bool = True) -> SweepEvent:
         return SweepEvent(self.campaign_id, self.swept + 1, self._sweep().joint, event, stamp_ns, complete)
 
-    def _switch_stream(self, now_ns: int, on: bool) -> list[Action]:
+    def _switch_continuous(self, now_ns: int, on: bool) -> list[Action]:
         self._run.switch(now_ns, on)
         self._request += 1
-        action = SwitchStream(on, self._request)
+        action = SwitchContinuous(on, self._request)
         return [action, *self._set(State.SWEEPING, f"{self._where()}: {self._run.phase.value}", log=False)]
 
     def _sweep_tick(self, now_ns: int) -> list[Action]:
@@ -479,9 +479,9 @@ class Sequencer:
             case Due.JUDGE:
                 return self._judge(now_ns)
             case Due.SWITCH_OFF:
-                return self._switch_stream(now_ns, False)
+                return self._switch_continuous(now_ns, False)
             case Due.SWITCH_AGAIN:
-                return self._switch_stream(now_ns, run.phase == Phase.STREAM_ON)
+                return self._switch_continuous(now_ns, run.phase == Phase.STREAM_ON)
             case Due.UNANSWERED:
                 detail = (
                     f"{self._where()}: the tracker did not answer a switch of its continuous mode; resume to try again"
@@ -498,7 +498,7 @@ class Sequencer:
         if self.state != State.SWEEPING:
             return []
         self._request += 1
-        out: list[Action] = [SwitchStream(False, self._request)]
+        out: list[Action] = [SwitchContinuous(False, self._request)]
         if self._run.began:
             out.append(self._event(Event.END, now_ns, complete=False))
         return out

@@ -21,7 +21,7 @@ from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.sequencing.continuous import GAP_S, STREAM_QUIET_S
 from scara_cpa_ros.sequencing.sequencer import Action as StopAction
-from scara_cpa_ros.sequencing.sequencer import CommandPose, RequestMeasurement, Sequencer, SwitchStream, TiePose
+from scara_cpa_ros.sequencing.sequencer import CommandPose, RequestMeasurement, Sequencer, SwitchContinuous, TiePose
 from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
 from scara_cpa_ros.sequencing.status import SequencerStatus, State
 from scara_cpa_ros.stamps import NS_PER_S
@@ -55,7 +55,7 @@ class Finished:
     document: VerificationDocument
 
 
-Action = CommandPose | RequestMeasurement | Log | VerifierStatus | SwitchStream | PublishStop | Finished
+Action = CommandPose | RequestMeasurement | Log | VerifierStatus | SwitchContinuous | PublishStop | Finished
 
 
 @dataclass(frozen=True)
@@ -105,7 +105,7 @@ class PoseTestRun:
         """Batches of continuous readings since the last tie: stamps (n,), ns, and positions (n, 3)."""
         self._streaming = False
         self._switch_request = 0
-        """The last SwitchStream's: a reply to an older one is ignored."""
+        """The last SwitchContinuous's: a reply to an older one is ignored."""
         self._stream_confirmed = False
         """The tracker said its continuous mode is on: a stream that stops then has broken (a beam break)."""
         self._heard_ns = 0
@@ -242,7 +242,7 @@ class PoseTestRun:
         self._switch_request += 1
         if not on:
             self._stream.clear()
-        return [SwitchStream(on, self._switch_request)]
+        return [SwitchContinuous(on, self._switch_request)]
 
     def _watch(self, now_ns: int) -> list[Action]:
         """A stream the tracker said is on that has brought nothing for STREAM_QUIET_S broke (a beam break):
@@ -255,11 +255,11 @@ class PoseTestRun:
         line = (f"the tracker's stream stopped (no reading for {quiet_ns / NS_PER_S:.1f} s): its continuous mode "
                 "switched off and on again; the approach under way is not recorded")  # fmt: skip
         self._switch_request += 1
-        off = SwitchStream(False, self._switch_request)
+        off = SwitchContinuous(False, self._switch_request)
         return [Log(Level.WARN, line), off, *self._set_streaming(now_ns, True)]
 
-    def stream_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:  # noqa: ARG002
-        """The tracker's answer to SwitchStream `request`: a mode that did not switch costs the approaches'
+    def continuous_reply(self, now_ns: int, request: int, success: bool, message: str) -> list[Action]:  # noqa: ARG002
+        """The tracker's answer to SwitchContinuous `request`: a mode that did not switch costs the approaches'
         recording (a WARN), not the pose test (`now_ns` as every StopCore answer takes it: no timing here)."""
         if request != self._switch_request:
             return []
