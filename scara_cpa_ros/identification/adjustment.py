@@ -185,12 +185,16 @@ def refuse_if_unidentifiable(jac: np.ndarray, names: list[str]) -> float:
     return condition
 
 
-def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_offset_s: float = 0.0) -> Adjustment:
+def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_offset_s: float = 0.0,
+           shared_errors: bool = True) -> Adjustment:  # fmt: skip
     """Least squares of tracker-point residuals over the free parameters, started from `model` (and the
     time offset `time_offset_s`, at which it stays unless TIME_OFFSET is free). The covariance is the
     residuals' (a posteriori) and, for a continuous campaign's points, what the rest errors of the joints
     held still in each sweep add (a priori, ReadingNoise's repeatability: the residuals cannot show them).
     Where the points carry stated covariances, each reading is weighted by its own (generalized least squares).
+
+    `shared_errors` false leaves the held joints' rest errors out of the covariance: for fits whose solution alone
+    is used (a cross-validation's).
 
     `free` names model parameters, BASE_COMPONENTS and TIME_OFFSET; the others keep their values. The solver
     fits the reduced problem (chunked.ReducedProblem): the same steps as on all residuals, in a chunk's memory.
@@ -225,7 +229,9 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     # The variance factor: of the residuals as fitted (a weighted fit's is 1 when the stated covariances hold).
     variance = float(residuals @ residuals) / dof
     R_inverse = solve_triangular(factor.R, np.eye(len(names)))
-    covariance = variance * R_inverse @ R_inverse.T + shared_error_covariance(problem, x, factor.normal)
+    covariance = variance * R_inverse @ R_inverse.T
+    if shared_errors:
+        covariance += shared_error_covariance(problem, x, factor.normal)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
     sigma_m = float(np.sqrt(metres @ metres / dof))
     return Adjustment(solved, std, sigma_m, condition, dof, tuple(names), covariance, residuals, problem, x, factor,

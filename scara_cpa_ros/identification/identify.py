@@ -98,12 +98,12 @@ def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
     return ParameterCovariance(names, adjustment.covariance[np.ix_(kept, kept)])
 
 
-def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0, lost_motion: bool = True
-                      ) -> Adjustment:  # fmt: skip
+def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0, lost_motion: bool = True,
+                      shared_errors: bool = True) -> Adjustment:  # fmt: skip
     """The vector model's adjustment started from the construction, with the time offset free for a
     continuous campaign's points (started where the construction found it), and each revolute joint's
     transmission error up to the order `joint_errors` (0: none; started at 0) with, for continuous points and
-    unless `lost_motion` is false, its lost motion."""
+    unless `lost_motion` is false, its lost motion. `shared_errors`: as adjust's."""
     offset = construction.time_offset_s
     free = vector_free(points.joint_types, continuous=offset is not None, order=joint_errors)
     if not lost_motion:
@@ -112,7 +112,7 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     if lost_motion:
         check_two_speeds(points)
     start = construction.model.with_joint_errors(joint_errors, lost_motion)
-    return adjust(start, points, free, 0.0 if offset is None else offset)
+    return adjust(start, points, free, 0.0 if offset is None else offset, shared_errors)
 
 
 def two_speeds(speeds: np.ndarray) -> bool:

@@ -7,8 +7,12 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.identification.identify import identify, swept_at_two_speeds
+from scara_cpa_ros.identification.adjustment import Adjustment
+from scara_cpa_ros.identification.cpa import cpa
+from scara_cpa_ros.identification.identify import swept_at_two_speeds, vector_adjustment
+from scara_cpa_ros.identification.time_offset import check_plausible_offset
 from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals
+from scara_cpa_ros.robot.scara_size import geometry_problem
 
 FOLDS = 4
 """Each sweep's range is cut into FOLDS * BLOCKS_PER_FOLD blocks; fold f holds every FOLDS-th block."""
@@ -29,6 +33,18 @@ def _folds(points: PointSet) -> np.ndarray:
     return fold
 
 
+def _fold_fit(train: PointSet, order: int, lost_motion: bool) -> Adjustment:
+    """The vector model fitted to a fold's training points, refused as identify refuses it (a ScaraCpaError); its
+    solution alone is used, so neither its shared errors' covariance nor its lack of fit is made."""
+    fit = vector_adjustment(cpa(train), train, order, lost_motion, shared_errors=False)
+    if fit.time_offset_s is not None:
+        check_plausible_offset(fit.time_offset_s, "the vector model's fit")
+    problem = geometry_problem(fit.model.parameters, train.joint_types)
+    if problem:
+        raise ScaraCpaError(f"the vector model identified is no SCARA's: {problem}")
+    return fit
+
+
 def held_out_error(points: PointSet, order: int, lost_motion: bool) -> float | None:
     """The mean square of the residuals (m^2) at each fold's points of the fit to the others' (None: a fold's
     fit is refused, lost motion at one speed among the reasons)."""
@@ -37,11 +53,11 @@ def held_out_error(points: PointSet, order: int, lost_motion: bool) -> float | N
     for f in range(FOLDS):
         train, test = points.select(fold != f), points.select(fold == f)
         try:
-            result = identify(train, "vector", joint_errors=order, lost_motion=lost_motion)
+            fit = _fold_fit(train, order, lost_motion)
         except ScaraCpaError:
             return None
-        at = test.at_time_offset(result.time_offset_s or 0.0)
-        residuals = TrackerResiduals.of_points(result.model, [], at).residuals(np.zeros(0))
+        at = test.at_time_offset(fit.time_offset_s or 0.0)
+        residuals = TrackerResiduals.of_points(fit.model, [], at).residuals(np.zeros(0))
         total += float(np.sum(residuals**2))
         count += residuals.size
     return total / count
