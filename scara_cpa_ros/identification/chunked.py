@@ -185,7 +185,9 @@ class ReducedProblem:
 
     def fun(self, x: np.ndarray) -> np.ndarray:
         out = np.zeros(len(self.problem.names) + 1)
-        out[-1] = np.sqrt(self.problem.square_sum(x))
+        kept = self._factor is not None and self._factor[0] == np.asarray(x, dtype=float).tobytes()
+        # At the x of the factor kept (the start: refused or not before the solver's first call), its |r|.
+        out[-1] = _norm(self.factor(x)) if kept else np.sqrt(self.problem.square_sum(x))
         return out
 
     def factor(self, x: np.ndarray) -> Factor:
@@ -196,10 +198,15 @@ class ReducedProblem:
 
     def jac(self, x: np.ndarray) -> np.ndarray:
         factor = self.factor(x)
-        norm = float(np.hypot(np.linalg.norm(factor.z), factor.rho))
+        norm = _norm(factor)
         if norm == 0.0:  # the points fitted exactly: no gradient
             return np.vstack([factor.R, np.zeros(len(factor.z))])
         w = factor.z / norm
         c = norm / (norm + factor.rho)
         wR = w @ factor.R
         return np.vstack([factor.R - c * np.outer(w, wR), wR])
+
+
+def _norm(factor: Factor) -> float:
+    """|r|, from the factor: z'z + rho^2 = r'r."""
+    return float(np.hypot(np.linalg.norm(factor.z), factor.rho))
