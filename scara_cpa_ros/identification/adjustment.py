@@ -212,7 +212,10 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     refuse_if_unidentifiable(reduced.factor(x0).R, names)
     try:
-        fit = least_squares(reduced.fun, x0, jac=reduced.jac, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-14,
+        # The cost's own rounding (residuals of 10 um in coordinates of 1 m: 1e-11 each) is some 1e-12 of it; a
+        # tighter ftol only has the solver try steps that rounding judges. At 1e-12 of the cost the solution is
+        # within some 2e-3 of its std at 10^6 readings (closer at fewer).
+        fit = least_squares(reduced.fun, x0, jac=reduced.jac, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-12,
                             gtol=1e-14)  # fmt: skip
     except ModelError:
         raise IdentifiabilityError(
