@@ -15,9 +15,9 @@ from scipy.spatial import cKDTree
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import points_csv_text, read_points_csv
 from scara_cpa_ros.errors import IdentifiabilityError, PointsFileError
-from scara_cpa_ros.identification.adjustment import held_joint_groups
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.quarantine import identify_robustly
+from scara_cpa_ros.identification.shared_errors import held_joint_groups
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth, simulate_campaign, validation_plan

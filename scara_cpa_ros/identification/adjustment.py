@@ -12,8 +12,8 @@ from scipy.optimize import least_squares
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
 from scara_cpa_ros.identification.chunked import ChunkedResiduals, Factor, ReducedProblem
+from scara_cpa_ros.identification.shared_errors import SharedErrors
 from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TIME_OFFSET, perturbed_model
-from scara_cpa_ros.model.reading_noise import ReadingNoise
 from scara_cpa_ros.model.vector_model import (
     VectorModel,
     is_joint_error_name,
@@ -77,71 +77,16 @@ class Adjustment:
     """Whether each reading was weighted by its stated covariance (generalized least squares)."""
 
 
-def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[int]]]:
-    """Each continuous sweep: its rows (a slice where they follow each other) and the joints it holds still
-    (0-based). The readings of a sweep share those joints' rest errors (one draw of the robot's repeatability
-    each), which no number of readings averages out; each sweep comes to rest afresh
-    (sequencing.continuous.APPROACH_RAD), so sweeps of the same range draw their own."""
-    if points.dq is None:
-        return []
-    moving = np.flatnonzero(np.any(points.dq != 0, axis=1))
-    held = np.ones((len(moving), points.n_joints), dtype=bool)
-    held[np.arange(len(moving)), points.sweep[moving] - 1] = False
-    # A sweep is its swept joint and the values the others are held at, over readings that follow each other.
-    keys = np.column_stack([points.sweep[moving], np.where(held, np.round(points.q[moving], 9), 0.0)])
-    ends = np.flatnonzero(np.any(keys[1:] != keys[:-1], axis=1)) + 1
-    groups: list[tuple[np.ndarray | slice, list[int]]] = []
-    for rows in np.split(moving, ends) if len(moving) else []:
-        joint = points.sweep[rows[0]] - 1
-        # A sweep is out, then back (rows in time order): the next of the range starts where the direction
-        # turns to the first's again.
-        direction = np.sign(points.dq[rows, joint])
-        starts = np.flatnonzero((direction[1:] == direction[0]) & (direction[:-1] != direction[0])) + 1
-        joints = [k for k in range(points.n_joints) if k != joint]
-        for swept in np.split(rows, starts):
-            contiguous = swept[-1] - swept[0] + 1 == len(swept)
-            groups.append((slice(int(swept[0]), int(swept[-1]) + 1) if contiguous else swept, joints))
-    return groups
-
-
 def shared_error_covariance(problem: ChunkedResiduals, x: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """(free, free) what the held joints' rest errors shared by each continuous sweep's readings add to the
-    free parameters' covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals
-    (weighted as they are), J at x and `normal` J'J.
-
-    A held joint's error over a sweep is taken as its mean, one draw of the robot's repeatability, and a drift
-    from the sweep's start to its end, linear in its readings' order (out then back: time order), the
-    difference of two draws (the error it came to rest with and the one it goes to, as the swept joint's
-    reaction and a controller's integral action move it). Out and back see the drift at other times: it is
-    what the clock offset's std counts."""
-    points = problem.points
-    groups = held_joint_groups(points)
-    free = len(problem.names)
-    if not groups:
-        return np.zeros((free, free))
-    group, position = np.full(len(points), -1), np.zeros(len(points))
-    for g, (rows, _) in enumerate(groups):
-        group[rows] = g
-        position[rows] = np.linspace(-0.5, 0.5, len(position[rows]))
-    # J' c of each joint's error over each sweep, as its mean and its drift: summed chunk by chunk.
-    effects = np.zeros((len(groups), 2, free, points.n_joints))
+    """(free, free) what the held joints' rest errors add to the covariance of the free parameters of `problem`
+    at x, `normal` its J'J (SharedErrors; a fit has them from its last factor)."""
+    shared = SharedErrors.of(problem.points, len(problem.names))
+    if shared is None:
+        return np.zeros((len(problem.names), len(problem.names)))
+    effects = shared.zeros()
     for chunk in problem.chunks():
-        label, columns = group[chunk.rows], chunk.joint_columns(x)
-        present = np.unique(label[label >= 0])
-        # Each row's effects at its sweep's place, as its mean and as its drift: one product with J' a chunk.
-        design = np.zeros((len(label), 3, len(present), 2, points.n_joints))
-        for i, g in enumerate(present):
-            at = label == g
-            design[at, :, i, 0] = columns[at]
-            design[at, :, i, 1] = columns[at] * position[chunk.rows][at, None, None]
-        product = chunk.jacobian(x).T @ design.reshape(3 * len(label), -1)
-        effects[present] += product.reshape(free, len(present), 2, points.n_joints).transpose(1, 2, 0, 3)
-    stds = ReadingNoise().joint_stds(points.joint_types)
-    variances = np.ones((len(groups), 1, 1)) * np.array([1.0, 2.0])[:, None] * np.asarray(stds) ** 2
-    for g, (_, joints) in enumerate(groups):  # only the held joints' errors
-        variances[g, :, [k for k in range(points.n_joints) if k not in joints]] = 0.0
-    shifts = np.linalg.solve(normal, effects.transpose(2, 0, 1, 3).reshape(free, -1))
-    return np.asarray((shifts * variances.ravel()) @ shifts.T)
+        shared.add(effects, chunk.rows, chunk.jacobian(x), chunk.joint_columns(x))
+    return shared.covariance(effects, normal)
 
 
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
@@ -207,7 +152,8 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
         )
     if TIME_OFFSET not in names:
         points, time_offset_s = points.at_time_offset(time_offset_s), 0.0
-    reduced = ReducedProblem(ChunkedResiduals(model, names, points, time_offset_s))
+    shared = SharedErrors.of(points, len(names)) if shared_errors else None
+    reduced = ReducedProblem(ChunkedResiduals(model, names, points, time_offset_s, shared=shared))
     x0 = reduced.problem.start()
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     refuse_if_unidentifiable(reduced.factor(x0).R, names)
@@ -233,8 +179,8 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     variance = float(residuals @ residuals) / dof
     R_inverse = solve_triangular(factor.R, np.eye(len(names)))
     covariance = variance * R_inverse @ R_inverse.T
-    if shared_errors:
-        covariance += shared_error_covariance(problem, x, factor.normal)
+    if shared is not None and factor.effects is not None:
+        covariance += shared.covariance(factor.effects, factor.normal)
     std = {name: float(np.sqrt(covariance[i, i])) for i, name in enumerate(names)}
     sigma_m = float(np.sqrt(metres @ metres / dof))
     return Adjustment(solved, std, sigma_m, condition, dof, tuple(names), covariance, residuals, problem, x, factor,

@@ -10,6 +10,7 @@ import numpy as np
 from scipy.linalg import solve_triangular
 
 from scara_cpa_ros.data.points import PointSet
+from scara_cpa_ros.identification.shared_errors import SharedErrors
 from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals, start_values, whitening_of
 from scara_cpa_ros.model.vector_model import VectorModel
 
@@ -84,6 +85,8 @@ class Factor:
     """(free,) Q'r: J'r = R'z."""
     rho: float
     """What no step of the linearized problem takes away: r'r = z'z + rho^2."""
+    effects: np.ndarray | None = None
+    """The held joints' rest errors' sums J' c at x (SharedErrors), where the problem counts them."""
 
     @property
     def normal(self) -> np.ndarray:
@@ -97,9 +100,10 @@ class ChunkedResiduals:
     factor: no unit) and taken CHUNK_POINTS points at a time."""
 
     def __init__(self, model: VectorModel, names: list[str], points: PointSet, time_offset_s: float = 0.0,
-                 chunk_points: int | None = None):  # fmt: skip
+                 chunk_points: int | None = None, shared: SharedErrors | None = None):  # fmt: skip
+        """`shared`: the held joints' rest errors, whose sums each factor then carries (its Jacobian's pass)."""
         self.model, self.names, self.points = model, names, points
-        self.time_offset_s = time_offset_s
+        self.time_offset_s, self.shared = time_offset_s, shared
         self.chunk_points = CHUNK_POINTS if chunk_points is None else chunk_points
         # Points of one chunk keep theirs, and with it its frames at the last x: the solver asks for the residuals
         # and then the Jacobian at the same x (a Monte Carlo's thousand small fits); many chunks' frames are not kept.
@@ -146,25 +150,31 @@ class ChunkedResiduals:
         condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far)."""
         free = len(self.names)
         normal, gradient, square_sum = np.zeros((free, free)), np.zeros(free), 0.0
+        effects = None if self.shared is None else self.shared.zeros()
         for chunk in self.chunks():
             r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
             normal += J.T @ J
             gradient += J.T @ r
             square_sum += float(r @ r)
+            if self.shared is not None and effects is not None:
+                self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
         R = _cholesky_factor(normal)
         if R is None:
             return self._qr_factor(x)
         z = solve_triangular(R, gradient, trans="T")
-        return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))))
+        return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))), effects)
 
     def _qr_factor(self, x: np.ndarray) -> Factor:
         free = len(self.names)
         upper = np.zeros((0, free + 1))
+        effects = None if self.shared is None else self.shared.zeros()
         for chunk in self.chunks():
             r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
             upper = np.asarray(np.linalg.qr(np.vstack([upper, np.column_stack([J, r])]), mode="r"))
+            if self.shared is not None and effects is not None:
+                self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
         upper = np.vstack([upper, np.zeros((free + 1 - len(upper), free + 1))])
-        return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])))
+        return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])), effects)
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """(3N, free) the whole Jacobian at x, as fitted: for a planner's points, not a campaign's 10^6 readings."""

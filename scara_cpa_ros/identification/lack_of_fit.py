@@ -11,8 +11,9 @@ from scipy.stats import chi2
 from scipy.stats import f as f_distribution
 
 from scara_cpa_ros.data.points import PointSet
-from scara_cpa_ros.identification.adjustment import Adjustment, held_joint_groups
+from scara_cpa_ros.identification.adjustment import Adjustment
 from scara_cpa_ros.identification.chunked import ChunkedResiduals
+from scara_cpa_ros.identification.shared_errors import held_joint_groups
 from scara_cpa_ros.identification.tracker_residuals import TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
 from scara_cpa_ros.model.vector_model import (
