@@ -24,7 +24,7 @@ from scara_cpa_ros.identification.time_offset import (
     moving_sweeps,
     time_offset_estimate,
 )
-from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, axis_frame, rotation_z
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, axis_frame, rotation_z, turned_about_z
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class _JointFrame:
     def _frame(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = np.atleast_2d(q)
         frames = self.model.frames(q)
-        R_base_F = frames.R_base_joint[self.joint - 1] @ rotation_z(q[:, self.joint - 1])
+        R_base_F = turned_about_z(frames.R_base_joint[self.joint - 1], q[:, self.joint - 1])
         R_tracker_F = self.model.T_tracker_base.rotation.as_matrix() @ R_base_F
         p_tracker_F = self.model.T_tracker_base.apply(frames.p_base_joint[self.joint - 1])
         return R_tracker_F, p_tracker_F

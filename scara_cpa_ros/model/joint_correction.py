@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from scara_cpa_ros.errors import ModelError
-from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, rotation_z
+from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel, turned_about_z
 
 _FD_STEP = 1e-7
 _MAX_ITERATIONS = 30
@@ -40,7 +40,7 @@ def task(model: VectorModel, q: np.ndarray) -> np.ndarray:
         out.append(frames.p_base_target[:, 2])
     if "turn" in names:
         k = model.n_joints - 1 - model.joint_types[::-1].index(REVOLUTE)
-        R = frames.R_base_joint[k] @ rotation_z(q[:, k] + model.parameters[f"dtheta{k + 1}"])
+        R = turned_about_z(frames.R_base_joint[k], q[:, k] + model.parameters[f"dtheta{k + 1}"])
         out.append(np.arctan2(R[:, 1, 0], R[:, 0, 0]))
     return np.stack(out, axis=1)
 
