@@ -77,18 +77,6 @@ class Adjustment:
     """Whether each reading was weighted by its stated covariance (generalized least squares)."""
 
 
-def shared_error_covariance(problem: ChunkedResiduals, x: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """(free, free) what the held joints' rest errors add to the covariance of the free parameters of `problem`
-    at x, `normal` its J'J (SharedErrors; a fit has them from its last factor)."""
-    shared = SharedErrors.of(problem.points, len(problem.names))
-    if shared is None:
-        return np.zeros((len(problem.names), len(problem.names)))
-    effects = shared.zeros()
-    for chunk in problem.chunks():
-        shared.add(effects, chunk.rows, chunk.jacobian(x), chunk.joint_columns(x))
-    return shared.covariance(effects, normal)
-
-
 def free_names(joint_types: tuple[str, ...], free: Collection[str]) -> list[str]:
     """The free parameters, base components, transmission-error coefficients and time offset, in the
     adjustment's order."""

@@ -147,34 +147,38 @@ class ChunkedResiduals:
 
     def factor(self, x: np.ndarray) -> Factor:
         """The factor of [J r] at x: from J'J, J'r and r'r summed chunk by chunk where the column-scaled J's
-        condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far)."""
+        condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far); with
+        the held joints' sums, where the problem counts them."""
         free = len(self.names)
         normal, gradient, square_sum = np.zeros((free, free)), np.zeros(free), 0.0
         effects = None if self.shared is None else self.shared.zeros()
-        for chunk in self.chunks():
-            r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
+        for r, J in self._linearized(x, effects):
             normal += J.T @ J
             gradient += J.T @ r
             square_sum += float(r @ r)
-            if self.shared is not None and effects is not None:
-                self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
         R = _cholesky_factor(normal)
         if R is None:
-            return self._qr_factor(x)
+            return self._qr_factor(x, effects)
         z = solve_triangular(R, gradient, trans="T")
         return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))), effects)
 
-    def _qr_factor(self, x: np.ndarray) -> Factor:
+    def _qr_factor(self, x: np.ndarray, effects: np.ndarray | None) -> Factor:
+        """By QR, the held joints' sums already made (`effects`)."""
         free = len(self.names)
         upper = np.zeros((0, free + 1))
-        effects = None if self.shared is None else self.shared.zeros()
-        for chunk in self.chunks():
-            r, J = chunk.residuals(x).ravel(), chunk.jacobian(x)
+        for r, J in self._linearized(x, None):
             upper = np.asarray(np.linalg.qr(np.vstack([upper, np.column_stack([J, r])]), mode="r"))
-            if self.shared is not None and effects is not None:
-                self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
         upper = np.vstack([upper, np.zeros((free + 1 - len(upper), free + 1))])
         return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])), effects)
+
+    def _linearized(self, x: np.ndarray, effects: np.ndarray | None) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Each chunk's residuals (3m,) and Jacobian (3m, free) at x, as fitted; the held joints' sums added into
+        `effects` on the way, where it is given."""
+        for chunk in self.chunks():
+            J = chunk.jacobian(x)
+            if self.shared is not None and effects is not None:
+                self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
+            yield chunk.residuals(x).ravel(), J
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """(3N, free) the whole Jacobian at x, as fitted: for a planner's points, not a campaign's 10^6 readings."""

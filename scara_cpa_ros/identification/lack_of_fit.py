@@ -110,7 +110,7 @@ def _first(rows: np.ndarray | slice) -> int:
 def _without_drift(along: np.ndarray, run: np.ndarray) -> np.ndarray:
     """The residuals less each continuous sweep's polynomial in time order (DRIFT_DEGREE): what the held
     joints' rest errors do over a sweep, which is no function of the swept joint's value (the covariance
-    counts their mean and linear drift already: adjustment.shared_error_covariance)."""
+    counts their mean and linear drift already: shared_errors.SharedErrors)."""
     out = along.copy()
     for k in np.unique(run[run >= 0]):
         index = np.flatnonzero(run == k)  # in time order: out, then back

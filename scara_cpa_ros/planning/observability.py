@@ -10,9 +10,10 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, SweepError
-from scara_cpa_ros.identification.adjustment import refuse_if_unidentifiable, shared_error_covariance, vector_free
+from scara_cpa_ros.identification.adjustment import refuse_if_unidentifiable, vector_free
 from scara_cpa_ros.identification.chunked import ChunkedResiduals
 from scara_cpa_ros.identification.identify import two_speeds
+from scara_cpa_ros.identification.shared_errors import SharedErrors
 from scara_cpa_ros.identification.sweep_pairing import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
@@ -131,7 +132,8 @@ class PlanEvaluator:
         plan), and the condition number; an IdentifiabilityError when the plan cannot identify them."""
         names = plan_names(self.robot.joint_types, plan)
         points = _planned_points(plan)
-        problem = _problem(self.model, names, points)
+        shared = SharedErrors.of(points, len(names))
+        problem = ChunkedResiduals(self.model, names, points, shared=shared)
         x = problem.start()
         J = problem.jacobian(x)
         condition = refuse_if_unidentifiable(J, names)
@@ -140,8 +142,9 @@ class PlanEvaluator:
         _, s, Vt = np.linalg.svd(J, full_matrices=False)
         # A continuous sweep's readings share the rest errors of the joints it holds still, which no number
         # of readings averages out, only more sweeps do: as the identification's covariance counts them.
-        shared = shared_error_covariance(problem, x, J.T @ J)
-        return self.noise_m**2 * (Vt.T / s**2) @ Vt + shared, condition
+        effects = None if shared is None else problem.factor(x).effects
+        shared_covariance = 0.0 if shared is None or effects is None else shared.covariance(effects, J.T @ J)
+        return self.noise_m**2 * (Vt.T / s**2) @ Vt + shared_covariance, condition
 
     def position_u(self, covariance: np.ndarray) -> np.ndarray:
         """(check poses,) standard uncertainty of the predicted position at each check pose, m (the time
