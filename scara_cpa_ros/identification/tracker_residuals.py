@@ -118,12 +118,12 @@ class TrackerResiduals:
                 out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
         chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
         q = self._joints(x, perturbed)
-        for name, derivative in target_columns(perturbed, q, chain):
+        joints = joint_columns(perturbed, q, chain)
+        for name, derivative in target_columns(perturbed, q, chain, joints):
             if name in chain_columns:
                 np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
         lost = [(column, name) for column, name in enumerate(self.names) if name.startswith("lm")]
         if TIME_OFFSET in self.names or lost:
-            joints = joint_columns(perturbed, q, chain)
             for column, name in lost:  # the joint turned by it in its direction of travel (none at rest)
                 k = int(name[2:]) - 1
                 direction = np.zeros(len(q)) if self.direction is None else self.direction[:, k]

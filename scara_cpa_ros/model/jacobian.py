@@ -32,17 +32,18 @@ def _axis_frame_derivatives(I: float, J: float) -> tuple[np.ndarray, np.ndarray]
 
 
 def target_columns(
-    model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None
+    model: VectorModel, q: np.ndarray, chain: ChainFrames | None = None, turns: np.ndarray | None = None
 ) -> Iterator[tuple[str, np.ndarray]]:
     """Parameter by parameter (one at a time: at 10^6 poses each is 24 MB), its name and the (N, 3)
     derivative of model.target_in_base(q): a turn (dtheta_k) moves the target
     about axis k through O_k, a length (a_k, d_n) along its own direction, an axis direction (I_k, J_k)
-    turns everything after O_k. `chain`: model.frames(q), when it is at hand."""
+    turns everything after O_k. `chain`: model.frames(q), and `turns`: joint_columns(model, q, chain), when they
+    are at hand."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     P = model.parameters
     chain = chain or model.frames(q)
     p = chain.p_base_target
-    turns = joint_columns(model, q, chain)
+    turns = joint_columns(model, q, chain) if turns is None else turns
     for k, kind in enumerate(model.joint_types, start=1):
         R_k, O_k = chain.R_base_joint[k - 1], chain.p_base_joint[k - 1]
         if k > 1:
