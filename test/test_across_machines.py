@@ -87,5 +87,9 @@ def test_a_campaign_across_two_hosts_gives_a_calibration(two_hosts, domain, tmp_
         for process in processes:
             end_process(process)
     document = yaml.safe_load(calibration.read_text())
-    assert document["fit"]["points"] == 56
+    # Every stop's reading crossed. The arm's joint errors (on by default) leave structure a stopped fit cannot
+    # take up, and now and then a point beyond the outlier test's bound, set aside and named (2 seeds of 30).
+    aside = document["quarantined"]
+    assert document["fit"]["points"] + len(aside) == 56, (aside, (tmp_path / "identification.log").read_text())
+    assert all("times the noise" in point["reason"] for point in aside), aside
     assert document["residuals"]["overall"]["max"] < 0.1e-3

@@ -3,6 +3,7 @@ stderr, before it writes anything."""
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -79,16 +80,20 @@ def test_every_bad_node_input_is_one_line_exit_2_and_writes_nothing(domain, tmp_
             node, ros_args, environment = cases[name]
             started[name] = subprocess.Popen(
                 [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args", *ros_args],
-                env={**ros_environment(domain), **environment}, cwd=tmp_path / "in",
+                env={**ros_environment(domain), "PYTHONFAULTHANDLER": "1", **environment}, cwd=tmp_path / "in",
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             )  # fmt: skip
         for name, process in started.items():
             try:
                 out, err = process.communicate(timeout=60)
             except subprocess.TimeoutExpired:
-                process.kill()
-                out, err = process.communicate()
-                failures.append(f"{name}: still running after 60 s")
+                process.send_signal(signal.SIGABRT)  # faulthandler prints where each thread is
+                try:
+                    out, err = process.communicate(timeout=10)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    out, err = process.communicate()
+                failures.append(f"{name}: still running after 60 s, at {err[-3000:]}")
                 continue
             lines = err.strip().splitlines()
             node = cases[name][0]
