@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from graph_helpers import ros_environment
+from graph_helpers import allocate_domain, end_node_processes, release_domain, ros_environment
 
 CAMPAIGN = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
 
@@ -68,15 +68,30 @@ def _cases(tmp: Path) -> dict[str, tuple[str, list[str], dict[str, str]]]:
     return cases
 
 
+BATCH = 4
+"""Node starts that overlap (the suite's two cores are shared with another run)."""
+
+
+@pytest.fixture
+def domains(domain):
+    """A ROS domain for each node of a batch. Nodes refused at once on one domain each discover the others as
+    they end, and Fast DDS 2.14 then hung one of some hundred in its teardown (in rmw_destroy_node, past the
+    refusal's line): a fault of the middleware, not of the refusal, which is what this test is about."""
+    held = [domain, *(allocate_domain() for _ in range(BATCH - 1))]
+    yield held
+    for extra in held[1:]:
+        end_node_processes(extra)
+        release_domain(extra)
+
+
 @pytest.mark.timeout(600)
-def test_every_bad_node_input_is_one_line_exit_2_and_writes_nothing(domain, tmp_path):
+def test_every_bad_node_input_is_one_line_exit_2_and_writes_nothing(domains, tmp_path):
     cases = _cases(tmp_path)
     failures = []
-    batch = 4  # node starts overlap: the suite's two cores are shared with another run
     names = list(cases)
-    for first in range(0, len(names), batch):
+    for first in range(0, len(names), BATCH):
         started = {}
-        for name in names[first : first + batch]:
+        for name, domain in zip(names[first : first + BATCH], domains, strict=False):
             node, ros_args, environment = cases[name]
             started[name] = subprocess.Popen(
                 [sys.executable, "-m", f"scara_cpa_ros.nodes.{node}", "--ros-args", *ros_args],

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import os
 import sys
@@ -31,7 +30,6 @@ from scara_cpa_ros.parameters import parameter_range
 
 T = TypeVar("T")
 P = TypeVar("P")
-N = TypeVar("N", bound="ScaraCpaNode")
 
 
 class LeanNode(Node):
@@ -140,21 +138,6 @@ def init_ros(args: list[str] | None = None) -> None:
         sys.stderr.write(held.read().decode(errors="replace"))
 
 
-def _made(node_class: type[N]) -> N:
-    """A node of `node_class`; one whose start fails is destroyed before the error goes on. Left to the garbage
-    collector, its publishers and its DDS participant went after rclpy's shutdown, in no set order: a node
-    refused at start (a hostile parameter) once hung there for over a minute (rclpy#456: destroy a node's
-    objects, then the node)."""
-    node = node_class.__new__(node_class)
-    try:
-        node.__init__()  # type: ignore[misc]
-    except BaseException:
-        with contextlib.suppress(Exception):  # a node that failed inside rclpy's Node.__init__ has no handles
-            node.destroy_node()
-        raise
-    return node
-
-
 def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
     """Spins a node until Ctrl-C, SIGTERM or its own `finished`; always closes it.
 
@@ -176,7 +159,7 @@ def run(node_class: type[ScaraCpaNode], args: list[str] | None = None) -> int:
         try:
             init_ros(args)
             executor = SingleThreadedExecutor()
-            node = _made(node_class)
+            node = node_class()
         except Exception as error:
             problem = start_problem(error)
             if problem is None:
