@@ -47,7 +47,7 @@ def weighed(whitening: np.ndarray | None, values: np.ndarray) -> np.ndarray:
         return values
     if values.ndim == 2:
         return np.asarray(np.einsum("nij,nj->ni", whitening, values))
-    return np.asarray(np.einsum("nij,njk->nik", whitening, values))
+    return np.asarray(np.einsum("nij,njk->nik", whitening, values, optimize=True))
 
 
 @dataclass(frozen=True)

@@ -146,15 +146,18 @@ def _check_spread(sweep: PointSet, joint: int, limits: SweepLimits) -> None:
 
 def _check_separation(sweep: PointSet, joint: int, expected_m: np.ndarray, limits: SweepLimits) -> None:
     """Points that coincide though their joint values put them apart (expected_m: where along the path)."""
-    for i, j in sorted(cKDTree(sweep.p_tracker).query_pairs(limits.min_separation_m)):
-        if abs(expected_m[i] - expected_m[j]) > limits.max_phase_deviation_m:
-            distance = np.linalg.norm(sweep.p_tracker[i] - sweep.p_tracker[j])
-            raise SweepError(
-                f"rows {sweep.rows[i]} and {sweep.rows[j]} of sweep {joint} coincide in space "
-                f"({distance * 1e6:.3f} um apart) though their joint {joint} values put them "
-                f"{abs(expected_m[i] - expected_m[j]) * 1e3:.3f} mm apart: a copied point or a joint that did not move",
-                (int(sweep.rows[i]), int(sweep.rows[j])),
-            )
+    # A continuous sweep passes each place again and again: its near pairs are many, and tested at once.
+    pairs = cKDTree(sweep.p_tracker).query_pairs(limits.min_separation_m, output_type="ndarray")
+    apart = pairs[np.abs(expected_m[pairs[:, 0]] - expected_m[pairs[:, 1]]) > limits.max_phase_deviation_m]
+    if len(apart):
+        i, j = apart[np.lexsort((apart[:, 1], apart[:, 0]))[0]]  # the first in order, as rows are read
+        distance = np.linalg.norm(sweep.p_tracker[i] - sweep.p_tracker[j])
+        raise SweepError(
+            f"rows {sweep.rows[i]} and {sweep.rows[j]} of sweep {joint} coincide in space "
+            f"({distance * 1e6:.3f} um apart) though their joint {joint} values put them "
+            f"{abs(expected_m[i] - expected_m[j]) * 1e3:.3f} mm apart: a copied point or a joint that did not move",
+            (int(sweep.rows[i]), int(sweep.rows[j])),
+        )
 
 
 def _check_form(sweep: PointSet, joint: int, deviations: np.ndarray, feature: str, limits: SweepLimits) -> None:

@@ -138,7 +138,9 @@ class TrackerResiduals:
         """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
         perturbed, chain = self._chain(x)
         columns = joint_columns(perturbed, self._joints(x, perturbed), chain)
-        return np.asarray(np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns))
+        return np.asarray(
+            np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns, optimize=True)
+        )
 
 
 def whitening_of(covariance: np.ndarray) -> np.ndarray:

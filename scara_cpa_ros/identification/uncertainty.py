@@ -75,6 +75,6 @@ def position_std(
         unknown = direction == 0
         columns = joint_columns(model, model.approached(q, direction))
         if frame == "tracker":
-            columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns)
+            columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns, optimize=True)
         variance = variance + np.einsum("nik,nk->ni", columns**2, unknown * lost**2)
     return np.asarray(np.sqrt(variance))

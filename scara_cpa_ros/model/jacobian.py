@@ -51,7 +51,7 @@ def target_columns(
             A = axis_frame(P[f"I{k}"], P[f"J{k}"])
             w = np.einsum("nji,nj->ni", R_k, p - O_k)
             turned = np.stack([w @ (A.T @ dA).T for dA in _axis_frame_derivatives(P[f"I{k}"], P[f"J{k}"])], axis=2)
-            columns = np.einsum("nij,njk->nik", R_k, turned)
+            columns = np.einsum("nij,njk->nik", R_k, turned, optimize=True)
             yield f"I{k}", columns[:, :, 0]
             yield f"J{k}", columns[:, :, 1]
         if kind == REVOLUTE:

@@ -29,7 +29,9 @@ class ReadingNoise:
     def covariance(self, model: VectorModel, q: np.ndarray) -> np.ndarray:
         """(K, 3, 3) the covariance of each reading of the target at poses q, tracker frame, m^2."""
         tracker = self.tracker_covariance(model.target_in_tracker(q))
-        joints = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q))
+        joints = np.einsum(
+            "ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), joint_columns(model, q), optimize=True
+        )
         joint_std = self.joint_stds(model.joint_types)
         robot = np.einsum("nik,k,njk->nij", joints, joint_std**2, joints)
         return np.asarray(tracker + robot)
