@@ -13,6 +13,7 @@ from graph_helpers import ONCE_PLAN
 from scara_cpa_ros.data.tied_points import TiedPoints
 from scara_cpa_ros.identification.collector import (
     BAG_READ_PERIOD_NS,
+    SILENCE_NS,
     STREAM_GRACE_NS,
     STREAM_WAIT_LIMIT_NS,
     Collector,
@@ -47,13 +48,15 @@ def _feed(collector: Collector, count: int, start: int = 0) -> list:
     return out
 
 
-def _run(collector: Collector, actions: list) -> list:
-    """The actions, with each Identify carried out as the node does."""
+def _run(collector: Collector, actions: list, bag: Recovery | None = None) -> list:
+    """The actions, with each Identify carried out as the node does (and each ReadBag, reading `bag`)."""
     out = []
     for action in actions:
         out.append(action)
         if isinstance(action, Identify):
             out += collector.identify()
+        if isinstance(action, ReadBag) and bag is not None:
+            out += _run(collector, collector.top_up(0, bag), bag)
     return out
 
 
@@ -321,3 +324,34 @@ def test_a_stated_covariance_that_is_no_covariance_is_set_aside(covariance, prob
     tied = _tied(3)
     assert problem in (tied.add_covariance(STAMPS[0], covariance) or "")
     assert tied.point_set().covariance is None
+
+
+def test_a_node_given_its_bag_that_hears_nothing_takes_the_plan_and_points_from_it():
+    """A restarted participant may be matched and yet hear nothing: after each silence of SILENCE_NS, the bag."""
+    collector = Collector("vector", "live campaign", bag_given=True)
+    silent = [a for t in range(0, SILENCE_NS, SILENCE_NS // 10) for a in collector.tick(t)]
+    assert not [a for a in silent if isinstance(a, ReadBag)]
+    assert [a for a in collector.tick(SILENCE_NS) if isinstance(a, ReadBag)] == [ReadBag()]
+    bag = Recovery("bag", PLAN_TEXT, _tied(56))
+    actions = _run(collector, collector.top_up(SILENCE_NS, bag), bag)
+    said = [s.message for s in _statuses(actions)]
+    assert f"no plan heard in {SILENCE_NS / 1e9:g} s: the plan and points taken from bag" in said
+    assert [a.document.points for a in actions if isinstance(a, PublishCalibration)] == [56]
+
+
+def test_a_node_given_its_bag_reads_it_after_each_silence_until_the_stops_are_in():
+    collector = Collector("vector", "live campaign", bag_given=True)
+    collector.plan_received(0, PLAN_TEXT, Recovery("bag", PLAN_TEXT, _tied(20)))
+    _feed(collector, 10, start=20)  # then nothing: the other 26 reached the recorder alone
+    reads = [t for t in range(0, 3 * SILENCE_NS + 1, SILENCE_NS // 2) if ReadBag() in collector.tick(t)]
+    assert reads == [SILENCE_NS, 2 * SILENCE_NS, 3 * SILENCE_NS]
+    bag = Recovery("bag", PLAN_TEXT, _tied(56))
+    actions = _run(collector, collector.top_up(reads[-1], bag), bag)
+    assert [a.document.points for a in actions if isinstance(a, PublishCalibration)] == [56]
+    assert ReadBag() not in collector.tick(5 * SILENCE_NS)  # identified: no more reads
+
+
+def test_a_node_without_its_bag_never_reads_one():
+    collector = Collector("vector", "live campaign")
+    collector.plan_received(0, PLAN_TEXT)
+    assert not [t for t in range(0, 5 * SILENCE_NS, SILENCE_NS // 2) if ReadBag() in collector.tick(t)]

@@ -48,6 +48,11 @@ COVARIANCE_WAIT_NS = 2_000_000_000
 this long, then the points are identified unweighted, with a WARN."""
 BAG_READ_PERIOD_NS = 500_000_000
 """A restarted node reads its campaign's bag again at most this often while the bag is behind the stream."""
+SILENCE_NS = 10_000_000_000
+"""A node given its campaign's bag that has heard no plan, or no new point, for this long while the campaign is
+not complete reads the bag, and again after each such silence: what reached the recorder and not this node is
+taken from there. A participant started in place of a killed one is matched, yet may hear nothing (Fast DDS
+2.14's shared memory after a SIGKILL; a restarted identification node, once in some 20 killed-node campaigns)."""
 
 
 @dataclass(frozen=True)
@@ -108,10 +113,13 @@ class Collector:
         identify_when_complete: bool = True,
         write: Callable[[CalibrationDocument], str | None] | None = None,
         joint_errors: int | None = 0,
+        bag_given: bool = False,
     ) -> None:
         """`write` keeps the calibration (a file) before it is published, or says why it cannot; `joint_errors`
-        the terms beyond geometry asked for (quarantine.joint_error_order)."""
+        the terms beyond geometry asked for (quarantine.joint_error_order); `bag_given`, the node can read its
+        campaign's bag (recover_from)."""
         self.method = method
+        self.bag_given = bag_given
         self.joint_errors = joint_errors
         self.source = source
         self.when_complete = identify_when_complete
@@ -152,6 +160,8 @@ class Collector:
         sweep to its end (what the recorder took last may not be on disk yet)."""
         self._bag_read_ns: int | None = None
         self._bag_problem: str | None = None
+        self._heard: tuple[tuple[int, int, int] | None, int] | None = None
+        """What the node held at the last change of it (_data, or None before a plan), and when."""
 
     # --- statuses -------------------------------------------------------------------------
     def _counts(self) -> Counts:
@@ -180,8 +190,31 @@ class Collector:
         return self._set(Phase.WAITING, detail="waiting for the campaign's plan and points")
 
     def tick(self, now_ns: int) -> list[Action]:
-        """The last state again, with the counts of now; an identification that waited for the stream."""
-        return [self._recounted(), *self.after_sweeps(now_ns)]
+        """The last state again, with the counts of now; an identification that waited for the stream; the bag
+        read after a silence (SILENCE_NS)."""
+        return [self._recounted(), *self.after_sweeps(now_ns), *self._after_silence(now_ns)]
+
+    def _after_silence(self, now_ns: int) -> list[Action]:
+        if not self.bag_given or self.identification is not None or self._complete():
+            return []
+        held = self._data() if self.tied is not None else None
+        if self._heard is None or self._heard[0] != held:
+            self._heard = (held, now_ns)
+            return []
+        if now_ns - self._heard[1] < SILENCE_NS:
+            return []
+        self._heard = (held, now_ns)  # the next read after the next silence
+        return [ReadBag()]
+
+    def _complete(self) -> bool:
+        """Every stop in, every sweep's end in."""
+        return self._stops_in() and (self.stream is None or self.stream.complete)
+
+    def _stops_in(self) -> bool:
+        """Every stop of the plan tied or quarantined."""
+        if self.tied is None or self.plan is None:
+            return False
+        return len(self.tied) + len(self.tied.quarantined) >= len(self.plan)
 
     def after_sweeps(self, now_ns: int) -> list[Action]:
         """Once the last sweep's end is in, whether its grace is over (events of its stream no longer come); once
@@ -229,7 +262,13 @@ class Collector:
     def top_up(self, now_ns: int, recovery: Recovery) -> list[Action]:
         """What the campaign's bag holds now, read again before a restarted node identifies: the readings
         streamed before its own subscriptions were matched (a reading it holds already is kept once). The node
-        identifies once the bag holds every sweep to its end, or the wait is over (STREAM_WAIT_LIMIT_NS)."""
+        identifies once the bag holds every sweep to its end, or the wait is over (STREAM_WAIT_LIMIT_NS). Before
+        any plan was heard (SILENCE_NS), the bag's plan and points, if it holds them."""
+        if self.plan is None:
+            if not recovery.plan_text:
+                return []
+            text = f"no plan heard in {SILENCE_NS / 1e9:g} s: the plan and points taken from {recovery.source}"
+            return [self.notice(Level.WARN, text), *self.plan_received(now_ns, recovery.plan_text, recovery)]
         assert self.tied is not None
         out: list[Action] = []
         held = True
@@ -244,6 +283,8 @@ class Collector:
                                          "continuous readings that had not reached this node"))  # fmt: skip
             ours, theirs = self.stream, recovery.stream
             held = ours is None or (theirs is not None and theirs.holds_ends_of(ours))
+        if not self._complete():
+            return out + self._check_complete(now_ns)  # read after a silence, the campaign under way
         # A stopped plan's points are all in once identified (the bag is read once); a stream's may not be.
         waited = self.stream is None or self._swept_ns is None or now_ns - self._swept_ns >= STREAM_WAIT_LIMIT_NS
         self._bag_behind = not (held or waited)
@@ -374,7 +415,7 @@ class Collector:
             self._swept_ns = self._swept_ns if self._swept_ns is not None else now_ns
             quiet = now_ns - max(self._swept_ns, self._batch_ns) >= STREAM_GRACE_NS
             swept = quiet or now_ns - self._swept_ns >= STREAM_WAIT_LIMIT_NS
-        if count + len(self.tied.quarantined) >= len(self.plan) and swept and self.when_complete:
+        if self._stops_in() and swept and self.when_complete:
             if self._identify_asked or self._failed_on == self._data():
                 return []  # asked already, or failed on these very points: one ERROR, not one an event
             missing = self.tied.covariances_missing

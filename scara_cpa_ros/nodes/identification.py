@@ -74,7 +74,8 @@ class IdentificationNode(ScaraCpaNode):
         if self.robot_path is not None:
             read_robot(self.robot_path)  # a bad description is refused at start, not after the campaign
         order = joint_error_order(p.joint_errors, "parameter joint_errors:")
-        self.collector = Collector(p.model, p.bag or "live campaign", p.identify_when_complete, self._write, order)
+        self.collector = Collector(p.model, p.bag or "live campaign", p.identify_when_complete, self._write, order,
+                                   bag_given=self.recover_from is not None)  # fmt: skip
         self.result_pub = self.create_publisher(String, topics.CALIBRATION_RESULT, LATCHED)
         self.base_pub = self.create_publisher(TransformStamped, topics.CALIBRATION_BASE, LATCHED)
         self.axes_pub = self.create_publisher(PoseArray, topics.CALIBRATION_AXES, LATCHED)
