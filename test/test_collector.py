@@ -332,7 +332,11 @@ def test_a_node_given_its_bag_that_hears_nothing_takes_the_plan_and_points_from_
     silent = [a for t in range(0, SILENCE_NS, SILENCE_NS // 10) for a in collector.tick(t)]
     assert not [a for a in silent if isinstance(a, ReadBag)]
     assert [a for a in collector.tick(SILENCE_NS) if isinstance(a, ReadBag)] == [ReadBag()]
-    bag = Recovery("bag", PLAN_TEXT, _tied(56))
+    finished = Recovery("bag", PLAN_TEXT, _tied(56))  # another campaign's, maybe
+    said = [s.message for s in _statuses(collector.top_up(SILENCE_NS, finished))]
+    assert said == ["no plan heard in 10 s, and bag is a finished recording: not taken as this campaign's"]
+    assert collector.plan is None and not collector.top_up(2 * SILENCE_NS, finished)  # said once
+    bag = Recovery("bag", PLAN_TEXT, _tied(56), recording=True)
     actions = _run(collector, collector.top_up(SILENCE_NS, bag), bag)
     said = [s.message for s in _statuses(actions)]
     assert f"no plan heard in {SILENCE_NS / 1e9:g} s: the plan and points taken from bag" in said

@@ -236,14 +236,19 @@ def test_the_recorder_never_replaces_a_bag(tmp_path, domain):
 def test_an_identification_node_that_hears_nothing_identifies_from_its_campaigns_bag(tmp_path, graph):
     """A node started in place of a killed one may be matched and yet hear nothing (Fast DDS 2.14's shared memory
     after a SIGKILL, now and then): here nothing else runs at all, and its campaign's bag holds every stop."""
+    import shutil
+
     import yaml
 
-    bag = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+    recorded = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
+    bag = tmp_path / "recording"
+    shutil.copytree(recorded, bag)
+    (bag / "metadata.yaml").unlink()  # as its recorder still writes it
     output = tmp_path / "heard_nothing.calibration.yaml"
     graph.start("identification", {"recover_from": str(bag), "output": str(output), "joint_errors": "none"})
     assert wait_for(output.exists, 90), (tmp_path / "logs" / "identification.log").read_text()
     document = yaml.safe_load(output.read_text())
-    recorded = yaml.safe_load(bag.with_name(bag.name + ".calibration.yaml").read_text())
     assert document["fit"]["points"] == 56
-    for name, parameter in recorded["parameters"].items():  # the calibration the campaign recorded
+    calibration = yaml.safe_load(recorded.with_name(recorded.name + ".calibration.yaml").read_text())
+    for name, parameter in calibration["parameters"].items():  # the calibration the campaign recorded
         assert document["parameters"][name]["value"] == pytest.approx(parameter["value"], rel=1e-9, abs=1e-15)

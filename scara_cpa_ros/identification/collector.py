@@ -82,6 +82,8 @@ class Recovery:
     tied: TiedPoints | None = None
     problem: str | None = None
     stream: SweepStream | None = None
+    recording: bool = False
+    """The bag is still being written (no metadata.yaml yet): a campaign under way."""
 
 
 Action = CalibrationStatus | Log | Identify | ReadBag | PublishCalibration | Answer
@@ -160,6 +162,7 @@ class Collector:
         sweep to its end (what the recorder took last may not be on disk yet)."""
         self._bag_read_ns: int | None = None
         self._bag_problem: str | None = None
+        self._finished_bag_said = False
         self._heard: tuple[tuple[int, int, int] | None, int] | None = None
         """What the node held at the last change of it (_data, or None before a plan), and when."""
 
@@ -263,12 +266,17 @@ class Collector:
         """What the campaign's bag holds now, read again before a restarted node identifies: the readings
         streamed before its own subscriptions were matched (a reading it holds already is kept once). The node
         identifies once the bag holds every sweep to its end, or the wait is over (STREAM_WAIT_LIMIT_NS). Before
-        any plan was heard (SILENCE_NS), the bag's plan and points, if it holds them."""
+        any plan was heard (SILENCE_NS), the bag's plan and points, if it holds them and is still being written."""
         if self.plan is None:
-            if not recovery.plan_text:
-                return []
-            text = f"no plan heard in {SILENCE_NS / 1e9:g} s: the plan and points taken from {recovery.source}"
-            return [self.notice(Level.WARN, text), *self.plan_received(now_ns, recovery.plan_text, recovery)]
+            silence = f"no plan heard in {SILENCE_NS / 1e9:g} s"
+            if recovery.plan_text and recovery.recording:
+                text = f"{silence}: the plan and points taken from {recovery.source}"
+                return [self.notice(Level.WARN, text), *self.plan_received(now_ns, recovery.plan_text, recovery)]
+            if recovery.plan_text and not self._finished_bag_said:  # another campaign's, maybe: never taken
+                self._finished_bag_said = True
+                text = f"{silence}, and {recovery.source} is a finished recording: not taken as this campaign's"
+                return [self.notice(Level.WARN, text)]
+            return []
         assert self.tied is not None
         out: list[Action] = []
         held = True

@@ -161,7 +161,9 @@ class IdentificationNode(ScaraCpaNode):
             return Recovery(str(self.recover_from))  # a campaign just begun: nothing to recover, and nothing wrong
         except ScaraCpaError as error:
             return Recovery(str(self.recover_from), problem=str(error))
-        return Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream)
+        recording = not (self.recover_from / "metadata.yaml").exists()
+        return Recovery(str(self.recover_from), recorded.plan_text, recorded.tied, stream=recorded.stream,
+                        recording=recording)  # fmt: skip
 
     def _on_plan(self, message: String) -> None:
         recovery = None
