@@ -105,6 +105,7 @@ class ChunkedResiduals:
         self.model, self.names, self.points = model, names, points
         self.time_offset_s, self.shared = time_offset_s, shared
         self.chunk_points = CHUNK_POINTS if chunk_points is None else chunk_points
+        self._directions = points.directions
         # Points of one chunk keep theirs, and with it its frames at the last x: the solver asks for the residuals
         # and then the Jacobian at the same x (a Monte Carlo's thousand small fits); many chunks' frames are not kept.
         self._only = self._chunk(0) if len(points) <= self.chunk_points else None
@@ -126,10 +127,15 @@ class ChunkedResiduals:
             yield self._chunk(first)
 
     def _chunk(self, first: int) -> Chunk:
+        """The chunk from point `first`: views of the points' arrays (as TrackerResiduals.of_points takes them),
+        with the directions of travel worked out once for all chunks and passes."""
         rows = slice(first, min(first + self.chunk_points, len(self.points)))
-        part = self.points.select(rows)
-        whitening = None if part.covariance is None else whitening_of(part.covariance)
-        return Chunk(rows, TrackerResiduals.of_points(self.model, self.names, part, self.time_offset_s), whitening)
+        p = self.points
+        dq = None if p.dq is None else p.dq[rows]
+        directions = None if self._directions is None else self._directions[rows]
+        problem = TrackerResiduals(self.model, self.names, p.q[rows], p.p_tracker[rows], dq, self.time_offset_s,
+                                   directions)  # fmt: skip
+        return Chunk(rows, problem, None if p.covariance is None else whitening_of(p.covariance[rows]))
 
     def residuals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(3N,) the residuals at x as fitted, and in metres (the same array where the points are not weighted)."""
