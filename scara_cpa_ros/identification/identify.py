@@ -115,6 +115,15 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     return adjust(start, points, free, 0.0 if offset is None else offset, shared_errors)
 
 
+def check_identified(method: str, time_offset_s: float | None, model: VectorModel) -> None:
+    """Refuses (a ScaraCpaError) a fit whose clock offset no tracker has, or whose geometry is no SCARA's."""
+    if time_offset_s is not None:
+        check_plausible_offset(time_offset_s, f"the {method} model's fit")
+    problem = geometry_problem(model.parameters, model.joint_types)
+    if problem:
+        raise ScaraCpaError(f"the {method} model identified is no SCARA's: {problem}")
+
+
 def two_speeds(speeds: np.ndarray) -> bool:
     """Whether a joint's sweep speeds (SI, any sign) hold two speeds, 1 % apart at least."""
     speeds = np.abs(np.asarray(speeds, dtype=float))
@@ -217,11 +226,7 @@ def identify(
         raise ScaraCpaError(f"the {method} model fits no joint errors: give --joint-errors none, or --model vector")
     construction = construction or cpa(points, limits)
     fit = _METHODS[method](construction, points, vector, (joint_errors, lost_motion))
-    if fit.time_offset_s is not None:
-        check_plausible_offset(fit.time_offset_s, f"the {method} model's fit")
-    problem = geometry_problem(fit.model.parameters, points.joint_types)
-    if problem:
-        raise ScaraCpaError(f"the {method} model identified is no SCARA's: {problem}")
+    check_identified(method, fit.time_offset_s, fit.model)
     revolute_joints = [k for k, kind in enumerate(points.joint_types, start=1) if kind == REVOLUTE]
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
     if fit.adjustment is not None and fit.adjustment.weighted:

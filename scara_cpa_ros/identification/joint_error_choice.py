@@ -9,10 +9,8 @@ from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.adjustment import Adjustment
 from scara_cpa_ros.identification.cpa import cpa
-from scara_cpa_ros.identification.identify import swept_at_two_speeds, vector_adjustment
-from scara_cpa_ros.identification.time_offset import check_plausible_offset
+from scara_cpa_ros.identification.identify import check_identified, swept_at_two_speeds, vector_adjustment
 from scara_cpa_ros.identification.tracker_residuals import TrackerResiduals
-from scara_cpa_ros.robot.scara_size import geometry_problem
 
 FOLDS = 4
 """Each sweep's range is cut into FOLDS * BLOCKS_PER_FOLD blocks; fold f holds every FOLDS-th block."""
@@ -37,11 +35,7 @@ def _fold_fit(train: PointSet, order: int, lost_motion: bool) -> Adjustment:
     """The vector model fitted to a fold's training points, refused as identify refuses it (a ScaraCpaError); its
     solution alone is used, so neither its shared errors' covariance nor its lack of fit is made."""
     fit = vector_adjustment(cpa(train), train, order, lost_motion, shared_errors=False)
-    if fit.time_offset_s is not None:
-        check_plausible_offset(fit.time_offset_s, "the vector model's fit")
-    problem = geometry_problem(fit.model.parameters, train.joint_types)
-    if problem:
-        raise ScaraCpaError(f"the vector model identified is no SCARA's: {problem}")
+    check_identified("vector", fit.time_offset_s, fit.model)
     return fit
 
 
