@@ -310,3 +310,24 @@ def test_a_signal_in_an_import_is_the_quiet_exit_130(how, phase, tmp_path):
     command = [sys.executable, "-m", "interrupted_start"]
     run = subprocess.run(command, capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert (run.returncode, run.stderr) == (130, stderr), run
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("command", ["campaign", "launch", "check-drift"])
+def test_a_graph_command_interrupted_before_its_first_node_says_so_and_leaves_nothing(command, tmp_path):
+    import subprocess
+    import sys
+
+    # The signal comes while the simulated robot is drawn, before the graph: what a loaded machine meets 1 s in.
+    module = (
+        "import os, signal, sys, time\nimport scara_cpa_ros.cli.main as cli\n"
+        "from scara_cpa_ros.cli import drift_commands, graph_commands\n"
+        "def interrupted(*_args):\n    os.kill(os.getpid(), signal.SIGTERM)\n    time.sleep(5)\n"
+        "graph_commands.simulated_truth = drift_commands.simulated_truth = interrupted\n"
+        f"sys.argv[1:] = [{command!r}, '--bag-directory', 'bags', '--name', 'cut']\ncli.run()\n"
+    )
+    (tmp_path / "interrupted_set_up.py").write_text(module)
+    run = subprocess.run([sys.executable, "-m", "interrupted_set_up"], capture_output=True, text=True, timeout=60,
+                         cwd=tmp_path)  # fmt: skip
+    assert (run.returncode, run.stderr) == (130, "interrupted before any node started; no bag was recorded\n"), run
+    assert not (tmp_path / "bags").exists()

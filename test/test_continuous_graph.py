@@ -139,8 +139,10 @@ def test_a_campaign_interrupted_at_any_moment_stops_every_node_and_leaves_a_comp
             assert f"the bag {bag} is complete" in err, err  # every node stopped, or after it was
             assert PLAN in BagReader(bag).topics  # complete and readable, however little it holds
         else:
-            # Stopped after its nodes started, or before (while its modules loaded): no bag either way.
-            assert "every node stopped; no bag was recorded" in err or "interrupted while starting" in err, err
+            # Stopped after its nodes started, or before (while its robot was drawn, or its modules loaded).
+            said = ("every node stopped; no bag was recorded", "interrupted before any node started; no bag was "
+                    "recorded", "interrupted while starting: nothing was run, no bag was recorded")  # fmt: skip
+            assert any(line in err for line in said), err
             assert "is complete" not in err
 
 

@@ -48,6 +48,19 @@ def _tied_in(bag: Path) -> int:
         return 0
 
 
+@contextmanager
+def setting_up() -> Iterator[None]:
+    """A campaign's set-up, before its first node starts (its files read, its robot drawn, on a loaded machine
+    seconds): an interrupt meanwhile is said, no node started and no bag recorded, and passed on."""
+    try:
+        yield
+    except BaseException as error:
+        if not interrupted_by(error):
+            raise
+        print("interrupted before any node started; no bag was recorded", file=sys.stderr, flush=True)
+        raise KeyboardInterrupt from None
+
+
 class CampaignSession:
     """One isolated graph with the campaign's nodes, and a monitor node in this process."""
 

@@ -8,6 +8,7 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -15,7 +16,7 @@ import yaml
 from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth
 from scara_cpa_ros.cli.campaign_options import CampaignFiles, CampaignOptions, check_graph_options
-from scara_cpa_ros.cli.campaign_session import CampaignSession
+from scara_cpa_ros.cli.campaign_session import CampaignSession, setting_up
 from scara_cpa_ros.cli.graph_commands import graph_options
 from scara_cpa_ros.cli.registry_commands import (
     add_registry_option,
@@ -76,10 +77,10 @@ def _check(args: argparse.Namespace) -> None:
         raise ScaraCpaError(f"--poses {args.poses}: give 1 to {MAX_POSES} poses")
 
 
-def _measure(options: CampaignOptions, truth: VectorModel) -> PointSet:
-    """Every pose of the plan measured on the simulated graph (as a campaign's stops): its K points."""
-    nodes = [(name, p) for name, p in campaign_nodes(options, truth) if name != "identification"]
-    with CampaignSession(options).running(nodes) as session:
+def _measure(session: CampaignSession, nodes: list[tuple[str, Any]]) -> PointSet:
+    """Every pose of the plan measured by the session's graph of `nodes` (as a campaign's stops): its K points."""
+    options = session.options
+    with session.running(nodes):
         session.run_until_measured(time.monotonic() + options.timeout_s)
     points = read_campaign(options.files.bag).points
     if len(points.sweep) != len(options.plan):
@@ -108,32 +109,35 @@ def _print_report(report: DriftReport, joint_types: tuple[str, ...]) -> None:
 
 def check_drift(args: argparse.Namespace) -> int:
     _check(args)
-    if args.name is not None:
-        CampaignFiles.named(args.bag_directory, args.name)  # refused before the registry is opened
-    robot_path = args.robot or shipped_robot_file(("revolute", "revolute"))
-    robot = read_robot(robot_path)
-    serial = simulated_serial(robot_serial(robot, robot_path), args.seed)
-    truth = simulated_truth(robot, robot_path, np.random.default_rng(args.seed))
-    changes = _sim_drift(args.sim_drift, truth)
-    truth = _drifted(truth, changes)
-    with open_registry(args.registry) as registry:
-        latest = calibrations_of(registry, serial)[-1]
-    where = f"calibration #{latest.id} of robot {serial}"
-    document = decode_calibration(load_yaml(latest.document), where)
-    usable_for_drift(document, where)
-    q = drift_poses(document, robot, args.poses)
-    plan = Plan(robot.joint_types, np.ones(len(q), dtype=int), q)
-    options = CampaignOptions.measuring(args, Path(), plan, (robot, robot_path), None, "vector", "drift")
-    plan_path = options.files.logs / "drift_plan.yaml"
-    options = dataclasses.replace(options, plan_path=plan_path, seed=(args.seed + NOISE_SEED) % 2**31)
-    options.files.logs.mkdir(parents=True)
-    write_outputs([(plan_path, yaml.safe_dump(plan_document(plan, robot.joint_names), sort_keys=False))])
-    drift = ", ".join(f"{name} {v:+g}" for name, v in changes.items()) or "none"
-    print(f"drift check of robot {serial} against its calibration #{latest.id} ({iso_date(latest.date_ns)}, "
-          f"campaign {latest.campaign_id or '(from a CSV)'}): {len(q)} poses on ROS domain {options.domain}; the "
-          f"simulated robot's drift: {drift}")  # fmt: skip
-    started = time.monotonic()
-    measured = _measure(options, truth)
+    with setting_up():
+        if args.name is not None:
+            CampaignFiles.named(args.bag_directory, args.name)  # refused before the registry is opened
+        robot_path = args.robot or shipped_robot_file(("revolute", "revolute"))
+        robot = read_robot(robot_path)
+        serial = simulated_serial(robot_serial(robot, robot_path), args.seed)
+        truth = simulated_truth(robot, robot_path, np.random.default_rng(args.seed))
+        changes = _sim_drift(args.sim_drift, truth)
+        truth = _drifted(truth, changes)
+        with open_registry(args.registry) as registry:
+            latest = calibrations_of(registry, serial)[-1]
+        where = f"calibration #{latest.id} of robot {serial}"
+        document = decode_calibration(load_yaml(latest.document), where)
+        usable_for_drift(document, where)
+        q = drift_poses(document, robot, args.poses)
+        plan = Plan(robot.joint_types, np.ones(len(q), dtype=int), q)
+        options = CampaignOptions.measuring(args, Path(), plan, (robot, robot_path), None, "vector", "drift")
+        plan_path = options.files.logs / "drift_plan.yaml"
+        options = dataclasses.replace(options, plan_path=plan_path, seed=(args.seed + NOISE_SEED) % 2**31)
+        options.files.logs.mkdir(parents=True)
+        write_outputs([(plan_path, yaml.safe_dump(plan_document(plan, robot.joint_names), sort_keys=False))])
+        drift = ", ".join(f"{name} {v:+g}" for name, v in changes.items()) or "none"
+        print(f"drift check of robot {serial} against its calibration #{latest.id} ({iso_date(latest.date_ns)}, "
+              f"campaign {latest.campaign_id or '(from a CSV)'}): {len(q)} poses on ROS domain {options.domain}; the "
+              f"simulated robot's drift: {drift}")  # fmt: skip
+        nodes = [(name, p) for name, p in campaign_nodes(options, truth) if name != "identification"]
+        started = time.monotonic()
+        session = CampaignSession(options)
+    measured = _measure(session, nodes)
     report = drift_check(document, q, measured.p_tracker, where, args.false_alarm, direction=measured.directions)
     _print_report(report, robot.joint_types)
     entry = DriftCheckEntry(

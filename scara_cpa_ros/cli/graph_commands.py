@@ -12,7 +12,7 @@ import numpy as np
 
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth, with_joint_errors
 from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, TRACKERS, CampaignOptions
-from scara_cpa_ros.cli.campaign_session import CampaignSession
+from scara_cpa_ros.cli.campaign_session import CampaignSession, setting_up
 from scara_cpa_ros.cli.registry_commands import add_registry_option, campaign_serial, record_campaign
 from scara_cpa_ros.cli.report_commands import write_report
 from scara_cpa_ros.cli.tables import parameter_table
@@ -92,31 +92,38 @@ def _print_check(options: CampaignOptions, registry: str) -> None:
     print("check passed; no graph started")
 
 
-def campaign(args: argparse.Namespace) -> int:
-    options = CampaignOptions.of(args)
-    rng = np.random.default_rng(options.seed)
-    truth = simulated_truth(options.robot, options.robot_path, rng)
-    if options.sim_joint_errors:
-        truth = with_joint_errors(truth, seeded(truth.joint_types, options.seed, options.robot.gear_ratios))
-    registry = registry_url(args.registry)
-    serial = campaign_serial(options.robot, options.seed)
-    recorded_as = f"robot {serial}" if serial else "not recorded: the robot description has no serial"
-    registry_line = f"registry: {display(registry)} ({recorded_as})"
-    if args.check:
-        _print_check(options, registry_line)
-        return 0
-    started = time.monotonic()
-    files = options.files
+def _print_start(options: CampaignOptions, registry_line: str) -> None:
     swept = f" and {len(options.plan.continuous)} continuous sweeps" if options.plan.continuous else ""
     print(f"campaign on ROS domain {options.domain} (localhost only), plan {options.plan_path}, "
           f"{len(options.plan)} stops{swept}, time scale {options.time_scale:g}, about {options.estimate_s:.0f} s, "
-          f"logs in {files.logs}")  # fmt: skip
+          f"logs in {options.files.logs}")  # fmt: skip
     print(registry_line)
     if options.tracker == "emscon":
         simulated_hz = 1000.0 / options.time_scale
         print(f"tracker: emscon_sim read by leica_tracker through emScon TPI on loopback; its stream at most 1 kHz "
               f"of wall time ({simulated_hz:g} Hz simulated at time scale {options.time_scale:g})")  # fmt: skip
-    with CampaignSession(options).running(campaign_nodes(options, truth)) as session:
+
+
+def campaign(args: argparse.Namespace) -> int:
+    with setting_up():
+        options = CampaignOptions.of(args)
+        rng = np.random.default_rng(options.seed)
+        truth = simulated_truth(options.robot, options.robot_path, rng)
+        if options.sim_joint_errors:
+            truth = with_joint_errors(truth, seeded(truth.joint_types, options.seed, options.robot.gear_ratios))
+        registry = registry_url(args.registry)
+        serial = campaign_serial(options.robot, options.seed)
+        recorded_as = f"robot {serial}" if serial else "not recorded: the robot description has no serial"
+        registry_line = f"registry: {display(registry)} ({recorded_as})"
+        if args.check:
+            _print_check(options, registry_line)
+            return 0
+        started = time.monotonic()
+        files = options.files
+        _print_start(options, registry_line)
+        nodes = campaign_nodes(options, truth)
+        session = CampaignSession(options)
+    with session.running(nodes):
         deadline = time.monotonic() + options.timeout_s
         document = session.run_until_calibrated(deadline)
         verification = session.run_until_verified(deadline) if options.pose_test is not None else None
@@ -142,12 +149,14 @@ def campaign(args: argparse.Namespace) -> int:
 
 
 def launch(args: argparse.Namespace) -> None:
-    options = CampaignOptions.of(args)
-    truth = simulated_truth(options.robot, options.robot_path, np.random.default_rng(options.seed))
-    print(f"graph on ROS domain {options.domain} (localhost only); Ctrl-C stops every node")
-    session = CampaignSession(options)
+    with setting_up():
+        options = CampaignOptions.of(args)
+        truth = simulated_truth(options.robot, options.robot_path, np.random.default_rng(options.seed))
+        print(f"graph on ROS domain {options.domain} (localhost only); Ctrl-C stops every node")
+        nodes = campaign_nodes(options, truth)
+        session = CampaignSession(options)
     try:
-        session.start(campaign_nodes(options, truth))
+        session.start(nodes)
         session.wait_for_recording()
         session.run_until_calibrated(float("inf"))
         print(f"calibration published on /calibration/result and written to {options.files.calibration}")
