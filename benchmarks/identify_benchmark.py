@@ -87,7 +87,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     truth = defective(paper_truth(), rng)
     print("in process, identify() (best of runs):")
-    print(f"{'points':>8} {'model':<7} {'seconds':>9} {'runs':>5}")
+    print(f"{'points':>8} {'method':<7} {'seconds':>9} {'runs':>5}")
     for count in (56, 1_000, 100_000):
         points = simulate_campaign(truth, _plan(count), rng)
         for method in ("cpa", "vector"):
@@ -107,7 +107,7 @@ def main() -> None:
             paths[count].write_text(points_csv_text(simulate_campaign(truth, _plan(count), rng)))
         figures = {}
         for count, method in ((100_000, "cpa"), (100_000, "vector"), (1_000_000, "vector")):
-            figures[count, method] = _command("identify", str(paths[count]), "--model", method)
+            figures[count, method] = _command("identify", str(paths[count]), "--method", method)
             seconds, mib = figures[count, method]
             print(f"{count:>8} {method:<7} {seconds:>7.2f} s  peak {mib:>6.0f} MiB")
     ratio = figures[100_000, "vector"][0] / figures[100_000, "cpa"][0]

@@ -69,7 +69,7 @@ def _count(report: StatusReport, key: str) -> int:
 class TrackerStatus:
     """A tracker driver's status on /laser_tracker/status (msg_docs/tracker_driver.md, clause 9): what happened,
     the readings published and lost so far, and what this package's drivers add (the readings streamed, the
-    packets dropped, the instrument's make)."""
+    packets dropped, the instrument)."""
 
     level: Level
     message: str
@@ -78,18 +78,21 @@ class TrackerStatus:
     streamed: int | None = None
     dropped: int | None = None
     """Packets set aside (leica_tracker: a measurement the tracker did not flag as good)."""
-    model: str = ""
-    """The instrument's make and model, as a report names it ('' when the driver does not say)."""
+    instrument: str = ""
+    """The instrument, its make and type, as a report names it ('' when the driver does not say)."""
 
     def report(self) -> StatusReport:
         counts = {"readings": self.readings, "lost": self.lost, "streamed": self.streamed, "dropped": self.dropped}
         values = {key: str(count) for key, count in counts.items() if count is not None}
-        return StatusReport(self.level, self.message, values | ({"model": self.model} if self.model else {}))
+        named = {"instrument": self.instrument} if self.instrument else {}
+        return StatusReport(self.level, self.message, values | named)
 
     @classmethod
     def from_report(cls, report: StatusReport) -> TrackerStatus:
         """The status a tracker driver published; a StatusError when it lacks `readings` or `lost` as decimal
-        counts, or carries another count that is not one."""
+        counts, or carries another count that is not one. The instrument is `model` in bags and drivers of
+        before 2026-12-25."""
         optional = {key: _count(report, key) if report.value(key) else None for key in ("streamed", "dropped")}
         return cls(report.level, report.message, _count(report, "readings"), _count(report, "lost"),
-                   optional["streamed"], optional["dropped"], report.value("model"))  # fmt: skip
+                   optional["streamed"], optional["dropped"],
+                   report.value("instrument") or report.value("model"))  # fmt: skip

@@ -38,7 +38,7 @@ def test_the_identification_node_sets_bad_points_aside_and_keeps_running(domain,
 
     # Pointed at another campaign's bag, as a restarted node would be at its own: it must refuse it.
     other = Path(__file__).resolve().parents[1] / "bags" / "paper_plan_campaign"
-    graph.start("identification", {"model": "cpa", "recover_from": str(other)})
+    graph.start("identification", {"method": "cpa", "recover_from": str(other)})
     with probe_node(domain, "bad_data_source") as probe:
         node = probe.node
         statuses, results = [], []

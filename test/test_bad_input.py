@@ -155,7 +155,7 @@ def test_no_such_file(scara_cpa, tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["identify", "x.csv", "--model", "dh3"], "argument --model: invalid choice: 'dh3'"),
+        (["identify", "x.csv", "--method", "dh3"], "argument --method: invalid choice: 'dh3'"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
         (["predict", "cal.yaml"], "the following arguments are required: joints"),
     ],

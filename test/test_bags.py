@@ -39,7 +39,7 @@ def test_committed_campaign_identifies_to_its_calibration():
 
 
 def test_paper_bag_identifies_as_the_csv(scara_cpa, paper_points):
-    run = scara_cpa("identify", BAGS / "paper_appendix_a", "--model", "cpa", "--json")
+    run = scara_cpa("identify", BAGS / "paper_appendix_a", "--method", "cpa", "--json")
     assert run.code == 0
     from_csv = identify(paper_points, "cpa").model.parameters
     for name, entry in json.loads(run.out)["parameters"].items():
@@ -122,7 +122,7 @@ def test_a_topic_of_an_unknown_type_is_left_aside(scara_cpa, tmp_path, monkeypat
     assert scara_cpa("bag", "recover", bag).code == 0
     run = scara_cpa("bag", "info", bag)
     assert "Topic: /thing | Type: my_msgs/msg/Thing | Count: 1" in run.out
-    run = scara_cpa("identify", bag, "--model", "cpa", "--json")
+    run = scara_cpa("identify", bag, "--method", "cpa", "--json")
     assert run.code == 0 and json.loads(run.out)["fit"]["points"] == 56
     domain = allocate_domain()
     try:

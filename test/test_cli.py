@@ -28,21 +28,21 @@ def test_identify_prints_a_readable_table(scara_cpa):
     assert any("eq. 13" in line or "least-squares values" in line for line in lines)
 
 
-@pytest.mark.parametrize("model", ["vector", "cpa", "dh1", "dh2"])
-def test_identify_json_is_one_object_in_si(model, scara_cpa):
-    run = scara_cpa("identify", PAPER, "--model", model, "--json")
+@pytest.mark.parametrize("method", ["vector", "cpa", "dh1", "dh2"])
+def test_identify_json_is_one_object_in_si(method, scara_cpa):
+    run = scara_cpa("identify", PAPER, "--method", method, "--json")
     assert run.code == 0
     document = json.loads(run.out)
-    assert document["model"] == model
+    assert document["format_version"] == 3 and document["method"] == method
     geometry = {n for n in document["parameters"] if not n.startswith(("te", "lm"))}  # the lack of fit counted
     assert geometry == {"a1", "a2", "d2", "dtheta1", "dtheta2", "I2", "J2"}
     a1 = document["parameters"]["a1"]
     assert a1["unit"] == "m" and a1["value"] == pytest.approx(0.325034, abs=1e-5)
     assert document["parameters"]["dtheta2"]["unit"] == "rad"
     assert document["parameters"]["I2"]["unit"] == "1"
-    if model == "vector":
+    if method == "vector":
         assert all(entry["std"] is not None for entry in document["parameters"].values())
-    if model == "cpa":
+    if method == "cpa":
         assert document["parameters"]["a1"]["std"] is None
     base = np.array(document["base_in_tracker"])
     assert base.shape == (4, 4) and base[3].tolist() == [0, 0, 0, 1]
@@ -70,17 +70,17 @@ def test_output_calibration_round_trips_and_is_not_overwritten(scara_cpa, tmp_pa
     assert scara_cpa("identify", PAPER, "--output", output).code == 0
     document = yaml.safe_load(output.read_text())
     # The paper's arm leaves structure: its u counts harmonics not fitted, at 0, carried as joint errors.
-    assert document["format"] == "scara_cpa_ros/calibration" and document["format_version"] == 2
+    assert document["format"] == "scara_cpa_ros/calibration" and document["format_version"] == 3
     assert {e["value"] for n, e in document["parameters"].items() if n.startswith(("te", "lm"))} == {0.0}
     assert document["frames"] == {"tracker": "laser_tracker", "base": "scara_base"}
     model = read_calibration(output)
     assert model.parameters["a2"] == pytest.approx(document["parameters"]["a2"]["value"])
     before = output.read_bytes()
-    run = scara_cpa("identify", PAPER, "--model", "cpa", "--output", output)
+    run = scara_cpa("identify", PAPER, "--method", "cpa", "--output", output)
     assert run.code == 2 and "exists: choose another path or pass --force to replace it" in run.err
     assert output.read_bytes() == before
-    assert scara_cpa("identify", PAPER, "--model", "cpa", "--output", output, "--force").code == 0
-    assert yaml.safe_load(output.read_text())["model"] == "cpa"
+    assert scara_cpa("identify", PAPER, "--method", "cpa", "--output", output, "--force").code == 0
+    assert yaml.safe_load(output.read_text())["method"] == "cpa"
 
 
 def test_predict_reproduces_the_measured_points(scara_cpa, tmp_path):
@@ -94,6 +94,28 @@ def test_predict_reproduces_the_measured_points(scara_cpa, tmp_path):
     measured = np.genfromtxt(PAPER, delimiter=",", names=True)
     measured = np.column_stack([measured["x_mm"], measured["y_mm"], measured["z_mm"]])
     assert np.linalg.norm(predicted - measured, axis=1).max() < 0.06  # mm: the vector model's max residual
+
+
+def test_a_calibration_of_format_version_2_naming_its_method_model_predicts_as_the_latest(scara_cpa, tmp_path):
+    latest = tmp_path / "cal.yaml"
+    assert scara_cpa("identify", PAPER, "--output", latest).code == 0
+    document = yaml.safe_load(latest.read_text())
+    document["model"] = document.pop("method")
+    document["format_version"] = 2
+    earlier = tmp_path / "earlier.yaml"
+    earlier.write_text(yaml.safe_dump(document))
+    assert scara_cpa("predict", earlier, PAPER).out == scara_cpa("predict", latest, PAPER).out != ""
+
+
+def test_the_option_model_of_earlier_versions_is_refused_naming_method(capsys):
+    from scara_cpa_ros.cli.main import main
+
+    for command in (["identify", str(PAPER)], ["campaign"]):
+        with pytest.raises(SystemExit) as exit_info:
+            main([*command, "--model", "cpa"])
+        assert exit_info.value.code == 2
+        assert capsys.readouterr().err == (f"scara-cpa {command[0]}: error: --model is now --method: give --method "
+                                           f"vector|cpa|dh1|dh2 (see scara-cpa {command[0]} --help)\n")  # fmt: skip
 
 
 def test_predict_errors(scara_cpa, tmp_path, write_csv):
@@ -122,7 +144,7 @@ def test_compare_prints_table_6(scara_cpa, tmp_path):
     run = scara_cpa("compare", points, validation)
     assert run.code == 0
     lines = run.out.strip().splitlines()
-    assert lines[1].split() == ["model", "max", "error", "(mm)", "mean", "error", "(mm)"]
+    assert lines[1].split() == ["method", "max", "error", "(mm)", "mean", "error", "(mm)"]
     table = {line.split()[0]: (float(line.split()[1]), float(line.split()[2])) for line in lines[2:]}
     assert set(table) == {"vector", "cpa", "dh1", "dh2"}
     assert table["vector"][1] < table["dh1"][1]

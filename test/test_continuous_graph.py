@@ -157,7 +157,7 @@ def test_the_identification_node_stopped_while_its_identification_fails_says_so_
     from scara_cpa_ros.nodes.qos import LATCHED, STREAMED, TIED
     from scara_cpa_ros.sequencing import Event, SweepEvent, with_campaign_id
 
-    graph.start("identification", {"model": "vector"})
+    graph.start("identification", {"method": "vector"})
     log = tmp_path / "logs" / "identification.log"
     with probe_node(domain) as probe:
         node = probe.node

@@ -377,7 +377,7 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain, gr
     bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
     listener = None
     try:
-        graph.start("identification", {"bag": str(bag), "model": "cpa"})
+        graph.start("identification", {"bag": str(bag), "method": "cpa"})
         listener = subprocess.Popen(
             [sys.executable, str(tmp_path / "listener.py")], env=ros_environment(domain),
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL,
@@ -423,7 +423,7 @@ def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
 def test_committed_bags_replay_into_identification(name, tmp_path, domain, graph):
     bag = Path(__file__).resolve().parents[1] / "bags" / name
     output = tmp_path / "replayed.yaml"
-    graph.start("identification", {"output": str(output), "model": "cpa"})
+    graph.start("identification", {"output": str(output), "method": "cpa"})
     topics = [PLAN, TRACKER_POINT, sweep_pose_topic(1), sweep_pose_topic(2)]
     run = run_scara_cpa(
         "replay", bag, "--rate", "50", "--wait-for-subscribers", "20", "--domain-id", domain, "--topics", *topics,
@@ -434,7 +434,7 @@ def test_committed_bags_replay_into_identification(name, tmp_path, domain, graph
     assert "4 subscribers matched after" in run.stderr, run.stderr
     assert wait_for(output.exists, 30)
     graph.stop()
-    offline = run_scara_cpa("identify", bag, "--model", "cpa", "--json", domain=domain, timeout=60)
+    offline = run_scara_cpa("identify", bag, "--method", "cpa", "--json", domain=domain, timeout=60)
     expected = json.loads(offline.stdout)["parameters"]
     replayed = yaml.safe_load(output.read_text())["parameters"]
     assert {k: v["value"] for k, v in replayed.items()} == {k: v["value"] for k, v in expected.items()}
@@ -492,7 +492,7 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
     from scara_cpa_ros.topics import CALIBRATION_STATUS
 
     bag = Path(__file__).resolve().parents[1] / "bags" / "paper_appendix_a"
-    graph.start("identification", {"bag": str(bag), "model": "cpa"})
+    graph.start("identification", {"bag": str(bag), "method": "cpa"})
     statuses = []
     with probe_node(domain, "late_status_client") as probe:
         # A late subscriber: the latched status first, then the periodic ones (every second).
@@ -502,7 +502,7 @@ def test_every_calibration_status_carries_the_documented_values(domain, graph):
         assert probe.spin_until(lambda: len(statuses) >= 3, 30)
     for status in statuses:
         values = {kv.key: kv.value for kv in status.values}
-        assert set(values) == {"model", "state", "points", "stops", "quarantined", "readings_received",
+        assert set(values) == {"method", "state", "points", "stops", "quarantined", "readings_received",
                                "mean_residual_mm", "max_residual_mm", "joint_states_received"}, values  # fmt: skip
         # The paper's real arm leaves structure against each joint (test_lack_of_fit): a WARN each, then calibrated.
         assert status.message == "calibrated from 56 points" or "leaves structure in the residuals" in status.message

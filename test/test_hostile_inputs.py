@@ -112,7 +112,8 @@ def _indefinite_covariance(document: dict) -> None:
 
 CALIBRATIONS = {
     "format other": _set("format", "other"),
-    "format_version 3": _set("format_version", 3),
+    "format_version 4": _set("format_version", 4),
+    "a version-3 document naming its method model": _set("format_version", 3),
     "format_version as text": _set("format_version", "1"),
     "a transmission error in a version-1 document": lambda d: d["parameters"].update(
         te1c1={"value": 1e-5, "unit": "rad", "std": None}
@@ -334,7 +335,7 @@ def _cases(tmp: Path) -> dict[str, list]:
         ],
         "unknown command": ["calibrate"],
         "identify without points": ["identify"],
-        "identify --model neural": ["identify", points, "--model", "neural"],
+        "identify --method neural": ["identify", points, "--method", "neural"],
         "identify --output onto its input": ["identify", points, "--output", points, "--force"],
         "identify --output into a missing directory": ["identify", points, "--output", tmp / "no" / "cal.yaml"],
         "identify --output onto a directory": ["identify", points, "--output", tmp / "a directory.csv", "--force"],
@@ -360,7 +361,7 @@ def _cases(tmp: Path) -> dict[str, list]:
         "check-tracker --domain-id 500": ["check-tracker", "--domain-id", "500"],
         "campaign --time-scale 0": ["campaign", "--time-scale", "0", "--bag-directory", tmp / "bags"],
         "campaign --time-scale nan": ["campaign", "--time-scale", "nan", "--bag-directory", tmp / "bags"],
-        "campaign --model neural": ["campaign", "--model", "neural", "--bag-directory", tmp / "bags"],
+        "campaign --method neural": ["campaign", "--method", "neural", "--bag-directory", tmp / "bags"],
         "campaign --beam-breaks 1.5": ["campaign", "--beam-breaks", "1.5", "--bag-directory", tmp / "bags"],
         "campaign --seed -3": ["campaign", "--seed", "-3", "--bag-directory", tmp / "bags"],
         "campaign --timeout -1": ["campaign", "--timeout", "-1", "--bag-directory", tmp / "bags"],
@@ -483,7 +484,7 @@ def _second_pass_cases(tmp: Path) -> dict[str, list]:
     inches = tmp / "points in inches.csv"
     inches.write_text(_csv(_in_inches))
     cases["identify: inches labelled mm"] = ["identify", inches]
-    cases["identify --model cpa: inches labelled mm"] = ["identify", inches, "--model", "cpa"]
+    cases["identify --method cpa: inches labelled mm"] = ["identify", inches, "--method", "cpa"]
     cases["bag from-csv: inches labelled mm"] = ["bag", "from-csv", inches, tmp / "new bag"]
     for name, document in {
         "a1 negative": _calibration_with(a1=-0.325),

@@ -108,12 +108,12 @@ def calibrated(tmp_path_factory):
     return folder
 
 
-def test_a_calibration_with_joint_errors_is_version_2_and_its_readers_apply_them(calibrated, scara_cpa):
+def test_a_calibration_with_joint_errors_is_the_latest_version_and_its_readers_apply_them(calibrated, scara_cpa):
     folder = calibrated
     run = scara_cpa("identify", folder / "points.csv", "--joint-errors", "3", "--output", folder / "cal.yaml")
     assert run.code == 0, run.err
     document = yaml.safe_load((folder / "cal.yaml").read_text())
-    assert document["format_version"] == 2 and document["parameters"]["lm1"]["unit"] == "rad"
+    assert document["format_version"] == 3 and document["parameters"]["lm1"]["unit"] == "rad"
     model = read_calibration(folder / "cal.yaml")
     assert model.lost_motion.all() and len(model.transmission) == 12
     (folder / "joints.csv").write_text("q1_deg,q2_deg\n10,-40\n80,-100\n")
@@ -171,7 +171,7 @@ def test_auto_fits_no_joint_errors_from_stops_alone(paper_points):
     [
         (["--joint-errors", "9"], "--joint-errors 9: give none, auto, or the highest order"),
         (["--joint-errors", "two"], "--joint-errors two: give none"),
-        (["--joint-errors", "2", "--model", "cpa"], "the cpa model fits no joint errors"),
+        (["--joint-errors", "2", "--method", "cpa"], "the cpa model fits no joint errors"),
     ],
 )
 def test_a_bad_joint_errors_request_is_one_line(calibrated, scara_cpa, args, message):

@@ -128,7 +128,7 @@ def test_every_method_warns_of_sweeps_too_short_to_determine_it(method, tmp_path
     plan, _ = read_plan(tmp_path / "plan.yaml")
     rng = np.random.default_rng(18)
     (tmp_path / "points.csv").write_text(points_csv_text(simulate_campaign(defective(paper_truth(), rng), plan, rng)))
-    run = scara_cpa("identify", tmp_path / "points.csv", "--model", method, "--output", tmp_path / "cal.yaml")
+    run = scara_cpa("identify", tmp_path / "points.csv", "--method", method, "--output", tmp_path / "cal.yaml")
     assert run.code == 0, run.err
     import yaml
 

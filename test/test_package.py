@@ -59,11 +59,11 @@ def test_colcon_build_installs_every_executable_where_ros2_run_looks(tmp_path):
     # What `ros2 run scara_cpa_ros scara-cpa` does: the overlay's environment, then the executable.
     check = subprocess.run(
         ["bash", "-c", "source install/setup.bash && python -c 'import scara_cpa_ros; print(scara_cpa_ros.__file__)'"
-         " && install/scara_cpa_ros/lib/scara_cpa_ros/scara-cpa identify --model cpa --json "
+         " && install/scara_cpa_ros/lib/scara_cpa_ros/scara-cpa identify --method cpa --json "
          "src/scara_cpa_ros/scara_cpa_ros/paper/appendix_a_identification_points.csv"],
         cwd=workspace, env=env, capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert check.returncode == 0, check.stderr
     module_path, document = check.stdout.split("\n", 1)
     assert module_path.startswith(str(install))
-    assert '"model": "cpa"' in document
+    assert '"method": "cpa"' in document

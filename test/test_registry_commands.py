@@ -227,7 +227,7 @@ def test_a_stored_calibration_changed_outside_scara_cpa_is_refused_naming_the_re
         else:
             changed = {"a bit flipped in a1": document.replace(repr(a1), repr(a1 - 0.001), 1),
                        "a document replaced by a: 1": "a: 1\n",
-                       "a control character in the document": document.replace("model: ", "model: \x01", 1),
+                       "a control character in the document": document.replace("method: ", "method: \x01", 1),
                        }[damage]  # fmt: skip
             assert changed != document
             database.execute("UPDATE calibrations SET document = ? WHERE id = 1", (changed,))

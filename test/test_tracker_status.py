@@ -12,7 +12,7 @@ from scara_cpa_ros.status import Level, StatusReport, TrackerStatus
 @pytest.mark.parametrize(
     "status",
     [
-        TrackerStatus(Level.OK, "reading 3", 3, 0, 1200, model="simulated laser tracker"),
+        TrackerStatus(Level.OK, "reading 3", 3, 0, 1200, instrument="simulated laser tracker"),
         TrackerStatus(Level.WARN, "beam break", 2, 1, 0, 4, "Leica AT960"),
         TrackerStatus(Level.OK, "ready", 0, 0),
     ],

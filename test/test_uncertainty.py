@@ -99,7 +99,7 @@ def test_predict_gives_each_coordinate_its_uncertainty(scara_cpa, campaign):
 def test_a_calibration_without_covariance_predicts_with_a_warning_and_no_uncertainty(scara_cpa, campaign):
     folder, points, joints = campaign
     calibration = folder / "cpa.yaml"
-    assert scara_cpa("identify", points, "--model", "cpa", "--output", calibration, "--force").code == 0
+    assert scara_cpa("identify", points, "--method", "cpa", "--output", calibration, "--force").code == 0
     run = scara_cpa("predict", calibration, joints)
     assert run.code == 0 and "carries no covariance" in run.err and len(run.err.splitlines()) == 1
     assert list(_rows(run.out)[0]) == ["x_mm", "y_mm", "z_mm"]
@@ -144,7 +144,7 @@ def test_monte_carlo_agrees_with_the_linearised_std_and_is_in_the_calibration(sc
 
 @pytest.mark.parametrize(
     "args",
-    [["--monte-carlo", "1"], ["--monte-carlo", "10", "--model", "cpa"], ["--monte-carlo", "10", "--mpe-mm", "0"],
+    [["--monte-carlo", "1"], ["--monte-carlo", "10", "--method", "cpa"], ["--monte-carlo", "10", "--mpe-mm", "0"],
      ["--monte-carlo", "10", "--mpe-mm-per-m", "nan"], ["--monte-carlo", "10", "--seed", "-1"]],
 )  # fmt: skip
 def test_bad_monte_carlo_requests_are_refused_in_one_line(scara_cpa, campaign, args):

@@ -1,4 +1,4 @@
-"""What a campaign's bag says of its tracker: its make and driver, from the statuses recorded."""
+"""What a campaign's bag says of its tracker: the instrument and its driver, from the statuses recorded."""
 
 from __future__ import annotations
 
@@ -12,15 +12,15 @@ from scara_cpa_ros.topics import TRACKER_STATUS
 
 
 def tracker_name(status: Any) -> str:
-    """The tracker's make (its TrackerStatus's `model`) with the node that publishes its status (a recorded
+    """The instrument (its TrackerStatus's `instrument`) with the node that publishes its status (a recorded
     diagnostic_msgs/DiagnosticStatus), or that node alone; that node alone too for a status that is not a
     tracker driver's."""
     values = {kv.key: kv.value for kv in status.values}
     try:
-        model = TrackerStatus.from_report(StatusReport(Level.OK, status.message, values)).model
+        instrument = TrackerStatus.from_report(StatusReport(Level.OK, status.message, values)).instrument
     except StatusError:
-        model = ""
-    return f"{model} ({status.hardware_id})" if model else status.hardware_id
+        instrument = ""
+    return f"{instrument} ({status.hardware_id})" if instrument else status.hardware_id
 
 
 def recorded_tracker(bag: BagReader) -> str | None:

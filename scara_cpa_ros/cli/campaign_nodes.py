@@ -93,7 +93,7 @@ def campaign_nodes(options: CampaignOptions, truth: VectorModel) -> list[tuple[s
         (
             "identification",
             IdentificationParameters(
-                model=options.model, output=str(files.calibration), recover_from=str(files.bag), robot=robot,
+                method=options.method, output=str(files.calibration), recover_from=str(files.bag), robot=robot,
                 joint_errors=options.joint_errors,
             ),
         ),

@@ -13,7 +13,6 @@ from scara_cpa_ros.config import config_file
 from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.files import output_directory, plain_name
 from scara_cpa_ros.graph import check_domain_id, default_domain_id
-from scara_cpa_ros.identification.identify import METHODS
 from scara_cpa_ros.identification.quarantine import joint_error_order
 from scara_cpa_ros.identification.time_offset import MAX_TIME_OFFSET_S
 from scara_cpa_ros.planning.observability import check_identifiable
@@ -75,7 +74,7 @@ class CampaignOptions:
     robot_path: Path
     pose_test: PoseTest | None
     """None with --no-verify."""
-    model: str
+    method: str
     joint_errors: str
     """What the identification node fits beyond geometry: none, auto or K (quarantine.joint_error_order)."""
     seed: int
@@ -94,8 +93,6 @@ class CampaignOptions:
     @classmethod
     def of(cls, args: argparse.Namespace) -> CampaignOptions:
         """The options given, each refused in one line before anything is started."""
-        if args.model not in METHODS:
-            raise ScaraCpaError(f"--model {args.model!r} is not one of {', '.join(METHODS)}")
         if not 2 <= args.verify_cycles <= 1000:
             raise ScaraCpaError(f"--verify-cycles {args.verify_cycles}: give 2 to 1000 cycles (ISO 9283 asks for 30)")
         check_graph_options(args)
@@ -104,13 +101,13 @@ class CampaignOptions:
         check_identifiable(plan, robot, Path(plan_path))
         pose_test = None if args.no_verify else PoseTest(iso_positions(robot), args.verify_cycles)
         joint_error_order(args.joint_errors, "--joint-errors")
-        return cls.measuring(args, Path(plan_path), plan, (robot, robot_path), pose_test, args.model, "campaign",
+        return cls.measuring(args, Path(plan_path), plan, (robot, robot_path), pose_test, args.method, "campaign",
                              args.joint_errors)  # fmt: skip
 
     @classmethod
     def measuring(
         cls, args: argparse.Namespace, plan_path: Path, plan: Plan, robot: tuple[RobotDescription, Path],
-        pose_test: PoseTest | None, model: str, kind: str, joint_errors: str = "none",
+        pose_test: PoseTest | None, method: str, kind: str, joint_errors: str = "none",
     ) -> CampaignOptions:  # fmt: skip
         """The options of a graph measuring `plan` (a campaign's, or a drift check's: `kind` names its files
         when --name does not), the graph options of `args` checked already (check_graph_options)."""
@@ -123,7 +120,7 @@ class CampaignOptions:
                 "1 kHz of wall time (lTimeSeparation in whole ms), so 1 kHz of simulated time needs --time-scale 1"
             )
         return cls(
-            plan_path, plan, *robot, pose_test, model, joint_errors, args.seed, args.time_scale,
+            plan_path, plan, *robot, pose_test, method, joint_errors, args.seed, args.time_scale,
             args.beam_breaks, args.tracker_clock_offset_ms / 1e3, args.tracker, args.sim_joint_errors,
             args.domain_id if args.domain_id is not None else default_domain_id(), estimate,
             _timeout_s(args.timeout, estimate),

@@ -13,6 +13,7 @@ import numpy as np
 from scara_cpa_ros.cli.campaign_nodes import campaign_nodes, simulated_truth, with_joint_errors
 from scara_cpa_ros.cli.campaign_options import STARTUP_S, TIME_SCALE, TRACKERS, CampaignOptions
 from scara_cpa_ros.cli.campaign_session import CampaignSession, setting_up
+from scara_cpa_ros.cli.identify_commands import add_method_option
 from scara_cpa_ros.cli.registry_commands import add_registry_option, campaign_serial, record_campaign
 from scara_cpa_ros.cli.report_commands import write_report
 from scara_cpa_ros.cli.tables import parameter_table
@@ -33,7 +34,7 @@ def _report(options: CampaignOptions, truth: VectorModel, document: CalibrationD
     model = document.model
     check = validation_plan(options.plan, 500, rng)
     truth_here = express_in_gauge_of(truth, model, check.q)
-    print(f"\ncalibration ({document.method} model, {document.points} points) beside the simulator's truth:")
+    print(f"\ncalibration ({document.method} method, {document.points} points) beside the simulator's truth:")
     print(parameter_table(model, document.std, truth_here))
     # Each joint comes to a pose one way or the other (its lost motion taken up), and the prediction is told which.
     direction = np.sign(rng.uniform(-1.0, 1.0, check.q.shape)) if truth.lost_motion.any() else np.zeros(check.q.shape)
@@ -209,7 +210,7 @@ def graph_options(p: argparse.ArgumentParser, robot_default: str) -> None:
 def _campaign_options(p: argparse.ArgumentParser) -> None:
     graph_options(p, "the shipped one for the plan's joints")
     p.add_argument("--plan", type=Path, help="plan YAML (default: the paper's, config/paper_plan.yaml)")
-    p.add_argument("--model", default="vector", help="model the identification node fits (default: vector)")
+    add_method_option(p, "the identification node's method")
     p.add_argument("--joint-errors", default="auto", metavar="none|auto|K",
                    help="joint errors beyond geometry the identification node fits, as identify --joint-errors "
                         "(default auto: the orders the data support)")  # fmt: skip

@@ -27,6 +27,19 @@ from scara_cpa_ros.identification.uncertainty import position_std
 PROG = "scara-cpa"
 
 
+class _Renamed(argparse.Action):
+    """An option of an earlier version, refused in one line that names its new name."""
+
+    def __call__(self, parser: argparse.ArgumentParser, *_args: object, **_kwargs: object) -> None:
+        parser.error(f"{self.option_strings[0]} is now {self.default}: give {self.default} {'|'.join(METHODS)}")
+
+
+def add_method_option(p: argparse.ArgumentParser, what: str) -> None:
+    """--method: the identification method (`what` says whose); --model, its name until 2026-12, refused."""
+    p.add_argument("--method", choices=METHODS, default="vector", help=f"{what} (default: vector)")
+    p.add_argument("--model", action=_Renamed, default="--method", help=argparse.SUPPRESS)
+
+
 def _positive(value: float, flag: str, least: float = 1e-9) -> float:
     if not np.isfinite(value) or value < least:
         raise ScaraCpaError(f"{flag} {value:g}: give a finite value of at least {least:g} (mm)")
@@ -37,7 +50,7 @@ def identify_points(args: argparse.Namespace) -> None:
     constant_mm = _positive(args.mpe_mm, "--mpe-mm")
     noise = TrackerMpe(constant_mm * 1e-3, _positive(args.mpe_mm_per_m, "--mpe-mm-per-m", 0) * 1e-3)
     if args.monte_carlo is not None:
-        check_request(args.monte_carlo, args.model)  # before the identification, not after
+        check_request(args.monte_carlo, args.method)  # before the identification, not after
     if args.seed < 0:
         raise ScaraCpaError(f"--seed {args.seed}: give a seed of 0 or more")
     inputs = list(args.points.iterdir()) if args.points.is_dir() else [args.points]
@@ -51,7 +64,7 @@ def identify_points(args: argparse.Namespace) -> None:
         campaign_id = campaign.campaign_id
     else:
         points, notes = merge_repeats(read_points_csv(args.points))
-    outcome = identify_with_joint_errors(points, args.model, joint_error_order(args.joint_errors, "--joint-errors"))
+    outcome = identify_with_joint_errors(points, args.method, joint_error_order(args.joint_errors, "--joint-errors"))
     result = outcome.required()
     quarantined = [QuarantinedPoint.of(q, stamps) for q in outcome.quarantined]
     document = CalibrationDocument.of(result, str(args.points), quarantined, notes, campaign_id)
@@ -101,9 +114,9 @@ def compare(args: argparse.Namespace) -> None:
 
 
 def add_commands(commands: argparse._SubParsersAction) -> None:
-    p = commands.add_parser("identify", help="identify a model from a points CSV or a campaign bag")
+    p = commands.add_parser("identify", help="identify a calibration from a points CSV or a campaign bag")
     p.add_argument("points", type=Path, help="CSV (sweep,q1_deg,q2_deg,...,x_mm,y_mm,z_mm) or a bag directory")
-    p.add_argument("--model", choices=METHODS, default="vector", help="model to identify (default: vector)")
+    add_method_option(p, "identification method")
     p.add_argument("--joint-errors", default="auto", metavar="none|auto|K",
                    help="fit each revolute joint's transmission error, harmonics 1 to K of its angle, and from sweeps "
                         "at two speeds its lost motion (vector model; default auto: the orders the data support; none: "
@@ -126,7 +139,7 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
     p.add_argument("joints", type=Path, help="CSV with q1_deg,q2_deg,... (other columns ignored)")
     p.set_defaults(run=predict)
 
-    p = commands.add_parser("compare", help="identify every model, then compare them on validation points")
+    p = commands.add_parser("compare", help="identify by every method, then compare them on validation points")
     p.add_argument("points", type=Path, help="identification points CSV")
     p.add_argument("validation", type=Path, help="validation points CSV (q and x, y, z columns)")
     p.set_defaults(run=compare)

@@ -48,7 +48,7 @@ def identification_report(identification: Identification, source: str, truth: Ve
     model = identification.model
     res = identification.residuals
     lines = [
-        f"model {identification.method} of a {joint_code(model.joint_types)} robot, {res.overall.count} points"
+        f"method {identification.method}: a {joint_code(model.joint_types)} robot, {res.overall.count} points"
         f" from {source}",
         parameter_table(model, identification.std, truth),
         base_frame(model),
@@ -83,7 +83,7 @@ def identification_report(identification: Identification, source: str, truth: Ve
 
 def comparison_table(errors: Mapping[str, np.ndarray]) -> str:
     """Table 6 of the paper: max and mean distance between measured and predicted points, mm."""
-    lines = [f"{'model':<8} {'max error (mm)':>15} {'mean error (mm)':>16}"]
+    lines = [f"{'method':<8} {'max error (mm)':>15} {'mean error (mm)':>16}"]
     for method, distances in errors.items():
         lines.append(f"{method:<8} {distances.max() * 1e3:>15.4f} {distances.mean() * 1e3:>16.4f}")
     return "\n".join(lines)

@@ -171,7 +171,7 @@ class RecorderParameters:
 class IdentificationParameters:
     bag: str = ""
     """'': live."""
-    model: str = "vector"
+    method: str = "vector"
     output: str = ""
     overwrite: bool = False
     identify_when_complete: bool = True

@@ -14,7 +14,6 @@ from scara_cpa_ros.fields import Fields
 from scara_cpa_ros.frames import BASE_FRAME, TRACKER_FRAME
 from scara_cpa_ros.identification.calibration_document import (
     FORMAT,
-    FORMAT_VERSION,
     READABLE_VERSIONS,
     TIME_UNITS,
     CalibrationDocument,
@@ -57,12 +56,13 @@ def decode_calibration(document: Any, where: str) -> CalibrationDocument:
     version = fields.required("format_version", _MISSING)
     if isinstance(version, bool) or version not in READABLE_VERSIONS:
         raise CalibrationFileError(
-            f"{where}: format_version {version!r} is not one this reads (1, {FORMAT_VERSION}): identify again "
-            "with this version"
+            f"{where}: format_version {version!r} is not one this reads "
+            f"({', '.join(map(str, READABLE_VERSIONS))}): identify again with this version"
         )
-    method = document.get("model")
+    key = "method" if version >= 3 else "model"  # its name until version 2
+    method = document.get(key)
     if method not in METHODS:
-        raise CalibrationFileError(f"{where}: model {method!r} is not one of {', '.join(METHODS)}: identify again")
+        raise CalibrationFileError(f"{where}: {key} {method!r} is not one of {', '.join(METHODS)}: identify again")
     _check_frames(fields)
     types = _joint_types(fields)
     parameters, std = _parameters(fields, types, joint_errors=version >= 2)

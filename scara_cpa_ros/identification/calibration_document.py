@@ -18,16 +18,15 @@ from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, component_unit
 from scara_cpa_ros.model.vector_model import (
     VectorModel,
-    is_joint_error_name,
     parameter_unit,
 )
 
 FORMAT = "scara_cpa_ros/calibration"
-FORMAT_VERSION = 2
-"""The latest: a calibration may carry each revolute joint's errors beyond geometry among its parameters
-(transmission error `te<k>c<m>`, `te<k>s<m>`; lost motion `lm<k>`). One without writes version 1, which
-every earlier reader reads."""
-READABLE_VERSIONS = (1, 2)
+FORMAT_VERSION = 3
+"""The latest: the identification method is `method` (`model` until version 2). Since version 2 a calibration
+may carry each revolute joint's errors beyond geometry among its parameters (transmission error `te<k>c<m>`,
+`te<k>s<m>`; lost motion `lm<k>`)."""
+READABLE_VERSIONS = (1, 2, 3)
 MONTE_CARLO_CONFIDENCE = 0.95
 """The share of a coordinate's errors the tracker's MPE bounds (its std is the MPE / 1.96)."""
 
@@ -155,8 +154,8 @@ class CalibrationDocument:
         model, std = self.model, self.std
         document: dict[str, Any] = {
             "format": FORMAT,
-            "format_version": FORMAT_VERSION if any(map(is_joint_error_name, model.parameters)) else 1,
-            "model": self.method,
+            "format_version": FORMAT_VERSION,
+            "method": self.method,
             "joint_types": list(model.joint_types),
             "frames": {"tracker": TRACKER_FRAME, "base": BASE_FRAME},
             "parameters": {

@@ -47,5 +47,5 @@ def no_covariance(path: Path) -> str:
     """What is said of a calibration without a covariance: its predictions come without uncertainties."""
     return (
         f"{path} carries no covariance (its model gives none, or an older version wrote it): no uncertainty "
-        "columns; identify with --model vector for them"
+        "columns; identify with --method vector for them"
     )

@@ -1,4 +1,4 @@
-"""Identification of a robot from its sweeps by one of four models: vector (default), cpa, dh1, dh2."""
+"""Identification of a robot from its sweeps by one of four methods: vector (default), cpa, dh1, dh2."""
 
 from __future__ import annotations
 
@@ -223,7 +223,7 @@ def identify(
     if method not in _METHODS:
         raise ScaraCpaError(f"unknown model {method!r}: choose one of {', '.join(METHODS)}")
     if joint_errors and method != "vector":
-        raise ScaraCpaError(f"the {method} model fits no joint errors: give --joint-errors none, or --model vector")
+        raise ScaraCpaError(f"the {method} model fits no joint errors: give --joint-errors none, or --method vector")
     construction = construction or cpa(points, limits)
     fit = _METHODS[method](construction, points, vector, (joint_errors, lost_motion))
     check_identified(method, fit.time_offset_s, fit.model)

@@ -53,9 +53,9 @@ def _components(reference: VectorModel, fitted: VectorModel, names: tuple[str, .
 
 
 def check_request(runs: int, method: str) -> None:
-    """Refuses a Monte Carlo of other than 2 to MAX_RUNS runs, or of a model without a fit (not vector)."""
+    """Refuses a Monte Carlo of other than 2 to MAX_RUNS runs, or by a method without a fit (not vector)."""
     if method != "vector" or not 2 <= runs <= MAX_RUNS:
-        raise ScaraCpaError(f"--monte-carlo {runs}: give 2 to {MAX_RUNS} runs, with --model vector")
+        raise ScaraCpaError(f"--monte-carlo {runs}: give 2 to {MAX_RUNS} runs, with --method vector")
 
 
 def monte_carlo(

@@ -23,7 +23,7 @@ class Phase(Enum):
 class Counts:
     """What every status of the node carries, the same keys in every message."""
 
-    model: str
+    method: str
     points: int
     """Tied points so far; once calibrated, the points used."""
     stops: int
@@ -61,7 +61,7 @@ class CalibrationStatus:
     def values(self) -> dict[str, str]:
         counts = self.counts
         return {
-            "model": counts.model,
+            "method": counts.method,
             "state": self.phase.value,
             "points": str(counts.points),
             "stops": str(counts.stops),
@@ -82,7 +82,7 @@ class CalibrationStatus:
         try:
             phase = Phase(report.value("state"))
             counts = Counts(
-                report.value("model"),
+                report.value("method"),
                 whole_number(report.value("points")),
                 whole_number(report.value("stops")),
                 whole_number(report.value("quarantined")),

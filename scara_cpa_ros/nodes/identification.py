@@ -1,4 +1,4 @@
-"""identification: identifies the model from tied points, live or from a bag, and latches the result; its
+"""identification: identifies the calibration from tied points, live or from a bag, and latches the result; its
 logic is scara_cpa_ros.identification.Collector."""
 
 from __future__ import annotations
@@ -63,8 +63,8 @@ class IdentificationNode(ScaraCpaNode):
     def __init__(self) -> None:
         super().__init__()
         p = self.declare(IdentificationParameters())
-        if p.model not in METHODS:
-            raise ScaraCpaError(f"parameter model: {p.model!r} is not one of {', '.join(METHODS)}")
+        if p.method not in METHODS:
+            raise ScaraCpaError(f"parameter method: {p.method!r} is not one of {', '.join(METHODS)}")
         self.output = Path(p.output) if p.output else None
         self.overwrite = p.overwrite
         if self.output is not None:
@@ -74,7 +74,7 @@ class IdentificationNode(ScaraCpaNode):
         if self.robot_path is not None:
             read_robot(self.robot_path)  # a bad description is refused at start, not after the campaign
         order = joint_error_order(p.joint_errors, "parameter joint_errors:")
-        self.collector = Collector(p.model, p.bag or "live campaign", p.identify_when_complete, self._write, order,
+        self.collector = Collector(p.method, p.bag or "live campaign", p.identify_when_complete, self._write, order,
                                    bag_given=self.recover_from is not None)  # fmt: skip
         self.result_pub = self.create_publisher(String, topics.CALIBRATION_RESULT, LATCHED)
         self.base_pub = self.create_publisher(TransformStamped, topics.CALIBRATION_BASE, LATCHED)

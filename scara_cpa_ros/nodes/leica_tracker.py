@@ -79,7 +79,7 @@ class LeicaTracker(ScaraCpaNode):
         self.driver = TpiDriver(DriverSettings(units, round(p.measurement_time_s * 1000),
                                                max(1, round(1000 / p.continuous_rate_hz)), p.packet_rate, p.reflector,
                                                p.initialize))  # fmt: skip
-        self.model = f"Leica tracker over emScon TPI at {p.host}:{p.port}"
+        self.instrument = f"Leica tracker over emScon TPI at {p.host}:{p.port}"
         self.point_pub = self.create_publisher(PointStamped, TRACKER_POINT, TIED)
         self.covariance_pub = self.create_publisher(PoseWithCovarianceStamped, TRACKER_POINT_COVARIANCE, TIED)
         self.stream_pub = self.create_publisher(PointCloud2, TRACKER_STREAM, STREAMED)
@@ -219,7 +219,7 @@ class LeicaTracker(ScaraCpaNode):
     def _status(self, status: Status, logged: bool = True) -> None:
         driver = self.driver
         published = TrackerStatus(status.level, status.message, driver.readings, driver.lost, self.streamed,
-                                  driver.dropped, self.model)  # fmt: skip
+                                  driver.dropped, self.instrument)  # fmt: skip
         self.status_pub.publish(diagnostic(self, "laser_tracker", published.report()))
         if logged and status.level != Level.OK:
             log_line(self, status.level, status.message)

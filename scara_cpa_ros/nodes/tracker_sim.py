@@ -35,8 +35,8 @@ from scara_cpa_ros.topics import (
     stream_points,
 )
 
-MODEL = "simulated laser tracker (Leica AT901-class noise)"
-"""What the tracker says it is (the `model` value of its status), as a report names it."""
+INSTRUMENT = "simulated laser tracker (Leica AT901-class noise)"
+"""What the tracker says it is (the `instrument` value of its status), as a report names it."""
 
 
 class TrackerSim(ScaraCpaNode):
@@ -81,7 +81,7 @@ class TrackerSim(ScaraCpaNode):
 
     def _status(self, level: Level, message: str) -> None:
         tracker = self.tracker
-        status = TrackerStatus(level, message, tracker.readings, tracker.lost, self.streamed, model=MODEL)
+        status = TrackerStatus(level, message, tracker.readings, tracker.lost, self.streamed, instrument=INSTRUMENT)
         self.status_pub.publish(diagnostic(self, "laser_tracker", status.report()))
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:

@@ -37,7 +37,7 @@ def history_page(history: History) -> str:
                 "calibration",
                 "date",
                 "campaign",
-                "model",
+                "method",
                 "points",
                 "sigma (mm)",
                 "largest move of the target since the previous (mm)",

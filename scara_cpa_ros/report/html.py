@@ -53,7 +53,7 @@ def _campaign(src: ReportSources, robot_name: str, used: int) -> str:
         ["campaign id", src.campaign.campaign_id or "-"],
         ["recorded", recorded],
         ["tracker", src.tracker or "-"],
-        ["model", src.calibration.method],
+        ["method", src.calibration.method],
         ["points used", used],
         ["points set aside", len(aside)],
     ]
@@ -124,8 +124,8 @@ def _validation(src: ReportSources, kept_points: PointSet) -> str:
         f"<p>{len(q)} validation points: the readings of the pose test's nominal pass at the joints commanded, "
         "none of them used by the identification.</p>"
         + image(png(validation_figure(errors)), "Prediction errors per validation point (Figure 11)")
-        + "<p>Model comparison (Table 6), every model identified on the campaign's points:</p>"
-        + table(["model", "max error (mm)", "mean error (mm)"], rows)
+        + "<p>Method comparison (the paper's Table 6), every method identified on the campaign's points:</p>"
+        + table(["method", "max error (mm)", "mean error (mm)"], rows)
     )
 
 

@@ -47,7 +47,7 @@ class ReportSources:
     stream_p: np.ndarray
     """(n, 3) the continuous readings, tracker frame, m."""
     tracker: str
-    """The tracker's model and node, as its status gives them; '' when the bag has none."""
+    """The tracker's instrument and node, as its status gives them; '' when the bag has none."""
     start_ns: int | None
 
 
