@@ -100,7 +100,7 @@ def test_campaign_measures_every_planned_stop_exactly_once(live):
     np.testing.assert_allclose(np.array([p.position for p in poses]), plan.q, atol=1e-12)
     readings = {_stamp(m) for _, m in _bag_messages(live["bag"], TRACKER_POINT)}
     assert {_stamp(p) for p in poses} <= readings
-    assert "calibration (vector model, 56 points)" in live["run"].stdout
+    assert "calibration (method vector, 56 points)" in live["run"].stdout
     # Each tie says each joint's direction of approach: within a sweep, the swept joint's is its step's sign.
     approach = np.array([p.velocity for p in poses])
     assert set(approach.ravel()) <= {-1.0, 0.0, 1.0}

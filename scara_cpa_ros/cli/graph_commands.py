@@ -34,7 +34,7 @@ def _report(options: CampaignOptions, truth: VectorModel, document: CalibrationD
     model = document.model
     check = validation_plan(options.plan, 500, rng)
     truth_here = express_in_gauge_of(truth, model, check.q)
-    print(f"\ncalibration ({document.method} method, {document.points} points) beside the simulator's truth:")
+    print(f"\ncalibration (method {document.method}, {document.points} points) beside the simulator's truth:")
     print(parameter_table(model, document.std, truth_here))
     # Each joint comes to a pose one way or the other (its lost motion taken up), and the prediction is told which.
     direction = np.sign(rng.uniform(-1.0, 1.0, check.q.shape)) if truth.lost_motion.any() else np.zeros(check.q.shape)
