@@ -15,7 +15,7 @@ from scara_cpa_ros.identification.outliers import largest_outlier
 from scara_cpa_ros.identification.quarantine import identify_robustly
 from scara_cpa_ros.sequencing.plan_file import four_axis_plan, paper_plan, read_plan
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_truth, simulate_campaign
-from scara_cpa_ros.sim.joint_errors import JointErrors
+from scara_cpa_ros.sim.joint_errors import JointErrors, seeded
 
 SIMULATIONS = 120
 
@@ -177,3 +177,32 @@ def test_the_structure_a_model_leaves_along_its_sweeps_is_not_set_aside_a_bad_re
     p_tracker[wrong] += 0.2e-3 * np.array([0.6, -0.8, 0.0])
     bad = dataclasses.replace(points, p_tracker=p_tracker)
     assert [q.row for q in identify_robustly(bad, "vector").quarantined] == [int(points.rows[wrong])]
+
+
+@pytest.mark.parametrize(
+    ("robot", "plan", "first_stops"), [(paper_truth, paper_plan, 1), (four_axis_truth, four_axis_plan, 3)]
+)
+def test_a_stopped_campaign_keeps_the_peaks_of_a_joint_s_error_a_bad_stop_is_caught(robot, plan, first_stops):
+    """The shipped arm's harmonic-drive errors leave structure a geometric fit of 56 stops cannot take up, its
+    peaks beyond the data snooping's 3.3 (without the neighbours' test: 3 and 9 campaigns of 60 lost a good point).
+    A stop must also stand out from its sweep's neighbours. What is left is the lost motion of a sweep's first
+    stop, the one approached from the other side (home, below it): it is a step of the robot's own, not smooth."""
+    plan = plan()
+    set_aside, caught = [], 0
+    for seed in range(60):
+        rng = np.random.default_rng(7000 + seed)
+        truth = defective(robot(), rng)
+        errors = seeded(truth.joint_types, seed, (100, 80) + (None,) * (len(truth.joint_types) - 2))  # shipped
+        points = simulate_campaign(truth, plan, rng, joint_errors=errors)
+        outlier = largest_outlier(points)
+        if outlier is not None:
+            set_aside.append(outlier.index)
+        wrong = int(rng.integers(len(points)))
+        error = rng.normal(size=3)
+        p_tracker = points.p_tracker.copy()
+        p_tracker[wrong] += 0.2e-3 * error / np.linalg.norm(error)
+        outlier = largest_outlier(dataclasses.replace(points, p_tracker=p_tracker))
+        caught += outlier is not None and outlier.index == wrong
+    first = {int(np.flatnonzero(points.sweep == k)[0]) for k in np.unique(points.sweep)}
+    assert len(set_aside) <= first_stops and set(set_aside) <= first, set_aside
+    assert caught == 60

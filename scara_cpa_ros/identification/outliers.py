@@ -1,13 +1,13 @@
 """Outliers found from the adjustment itself: each point's residual against the noise the fit estimates
-without it (data snooping), a streamed reading's against its neighbours' too, the largest set aside first, then
-the fit again."""
+without it (data snooping) and against its neighbours' along its sweep, the largest set aside first, then the
+fit again."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import fdtri
+from scipy.special import chdtri, fdtri
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import Adjustment, adjust, vector_free
@@ -19,6 +19,11 @@ NEIGHBOURS = 10
 """A streamed reading's neighbours along its sweep, half before and half after it. The structure a model leaves
 (a joint's error beyond geometry, a lost motion taken up over a fraction of a degree) is smooth along the sweep
 and they share it; a bad reading is its own."""
+STOP_NEIGHBOURS = 4
+"""A stop's neighbours in its sweep, in the order of the swept joint's value: two each side, 10 deg at the paper's
+5-deg steps, over which a harmonic drive's error of orders 1-3 is close to a straight line."""
+_CHI2_3_MEDIAN = float(chdtri(3, 0.5))
+"""The median of a chi-square of 3 degrees of freedom: a stop's squared difference over it estimates the noise."""
 
 
 @dataclass(frozen=True)
@@ -40,9 +45,10 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
     F_i = (r_i' Q_i^-1 r_i / 3) / (SSE_(i) / (dof - 3)), an F(3, dof - 3) variate for a clean point.
     `fit`: the vector adjustment of these points, when it was already made (else it is made here). The
 
-    A streamed reading must also stand out from its neighbours along its sweep (_against_neighbours): a model
-    that does not fully describe the robot leaves residuals far above the noise at thousands of readings, and
-    they are lack of fit (lack_of_fit says so), not bad readings to set aside one by one.
+    A point must also stand out from its neighbours along its sweep (_against_neighbours): a model that does not
+    fully describe the robot leaves residuals above the noise, at thousands of streamed readings and at a
+    stopped campaign's peaks of a joint's error alike, and they are lack of fit (lack_of_fit says so), not bad
+    points to set aside one by one.
     """
     fit = fit or adjust(cpa(points).model, points, vector_free(points.joint_types))
     residuals, problem, x, factor = fit.residuals, fit.problem, fit.x, fit.factor
@@ -63,8 +69,7 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
         quadratic = np.einsum("ni,nij,nj->n", r, np.linalg.pinv(Q, hermitian=True), r)
     sse_without = np.maximum(residuals @ residuals - quadratic, 1e-300)
     statistic = (quadratic / 3) / (sse_without / (dof - 3))
-    if points.dq is not None:
-        statistic = np.minimum(statistic, _against_neighbours(points, r))
+    statistic = np.minimum(statistic, _against_neighbours(points, r))
     worst = int(np.argmax(statistic))
     critical = float(fdtri(3, dof - 3, 1 - FALSE_ALARM / n))  # the F(3, dof - 3) quantile
     if statistic[worst] <= critical:
@@ -76,25 +81,40 @@ def largest_outlier(points: PointSet, fit: Adjustment | None = None) -> Outlier 
 
 
 def _against_neighbours(points: PointSet, r: np.ndarray) -> np.ndarray:
-    """(N,) each streamed reading's residual less the median of its NEIGHBOURS' in the same run of readings (one
-    sweep, in time order), over the mean square of those differences: an F(3, many) variate for a clean
-    reading whatever smooth structure the model leaves; inf for a stop, or a run too short to tell."""
+    """(N,) each point's residual less the median of its neighbours' in its sweep (a streamed reading's NEIGHBOURS
+    in its run of readings, in time order; a stop's STOP_NEIGHBOURS in the order of the swept joint), over the
+    noise of those differences: an F(3, many) variate for a clean point whatever smooth structure the model
+    leaves; inf in a run too short to tell. The stream's noise is the mean square of its thousands of
+    differences; a stop sweep's, of tens, from their median, which its one bad point does not inflate."""
     statistic = np.full(len(points), np.inf)
-    assert points.dq is not None
-    moving = np.any(points.dq != 0, axis=1)
+    moving = np.zeros(len(points), bool) if points.dq is None else np.any(points.dq != 0, axis=1)
+    local = np.full(r.shape, np.nan)
     label = np.where(moving, points.sweep, 0)
     edges = np.flatnonzero(np.diff(label)) + 1
-    local = np.full(r.shape, np.nan)
     for start, end in zip(np.r_[0, edges], np.r_[edges, len(points)], strict=True):
-        if not moving[start] or end - start <= NEIGHBOURS:
-            continue
-        rows = np.arange(start, end)
-        first = np.clip(rows - NEIGHBOURS // 2, start, end - NEIGHBOURS - 1)  # the window moves in at the ends
-        others = np.arange(NEIGHBOURS)
-        neighbours = first[:, None] + others + (others >= (rows - first)[:, None])  # the window less the reading
-        local[rows] = r[rows] - np.median(r[neighbours], axis=1)
-    tested = ~np.isnan(local[:, 0])
-    if tested.any():
-        squares = np.sum(local[tested] ** 2, axis=1)
-        statistic[tested] = (squares / 3) / np.mean(squares / 3)
+        if moving[start]:
+            _difference(r, np.arange(start, end), NEIGHBOURS, local)
+    stops = ~moving
+    for sweep in np.unique(points.sweep[stops]):
+        rows = np.flatnonzero(stops & (points.sweep == sweep))
+        swept = int(np.argmax(np.ptp(points.q[rows], axis=0)))
+        _difference(r, rows[np.argsort(points.q[rows, swept], kind="stable")], STOP_NEIGHBOURS, local)
+    squares = np.sum(local**2, axis=1)
+    streamed, stopped = moving & ~np.isnan(squares), stops & ~np.isnan(squares)
+    if streamed.any():
+        statistic[streamed] = (squares[streamed] / 3) / np.mean(squares[streamed] / 3)
+    if stopped.any():
+        statistic[stopped] = (squares[stopped] / 3) / max(np.median(squares[stopped]) / _CHI2_3_MEDIAN, 1e-300)
     return statistic
+
+
+def _difference(r: np.ndarray, run: np.ndarray, k: int, local: np.ndarray) -> None:
+    """local[run] = each residual of the ordered `run` less the median of its k neighbours in it (the window moves
+    in at the ends); left NaN for a run of k points or fewer."""
+    if len(run) <= k:
+        return
+    at = np.arange(len(run))
+    first = np.clip(at - k // 2, 0, len(run) - k - 1)
+    others = np.arange(k)
+    neighbours = first[:, None] + others + (others >= (at - first)[:, None])  # the window less the point
+    local[run] = r[run] - np.median(r[run[neighbours]], axis=1)
