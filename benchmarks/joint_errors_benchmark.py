@@ -37,7 +37,7 @@ def _figures(result, truth, errors: JointErrors, q: np.ndarray, direction: np.nd
     true = truth.target_in_tracker(errors.output(q, direction * [j.lost_motion for j in errors.joints]))
     error = result.model.target_in_tracker(result.model.approached(q, direction)) - true
     distance = np.linalg.norm(error, axis=1) * 1e3
-    inside = float(np.mean(np.abs(error) <= 2 * position_std(result.model, result.covariance, q)))
+    inside = float(np.mean(np.abs(error) <= 2 * position_std(result.model, result.covariance, q, direction=direction)))
     return float(distance.mean()), float(distance.max()), inside
 
 

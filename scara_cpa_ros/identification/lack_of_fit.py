@@ -12,7 +12,7 @@ from scipy.stats import f as f_distribution
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import Adjustment
-from scara_cpa_ros.identification.chunked import ChunkedResiduals
+from scara_cpa_ros.identification.chunked import ChunkedResiduals, Factor
 from scara_cpa_ros.identification.shared_errors import held_joint_groups
 from scara_cpa_ros.identification.tracker_residuals import TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
@@ -39,6 +39,9 @@ DRIFT_DEGREE = 3
 rest error to the next over a sweep (sim.motion's smooth step is one)."""
 LEAST_STRUCTURE_M = 1e-7
 """A structure smaller than this at the target is below any tracker's resolution: not said."""
+_RIDGE = 1e-9
+"""Added to the column-scaled normal matrix's diagonal before it is inverted: a combination the data do not
+determine gets a variance beyond any value, and one they do is unchanged to 1e-9."""
 UNFITTED_ORDERS = 3
 """The harmonics of each revolute joint's transmission error above those fitted that a structure found is counted
 as: a harmonic drive's are mostly of orders 1 to 3 a turn (sim.joint_errors)."""
@@ -256,8 +259,10 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     lost motion if not fitted, at 0 (its predictions unchanged: a lost motion of 0 counts where a pose's direction
     is told), each of std the largest structure found on a revolute joint: the
     geometry absorbed a part of what was there, and the joints of one arm have drives alike, a structure below
-    the test's reach on one of them as likely as the one found on another. The fitted parameters move with what
-    the coefficients would be (G = (J'J)^-1 J' J_t, the fit's shift per coefficient), so that
+    the test's reach on one of them as likely as the one found on another; or, where larger, the value the term
+    would take (_measured): on continuous sweeps of the simulated arm (seeds 1-10), 2u then held 98-100 % of the
+    coordinates within the swept ranges, 59-100 % (mean 84 %) with the structure alone. The fitted parameters
+    move with what the coefficients would be (G = (J'J)^-1 J' J_t, the fit's shift per coefficient), so that
     C = [[C + G P G', -G P], [-P G', P]]; then each finding's RMS as an offset of its joint's zero (widened).
     Measured on the simulated arm's 56 stops, seeds 1-10: 2u held 74-100 % (median 97 %) of the coordinates within
     the swept ranges and 94-100 % over the joints' whole ranges, against 55-97 % and 55-94 % with the zeros alone.
@@ -273,14 +278,31 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
                                 *lost_motion_names(model.joint_types)) if n not in names]  # fmt: skip
         # J'J_t from the normal matrix of both: the model with the terms at 0 predicts as the fitted one does.
         both = ChunkedResiduals(model, [*names, *unfitted], points)
-        normal, k = both.factor(both.start()).normal, len(names)
+        factor, k = both.factor(both.start()), len(names)
+        normal = factor.normal
         G = np.linalg.solve(normal[:k, :k], normal[:k, k:])
-        P = max(sizes) ** 2 * np.eye(len(unfitted))
+        P = np.diag(np.maximum(max(sizes), np.abs(_measured(factor, k, 3 * len(points)))) ** 2)
         matrix = np.block([[matrix + G @ P @ G.T, -G @ P], [-P @ G.T, P]])
         names += unfitted
     kept = [i for i, name in enumerate(names) if name != TIME_OFFSET]
     covariance = ParameterCovariance(tuple(names[i] for i in kept), matrix[np.ix_(kept, kept)])
     return model, widened(covariance, findings, model.joint_types)
+
+
+def _measured(factor: Factor, k: int, observations: int) -> np.ndarray:
+    """The values of the parameters after the first k that a fit with them would give (one Gauss-Newton step from
+    them at 0), where the data determine them beyond 3 stds; 0 elsewhere (a lost motion from one direction or
+    one speed, which a zero or the clock offset takes up: the column-scaled normal matrix, a little ridged, gives
+    it a std beyond any value). On continuous sweeps the binned test sees less of a low-order harmonic than
+    there is (each sweep's drift polynomial takes most of it): what the terms would take is what is left."""
+    normal = factor.normal
+    free = len(normal)
+    scale = np.sqrt(np.diag(normal))
+    scale = np.where(scale > 0, scale, 1.0)
+    inverse = np.linalg.inv(normal / np.outer(scale, scale) + _RIDGE * np.eye(free)) / np.outer(scale, scale)
+    step = inverse @ (factor.R.T @ factor.z)
+    std = np.sqrt(np.diag(inverse) * factor.rho**2 / max(observations - free, 1))
+    return np.where(np.abs(step) > 3 * std, step, 0.0)[k:]
 
 
 def widened(covariance: ParameterCovariance, findings: tuple[LackOfFit, ...], joint_types: tuple[str, ...]

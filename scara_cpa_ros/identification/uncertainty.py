@@ -65,12 +65,14 @@ def position_std(
 ) -> np.ndarray:
     """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m, each joint reached in its
     `direction` (model.approached; None: all unknown): of the parameters, and, where a joint's direction is
-    unknown (0), of its lost motion either way about the mean of both."""
+    unknown (0), of its lost motion either way about the mean of both, as large as its value and its variance
+    say (a lost motion at 0 that counts a lack of fit has a variance alone)."""
     q = np.atleast_2d(q)
     direction = np.zeros(q.shape) if direction is None else np.sign(direction)
     J = position_jacobian(model, covariance.names, q, frame, direction)
     variance = np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)
-    lost = model.lost_motion
+    std = covariance.std()
+    lost = np.hypot(model.lost_motion, [std.get(f"lm{k}", 0.0) for k in range(1, model.n_joints + 1)])
     if lost.any():
         unknown = direction == 0
         columns = joint_columns(model, model.approached(q, direction))
