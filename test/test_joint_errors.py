@@ -52,12 +52,15 @@ def _mean_error_mm(model, truth, errors, q, direction) -> float:
 
 
 def test_two_speeds_identify_the_transmission_error_and_the_lost_motion_and_predict_many_times_better():
-    """Measured over seeds 0-5: a mean error of 0.0017 mm with the terms against 0.0220 mm without."""
+    """Measured over seeds 0-5: a mean error of 0.0017 mm with the terms against 0.0220 mm without. With them, what
+    is left is the simulator's take-up of each lost motion over 1-3 mrad after a reversal, where the model's is a
+    step: a few urad, said where it passes the stated u."""
     plan, _ = read_plan(TWO_SPEEDS)
     truth, errors, points, rng = _campaign(1, plan)
     geometric = identify(points, "vector")
     with_terms = identify(points, "vector", joint_errors=3)
-    assert [f.joint for f in geometric.lack_of_fit] == [1, 2] and with_terms.lack_of_fit == ()
+    assert [f.joint for f in geometric.lack_of_fit] == [1, 2]
+    assert all(f.structure < 5e-6 < min(g.structure for g in geometric.lack_of_fit) for f in with_terms.lack_of_fit)
     q = validation_plan(plan, 300, rng).q
     direction = np.sign(rng.uniform(-1, 1, q.shape))
     without, with_ = (_mean_error_mm(r.model, truth, errors, q, direction) for r in (geometric, with_terms))
@@ -115,7 +118,9 @@ def test_a_calibration_with_joint_errors_is_the_latest_version_and_its_readers_a
     document = yaml.safe_load((folder / "cal.yaml").read_text())
     assert document["format_version"] == 3 and document["parameters"]["lm1"]["unit"] == "rad"
     model = read_calibration(folder / "cal.yaml")
-    assert model.lost_motion.all() and len(model.transmission) == 12
+    # Orders 1-3 fitted; what the simulator's take-up of its lost motion leaves counted as orders 4-6 at 0.
+    fitted = {(joint, order) for joint, _, order, value in model.transmission if value != 0}
+    assert model.lost_motion.all() and fitted == {(k, m) for k in (1, 2) for m in (1, 2, 3)}
     (folder / "joints.csv").write_text("q1_deg,q2_deg\n10,-40\n80,-100\n")
     predicted = scara_cpa("predict", folder / "cal.yaml", folder / "joints.csv")
     assert predicted.code == 0, predicted.err

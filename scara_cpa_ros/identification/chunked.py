@@ -151,17 +151,22 @@ class ChunkedResiduals:
         """r'r at x, of the residuals as fitted."""
         return float(sum(np.sum(chunk.residuals(x) ** 2) for chunk in self.chunks()))
 
-    def factor(self, x: np.ndarray) -> Factor:
-        """The factor of [J r] at x: from J'J, J'r and r'r summed chunk by chunk where the column-scaled J's
-        condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far); with
-        the held joints' sums, where the problem counts them."""
+    def gram(self, x: np.ndarray, effects: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+        """J'J, J'r and r'r at x, summed chunk by chunk; the held joints' sums added into `effects`, where given."""
         free = len(self.names)
         normal, gradient, square_sum = np.zeros((free, free)), np.zeros(free), 0.0
-        effects = None if self.shared is None else self.shared.zeros()
         for r, J in self._linearized(x, effects):
             normal += J.T @ J
             gradient += J.T @ r
             square_sum += float(r @ r)
+        return normal, gradient, square_sum
+
+    def factor(self, x: np.ndarray) -> Factor:
+        """The factor of [J r] at x: from J'J, J'r and r'r summed chunk by chunk where the column-scaled J's
+        condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far); with
+        the held joints' sums, where the problem counts them."""
+        effects = None if self.shared is None else self.shared.zeros()
+        normal, gradient, square_sum = self.gram(x, effects)
         R = _cholesky_factor(normal)
         if R is None:
             return self._qr_factor(x, effects)

@@ -12,7 +12,7 @@ from scipy.stats import f as f_distribution
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import Adjustment
-from scara_cpa_ros.identification.chunked import ChunkedResiduals, Factor
+from scara_cpa_ros.identification.chunked import ChunkedResiduals
 from scara_cpa_ros.identification.shared_errors import held_joint_groups
 from scara_cpa_ros.identification.tracker_residuals import TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
@@ -42,6 +42,8 @@ LEAST_STRUCTURE_M = 1e-7
 _RIDGE = 1e-9
 """Added to the column-scaled normal matrix's diagonal before it is inverted: a combination the data do not
 determine gets a variance beyond any value, and one they do is unchanged to 1e-9."""
+COUNTED_POINTS = 100_000
+"""The points a lack of fit's counting sums its normal matrix over, at most (a sweep's every k-th reading)."""
 UNFITTED_ORDERS = 3
 """The harmonics of each revolute joint's transmission error above those fitted that a structure found is counted
 as: a harmonic drive's are mostly of orders 1 to 3 a turn (sim.joint_errors)."""
@@ -225,7 +227,11 @@ def joint_lack_of_fit(model: VectorModel, points: PointSet, joint: int,
     statistic, threshold, bins, structure = max(findings, key=lambda f: (f[0] > f[1], f[3]))
     stated = 0.0
     if covariance is not None:
-        u = position_std(model, covariance, kept.q[:: max(1, len(kept) // 200)])  # a few hundred: enough
+        # A few hundred points: enough. Each in its direction of travel, as the residuals have it: a fitted lost
+        # motion's value is no uncertainty of theirs.
+        every = slice(None, None, max(1, len(kept) // 200))
+        directions = kept.directions
+        u = position_std(model, covariance, kept.q[every], direction=None if directions is None else directions[every])
         stated = float(np.sqrt(np.mean(np.sum(u**2, axis=1))))
     return LackOfFit(joint, structure, structure * float(np.sqrt(np.mean(norm**2))), statistic, threshold, bins,
                      stated)  # fmt: skip
@@ -277,11 +283,15 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
         unfitted = [n for n in (*transmission_names(model.joint_types, fitted + UNFITTED_ORDERS),
                                 *lost_motion_names(model.joint_types)) if n not in names]  # fmt: skip
         # J'J_t from the normal matrix of both: the model with the terms at 0 predicts as the fitted one does.
-        both = ChunkedResiduals(model, [*names, *unfitted], points)
-        factor, k = both.factor(both.start()), len(names)
-        normal = factor.normal
+        # Every k-th point of a stream, COUNTED_POINTS at most: the normal matrix's blocks keep their ratio G.
+        sample = points.select(slice(None, None, -(-len(points) // COUNTED_POINTS)))
+        both = ChunkedResiduals(model, [*names, *unfitted], sample)
+        gram, k = both.gram(both.start()), len(names)  # not its factor: the unfitted columns may be near the fitted
+        normal = gram[0]
         G = np.linalg.solve(normal[:k, :k], normal[:k, k:])
-        P = np.diag(np.maximum(max(sizes), np.abs(_measured(factor, k, 3 * len(points)))) ** 2)
+        # The drift polynomials hide low orders from the binned test (_measured); above fitted ones, it sees them.
+        measured = _measured(*gram, k, 3 * len(sample)) if fitted == 0 else np.zeros(len(unfitted))
+        P = np.diag(np.maximum(max(sizes), np.abs(measured)) ** 2)
         matrix = np.block([[matrix + G @ P @ G.T, -G @ P], [-P @ G.T, P]])
         names += unfitted
     kept = [i for i, name in enumerate(names) if name != TIME_OFFSET]
@@ -289,19 +299,20 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     return model, widened(covariance, findings, model.joint_types)
 
 
-def _measured(factor: Factor, k: int, observations: int) -> np.ndarray:
+def _measured(normal: np.ndarray, gradient: np.ndarray, square_sum: float, k: int, observations: int) -> np.ndarray:
     """The values of the parameters after the first k that a fit with them would give (one Gauss-Newton step from
-    them at 0), where the data determine them beyond 3 stds; 0 elsewhere (a lost motion from one direction or
-    one speed, which a zero or the clock offset takes up: the column-scaled normal matrix, a little ridged, gives
-    it a std beyond any value). On continuous sweeps the binned test sees less of a low-order harmonic than
-    there is (each sweep's drift polynomial takes most of it): what the terms would take is what is left."""
-    normal = factor.normal
+    them at 0, of J'J `normal`, J'r `gradient` and r'r `square_sum`), where the data determine them beyond 3
+    stds; 0 elsewhere (a lost motion from one direction or one speed, which a zero or the clock offset takes up:
+    the column-scaled normal matrix, a little ridged, gives it a std beyond any value). On continuous sweeps the
+    binned test sees less of a low-order harmonic than there is (each sweep's drift polynomial takes most of
+    it): what the terms would take is what is left."""
     free = len(normal)
     scale = np.sqrt(np.diag(normal))
     scale = np.where(scale > 0, scale, 1.0)
     inverse = np.linalg.inv(normal / np.outer(scale, scale) + _RIDGE * np.eye(free)) / np.outer(scale, scale)
-    step = inverse @ (factor.R.T @ factor.z)
-    std = np.sqrt(np.diag(inverse) * factor.rho**2 / max(observations - free, 1))
+    step = inverse @ gradient
+    left = max(square_sum - float(gradient @ step), 0.0)
+    std = np.sqrt(np.diag(inverse) * left / max(observations - free, 1))
     return np.where(np.abs(step) > 3 * std, step, 0.0)[k:]
 
 
