@@ -15,6 +15,7 @@ from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
+from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import identify_with_joint_errors
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.model.vector_model import is_joint_error_name
@@ -61,6 +62,8 @@ def test_two_speeds_identify_the_transmission_error_and_the_lost_motion_and_pred
     with_terms = identify(points, "vector", joint_errors=3)
     assert [f.joint for f in geometric.lack_of_fit] == [1, 2]
     assert all(f.structure < 5e-6 < min(g.structure for g in geometric.lack_of_fit) for f in with_terms.lack_of_fit)
+    said = [w for w in plausibility_warnings(with_terms) if "leaves structure" in w]
+    assert len(said) == len(with_terms.lack_of_fit) and all("to order 3, lost motion) leave" in w for w in said)
     q = validation_plan(plan, 300, rng).q
     direction = np.sign(rng.uniform(-1, 1, q.shape))
     without, with_ = (_mean_error_mm(r.model, truth, errors, q, direction) for r in (geometric, with_terms))
@@ -118,9 +121,9 @@ def test_a_calibration_with_joint_errors_is_the_latest_version_and_its_readers_a
     document = yaml.safe_load((folder / "cal.yaml").read_text())
     assert document["format_version"] == 3 and document["parameters"]["lm1"]["unit"] == "rad"
     model = read_calibration(folder / "cal.yaml")
-    # Orders 1-3 fitted; what the simulator's take-up of its lost motion leaves counted as orders 4-6 at 0.
-    fitted = {(joint, order) for joint, _, order, value in model.transmission if value != 0}
-    assert model.lost_motion.all() and fitted == {(k, m) for k in (1, 2) for m in (1, 2, 3)}
+    # Orders 1-3 fitted, and no other: what the simulator's take-up of its lost motion leaves widens the zeros.
+    orders = {(joint, order) for joint, _, order, _ in model.transmission}
+    assert model.lost_motion.all() and orders == {(k, m) for k in (1, 2) for m in (1, 2, 3)}
     (folder / "joints.csv").write_text("q1_deg,q2_deg\n10,-40\n80,-100\n")
     predicted = scara_cpa("predict", folder / "cal.yaml", folder / "joints.csv")
     assert predicted.code == 0, predicted.err

@@ -74,17 +74,26 @@ class LackOfFit:
     def found(self) -> bool:
         return self.statistic > self.threshold and self.at_target_m > max(self.stated_u_m, LEAST_STRUCTURE_M)
 
-    def warning(self, joint_type: str, method: str, counted: bool) -> str:
-        """The line said: the joint, the size, and what to do; `counted`: whether the stds count it."""
+    def warning(self, joint_type: str, method: str, counted: bool, fitted: int = 0) -> str:
+        """The line said: the joint, the size, and what to do; `counted`: whether the stds count it; `fitted`: the
+        highest order of the joint's transmission error fitted (0: none)."""
         structure = f"{self.structure * 1e6:.1f} {'urad' if joint_type == REVOLUTE else 'um'}"
         stds = "its RMS is counted in the stds and u; " if counted else f"the {method} model states no uncertainty; "
-        return (
+        found = (
             f"the {method} model leaves structure in the residuals against joint {self.joint}'s value: {structure} "
             f"RMS ({self.at_target_m * 1e3:.4f} mm at the target; {self.statistic:.0f} against {self.threshold:.0f}"
-            f" over {self.bins} bins, {FALSE_ALARM:.0%} false alarms): a joint error beyond geometry (transmission "
-            f"error, lost motion) or a model too simple; {stds}identify the joint errors (identify --joint-errors K, "
-            "a higher K if given) from continuous sweeps both ways at two speeds "
-            "(scara_cpa_ros/config/paper_joint_errors_plan.yaml)"
+            f" over {self.bins} bins, {FALSE_ALARM:.0%} false alarms): "
+        )
+        if fitted:
+            return (
+                f"{found}what its joint errors (transmission error to order {fitted}, lost motion) leave: a harmonic "
+                f"drive's ripple or the lost motion's take-up after a reversal, which no term describes, or a higher "
+                f"order (identify --joint-errors {fitted + 1} or more); {stds.removesuffix('; ')}"
+            )
+        return (
+            f"{found}a joint error beyond geometry (transmission error, lost motion) or a model too simple; {stds}"
+            "identify the joint errors (identify --joint-errors K, a higher K if given) from continuous sweeps both "
+            "ways at two speeds (scara_cpa_ros/config/paper_joint_errors_plan.yaml)"
         )
 
 
@@ -261,15 +270,19 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     """The adjustment's model and covariance with the structure found counted, so that every reader's u covers
     what the model leaves, on the swept ranges and beyond them.
 
-    Each revolute joint gets the UNFITTED_ORDERS harmonics of its transmission error above those fitted, and its
-    lost motion if not fitted, at 0 (its predictions unchanged: a lost motion of 0 counts where a pose's direction
-    is told), each of std the largest structure found on a revolute joint: the
-    geometry absorbed a part of what was there, and the joints of one arm have drives alike, a structure below
-    the test's reach on one of them as likely as the one found on another; or, where larger, the value the term
-    would take (_measured): on continuous sweeps of the simulated arm (seeds 1-10), 2u then held 98-100 % of the
+    Where none of the joint errors are fitted, each revolute joint gets the UNFITTED_ORDERS harmonics of its
+    transmission error and its lost motion, at 0 (its predictions unchanged: a lost motion of 0 counts where a
+    pose's direction is told), each of std the largest structure found on a revolute joint: the geometry
+    absorbed a part of what was there, and the joints of one arm have drives alike, a structure below the test's
+    reach on one of them as likely as the one found on another; or, where larger, the value the term would take
+    (_measured): on continuous sweeps of the simulated arm (seeds 1-10), 2u then held 98-100 % of the
     coordinates within the swept ranges, 59-100 % (mean 84 %) with the structure alone. The fitted parameters
     move with what the coefficients would be (G = (J'J)^-1 J' J_t, the fit's shift per coefficient), so that
-    C = [[C + G P G', -G P], [-P G', P]]; then each finding's RMS as an offset of its joint's zero (widened).
+    C = [[C + G P G', -G P], [-P G', P]]; then each finding's RMS as an offset of its joint's zero (widened). Where
+    they are fitted, what is left (a harmonic drive's ripple, the lost motion's take-up after a reversal: no
+    harmonic of a low order) is that offset alone; harmonics above the fitted ones, nearly collinear with them
+    over a swept range, made the fitted ones' stds meaningless (0.3 mrad) and held no more of the errors (2u 96 %
+    either way, seeds 1-10).
     Measured on the simulated arm's 56 stops, seeds 1-10: 2u held 74-100 % (median 97 %) of the coordinates within
     the swept ranges and 94-100 % over the joints' whole ranges, against 55-97 % and 55-94 % with the zeros alone.
     `points`: as fitted (at the fitted clock offset)."""
@@ -277,8 +290,8 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     assert adjustment.covariance is not None  # the vector adjustment's
     sizes = [f.structure for f in findings if model.joint_types[f.joint - 1] == REVOLUTE]
     names, matrix = list(adjustment.names), adjustment.covariance
-    if sizes:
-        fitted = max((term[2] for n in model.parameters if (term := transmission_term(n))), default=0)
+    fitted = max((term[2] for n in model.parameters if (term := transmission_term(n))), default=0)
+    if sizes and not fitted:
         model = model.with_joint_errors(fitted + UNFITTED_ORDERS, lost_motion=True)
         unfitted = [n for n in (*transmission_names(model.joint_types, fitted + UNFITTED_ORDERS),
                                 *lost_motion_names(model.joint_types)) if n not in names]  # fmt: skip
@@ -289,8 +302,7 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
         gram, k = both.gram(both.start()), len(names)  # not its factor: the unfitted columns may be near the fitted
         normal = gram[0]
         G = np.linalg.solve(normal[:k, :k], normal[:k, k:])
-        # The drift polynomials hide low orders from the binned test (_measured); above fitted ones, it sees them.
-        measured = _measured(*gram, k, 3 * len(sample)) if fitted == 0 else np.zeros(len(unfitted))
+        measured = _measured(*gram, k, 3 * len(sample))
         P = np.diag(np.maximum(max(sizes), np.abs(measured)) ** 2)
         matrix = np.block([[matrix + G @ P @ G.T, -G @ P], [-P @ G.T, P]])
         names += unfitted

@@ -7,7 +7,7 @@ import numpy as np
 
 from scara_cpa_ros.identification.identify import Identification
 from scara_cpa_ros.identification.sweeps import RevoluteSweep
-from scara_cpa_ros.model.vector_model import parameter_unit
+from scara_cpa_ros.model.vector_model import joint_error_joint, parameter_unit
 
 TRACKER_NOISE_FLOOR_M = 2e-6
 """A laser tracker's reading is never better than a few micrometres: a fit closer than this is suspect."""
@@ -49,14 +49,16 @@ def plausibility_warnings(identification: Identification) -> list[str]:
     for name, std in identification.std.items():
         unit = parameter_unit(name) if name in model.parameters else ("rad" if name.startswith("base_r") else "m")
         if std is not None and std > WEAK_STD[unit]:
-            joint = "".join(c for c in name if c.isdigit()) or "1"
+            joint = joint_error_joint(name) or "".join(c for c in name if c.isdigit()) or "1"  # te1c2: joint 1
             warnings.append(
                 f"{name} is poorly determined (std {std:.3g} {unit}, more than the {WEAK_STD[unit]:g} {unit} of a "
                 f"defect it should find): measure a wider sweep of joint {joint}, with more poses"
             )
     for finding in identification.lack_of_fit:
         counted = identification.covariance is not None
-        warnings.append(finding.warning(model.joint_types[finding.joint - 1], identification.method, counted))
+        fitted = max((order for joint, _, order, value in model.transmission if joint == finding.joint and value),
+                     default=0)  # fmt: skip
+        warnings.append(finding.warning(model.joint_types[finding.joint - 1], identification.method, counted, fitted))
     condition = identification.condition_number
     if condition is not None and condition > WEAK_CONDITION:
         warnings.append(
