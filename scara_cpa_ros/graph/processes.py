@@ -96,10 +96,11 @@ class Graph:
         if self.log_directory is not None:
             self.log_directory.mkdir(parents=True, exist_ok=True)
             log = (self.log_directory / f"{name or node}.log").open("ab")
-        # SIGINT blocked from the fork until nodes.start has its handler: one that comes while Python is still
-        # starting is held for it, not a 'Fatal Python error' and a traceback in the node's log.
-        # Held here too until the node is listed: a Ctrl-C between the two would leave it running, unknown to stop.
-        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        # SIGINT and SIGTERM blocked from the fork until nodes.start has its handler: one that comes while Python
+        # is still starting is held for it, not a 'Fatal Python error' and a traceback in the node's log.
+        # Held here too until the node is listed: a Ctrl-C or SIGTERM of the command between the two (each its
+        # KeyboardInterrupt) would leave the node running, unknown to stop.
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
         try:
             process = subprocess.Popen(
                 command,

@@ -1,5 +1,5 @@
 """Starts a node of the graph by its module name: a Ctrl-C (SIGINT) or SIGTERM that comes while Python starts
-(the graph holds SIGINT blocked until then) or while the node's modules are imported ends it quietly once they
+(the graph holds both blocked until then) or while the node's modules are imported ends it quietly once they
 are, exit 128 + the signal, rather than with a traceback in its log."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from scara_cpa_ros.nodes import stop_requests
 
 def main() -> int:
     stop_requests.handle(stop_requests.while_starting)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     node = sys.argv.pop(1)
     module = importlib.import_module(f"scara_cpa_ros.nodes.{node}")
     if stop_requests.received:
