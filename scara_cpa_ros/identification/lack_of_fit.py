@@ -45,8 +45,8 @@ determine gets a variance beyond any value, and one they do is unchanged to 1e-9
 COUNTED_POINTS = 100_000
 """The points a lack of fit's counting sums its normal matrix over, at most (a sweep's every k-th reading)."""
 UNFITTED_ORDERS = 3
-"""The harmonics of each revolute joint's transmission error above those fitted that a structure found is counted
-as: a harmonic drive's are mostly of orders 1 to 3 a turn (sim.joint_errors)."""
+"""The harmonics of each revolute joint's transmission error that a structure found is counted as, where none is
+fitted: a harmonic drive's are mostly of orders 1 to 3 a turn (sim.joint_errors)."""
 
 
 @dataclass(frozen=True)
@@ -290,10 +290,9 @@ def counted(adjustment: Adjustment, points: PointSet, findings: tuple[LackOfFit,
     assert adjustment.covariance is not None  # the vector adjustment's
     sizes = [f.structure for f in findings if model.joint_types[f.joint - 1] == REVOLUTE]
     names, matrix = list(adjustment.names), adjustment.covariance
-    fitted = max((term[2] for n in model.parameters if (term := transmission_term(n))), default=0)
-    if sizes and not fitted:
-        model = model.with_joint_errors(fitted + UNFITTED_ORDERS, lost_motion=True)
-        unfitted = [n for n in (*transmission_names(model.joint_types, fitted + UNFITTED_ORDERS),
+    if sizes and not any(transmission_term(n) for n in model.parameters):
+        model = model.with_joint_errors(UNFITTED_ORDERS, lost_motion=True)
+        unfitted = [n for n in (*transmission_names(model.joint_types, UNFITTED_ORDERS),
                                 *lost_motion_names(model.joint_types)) if n not in names]  # fmt: skip
         # J'J_t from the normal matrix of both: the model with the terms at 0 predicts as the fitted one does.
         # Every k-th point of a stream, COUNTED_POINTS at most: the normal matrix's blocks keep their ratio G.
