@@ -1,5 +1,6 @@
 """The package builds the way a ROS user builds it: colcon, ament_python, executables where ros2 run looks."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -67,3 +68,26 @@ def test_colcon_build_installs_every_executable_where_ros2_run_looks(tmp_path):
     module_path, document = check.stdout.split("\n", 1)
     assert module_path.startswith(str(install))
     assert '"method": "cpa"' in document
+
+
+FRAMELESS_NODES = ("sequencer", "recorder", "player", "tracker_sim", "leica_tracker", "emscon_sim")
+"""The nodes that never turn a frame: scipy is not theirs to import (0.8 s of every start on this machine)."""
+
+
+def test_a_node_imports_what_it_uses_and_nothing_that_slows_its_start():
+    """A campaign starts its nodes as ros2 run does, each a fresh Python: scipy.stats (0.6 s), the registry's
+    SQLAlchemy and Alembic (0.8 s) and matplotlib are no node's; scipy is not imported by the nodes that never
+    turn a frame (the model imports scipy.spatial where it uses it)."""
+    from scara_cpa_ros.graph import NODES
+
+    probe = (
+        "import importlib, json, sys\n"
+        "importlib.import_module(f'scara_cpa_ros.nodes.{sys.argv[1]}')\n"
+        "print(json.dumps(sorted({m.split('.')[0] if m.split('.')[0] != 'scipy' else m for m in sys.modules})))\n"
+    )
+    for node in NODES:
+        loaded = set(json.loads(subprocess.run([sys.executable, "-c", probe, node], capture_output=True, text=True,
+                                               check=True, timeout=120).stdout))  # fmt: skip
+        assert not loaded & {"scipy.stats", "sqlalchemy", "alembic", "matplotlib"}, (node, loaded)
+        if node in FRAMELESS_NODES:
+            assert not any(m.startswith("scipy") for m in loaded), (node, sorted(m for m in loaded if "scipy" in m))

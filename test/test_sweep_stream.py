@@ -10,7 +10,7 @@ from scara_cpa_ros.identification.sweep_stream import SweepStream
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.sequencing import ContinuousSweep, Event, Plan, SweepEvent, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.continuous import LEAD_S
-from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
+from scara_cpa_ros.sim.campaign import paper_T_tracker_base
 from scara_cpa_ros.sim.motion import JointMove, MotionLimits
 
 TYPES = ("revolute", "revolute")
@@ -33,7 +33,7 @@ def _recorded(
     SweepStream by default); the events after everything else, or in their place; the batches numbered in
     `lost_batches` (of 10 readings each) never arrive."""
     rng = np.random.default_rng(1)
-    model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
+    model = ROBOT.nominal_model(paper_T_tracker_base())
     start = start_pose(SWEEP, ROBOT.joints[0])
     points = sweep_trajectory(SWEEP, ROBOT.joints[0])
     limits = MotionLimits(ROBOT.velocity, ROBOT.acceleration)
@@ -161,7 +161,7 @@ def test_a_stream_left_on_across_a_restarted_sweep_gives_the_complete_run_its_ow
     again sweeps it anew: one stretch of readings spans both runs, and the complete one keeps its readings."""
     stream = SweepStream(PLAN, ROBOT.joint_names, "c")
     stream.event(SweepEvent("c", 1, 1, Event.START, START_NS - 30 * 10**9))
-    model = ROBOT.nominal_model(PAPER_T_TRACKER_BASE)
+    model = ROBOT.nominal_model(paper_T_tracker_base())
     at_rest = model.target_in_tracker(start_pose(SWEEP, ROBOT.joints[0])[None, :])[0]
     stamps = START_NS + 3_700_000 + np.arange(-30_300, -250) * 1_000_000
     p = at_rest + np.random.default_rng(2).normal(0.0, 1e-5, (len(stamps), 3))

@@ -23,7 +23,7 @@ from scara_cpa_ros.graph.parameters import (
 from scara_cpa_ros.model.vector_model import VectorModel, is_joint_error_name, joint_code
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
 from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, FAST_POINT_S
-from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE, defective, four_axis_truth, paper_truth
+from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_T_tracker_base, paper_truth
 from scara_cpa_ros.sim.joint_errors import ORDERS, JointErrors, seeded, simulated_values
 
 CONTINUOUS_RATE_HZ = 1000.0
@@ -37,7 +37,7 @@ def simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Ge
     """A robot like the description with random defects (the paper's measured arm for a shipped one)."""
     code = joint_code(robot.joint_types)
     shipped = code in _SHIPPED_TRUTHS and robot_path.resolve() == shipped_robot_file(robot.joint_types).resolve()
-    nominal = _SHIPPED_TRUTHS[code]() if shipped else robot.nominal_model(PAPER_T_TRACKER_BASE)
+    nominal = _SHIPPED_TRUTHS[code]() if shipped else robot.nominal_model(paper_T_tracker_base())
     return defective(nominal, rng)
 
 

@@ -7,8 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import chi2
-from scipy.stats import f as f_distribution
+from scipy.special import chdtri, fdtri
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import Adjustment
@@ -179,7 +178,7 @@ def _between_sweeps(value: np.ndarray, which: np.ndarray, run: np.ndarray, alarm
     if spread <= 0:
         return None
     statistic = float(np.sum(sweeps * mean**2) / bins / spread)
-    threshold = float(f_distribution.ppf(1 - alarm, bins, bins * (sweeps - 1)))
+    threshold = float(fdtri(bins, bins * (sweeps - 1), 1 - alarm))
     excess = float(np.sum(mean**2 - spread / sweeps)) * len(value) / bins
     return _Test(statistic * bins, threshold * bins, bins, excess, len(value))
 
@@ -195,7 +194,7 @@ def _against_neighbours(value: np.ndarray, q: np.ndarray, which: np.ndarray, ala
     if len(n) < 2 or noise <= 0:
         return None
     statistic = float(np.sum(n * mean**2) / noise)
-    return _Test(statistic, float(chi2.ppf(1 - alarm, len(n))), len(n), float(np.sum(n * mean**2 - noise)),
+    return _Test(statistic, float(chdtri(len(n), alarm)), len(n), float(np.sum(n * mean**2 - noise)),
                  int(n.sum()))  # fmt: skip
 
 

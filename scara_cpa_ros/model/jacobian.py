@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from scara_cpa_ros.model.vector_model import REVOLUTE, ChainFrames, VectorModel, axis_frame
 
@@ -102,6 +101,8 @@ def rotated_point_columns(rotvec: np.ndarray, p: np.ndarray) -> Iterator[np.ndar
     """The (N, 3) derivative of Rotation.from_rotvec(rotvec).apply(p) with respect to each component j of
     rotvec, one at a time (at 10^6 points each is 24 MB), for points p (N, 3): -R [p]x J_r, whose column j
     is R (J_r e_j x p)."""
+    from scipy.spatial.transform import Rotation  # as vector_model.rotation_z's
+
     R = Rotation.from_rotvec(rotvec).as_matrix()
     J_r = rotvec_jacobian(rotvec)
     for j in range(3):

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.errors import ModelError
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import RigidTransform
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -113,6 +116,10 @@ def axis_frame(I: float, J: float) -> np.ndarray:
 
 def rotation_z(theta: np.ndarray) -> np.ndarray:
     """Rotations about z by each angle of theta, shape (N, 3, 3)."""
+    # scipy.spatial imported where it is used: imported with the module, it cost every node's start 0.8 s, the
+    # nodes that never turn a frame (sequencer, recorder, player, tracker) too.
+    from scipy.spatial.transform import Rotation
+
     return np.asarray(Rotation.from_euler("z", np.reshape(theta, (-1, 1))).as_matrix())
 
 
@@ -195,6 +202,8 @@ class VectorModel:
     @classmethod
     def zero(cls, joint_types: Sequence[str], T_tracker_base: RigidTransform | None = None) -> VectorModel:
         """A model with every parameter zero (a starting point for a construction)."""
+        from scipy.spatial.transform import RigidTransform  # as rotation_z's
+
         return cls(
             tuple(joint_types),
             dict.fromkeys(parameter_names(joint_types), 0.0),

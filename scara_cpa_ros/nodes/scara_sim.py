@@ -22,7 +22,7 @@ from scara_cpa_ros.nodes.qos import RELIABLE, STREAMED
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
 from scara_cpa_ros.robot.scara_size import base_problem, geometry_problem
 from scara_cpa_ros.robot.trajectory import trajectory_points
-from scara_cpa_ros.sim.campaign import PAPER_T_TRACKER_BASE
+from scara_cpa_ros.sim.campaign import paper_T_tracker_base
 from scara_cpa_ros.sim.instruments import InstrumentClock
 from scara_cpa_ros.sim.joint_errors import OutputSide, simulated_errors, simulated_names
 from scara_cpa_ros.sim.motion import TAKE_UP_M, TAKE_UP_RAD, JointMove, MotionLimits
@@ -42,7 +42,7 @@ class ScaraSim(ScaraCpaNode):
         robot_path = self.declare_parameter("robot", "").value
         self.robot = read_robot(Path(robot_path) if robot_path else shipped_robot_file(("revolute", "revolute")))
         types = self.robot.joint_types
-        nominal = self.robot.nominal_model(PAPER_T_TRACKER_BASE)
+        nominal = self.robot.nominal_model(paper_T_tracker_base())
         p = self.declare(
             ScaraSimParameters(
                 robot=robot_path,

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial.transform import RigidTransform
 
 from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel
 from scara_cpa_ros.units import describe_joint_value
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import RigidTransform
 
 LIMIT_TOLERANCE = 1e-9
 """Rad or m: a value written at a limit in degrees stays at it once converted."""

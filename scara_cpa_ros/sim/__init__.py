@@ -1,9 +1,9 @@
 """Simulation numerics: instrument errors, joint motion, defective robots, simulated campaigns (no ROS)."""
 
 from scara_cpa_ros.sim.campaign import (
-    PAPER_T_TRACKER_BASE,
     defective,
     four_axis_truth,
+    paper_T_tracker_base,
     paper_truth,
     simulate_campaign,
     validation_plan,
@@ -11,11 +11,11 @@ from scara_cpa_ros.sim.campaign import (
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
 
 __all__ = [
-    "PAPER_T_TRACKER_BASE",
     "RobotRepeatability",
     "TrackerNoise",
     "defective",
     "four_axis_truth",
+    "paper_T_tracker_base",
     "paper_truth",
     "simulate_campaign",
     "validation_plan",

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.spatial.transform import RigidTransform, Rotation
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
@@ -12,13 +13,21 @@ from scara_cpa_ros.sim.continuous import simulate_continuous
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
 from scara_cpa_ros.sim.joint_errors import JointErrors
 
-# The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
-PAPER_T_TRACKER_BASE = RigidTransform.from_components(
-    np.array([-295.393, 2044.593, -413.640]) * 1e-3,
-    Rotation.from_matrix(
-        [[-0.383553, 0.923472, 0.009258], [-0.923519, -0.383539, -0.003396], [0.000415, -0.009853, 0.999951]]
-    ),
-)
+if TYPE_CHECKING:
+    from scipy.spatial.transform import RigidTransform
+
+
+def paper_T_tracker_base() -> RigidTransform:
+    """The paper's Table 2 frame (mm there, m here); Rotation.from_matrix makes its printed entries orthonormal.
+    A function, not a constant: made at import, it cost every node's start scipy.spatial (vector_model.rotation_z)."""
+    from scipy.spatial.transform import RigidTransform, Rotation
+
+    return RigidTransform.from_components(
+        np.array([-295.393, 2044.593, -413.640]) * 1e-3,
+        Rotation.from_matrix(
+            [[-0.383553, 0.923472, 0.009258], [-0.923519, -0.383539, -0.003396], [0.000415, -0.009853, 0.999951]]
+        ),
+    )
 
 
 # The paper's arm (Table 2), with a joint-1 zero offset, which the gauge absorbs.
@@ -27,7 +36,7 @@ _PAPER_ARM = {"a1": 0.325034, "dtheta1": 2.0e-4, "I2": 1.05e-4, "J2": 1.14e-4, "
 
 def paper_truth() -> VectorModel:
     """A 2R arm with the paper's Table 2 geometry."""
-    return VectorModel((REVOLUTE, REVOLUTE), {**_PAPER_ARM, "d2": 5.6e-5}, PAPER_T_TRACKER_BASE)
+    return VectorModel((REVOLUTE, REVOLUTE), {**_PAPER_ARM, "d2": 5.6e-5}, paper_T_tracker_base())
 
 
 def four_axis_truth() -> VectorModel:
@@ -44,7 +53,7 @@ def four_axis_truth() -> VectorModel:
             "dtheta4": 4.0e-4,
             "d4": -0.08,
         },
-        PAPER_T_TRACKER_BASE,
+        paper_T_tracker_base(),
     )
 
 
