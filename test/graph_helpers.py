@@ -39,6 +39,18 @@ sweeps:
   - {joint: 1, home: [0, -30], from: 0, to: 40, step: 10}
 """
 """Five stops of joint 1: a campaign of a few seconds (not identifiable: no joint-2 sweep)."""
+SPARSE_PLAN = """
+format: scara_cpa_ros/plan
+format_version: 1
+units: {angle: deg, length: mm}
+joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
+sweeps:
+  - {joint: 1, home: [0, -30], from: -15, to: 90, step: 15}
+  - {joint: 2, home: [50, 0], from: -100, to: 20, step: 15}
+"""
+"""The paper's ranges 15 deg apart: 17 stops, identifiable, a third of the paper's campaign, for the tests of
+the graph's behaviour rather than of the calibration's accuracy."""
+SPARSE_STOPS = 17
 
 
 JOINT_ERRORS_OFF = ("--no-sim-joint-errors", "--joint-errors", "none")

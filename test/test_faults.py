@@ -12,6 +12,8 @@ from graph_helpers import (
     JOINT_ERRORS_OFF,
     SCARA_CPA,
     SHORT_PLAN,
+    SPARSE_PLAN,
+    SPARSE_STOPS,
     TIME_SCALE,
     allocate_domain,
     assert_calibration_near_truth,
@@ -39,12 +41,14 @@ def _log(directory: Path, node: str) -> str:
 
 @pytest.mark.timeout(300)
 def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_path, graph):
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(SPARSE_PLAN)
     graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "outage"})
     graph.start("scara_sim", {"time_scale": TIME_SCALE})
-    tracker = graph.start("tracker_sim", {"beam_break_probability": 0.05, "seed": 3})
+    tracker = graph.start("tracker_sim", {"beam_break_probability": 0.15, "seed": 3})
     wait_for_recorder(tmp_path / "logs", [JOINT_STATES, TRACKER_POINT])
-    graph.start("sequencer", {"measure_timeout_s": 0.5, "measure_retries": 2})
-    assert wait_for(lambda: _log(tmp_path, "sequencer").count(" measured") >= 10, 120)
+    graph.start("sequencer", {"plan_file": str(plan), "measure_timeout_s": 0.5, "measure_retries": 2})
+    assert wait_for(lambda: _log(tmp_path, "sequencer").count(" measured") >= 6, 120)
     tracker.process.send_signal(signal.SIGSTOP)
     stopped_at = time.monotonic()
     assert wait_for(lambda: "paused until the tracker answers again" in _log(tmp_path, "sequencer"), 60)
@@ -59,8 +63,8 @@ def test_tracker_outage_pauses_and_resumes_and_beam_breaks_cost_no_point(tmp_pat
     assert "the tracker answers again: resumed" in log
     assert log.count("beam break") >= 1
     campaign = read_campaign(tmp_path / "outage")
-    assert len(campaign.points) == 56
-    assert len(set(campaign.points.rows)) == 56
+    assert len(campaign.points) == SPARSE_STOPS
+    assert len(set(campaign.points.rows)) == SPARSE_STOPS
 
 
 @pytest.mark.timeout(300)
@@ -99,12 +103,15 @@ def test_sigterm_of_the_campaign_stops_every_node(tmp_path, domain):
 @pytest.mark.timeout(400)
 def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
     domains = [allocate_domain(), allocate_domain()]
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(SPARSE_PLAN)
+    common = ("--plan", plan, "--bag-directory", tmp_path, "--no-verify", "--time-scale", TIME_SCALE)
     try:
         with (
-            scara_cpa_process("campaign", "--bag-directory", tmp_path, "--name", "c0", "--seed", 10, "--no-verify",
-                              "--time-scale", TIME_SCALE, "--domain-id", domains[0], domain=domains[0]) as first,
-            scara_cpa_process("campaign", "--bag-directory", tmp_path, "--name", "c1", "--seed", 11, "--no-verify",
-                              "--time-scale", TIME_SCALE, "--domain-id", domains[1], domain=domains[1]) as second,
+            scara_cpa_process("campaign", *common, "--name", "c0", "--seed", 10, "--domain-id", domains[0],
+                              domain=domains[0]) as first,
+            scara_cpa_process("campaign", *common, "--name", "c1", "--seed", 11, "--domain-id", domains[1],
+                              domain=domains[1]) as second,
         ):  # fmt: skip
             processes = [first, second]
             outputs = [p.communicate(timeout=300) for p in processes]
@@ -114,7 +121,7 @@ def test_two_campaigns_on_two_domains_do_not_see_each_other(tmp_path):
             release_domain(d)
     assert [p.returncode for p in processes] == [0, 0], outputs
     points = [read_campaign(tmp_path / f"c{i}").points for i in range(2)]
-    assert [len(p) for p in points] == [56, 56]
+    assert [len(p) for p in points] == [SPARSE_STOPS, SPARSE_STOPS]
     campaigns = [read_campaign(tmp_path / f"c{i}") for i in range(2)]
     ids = [c.campaign_id for c in campaigns]
     assert None not in ids and ids[0] != ids[1]  # two campaigns, two identities
@@ -185,12 +192,15 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     import numpy as np
     import yaml
 
-    from scara_cpa_ros.sequencing.plan_file import paper_plan
+    from scara_cpa_ros.sequencing.plan_file import read_plan
     from scara_cpa_ros.sim.campaign import defective, paper_truth
 
-    kills = {6: "scara_sim", 14: "tracker_sim", 22: "sequencer", 30: "identification", 38: "recorder"}
-    args = ("campaign", "--bag-directory", tmp_path, "--name", "killed", "--domain-id", domain, "--seed", 7,
-            "--time-scale", TIME_SCALE, "--no-verify", *JOINT_ERRORS_OFF)  # fmt: skip
+    plan_file = tmp_path / "plan.yaml"
+    plan_file.write_text(SPARSE_PLAN)
+    # Each kill after the stop measured once the node before it is back: the restarts one at a time.
+    kills = {3: "scara_sim", 6: "tracker_sim", 9: "sequencer", 12: "identification", 15: "recorder"}
+    args = ("campaign", "--plan", plan_file, "--bag-directory", tmp_path, "--name", "killed", "--domain-id", domain,
+            "--seed", 7, "--time-scale", TIME_SCALE, "--no-verify", *JOINT_ERRORS_OFF)  # fmt: skip
     out = []
     with scara_cpa_process(*args, domain=domain) as process:
         for line in process.stdout:
@@ -206,7 +216,7 @@ def test_every_node_killed_in_turn_and_restarted_measures_every_stop_once(tmp_pa
     assert not kills
     for node in ("scara_sim", "tracker_sim", "sequencer", "identification", "recorder"):
         assert f"node {node} stopped (killed by signal 9): started it again" in text
-    plan = paper_plan()
+    plan = read_plan(plan_file)[0]
     campaign = read_campaign(tmp_path / "killed")
     points = campaign.points
     assert len(points) == len(plan)

@@ -18,6 +18,8 @@ import yaml
 from graph_helpers import (
     JOINT_ERRORS_OFF,
     SHORT_PLAN,
+    SPARSE_PLAN,
+    SPARSE_STOPS,
     TIME_SCALE,
     assert_calibration_near_truth,
     node_processes,
@@ -395,8 +397,12 @@ def test_the_documented_subscriber_receives_the_calibration(tmp_path, domain, gr
 
 @pytest.mark.timeout(300)
 def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(SPARSE_PLAN)
     args = (
         "launch",
+        "--plan",
+        plan,
         "--bag-directory",
         tmp_path,
         "--name",
@@ -415,7 +421,7 @@ def test_launch_runs_the_graph_until_ctrl_c(tmp_path, domain):
         _, err = process.communicate(timeout=60)
     assert process.returncode == 0 and "every node stopped" in err and "Traceback" not in err
     assert node_processes(domain) == []
-    assert read_campaign(tmp_path / "launched").points.sweep.size == 56
+    assert read_campaign(tmp_path / "launched").points.sweep.size == SPARSE_STOPS
 
 
 @pytest.mark.timeout(300)

@@ -74,20 +74,24 @@ FRAMELESS_NODES = ("sequencer", "recorder", "player", "tracker_sim", "leica_trac
 """The nodes that never turn a frame: scipy is not theirs to import (0.8 s of every start on this machine)."""
 
 
+def _imported(nodes: tuple[str, ...]) -> set[str]:
+    """The top-level packages (scipy's subpackages apart) that importing these node modules in a fresh Python
+    imports."""
+    probe = (
+        "import importlib, json, sys\n"
+        "for node in sys.argv[1:]: importlib.import_module(f'scara_cpa_ros.nodes.{node}')\n"
+        "print(json.dumps(sorted({m.split('.')[0] if m.split('.')[0] != 'scipy' else m for m in sys.modules})))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", probe, *nodes], capture_output=True, text=True, check=True, timeout=120)
+    return set(json.loads(run.stdout))
+
+
 def test_a_node_imports_what_it_uses_and_nothing_that_slows_its_start():
     """A campaign starts its nodes as ros2 run does, each a fresh Python: scipy.stats (0.6 s), the registry's
     SQLAlchemy and Alembic (0.8 s) and matplotlib are no node's; scipy is not imported by the nodes that never
-    turn a frame (the model imports scipy.spatial where it uses it)."""
+    turn a frame (the model imports scipy.spatial where it uses it). Each set imported together: what none of
+    them imports together, none imports alone."""
     from scara_cpa_ros.graph import NODES
 
-    probe = (
-        "import importlib, json, sys\n"
-        "importlib.import_module(f'scara_cpa_ros.nodes.{sys.argv[1]}')\n"
-        "print(json.dumps(sorted({m.split('.')[0] if m.split('.')[0] != 'scipy' else m for m in sys.modules})))\n"
-    )
-    for node in NODES:
-        loaded = set(json.loads(subprocess.run([sys.executable, "-c", probe, node], capture_output=True, text=True,
-                                               check=True, timeout=120).stdout))  # fmt: skip
-        assert not loaded & {"scipy.stats", "sqlalchemy", "alembic", "matplotlib"}, (node, loaded)
-        if node in FRAMELESS_NODES:
-            assert not any(m.startswith("scipy") for m in loaded), (node, sorted(m for m in loaded if "scipy" in m))
+    assert not _imported(NODES) & {"scipy.stats", "sqlalchemy", "alembic", "matplotlib"}
+    assert not [m for m in _imported(FRAMELESS_NODES) if m.startswith("scipy")]
