@@ -718,7 +718,9 @@ def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_pa
     graph.start("recorder", {"bag_directory": str(tmp_path), "bag_name": "offset",
                              "topics": [TRACKER_POINT, sweep_pose_topic(1)]})  # fmt: skip
     graph.start("scara_sim", {"time_scale": TIME_SCALE})
-    graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0})
+    # The target's position known for 1 s, not 0.2: on a loaded machine (a fresh clone's CI) scara_sim's true
+    # target once came 0.2 s late, and stop 1 was retried for it, not for the clock.
+    graph.start("tracker_sim", {"clock_offset_s": 2.0, "beam_break_probability": 0.0, "max_target_age_s": 1.0})
     wait_for_recorder(tmp_path / "logs", [TRACKER_POINT])
     wait_for_target_in_view(domain)  # else stop 1 may be retried for a tracker not yet matched to the target
     graph.start("sequencer", {"plan_file": str(plan_file), "measure_timeout_s": 1.0})
