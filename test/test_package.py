@@ -94,4 +94,5 @@ def test_a_node_imports_what_it_uses_and_nothing_that_slows_its_start():
     from scara_cpa_ros.graph import NODES
 
     assert not _imported(NODES) & {"scipy.stats", "sqlalchemy", "alembic", "matplotlib"}
+    assert "scipy.optimize" not in _imported(("compensator", "verifier"))  # they read a calibration, fit nothing
     assert not [m for m in _imported(FRAMELESS_NODES) if m.startswith("scipy")]

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_triangular
-from scipy.optimize import least_squares
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.errors import IdentifiabilityError, ModelError
@@ -145,6 +144,10 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     x0 = reduced.problem.start()
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     refuse_if_unidentifiable(reduced.factor(x0).R, names)
+    # scipy.optimize imported where it fits: imported with the package, it cost 0.6 s of the start of each node
+    # and command that only reads a calibration (the compensator, the verifier, predict).
+    from scipy.optimize import least_squares
+
     try:
         # The cost's own rounding (residuals of 10 um in coordinates of 1 m: 1e-11 each) is some 1e-12 of it; a
         # tighter ftol only has the solver try steps that rounding judges. At 1e-12 of the cost the solution is

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 
 @dataclass(frozen=True)
@@ -113,6 +112,8 @@ def circle_fit(points: np.ndarray, plane: Plane) -> Circle:
         dx, dy = xy[:, 0] - params[0], xy[:, 1] - params[1]
         dist = np.hypot(dx, dy)
         return np.column_stack([-dx / dist, -dy / dist, -np.ones(len(xy))])
+
+    from scipy.optimize import least_squares  # as adjustment.adjust's
 
     fit = least_squares(radial, start, jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
     cx, cy, radius = fit.x
