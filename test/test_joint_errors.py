@@ -308,17 +308,29 @@ def test_the_error_map_of_each_joint_shows_its_readings_about_the_identified_cur
                 assert abs(off[rows].mean()) < np.median(m.band) + 5 * off.std() / np.sqrt(rows.sum()), (way, b)
 
 
-def test_a_truth_with_joint_errors_is_expressed_in_a_calibrations_gauge_with_its_own_terms():
-    """The campaign's table of the calibration beside the truth: the truth's geometry fitted into the calibration's
-    gauge, its terms as they are (they showed the calibration's own values, each 0 std off)."""
+def test_a_truth_with_joint_errors_is_expressed_as_a_calibration_s_parameters_best_describe_it():
+    """The campaign's table of the calibration beside the truth. With the calibration's terms, the truth is itself
+    in the calibration's gauge. With fewer (order 2 where the truth has 3), its parameters are those that describe
+    it best, as an identification finds them: the truth's own coefficients beside a fitted geometry stood 12-34
+    stds off a calibration that predicted within its noise (the joint-errors plan, seeds 3 and 4; within 2.6 now)."""
     rng = np.random.default_rng(2)
     truth = with_joint_errors(defective(paper_truth(), rng), seeded(("revolute", "revolute"), 2))
-    calibration = defective(paper_truth(), rng).with_joint_errors(2, lost_motion=False).with_parameters(te1c1=1e-3)
     q = validation_plan(paper_plan(), 200, rng).q
-    here = express_in_gauge_of(truth, calibration, q)
-    terms = sorted(n for n in calibration.parameters if is_joint_error_name(n))
-    assert sorted(n for n in here.parameters if is_joint_error_name(n)) == terms
-    assert {n: here.parameters[n] for n in terms} == {n: truth.parameters[n] for n in terms}
-    geometry = truth.with_joint_errors(0, lost_motion=False)
-    exact = here.with_joint_errors(0, lost_motion=False).target_in_tracker(q) - geometry.target_in_tracker(q)
-    assert np.abs(exact).max() < 1e-9
+    both = np.vstack([q, q])
+    sides = np.vstack([np.ones_like(q), -np.ones_like(q)])
+    true_targets = truth.target_in_tracker(truth.approached(both, sides))
+
+    def misfit(model):
+        return np.abs(model.target_in_tracker(model.approached(both, sides)) - true_targets).max()
+
+    whole = defective(paper_truth(), rng).with_joint_errors(3, lost_motion=True).with_parameters(te1c1=1e-3)
+    here = express_in_gauge_of(truth, whole, q)
+    assert sorted(here.parameters) == sorted(whole.parameters) and misfit(here) < 1e-9
+    terms = [n for n in truth.parameters if is_joint_error_name(n)]
+    assert max(abs(here.parameters[n] - truth.parameters[n]) for n in terms) < 1e-9
+
+    fewer = defective(paper_truth(), rng).with_joint_errors(2, lost_motion=True)
+    here = express_in_gauge_of(truth, fewer, q)
+    assert sorted(here.parameters) == sorted(fewer.parameters)
+    own = here.with_parameters(**{n: truth.parameters[n] for n in fewer.parameters if is_joint_error_name(n)})
+    assert misfit(here) < 0.5 * misfit(own)

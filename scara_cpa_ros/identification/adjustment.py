@@ -179,15 +179,20 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
 
 
 def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarray) -> VectorModel:
-    """The same robot as `model`, in the gauge of `reference` (its plane of O1 and dtheta1 = 0).
+    """The robot `model` as `reference`'s parameters best describe it, in `reference`'s gauge (its plane of O1 and
+    dtheta1 = 0): how a simulator's truth is compared, parameter by parameter, with an identified model.
 
-    Fits the model's geometry's exact predictions at the poses q, starting from `reference`'s: how a
-    simulator's truth is compared, parameter by parameter, with an identified model. A joint's error beyond
-    geometry is a function of its own value, the same in either gauge: the result carries `model`'s at the names
-    `reference` has (0 where `model` has none).
+    Fits `reference`'s free parameters (its geometry and its joint-error terms) to the model's exact targets at
+    the poses q, started from `reference`'s values; each pose reached from both sides where either has a lost
+    motion. A joint error the reference does not carry (a higher harmonic) is taken up by the terms and the
+    geometry it does carry, as an identification takes it: compared with the truth's own coefficients, a term
+    traded with the geometry stood many stds off an identification that predicted within its noise.
     """
-    geometry = model.with_joint_errors(0, lost_motion=False)
-    exact = PointSet.from_arrays(np.ones(len(q)), q, geometry.target_in_tracker(q), model.joint_types)
-    expressed = adjust(reference.with_joint_errors(0, lost_motion=False), exact, vector_free(model.joint_types)).model
-    terms = {n: float(model.parameters.get(n, 0.0)) for n in reference.parameters if is_joint_error_name(n)}
-    return VectorModel(model.joint_types, {**expressed.parameters, **terms}, expressed.T_tracker_base)
+    terms = [n for n in reference.parameters if is_joint_error_name(n)]
+    sides = bool(model.lost_motion.any()) or bool(set(terms) & set(lost_motion_names(model.joint_types)))
+    poses = np.vstack([q, q]) if sides else np.asarray(q, dtype=float)
+    approach = np.vstack([np.ones_like(q), -np.ones_like(q)]) if sides else None
+    p_tracker = model.target_in_tracker(poses if approach is None else model.approached(poses, approach))
+    exact = PointSet.from_arrays(np.ones(len(poses)), poses, p_tracker, model.joint_types, approach=approach)
+    expressed = adjust(reference, exact, [*vector_free(model.joint_types), *terms], shared_errors=False).model
+    return VectorModel(model.joint_types, dict(expressed.parameters), expressed.T_tracker_base)
