@@ -45,10 +45,18 @@ def check_environment_domain() -> int | None:
     return int(given)
 
 
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1"}
+"""A node's BLAS on one thread unless the environment says otherwise: a graph's nodes run beside each other, and
+OpenBLAS's threads spin while they wait for a core another process holds. A continuous campaign's identification
+beside one busy process took 58 s of CPU and of wall time with two threads, 15 s with one (13.6 s alone with two,
+19 s of CPU): the live identification then missed the campaign's deadline."""
+
+
 def graph_environment(domain_id: int) -> dict[str, str]:
-    """The environment of an isolated graph: its own domain, discovery on this machine only."""
+    """The environment of an isolated graph: its own domain, discovery on this machine only, one BLAS thread a
+    node (BLAS_THREADS)."""
     check_domain_id(domain_id)
-    return {**os.environ, "ROS_DOMAIN_ID": str(domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    return {**BLAS_THREADS, **os.environ, "ROS_DOMAIN_ID": str(domain_id), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 
 
 def default_domain_id() -> int:
