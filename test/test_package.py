@@ -96,3 +96,14 @@ def test_a_node_imports_what_it_uses_and_nothing_that_slows_its_start():
     assert not _imported(NODES) & {"scipy.stats", "sqlalchemy", "alembic", "matplotlib"}
     assert "scipy.optimize" not in _imported(("compensator", "verifier"))  # they read a calibration, fit nothing
     assert not [m for m in _imported(FRAMELESS_NODES) if m.startswith("scipy")]
+
+
+def test_a_graph_gives_each_node_one_blas_thread_unless_the_environment_says_otherwise(monkeypatch):
+    from scara_cpa_ros.graph import graph_environment
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    environment = graph_environment(7)
+    assert environment["OPENBLAS_NUM_THREADS"] == "1" and environment["ROS_DOMAIN_ID"] == "7"
+    assert environment["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "4")
+    assert graph_environment(7)["OPENBLAS_NUM_THREADS"] == "4"
