@@ -30,24 +30,19 @@ ONCE_PLAN = Path(__file__).resolve().parent / "data" / "once_continuous_plan.yam
 """The paper's ranges swept continuously once each: where sweeping each range six times does not matter."""
 TIME_SCALE = 3.0
 """Simulated seconds per wall second in graph tests: shorter moves, the same logic."""
-SHORT_PLAN = """
-format: scara_cpa_ros/plan
-format_version: 1
-units: {angle: deg, length: mm}
-joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
-sweeps:
-  - {joint: 1, home: [0, -30], from: 0, to: 40, step: 10}
-"""
+
+
+def plan_text(*sweeps: str) -> str:
+    """A plan file of the paper's two joints with these sweeps (YAML flow mappings, degrees)."""
+    header = ("format: scara_cpa_ros/plan\nformat_version: 1\nunits: {angle: deg, length: mm}\n"
+              "joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]\nsweeps:\n")  # fmt: skip
+    return header + "".join(f"  - {sweep}\n" for sweep in sweeps)
+
+
+SHORT_PLAN = plan_text("{joint: 1, home: [0, -30], from: 0, to: 40, step: 10}")
 """Five stops of joint 1: a campaign of a few seconds (not identifiable: no joint-2 sweep)."""
-SPARSE_PLAN = """
-format: scara_cpa_ros/plan
-format_version: 1
-units: {angle: deg, length: mm}
-joints: [{name: joint1, type: revolute}, {name: joint2, type: revolute}]
-sweeps:
-  - {joint: 1, home: [0, -30], from: -15, to: 90, step: 15}
-  - {joint: 2, home: [50, 0], from: -100, to: 20, step: 15}
-"""
+SPARSE_PLAN = plan_text("{joint: 1, home: [0, -30], from: -15, to: 90, step: 15}",
+                        "{joint: 2, home: [50, 0], from: -100, to: 20, step: 15}")  # fmt: skip
 """The paper's ranges 15 deg apart: 17 stops, identifiable, a third of the paper's campaign, for the tests of
 the graph's behaviour rather than of the calibration's accuracy."""
 SPARSE_STOPS = 17
