@@ -16,7 +16,8 @@ uv_of() {
   fi
   "$home/bin/uv" --version >/dev/null 2>&1 && echo "$home/bin/uv"
 }
-lock="$(sha256sum < "$root/requirements.lock" | cut -d' ' -f1)"
+# The lock's hash, and how it is installed (a .venv made before its bytecode was compiled is made again).
+lock="$(sha256sum < "$root/requirements.lock" | cut -d' ' -f1) bytecode"
 package="$(cat "$root/setup.py" "$root/setup.cfg" | sha256sum | cut -d' ' -f1)"
 if [ ! -x "$venv/bin/python" ] || [ "$(cat "$venv/.lock-installed" 2>/dev/null)" != "$lock" ]; then
   if ! "$python" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; then
@@ -25,10 +26,13 @@ if [ ! -x "$venv/bin/python" ] || [ "$(cat "$venv/.lock-installed" 2>/dev/null)"
   fi
   echo "setting up $venv from requirements.lock (once) ..." >&2
   rm -rf "$venv"
-  # uv installs the lock in some 15 s where pip takes 2-3 min; pip does it where uv cannot be had.
+  # uv installs the lock in some 15 s where pip takes 2-3 min; pip does it where uv cannot be had. Byte-compiled,
+  # as pip does by default and uv only when asked: where PYTHONDONTWRITEBYTECODE is set, every process would
+  # otherwise compile each module it imports, every time (a node's start took twice as long, matplotlib's
+  # import 2 s).
   uv="$(uv_of "$python" || true)"
   if [ -n "$uv" ] && "$uv" venv -q --python "$python" "$venv" \
-      && VIRTUAL_ENV="$venv" "$uv" pip sync -q "$root/requirements.lock"; then
+      && VIRTUAL_ENV="$venv" "$uv" pip sync -q --compile-bytecode "$root/requirements.lock"; then
     :
   else
     [ -z "$uv" ] || echo "scripts/venv.sh: uv could not install the lock: pip installs it" >&2

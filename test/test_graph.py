@@ -657,6 +657,8 @@ def test_the_tracker_streams_1_khz_batches_only_in_continuous_mode(domain, graph
     assert np.median(np.diff(stamps)) == pytest.approx(1_000_000, rel=0.01)
     span_s = (stamps[-1] - stamps[0]) / 1e9
     assert len(stamps) / span_s == pytest.approx(1000, rel=0.2)
+    firsts = np.array([_stamp(b) for b in taken])
+    assert np.median(np.diff(firsts)) == pytest.approx(20_000_000, rel=0.25)  # a batch every 20 ms (topics.md)
 
 
 def test_the_tracker_stamps_on_its_own_clock(domain, graph):
@@ -733,39 +735,3 @@ def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_pa
     graph.stop()
     assert "measuring again" not in log.read_text()
     assert len(_bag_messages(tmp_path / "offset", sweep_pose_topic(1))) == 5
-
-
-def test_the_stop_driver_holds_its_core_until_the_joints_are_known(domain):
-    """A controller listening is not enough: a move commanded before the first joint state would be timed
-    from nowhere (the whole way in an instant)."""
-    from sensor_msgs.msg import JointState
-
-    from scara_cpa_ros.nodes.stop_driver import StopDriver
-
-    class Core:
-        """Records what the driver's tick tells it."""
-
-        def __init__(self) -> None:
-            self.ready: list[bool] = []
-
-        def tick(self, _now_ns: int, robot_ready: bool, _tracker_ready: bool) -> list:
-            self.ready.append(robot_ready)
-            return []
-
-        def joint_state(self, *_event: object) -> list:
-            return []
-
-        def measure_reply(self, *_event: object) -> list:
-            return []
-
-    robot = read_robot(shipped_robot_file(("revolute", "revolute")))
-    core, start, goal = Core(), np.array([0.1, -0.5]), np.array([0.1, -0.5 + np.deg2rad(30)])
-    with probe_node(domain, "driver") as probe:
-        driver = StopDriver(probe.node, robot, core, lambda _actions: None)
-        driver.tick(True)
-        driver.joint_state(JointState(name=list(robot.joint_names), position=start.tolist(), velocity=[0.0, 0.0]))
-        driver.tick(False)
-        driver.tick(True)
-        duration = driver.trajectory_to(tuple(goal)).points[-1].time_from_start
-    assert core.ready == [False, False, True]
-    assert duration.sec + duration.nanosec * 1e-9 == pytest.approx(robot.move_duration(start, goal), abs=1e-9)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory
@@ -19,6 +20,7 @@ from scara_cpa_ros.identification.calibration_file import read_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.nodes.base import ScaraCpaNode, run
 from scara_cpa_ros.nodes.diagnostics import diagnostic, log_line
+from scara_cpa_ros.nodes.drained import DrainedSubscriptions
 from scara_cpa_ros.nodes.messages import joint_trajectory
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
 from scara_cpa_ros.robot import RobotDescription, in_joint_order, robot_for_joints
@@ -55,7 +57,9 @@ class CompensatorNode(ScaraCpaNode):
             self.create_subscription(String, CALIBRATION_RESULT, self._on_calibration, LATCHED)
             self._status(Level.OK, f"waiting for a calibration on {CALIBRATION_RESULT}")
         self.create_subscription(JointTrajectory, COMPENSATOR_TRAJECTORY, self._on_trajectory, RELIABLE)
-        self.create_subscription(JointState, JOINT_STATES, self._on_joint_state, 10)
+        # Taken only when a trajectory comes: only the last one counts, and a wake-up a state would cost more.
+        self.joint_states = DrainedSubscriptions(self, self._on_joint_state, period_s=None)
+        self.joint_states.add(JointState, JOINT_STATES, QoSProfile(depth=1))
 
     def _status(self, level: Level, message: str) -> None:
         self.status_pub.publish(diagnostic(self, "compensator", StatusReport(level, message)))
@@ -73,10 +77,11 @@ class CompensatorNode(ScaraCpaNode):
         except (ScaraCpaError, ValueError) as error:
             self._status(Level.ERROR, f"calibration refused, trajectories are not forwarded: {error}")
 
-    def _on_joint_state(self, state: JointState) -> None:
+    def _on_joint_state(self, _topic: str, state: JointState, _received_ns: int) -> None:
         self.joint_state = state
 
     def _joints_now(self, robot: RobotDescription) -> np.ndarray | None:
+        self.joint_states.drain()
         state = self.joint_state
         ordered = None if state is None else in_joint_order(robot.joint_names, state.name, state.position, ())
         return None if ordered is None or not np.all(np.isfinite(ordered[0])) else ordered[0]

@@ -1,4 +1,5 @@
-"""Subscriptions emptied by a timer rather than woken by the executor: for topics of 1 kHz and more."""
+"""Subscriptions emptied by a timer, or when their node asks, rather than woken by the executor: for topics of
+100 Hz and more."""
 
 from __future__ import annotations
 
@@ -34,12 +35,19 @@ time (the middleware's, ns)."""
 
 class DrainedSubscriptions:
     """Subscriptions that live on a node no executor spins (a wake-up of the executor per message costs
-    more than the message); `owner`'s timer takes every waiting message every DRAIN_PERIOD_S."""
+    more than the message); `owner`'s timer takes every waiting message every `period_s`, or (None) `owner`
+    calls drain when it needs them."""
 
-    def __init__(self, owner: Node, taken: Taken, drained: Callable[[], None] | None = None) -> None:
+    def __init__(
+        self,
+        owner: Node,
+        taken: Taken,
+        drained: Callable[[], None] | None = None,
+        period_s: float | None = DRAIN_PERIOD_S,
+    ) -> None:
         """`taken` is called with each message, `drained` (if given) once after each drain."""
         self.owner, self.taken, self.drained = owner, taken, drained
-        self.reader = rclpy.create_node(
+        self.reader: Node | None = rclpy.create_node(
             f"{owner.get_name()}_reader",
             namespace=owner.get_namespace(),
             context=owner.context,
@@ -48,9 +56,10 @@ class DrainedSubscriptions:
             start_parameter_services=False,
         )
         self.subscriptions: dict[str, Subscription] = {}
-        owner.create_timer(DRAIN_PERIOD_S, self.drain)
+        self.timer = None if period_s is None else owner.create_timer(period_s, self.drain)
 
     def add(self, message_type: Any, topic: str, qos: QoSProfile, raw: bool = False) -> None:
+        assert self.reader is not None, "a subscription added once ended"
         self.subscriptions[topic] = self.reader.create_subscription(message_type, topic, lambda _: None, qos, raw=raw)
 
     def drain(self) -> int:
@@ -77,4 +86,14 @@ class DrainedSubscriptions:
         deadline = time.monotonic() + CLOSE_LIMIT_S
         while self.drain() and time.monotonic() < deadline:
             pass
-        self.reader.destroy_node()
+        self.end()
+
+    def end(self) -> None:
+        """Ends the reader and the timer, what waits in the queues left untaken; once."""
+        if self.timer is not None:
+            self.owner.destroy_timer(self.timer)
+            self.timer = None
+        if self.reader is not None:
+            self.subscriptions.clear()
+            self.reader.destroy_node()
+            self.reader = None

@@ -11,8 +11,8 @@ from scara_cpa_ros.bag.qos import offered_qos
 # Reliable and volatile: data and commands.
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 # Reliable and volatile with a deep history: the streams (joint states, the tracker's continuous mode, the true
-# target), a batch every 10 ms. A reader that a loaded machine keeps from taking some is sent them again only
-# while the publisher still holds them: 30 s of batches rather than 1 s.
+# target), a batch every 20 ms. A reader that a loaded machine keeps from taking some is sent them again only
+# while the publisher still holds them: 60 s of batches rather than 2 s.
 STREAMED = QoSProfile(depth=3000, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 # Reliable and transient-local ("latched"): a subscriber that starts later still gets the last message.
 LATCHED = QoSProfile(

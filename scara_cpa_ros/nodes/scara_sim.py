@@ -30,6 +30,11 @@ from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.status import Level, StatusReport
 from scara_cpa_ros.topics import JOINT_STATES, SCARA_STATUS, SIM_TRUE_TARGET, joint_trajectory_topic
 
+TICK_S = 0.02
+"""Wall time between two publications: the joint states read since the one before (publish_rate_hz a simulated
+second) and the true target's batch. A wake-up of the executor costs more than the messages it sends (a tick
+every 10 ms kept the node at 17 % of a core at rest, every 20 ms at 9 %, with the target at rest computed once)."""
+
 
 class ScaraSim(ScaraCpaNode):
     """Follows each JointTrajectory within the robot description's limits; publishes the joint states
@@ -94,10 +99,12 @@ class ScaraSim(ScaraCpaNode):
         self.state_spacing_ns = NS_PER_S / (p.publish_rate_hz * self.time_scale)
         """Wall time between two joint states."""
         self.state_next_ns = self.truth_next_ns
+        self._rest_target: tuple[np.ndarray, np.ndarray] | None = None
+        """The joints at rest and the target there: computed once, not at every tick."""
         self.status_pub = self.create_publisher(DiagnosticArray, SCARA_STATUS, RELIABLE)
         topic = joint_trajectory_topic(p.controller)
         self.create_subscription(JointTrajectory, topic, self._on_trajectory, RELIABLE)
-        self.create_timer(1.0 / p.publish_rate_hz, self._publish)
+        self.create_timer(TICK_S, self._publish)
         self.get_logger().info(f"simulating {self.robot.name}, trajectories on {topic}, time scale {self.time_scale:g}")
 
     def _sim_time(self) -> float:
@@ -114,7 +121,11 @@ class ScaraSim(ScaraCpaNode):
             stamps = stamps[-1:]
         self.truth_next_ns = int(stamps[-1] + round(self.truth_spacing_ns))
         q = self.move.true_positions(stamps * 1e-9 * self.time_scale)
-        p = self.truth.target_in_tracker(q if self.output_side is None else self.output_side.output(q))
+        if self._rest_target is not None and len(q) == 1 and np.array_equal(q, self._rest_target[0]):
+            p = self._rest_target[1]
+        else:
+            p = self.truth.target_in_tracker(q if self.output_side is None else self.output_side.output(q))
+            self._rest_target = (q, p) if len(q) == 1 else None
         self.target_pub.publish(stream_cloud(int(stamps[0]), (stamps - stamps[0]) / NS_PER_S, p, TRACKER_FRAME))
 
     def _status(self, level: Level, message: str) -> None:
@@ -149,7 +160,7 @@ class ScaraSim(ScaraCpaNode):
     def _publish(self) -> None:
         """The joint states read since the last tick, publish_rate_hz a simulated second (a robot's rate, not
         a wall clock's: at time scale 12 a sweep's constant-speed part has its 100 Hz worth of states), each
-        stamped when read; the true target's batch."""
+        stamped when read; the true target's batch. Every TICK_S."""
         now_ns = self.get_clock().now().nanoseconds
         first = max(self.state_next_ns, now_ns - NS_PER_S)
         read_ns = first + np.round(np.arange(0.0, now_ns - first + 1, self.state_spacing_ns)).astype(np.int64)

@@ -10,7 +10,6 @@ from typing import Any, assert_never
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.parameter import Parameter
-from rclpy.subscription import Subscription
 from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
@@ -67,9 +66,6 @@ class SequencerNode(ScaraCpaNode):
         self.status_pub = self.create_publisher(DiagnosticArray, topics.SEQUENCER_STATUS, LATCHED)
         sweeps = sorted(set(int(s) for s in plan.sweep))
         self.pose_pubs = {k: self.create_publisher(JointState, topics.sweep_pose_topic(k), TIED) for k in sweeps}
-        self.joint_states: Subscription | None = self.create_subscription(
-            JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE
-        )
         self.create_subscription(PointStamped, topics.TRACKER_POINT, self._on_reading, RELIABLE)
         if plan.continuous:
             # Watched to know each sweep's stream whole: a run with a gap or cut short is swept again.
@@ -107,10 +103,8 @@ class SequencerNode(ScaraCpaNode):
                     self.pose_pubs[tied.sweep].publish(pose)
                 case SequencerStatus():
                     self.status_pub.publish(diagnostic(self, "sequencer", action.report()))
-                    if action.state in (State.DONE, State.ABORTED) and self.joint_states is not None:
-                        # Nothing more to measure: each joint state would only cost a wake-up.
-                        self.destroy_subscription(self.joint_states)
-                        self.joint_states = None
+                    if action.state in (State.DONE, State.ABORTED):
+                        self.driver.end_joint_states()
                 case Answer():
                     answer = action
                 case RequestMeasurement() | SwitchContinuous() | Log():

@@ -15,17 +15,24 @@ from std_srvs.srv import SetBool, Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from scara_cpa_ros.nodes.diagnostics import log_line
+from scara_cpa_ros.nodes.drained import DrainedSubscriptions
 from scara_cpa_ros.nodes.messages import joint_trajectory
+from scara_cpa_ros.nodes.qos import STREAMED
 from scara_cpa_ros.robot.description import RobotDescription, in_joint_order
 from scara_cpa_ros.robot.trajectory import rest_to_rest
 from scara_cpa_ros.sequencing.sequencer import RequestMeasurement, SwitchContinuous
 from scara_cpa_ros.stamps import stamp_ns
 from scara_cpa_ros.status import Log
-from scara_cpa_ros.topics import TRACKER_CONTINUOUS, TRACKER_MEASURE, measured_stamp_ns
+from scara_cpa_ros.topics import JOINT_STATES, TRACKER_CONTINUOUS, TRACKER_MEASURE, measured_stamp_ns
 
 TICK_S = 0.05
 """How often the core is told the time: its timeouts, resends and statuses are of half a second and more
 (everything else it answers as it comes)."""
+
+JOINT_STATE_PERIOD_S = 0.02
+"""How often the joint states that came are fed to the core, if no other event fed them first: a standstill is
+seen within 20 ms, and the executor wakes 50 times a second, not once a state (1200 a second at time scale 12,
+each wake-up dearer than the state: nodes.drained)."""
 
 
 A = TypeVar("A")
@@ -63,9 +70,29 @@ class StopDriver(Generic[A]):
         """The switch of the continuous mode to ask for once the tracker's service is there."""
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the robot's order (where a commanded move starts)."""
+        self._states: DrainedSubscriptions | None = DrainedSubscriptions(node, self._joint_state, period_s=None)
+        self._states.add(JointState, JOINT_STATES, STREAMED)
+        self._states_wanted = True
+        self._states_timer = node.create_timer(JOINT_STATE_PERIOD_S, self._catch_up)
 
     def now(self) -> int:
+        """The time, once the joint states that came before now are fed to the core: it hears every event in
+        the order they came, each joint state at its reception time."""
+        self._catch_up()
         return int(self.node.get_clock().now().nanoseconds)
+
+    def end_joint_states(self) -> None:
+        """No more joint states: the core has nothing more to measure (each would only cost its taking)."""
+        self._states_wanted = False
+
+    def _catch_up(self) -> None:
+        if self._states is None:
+            return
+        self._states.drain()
+        if not self._states_wanted:
+            self._states.end()
+            self._states = None
+            self.node.destroy_timer(self._states_timer)
 
     def perform(self, actions: list[A]) -> Any:
         """Asks the tracker to measure, switches its continuous mode, logs lines; hands the other actions, in
@@ -112,13 +139,14 @@ class StopDriver(Generic[A]):
         """`robot_ready`: the robot listens to commands; it is ready to the core once its joints are known too
         (a move timed from nowhere would ask the controller for its whole way in an instant). `tracker_ready`:
         what else of the tracker's the core needs is there (its measure service is checked here)."""
+        now = self.now()
         known = robot_ready and self.position is not None
         self._ask_switch()
-        self.perform(self.core.tick(self.now(), known, tracker_ready and self.tracker.service_is_ready()))
+        self.perform(self.core.tick(now, known, tracker_ready and self.tracker.service_is_ready()))
 
-    def joint_state(self, state: JointState) -> None:
+    def _joint_state(self, _topic: str, state: JointState, received_ns: int) -> None:
         """A joint state with every one of the robot's joints (others are ignored)."""
         ordered = in_joint_order(self.robot.joint_names, state.name, state.position, state.velocity)
         if ordered is not None:
             self.position, velocity = ordered
-            self.perform(self.core.joint_state(self.now(), stamp_ns(state.header.stamp), self.position, velocity))
+            self.perform(self.core.joint_state(received_ns, stamp_ns(state.header.stamp), self.position, velocity))

@@ -38,6 +38,10 @@ from scara_cpa_ros.topics import (
 INSTRUMENT = "simulated laser tracker (Leica AT901-class noise)"
 """What the tracker says it is (the `instrument` value of its status), as a report names it."""
 
+BATCH_S = 0.02
+"""Wall time between two batches of readings, as scara_sim's batches of the true target come (its TICK_S): a
+tick between two would find nothing new."""
+
 
 class TrackerSim(ScaraCpaNode):
     """Answers /laser_tracker/measure with a reading on /laser_tracker/point, or says why there is none."""
@@ -71,8 +75,8 @@ class TrackerSim(ScaraCpaNode):
         self.streamed = 0
         self.stream_next_ns: int | None = None
         if self.stream_rate > 0:
-            # Continuous mode: readings at stream_rate_hz, published in batches every 10 ms.
-            self.create_timer(0.01, self._stream)
+            # Continuous mode: readings at stream_rate_hz, published in batches every BATCH_S.
+            self.create_timer(BATCH_S, self._stream)
             self.create_timer(1.0, lambda: self._status(Level.OK, f"streaming at {self.stream_rate:g} Hz"))
 
     def _on_target(self, batch: PointCloud2) -> None:
@@ -86,9 +90,9 @@ class TrackerSim(ScaraCpaNode):
 
     def _on_continuous(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
         rate = f"{self.tracker.settings.continuous_rate_hz:g} Hz on {TRACKER_STREAM}"
-        # A wake-up every 10 ms while it streams (and publishes what it took), the status every second while on.
+        # A wake-up every BATCH_S while it streams (and publishes what it took), the status every second while on.
         if request.data and self.continuous_timer is None:
-            self.continuous_timer = self.create_timer(0.01, self._continuous_batch)
+            self.continuous_timer = self.create_timer(BATCH_S, self._continuous_batch)
         if request.data and self.continuous_status_timer is None:
             streaming = f"streaming at {rate}"
             self.continuous_status_timer = self.create_timer(1.0, lambda: self._status(Level.OK, streaming))
@@ -112,7 +116,7 @@ class TrackerSim(ScaraCpaNode):
         return stamps, self.tracker.readings_at(stamps)
 
     def _continuous_batch(self) -> None:
-        """Continuous mode: every 10 ms, the readings since the last batch in one PointCloud2."""
+        """Continuous mode: every BATCH_S, the readings since the last batch in one PointCloud2."""
         due, stamped, readings = self.tracker.continuous_due(self.get_clock().now().nanoseconds)
         if due.lost:
             self._status(Level.WARN, f"{due.lost} continuous readings lost: the true target at their instants is "

@@ -73,7 +73,7 @@ class VerifierNode(ScaraCpaNode):
         self.create_timer(TICK_S, self._tick)
 
     def _now(self) -> int:
-        return int(self.get_clock().now().nanoseconds)
+        return self.driver.now() if self.driver is not None else int(self.get_clock().now().nanoseconds)
 
     def _write(self, document: VerificationDocument) -> str | None:
         if self.output is None:
@@ -89,7 +89,6 @@ class VerifierNode(ScaraCpaNode):
                                     f"the calibration {source}")  # fmt: skip
         actions = self.run.start(self._now(), model, robot)
         self.driver = StopDriver(self, robot, self.run, self._handle)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.driver.joint_state, RELIABLE)
         self.driver.perform(actions)
 
     def _on_calibration(self, message: String) -> None:
