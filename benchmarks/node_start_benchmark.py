@@ -30,6 +30,8 @@ def _best_s(code: str) -> float:
 
 def main() -> None:
     print(f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, best of {RUNS}")
+    # Set, no module is byte-compiled at import: only what the venv was installed with is (scripts/venv.sh).
+    print(f"PYTHONDONTWRITEBYTECODE: {'set' if sys.flags.dont_write_bytecode else 'not set'}")
     print(f"bare interpreter: {_best_s('pass'):.2f} s; numpy: {_best_s('import numpy'):.2f} s")
     for node in NODES:
         module = f"scara_cpa_ros.nodes.{node}"
