@@ -70,29 +70,24 @@ class StopDriver(Generic[A]):
         """The switch of the continuous mode to ask for once the tracker's service is there."""
         self.position: np.ndarray | None = None
         """The joints' last reported positions, in the robot's order (where a commanded move starts)."""
-        self._states: DrainedSubscriptions | None = DrainedSubscriptions(node, self._joint_state, period_s=None)
+        self._states = DrainedSubscriptions(node, self._joint_state, self._drained, JOINT_STATE_PERIOD_S)
         self._states.add(JointState, JOINT_STATES, STREAMED)
         self._states_wanted = True
-        self._states_timer = node.create_timer(JOINT_STATE_PERIOD_S, self._catch_up)
 
     def now(self) -> int:
         """The time, once the joint states that came before now are fed to the core: it hears every event in
         the order they came, each joint state at its reception time."""
-        self._catch_up()
+        self._states.drain()
         return int(self.node.get_clock().now().nanoseconds)
 
     def end_joint_states(self) -> None:
-        """No more joint states: the core has nothing more to measure (each would only cost its taking)."""
+        """No more joint states: the core has nothing more to measure (each would only cost its taking). Ended
+        after the drain under way, if any: the core may say so while it takes one."""
         self._states_wanted = False
 
-    def _catch_up(self) -> None:
-        if self._states is None:
-            return
-        self._states.drain()
+    def _drained(self) -> None:
         if not self._states_wanted:
             self._states.end()
-            self._states = None
-            self.node.destroy_timer(self._states_timer)
 
     def perform(self, actions: list[A]) -> Any:
         """Asks the tracker to measure, switches its continuous mode, logs lines; hands the other actions, in
