@@ -71,7 +71,7 @@ def test_colcon_build_installs_every_executable_where_ros2_run_looks(tmp_path):
 
 
 FRAMELESS_NODES = ("sequencer", "recorder", "player", "tracker_sim", "leica_tracker", "emscon_sim")
-"""The nodes that never turn a frame: scipy is not theirs to import (0.8 s of every start on this machine)."""
+"""The nodes that never turn a frame: scipy is not theirs to import (0.3 s of every start on this machine)."""
 
 
 def _imported(nodes: tuple[str, ...]) -> set[str]:
@@ -87,8 +87,8 @@ def _imported(nodes: tuple[str, ...]) -> set[str]:
 
 
 def test_a_node_imports_what_it_uses_and_nothing_that_slows_its_start():
-    """A campaign starts its nodes as ros2 run does, each a fresh Python: scipy.stats (0.6 s), the registry's
-    SQLAlchemy and Alembic (0.8 s) and matplotlib are no node's; scipy is not imported by the nodes that never
+    """A campaign starts its nodes as ros2 run does, each a fresh Python: scipy.stats (0.95 s), the registry's
+    SQLAlchemy and Alembic (0.6 s) and matplotlib are no node's; scipy is not imported by the nodes that never
     turn a frame (the model imports scipy.spatial where it uses it). Each set imported together: what none of
     them imports together, none imports alone."""
     from scara_cpa_ros.graph import NODES

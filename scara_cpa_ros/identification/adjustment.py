@@ -144,7 +144,7 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     x0 = reduced.problem.start()
     # Refuse before fitting: on rank-deficient data the solver would wander off along the null space.
     refuse_if_unidentifiable(reduced.factor(x0).R, names)
-    # scipy.optimize imported where it fits: imported with the package, it cost 0.6 s of the start of each node
+    # scipy.optimize imported where it fits: imported with the package, it cost 0.5 s of the start of each node
     # and command that only reads a calibration (the compensator, the verifier, predict).
     from scipy.optimize import least_squares
 

@@ -116,7 +116,7 @@ def axis_frame(I: float, J: float) -> np.ndarray:
 
 def rotation_z(theta: np.ndarray) -> np.ndarray:
     """Rotations about z by each angle of theta, shape (N, 3, 3)."""
-    # scipy.spatial imported where it is used: imported with the module, it cost every node's start 0.8 s, the
+    # scipy.spatial imported where it is used: imported with the module, it cost every node's start 0.3 s, the
     # nodes that never turn a frame (sequencer, recorder, player, tracker) too.
     from scipy.spatial.transform import Rotation
 
