@@ -43,6 +43,7 @@ from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import NODES, end_process
 from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.sequencing.approach import REVERSAL_RAD
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth
 from scara_cpa_ros.sim.repeatability import simulated_repeatability
@@ -103,13 +104,15 @@ def test_campaign_measures_every_planned_stop_exactly_once(live):
     readings = {_stamp(m) for _, m in _bag_messages(live["bag"], TRACKER_POINT)}
     assert {_stamp(p) for p in poses} <= readings
     assert "calibration (method vector, 56 points)" in live["run"].stdout
-    # Each tie says each joint's direction of approach: within a sweep, the swept joint's is its step's sign.
+    # Each tie says each joint's direction of approach: within a sweep, the swept joint's is not known, as its
+    # overshoot (0.3 % of its 5-deg step) took its lost motion back by 0.35 mrad, beyond REVERSAL_RAD.
     approach = np.array([p.velocity for p in poses])
     assert set(approach.ravel()) <= {-1.0, 0.0, 1.0}
     for k in range(1, len(plan)):
         joint = plan.sweep[k] - 1
-        if plan.sweep[k] == plan.sweep[k - 1] and plan.q[k, joint] != plan.q[k - 1, joint]:
-            assert approach[k, joint] == np.sign(plan.q[k, joint] - plan.q[k - 1, joint]), k
+        step = abs(plan.q[k, joint] - plan.q[k - 1, joint])
+        if plan.sweep[k] == plan.sweep[k - 1] and step > 0:
+            assert 0.003 * step > REVERSAL_RAD and approach[k, joint] == 0.0, k
     np.testing.assert_array_equal(read_campaign(live["bag"]).points.approach, approach)
 
 

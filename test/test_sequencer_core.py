@@ -559,6 +559,43 @@ def test_a_continuous_sweep_streams_from_its_start_pose_out_and_back_and_publish
     assert SweepEvent.decode(events[1].encode(), "test") == events[1]
 
 
+class OvershootingCell(FakeCell):
+    """A robot whose joints, arriving, go past their goal by `overshoot` of their move's side (one joint state),
+    then settle on it."""
+
+    def __init__(self, sequencer: Sequencer, overshoot: float) -> None:
+        self.overshoot, self.arrived = overshoot, True
+        super().__init__(sequencer)
+
+    def take(self, actions: list) -> list:
+        if any(isinstance(a, CommandPose) for a in actions):
+            self.before, self.arrived = self.goal, False
+        return super().take(actions)
+
+    def step(self) -> None:
+        if not self.arrived and self.goal is not None and self.before is not None:
+            self.arrived, settled = True, self.goal
+            side = np.sign(np.subtract(self.goal, self.before))
+            self.goal = tuple(np.add(self.goal, side * self.overshoot))
+            super().step()
+            self.goal = settled
+            return
+        super().step()
+
+
+@pytest.mark.parametrize(("overshoot", "side"), [(2e-5, 1.0), (1e-4, 0.0)])
+def test_a_joint_its_settling_took_back_beyond_the_reversal_tolerance_has_no_known_side(overshoot, side):
+    """Its lost motion partly taken back, by how much no calibration says (sequencing.approach): 0, not known; a
+    return within REVERSAL_RAD keeps the side (joint 1 moves up at every stop but the first)."""
+    assert 2e-5 < sequencing.REVERSAL_RAD < 1e-4
+    detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
+    cell = OvershootingCell(Sequencer(PLAN, detector, TIMING), overshoot)
+    cell.goal = (0.0, -0.5)
+    assert cell.run_until(lambda: _done(cell))
+    approaches = [t.tied.approach for t in cell.of(TiePose)]
+    assert [a[0] for a in approaches[1:]] == [side] * (len(PLAN) - 1)
+
+
 def test_each_run_of_a_sweep_approaches_its_start_with_the_held_joints_moved_away_first():
     """So that each run comes to rest afresh in the joints it holds: no two share a rest error."""
     cell = FakeSweepCell(_sweeping_sequencer())

@@ -26,7 +26,8 @@ class TiedStop:
     """The commanded pose, SI."""
     approach: tuple[float, ...] = ()
     """Each joint's direction of approach: +1 it came to its value from below (the last move that moved it went
-    up), -1 from above, 0 not known (not moved since the sequencer started); empty: none known at all."""
+    up), -1 from above, 0 not known (not moved since the sequencer started, or its settling took it back:
+    sequencing.approach); empty: none known at all."""
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ import numpy as np
 from scara_cpa_ros.errors import ProgressFileError
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.trajectory import Point
+from scara_cpa_ros.sequencing.approach import ApproachSides
 from scara_cpa_ros.sequencing.continuous import Event, SweepEvent, approach_pose, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.eta import EtaClock
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
@@ -137,7 +138,7 @@ class Sequencer:
         self._readings: OrderedDict[int, None] = OrderedDict()
         self._position: np.ndarray | None = None
         """The joints' last reported values (where a commanded move starts)."""
-        self._approach = np.zeros(plan.q.shape[1])
+        self._approach = ApproachSides(plan.joint_types)
         """Each joint's direction of approach to where it is going (TiedStop.approach)."""
         self._clock = EtaClock()
         """The time spent on stops and sweeps measured by this run, pauses not counted: the pace and the ETA."""
@@ -291,6 +292,8 @@ class Sequencer:
                 back = self._set(State.MOVING, f"{self._where()}: the robot answers again")
         self._heard_ns = now_ns
         self._position = np.asarray(position, dtype=float)
+        if len(self._position) == len(self.plan.joint_types):
+            self._approach.reached(self._position)
         if self.state == State.SWEEPING and self._run.passes_middle(self._position):
             self.detector.reset(np.asarray(self._goal), now_ns)  # the start pose again: the run's end
         stopped = self.detector.update(stamp_ns, np.asarray(position), np.asarray(velocity))
@@ -449,10 +452,7 @@ class Sequencer:
         self._tries = 0
         self._unfollowed = False
         if self._position is not None and len(self._position) == len(goal):
-            # A joint the move takes beyond its tolerance comes from that side; another keeps its side.
-            travel = np.asarray(goal, dtype=float) - self._position
-            moved = np.abs(travel) >= self.detector.position_tolerance
-            self._approach = np.where(moved, np.sign(travel), self._approach)
+            self._approach.commanded(self._position, np.asarray(goal, dtype=float), self.detector.position_tolerance)
         self.detector.reset(np.asarray(goal), now_ns)
         return [*self._send_command(now_ns), *self._set(State.MOVING, where, log=False)]
 
@@ -531,7 +531,7 @@ class Sequencer:
         stamp = self._reading_stamp
         if self.state != State.READING or stamp is None or stamp not in self._readings or not self._still_after_reading:
             return []
-        q, approach = tuple(map(float, self.plan.q[self.stop])), tuple(map(float, self._approach))
+        q, approach = tuple(map(float, self.plan.q[self.stop])), self._approach.sides
         tied = TiedStop(self.stop + 1, int(self.plan.sweep[self.stop]), stamp, q, approach)
         # Saved before it is published: a restart then re-sends it rather than measures the stop again.
         if self._save_progress is not None:

@@ -1,0 +1,49 @@
+"""Each joint's direction of approach to a stop: the side of its lost motion, unless its settling took it back."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from scara_cpa_ros.model.vector_model import REVOLUTE
+
+REVERSAL_RAD = 5e-5
+"""A revolute joint whose encoder goes back against its approach by more than this while it settles (an
+overshoot's return) has taken its lost motion partly back, by how much no calibration says (over a harmonic
+drive's take-up travel of 1-3 mrad, 50 urad takes back 3-10 % of it; the simulated arm's overshoot of 0.3 % of a
+move takes back some 1.35 times that, its whole take-up after a move of 30 deg): its side is not known."""
+REVERSAL_M = 5e-6
+"""The same for a prismatic joint (5 um; the simulated quill's take-up travel is 0.2 mm)."""
+
+
+class ApproachSides:
+    """Each joint's direction of approach: +1 it came to its value from below (the last commanded move that took
+    it beyond its position tolerance went up), -1 from above, 0 not known (no such move yet, or its encoder went
+    back against that direction by more than REVERSAL_RAD or REVERSAL_M since the move was commanded)."""
+
+    def __init__(self, joint_types: Sequence[str]) -> None:
+        self._reversal = np.array([REVERSAL_RAD if kind == REVOLUTE else REVERSAL_M for kind in joint_types])
+        self._sides = np.zeros(len(joint_types))
+        self._farthest = np.full(len(joint_types), -np.inf)
+        """Per joint, how far along its side its encoder has come since the command (side times value)."""
+        self._back = np.zeros(len(joint_types))
+        """Per joint, the most its encoder has come back against its side since then."""
+
+    def commanded(self, start: np.ndarray, goal: np.ndarray, tolerance: np.ndarray) -> None:
+        """A move commanded from the joint values `start` to `goal`: a joint it takes beyond its `tolerance`
+        comes from that side; another keeps its side."""
+        travel = np.asarray(goal, dtype=float) - np.asarray(start, dtype=float)
+        self._sides = np.where(np.abs(travel) >= tolerance, np.sign(travel), self._sides)
+        self._farthest = self._sides * np.asarray(start, dtype=float)
+        self._back = np.zeros_like(self._back)
+
+    def reached(self, q: np.ndarray) -> None:
+        """The joints' encoders read q."""
+        along = self._sides * np.asarray(q, dtype=float)
+        self._farthest = np.maximum(self._farthest, along)
+        self._back = np.maximum(self._back, self._farthest - along)
+
+    @property
+    def sides(self) -> tuple[float, ...]:
+        return tuple(float(s) for s in np.where(self._back > self._reversal, 0.0, self._sides))
