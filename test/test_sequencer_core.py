@@ -594,6 +594,12 @@ def test_a_joint_its_settling_took_back_beyond_the_reversal_tolerance_has_no_kno
     assert cell.run_until(lambda: _done(cell))
     approaches = [t.tied.approach for t in cell.of(TiePose)]
     assert [a[0] for a in approaches[1:]] == [side] * (len(PLAN) - 1)
+    # A move that leaves the joint where it is does not tell its side again.
+    held = Plan(PLAN.joint_types, np.array([1, 2]), np.array([[0.3, -0.5], [0.3, -0.3]]))
+    cell = OvershootingCell(Sequencer(held, detector, TIMING), overshoot)
+    cell.goal = (0.0, -0.5)
+    assert cell.run_until(lambda: _done(cell))
+    assert [t.tied.approach for t in cell.of(TiePose)] == [(side, 0.0), (side, side)]
 
 
 def test_each_run_of_a_sweep_approaches_its_start_with_the_held_joints_moved_away_first():

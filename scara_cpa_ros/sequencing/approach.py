@@ -11,8 +11,9 @@ from scara_cpa_ros.model.vector_model import REVOLUTE
 REVERSAL_RAD = 5e-5
 """A revolute joint whose encoder goes back against its approach by more than this while it settles (an
 overshoot's return) has taken its lost motion partly back, by how much no calibration says (over a harmonic
-drive's take-up travel of 1-3 mrad, 50 urad takes back 3-10 % of it; the simulated arm's overshoot of 0.3 % of a
-move takes back some 1.35 times that, its whole take-up after a move of 30 deg): its side is not known."""
+drive's take-up travel of 1-3 mrad, 50 urad takes back 3-10 % of it; the simulated arm settles back some 1.35 times
+its overshoot of 0.3 % of the move: 50 urad after a move of 0.7 deg, its whole take-up after one of 30 deg): its
+side is not known."""
 REVERSAL_M = 5e-6
 """The same for a prismatic joint (5 um; the simulated quill's take-up travel is 0.2 mm)."""
 
@@ -32,11 +33,12 @@ class ApproachSides:
 
     def commanded(self, start: np.ndarray, goal: np.ndarray, tolerance: np.ndarray) -> None:
         """A move commanded from the joint values `start` to `goal`: a joint it takes beyond its `tolerance`
-        comes from that side; another keeps its side."""
+        comes from that side; another keeps its side, or that it is not known."""
         travel = np.asarray(goal, dtype=float) - np.asarray(start, dtype=float)
-        self._sides = np.where(np.abs(travel) >= tolerance, np.sign(travel), self._sides)
-        self._farthest = self._sides * np.asarray(start, dtype=float)
-        self._back = np.zeros_like(self._back)
+        moved = np.abs(travel) >= tolerance
+        self._sides = np.where(moved, np.sign(travel), self._sides)
+        self._farthest = np.where(moved, self._sides * np.asarray(start, dtype=float), self._farthest)
+        self._back = np.where(moved, 0.0, self._back)
 
     def reached(self, q: np.ndarray) -> None:
         """The joints' encoders read q."""
