@@ -113,7 +113,8 @@ def test_campaign_measures_every_planned_stop_exactly_once(live):
         step = abs(plan.q[k, joint] - plan.q[k - 1, joint])
         if plan.sweep[k] == plan.sweep[k - 1] and step > 0:
             assert 0.003 * step > REVERSAL_RAD and approach[k, joint] == 0.0, k
-    np.testing.assert_array_equal(read_campaign(live["bag"]).points.approach, approach)
+    recorded = read_campaign(live["bag"]).points.approach  # None where none is known: every side 0
+    np.testing.assert_array_equal(np.zeros_like(approach) if recorded is None else recorded, approach)
 
 
 @pytest.mark.timeout(300)
