@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -10,17 +11,24 @@ import yaml
 from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from graph_helpers import probe_node
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.config import config_file
-from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.identification.calibration_file import read_calibration, read_calibration_document, write_calibration
 from scara_cpa_ros.model.joint_correction import correct_joints, velocity_map
 from scara_cpa_ros.nodes.qos import LATCHED, RELIABLE
 from scara_cpa_ros.paper import appendix_a_points
 from scara_cpa_ros.robot import read_robot
-from scara_cpa_ros.topics import CALIBRATION_RESULT, COMPENSATOR_STATUS, COMPENSATOR_TRAJECTORY, joint_trajectory_topic
+from scara_cpa_ros.topics import (
+    CALIBRATION_RESULT,
+    COMPENSATOR_STATUS,
+    COMPENSATOR_TRAJECTORY,
+    JOINT_STATES,
+    joint_trajectory_topic,
+)
 
 ROBOT = read_robot(config_file("paper_robot.yaml"))
 
@@ -86,3 +94,38 @@ def test_the_compensator_forwards_corrected_trajectories_and_refuses_what_it_can
     M = velocity_map(model, ROBOT.nominal_model(), np.deg2rad(q_deg), expected.q)
     np.testing.assert_allclose([p.velocities for p in out.points], M @ v, atol=1e-12)
     assert [p.time_from_start.sec for p in out.points] == [1, 2, 3]
+
+
+@pytest.mark.parametrize("rest_keeps_approach", [False, True])
+@pytest.mark.timeout(120)
+def test_a_point_at_rest_takes_off_no_lost_motion_unless_the_robot_keeps_its_side_at_rest(
+    rest_keeps_approach, calibration, domain, graph, tmp_path
+):
+    """At rest, the side is unknown (the mean of both); told the robot keeps it, the side of the move from
+    the robot's last joint state."""
+    document = read_calibration_document(calibration)
+    lost = {"lm1": 7e-5, "lm2": -3e-5}
+    model = document.model.with_joint_errors(0, lost_motion=True).with_parameters(**lost)
+    with_lost_motion = tmp_path / "lost_motion.yaml"
+    write_calibration(with_lost_motion, dataclasses.replace(document, model=model, covariance=None))
+    graph.start("compensator", {"calibration": str(with_lost_motion), "rest_keeps_approach": rest_keeps_approach})
+    q_deg = np.array([[30.0, -60.0]])
+    with probe_node(domain, "planner") as probe:
+        node, forwarded = probe.node, []
+        controller = node.create_subscription(
+            JointTrajectory, joint_trajectory_topic("scara_controller"), forwarded.append, RELIABLE
+        )
+        planner = node.create_publisher(JointTrajectory, COMPENSATOR_TRAJECTORY, RELIABLE)
+        robot = node.create_publisher(JointState, JOINT_STATES, RELIABLE)
+        assert probe.spin_until(
+            lambda: planner.get_subscription_count() > 0 and controller.get_publisher_count() > 0, 30
+        )
+        if rest_keeps_approach:
+            assert probe.spin_until(lambda: robot.get_subscription_count() > 0, 30)
+        robot.publish(JointState(name=["joint1", "joint2"], position=np.deg2rad([10.0, -40.0]).tolist()))
+        probe.spin(0.5)
+        planner.publish(_trajectory(q_deg))
+        assert probe.spin_until(lambda: forwarded, 30)
+    geometric = correct_joints(model, ROBOT.nominal_model(), np.deg2rad(q_deg)).q
+    taken_off = [-7e-5, -3e-5] if rest_keeps_approach else [0.0, 0.0]  # joint 1 came up, joint 2 down
+    np.testing.assert_allclose(np.array(forwarded[0].points[0].positions) - geometric[0], taken_off, atol=1e-12)

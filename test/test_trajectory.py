@@ -38,14 +38,19 @@ def _trajectory(names, points) -> JointTrajectory:
 
 
 def test_each_point_is_corrected_for_the_lost_motion_of_the_way_each_joint_comes_to_it():
-    """The sign of a point's velocity, else of its move from the point before (or from where the robot is);
-    a joint that does not move is of unknown direction: the mean of both, no lost motion taken off."""
+    """The sign of a point's velocity; at rest there, unknown (the mean of both, no lost motion taken off:
+    a settling that goes back takes it back), or with rest_keeps_approach the sign of its move from the point
+    before (or from where the robot is), a joint that does not move unknown."""
     q = np.deg2rad([[10.0, -40.0], [30.0, -40.0], [20.0, -40.0]])
     points = [(1.0, q[0], None, None), (2.0, q[1], np.array([0.1, 0.0]), None), (3.0, q[2], np.zeros(2), None)]
-    np.testing.assert_array_equal(approach_directions(points, None), [[0, 0], [1, 0], [-1, 0]])
-    np.testing.assert_array_equal(approach_directions(points, np.deg2rad([20.0, -50.0])), [[-1, 1], [1, 0], [-1, 0]])
+    q_from = np.deg2rad([20.0, -50.0])
+    np.testing.assert_array_equal(approach_directions(points, q_from), [[0, 0], [1, 0], [0, 0]])
+    np.testing.assert_array_equal(approach_directions(points, None, True), [[0, 0], [1, 0], [-1, 0]])
+    np.testing.assert_array_equal(approach_directions(points, q_from, True), [[-1, 1], [1, 0], [-1, 0]])
     identified = ROBOT.nominal_model().with_joint_errors(0, lost_motion=True).with_parameters(lm1=7e-5, lm2=-3e-5)
-    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT, np.deg2rad([20.0, -50.0]))])
+    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT, q_from)])
+    np.testing.assert_allclose(corrected - q, [[0.0, 0.0], [-7e-5, 0.0], [0.0, 0.0]], atol=1e-12)
+    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT, q_from, True)])
     np.testing.assert_allclose(corrected - q, [[7e-5, 3e-5], [-7e-5, 0.0], [7e-5, 0.0]], atol=1e-12)
 
 

@@ -197,6 +197,9 @@ class CompensatorParameters:
     """'': the latched /calibration/result."""
     robot: str = ""
     controller: str = DEFAULT_CONTROLLER
+    rest_keeps_approach: bool = False
+    """A joint at rest at a point keeps the side it came from (a controller that settles without going back);
+    False: its lost motion's side there is unknown (robot.trajectory.approach_directions)."""
 
 
 @dataclass(frozen=True)

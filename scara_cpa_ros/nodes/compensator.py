@@ -45,10 +45,12 @@ class CompensatorNode(ScaraCpaNode):
         super().__init__()
         p = self.declare(CompensatorParameters())
         self.robot_path = Path(p.robot) if p.robot else None
+        self.rest_keeps_approach = p.rest_keeps_approach
         self.model: VectorModel | None = None
         self.robot: RobotDescription | None = None
         self.joint_state: JointState | None = None
-        """The robot's last: where a trajectory starts from, which tells the way its first point is approached."""
+        """The robot's last: where a trajectory starts from, which tells the way its first point is approached
+        (with rest_keeps_approach; else not subscribed)."""
         self.status_pub = self.create_publisher(DiagnosticArray, COMPENSATOR_STATUS, LATCHED)
         self.controller_pub = self.create_publisher(JointTrajectory, joint_trajectory_topic(p.controller), RELIABLE)
         if p.calibration:
@@ -57,9 +59,11 @@ class CompensatorNode(ScaraCpaNode):
             self.create_subscription(String, CALIBRATION_RESULT, self._on_calibration, LATCHED)
             self._status(Level.OK, f"waiting for a calibration on {CALIBRATION_RESULT}")
         self.create_subscription(JointTrajectory, COMPENSATOR_TRAJECTORY, self._on_trajectory, RELIABLE)
-        # Taken only when a trajectory comes: only the last one counts, and a wake-up a state would cost more.
-        self.joint_states = DrainedSubscriptions(self, self._on_joint_state, period_s=None)
-        self.joint_states.add(JointState, JOINT_STATES, QoSProfile(depth=1))
+        self.joint_states: DrainedSubscriptions | None = None
+        if self.rest_keeps_approach:
+            # Taken only when a trajectory comes: only the last one counts, and a wake-up a state would cost more.
+            self.joint_states = DrainedSubscriptions(self, self._on_joint_state, period_s=None)
+            self.joint_states.add(JointState, JOINT_STATES, QoSProfile(depth=1))
 
     def _status(self, level: Level, message: str) -> None:
         self.status_pub.publish(diagnostic(self, "compensator", StatusReport(level, message)))
@@ -81,6 +85,8 @@ class CompensatorNode(ScaraCpaNode):
         self.joint_state = state
 
     def _joints_now(self, robot: RobotDescription) -> np.ndarray | None:
+        if self.joint_states is None:
+            return None
         self.joint_states.drain()
         state = self.joint_state
         ordered = None if state is None else in_joint_order(robot.joint_names, state.name, state.position, ())
@@ -94,7 +100,8 @@ class CompensatorNode(ScaraCpaNode):
             return
         try:
             points = trajectory_points(trajectory, self.robot)
-            corrected = correct_trajectory(points, self.model, self.robot, self._joints_now(self.robot))
+            q_from = self._joints_now(self.robot)
+            corrected = correct_trajectory(points, self.model, self.robot, q_from, self.rest_keeps_approach)
         except ScaraCpaError as error:
             self._status(Level.ERROR, f"trajectory refused: {error}")
             return

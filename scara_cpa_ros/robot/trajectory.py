@@ -69,22 +69,29 @@ def trajectory_points(trajectory: Any, robot: RobotDescription) -> list[Point]:
     return points
 
 
-def approach_directions(points: list[Point], q_from: np.ndarray | None) -> np.ndarray:
-    """(N, n) the way each joint comes to each point: the sign of its velocity there, else (at rest there) of
-    its move from the point before, or from `q_from` (where the robot is) for the first; 0, unknown, where
-    neither tells."""
+def approach_directions(
+    points: list[Point], q_from: np.ndarray | None, rest_keeps_approach: bool = False
+) -> np.ndarray:
+    """(N, n) the way each joint comes to each point: the sign of its velocity there; at rest there 0, unknown,
+    unless `rest_keeps_approach`: then the sign of its move from the point before, or from `q_from` (where the
+    robot is) for the first, and 0 where neither tells. Unknown by default because a controller that overshoots
+    and settles back takes the lost motion back with it, as the sequencer sees at its stops (ApproachSides); the
+    compensator commands before the robot settles and cannot see it."""
     q = np.array([point[1] for point in points])
-    before = np.vstack([q[:1] if q_from is None else np.asarray(q_from)[None, :], q[:-1]])
     v = np.array([np.zeros(q.shape[1]) if point[2] is None else point[2] for point in points])
+    if not rest_keeps_approach:
+        return np.asarray(np.sign(v))
+    before = np.vstack([q[:1] if q_from is None else np.asarray(q_from)[None, :], q[:-1]])
     return np.asarray(np.where(v != 0, np.sign(v), np.sign(q - before)))
 
 
 def correct_trajectory(
-    points: list[Point], identified: VectorModel, robot: RobotDescription, q_from: np.ndarray | None = None
-) -> list[Point]:
+    points: list[Point], identified: VectorModel, robot: RobotDescription, q_from: np.ndarray | None = None,
+    rest_keeps_approach: bool = False,
+) -> list[Point]:  # fmt: skip
     """The trajectory with which the identified robot does what the robot's nominal geometry would do with
     `points`: positions corrected (correct_joints), each joint's lost motion taken off in the way it comes
-    to the point (approach_directions, from `q_from`, the robot's joints now, if known), velocities and
+    to the point (approach_directions, with `q_from`, the robot's joints now, if known), velocities and
     accelerations through the Jacobians (velocity_map). A TrajectoryError names the first point that cannot
     be corrected; nothing is half-corrected."""
     nominal = robot.nominal_model()
@@ -94,7 +101,7 @@ def correct_trajectory(
         if correction.singular[index] or not correction.converged[index]:
             why = "at a singularity" if correction.singular[index] else "out of reach"
             raise TrajectoryError(f"point {index + 1}: {why} of the identified robot: trajectory not forwarded")
-    commanded = identified.commanded(correction.q, approach_directions(points, q_from))
+    commanded = identified.commanded(correction.q, approach_directions(points, q_from, rest_keeps_approach))
     beyond = robot.outside_limits(commanded)
     if beyond.any():
         index, j = (int(v) for v in np.argwhere(beyond)[0])
