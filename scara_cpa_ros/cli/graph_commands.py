@@ -20,6 +20,7 @@ from scara_cpa_ros.cli.tables import parameter_table
 from scara_cpa_ros.graph import graph_environment
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
 from scara_cpa_ros.registry import display, registry_url
 from scara_cpa_ros.sim.campaign import validation_plan
@@ -39,9 +40,14 @@ def _report(options: CampaignOptions, truth: VectorModel, document: CalibrationD
     # Each joint comes to a pose one way or the other (its lost motion taken up), and the prediction is told which.
     direction = np.sign(rng.uniform(-1.0, 1.0, check.q.shape)) if truth.lost_motion.any() else np.zeros(check.q.shape)
     predicted = model.target_in_tracker(model.approached(check.q, direction))
-    errors = np.linalg.norm(predicted - truth.target_in_tracker(truth.approached(check.q, direction)), axis=1)
+    error = predicted - truth.target_in_tracker(truth.approached(check.q, direction))
+    errors = np.linalg.norm(error, axis=1)
+    covered = ""
+    if document.covariance is not None:  # how honest the calibration's u is, where the truth is known
+        u = position_std(model, document.covariance, check.q, direction=direction)
+        covered = f"; 2u holds {np.mean(np.abs(error) <= 2 * u):.0%} of the coordinates"
     print(f"prediction error at {len(check)} random validation poses against the true robot: "
-          f"mean {errors.mean() * 1e3:.4f} mm, max {errors.max() * 1e3:.4f} mm")  # fmt: skip
+          f"mean {errors.mean() * 1e3:.4f} mm, max {errors.max() * 1e3:.4f} mm{covered}")  # fmt: skip
     if document.overall is not None:
         print(f"residuals on the campaign's points: mean {document.overall.mean_m * 1e3:.4f} mm, "
               f"max {document.overall.max_m * 1e3:.4f} mm")  # fmt: skip

@@ -12,7 +12,7 @@ from scipy.special import chdtri, fdtri
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.identification.adjustment import Adjustment
 from scara_cpa_ros.identification.chunked import ChunkedResiduals
-from scara_cpa_ros.identification.shared_errors import held_joint_groups
+from scara_cpa_ros.identification.shared_errors import first_row, held_joint_groups
 from scara_cpa_ros.identification.tracker_residuals import TIME_OFFSET, TrackerResiduals
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance, position_std
 from scara_cpa_ros.model.vector_model import (
@@ -111,13 +111,9 @@ def _along_joint(model: VectorModel, points: PointSet, joint: int) -> tuple[np.n
 def _runs(points: PointSet, joint: int) -> np.ndarray:
     """(N,) which continuous sweep of the joint each point belongs to (0, 1, ...; -1 for a stop)."""
     run = np.full(len(points), -1)
-    for k, (rows, _) in enumerate(g for g in held_joint_groups(points) if points.sweep[_first(g[0])] == joint):
+    for k, (rows, _) in enumerate(g for g in held_joint_groups(points) if points.sweep[first_row(g[0])] == joint):
         run[rows] = k
     return run
-
-
-def _first(rows: np.ndarray | slice) -> int:
-    return int(rows.start) if isinstance(rows, slice) else int(rows[0])
 
 
 def _without_drift(along: np.ndarray, run: np.ndarray) -> np.ndarray:

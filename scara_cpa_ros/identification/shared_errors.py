@@ -36,24 +36,45 @@ def held_joint_groups(points: PointSet) -> list[tuple[np.ndarray | slice, list[i
     return groups
 
 
+_SHARES = (1.0, 1.0, 1.0)
+"""The variance of a held joint's error over a sweep, in draws of the robot's repeatability: its mean; and its
+change, the difference of two draws, whose shape is not known, half as a drift through the sweep, half as a
+step at the reversal."""
+
+
+def first_row(rows: np.ndarray | slice) -> int:
+    """The first of a group's rows (held_joint_groups)."""
+    return int(rows.start) if isinstance(rows, slice) else int(rows[0])
+
+
 class SharedErrors:
     """What the held joints' rest errors shared by each continuous sweep's readings add to the free parameters'
     covariance: each shifts the solution by (J'J)^-1 J' c, c its effect on the residuals (weighted as they are).
 
-    A held joint's error over a sweep is taken as its mean, one draw of the robot's repeatability, and a drift
-    from the sweep's start to its end, linear in its readings' order (out then back: time order), the
-    difference of two draws (the error it came to rest with and the one it goes to, as the swept joint's
-    reaction and a controller's integral action move it). Out and back see the drift at other times: it is
-    what the clock offset's std counts. The sums J' c come chunk by chunk (`add`), with the Jacobian's."""
+    A held joint's error over a sweep is taken as its mean, one draw of the robot's repeatability, and its
+    change from the error it came to rest with to the one it goes to (as the swept joint's reaction and a
+    controller's integral action move it), the difference of two draws: half of it as a drift from the sweep's
+    start to its end, linear in its readings' order (out then back: time order), half as a step at the
+    reversal, where the swept joint's reaction reverses. What out and back see apart is what the swept joint's
+    lost motion and the clock offset take. Counted as a drift alone, on the simulated arm (whose held joints go
+    from one rest error to the other as a smoothstep over the sweep; offline, a geometric arm, the two-speed
+    plan, `--joint-errors 1`, seeds 1-8) the lost motion came out at up to 3 of its stds, RMS of error/std 1.60
+    (every parameter's 1.04); counted so, 0.95 (0.88). The sums J' c come chunk by chunk (`add`), with the
+    Jacobian's."""
 
     def __init__(self, points: PointSet, groups: list[tuple[np.ndarray | slice, list[int]]], free: int) -> None:
         self.free, self.n_joints, self.groups = free, points.n_joints, groups
-        self._group, self._position = np.full(len(points), -1), np.zeros(len(points))
+        self._group, self._profile = np.full(len(points), -1), np.zeros((len(points), len(_SHARES)))
+        assert points.dq is not None  # groups are continuous sweeps'
         for g, (rows, _) in enumerate(groups):
             self._group[rows] = g
-            self._position[rows] = np.linspace(-0.5, 0.5, len(self._position[rows]))
+            swept = int(points.sweep[first_row(rows)]) - 1
+            direction = np.sign(points.dq[rows, swept])
+            count = len(direction)
+            self._profile[rows] = np.column_stack([np.ones(count), np.linspace(-0.5, 0.5, count),
+                                                   np.where(direction == direction[0], -0.5, 0.5)])  # fmt: skip
         stds = np.asarray(ReadingNoise().joint_stds(points.joint_types))
-        self._variances = np.ones((len(groups), 1, 1)) * np.array([1.0, 2.0])[:, None] * stds**2
+        self._variances = np.ones((len(groups), 1, 1)) * np.array(_SHARES)[:, None] * stds**2
         for g, (_, joints) in enumerate(groups):  # only the held joints' errors
             self._variances[g, :, [k for k in range(points.n_joints) if k not in joints]] = 0.0
 
@@ -64,8 +85,8 @@ class SharedErrors:
         return cls(points, groups, free) if groups else None
 
     def zeros(self) -> np.ndarray:
-        """(sweeps, 2, free, n) sums J' c, each joint's mean and drift, none added yet."""
-        return np.zeros((len(self.groups), 2, self.free, self.n_joints))
+        """(sweeps, components, free, n) sums J' c, each joint's mean, drift and step, none added yet."""
+        return np.zeros((len(self.groups), len(_SHARES), self.free, self.n_joints))
 
     def add(self, effects: np.ndarray, rows: slice, J: np.ndarray, columns: np.ndarray) -> None:
         """Into `effects`, the sums of the points `rows`: J (3m, free) and their joint columns (m, 3, n), weighted
@@ -75,13 +96,14 @@ class SharedErrors:
         present = np.unique(label[label >= 0])
         if not len(present):
             return
-        design = np.zeros((len(label), 3, len(present), 2, self.n_joints))
+        shares = len(_SHARES)
+        design = np.zeros((len(label), 3, len(present), shares, self.n_joints))
+        profile = self._profile[rows]
         for i, g in enumerate(present):
             at = label == g
-            design[at, :, i, 0] = columns[at]
-            design[at, :, i, 1] = columns[at] * self._position[rows][at, None, None]
+            design[at, :, i] = columns[at][:, :, None, :] * profile[at][:, None, :, None]
         product = J.T @ design.reshape(3 * len(label), -1)
-        effects[present] += product.reshape(self.free, len(present), 2, self.n_joints).transpose(1, 2, 0, 3)
+        effects[present] += product.reshape(self.free, len(present), shares, self.n_joints).transpose(1, 2, 0, 3)
 
     def covariance(self, effects: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """(free, free) from the sums over all points and their J'J."""
