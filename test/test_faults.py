@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -31,6 +32,7 @@ from graph_helpers import (
 from rosbags.rosbag2 import Reader
 
 from scara_cpa_ros.bag.campaign import read_campaign
+from scara_cpa_ros.graph.processes import Graph, NodeProcess
 from scara_cpa_ros.topics import JOINT_STATES, TRACKER_POINT, sweep_pose_topic
 
 
@@ -262,3 +264,23 @@ def test_an_identification_node_that_hears_nothing_identifies_from_its_campaigns
     calibration = yaml.safe_load(recorded.with_name(recorded.name + ".calibration.yaml").read_text())
     for name, parameter in calibration["parameters"].items():  # the calibration the campaign recorded
         assert document["parameters"][name]["value"] == pytest.approx(parameter["value"], rel=1e-9, abs=1e-15)
+
+
+@pytest.mark.timeout(60)
+def test_a_node_that_does_not_end_on_sigint_is_killed_and_said(tmp_path):
+    """stop ends it by its PID (SIGINT, SIGTERM, then SIGKILL) and says so, with what it may leave behind."""
+    stubborn = (
+        "import signal, time; [signal.signal(s, signal.SIG_IGN) for s in (2, 15)]; print('up', flush=True); "
+        "time.sleep(60)"
+    )
+    process = subprocess.Popen([sys.executable, "-c", stubborn], stdout=subprocess.PIPE)
+    assert process.stdout is not None and process.stdout.readline() == b"up\n"  # its handlers are in place
+    log = (tmp_path / "stubborn.log").open("ab")
+    graph = Graph(0, tmp_path, [NodeProcess("stubborn", process, log)])
+    (line,) = graph.stop()
+    process.stdout.close()
+    assert process.returncode == -signal.SIGKILL and not graph.nodes
+    assert line == (
+        f"node stubborn (PID {process.pid}) was killed by SIGKILL, not ended cleanly: it may have left its "
+        f"shared-memory files in /dev/shm (its log: {tmp_path / 'stubborn.log'})"
+    )

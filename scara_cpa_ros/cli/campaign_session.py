@@ -285,7 +285,8 @@ class CampaignSession:
             self.monitor.destroy_node()
             rclpy.try_shutdown()
             self.monitor = None
-        self.graph.stop()
+        for line in self.graph.stop():
+            print(f"warning: {line}", file=sys.stderr)
         bag = self.options.files.bag
         if bag.exists() and not (bag / "metadata.yaml").exists():
             # The recorder was ended before it finished its bag: complete it from what is on disk.

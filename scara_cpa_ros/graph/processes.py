@@ -146,16 +146,28 @@ class Graph:
                 node.log.close()
         return codes
 
-    def stop(self) -> None:
-        """Ends every node started, all at once, the recorder last so that it records the others' last words."""
+    def stop(self) -> list[str]:
+        """Ends every node started, all at once, the recorder last so that it records the others' last words;
+        says how each node that did not end cleanly ended (killed by a signal, or left running), one line each."""
         others = [n for n in self.nodes if n.name != "recorder"]
-        self._end(others, 10.0)
+        recorder = [n for n in self.nodes if n.name == "recorder"]
         # The recorder's clean stop is what completes the bag: it gets more time on a busy machine.
-        self._end([n for n in self.nodes if n.name == "recorder"], 30.0)
+        codes = self._end(others, 10.0) + self._end(recorder, 30.0)
         self.nodes.clear()
+        ended = zip(others + recorder, codes, strict=True)
+        return [unclean_end(node, code) for node, code in ended if code is None or code < 0]
 
     def dead(self) -> list[NodeProcess]:
         return [n for n in self.nodes if n.process.poll() is not None]
+
+
+def unclean_end(node: NodeProcess, code: int | None) -> str:
+    """How a node that did not end cleanly ended (a negative exit code: the signal that killed it), what it may
+    leave behind (Fast DDS's shared-memory files in /dev/shm go with a clean exit only) and where its log is."""
+    how = "is still running after SIGKILL" if code is None else f"was killed by {signal.Signals(-code).name}"
+    log = f" (its log: {node.log.name})" if node.log is not None else ""
+    return (f"node {node.name} (PID {node.pid}) {how}, not ended cleanly: it may have left its shared-memory files "
+            f"in /dev/shm{log}")  # fmt: skip
 
 
 def end_process(process: subprocess.Popen[Any], timeout_s: float = 10.0) -> int | None:
