@@ -164,7 +164,8 @@ class Graph:
 def unclean_end(node: NodeProcess, code: int | None) -> str:
     """How a node that did not end cleanly ended (a negative exit code: the signal that killed it), what it may
     leave behind (Fast DDS's shared-memory files in /dev/shm go with a clean exit only) and where its log is."""
-    how = "is still running after SIGKILL" if code is None else f"was killed by {signal.Signals(-code).name}"
+    names = {int(s): s.name for s in signal.Signals}
+    how = "is still running after SIGKILL" if code is None else f"was killed by {names.get(-code, f'signal {-code}')}"
     log = f" (its log: {node.log.name})" if node.log is not None else ""
     return (f"node {node.name} (PID {node.pid}) {how}, not ended cleanly: it may have left its shared-memory files "
             f"in /dev/shm{log}")  # fmt: skip
