@@ -96,14 +96,14 @@ class SharedErrors:
         present = np.unique(label[label >= 0])
         if not len(present):
             return
-        shares = len(_SHARES)
-        design = np.zeros((len(label), 3, len(present), shares, self.n_joints))
+        components = len(_SHARES)
+        design = np.zeros((len(label), 3, len(present), components, self.n_joints))
         profile = self._profile[rows]
         for i, g in enumerate(present):
             at = label == g
             design[at, :, i] = columns[at][:, :, None, :] * profile[at][:, None, :, None]
         product = J.T @ design.reshape(3 * len(label), -1)
-        effects[present] += product.reshape(self.free, len(present), shares, self.n_joints).transpose(1, 2, 0, 3)
+        effects[present] += product.reshape(self.free, len(present), components, self.n_joints).transpose(1, 2, 0, 3)
 
     def covariance(self, effects: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """(free, free) from the sums over all points and their J'J."""
