@@ -9,7 +9,7 @@ import yaml
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.data.points_csv import read_points_csv, write_points_csv
-from scara_cpa_ros.errors import IdentifiabilityError
+from scara_cpa_ros.errors import IdentifiabilityError, PointsFileError
 from scara_cpa_ros.identification.adjustment import adjust
 from scara_cpa_ros.identification.cpa import cpa
 from scara_cpa_ros.paper import appendix_a_points
@@ -210,6 +210,32 @@ def test_each_stop_s_direction_of_approach_goes_through_the_points_csv_and_back(
     np.testing.assert_array_equal(read_points_csv(path).approach, sides)
     np.testing.assert_array_equal(read_points_csv(path).directions, sides)
     assert read_points_csv(appendix_a_points()).approach is None
+
+
+def test_each_stop_s_travel_since_a_reversal_goes_through_the_points_csv_and_back_and_a_bad_one_is_named(tmp_path):
+    """travel<k>_deg after the approach columns, nan where not known (an empty cell reads so too); a negative or
+    non-numeric travel, or one column of two, is refused naming the line or the columns."""
+    points = read_points_csv(appendix_a_points())
+    sides = np.ones_like(points.q)
+    travel = np.where(np.arange(len(points))[:, None] % 2 == 0, np.nan, np.radians(0.04)) * [1.0, 1.0]
+    told = PointSet.from_arrays(points.sweep, points.q, points.p_tracker, points.joint_types, approach=sides,
+                                travel=travel)  # fmt: skip
+    stream = io.StringIO()
+    write_points_csv(stream, told)
+    lines = stream.getvalue().splitlines()
+    assert lines[0].endswith(",approach1,approach2,travel1_deg,travel2_deg") and lines[1].endswith(",nan,nan")
+    path = tmp_path / "told.csv"
+    path.write_text(stream.getvalue().replace(",nan,nan", ",,"))
+    np.testing.assert_allclose(read_points_csv(path).travel, travel, atol=1e-9)
+    for cell, problem in (("-0.1", "line 3, column travel1_deg: a travel since a reversal is 0 or more"),
+                          ("x", "line 3, column travel1_deg: 'x' is not a number")):  # fmt: skip
+        bad = [*lines[:2], lines[2].replace(",0.040000,", f",{cell},", 1), *lines[3:]]
+        path.write_text("\n".join(bad) + "\n")
+        with pytest.raises(PointsFileError, match=re.escape(problem)):
+            read_points_csv(path)
+    path.write_text("\n".join(line.rsplit(",", 1)[0] for line in lines) + "\n")
+    with pytest.raises(PointsFileError, match="travels since a reversal given for joints travel1, the file has joints"):
+        read_points_csv(path)
 
 
 def test_a_plain_csv_read_at_once_gives_what_the_line_by_line_reading_gives(tmp_path):

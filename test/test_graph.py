@@ -43,7 +43,7 @@ from scara_cpa_ros.bag.campaign import read_campaign
 from scara_cpa_ros.graph import NODES, end_process
 from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
-from scara_cpa_ros.sequencing.approach import REVERSAL_RAD
+from scara_cpa_ros.robot.approach import REVERSAL_RAD
 from scara_cpa_ros.sequencing.plan_file import paper_plan
 from scara_cpa_ros.sim.campaign import defective, paper_truth
 from scara_cpa_ros.sim.repeatability import simulated_repeatability
@@ -589,11 +589,13 @@ def test_the_pose_test_shows_the_compensated_robot_accurate_to_its_repeatability
     assert document["plane"] == "xy" and [p["name"] for p in document["positions"]] == ["P1", "P2", "P3", "P4", "P5"]
     truth = defective(paper_truth(), np.random.default_rng(SEED))
     q = iso_positions(read_robot(shipped_robot_file(("revolute", "revolute")))).q
-    expected = simulated_repeatability(truth, q, VERIFY_CYCLES, True, np.random.default_rng(0), trials=4000) * 1e3
-    # Bands that a test of as many cycles leaves once in 2000: RP of few cycles spreads widely.
-    low, high = np.percentile(expected, [0.05, 99.95], axis=0)
-    mean_low, mean_high = np.percentile(expected.mean(axis=1), [0.05, 99.95])
-    print("\nposition  AP before  AP after (mm)   RP before  RP after  expected RP 99.9 % band (mm)")
+    expected = simulated_repeatability(truth, q, VERIFY_CYCLES, True, np.random.default_rng(0), trials=40000) * 1e3
+    # RP of few cycles spreads widely. A new test's figure falls outside the range of N simulated ones with a
+    # chance of 2/(N+1): the twelve checks below fail a correct run once in some 1700 (the 0.05-99.95 % quantiles
+    # of 4000 trials failed one run in 50 or 100).
+    low, high = expected.min(axis=0), expected.max(axis=0)
+    mean_low, mean_high = expected.mean(axis=1).min(), expected.mean(axis=1).max()
+    print("\nposition  AP before  AP after (mm)   RP before  RP after  expected RP range (mm)")
     for k, entry in enumerate(document["positions"]):
         before, after = entry["before"], entry["after"]
         print(f"{entry['name']:<9} {before['ap_mm']:9.4f} {after['ap_mm']:9.4f}       {before['rp_mm']:9.4f} "

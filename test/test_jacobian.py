@@ -67,6 +67,26 @@ def test_the_adjustment_jacobian_is_the_derivative_of_its_residuals(truth, plan)
     np.testing.assert_allclose(jacobian(x), numeric, rtol=0, atol=1e-8)
 
 
+def test_the_lost_motion_and_its_take_up_columns_are_the_derivatives_of_the_residuals():
+    """At stops of a reversal test (travels since a reversal told, some not known), lm<k> and take_up<k> with
+    the geometry; a take-up gone negative in a step of the solver is taken as its magnitude."""
+    rng = np.random.default_rng(5)
+    model = defective(paper_truth(), rng).with_joint_errors(1, True, (1, 2)).with_parameters(lm1=3e-5, lm2=-2e-5)
+    q = _random_poses(2, rng)
+    direction = np.sign(rng.uniform(-1, 1, q.shape))
+    travel = rng.uniform(0.0, 5e-3, q.shape)
+    travel[::4, 1] = np.nan
+    p_tracker = model.target_in_tracker(q)
+    names = [*vector_free(model.joint_types), "lm1", "lm2", "take_up1", "take_up2"]
+    problem = TrackerResiduals(model, names, q, p_tracker, direction=direction, travel=travel)
+    for take_up2 in (1.5e-3, -1.5e-3):
+        x = problem.start() + rng.normal(0.0, 1e-6, len(names))
+        x[names.index("take_up2")] = take_up2
+        numeric = np.column_stack([(problem.residuals(x + h) - problem.residuals(x - h)) / (2 * STEP)
+                                   for h in STEP * np.eye(len(x))])  # fmt: skip
+        np.testing.assert_allclose(problem.jacobian(x), numeric, rtol=0, atol=1e-8)
+
+
 def _weighted_campaign(seed: int):
     """A continuous campaign's points, each with a stated covariance of its own (a weighted fit)."""
     rng = np.random.default_rng(seed)

@@ -17,6 +17,7 @@ from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import identify_with_joint_errors
+from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.model.vector_model import is_joint_error_name
 from scara_cpa_ros.paper import appendix_a_points
@@ -68,9 +69,9 @@ def test_two_speeds_identify_the_transmission_error_and_the_lost_motion_and_pred
     direction = np.sign(rng.uniform(-1, 1, q.shape))
     without, with_ = (_mean_error_mm(r.model, truth, errors, q, direction) for r in (geometric, with_terms))
     assert with_ <= 0.3 * without, (with_, without)
-    lost = with_terms.model.lost_motion
-    np.testing.assert_allclose(lost, [j.lost_motion for j in errors.joints], atol=5e-6)
-    assert with_terms.time_offset_s == pytest.approx(OFFSET_S, abs=2e-6)
+    lost, std = with_terms.model.lost_motion, np.array([with_terms.std["lm1"], with_terms.std["lm2"]])
+    np.testing.assert_array_less(np.abs(lost - [j.lost_motion for j in errors.joints]), 3 * std)
+    assert with_terms.time_offset_s == pytest.approx(OFFSET_S, abs=3 * with_terms.time_offset_std_s)
     assert {"lm1", "lm2", "te1c3", "te2s1"} <= set(with_terms.covariance.names)
 
 
@@ -82,14 +83,18 @@ def test_lost_motion_at_one_speed_is_refused_by_name():
 
 
 def test_the_terms_cost_a_geometric_arm_nothing_on_validation():
-    """Joint errors off: the terms come out near 0 and the predictions as good as without them."""
+    """Joint errors off: the terms come out near 0 and cost the predictions under a micrometre, which their u says
+    (seeds 1-6: 0.2-1.7 um more, u some 3-4 um against 1.5 without them, 2u holding 93-100 % of the coordinates
+    either way)."""
     plan, _ = read_plan(TWO_SPEEDS)
     truth, _, points, rng = _campaign(3, plan, joint_errors=False)
     q = validation_plan(plan, 300, rng).q
     none = identify(points, "vector")
     terms = identify(points, "vector", joint_errors=3)
     zero = np.zeros_like(q)
-    assert _mean_error_mm(terms.model, truth, None, q, zero) <= 1.5 * _mean_error_mm(none.model, truth, None, q, zero)
+    assert _mean_error_mm(terms.model, truth, None, q, zero) <= _mean_error_mm(none.model, truth, None, q, zero) + 1e-3
+    error = terms.model.target_in_tracker(q) - truth.target_in_tracker(q)
+    assert np.mean(np.abs(error) <= 2 * position_std(terms.model, terms.covariance, q, direction=zero)) >= 0.9
     stopped = simulate_campaign(truth, paper_plan(), np.random.default_rng(4))
     assert identify(stopped, "vector", joint_errors=2).lack_of_fit == ()
 
@@ -326,7 +331,7 @@ def test_a_truth_with_joint_errors_is_expressed_as_a_calibration_s_parameters_be
     whole = defective(paper_truth(), rng).with_joint_errors(3, lost_motion=True).with_parameters(te1c1=1e-3)
     here = express_in_gauge_of(truth, whole, q)
     assert sorted(here.parameters) == sorted(whole.parameters) and misfit(here) < 1e-9
-    terms = [n for n in truth.parameters if is_joint_error_name(n)]
+    terms = [n for n in whole.parameters if is_joint_error_name(n)]  # the truth's take-up no exact target tells
     assert max(abs(here.parameters[n] - truth.parameters[n]) for n in terms) < 1e-9
 
     fewer = defective(paper_truth(), rng).with_joint_errors(2, lost_motion=True)
@@ -334,3 +339,33 @@ def test_a_truth_with_joint_errors_is_expressed_as_a_calibration_s_parameters_be
     assert sorted(here.parameters) == sorted(fewer.parameters)
     own = here.with_parameters(**{n: truth.parameters[n] for n in fewer.parameters if is_joint_error_name(n)})
     assert misfit(here) < 0.5 * misfit(own)
+
+
+def test_the_plan_s_reversal_test_identifies_joint_1_s_take_up_and_every_reader_of_the_calibration_applies_it(
+    tmp_path, scara_cpa
+):
+    """Stops after 0.02-0.7 deg from a reversal (the shipped plan's) tell joint 1's take-up travel within 3 of its
+    stds, and identified so from the points' CSV (their travels in it); the calibration carries it, a negative one
+    is refused. Joint 2's, with its shorter lever, is kept only where it passes 3 stds: else a note says why not."""
+    plan, _ = read_plan(TWO_SPEEDS)
+    _, errors, points, _ = _campaign(1, plan, rate_hz=100.0)
+    result = identify(points, "vector", joint_errors=3)
+    w, std = result.model.parameters["take_up1"], result.std["take_up1"]
+    assert abs(w - errors.joints[0].take_up) < 3 * std and w >= 3 * std
+    assert "take_up2" in result.model.parameters or any(n.startswith("take_up2 not fitted") for n in result.notes)
+    (tmp_path / "points.csv").write_text(points_csv_text(points))
+    run = scara_cpa("identify", tmp_path / "points.csv", "--joint-errors", "3", "--output", tmp_path / "cal.yaml")
+    assert run.code == 0, run.err
+    model = read_calibration(tmp_path / "cal.yaml")
+    assert model.parameters["take_up1"] == pytest.approx(w, abs=0.02 * std)  # the CSV's 6 decimals of mm and deg
+    # At a travel s since a reversal, 1 - 2 exp(-s / w) of the lost motion; long after it, all of it.
+    q, direction = np.radians([[20.0, -30.0]] * 3), np.array([[-1.0, 0.0]] * 3)
+    lost, read = model.lost_motion[0], model.parameters["take_up1"]
+    travel = np.array([[1e-4, np.nan], [read, np.nan], [np.nan, np.nan]])
+    np.testing.assert_allclose(model.approached(q, direction, travel)[:, 0] - q[:, 0],
+                               -lost * np.array([1 - 2 * np.exp(-1e-4 / read), 1 - 2 / np.e, 1.0]))  # fmt: skip
+    document = yaml.safe_load((tmp_path / "cal.yaml").read_text())
+    document["parameters"]["take_up1"]["value"] = -w
+    (tmp_path / "negative.yaml").write_text(yaml.safe_dump(document))
+    with pytest.raises(ScaraCpaError, match=r"take_up1 is -.* rad: a take-up travel is not negative"):
+        read_calibration(tmp_path / "negative.yaml")

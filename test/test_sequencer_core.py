@@ -11,6 +11,7 @@ import pytest
 from scara_cpa_ros import sequencing
 from scara_cpa_ros.errors import ProgressFileError, SweepEventError
 from scara_cpa_ros.robot import read_robot, shipped_robot_file
+from scara_cpa_ros.robot.approach import REVERSAL_RAD
 from scara_cpa_ros.sequencing import (
     CommandPose,
     CommandSweep,
@@ -161,6 +162,25 @@ def test_each_tie_carries_each_joint_s_direction_of_approach_and_the_progress_fi
     assert ProgressFile(tmp_path / "old.yaml", "plan").load().done[0].approach == ()
 
 
+def test_each_tie_of_a_reversal_test_carries_each_joint_s_travel_since_its_last_reversal(tmp_path):
+    """Joint 1 up by 2 deg, then back in steps: each stop's travel since the reversal (rad), commanded; then up
+    again after those steps, a leg too short (0.7 deg) for the lost motion to have stood at its side: not known
+    (NaN), as joint 2, which never reversed, and every joint before a move. The progress file keeps them."""
+    degrees = np.array([[18.0, -30.0], [20.0, -30.0], [19.98, -30.0], [19.9, -30.0], [19.3, -30.0], [19.5, -30.0]])
+    plan = Plan(PLAN.joint_types, np.ones(len(degrees), dtype=int), np.radians(degrees))
+    progress = ProgressFile(tmp_path / "progress.yaml", "plan")
+    detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
+    cell = FakeCell(Sequencer(plan, detector, TIMING, save_progress=lambda done, _: progress.save("c", done)))
+    cell.goal = tuple(np.radians([10.0, -30.0]))
+    assert cell.run_until(lambda: _done(cell))
+    travels = np.array([t.tied.travel for t in cell.of(TiePose)])
+    expected = np.radians([np.nan, np.nan, 0.02, 0.1, 0.7, np.nan])
+    np.testing.assert_allclose(travels[:, 0], expected, rtol=1e-9)
+    assert np.isnan(travels[:, 1]).all()
+    assert [a[0] for a in (t.tied.approach for t in cell.of(TiePose))] == [1.0, 1.0, -1.0, -1.0, -1.0, 1.0]
+    np.testing.assert_array_equal([s.travel for s in progress.load().done], travels)
+
+
 def test_every_status_message_names_its_state():
     cell = FakeCell(_sequencer())
     cell.beam_breaks = 1
@@ -300,10 +320,11 @@ def test_a_restart_resumes_from_the_progress_file(tmp_path):
     assert first.run_until(lambda: first.core.stop == 2)
     saved = progress.load()
     assert saved.campaign_id == "campaign-1" and [s.stop for s in saved.done] == [1, 2]
-    assert saved.done == tuple(t.tied for t in first.of(TiePose))
+    # repr: a travel not known is NaN, no equal of itself.
+    assert repr(saved.done) == repr(tuple(t.tied for t in first.of(TiePose)))
     second = FakeCell(_sequencer(done=saved.done, save=save))
     # The last tie again (it may not have left before the restart), then the next stop.
-    assert second.of(TiePose)[0].tied == saved.done[-1]
+    assert repr(second.of(TiePose)[0].tied) == repr(saved.done[-1])
     assert second.logged("resuming at stop 3 of 4")
     assert second.run_until(lambda: _done(second))
     assert [t.tied.stop for t in second.of(TiePose)] == [2, 3, 4]
@@ -585,9 +606,9 @@ class OvershootingCell(FakeCell):
 
 @pytest.mark.parametrize(("overshoot", "side"), [(2e-5, 1.0), (1e-4, 0.0)])
 def test_a_joint_its_settling_took_back_beyond_the_reversal_tolerance_has_no_known_side(overshoot, side):
-    """Its lost motion partly taken back, by how much no calibration says (sequencing.approach): 0, not known; a
+    """Its lost motion partly taken back, by how much no calibration says (robot.approach): 0, not known; a
     return within REVERSAL_RAD keeps the side (joint 1 moves up at every stop but the first)."""
-    assert 2e-5 < sequencing.REVERSAL_RAD < 1e-4
+    assert 2e-5 < REVERSAL_RAD < 1e-4
     detector = StandstillDetector(np.full(2, 2e-3), np.full(2, 1e-4), 100_000_000)
     cell = OvershootingCell(Sequencer(PLAN, detector, TIMING), overshoot)
     cell.goal = (0.0, -0.5)

@@ -54,6 +54,24 @@ def test_each_point_is_corrected_for_the_lost_motion_of_the_way_each_joint_comes
     np.testing.assert_allclose(corrected - q, [[7e-5, 3e-5], [-7e-5, 0.0], [7e-5, 0.0]], atol=1e-12)
 
 
+def test_a_joint_that_reverses_after_a_long_leg_has_its_lost_motion_taken_off_as_far_as_its_travel_took_it_up():
+    """A calibration's take_up<k>: joint 1 up 2 deg, then back 0.05 and 0.5 deg, moving there (velocities):
+    1 - 2 exp(-s / w) of its lost motion each; the first point, before any reversal, its whole lost motion."""
+    q = np.deg2rad([[20.0, -40.0], [19.95, -40.0], [19.5, -40.0]])
+    v = np.array([[0.1, 0.0], [-0.1, 0.0], [-0.1, 0.0]])
+    points = [(1.0 + i, q[i], v[i], None) for i in range(3)]
+    identified = ROBOT.nominal_model().with_joint_errors(0, True, (1,)).with_parameters(lm1=7e-5, take_up1=2e-3)
+    q_from = np.deg2rad([18.0, -40.0])
+    travel = np.deg2rad([0.05, 0.5])
+    expected = [-7e-5, *(7e-5 * (1 - 2 * np.exp(-travel / 2e-3)))]
+    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT, q_from)])
+    np.testing.assert_allclose(corrected[:, 0] - q[:, 0], expected, atol=1e-12)
+    np.testing.assert_allclose(corrected[:, 1], q[:, 1], atol=1e-12)
+    # Not knowing where the robot comes from, the reversal at the second point follows a leg of unknown length.
+    corrected = np.array([c[1] for c in correct_trajectory(points, identified, ROBOT)])
+    np.testing.assert_allclose(corrected[:, 0] - q[:, 0], [-7e-5, 7e-5, 7e-5], atol=1e-12)
+
+
 def test_a_trajectory_is_read_in_the_robots_joint_order():
     points = trajectory_points(_trajectory(["joint2", "joint1"], [(0.5, [0.2, 0.1]), (1.5, [-0.3, 0.4], [0, 0])]),
                                ROBOT)  # fmt: skip

@@ -85,6 +85,27 @@ def test_tied_points_keep_each_stop_s_direction_of_approach_and_a_continuous_rea
     assert unknown.point_set().approach is None and unknown.point_set().directions is None
 
 
+def test_tied_points_keep_each_stop_s_travel_since_its_last_reversal_and_refuse_one_that_is_no_travel():
+    """The tied pose's effort: each joint's travel (rad, NaN not known); a negative or infinite one, or one of
+    another length, makes the pose's whole travel not known. Joined with continuous readings, theirs: not known."""
+    tied = TiedPoints(R2)
+    cases = (([1e-3, np.nan], [1e-3, np.nan]), ([1e-3, -1e-4], [np.nan] * 2), ([np.inf, 0.0], [np.nan] * 2),
+             ([1e-3], [np.nan] * 2), ([], [np.nan] * 2))  # fmt: skip
+    for stamp, (effort, _) in enumerate(cases, start=1):
+        tied.add_reading(stamp, "laser_tracker", (1.0, 2.0, float(stamp)))
+        assert tied.add_pose(stamp, 1, [0.1, 0.2], [1.0, -1.0], effort) is None
+    points = tied.point_set()
+    np.testing.assert_array_equal(points.travel, [expected for _, expected in cases])
+    swept = PointSet.from_arrays([1], [[0.0, 0.2]], np.zeros((1, 3)), R2, dq=[[-0.5, 0.0]])
+    assert np.isnan(points.joined(swept).travel[-1]).all()
+    assert np.array_equal(points.select(np.array([True, False, False, False, False])).travel, [[1e-3, np.nan]],
+                          equal_nan=True)  # fmt: skip
+    unknown = TiedPoints(R2)
+    unknown.add_reading(10, "laser_tracker", (1.0, 2.0, 3.0))
+    unknown.add_pose(10, 1, [0.1, 0.2], [1.0, 1.0], [np.nan, np.nan])
+    assert unknown.point_set().travel is None
+
+
 def test_tied_points_set_bad_ones_aside_and_merge_repeats():
     tied = TiedPoints(R2)
     assert tied.add_reading(10, "laser_tracker", (1.0, 2.0, 3.0)) is None

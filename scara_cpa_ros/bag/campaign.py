@@ -144,7 +144,7 @@ def read_campaign(path: Path, in_progress: bool = False) -> RecordedCampaign:
             tied.add_reading(stamp_ns(msg.header.stamp), msg.header.frame_id, (msg.point.x, msg.point.y, msg.point.z))
         elif message.topic in pose_topics:
             tied.add_pose(stamp_ns(msg.header.stamp), sweep_of_pose_topic(message.topic) or 0, msg.position,
-                          msg.velocity)  # fmt: skip
+                          msg.velocity, msg.effort)  # fmt: skip
         elif message.topic == TRACKER_POINT_COVARIANCE:
             covariance = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
             tied.add_covariance(stamp_ns(msg.header.stamp), covariance)

@@ -20,7 +20,7 @@ from scara_cpa_ros.graph.parameters import (
     TrackerSimParameters,
     VerifierParameters,
 )
-from scara_cpa_ros.model.vector_model import VectorModel, is_joint_error_name, joint_code
+from scara_cpa_ros.model.vector_model import VectorModel, is_joint_error_name, joint_code, joint_error_joint
 from scara_cpa_ros.robot import RobotDescription, shipped_robot_file
 from scara_cpa_ros.sequencing import DEFAULT_DWELL_S, FAST_POINT_S
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, paper_T_tracker_base, paper_truth
@@ -44,7 +44,8 @@ def simulated_truth(robot: RobotDescription, robot_path: Path, rng: np.random.Ge
 def with_joint_errors(truth: VectorModel, errors: JointErrors) -> VectorModel:
     """The truth with `errors` as the model's terms (each lost motion taken up, as a pose is reached)."""
     terms = {n: v for n, v in simulated_values(errors, truth.joint_types).items() if is_joint_error_name(n)}
-    return truth.with_joint_errors(max(ORDERS), lost_motion=True).with_parameters(**terms)
+    take_up = [joint_error_joint(n) or 0 for n in terms if n.startswith("take_up")]
+    return truth.with_joint_errors(max(ORDERS), True, take_up).with_parameters(**terms)
 
 
 def _tracker_nodes(options: CampaignOptions) -> list[tuple[str, Any]]:

@@ -138,7 +138,9 @@ def check_drift(args: argparse.Namespace) -> int:
         started = time.monotonic()
         session = CampaignSession(options)
     measured = _measure(session, nodes)
-    report = drift_check(document, q, measured.p_tracker, where, args.false_alarm, direction=measured.directions)
+    report = drift_check(
+        document, q, measured.p_tracker, where, args.false_alarm, direction=measured.directions, travel=measured.travel
+    )
     _print_report(report, robot.joint_types)
     entry = DriftCheckEntry(
         serial, latest.id, time.time_ns(), report.changed, report.statistic, report.threshold, report.false_alarm,

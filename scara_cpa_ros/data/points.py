@@ -31,6 +31,9 @@ class PointSet:
     approach: np.ndarray | None = None
     """(N, n_joints): each stop's direction of approach as the sequencer recorded it, per joint +1 (from below),
     -1 (from above) or 0 (not known); None: none recorded (a points CSV, an earlier bag)."""
+    travel: np.ndarray | None = None
+    """(N, n_joints): each stop's travel since the joint's last reversal as the sequencer recorded it (rad, m;
+    NaN not known: its lost motion taken up on its side); None: none recorded."""
 
     def __post_init__(self) -> None:
         n = len(self.sweep)
@@ -42,6 +45,8 @@ class PointSet:
             raise PointsFileError("readings and their covariances differ in number: give a 3 x 3 one for every point")
         if self.approach is not None and self.approach.shape != self.q.shape:
             raise PointsFileError("directions of approach and joint values differ in number: give one for every joint")
+        if self.travel is not None and self.travel.shape != self.q.shape:
+            raise PointsFileError("travels since reversal and joint values differ in number: give one for every joint")
 
     @classmethod
     def from_arrays(
@@ -54,14 +59,16 @@ class PointSet:
         dq: np.ndarray | None = None,
         covariance: np.ndarray | None = None,
         approach: np.ndarray | None = None,
+        travel: np.ndarray | None = None,
     ) -> PointSet:
         sweep = np.asarray(sweep, dtype=int)
         rows = np.arange(1, len(sweep) + 1) if rows is None else np.asarray(rows, dtype=int)
         speeds = None if dq is None else np.asarray(dq, dtype=float)
         stated = None if covariance is None else np.asarray(covariance, dtype=float)
         sides = None if approach is None else np.asarray(approach, dtype=float)
+        travels = None if travel is None else np.asarray(travel, dtype=float)
         return cls(sweep, np.asarray(q, dtype=float), np.asarray(p_tracker, dtype=float), tuple(joint_types), rows,
-                   speeds, stated, sides)  # fmt: skip
+                   speeds, stated, sides, travels)  # fmt: skip
 
     def __len__(self) -> int:
         return len(self.sweep)
@@ -91,8 +98,9 @@ class PointSet:
         dq = None if self.dq is None else self.dq[mask]
         covariance = None if self.covariance is None else self.covariance[mask]
         approach = None if self.approach is None else self.approach[mask]
+        travel = None if self.travel is None else self.travel[mask]
         return PointSet(self.sweep[mask], self.q[mask], self.p_tracker[mask], self.joint_types, self.rows[mask], dq,
-                        covariance, approach)  # fmt: skip
+                        covariance, approach, travel)  # fmt: skip
 
     def joined(self, other: PointSet) -> PointSet:
         """These points, then `other`'s (of the same joints), rows numbered anew; a stopped robot's speeds
@@ -105,10 +113,13 @@ class PointSet:
         approach = None
         if self.approach is not None or other.approach is not None:
             approach = np.vstack([np.zeros_like(p.q) if p.approach is None else p.approach for p in (self, other)])
+        travel = None
+        if self.travel is not None or other.travel is not None:
+            travel = np.vstack([np.full_like(p.q, np.nan) if p.travel is None else p.travel for p in (self, other)])
         return PointSet.from_arrays(
             np.concatenate([self.sweep, other.sweep]), np.vstack([self.q, other.q]),
             np.vstack([self.p_tracker, other.p_tracker]), self.joint_types, dq=speeds, covariance=covariance,
-            approach=approach,
+            approach=approach, travel=travel,
         )  # fmt: skip
 
     def at_time_offset(self, time_offset_s: float) -> PointSet:
@@ -118,7 +129,7 @@ class PointSet:
             return self
         q = self.q - self.dq * time_offset_s
         return PointSet(self.sweep, q, self.p_tracker, self.joint_types, self.rows, self.dq, self.covariance,
-                        self.approach)  # fmt: skip
+                        self.approach, self.travel)  # fmt: skip
 
     def of_sweep(self, joint: int) -> PointSet:
         return self.select(self.sweep == joint)

@@ -32,6 +32,7 @@ _MAX_BYTES = 200 * 1024 * 1024
 _JOINT_COLUMN = re.compile(r"^q(\d+)_(deg|rad|mm|m)$")
 _SPEED_COLUMN = re.compile(r"^dq(\d+)_(deg|rad|mm|m)_s$")
 _APPROACH_COLUMN = re.compile(r"^approach(\d+)()$")
+_TRAVEL_COLUMN = re.compile(r"^travel(\d+)_(deg|rad|mm|m)$")
 _MAX_SPEED = 100.0
 """rad/s or m/s: beyond any SCARA joint's speed (a direct-drive axis turns at about 10 rad/s)."""
 COVARIANCE_COLUMNS = ("cov_xx_mm2", "cov_xy_mm2", "cov_xz_mm2", "cov_yy_mm2", "cov_yz_mm2", "cov_zz_mm2")
@@ -192,6 +193,45 @@ def _approaches(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray |
     return approach
 
 
+def _travels(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray | None:
+    """(N, n) each stop's travel since each joint's last reversal (SI; NaN not known: `nan` or an empty cell) from
+    the `travel<k>_<unit>` columns, one per joint, of its type, or None when there are none."""
+    found = _numbered_columns(path, rows.header, _TRAVEL_COLUMN, "of travel, travel<k>_<unit>")
+    if not found:
+        return None
+    if sorted(found) != list(range(1, len(types) + 1)):
+        given = ", ".join(f"travel{k}" for k in sorted(found))
+        raise PointsFileError(f"{path}: travels since a reversal given for joints {given}, the file has joints 1 to "
+                              f"{len(types)}: give one travel<k>_<unit> column per joint, or none")  # fmt: skip
+    columns = []
+    for joint, kind in enumerate(types, start=1):
+        index, unit = found[joint]
+        if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
+            raise PointsFileError(f"{path}: column {rows.header[index]} is not in a unit of joint {joint}, {kind}: "
+                                  f"use travel{joint}_{'deg' if kind == REVOLUTE else 'mm'}")  # fmt: skip
+        cells = (rows.numbers[:, index] if rows.numbers is not None else
+                 [_travel_cell(path, line, row[index], rows.header[index]) for line, row in
+                  zip(rows.lines, rows.cells, strict=True)])  # fmt: skip
+        columns.append(np.asarray(cells, dtype=float) * (ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit]))
+    travel = np.column_stack(columns)
+    bad = (travel < 0) | np.isinf(travel) | (travel > _MAX_ANGLE_RAD)
+    if bad.any():
+        line, joint = rows.lines[int(np.argwhere(bad)[0][0])], int(np.argwhere(bad)[0][1]) + 1
+        column = rows.header[found[joint][0]]
+        raise PointsFileError(f"{path}, line {line}, column {column}: a travel since a reversal is 0 or more, and "
+                              "within a SCARA's range (nan or empty: not known)")  # fmt: skip
+    return travel
+
+
+def _travel_cell(path: Path, line: int, cell: str, column: str) -> float:
+    cell = cell.strip()
+    try:
+        return float(cell) if cell else math.nan
+    except ValueError:
+        message = f"{path}, line {line}, column {column}: {cell!r} is not a number (nan: not known)"
+        raise PointsFileError(message) from None
+
+
 def _check_speed_unit(path: Path, column: str, unit: str, joint: int, kind: str) -> None:
     if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
         raise PointsFileError(
@@ -312,6 +352,7 @@ def read_points_csv(path: Path, with_sweeps: bool = True) -> PointSet:
         dq=None if speeds is None else _table(path, rows, *speeds),
         covariance=_covariances(path, rows),
         approach=_approaches(path, rows, types),
+        travel=_travels(path, rows, types),
     )
 
 
@@ -374,22 +415,26 @@ def write_joints_csv(
 def write_points_csv(stream: TextIO, points: PointSet) -> None:
     """Points in the CSV layout above, in mm and degrees (mm for prismatic joints), 6 decimals; the joint
     speeds after the joints (deg/s, mm/s) for a continuous campaign's; the readings' stated covariances
-    (mm^2, 10 significant digits) when they have them; each stop's direction of approach last when known."""
+    (mm^2, 10 significant digits) when they have them; each stop's direction of approach, then its travel since
+    each joint's last reversal (deg, mm; nan not known), last when known."""
     joint_columns, scales = _human_joint_columns(points.joint_types)
     speed_columns = [] if points.dq is None else [f"d{name}_s" for name in joint_columns]
     joints = points.q * scales if points.dq is None else np.hstack([points.q * scales, points.dq * scales])
     writer = csv.writer(stream, lineterminator="\n")
     stated = points.covariance is not None
     approach_columns = [] if points.approach is None else [f"approach{k}" for k in range(1, points.n_joints + 1)]
+    travel_columns = [] if points.travel is None else [name.replace("q", "travel", 1) for name in joint_columns]
     writer.writerow(["sweep", *joint_columns, *speed_columns, "x_mm", "y_mm", "z_mm",
-                     *(COVARIANCE_COLUMNS if stated else ()), *approach_columns])  # fmt: skip
+                     *(COVARIANCE_COLUMNS if stated else ()), *approach_columns, *travel_columns])  # fmt: skip
     covariances = np.zeros((len(points), 0))
     if points.covariance is not None:
         covariances = np.column_stack([points.covariance[:, i, j] for i, j in _COVARIANCE_INDEX]) * 1e6
     sides = np.zeros((len(points), 0)) if points.approach is None else points.approach
-    for sweep, q, p, c, a in zip(points.sweep, joints, points.p_tracker * 1e3, covariances, sides, strict=True):
+    travels = np.zeros((len(points), 0)) if points.travel is None else points.travel * scales
+    for sweep, q, p, c, a, s in zip(points.sweep, joints, points.p_tracker * 1e3, covariances, sides, travels,
+                                    strict=True):  # fmt: skip
         writer.writerow([int(sweep), *(f"{v:.6f}" for v in q), *(f"{v:.6f}" for v in p), *(f"{v:.9e}" for v in c),
-                         *(str(int(v)) for v in a)])  # fmt: skip
+                         *(str(int(v)) for v in a), *(f"{v:.6f}" for v in s)])  # fmt: skip
 
 
 def points_csv_text(points: PointSet) -> str:

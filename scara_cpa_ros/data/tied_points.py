@@ -27,8 +27,9 @@ class TiedPoints:
         self.joint_types = joint_types
         self.frame_id = frame_id
         self._readings: dict[int, tuple[float, float, float]] = {}
-        self._poses: dict[int, tuple[int, np.ndarray, np.ndarray]] = {}
-        """Stamp -> the sweep, the joint values and each joint's direction of approach of a tied pose."""
+        self._poses: dict[int, tuple[int, np.ndarray, np.ndarray, np.ndarray]] = {}
+        """Stamp -> the sweep, the joint values, each joint's direction of approach and its travel since its last
+        reversal (NaN not known) of a tied pose."""
         self._covariances: dict[int, np.ndarray] = {}
         """Stamp -> the covariance the tracker states for that reading (3, 3), m^2."""
         self._quarantined: dict[int, str] = {}
@@ -80,15 +81,24 @@ class TiedPoints:
                 self.forgotten += 1
 
     def add_pose(
-        self, stamp_ns: int, sweep: int, pose: Sequence[float] | np.ndarray, approach: Sequence[float] | np.ndarray = ()
+        self,
+        stamp_ns: int,
+        sweep: int,
+        pose: Sequence[float] | np.ndarray,
+        approach: Sequence[float] | np.ndarray = (),
+        travel: Sequence[float] | np.ndarray = (),
     ) -> str | None:
         """Keeps a pose (joint values, SI) tied to the reading of the same stamp, with each joint's direction of
-        approach (+1, -1, 0: the tied JointState's velocity); any other `approach` (none, or an earlier
-        sequencer's speeds at the measurement) is not known: 0."""
+        approach (+1, -1, 0: the tied JointState's velocity; any other `approach`, none or an earlier
+        sequencer's speeds at the measurement, is not known: 0) and its travel since its last reversal (rad, m:
+        the tied JointState's effort; NaN not known, and so is all of it unless each is NaN or 0 or more)."""
         q = np.asarray(pose, dtype=float)
         sides = np.asarray(approach, dtype=float)
         if sides.shape != q.shape or not np.all(np.isin(sides, (-1.0, 0.0, 1.0))):
             sides = np.zeros_like(q)
+        travels = np.asarray(travel, dtype=float)
+        if travels.shape != q.shape or np.any(travels < 0) or np.any(np.isinf(travels)):
+            travels = np.full_like(q, np.nan)
         if len(q) != len(self.joint_types):
             return self._reject(
                 f"pose at {stamp_ns} ns has {len(q)} joint values, the robot {len(self.joint_types)}: set aside"
@@ -101,7 +111,7 @@ class TiedPoints:
             if self._poses[stamp_ns][0] == sweep and np.array_equal(self._poses[stamp_ns][1], q):
                 return None
             return self._reject(f"a second pose stamped {stamp_ns} ns: the first is kept")
-        self._poses[stamp_ns] = (sweep, q, sides)
+        self._poses[stamp_ns] = (sweep, q, sides, travels)
         return None
 
     def add_covariance(self, stamp_ns: int, covariance: np.ndarray) -> str | None:
@@ -131,8 +141,8 @@ class TiedPoints:
     def merge(self, other: TiedPoints) -> None:
         """Adds another collection's readings, poses and covariances (e.g. recovered from a bag)."""
         # Poses first: a reading whose pose is already here is never forgotten as unclaimed.
-        for stamp, (sweep, q, approach) in other._poses.items():
-            self.add_pose(stamp, sweep, q, approach)
+        for stamp, (sweep, q, approach, travel) in other._poses.items():
+            self.add_pose(stamp, sweep, q, approach, travel)
         for stamp, p in other._readings.items():
             self.add_reading(stamp, self.frame_id, p)
         for stamp, c in other._covariances.items():
@@ -167,6 +177,7 @@ class TiedPoints:
         n = len(self.joint_types)
         stated = bool(stamps) and all(s in self._covariances for s in stamps)
         approach = np.array([self._poses[s][2] for s in stamps]).reshape(len(stamps), n)
+        travel = np.array([self._poses[s][3] for s in stamps]).reshape(len(stamps), n)
         return PointSet.from_arrays(
             np.array([self._poses[s][0] for s in stamps], dtype=int),
             np.array([self._poses[s][1] for s in stamps]).reshape(len(stamps), n),
@@ -174,4 +185,5 @@ class TiedPoints:
             self.joint_types,
             covariance=np.array([self._covariances[s] for s in stamps]) if stated else None,
             approach=approach if approach.any() else None,
+            travel=travel if np.isfinite(travel).any() else None,
         )

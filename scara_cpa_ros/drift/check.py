@@ -91,6 +91,7 @@ def drift_check(
     false_alarm: float = FALSE_ALARM,
     noise: ReadingNoise = NOISE,
     direction: np.ndarray | None = None,
+    travel: np.ndarray | None = None,
 ) -> DriftReport:
     """Whether the readings `measured` (K, 3) at poses `q`, each joint approached in its `direction` (K, n; None
     not known: the mean of both sides of a lost motion), are what the calibration predicts: the statistic
@@ -101,9 +102,9 @@ def drift_check(
     assert document.covariance is not None
     names = document.covariance.names
     model = document.model
-    predicted = model.target_in_tracker(q if direction is None else model.approached(q, direction))
+    predicted = model.target_in_tracker(q if direction is None else model.approached(q, direction, travel))
     r = (measured - predicted).ravel()
-    J = position_jacobian(model, names, q, "tracker", direction).reshape(len(r), len(names))
+    J = position_jacobian(model, names, q, "tracker", direction, travel).reshape(len(r), len(names))
     readings = noise.covariance(document.model, q)
     S = J @ covariance @ J.T
     for k, block in enumerate(readings):

@@ -188,11 +188,14 @@ def express_in_gauge_of(model: VectorModel, reference: VectorModel, q: np.ndarra
     geometry it does carry, as an identification takes it: compared with the truth's own coefficients, a term
     traded with the geometry stood many stds off an identification that predicted within its noise.
     """
-    terms = [n for n in reference.parameters if is_joint_error_name(n)]
+    # Exact targets at a side taken up tell no take-up travel.
+    terms = [n for n in reference.parameters if is_joint_error_name(n) and not n.startswith("take_up")]
     sides = bool(model.lost_motion.any()) or bool(set(terms) & set(lost_motion_names(model.joint_types)))
     poses = np.vstack([q, q]) if sides else np.asarray(q, dtype=float)
     approach = np.vstack([np.ones_like(q), -np.ones_like(q)]) if sides else None
     p_tracker = model.target_in_tracker(poses if approach is None else model.approached(poses, approach))
     exact = PointSet.from_arrays(np.ones(len(poses)), poses, p_tracker, model.joint_types, approach=approach)
     expressed = adjust(reference, exact, [*vector_free(model.joint_types), *terms], shared_errors=False).model
-    return VectorModel(model.joint_types, dict(expressed.parameters), expressed.T_tracker_base)
+    # A take-up travel is no gauge's: the model's own, where it has one.
+    take_up = {n: model.parameters.get(n, 0.0) for n in reference.parameters if n.startswith("take_up")}
+    return VectorModel(model.joint_types, {**expressed.parameters, **take_up}, expressed.T_tracker_base)

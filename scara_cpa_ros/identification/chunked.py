@@ -133,8 +133,9 @@ class ChunkedResiduals:
         p = self.points
         dq = None if p.dq is None else p.dq[rows]
         directions = None if self._directions is None else self._directions[rows]
+        travel = None if p.travel is None else p.travel[rows]
         problem = TrackerResiduals(self.model, self.names, p.q[rows], p.p_tracker[rows], dq, self.time_offset_s,
-                                   directions)  # fmt: skip
+                                   directions, travel)  # fmt: skip
         return Chunk(rows, problem, None if p.covariance is None else whitening_of(p.covariance[rows]))
 
     def residuals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -102,6 +102,7 @@ class _Pose:
     stamp_ns: int
     q: tuple[float, ...]
     approach: tuple[float, ...]
+    travel: tuple[float, ...]
 
 
 class Collector:
@@ -254,7 +255,7 @@ class Collector:
         out += self._recover(recovery) if recovery is not None else []
         while self._early_poses:
             early = self._early_poses.popleft()
-            out += self.pose(now_ns, early.sweep, early.stamp_ns, early.q, early.approach)
+            out += self.pose(now_ns, early.sweep, early.stamp_ns, early.q, early.approach, early.travel)
         while self._early_readings:
             reading = self._early_readings.popleft()
             out += self._add_reading(now_ns, reading.stamp_ns, reading.frame_id, reading.p_tracker)
@@ -363,13 +364,21 @@ class Collector:
         return [self.notice(Level.WARN, reason)] if reason else self._check_complete(now_ns)
 
     def pose(
-        self, now_ns: int, sweep: int, stamp_ns: int, q: Sequence[float], approach: Sequence[float] = ()
+        self,
+        now_ns: int,
+        sweep: int,
+        stamp_ns: int,
+        q: Sequence[float],
+        approach: Sequence[float] = (),
+        travel: Sequence[float] = (),
     ) -> list[Action]:
-        """A reading's tied pose, from /calibration/sweep_<sweep>/pose (its velocity, each joint's approach)."""
+        """A reading's tied pose, from /calibration/sweep_<sweep>/pose (its velocity, each joint's approach; its
+        effort, each joint's travel since its last reversal)."""
         if self.tied is None:
-            self._early_poses.append(_Pose(sweep, stamp_ns, tuple(float(v) for v in q), tuple(map(float, approach))))
+            self._early_poses.append(_Pose(sweep, stamp_ns, tuple(float(v) for v in q), tuple(map(float, approach)),
+                                           tuple(map(float, travel))))  # fmt: skip
             return []
-        reason = self.tied.add_pose(stamp_ns, sweep, q, approach)
+        reason = self.tied.add_pose(stamp_ns, sweep, q, approach, travel)
         return [*([self.notice(Level.WARN, reason)] if reason else []), *self._check_complete(now_ns)]
 
     def joint_state(self, names: Sequence[str], stamp_ns: int, position: Sequence[float]) -> list[Action]:

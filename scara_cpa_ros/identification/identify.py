@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +17,13 @@ from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.time_offset import check_plausible_offset
 from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TIME_OFFSET
 from scara_cpa_ros.identification.uncertainty import ParameterCovariance
-from scara_cpa_ros.model.vector_model import REVOLUTE, VectorModel, is_joint_error_name, parameter_names
+from scara_cpa_ros.model.vector_model import (
+    REVOLUTE,
+    VectorModel,
+    is_joint_error_name,
+    joint_error_joint,
+    parameter_names,
+)
 from scara_cpa_ros.robot.scara_size import geometry_problem
 
 _CPA_NOTES = (
@@ -99,11 +105,13 @@ def _covariance(adjustment: Adjustment | None) -> ParameterCovariance | None:
 
 
 def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: int = 0, lost_motion: bool = True,
-                      shared_errors: bool = True) -> Adjustment:  # fmt: skip
+                      shared_errors: bool = True, take_up: bool = True) -> Adjustment:  # fmt: skip
     """The vector model's adjustment started from the construction, with the time offset free for a
     continuous campaign's points (started where the construction found it), and each revolute joint's
     transmission error up to the order `joint_errors` (0: none; started at 0) with, for continuous points and
-    unless `lost_motion` is false, its lost motion. `shared_errors`: as adjust's."""
+    unless `lost_motion` is false, its lost motion, and, unless `take_up` is false, its take-up travel where
+    the points hold a reversal test of the joint (reversal_tested) that tells it from a step (3 of its stds).
+    `shared_errors`: as adjust's."""
     offset = construction.time_offset_s
     free = vector_free(points.joint_types, continuous=offset is not None, order=joint_errors)
     if not lost_motion:
@@ -111,8 +119,59 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     lost_motion = any(n.startswith("lm") for n in free)
     if lost_motion:
         check_two_speeds(points)
+    tested = reversal_tested(points) if lost_motion and take_up else ()
+    offset_s = 0.0 if offset is None else offset
+    while tested:
+        start = construction.model.with_joint_errors(joint_errors, lost_motion, tested)
+        # The take-up moves the target only as far as the lost motion is not 0.
+        start = start.with_parameters(**{f"lm{k}": start.parameters[f"lm{k}"] or LOST_MOTION_START_RAD
+                                         for k in tested})  # fmt: skip
+        try:
+            fit = adjust(start, points, [*free, *(f"take_up{k}" for k in tested)], offset_s, shared_errors)
+        except IdentifiabilityError:
+            break  # a take-up gone to a step, its column with it
+        told = tuple(k for k in tested if _take_up_told(fit, k))
+        if told == tested:
+            return _positive_take_up(fit)
+        tested = told  # a take-up the test cannot tell from a step (shorter than its shortest travels) is one
     start = construction.model.with_joint_errors(joint_errors, lost_motion)
-    return adjust(start, points, free, 0.0 if offset is None else offset, shared_errors)
+    return adjust(start, points, free, offset_s, shared_errors)
+
+
+LOST_MOTION_START_RAD = 3e-5
+"""Where a fit of a take-up travel starts its joint's lost motion: a harmonic drive's (sim.joint_errors)."""
+REVERSAL_TEST_RAD = 1e-2
+"""A stop at a known travel since a reversal below this (3 times a harmonic drive's longest take-up, 3 mrad)
+is part of a reversal test: its lost motion still on its way from one side to the other."""
+REVERSAL_TEST_STOPS = 6
+"""The stops of a reversal test of a joint from which the identification fits its take-up travel."""
+
+
+def reversal_tested(points: PointSet) -> tuple[int, ...]:
+    """The revolute joints of which the points hold a reversal test: REVERSAL_TEST_STOPS stops or more of a known
+    side at a known travel since a reversal below REVERSAL_TEST_RAD (robot.approach)."""
+    if points.travel is None or points.approach is None:
+        return ()
+    short = (points.approach != 0) & (points.travel < REVERSAL_TEST_RAD)
+    return tuple(k for k, kind in enumerate(points.joint_types, start=1)
+                 if kind == REVOLUTE and int(short[:, k - 1].sum()) >= REVERSAL_TEST_STOPS)  # fmt: skip
+
+
+def _positive_take_up(fit: Adjustment) -> Adjustment:
+    """The fit with each take-up travel as the model takes it, its magnitude (its covariance's signs with it)."""
+    flips = {n for n, v in fit.model.parameters.items() if n.startswith("take_up") and v < 0}
+    if not flips:
+        return fit
+    sign = np.array([-1.0 if n in flips else 1.0 for n in fit.names])
+    model = fit.model.with_parameters(**{n: -fit.model.parameters[n] for n in flips})
+    covariance = None if fit.covariance is None else fit.covariance * np.outer(sign, sign)
+    return replace(fit, model=model, covariance=covariance)
+
+
+def _take_up_told(fit: Adjustment, joint: int) -> bool:
+    """Whether the fit tells joint's take-up travel from a step: its value is 3 of its stds at least."""
+    name = f"take_up{joint}"
+    return abs(fit.model.parameters[name]) >= 3 * fit.std[name]
 
 
 def check_identified(method: str, time_offset_s: float | None, model: VectorModel) -> None:
@@ -194,6 +253,11 @@ def _dh2(construction: CpaResult, points: PointSet, _vector: Adjustment | None, 
     return _Fit(model, adjustment, fixed, construction.time_offset_s)
 
 
+STEP_NOTE = (
+    "take_up{k} not fitted: the reversal test of joint {k} does not tell its lost motion's take-up travel from a "
+    "step (3 of its stds), so the lost motion goes from one side to the other at each reversal; measure more stops "
+    "after short travels from a reversal to tell it"
+)
 COUNTED_NOTE = (
     "lack of fit counted: {count} joint-error terms ({first} ... {last}) not fitted, 0, each of std the largest "
     "structure left, and the fitted parameters' covariance with them, so that u covers what the model leaves"
@@ -231,6 +295,9 @@ def identify(
     notes = tuple(note.format(n=points.n_joints, r=revolute_joints[-1]) for note in _NOTES[method])
     if fit.adjustment is not None and fit.adjustment.weighted:
         notes += (WEIGHTED_NOTE,)
+    lost = {joint_error_joint(n) for n in fit.model.parameters if n.startswith("lm")}
+    notes += tuple(STEP_NOTE.format(k=k) for k in reversal_tested(points)
+                   if k in lost and f"take_up{k}" not in fit.model.parameters)  # fmt: skip
     terms = [n for n in fit.model.parameters if is_joint_error_name(n)]
     all_names = [*parameter_names(points.joint_types), *BASE_COMPONENTS, *terms]
     std = _std(fit.adjustment, fit.fixed, all_names)

@@ -33,8 +33,9 @@ def _folds(points: PointSet) -> np.ndarray:
 
 def _fold_fit(train: PointSet, order: int, lost_motion: bool) -> Adjustment:
     """The vector model fitted to a fold's training points, refused as identify refuses it (a ScaraCpaError); its
-    solution alone is used, so neither its shared errors' covariance nor its lack of fit is made."""
-    fit = vector_adjustment(cpa(train), train, order, lost_motion, shared_errors=False)
+    solution alone is used, so neither its shared errors' covariance nor its lack of fit is made, nor its take-up
+    travel fitted (a reversal test's stops lie in one block: they change no order's held-out error)."""
+    fit = vector_adjustment(cpa(train), train, order, lost_motion, shared_errors=False, take_up=False)
     check_identified("vector", fit.time_offset_s, fit.model)
     return fit
 

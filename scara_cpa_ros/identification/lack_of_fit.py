@@ -235,7 +235,13 @@ def joint_lack_of_fit(model: VectorModel, points: PointSet, joint: int,
         # motion's value is no uncertainty of theirs.
         every = slice(None, None, max(1, len(kept) // 200))
         directions = kept.directions
-        u = position_std(model, covariance, kept.q[every], direction=None if directions is None else directions[every])
+        u = position_std(
+            model,
+            covariance,
+            kept.q[every],
+            direction=None if directions is None else directions[every],
+            travel=None if kept.travel is None else kept.travel[every],
+        )
         stated = float(np.sqrt(np.mean(np.sum(u**2, axis=1))))
     return LackOfFit(joint, structure, structure * float(np.sqrt(np.mean(norm**2))), statistic, threshold, bins,
                      stated)  # fmt: skip

@@ -47,7 +47,7 @@ def prediction_errors(model: VectorModel, points: PointSet) -> np.ndarray:
     """Distance between each measured point and where the model puts the target, each joint on the side of its
     lost motion its travel or approach gives (not known: the mean of both)."""
     directions = points.directions
-    q = points.q if directions is None else model.approached(points.q, directions)
+    q = points.q if directions is None else model.approached(points.q, directions, points.travel)
     return np.asarray(np.linalg.norm(model.target_in_tracker(q) - points.p_tracker, axis=1))
 
 

@@ -68,6 +68,9 @@ class SharedErrors:
         assert points.dq is not None  # groups are continuous sweeps'
         for g, (rows, _) in enumerate(groups):
             self._group[rows] = g
+            if not np.any(points.dq[rows] != 0):
+                self._profile[rows] = (1.0, 0.0, 0.0)  # a stop: its own rest errors, no change while it is read
+                continue
             swept = int(points.sweep[first_row(rows)]) - 1
             direction = np.sign(points.dq[rows, swept])
             count = len(direction)
@@ -80,8 +83,14 @@ class SharedErrors:
 
     @classmethod
     def of(cls, points: PointSet, free: int) -> SharedErrors | None:
-        """The points' (None: no continuous sweep holds a joint still)."""
+        """The points' (None: no continuous sweep holds a joint still); with each stop's beside them, every joint's
+        rest error there (the residuals' variance is the readings' of the sweeps, which no stop's rest error is
+        in: on the simulated arm, the take-up travels a reversal test told came out at 1.6 of their stds, RMS)."""
         groups = held_joint_groups(points)
+        if groups:
+            assert points.dq is not None  # groups are continuous sweeps'
+            groups += [(np.array([row]), list(range(points.n_joints)))
+                       for row in np.flatnonzero(~np.any(points.dq != 0, axis=1))]  # fmt: skip
         return cls(points, groups, free) if groups else None
 
     def zeros(self) -> np.ndarray:

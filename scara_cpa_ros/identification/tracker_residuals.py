@@ -9,7 +9,7 @@ from scipy.spatial.transform import RigidTransform, Rotation
 from scara_cpa_ros.data.points import PointSet, travel_directions
 from scara_cpa_ros.errors import ModelError
 from scara_cpa_ros.model.jacobian import joint_columns, rotated_point_columns, target_columns
-from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel
+from scara_cpa_ros.model.vector_model import ChainFrames, VectorModel, joint_error_joint
 
 BASE_COMPONENTS = ("base_rx", "base_ry", "base_rz", "base_tx", "base_ty", "base_tz")
 """Small rotation (rad) about, and translation (m) along, the base frame's own axes x1, y1, z1."""
@@ -56,11 +56,13 @@ class TrackerResiduals:
 
     def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None,
                  dq: np.ndarray | None = None, time_offset_s: float = 0.0,
-                 direction: np.ndarray | None = None):  # fmt: skip
+                 direction: np.ndarray | None = None, travel: np.ndarray | None = None):  # fmt: skip
         self.model, self.names, self.q = model, names, np.atleast_2d(q)
         self.p_tracker, self.dq, self.time_offset_s = p_tracker, dq, time_offset_s
         self.direction = direction if direction is not None or dq is None else travel_directions(dq)
         """(N, n) each joint's direction of travel to its value (model.approached), or None: all unknown."""
+        self.travel = travel
+        """(N, n) each joint's travel since its last reversal (model.taken_up), or None: all taken up."""
         if TIME_OFFSET in names and dq is None:
             raise ModelError("the time offset is fitted only for points with joint speeds (a continuous campaign)")
         self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
@@ -71,7 +73,7 @@ class TrackerResiduals:
     def of_points(cls, model: VectorModel, names: list[str], points: PointSet, time_offset_s: float = 0.0
                   ) -> TrackerResiduals:  # fmt: skip
         """The residuals of `points`, each joint on the side of its lost motion its travel or approach gives."""
-        return cls(model, names, points.q, points.p_tracker, points.dq, time_offset_s, points.directions)
+        return cls(model, names, points.q, points.p_tracker, points.dq, time_offset_s, points.directions, points.travel)
 
     def start(self) -> np.ndarray:
         """x at the model: its parameters' values, 0 for the base components."""
@@ -85,7 +87,7 @@ class TrackerResiduals:
             assert self.dq is not None
             q = q - self.dq * x[self.names.index(TIME_OFFSET)]
         if self.direction is not None and model.lost_motion.any():
-            q = model.approached(q, self.direction)
+            q = model.approached(q, self.direction, self.travel)
         return np.asarray(q)
 
     def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
@@ -122,17 +124,31 @@ class TrackerResiduals:
         for name, derivative in target_columns(perturbed, q, chain, joints):
             if name in chain_columns:
                 np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
-        lost = [(column, name) for column, name in enumerate(self.names) if name.startswith("lm")]
+        lost = [(column, name) for column, name in enumerate(self.names) if joint_error_joint(name) and
+                name.startswith(("lm", "take_up"))]  # fmt: skip
         if TIME_OFFSET in self.names or lost:
             for column, name in lost:  # the joint turned by it in its direction of travel (none at rest)
-                k = int(name[2:]) - 1
-                direction = np.zeros(len(q)) if self.direction is None else self.direction[:, k]
-                np.matmul(direction[:, None] * joints[:, :, k], R_turned.T, out=out[column])
+                k = (joint_error_joint(name) or 0) - 1
+                direction = np.zeros(len(q)) if self.direction is None else np.sign(self.direction[:, k])
+                turn = direction * self._lost_motion_derivative(perturbed, name, k)
+                np.matmul(turn[:, None] * joints[:, :, k], R_turned.T, out=out[column])
             if TIME_OFFSET in self.names:
                 assert self.dq is not None
                 along = np.einsum("nij,nj->ni", joints, self.dq)
                 np.matmul(-along, R_turned.T, out=out[self.names.index(TIME_OFFSET)])
         return out.reshape(len(self.names), 3 * len(self.q)).T
+
+    def _lost_motion_derivative(self, model: VectorModel, name: str, k: int) -> np.ndarray:
+        """(N,) joint k's lost motion on its side (model.taken_up): its derivative with respect to lm<k> or
+        take_up<k>."""
+        w = model.take_up[k]
+        s = np.full(len(self.q), np.inf) if self.travel is None or w <= 0 else self.travel[:, k]
+        known = np.isfinite(s)
+        decay = np.exp(-np.where(known, s, 0.0) / (w or 1.0)) * known
+        if name.startswith("lm"):
+            return np.asarray(1.0 - 2.0 * decay)
+        sign = 1.0 if model.parameters[name] >= 0 else -1.0  # the model takes the travel's magnitude
+        return np.asarray(-2.0 * model.lost_motion[k] * decay * np.where(known, s, 0.0) / (w or 1.0) ** 2 * sign)
 
     def joint_columns(self, x: np.ndarray) -> np.ndarray:
         """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""

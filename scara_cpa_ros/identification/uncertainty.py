@@ -38,13 +38,19 @@ class ParameterCovariance:
 
 
 def position_jacobian(
-    model: VectorModel, names: tuple[str, ...], q: np.ndarray, frame: str, direction: np.ndarray | None = None
+    model: VectorModel,
+    names: tuple[str, ...],
+    q: np.ndarray,
+    frame: str,
+    direction: np.ndarray | None = None,
+    travel: np.ndarray | None = None,
 ) -> np.ndarray:
     """(N, 3, len(names)) derivative of the predicted target at poses q, each joint reached in its `direction`
-    (None: all unknown), with respect to the named parameters and base components: in the tracker frame, or in
-    the identified base frame (where the base components do not move it)."""
+    (None: all unknown) after its `travel` since its last reversal (model.taken_up), with respect to the named
+    parameters and base components: in the tracker frame, or in the identified base frame (where the base
+    components do not move it)."""
     q = np.atleast_2d(q)
-    problem = TrackerResiduals(model, list(names), q, direction=direction)
+    problem = TrackerResiduals(model, list(names), q, direction=direction, travel=travel)
     out = problem.jacobian(problem.start()).reshape(len(q), 3, len(names))
     if frame == "tracker":
         return out
@@ -62,20 +68,21 @@ def position_std(
     q: np.ndarray,
     frame: str = "tracker",
     direction: np.ndarray | None = None,
+    travel: np.ndarray | None = None,
 ) -> np.ndarray:
     """(N, 3) standard uncertainty (k = 1) of each predicted coordinate, m, each joint reached in its
-    `direction` (model.approached; None: all unknown): of the parameters, and, where a joint's direction is
-    unknown (0), of its lost motion either way about the mean of both, as large as its value and its variance
-    say (a lost motion at 0 that counts a lack of fit has a variance alone)."""
+    `direction` after its `travel` (model.approached; None: all unknown, all taken up): of the parameters, and,
+    where a joint's direction is unknown (0), of its lost motion either way about the mean of both, as large as
+    its value and its variance say (a lost motion at 0 that counts a lack of fit has a variance alone)."""
     q = np.atleast_2d(q)
     direction = np.zeros(q.shape) if direction is None else np.sign(direction)
-    J = position_jacobian(model, covariance.names, q, frame, direction)
+    J = position_jacobian(model, covariance.names, q, frame, direction, travel)
     variance = np.einsum("nik,kl,nil->ni", J, covariance.matrix, J, optimize=True)
     std = covariance.std()
     lost = np.hypot(model.lost_motion, [std.get(f"lm{k}", 0.0) for k in range(1, model.n_joints + 1)])
     if lost.any():
         unknown = direction == 0
-        columns = joint_columns(model, model.approached(q, direction))
+        columns = joint_columns(model, model.approached(q, direction, travel))
         if frame == "tracker":
             columns = np.einsum("ij,njk->nik", model.T_tracker_base.rotation.as_matrix(), columns, optimize=True)
         variance = variance + np.einsum("nik,nk->ni", columns**2, unknown * lost**2)

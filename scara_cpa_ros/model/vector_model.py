@@ -16,6 +16,9 @@ if TYPE_CHECKING:
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
 _JOINT_CODES = {"R": REVOLUTE, "P": PRISMATIC}
+TAKE_UP_START_RAD = 2e-3
+"""Where a fit starts a take-up travel: a harmonic drive's flexspline reversed against friction winds up over
+1-3 mrad (sim.joint_errors.TAKE_UP_RAD)."""
 
 
 def joint_types_from_code(code: str) -> tuple[str, ...]:
@@ -80,14 +83,27 @@ def lost_motion_names(joint_types: Sequence[str]) -> tuple[str, ...]:
     return tuple(f"lm{k}" for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE)
 
 
+def take_up_names(joint_types: Sequence[str]) -> tuple[str, ...]:
+    """The take-up travel of each revolute joint k's lost motion, take_up{k}, rad: after a reversal, the lost
+    motion goes from one side to the other as 1 - 2 exp(-s / take_up{k}) of lm{k} at a travel s since it (a
+    Dahl-type hysteresis, the side before it taken up); where the travel is not known, at the side reached."""
+    return tuple(f"take_up{k}" for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE)
+
+
+_JOINT_ERROR_PREFIXES = ("take_up", "lm")
+
+
 def joint_error_joint(name: str) -> int | None:
-    """The joint of a joint error's parameter (a transmission-error coefficient, a lost motion); None for a
-    geometric parameter."""
+    """The joint of a joint error's parameter (a transmission-error coefficient, a lost motion, its take-up
+    travel); None for a geometric parameter."""
     term = transmission_term(name)
     if term is not None:
         return term[0]
-    digits = name[2:]
-    return int(digits) if name.startswith("lm") and digits.isdigit() and int(digits) > 0 else None
+    for prefix in _JOINT_ERROR_PREFIXES:
+        digits = name[len(prefix) :]
+        if name.startswith(prefix) and digits.isdigit() and int(digits) > 0:
+            return int(digits)
+    return None
 
 
 def is_joint_error_name(name: str) -> bool:
@@ -221,13 +237,18 @@ class VectorModel:
             raise ModelError(f"unknown parameters {', '.join(sorted(unknown))}")
         return VectorModel(self.joint_types, {**self.parameters, **updates}, self.T_tracker_base)
 
-    def with_joint_errors(self, order: int, lost_motion: bool) -> VectorModel:
+    def with_joint_errors(self, order: int, lost_motion: bool, take_up: Sequence[int] = ()) -> VectorModel:
         """A copy whose revolute joints carry transmission-error coefficients of orders 1 to `order` and, if
-        `lost_motion`, a lost motion (the values it has kept, the others 0), and no other joint error."""
+        `lost_motion`, a lost motion, the joints `take_up` and those whose take-up travel it has kept that too
+        (the values it has kept, the others 0; a take-up travel TAKE_UP_START_RAD), and no other joint error."""
         geometry = {n: v for n, v in self.parameters.items() if not is_joint_error_name(n)}
         names = (*transmission_names(self.joint_types, order), *(lost_motion_names(self.joint_types) if lost_motion
                                                                   else ()))  # fmt: skip
         terms = {n: float(self.parameters.get(n, 0.0)) for n in names}
+        if lost_motion:
+            kept = [joint_error_joint(n) for n in self.parameters if n.startswith("take_up")]
+            terms |= {f"take_up{k}": float(self.parameters.get(f"take_up{k}", TAKE_UP_START_RAD))
+                      for k in sorted({*take_up, *(k for k in kept if k)})}  # fmt: skip
         return VectorModel(self.joint_types, {**geometry, **terms}, self.T_tracker_base)
 
     @property
@@ -235,15 +256,36 @@ class VectorModel:
         """(n,) each joint's lost motion (0 where the model has none), rad."""
         return np.array([float(self.parameters.get(f"lm{k}", 0.0)) for k in range(1, self.n_joints + 1)])
 
-    def approached(self, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
-        """The joint values the model's chain takes for encoder values q reached travelling in `direction`
-        (each joint's sign: +1, -1, or 0 unknown: the mean of both)."""
-        return np.asarray(self._joints(q) + np.sign(direction) * self.lost_motion)
+    @property
+    def take_up(self) -> np.ndarray:
+        """(n,) each joint's take-up travel (0 where the model has none: a step at the reversal), rad."""
+        return np.array([abs(float(self.parameters.get(f"take_up{k}", 0.0))) for k in range(1, self.n_joints + 1)])
 
-    def commanded(self, q: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    def taken_up(self, travel: np.ndarray | None) -> np.ndarray:
+        """The share of each joint's lost motion on the side of its travel after the travels `travel` (N, n)
+        since its last reversal (rad; NaN not known: 1), 1 - 2 exp(-s / take_up) (1 where it has none)."""
+        w = self.take_up
+        if travel is None or not w.any():
+            return np.ones_like(w)
+        s = np.asarray(travel, dtype=float)
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            share = 1.0 - 2.0 * np.exp(-s / w)
+        return np.asarray(np.where(np.isfinite(s) & (w > 0), share, 1.0))
+
+    def lost_motion_state(self, direction: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
+        """Each joint's lost motion where it comes in `direction` (each joint's sign: +1, -1, or 0 unknown: the
+        mean of both, 0) after the travels `travel` since its last reversal (taken_up)."""
+        return np.asarray(np.sign(direction) * self.lost_motion * self.taken_up(travel))
+
+    def approached(self, q: np.ndarray, direction: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
+        """The joint values the model's chain takes for encoder values q reached travelling in `direction`
+        (lost_motion_state)."""
+        return np.asarray(self._joints(q) + self.lost_motion_state(direction, travel))
+
+    def commanded(self, q: np.ndarray, direction: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
         """The encoder values that put the chain at q when each joint comes in `direction` (the inverse of
         approached: its lost motion that way taken off; none where the direction is unknown)."""
-        return np.asarray(self._joints(q) - np.sign(direction) * self.lost_motion)
+        return np.asarray(self._joints(q) - self.lost_motion_state(direction, travel))
 
     def with_base(self, T_tracker_base: RigidTransform) -> VectorModel:
         """A copy with another base frame."""

@@ -202,7 +202,7 @@ class IdentificationNode(ScaraCpaNode):
 
     def _on_pose(self, sweep: int, pose: JointState) -> None:
         self._perform(self.collector.pose(self._now(), sweep, stamp_ns(pose.header.stamp), pose.position,
-                                          pose.velocity))  # fmt: skip
+                                          pose.velocity, pose.effort))  # fmt: skip
 
     def _on_identify(self, _request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         answer = self._perform(self.collector.identify_request())

@@ -96,9 +96,10 @@ class SequencerNode(ScaraCpaNode):
                     assert self.sweep_pub is not None  # the core sweeps a plan's continuous sweeps only
                     self.sweep_pub.publish(String(data=action.encode()))
                 case TiePose(tied=tied):
-                    # velocity: each joint's direction of approach (msg_docs/topics.md), its lost motion's side
+                    # velocity: each joint's direction of approach, its lost motion's side; effort: its travel
+                    # since its last reversal (msg_docs/topics.md)
                     pose = JointState(name=list(self.driver.robot.joint_names), position=list(tied.q),
-                                      velocity=list(tied.approach))  # fmt: skip
+                                      velocity=list(tied.approach), effort=list(tied.travel))  # fmt: skip
                     pose.header.stamp = to_stamp(tied.stamp_ns)
                     self.pose_pubs[tied.sweep].publish(pose)
                 case SequencerStatus():

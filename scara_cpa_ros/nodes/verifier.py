@@ -112,10 +112,11 @@ class VerifierNode(ScaraCpaNode):
                 case CommandPose(q=q):
                     assert self.driver is not None
                     self.command_pubs[self.run.pass_name].publish(self.driver.trajectory_to(q))
-                case PublishStop(pass_name=pass_name, stamp_ns=stamp, q=q, approach=approach):
+                case PublishStop(pass_name=pass_name, stamp_ns=stamp, q=q, approach=approach, travel=travel):
                     assert self.driver is not None
                     names = list(self.driver.robot.joint_names)
-                    pose = JointState(name=names, position=list(q), velocity=list(approach))  # velocity: see topics.md
+                    # velocity and effort: each joint's side and travel since its last reversal (topics.md)
+                    pose = JointState(name=names, position=list(q), velocity=list(approach), effort=list(travel))
                     pose.header.stamp = to_stamp(stamp)
                     self.pose_pubs[pass_name].publish(pose)
                 case VerifierStatus():

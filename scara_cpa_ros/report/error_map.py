@@ -38,6 +38,9 @@ class ErrorMap:
     """The identified lost motion, rad (0: none)."""
     lost_motion_std: float
     """Its std, as the calibration states it."""
+    take_up: float = 0.0
+    """The travel over which a reversal takes the lost motion up, rad (0: a step, or none identified)."""
+    take_up_std: float = 0.0
 
 
 def _terms(q: np.ndarray, direction: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
@@ -76,7 +79,8 @@ def error_maps(model: VectorModel, covariance: ParameterCovariance | None, point
     direction = travel_directions(points.dq)
     maps = []
     for joint in moving_sweeps(points):
-        own = [n for n in model.parameters if joint_error_joint(n) == joint]
+        # A sweep's readings, at constant speed, see the lost motion taken up: its take-up is no part of the curve.
+        own = [n for n in model.parameters if joint_error_joint(n) == joint and not n.startswith("take_up")]
         if not own:
             continue
         rows = (points.sweep == joint) & (points.dq[:, joint - 1] != 0)
@@ -91,11 +95,13 @@ def error_maps(model: VectorModel, covariance: ParameterCovariance | None, point
         names = tuple(own)
         values = np.array([model.parameters[n] for n in names])
         columns = _terms(q[:, joint - 1], d[:, joint - 1], names)
-        band, lost_std = np.zeros(len(q)), 0.0
+        band, std = np.zeros(len(q)), {}
         if covariance is not None and set(names) <= set(covariance.names):
             conditional = _given_the_rest(covariance, names)
             band = Z_95 * np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", columns, conditional, columns), 0.0))
-            lost_std = covariance.std().get(f"lm{joint}", 0.0)
+            std = covariance.std()
         maps.append(ErrorMap(joint, q[:, joint - 1], d[:, joint - 1], residual, columns @ values, band,
-                             float(model.parameters.get(f"lm{joint}", 0.0)), lost_std))  # fmt: skip
+                             float(model.parameters.get(f"lm{joint}", 0.0)), std.get(f"lm{joint}", 0.0),
+                             float(model.parameters.get(f"take_up{joint}", 0.0)),
+                             std.get(f"take_up{joint}", 0.0)))  # fmt: skip
     return maps

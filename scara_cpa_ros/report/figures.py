@@ -142,6 +142,8 @@ def error_map_figure(maps: list[ErrorMap]) -> Figure:
             axis.plot(degrees, curve, "-", color=colour, lw=1.2)
             axis.fill_between(degrees, curve - band, curve + band, color=colour, alpha=0.25, lw=0)
         lost = f"lost motion {m.lost_motion * 1e6:.1f} +/- {m.lost_motion_std * 1e6:.1f} urad"
+        if m.take_up:
+            lost += f",\ntaken up over {m.take_up * 1e3:.2f} +/- {m.take_up_std * 1e3:.2f} mrad after a reversal"
         axis.set(xlabel=f"joint {m.joint} (deg)", ylabel="angular error (urad)",
                  title=f"joint {m.joint}: identified error, 95 % band; {lost}")  # fmt: skip
         axis.legend(fontsize=8, markerscale=6, loc="upper right")

@@ -223,7 +223,7 @@ def campaign_report(bag: Path, robot_path: Path | None = None) -> str:
         offset = src.calibration.time_offset
         taken = kept.at_time_offset(offset.value_s) if offset is not None else kept
         direction = taken.directions
-        reached = taken.q if direction is None else model.approached(taken.q, direction)
+        reached = taken.q if direction is None else model.approached(taken.q, direction, taken.travel)
         distances = np.linalg.norm(model.target_in_tracker(reached) - kept.p_tracker, axis=1)
         maps = error_maps(model, src.calibration.covariance, taken)
         if maps:

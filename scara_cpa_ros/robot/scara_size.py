@@ -32,6 +32,8 @@ def geometry_problem(parameters: Mapping[str, float], joint_types: Sequence[str]
         if abs(value) > PARAMETER_LIMITS[unit]:
             return (f"{name} is {value:g} {unit}, more than a SCARA has ({PARAMETER_LIMITS[unit]:g} {unit}): "
                     "check its value and unit (SI)")  # fmt: skip
+        if name.startswith("take_up") and value < 0:
+            return f"{name} is {value:g} {unit}: a take-up travel is not negative"
     low, high = SCARA_LINK_M
     revolute = [k for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE]
     for k in revolute:

@@ -11,6 +11,7 @@ import numpy as np
 from scara_cpa_ros.errors import TrajectoryError
 from scara_cpa_ros.model.joint_correction import correct_joints, velocity_map
 from scara_cpa_ros.model.vector_model import VectorModel
+from scara_cpa_ros.robot.approach import recorded_approach
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.stamps import NS_PER_S, stamp_ns
 from scara_cpa_ros.units import describe_joint_value
@@ -19,6 +20,9 @@ Point = tuple[float, np.ndarray, np.ndarray | None, np.ndarray | None]
 """A trajectory point: time from the start (s), positions, velocities and accelerations (None: not given)."""
 MIN_MOVE_S = 0.05
 """The shortest time_from_start commanded: a controller takes a point due now as a jump."""
+MOVED = 1e-12
+"""A joint whose position changes by this between two points (rad, m) moves there: a trajectory's points are
+where it goes, no encoder's noise."""
 
 
 def rest_to_rest(robot: RobotDescription, start: np.ndarray, goal: np.ndarray) -> Point:
@@ -85,6 +89,18 @@ def approach_directions(
     return np.asarray(np.where(v != 0, np.sign(v), np.sign(q - before)))
 
 
+def reversal_travels(points: list[Point], robot: RobotDescription, directions: np.ndarray,
+                     q_from: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+    """(N, n) each joint's travel along the trajectory since its last reversal at each point (from `q_from`,
+    where the robot is, if known), as the sequencer counts it at its stops (robot.approach): NaN where
+    it is not known (before a reversal that followed a long leg, or against the way `directions` says the
+    joint comes), its lost motion then taken up on its side."""
+    q = np.array([point[1] for point in points])
+    path = q if q_from is None else np.vstack([np.asarray(q_from, dtype=float)[None, :], q])
+    sides, travels = recorded_approach(path, robot.joint_types, np.full(q.shape[1], MOVED))
+    return np.asarray(np.where(sides[-len(q) :] == np.sign(directions), travels[-len(q) :], np.nan))
+
+
 def correct_trajectory(
     points: list[Point], identified: VectorModel, robot: RobotDescription, q_from: np.ndarray | None = None,
     rest_keeps_approach: bool = False,
@@ -101,7 +117,8 @@ def correct_trajectory(
         if correction.singular[index] or not correction.converged[index]:
             why = "at a singularity" if correction.singular[index] else "out of reach"
             raise TrajectoryError(f"point {index + 1}: {why} of the identified robot: trajectory not forwarded")
-    commanded = identified.commanded(correction.q, approach_directions(points, q_from, rest_keeps_approach))
+    directions = approach_directions(points, q_from, rest_keeps_approach)
+    commanded = identified.commanded(correction.q, directions, reversal_travels(points, robot, directions, q_from))
     beyond = robot.outside_limits(commanded)
     if beyond.any():
         index, j = (int(v) for v in np.argwhere(beyond)[0])

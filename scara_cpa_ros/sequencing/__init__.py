@@ -1,6 +1,5 @@
 """The campaign's sequence, free of ROS: the plan, the stopped-robot rule, the sequencer's state machine."""
 
-from scara_cpa_ros.sequencing.approach import REVERSAL_M, REVERSAL_RAD, ApproachSides
 from scara_cpa_ros.sequencing.continuous import (
     APPROACH_M,
     APPROACH_RAD,
@@ -50,10 +49,7 @@ __all__ = [
     "APPROACH_RAD",
     "DEFAULT_DWELL_S",
     "FAST_POINT_S",
-    "REVERSAL_M",
-    "REVERSAL_RAD",
     "Action",
-    "ApproachSides",
     "CommandPose",
     "CommandSweep",
     "ContinuousSweep",

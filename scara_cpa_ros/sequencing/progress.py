@@ -27,7 +27,10 @@ class TiedStop:
     approach: tuple[float, ...] = ()
     """Each joint's direction of approach: +1 it came to its value from below (the last move that moved it went
     up), -1 from above, 0 not known (not moved since the sequencer started, or its settling took it back:
-    sequencing.approach); empty: none known at all."""
+    robot.approach); empty: none known at all."""
+    travel: tuple[float, ...] = ()
+    """Each joint's commanded travel since its last reversal (rad, m; NaN not known: ApproachSides.travels);
+    empty: none known at all."""
 
 
 @dataclass(frozen=True)
@@ -54,8 +57,12 @@ def _tied_stop(record: Any) -> TiedStop:
     approach = record.get("approach", [])  # none in a file of an earlier version
     if not isinstance(approach, list) or not all(v in (-1, 0, 1) for v in approach) or len(approach) not in (0, len(q)):
         raise TypeError("approach")
+    travel = record.get("travel", [])  # none in a file of an earlier version
+    if not isinstance(travel, list) or not all(isinstance(v, (int, float)) and not v < 0 for v in travel) or len(
+            travel) not in (0, len(q)):  # fmt: skip
+        raise TypeError("travel")
     return TiedStop(int(record["stop"]), int(record["sweep"]), int(record["stamp_ns"]), tuple(float(v) for v in q),
-                    tuple(float(v) for v in approach))  # fmt: skip
+                    tuple(float(v) for v in approach), tuple(travel))  # fmt: skip
 
 
 def _swept_runs(records: Any) -> tuple[SweptRun, ...]:
@@ -67,12 +74,12 @@ def _swept_runs(records: Any) -> tuple[SweptRun, ...]:
 
 def _record(stop: TiedStop) -> dict[str, Any]:
     return {"stop": stop.stop, "sweep": stop.sweep, "stamp_ns": stop.stamp_ns, "q": list(stop.q),
-            "approach": [int(v) for v in stop.approach]}  # fmt: skip
+            "approach": [int(v) for v in stop.approach], "travel": [float(v) for v in stop.travel]}  # fmt: skip
 
 
 class ProgressFile:
-    """YAML: `plan` (the plan file's text), `campaign_id`, `done` (one entry per tied stop, its `approach` none in
-    a file of an earlier version), `swept` (one entry per continuous sweep swept whole; none in a file of an
+    """YAML: `plan` (the plan file's text), `campaign_id`, `done` (one entry per tied stop, its `approach` and `travel`
+    none in a file of an earlier version), `swept` (one entry per continuous sweep swept whole; none in a file of an
     earlier version)."""
 
     def __init__(self, path: Path, plan_text: str) -> None:

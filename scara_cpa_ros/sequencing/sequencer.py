@@ -17,9 +17,9 @@ from typing import assert_never
 import numpy as np
 
 from scara_cpa_ros.errors import ProgressFileError
+from scara_cpa_ros.robot.approach import ApproachSides
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.trajectory import Point
-from scara_cpa_ros.sequencing.approach import ApproachSides
 from scara_cpa_ros.sequencing.continuous import Event, SweepEvent, approach_pose, start_pose, sweep_trajectory
 from scara_cpa_ros.sequencing.eta import EtaClock
 from scara_cpa_ros.sequencing.plan import ContinuousSweep, Plan
@@ -532,7 +532,7 @@ class Sequencer:
         if self.state != State.READING or stamp is None or stamp not in self._readings or not self._still_after_reading:
             return []
         q, approach = tuple(map(float, self.plan.q[self.stop])), self._approach.sides
-        tied = TiedStop(self.stop + 1, int(self.plan.sweep[self.stop]), stamp, q, approach)
+        tied = TiedStop(self.stop + 1, int(self.plan.sweep[self.stop]), stamp, q, approach, self._approach.travels)
         # Saved before it is published: a restart then re-sends it rather than measures the stop again.
         if self._save_progress is not None:
             try:

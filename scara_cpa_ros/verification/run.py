@@ -48,6 +48,8 @@ class PublishStop:
     q: tuple[float, ...]
     approach: tuple[float, ...] = ()
     """Each joint's direction of approach (sequencing.TiedStop.approach)."""
+    travel: tuple[float, ...] = ()
+    """Each joint's travel since its last reversal (sequencing.TiedStop.travel)."""
 
 
 @dataclass(frozen=True)
@@ -207,14 +209,16 @@ class PoseTestRun:
                         self._command_ns = now_ns
                     out.append(CommandPose(tuple(map(float, self._q_nominal[self.test.stop(self.core.stop)[1]]))))
                 case TiePose(tied=tied):
-                    out += self._tie(now_ns, tied.stop - 1, tied.stamp_ns, tied.approach)
+                    out += self._tie(now_ns, tied.stop - 1, tied.stamp_ns, tied.approach, tied.travel)
                 case SequencerStatus():
                     out.append(self._pass_status(action))
                 case RequestMeasurement() | Log():
                     out.append(action)
         return out
 
-    def _tie(self, now_ns: int, stop: int, reading_ns: int, approach: tuple[float, ...]) -> list[Action]:
+    def _tie(
+        self, now_ns: int, stop: int, reading_ns: int, approach: tuple[float, ...], travel: tuple[float, ...]
+    ) -> list[Action]:
         assert self.test is not None and self._model is not None and self._nominal is not None
         assert self._command_ns is not None
         stamps = np.concatenate([t for t, _ in self._stream]) if self._stream else np.zeros(0, np.int64)
@@ -232,7 +236,7 @@ class PoseTestRun:
         later = stamps >= reading_ns
         self._stream = [(stamps[later], points[later])]
         commanded = tuple(map(float, self._q_nominal[self.test.stop(stop)[1]]))
-        out: list[Action] = [PublishStop(self.phase, reading_ns, commanded, approach)]
+        out: list[Action] = [PublishStop(self.phase, reading_ns, commanded, approach, travel)]
         if self._streaming and not (stop + 1 < len(self.test) and self.test.streamed(stop + 1)):
             out += self._set_streaming(now_ns, False)
         return out
