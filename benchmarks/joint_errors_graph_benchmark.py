@@ -2,8 +2,8 @@
 plan (scara_cpa_ros/config/paper_joint_errors_plan.yaml) on the simulated arm with its joint errors (the default),
 identified live with `--joint-errors auto`; each run on a domain of its own into a temporary bag directory. Prints,
 per seed, the prediction error at the campaign's 500 validation poses (each joint approached from a side the
-prediction is told) and the share of their coordinates within the calibration's 2u, the order `auto` chose and
-the wall time; then the mean error and the share over the seeds.
+prediction is told) and the share of their coordinates within the calibration's 2u, the order `auto` chose, the
+take-up travels the plan's reversal test told, and the wall time; then the mean error and the share over the seeds.
 
 .venv/bin/python benchmarks/joint_errors_graph_benchmark.py [--seeds 1-10]
 """
@@ -23,10 +23,13 @@ PLAN = ROOT / "scara_cpa_ros" / "config" / "paper_joint_errors_plan.yaml"
 _PREDICTION = re.compile(r"validation poses against the true robot: mean (\S+) mm, max (\S+) mm; 2u holds (\d+)%")
 
 
-def _order(calibration: Path) -> int:
-    """The highest harmonic the calibration fitted (0: none)."""
-    names = yaml.safe_load(calibration.read_text())["parameters"]
-    return max((int(re.sub(r"^te\d+[cs]", "", n)) for n in names if re.match(r"^te\d+[cs]\d+$", n)), default=0)
+def _order(calibration: Path) -> tuple[int, str]:
+    """The highest harmonic the calibration fitted (0: none), and the take-up travels it carries (mrad)."""
+    parameters = yaml.safe_load(calibration.read_text())["parameters"]
+    order = max((int(re.sub(r"^te\d+[cs]", "", n)) for n in parameters if re.match(r"^te\d+[cs]\d+$", n)), default=0)
+    take_up = ", ".join(f"{n} {p['value'] * 1e3:.2f} +/- {p['std'] * 1e3:.2f} mrad" for n, p in parameters.items()
+                        if n.startswith("take_up"))  # fmt: skip
+    return order, take_up or "no take-up"
 
 
 def main() -> None:
@@ -47,9 +50,9 @@ def main() -> None:
             mean, largest, share = float(found.group(1)), float(found.group(2)), int(found.group(3))
             means.append(mean)
             shares.append(share)
-            order = _order(Path(bags) / f"seed{seed}.calibration.yaml")
+            order, take_up = _order(Path(bags) / f"seed{seed}.calibration.yaml")
             print(f"seed {seed}: prediction mean {mean:.4f} mm, max {largest:.4f} mm; 2u holds {share} %; "
-                  f"auto chose order {order}; {elapsed:.0f} s", flush=True)  # fmt: skip
+                  f"auto chose order {order}; {take_up}; {elapsed:.0f} s", flush=True)  # fmt: skip
     print(f"over {len(means)} seeds: mean {sum(means) / len(means):.4f} mm; 2u holds {min(shares)}-{max(shares)} % "
           f"a seed, {sum(shares) / len(shares):.0f} % on average")  # fmt: skip
 

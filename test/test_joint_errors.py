@@ -13,10 +13,12 @@ from scara_cpa_ros.data.points_csv import points_csv_text
 from scara_cpa_ros.errors import IdentifiabilityError, ScaraCpaError
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_file import read_calibration
+from scara_cpa_ros.identification.cpa import cpa
 from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import identify_with_joint_errors
+from scara_cpa_ros.identification.reversal_test import REVERSAL_TEST_STOPS, estimate_take_up, reversal_tested
 from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.model.jacobian import target_columns
 from scara_cpa_ros.model.vector_model import is_joint_error_name
@@ -369,3 +371,18 @@ def test_the_plan_s_reversal_test_identifies_joint_1_s_take_up_and_every_reader_
     (tmp_path / "negative.yaml").write_text(yaml.safe_dump(document))
     with pytest.raises(ScaraCpaError, match=r"take_up1 is -.* rad: a take-up travel is not negative"):
         read_calibration(tmp_path / "negative.yaml")
+
+
+def test_a_reversal_test_s_stops_alone_estimate_the_take_up_and_too_few_give_none():
+    """The first estimate the whole fit starts from: from the construction's geometry, an offset a pose, within
+    a few of its stds of the simulator's; where the points hold fewer stops of the joint than a test, none."""
+    plan, _ = read_plan(TWO_SPEEDS)
+    _, errors, points, _ = _campaign(7, plan, rate_hz=50.0)
+    construction = cpa(points)
+    for joint in (1, 2):
+        estimate = estimate_take_up(construction.model, points, joint)
+        true = errors.joints[joint - 1]
+        assert abs(estimate.take_up - true.take_up) < 3 * estimate.take_up_std
+        assert abs(estimate.lost_motion - true.lost_motion) < 10e-6
+    few = points.select(np.flatnonzero(np.isfinite(points.travel[:, 0]))[: REVERSAL_TEST_STOPS - 1])
+    assert reversal_tested(few) == () and estimate_take_up(construction.model, few, 1) is None

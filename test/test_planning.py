@@ -124,6 +124,12 @@ def test_a_plan_for_joint_errors_sweeps_at_two_speeds_and_an_evaluation_says_whe
         assert json.loads(evaluated.out)["lost_motion_identifiable"] is identifiable, given
     text = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("paper_continuous_plan.yaml")).out
     assert "lost motion confounded with the clock offset (every joint swept at one speed)" in text
+    # The shipped plan's stops back from two poses a joint test the take-up of both; a designed plan has none.
+    shipped = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("paper_joint_errors_plan.yaml"), "--json")
+    assert json.loads(shipped.out)["reversal_tested"] == [1, 2]
+    assert "joint errors: no reversal test, the lost motion's take-up travel will be a step" in path.read_text()
+    text = scara_cpa("plan", PAPER_ROBOT, "--evaluate", config_file("paper_joint_errors_plan.yaml")).out
+    assert "a reversal test of joints 1, 2, for the lost motion's take-up travel" in text
     refused = scara_cpa("plan", PAPER_ROBOT, "-o", tmp_path / "other.yaml", "--two-speeds")
     assert refused.code == 2 and "--two-speeds: give it with --continuous" in refused.err
 

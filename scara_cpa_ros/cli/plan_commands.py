@@ -46,6 +46,7 @@ def figures_document(figures: PlanFigures, noise_m: float) -> dict[str, Any]:
         "position_u_max_mm": figures.position_u_max_m * 1e3,
         "position_u_mean_mm": figures.position_u_mean_m * 1e3,
         "lost_motion_identifiable": figures.lost_motion_identifiable,
+        "reversal_tested": list(figures.reversal_tested),
     }
 
 
@@ -63,6 +64,17 @@ def figures_text(figures: PlanFigures, noise_m: float) -> str:
             if figures.lost_motion_identifiable
             else "joint errors: lost motion confounded with the clock offset (every joint swept at one speed): "
             "identify --joint-errors refuses it; design with --two-speeds"
+        )
+        tested, joints = (
+            ", ".join(map(str, figures.reversal_tested)),
+            "joints" if len(figures.reversal_tested) > 1 else "joint",
+        )
+        lines.append(
+            f"joint errors: a reversal test of {joints} {tested}, for the lost motion's take-up travel (identified "
+            "where it tells it from a step)"
+            if tested
+            else "joint errors: no reversal test, the lost motion's take-up travel will be a step: add stops "
+            "0.02-0.7 deg back from a pose approached over 1 deg (paper_joint_errors_plan.yaml)"
         )
     lines.append(f"{'parameter':<10} {'unit':<4} {'predicted std':>14}")
     for name, std in figures.predicted_std.items():

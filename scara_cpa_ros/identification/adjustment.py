@@ -149,10 +149,12 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     from scipy.optimize import least_squares
 
     try:
-        # The cost's own rounding (residuals of 10 um in coordinates of 1 m: 1e-11 each) is some 1e-12 of it; a
-        # tighter ftol only has the solver try steps that rounding judges. At 1e-12 of the cost the solution is
-        # within some 2e-3 of its std at 10^6 readings (closer at fewer).
-        fit = least_squares(reduced.fun, x0, jac=reduced.jac, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-12,
+        # Stopped where a step lowers the cost by less than 1e-10 of it: at 10^6 readings of the shipped
+        # joint-errors plan every parameter is then within 2e-3 of its std of where 1e-13 puts it (a take-up
+        # travel; the others within 1e-6). The take-up travels are the slowest, each Gauss-Newton step taking
+        # them some 4 times nearer (their stops' noise against what tells them): at 1e-12, two more passes over
+        # every reading, some 3 s at 10^6.
+        fit = least_squares(reduced.fun, x0, jac=reduced.jac, method="lm", x_scale="jac", xtol=1e-14, ftol=1e-10,
                             gtol=1e-14)  # fmt: skip
     except ModelError:
         raise IdentifiabilityError(

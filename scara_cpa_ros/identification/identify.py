@@ -13,6 +13,7 @@ from scara_cpa_ros.identification.adjustment import GAUGE_FIXED, Adjustment, adj
 from scara_cpa_ros.identification.cpa import CpaResult, absorb_dtheta1, cpa
 from scara_cpa_ros.identification.lack_of_fit import LackOfFit, counted, lack_of_fit
 from scara_cpa_ros.identification.residuals import JointForm, Residuals, joint_forms, residuals
+from scara_cpa_ros.identification.reversal_test import estimate_take_up, reversal_tested
 from scara_cpa_ros.identification.sweeps import Sweep, SweepLimits
 from scara_cpa_ros.identification.time_offset import check_plausible_offset
 from scara_cpa_ros.identification.tracker_residuals import BASE_COMPONENTS, TIME_OFFSET
@@ -119,42 +120,38 @@ def vector_adjustment(construction: CpaResult, points: PointSet, joint_errors: i
     lost_motion = any(n.startswith("lm") for n in free)
     if lost_motion:
         check_two_speeds(points)
-    tested = reversal_tested(points) if lost_motion and take_up else ()
     offset_s = 0.0 if offset is None else offset
+    estimates = {k: estimate_take_up(construction.model, points, k)
+                 for k in (reversal_tested(points) if lost_motion and take_up else ())}  # fmt: skip
+    # The joints whose test's stops alone tell the take-up from a step, started where they put it.
+    told = {k: e for k, e in estimates.items() if e is not None and e.take_up >= TOLD_STDS * e.take_up_std}
+    start = construction.model.with_joint_errors(joint_errors, lost_motion, tuple(told))
+    start = start.with_parameters(**{f"lm{k}": e.lost_motion for k, e in told.items()},
+                                  **{f"take_up{k}": e.take_up for k, e in told.items()})  # fmt: skip
+    tested = tuple(told)
     while tested:
-        start = construction.model.with_joint_errors(joint_errors, lost_motion, tested)
-        # The take-up moves the target only as far as the lost motion is not 0.
-        start = start.with_parameters(**{f"lm{k}": start.parameters[f"lm{k}"] or LOST_MOTION_START_RAD
-                                         for k in tested})  # fmt: skip
         try:
             fit = adjust(start, points, [*free, *(f"take_up{k}" for k in tested)], offset_s, shared_errors)
         except IdentifiabilityError:
             break  # a take-up gone to a step, its column with it
-        told = tuple(k for k in tested if _take_up_told(fit, k))
-        if told == tested:
+        kept = tuple(k for k in tested if _take_up_told(fit, k))
+        if kept == tested:
             return _positive_take_up(fit)
-        tested = told  # a take-up the test cannot tell from a step (shorter than its shortest travels) is one
-    start = construction.model.with_joint_errors(joint_errors, lost_motion)
-    return adjust(start, points, free, offset_s, shared_errors)
+        # What the whole fit cannot tell from a step is one; the rest is fitted again from this solution.
+        start, offset_s = _without_take_up(fit.model, set(tested) - set(kept)), fit.time_offset_s or offset_s
+        tested = kept
+    return adjust(_without_take_up(start, None), points, free, offset_s, shared_errors)
 
 
-LOST_MOTION_START_RAD = 3e-5
-"""Where a fit of a take-up travel starts its joint's lost motion: a harmonic drive's (sim.joint_errors)."""
-REVERSAL_TEST_RAD = 1e-2
-"""A stop at a known travel since a reversal below this (3 times a harmonic drive's longest take-up, 3 mrad)
-is part of a reversal test: its lost motion still on its way from one side to the other."""
-REVERSAL_TEST_STOPS = 6
-"""The stops of a reversal test of a joint from which the identification fits its take-up travel."""
+TOLD_STDS = 3.0
+"""A take-up travel is fitted where it comes out at this many of its stds at least (else a step at the reversal)."""
 
 
-def reversal_tested(points: PointSet) -> tuple[int, ...]:
-    """The revolute joints of which the points hold a reversal test: REVERSAL_TEST_STOPS stops or more of a known
-    side at a known travel since a reversal below REVERSAL_TEST_RAD (robot.approach)."""
-    if points.travel is None or points.approach is None:
-        return ()
-    short = (points.approach != 0) & (points.travel < REVERSAL_TEST_RAD)
-    return tuple(k for k, kind in enumerate(points.joint_types, start=1)
-                 if kind == REVOLUTE and int(short[:, k - 1].sum()) >= REVERSAL_TEST_STOPS)  # fmt: skip
+def _without_take_up(model: VectorModel, joints: set[int] | None) -> VectorModel:
+    """The model without the take-up travels of `joints` (None: of every joint): their lost motion a step."""
+    kept = {n: v for n, v in model.parameters.items()
+            if not (n.startswith("take_up") and (joints is None or joint_error_joint(n) in joints))}  # fmt: skip
+    return VectorModel(model.joint_types, kept, model.T_tracker_base)
 
 
 def _positive_take_up(fit: Adjustment) -> Adjustment:
@@ -169,9 +166,9 @@ def _positive_take_up(fit: Adjustment) -> Adjustment:
 
 
 def _take_up_told(fit: Adjustment, joint: int) -> bool:
-    """Whether the fit tells joint's take-up travel from a step: its value is 3 of its stds at least."""
+    """Whether the fit tells joint's take-up travel from a step: its value is TOLD_STDS of its stds at least."""
     name = f"take_up{joint}"
-    return abs(fit.model.parameters[name]) >= 3 * fit.std[name]
+    return abs(fit.model.parameters[name]) >= TOLD_STDS * fit.std[name]
 
 
 def check_identified(method: str, time_offset_s: float | None, model: VectorModel) -> None:

@@ -99,20 +99,20 @@ class SharedErrors:
 
     def add(self, effects: np.ndarray, rows: slice, J: np.ndarray, columns: np.ndarray) -> None:
         """Into `effects`, the sums of the points `rows`: J (3m, free) and their joint columns (m, 3, n), weighted
-        as the residuals are. Each row's effects go at its sweep's place, as its mean and as its drift: one
-        product with J'."""
+        as the residuals are. Each row's effects go at its group's place, as its mean, drift and step: group by
+        group (a stop is a group of one row: a design of every group at once grew with their count)."""
         label = self._group[rows]
         present = np.unique(label[label >= 0])
-        if not len(present):
-            return
         components = len(_SHARES)
-        design = np.zeros((len(label), 3, len(present), components, self.n_joints))
         profile = self._profile[rows]
-        for i, g in enumerate(present):
-            at = label == g
-            design[at, :, i] = columns[at][:, :, None, :] * profile[at][:, None, :, None]
-        product = J.T @ design.reshape(3 * len(label), -1)
-        effects[present] += product.reshape(self.free, len(present), components, self.n_joints).transpose(1, 2, 0, 3)
+        J3 = J.reshape(len(label), 3, self.free)
+        for g in present:
+            found = np.flatnonzero(label == g)
+            # A group's rows follow each other in a chunk: a slice, no copy of J's.
+            at = slice(int(found[0]), int(found[-1]) + 1) if found[-1] - found[0] + 1 == len(found) else found
+            design = columns[at][:, :, None, :] * profile[at][:, None, :, None]
+            product = J3[at].reshape(-1, self.free).T @ design.reshape(3 * len(found), -1)
+            effects[g] += product.reshape(self.free, components, self.n_joints).transpose(1, 0, 2)
 
     def covariance(self, effects: np.ndarray, normal: np.ndarray) -> np.ndarray:
         """(free, free) from the sums over all points and their J'J."""

@@ -268,9 +268,10 @@ class VectorModel:
         if travel is None or not w.any():
             return np.ones_like(w)
         s = np.asarray(travel, dtype=float)
-        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-            share = 1.0 - 2.0 * np.exp(-s / w)
-        return np.asarray(np.where(np.isfinite(s) & (w > 0), share, 1.0))
+        share = np.ones(np.broadcast_shapes(s.shape, w.shape))
+        known = np.isfinite(s) & (w > 0)  # a stream's readings: none, and no exponential of them
+        share[known] = 1.0 - 2.0 * np.exp(-s[known] / np.broadcast_to(w, share.shape)[known])
+        return share
 
     def lost_motion_state(self, direction: np.ndarray, travel: np.ndarray | None = None) -> np.ndarray:
         """Each joint's lost motion where it comes in `direction` (each joint's sign: +1, -1, or 0 unknown: the

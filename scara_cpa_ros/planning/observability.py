@@ -13,13 +13,16 @@ from scara_cpa_ros.errors import IdentifiabilityError, SweepError
 from scara_cpa_ros.identification.adjustment import refuse_if_unidentifiable, vector_free
 from scara_cpa_ros.identification.chunked import ChunkedResiduals
 from scara_cpa_ros.identification.identify import two_speeds
+from scara_cpa_ros.identification.reversal_test import reversal_test_joints
 from scara_cpa_ros.identification.shared_errors import SharedErrors
 from scara_cpa_ros.identification.sweep_pairing import MIN_JOINT_STATES, MIN_READINGS
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
+from scara_cpa_ros.robot.approach import recorded_approach
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.sequencing.plan import JOINT_STATE_RATE_HZ, STREAM_RATE_HZ, Plan, continuous_poses
+from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
 
 DEFAULT_NOISE_M = 1e-5
 """Per coordinate, one standard deviation: a laser tracker at 2-3 m (15 um + 6 um/m as a 95 % bound)."""
@@ -41,6 +44,8 @@ class PlanFigures:
     lost_motion_identifiable: bool | None
     """Whether identify --joint-errors can tell the joints' lost motion from the clock offset (some joint swept
     at two speeds); None for a plan without continuous sweeps."""
+    reversal_tested: tuple[int, ...] = ()
+    """The joints of which the plan's stops hold a reversal test (identify fits their take-up travel)."""
 
 
 def lost_motion_identifiable(plan: Plan) -> bool:
@@ -124,6 +129,7 @@ class PlanEvaluator:
         self.model = robot.nominal_model()
         self.names = vector_free(robot.joint_types)
         self.check = check_poses(robot) if check is None else check
+        self._tolerance = StoppedRobotRule().detector(robot.joint_types).position_tolerance
         # The nominal base frame is the tracker's: the position's uncertainty is the same in either.
         self._check_jacobian = position_jacobian(self.model, tuple(self.names), self.check, "tracker")
 
@@ -169,4 +175,8 @@ class PlanEvaluator:
         names = plan_names(self.robot.joint_types, plan)
         std = dict(zip(names, map(float, np.sqrt(np.diag(covariance))), strict=True))
         identifiable = lost_motion_identifiable(plan) if plan.continuous else None
-        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), identifiable)
+        # The sides and travels the sequencer will record, for a robot that settles without going back.
+        sides, travels = recorded_approach(plan.q, plan.joint_types, self._tolerance)
+        tested = reversal_test_joints(plan.joint_types, sides, travels)
+        return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), identifiable,
+                           tested)  # fmt: skip
