@@ -23,13 +23,23 @@ PLAN = ROOT / "scara_cpa_ros" / "config" / "paper_joint_errors_plan.yaml"
 _PREDICTION = re.compile(r"validation poses against the true robot: mean (\S+) mm, max (\S+) mm; 2u holds (\d+)%")
 
 
-def _order(calibration: Path) -> tuple[int, str]:
-    """The highest harmonic the calibration fitted (0: none), and the take-up travels it carries (mrad)."""
+_TRUTH_ROW = re.compile(r"^(take_up\d+)\s+(\S+) rad\s+(\S+)\s+(\S+)\s+(\S+)$", re.MULTILINE)
+"""A take-up travel's row of the campaign's table beside the truth: value, unit, std, true, error/std."""
+
+
+def _order(calibration: Path) -> int:
+    """The highest harmonic the calibration fitted (0: none)."""
     parameters = yaml.safe_load(calibration.read_text())["parameters"]
-    order = max((int(re.sub(r"^te\d+[cs]", "", n)) for n in parameters if re.match(r"^te\d+[cs]\d+$", n)), default=0)
-    take_up = ", ".join(f"{n} {p['value'] * 1e3:.2f} +/- {p['std'] * 1e3:.2f} mrad" for n, p in parameters.items()
-                        if n.startswith("take_up"))  # fmt: skip
-    return order, take_up or "no take-up"
+    return max((int(re.sub(r"^te\d+[cs]", "", n)) for n in parameters if re.match(r"^te\d+[cs]\d+$", n)), default=0)
+
+
+def _take_up(stdout: str) -> tuple[str, list[float]]:
+    """The take-up travels the campaign's calibration carries, as its table beside the truth gives them, and each
+    one's error over its std."""
+    rows = _TRUTH_ROW.findall(stdout)
+    said = ", ".join(f"{n} {float(v) * 1e3:.2f} +/- {float(s) * 1e3:.2f} mrad (true {float(t) * 1e3:.2f}, {r} std)"
+                     for n, v, s, t, r in rows)  # fmt: skip
+    return said or "no take-up", [float(r) for *_, r in rows]
 
 
 def main() -> None:
@@ -37,7 +47,7 @@ def main() -> None:
     parser.add_argument("--seeds", default="1-10", help="a seed or a range, e.g. 1-10")
     args = parser.parse_args()
     print(f"machine: {machine()}; plan {PLAN.name}, --joint-errors auto")
-    means, shares = [], []
+    means, shares, errors_over_std = [], [], []
     with tempfile.TemporaryDirectory() as bags:
         for seed in seed_range(args.seeds):
             command = [str(ROOT / ".venv" / "bin" / "scara-cpa"), "campaign", "--no-verify", "--plan", str(PLAN),
@@ -50,11 +60,15 @@ def main() -> None:
             mean, largest, share = float(found.group(1)), float(found.group(2)), int(found.group(3))
             means.append(mean)
             shares.append(share)
-            order, take_up = _order(Path(bags) / f"seed{seed}.calibration.yaml")
+            order = _order(Path(bags) / f"seed{seed}.calibration.yaml")
+            take_up, ratios = _take_up(run.stdout)
+            errors_over_std += ratios
             print(f"seed {seed}: prediction mean {mean:.4f} mm, max {largest:.4f} mm; 2u holds {share} %; "
                   f"auto chose order {order}; {take_up}; {elapsed:.0f} s", flush=True)  # fmt: skip
+    rms = (sum(r * r for r in errors_over_std) / max(len(errors_over_std), 1)) ** 0.5
     print(f"over {len(means)} seeds: mean {sum(means) / len(means):.4f} mm; 2u holds {min(shares)}-{max(shares)} % "
-          f"a seed, {sum(shares) / len(shares):.0f} % on average")  # fmt: skip
+          f"a seed, {sum(shares) / len(shares):.0f} % on average; {len(errors_over_std)} take-up travels told, "
+          f"error/std RMS {rms:.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":
