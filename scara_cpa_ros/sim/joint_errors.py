@@ -13,7 +13,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from scara_cpa_ros.errors import ScaraCpaError
-from scara_cpa_ros.model.vector_model import REVOLUTE, lost_motion_names, transmission_names, transmission_term
+from scara_cpa_ros.model.vector_model import (
+    REVOLUTE,
+    lost_motion_names,
+    take_up_names,
+    transmission_names,
+    transmission_term,
+)
 
 ORDERS = (1, 2, 3)
 """Harmonics per output turn drawn for each revolute joint."""
@@ -167,9 +173,9 @@ def simulated_names(joint_types: Sequence[str]) -> tuple[str, ...]:
     orders 1 to 3 (te<k>c<m>, te<k>s<m>), its lost motion lm<k>, the travel that takes it up, take_up<k>, and
     its ripple's coefficients of cos and sin(2 N q), ripple<k>c and ripple<k>s (rad each)."""
     revolute = [k for k, kind in enumerate(joint_types, start=1) if kind == REVOLUTE]
-    take_up = tuple(f"take_up{k}" for k in revolute)
     ripple = tuple(f"ripple{k}{part}" for k in revolute for part in "cs")
-    return (*transmission_names(joint_types, max(ORDERS)), *lost_motion_names(joint_types), *take_up, *ripple)
+    return (*transmission_names(joint_types, max(ORDERS)), *lost_motion_names(joint_types),
+            *take_up_names(joint_types), *ripple)  # fmt: skip
 
 
 def simulated_values(errors: JointErrors, joint_types: Sequence[str]) -> dict[str, float]:

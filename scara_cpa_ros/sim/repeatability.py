@@ -6,7 +6,7 @@ import numpy as np
 
 from scara_cpa_ros.model.vector_model import VectorModel
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
-from scara_cpa_ros.verification.iso9283 import pose_characteristics
+from scara_cpa_ros.verification.iso9283 import pose_repeatability
 
 
 def simulated_repeatability(
@@ -29,10 +29,8 @@ def simulated_repeatability(
     T_base_tracker = truth.T_tracker_base.inv()
     out = np.empty((trials, len(q)))
     for k, q_k in enumerate(np.asarray(q, float)):
-        reached = np.array([repeatability.reached(np.tile(q_k, (cycles, 1)), truth.joint_types, rng)
-                            for _ in range(trials)])  # fmt: skip
-        p_tracker = truth.target_in_tracker(reached.reshape(-1, len(q_k)))
+        reached = repeatability.reached(np.tile(q_k, (trials * cycles, 1)), truth.joint_types, rng)
+        p_tracker = truth.target_in_tracker(reached)
         read = noise.measure(p_tracker, np.zeros(len(p_tracker), dtype=bool), rng)
-        p_base = T_base_tracker.apply(read).reshape(trials, cycles, 3)
-        out[:, k] = [pose_characteristics(np.zeros(dims), p[:, :dims]).rp_m for p in p_base]
+        out[:, k] = pose_repeatability(T_base_tracker.apply(read).reshape(trials, cycles, 3)[:, :, :dims])
     return out

@@ -19,6 +19,13 @@ class PoseCharacteristics:
     cycles: int
 
 
+def pose_repeatability(attained: np.ndarray) -> np.ndarray:
+    """RP (ISO 9283, 7.2.2) of each set of attained positions (..., n, d): the mean distance to their barycentre
+    plus 3 times its std (n - 1)."""
+    distances = np.linalg.norm(attained - attained.mean(axis=-2, keepdims=True), axis=-1)
+    return np.asarray(distances.mean(axis=-1) + 3 * distances.std(axis=-1, ddof=1))
+
+
 def pose_characteristics(commanded: np.ndarray, attained: np.ndarray) -> PoseCharacteristics:
     """AP and RP (ISO 9283, 7.2.1 and 7.2.2) of `attained` (n, d) positions for one `commanded` (d,);
     d is 3, or 2 for a robot whose joints cannot change the height (AP and RP in its plane)."""
@@ -26,10 +33,8 @@ def pose_characteristics(commanded: np.ndarray, attained: np.ndarray) -> PoseCha
     if len(attained) < 2:
         raise ValueError("pose repeatability needs at least two cycles")
     barycentre = attained.mean(axis=0)
-    distances = np.linalg.norm(attained - barycentre, axis=1)
-    rp = distances.mean() + 3 * distances.std(ddof=1)
     ap = float(np.linalg.norm(barycentre - np.asarray(commanded, dtype=float)))
-    return PoseCharacteristics(ap, float(rp), barycentre, len(attained))
+    return PoseCharacteristics(ap, float(pose_repeatability(attained)), barycentre, len(attained))
 
 
 @dataclass(frozen=True)
