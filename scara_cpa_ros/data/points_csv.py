@@ -214,7 +214,8 @@ def _travels(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray | No
                   zip(rows.lines, rows.cells, strict=True)])  # fmt: skip
         columns.append(np.asarray(cells, dtype=float) * (ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit]))
     travel = np.column_stack(columns)
-    bad = (travel < 0) | np.isinf(travel) | (travel > _MAX_ANGLE_RAD)
+    limit = np.array([_MAX_ANGLE_RAD if kind == REVOLUTE else _MAX_LENGTH_M for kind in types])
+    bad = (travel < 0) | np.isinf(travel) | (travel > limit)
     if bad.any():
         line, joint = rows.lines[int(np.argwhere(bad)[0][0])], int(np.argwhere(bad)[0][1]) + 1
         column = rows.header[found[joint][0]]

@@ -239,16 +239,14 @@ class VectorModel:
 
     def with_joint_errors(self, order: int, lost_motion: bool, take_up: Sequence[int] = ()) -> VectorModel:
         """A copy whose revolute joints carry transmission-error coefficients of orders 1 to `order` and, if
-        `lost_motion`, a lost motion, the joints `take_up` and those whose take-up travel it has kept that too
-        (the values it has kept, the others 0; a take-up travel TAKE_UP_START_RAD), and no other joint error."""
+        `lost_motion`, a lost motion, the joints `take_up` its take-up travel too (the values it has kept, the
+        others 0; a take-up travel TAKE_UP_START_RAD), and no other joint error."""
         geometry = {n: v for n, v in self.parameters.items() if not is_joint_error_name(n)}
         names = (*transmission_names(self.joint_types, order), *(lost_motion_names(self.joint_types) if lost_motion
                                                                   else ()))  # fmt: skip
         terms = {n: float(self.parameters.get(n, 0.0)) for n in names}
         if lost_motion:
-            kept = [joint_error_joint(n) for n in self.parameters if n.startswith("take_up")]
-            terms |= {f"take_up{k}": float(self.parameters.get(f"take_up{k}", TAKE_UP_START_RAD))
-                      for k in sorted({*take_up, *(k for k in kept if k)})}  # fmt: skip
+            terms |= {f"take_up{k}": float(self.parameters.get(f"take_up{k}", TAKE_UP_START_RAD)) for k in take_up}
         return VectorModel(self.joint_types, {**geometry, **terms}, self.T_tracker_base)
 
     @property

@@ -19,10 +19,9 @@ from scara_cpa_ros.identification.sweep_pairing import MIN_JOINT_STATES, MIN_REA
 from scara_cpa_ros.identification.sweeps import check_motion
 from scara_cpa_ros.identification.uncertainty import position_jacobian
 from scara_cpa_ros.model.vector_model import PRISMATIC, VectorModel
-from scara_cpa_ros.robot.approach import recorded_approach
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.sequencing.plan import JOINT_STATE_RATE_HZ, STREAM_RATE_HZ, Plan, continuous_poses
-from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
+from scara_cpa_ros.sequencing.standstill import recorded_at_stops
 
 DEFAULT_NOISE_M = 1e-5
 """Per coordinate, one standard deviation: a laser tracker at 2-3 m (15 um + 6 um/m as a 95 % bound)."""
@@ -129,7 +128,6 @@ class PlanEvaluator:
         self.model = robot.nominal_model()
         self.names = vector_free(robot.joint_types)
         self.check = check_poses(robot) if check is None else check
-        self._tolerance = StoppedRobotRule().detector(robot.joint_types).position_tolerance
         # The nominal base frame is the tracker's: the position's uncertainty is the same in either.
         self._check_jacobian = position_jacobian(self.model, tuple(self.names), self.check, "tracker")
 
@@ -175,8 +173,6 @@ class PlanEvaluator:
         names = plan_names(self.robot.joint_types, plan)
         std = dict(zip(names, map(float, np.sqrt(np.diag(covariance))), strict=True))
         identifiable = lost_motion_identifiable(plan) if plan.continuous else None
-        # The sides and travels the sequencer will record, for a robot that settles without going back.
-        sides, travels = recorded_approach(plan.q, plan.joint_types, self._tolerance)
-        tested = reversal_test_joints(plan.joint_types, sides, travels)
+        tested = reversal_test_joints(plan.joint_types, *recorded_at_stops(plan.q, plan.joint_types))
         return PlanFigures(len(plan) + plan.readings(), std, condition, float(u.max()), float(u.mean()), identifiable,
                            tested)  # fmt: skip

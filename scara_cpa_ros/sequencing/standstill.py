@@ -8,6 +8,7 @@ import numpy as np
 
 from scara_cpa_ros.model.vector_model import REVOLUTE
 from scara_cpa_ros.parameters import ranged
+from scara_cpa_ros.robot.approach import recorded_approach
 from scara_cpa_ros.stamps import NS_PER_S
 
 DEFAULT_DWELL_S = 0.1
@@ -85,6 +86,13 @@ class Timing:
     robot_silence_ns: int = NS_PER_S // 2
     """No joint state for this long: the robot is gone (a driver restarting), and the settle timeout waits
     for it to come back rather than counts against it."""
+
+
+def recorded_at_stops(q: np.ndarray, joint_types: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(N, n) each joint's side and travel since its last reversal as the sequencer, with the default
+    stopped-robot rule's tolerances, records them at stops commanded one after another at q (N, n), for a robot
+    that settles without going back (robot.approach.recorded_approach)."""
+    return recorded_approach(q, joint_types, StoppedRobotRule().detector(joint_types).position_tolerance)
 
 
 @dataclass(frozen=True)

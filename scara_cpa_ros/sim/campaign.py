@@ -8,9 +8,8 @@ import numpy as np
 
 from scara_cpa_ros.data.points import PointSet
 from scara_cpa_ros.model.vector_model import PRISMATIC, REVOLUTE, VectorModel
-from scara_cpa_ros.robot.approach import recorded_approach
 from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, Plan
-from scara_cpa_ros.sequencing.standstill import StoppedRobotRule
+from scara_cpa_ros.sequencing.standstill import recorded_at_stops
 from scara_cpa_ros.sim.continuous import simulate_continuous
 from scara_cpa_ros.sim.instruments import RobotRepeatability, TrackerNoise
 from scara_cpa_ros.sim.joint_errors import JointErrors
@@ -90,8 +89,7 @@ def simulate_campaign(
         lag, _ = joint_errors.along(np.vstack([np.zeros(plan.q.shape[1]), plan.q]), np.zeros(plan.q.shape[1]))
         reached = joint_errors.output(reached, lag[1:])
     readings = tracker.measure(truth.target_in_tracker(reached), plan.repeated, rng)
-    sides, travels = recorded_approach(plan.q, truth.joint_types, StoppedRobotRule().detector(truth.joint_types)
-                                       .position_tolerance)  # fmt: skip
+    sides, travels = recorded_at_stops(plan.q, truth.joint_types)
     stopped = PointSet.from_arrays(plan.sweep, plan.q, readings, truth.joint_types,
                                    approach=sides if sides.any() else None,
                                    travel=travels if np.isfinite(travels).any() else None)  # fmt: skip
