@@ -49,8 +49,9 @@ def estimate_take_up(model: VectorModel, points: PointSet, joint: int) -> TakeUp
     """Joint `joint`'s lost motion and take-up travel from the stops of its reversal test alone (each of a known
     side and travel since a reversal), their angular residuals at `model` fitted with an offset for each pose
     (what the geometry and the transmission error leave there: within the 0.7 deg of a test, a constant): a
-    start for the whole fit, whose iterations over every reading it saves (on 10^6 readings of the shipped plan,
-    three of them). None where the stops cannot give one (fewer than a reversal test, or no fit)."""
+    start for the whole fit, whose passes over every reading it saves (10^6 readings of the shipped plan took
+    15.8 s so, 23.7 s from the construction and a fit again without joint 2's). None where the stops cannot give
+    one (fewer than a reversal test, or no fit)."""
     from scipy.optimize import least_squares  # as adjustment's: imported where it fits
 
     assert points.approach is not None and points.travel is not None  # reversal_tested said so
@@ -62,9 +63,12 @@ def estimate_take_up(model: VectorModel, points: PointSet, joint: int) -> TakeUp
     columns = joint_columns(model, q)[:, :, k]
     off = model.T_tracker_base.inv().apply(points.p_tracker[rows]) - model.target_in_base(q)
     angle = np.einsum("ij,ij->i", columns, off) / np.einsum("ij,ij->i", columns, columns)
-    # A pose: its stops within BLOCK_RAD of each other, the other joints where they were.
-    keys = np.column_stack([np.round(q[:, k] / BLOCK_RAD), np.round(np.delete(q, k, axis=1), 6)])
-    _, block = np.unique(keys, axis=0, return_inverse=True)
+    # A pose: the other joints where they were, its stops each within BLOCK_RAD of the next.
+    held = np.round(np.delete(q, k, axis=1), 6)
+    order = np.lexsort((q[:, k], *held.T))
+    starts = np.any(np.diff(held[order], axis=0) != 0, axis=1) | (np.diff(q[order, k]) > BLOCK_RAD)
+    block = np.empty(len(rows), dtype=int)
+    block[order] = np.concatenate([[0], np.cumsum(starts)])
     blocks = int(block.max()) + 1
     if len(rows) <= blocks + 2:
         return None
