@@ -105,18 +105,21 @@ def main() -> None:
           f"--joint-errors 3 mean {table[:, 3].mean():.4f} mm (max {table[:, 4].max():.4f}); ratio "
           f"{table[:, 3].mean() / table[:, 0].mean():.2f}; within 2u {table[:, 2].mean():.0%} and "
           f"{table[:, 5].mean():.0%}; auto chose {sorted({int(k) for k in table[:, 6]})}")  # fmt: skip
+    # Timed on the arm of the first seed, whose reversal test tells joint 1's take-up: the slower fit.
     rate = 1000.0 * args.readings / plan.readings(1000.0)
-    rng = np.random.default_rng(0)
+    seed = seed_range(args.seeds)[0]
+    rng = np.random.default_rng(seed)
     truth = defective(paper_truth(), rng)
-    errors = JointErrors.drawn(truth.joint_types, rng, ratios)
+    errors = JointErrors.drawn(truth.joint_types, np.random.default_rng(1000 + seed), ratios)
     points = simulate_campaign(truth, plan, rng, time_offset_s=OFFSET_S, rate_hz=rate, joint_errors=errors)
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     started = time.perf_counter()
-    identify(points, "vector", joint_errors=3)
+    result = identify(points, "vector", joint_errors=3)
     elapsed = time.perf_counter() - started
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    print(f"identify --joint-errors 3 at {len(points)} readings: {elapsed:.1f} s, peak memory {peak / 2**20:.2f} GiB "
-          f"(before it {before / 2**20:.2f} GiB)")  # fmt: skip
+    take_up = ", ".join(n for n in result.model.parameters if n.startswith("take_up")) or "no take-up"
+    print(f"identify --joint-errors 3 at {len(points)} readings (seed {seed}, fitting {take_up}): {elapsed:.1f} s, "
+          f"peak memory {peak / 2**20:.2f} GiB (before it {before / 2**20:.2f} GiB)")  # fmt: skip
 
 
 if __name__ == "__main__":
