@@ -739,5 +739,8 @@ def test_a_stopped_campaign_runs_with_the_tracker_s_clock_off_the_robot_s(tmp_pa
     wait_for_recorder(tmp_path / "logs", [sweep_pose_topic(1)])
     time.sleep(1.0)
     graph.stop()
-    assert "measuring again" not in log.read_text()
+    # What the clock would retry a stop for: its reading not tied to the request, or not in time. A fresh clone's CI
+    # once had stop 1 retried for the target out of sight (scara_sim's true target over 1 s late): not the clock.
+    said = log.read_text()
+    assert "the tracker's reading did not arrive" not in said and "the tracker did not answer within" not in said
     assert len(_bag_messages(tmp_path / "offset", sweep_pose_topic(1))) == 5
