@@ -214,7 +214,8 @@ def test_each_stop_s_direction_of_approach_goes_through_the_points_csv_and_back(
 
 def test_each_stop_s_travel_since_a_reversal_goes_through_the_points_csv_and_back_and_a_bad_one_is_named(tmp_path):
     """travel<k>_deg after the approach columns, nan where not known (an empty cell reads so too); a negative or
-    non-numeric travel, or one column of two, is refused naming the line or the columns."""
+    non-numeric travel, one column of two, or one in a unit not of its joint's type, is refused naming the line or the
+    column."""
     points = read_points_csv(appendix_a_points())
     sides = np.ones_like(points.q)
     travel = np.where(np.arange(len(points))[:, None] % 2 == 0, np.nan, np.radians(0.04)) * [1.0, 1.0]
@@ -235,6 +236,10 @@ def test_each_stop_s_travel_since_a_reversal_goes_through_the_points_csv_and_bac
             read_points_csv(path)
     path.write_text("\n".join(line.rsplit(",", 1)[0] for line in lines) + "\n")
     with pytest.raises(PointsFileError, match="travels since a reversal given for joints travel1, the file has joints"):
+        read_points_csv(path)
+    path.write_text("\n".join([lines[0].replace("travel2_deg", "travel2_mm"), *lines[1:]]) + "\n")
+    unit = "column travel2_mm is a prismatic travel, joint 2 is revolute: use travel2_deg"
+    with pytest.raises(PointsFileError, match=unit):
         read_points_csv(path)
 
 

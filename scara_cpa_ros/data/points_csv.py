@@ -161,9 +161,8 @@ def _speed_columns(path: Path, header: list[str], types: tuple[str, ...]) -> tup
                 "remove every dq column (a stopped robot's points)"
             )
         index, unit = found.pop(joint)
-        _check_speed_unit(path, header[index], unit, joint, kind)
         indices.append(index)
-        scales.append(ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit])
+        scales.append(_unit_scale(path, header[index], unit, joint, kind, "speed"))
     if found:
         raise PointsFileError(f"{path}: speed column of joint {min(found)}, which has no joint column: remove it")
     return indices, scales
@@ -206,13 +205,11 @@ def _travels(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray | No
     columns = []
     for joint, kind in enumerate(types, start=1):
         index, unit = found[joint]
-        if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
-            raise PointsFileError(f"{path}: column {rows.header[index]} is not in a unit of joint {joint}, {kind}: "
-                                  f"use travel{joint}_{'deg' if kind == REVOLUTE else 'mm'}")  # fmt: skip
+        scale = _unit_scale(path, rows.header[index], unit, joint, kind, "travel")
         cells = (rows.numbers[:, index] if rows.numbers is not None else
                  [_travel_cell(path, line, row[index], rows.header[index]) for line, row in
                   zip(rows.lines, rows.cells, strict=True)])  # fmt: skip
-        columns.append(np.asarray(cells, dtype=float) * (ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit]))
+        columns.append(np.asarray(cells, dtype=float) * scale)
     travel = np.column_stack(columns)
     limit = np.array([_MAX_ANGLE_RAD if kind == REVOLUTE else _MAX_LENGTH_M for kind in types])
     bad = (travel < 0) | np.isinf(travel) | (travel > limit)
@@ -233,12 +230,19 @@ def _travel_cell(path: Path, line: int, cell: str, column: str) -> float:
         raise PointsFileError(message) from None
 
 
-def _check_speed_unit(path: Path, column: str, unit: str, joint: int, kind: str) -> None:
+_SUGGESTED = {"speed": "dq{joint}_{unit}_s", "travel": "travel{joint}_{unit}"}
+"""The column a joint's speed or travel goes in, in a person's unit of its type."""
+
+
+def _unit_scale(path: Path, column: str, unit: str, joint: int, kind: str, what: str) -> float:
+    """To SI from the unit of a joint's `what` column (speed, travel), refused where it is not of the joint's type."""
     if (unit in ANGLE_UNITS) != (kind == REVOLUTE):
+        suggested = _SUGGESTED[what].format(joint=joint, unit="deg" if kind == REVOLUTE else "mm")
         raise PointsFileError(
-            f"{path}: column {column} is a {'revolute' if unit in ANGLE_UNITS else 'prismatic'} speed, joint {joint} "
-            f"is {kind}: use dq{joint}_{'deg' if kind == REVOLUTE else 'mm'}_s"
+            f"{path}: column {column} is a {'revolute' if unit in ANGLE_UNITS else 'prismatic'} {what}, joint {joint} "
+            f"is {kind}: use {suggested}"
         )
+    return ANGLE_UNITS[unit] if kind == REVOLUTE else LENGTH_UNITS[unit]
 
 
 def _directions(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray:
@@ -249,7 +253,7 @@ def _directions(path: Path, rows: _Rows, types: tuple[str, ...]) -> np.ndarray:
         column = rows.header[index]
         if joint > len(types):
             raise PointsFileError(f"{path}: column {column} is of joint {joint}, which has no joint column: remove it")
-        _check_speed_unit(path, column, unit, joint, types[joint - 1])
+        _unit_scale(path, column, unit, joint, types[joint - 1], "speed")
         cells = (row[index].strip() if index < len(row) else "" for row in rows.cells)
         lined = zip(rows.lines, cells, strict=True)
         values = [_number(path, line, [cell], 0, column) if cell else 0.0 for line, cell in lined]
