@@ -116,6 +116,7 @@ def test_the_reduced_problem_gives_the_solver_the_whole_problems_cost_gradient_a
 
 
 def test_the_factor_by_qr_is_the_factor_by_the_normal_matrix_and_takes_over_beyond_its_condition(monkeypatch):
+    """Both keep the residuals of their pass, weighted and in metres, as the problem gives them."""
     model, points, _ = _weighted_campaign(6)
     names = vector_free(model.joint_types, continuous=True)
     problem = ChunkedResiduals(model, names, points, 3.7e-3, chunk_points=500)
@@ -123,6 +124,12 @@ def test_the_factor_by_qr_is_the_factor_by_the_normal_matrix_and_takes_over_beyo
     by_normal = problem.factor(x)
     monkeypatch.setattr(chunked, "GRAM_CONDITION", 1.0)  # every Jacobian beyond it
     by_qr = problem.factor(x)
+    fitted, metres = problem.residuals(x)
+    assert not np.allclose(fitted, metres)  # weighted
+    for factor in (by_normal, by_qr):
+        assert factor.residuals is not None
+        np.testing.assert_array_equal(factor.residuals[0], fitted)
+        np.testing.assert_array_equal(factor.residuals[1], metres)
     np.testing.assert_allclose(by_qr.normal, by_normal.normal, rtol=1e-9, atol=1e-12 * np.abs(by_normal.normal).max())
     np.testing.assert_allclose(np.abs(by_qr.R.T @ by_qr.z), np.abs(by_normal.R.T @ by_normal.z), rtol=1e-8)
     np.testing.assert_allclose(by_qr.rho, by_normal.rho, rtol=1e-6)

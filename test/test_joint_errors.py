@@ -3,6 +3,8 @@ lost motion, from continuous sweeps at two speeds; carried by a version-2 calibr
 
 from __future__ import annotations
 
+from dataclasses import astuple
+
 import numpy as np
 import pytest
 import yaml
@@ -18,6 +20,7 @@ from scara_cpa_ros.identification.identify import identify
 from scara_cpa_ros.identification.joint_error_choice import supported_order
 from scara_cpa_ros.identification.plausibility import plausibility_warnings
 from scara_cpa_ros.identification.quarantine import identify_with_joint_errors
+from scara_cpa_ros.identification.residuals import residuals
 from scara_cpa_ros.identification.reversal_test import REVERSAL_TEST_STOPS, estimate_take_up, reversal_tested
 from scara_cpa_ros.identification.uncertainty import position_std
 from scara_cpa_ros.model.jacobian import target_columns
@@ -75,6 +78,14 @@ def test_two_speeds_identify_the_transmission_error_and_the_lost_motion_and_pred
     np.testing.assert_array_less(np.abs(lost - [j.lost_motion for j in errors.joints]), 3 * std)
     assert with_terms.time_offset_s == pytest.approx(OFFSET_S, abs=3 * with_terms.time_offset_std_s)
     assert {"lm1", "lm2", "te1c3", "te2s1"} <= set(with_terms.covariance.names)
+    # The residual figures come from the adjustment's residuals: the model's prediction errors at the points.
+    for result in (geometric, with_terms):
+        again = residuals(result.model, points.at_time_offset(result.time_offset_s))
+        for figures, kept in [
+            (again.overall, result.residuals.overall),
+            *zip(again.per_sweep.values(), result.residuals.per_sweep.values(), strict=True),
+        ]:
+            assert astuple(figures) == pytest.approx(astuple(kept), rel=1e-9)
 
 
 def test_lost_motion_at_one_speed_is_refused_by_name():

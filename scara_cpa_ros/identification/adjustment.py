@@ -167,7 +167,7 @@ def adjust(model: VectorModel, points: PointSet, free: Collection[str], time_off
     factor = reduced.factor(x)  # the solver takes its last Jacobian at x: kept, not made again
     condition = refuse_if_unidentifiable(factor.R, names)
     dof = n_equations - len(names)
-    residuals, metres = problem.residuals(x)
+    residuals, metres = factor.residuals or problem.residuals(x)
     # The variance factor: of the residuals as fitted (a weighted fit's is 1 when the stated covariances hold).
     variance = float(residuals @ residuals) / dof
     R_inverse = solve_triangular(factor.R, np.eye(len(names)))

@@ -87,6 +87,8 @@ class Factor:
     """What no step of the linearized problem takes away: r'r = z'z + rho^2."""
     effects: np.ndarray | None = None
     """The held joints' rest errors' sums J' c at x (SharedErrors), where the problem counts them."""
+    residuals: tuple[np.ndarray, np.ndarray] | None = None
+    """r (3N,) as fitted, and in metres, at x (ChunkedResiduals.residuals): taken on the factor's pass."""
 
     @property
     def normal(self) -> np.ndarray:
@@ -140,23 +142,27 @@ class ChunkedResiduals:
 
     def residuals(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(3N,) the residuals at x as fitted, and in metres (the same array where the points are not weighted)."""
-        fitted, metres = np.empty(3 * len(self.points)), np.empty(3 * len(self.points))
+        out = self._residual_arrays()
         for chunk in self.chunks():
-            r = chunk.problem.residuals(x).reshape(-1, 3)
-            where = slice(3 * chunk.rows.start, 3 * chunk.rows.stop)
-            metres[where] = r.ravel()
-            fitted[where] = weighed(chunk.whitening, r).ravel()
-        return fitted, (metres if self.weighted else fitted)
+            _written(chunk, x, out)
+        return out
+
+    def _residual_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        fitted = np.empty(3 * len(self.points))
+        return fitted, (np.empty_like(fitted) if self.weighted else fitted)
 
     def square_sum(self, x: np.ndarray) -> float:
         """r'r at x, of the residuals as fitted."""
         return float(sum(np.sum(chunk.residuals(x) ** 2) for chunk in self.chunks()))
 
-    def gram(self, x: np.ndarray, effects: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
-        """J'J, J'r and r'r at x, summed chunk by chunk; the held joints' sums added into `effects`, where given."""
+    def gram(self, x: np.ndarray, effects: np.ndarray | None = None,
+             residuals: tuple[np.ndarray, np.ndarray] | None = None
+             ) -> tuple[np.ndarray, np.ndarray, float]:  # fmt: skip
+        """J'J, J'r and r'r at x, summed chunk by chunk; the held joints' sums added into `effects`, and the
+        residuals written into `residuals` (as fitted, in metres), where given."""
         free = len(self.names)
         normal, gradient, square_sum = np.zeros((free, free)), np.zeros(free), 0.0
-        for r, J in self._linearized(x, effects):
+        for r, J in self._linearized(x, effects, residuals):
             normal += J.T @ J
             gradient += J.T @ r
             square_sum += float(r @ r)
@@ -165,32 +171,37 @@ class ChunkedResiduals:
     def factor(self, x: np.ndarray) -> Factor:
         """The factor of [J r] at x: from J'J, J'r and r'r summed chunk by chunk where the column-scaled J's
         condition number is within GRAM_CONDITION, else by QR (each chunk's rows under the factor so far); with
-        the held joints' sums, where the problem counts them."""
+        the held joints' sums, where the problem counts them, and the residuals at x (a pass saved: the solver's
+        last Jacobian is at its solution, whose residuals the adjustment keeps)."""
         effects = None if self.shared is None else self.shared.zeros()
-        normal, gradient, square_sum = self.gram(x, effects)
+        residuals = self._residual_arrays()
+        normal, gradient, square_sum = self.gram(x, effects, residuals)
         R = _cholesky_factor(normal)
         if R is None:
-            return self._qr_factor(x, effects)
+            return self._qr_factor(x, effects, residuals)
         z = solve_triangular(R, gradient, trans="T")
-        return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))), effects)
+        return Factor(R, z, float(np.sqrt(max(square_sum - float(z @ z), 0.0))), effects, residuals)
 
-    def _qr_factor(self, x: np.ndarray, effects: np.ndarray | None) -> Factor:
-        """By QR, the held joints' sums already made (`effects`)."""
+    def _qr_factor(self, x: np.ndarray, effects: np.ndarray | None, residuals: tuple[np.ndarray, np.ndarray]
+                   ) -> Factor:  # fmt: skip
+        """By QR, the held joints' sums and the residuals already made (`effects`, `residuals`)."""
         free = len(self.names)
         upper = np.zeros((0, free + 1))
-        for r, J in self._linearized(x, None):
-            upper = np.asarray(np.linalg.qr(np.vstack([upper, np.column_stack([J, r])]), mode="r"))
+        for chunk in self.chunks():
+            r = residuals[0][3 * chunk.rows.start : 3 * chunk.rows.stop]
+            upper = np.asarray(np.linalg.qr(np.vstack([upper, np.column_stack([chunk.jacobian(x), r])]), mode="r"))
         upper = np.vstack([upper, np.zeros((free + 1 - len(upper), free + 1))])
-        return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])), effects)
+        return Factor(upper[:free, :free], upper[:free, free], float(abs(upper[free, free])), effects, residuals)
 
-    def _linearized(self, x: np.ndarray, effects: np.ndarray | None) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    def _linearized(self, x: np.ndarray, effects: np.ndarray | None, residuals: tuple[np.ndarray, np.ndarray] | None
+                    ) -> Iterator[tuple[np.ndarray, np.ndarray]]:  # fmt: skip
         """Each chunk's residuals (3m,) and Jacobian (3m, free) at x, as fitted; the held joints' sums added into
-        `effects` on the way, where it is given."""
+        `effects`, and the residuals written into `residuals`, on the way, where given."""
         for chunk in self.chunks():
             J = chunk.jacobian(x)
             if self.shared is not None and effects is not None:
                 self.shared.add(effects, chunk.rows, J, chunk.joint_columns(x))
-            yield chunk.residuals(x).ravel(), J
+            yield (chunk.residuals(x) if residuals is None else _written(chunk, x, residuals)).ravel(), J
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """(3N, free) the whole Jacobian at x, as fitted: for a planner's points, not a campaign's 10^6 readings."""
@@ -203,7 +214,12 @@ class ReducedProblem:
     w = z / |r| and c = |r| / (|r| + rho). Then F'F = J'J and F'f = J'r: the cost, its gradient and the
     Gauss-Newton matrix are the full problem's at every x, and so is every step the solver takes, on free + 1
     rows in place of 3N. f needs the residuals alone (a trial step's), F the Jacobian (an accepted step's), as
-    the solver asks for them; the factor at the last x the Jacobian was taken at is kept."""
+    the solver asks for them; the factor at the last x it was made at is kept.
+
+    Over several chunks, f at a trial x makes its factor too, on the same pass over the readings: the solver
+    asks for the Jacobian at each trial it accepts, and near the solution it accepts them (at 10^6 readings of
+    the shipped joint-errors plan, every one: three passes of the residuals alone saved, 1 s); a trial refused
+    costs the Jacobian's part of a pass. One chunk keeps its frames from the residuals to the Jacobian."""
 
     def __init__(self, problem: ChunkedResiduals):
         self.problem = problem
@@ -213,7 +229,8 @@ class ReducedProblem:
         out = np.zeros(len(self.problem.names) + 1)
         kept = self._factor is not None and self._factor[0] == np.asarray(x, dtype=float).tobytes()
         # At the x of the factor kept (the start: refused or not before the solver's first call), its |r|.
-        out[-1] = _norm(self.factor(x)) if kept else np.sqrt(self.problem.square_sum(x))
+        made = kept or self.problem.chunk_points < len(self.problem.points)
+        out[-1] = _norm(self.factor(x)) if made else np.sqrt(self.problem.square_sum(x))
         return out
 
     def factor(self, x: np.ndarray) -> Factor:
@@ -231,6 +248,16 @@ class ReducedProblem:
         c = norm / (norm + factor.rho)
         wR = w @ factor.R
         return np.vstack([factor.R - c * np.outer(w, wR), wR])
+
+
+def _written(chunk: Chunk, x: np.ndarray, out: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The chunk's residuals at x as fitted (m, 3), written at its rows into `out`: as fitted, and in metres."""
+    metres = chunk.problem.residuals(x).reshape(-1, 3)
+    fitted = weighed(chunk.whitening, metres)
+    where = slice(3 * chunk.rows.start, 3 * chunk.rows.stop)
+    out[1][where] = metres.ravel()
+    out[0][where] = fitted.ravel()
+    return fitted
 
 
 def _norm(factor: Factor) -> float:

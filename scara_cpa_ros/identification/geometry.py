@@ -44,6 +44,13 @@ class Circle:
         """Width of the ring about the circle that holds every projected point."""
         return float(np.ptp(self.radial_deviations))
 
+    def flipped(self) -> Circle:
+        """The same circle about the opposite normal, as circle_fit gives it with the plane flipped: its in-plane
+        basis's u reversed (v stays), so that each azimuth a becomes pi - a."""
+        azimuths = np.pi - self.azimuths
+        azimuths[azimuths > np.pi] -= 2 * np.pi
+        return Circle(self.centre, -self.normal, self.radius, -self.u, self.radial_deviations, azimuths)
+
 
 @dataclass(frozen=True)
 class Line:

@@ -301,6 +301,8 @@ def identify(
     covariance = _covariance(fit.adjustment) if method == "vector" else None
     at_offset = points.at_time_offset(fit.time_offset_s or 0.0)
     findings = lack_of_fit(fit.model, at_offset, covariance)
+    # The vector adjustment's residuals are its model's at these points: the same values, not made again.
+    adjusted = fit.adjustment.residuals_m if method == "vector" and fit.adjustment else None
     model = fit.model
     if covariance is not None and findings:
         assert fit.adjustment is not None  # a covariance is the vector adjustment's
@@ -315,7 +317,7 @@ def identify(
         std=std,
         sigma_m=fit.adjustment.sigma_m if fit.adjustment else None,
         condition_number=fit.adjustment.condition_number if fit.adjustment else None,
-        residuals=residuals(fit.model, at_offset),
+        residuals=residuals(fit.model, at_offset, adjusted),
         forms=joint_forms(construction.sweeps),
         notes=notes,
         sweeps=construction.sweeps,

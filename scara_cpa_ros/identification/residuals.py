@@ -51,8 +51,11 @@ def prediction_errors(model: VectorModel, points: PointSet) -> np.ndarray:
     return np.asarray(np.linalg.norm(model.target_in_tracker(q) - points.p_tracker, axis=1))
 
 
-def residuals(model: VectorModel, points: PointSet) -> Residuals:
-    distances = prediction_errors(model, points)
+def residuals(model: VectorModel, points: PointSet, residuals_m: np.ndarray | None = None) -> Residuals:
+    """The model's prediction errors at the points, overall and per sweep; from `residuals_m` (3N,), predicted
+    minus measured, where they are at hand (an adjustment's at its solution: at 10^6 points, a pass saved)."""
+    distances = (prediction_errors(model, points) if residuals_m is None else
+                 np.linalg.norm(residuals_m.reshape(-1, 3), axis=1))  # fmt: skip
     per_sweep = {int(s): ErrorFigures.of(distances[points.sweep == s]) for s in np.unique(points.sweep)}
     return Residuals(ErrorFigures.of(distances), per_sweep)
 

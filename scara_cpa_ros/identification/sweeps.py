@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -45,7 +46,7 @@ class RevoluteSweep:
     def axis_point(self) -> np.ndarray:
         return self.circle.centre
 
-    @property
+    @cached_property
     def phase(self) -> np.ndarray:
         """(N,) rad: each point's angle on the circle minus its joint value, less their mean (0 for every
         point of a perfect sweep; -dq offset for a continuous one whose clocks differ)."""
@@ -69,7 +70,7 @@ class PrismaticSweep:
     def axis_direction(self) -> np.ndarray:
         return self.line.direction
 
-    @property
+    @cached_property
     def phase(self) -> np.ndarray:
         """(N,) m: each point's place along the line minus its joint value, less their mean."""
         offset = self.line.positions - self.points.q[:, self.joint - 1]
@@ -222,8 +223,7 @@ def _fit_revolute(sweep: PointSet, joint: int, values: np.ndarray, limits: Sweep
     order = np.argsort(values, kind="stable")
     turn = np.unwrap(circle.azimuths[order])
     if np.polyfit(values[order], turn, 1)[0] < 0:
-        plane = plane.flipped()
-        circle = circle_fit(sweep.p_tracker, plane)
+        plane, circle = plane.flipped(), circle.flipped()
     fitted = RevoluteSweep(joint, sweep, plane, circle)
     _check_separation(sweep, joint, _path_values(fitted), limits)
     _check_form(sweep, joint, plane.distances, "plane", limits)

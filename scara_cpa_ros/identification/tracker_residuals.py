@@ -3,6 +3,8 @@ parameters an adjustment frees."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.spatial.transform import RigidTransform, Rotation
 
@@ -50,8 +52,9 @@ class TrackerResiduals:
     The Jacobian comes from the chain's analytic one (model.jacobian.target_columns): a model parameter
     moves the base-frame target, turned into the tracker frame; a base component turns or shifts it in
     the base frame before T_tracker_base. It is written into the same array at each call (copy it to
-    keep it), column-major. The chain's frames at the last x are kept: the solver asks for the residuals and the
-    Jacobian at the same x.
+    keep it), column-major. The chain's frames at the last x are kept, and the joints' columns once computed:
+    the solver asks for the residuals and the Jacobian at the same x, and the held joints' rest errors for the
+    joints' columns (SharedErrors).
     """
 
     def __init__(self, model: VectorModel, names: list[str], q: np.ndarray, p_tracker: np.ndarray | None = None,
@@ -66,7 +69,7 @@ class TrackerResiduals:
         if TIME_OFFSET in names and dq is None:
             raise ModelError("the time offset is fitted only for points with joint speeds (a continuous campaign)")
         self._R_tracker_base = model.T_tracker_base.rotation.as_matrix()
-        self._last: tuple[bytes, VectorModel, ChainFrames] | None = None
+        self._last: _AtX | None = None
         self._buffer: np.ndarray | None = None
 
     @classmethod
@@ -90,20 +93,22 @@ class TrackerResiduals:
             q = model.approached(q, self.direction, self.travel)
         return np.asarray(q)
 
-    def _chain(self, x: np.ndarray) -> tuple[VectorModel, ChainFrames]:
+    def _at(self, x: np.ndarray) -> _AtX:
         key = np.asarray(x, dtype=float).tobytes()
-        if self._last is None or self._last[0] != key:
+        if self._last is None or self._last.key != key:
             self._last = None  # the old frames go before the new ones come (at 10^6 poses, 150 MB)
             perturbed = perturbed_model(self.model, self.names, x)
-            self._last = (key, perturbed, perturbed.frames(self._joints(x, perturbed)))
-        return self._last[1], self._last[2]
+            q = self._joints(x, perturbed)
+            self._last = _AtX(key, perturbed, q, perturbed.frames(q))
+        return self._last
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
-        perturbed, chain = self._chain(x)
-        return np.asarray(perturbed.T_tracker_base.apply(chain.p_base_target) - self.p_tracker).ravel()
+        at = self._at(x)
+        return np.asarray(at.model.T_tracker_base.apply(at.chain.p_base_target) - self.p_tracker).ravel()
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
-        perturbed, chain = self._chain(x)
+        at = self._at(x)
+        perturbed, chain = at.model, at.chain
         delta = _base_delta(self.names, x)
         R_tracker_base = self._R_tracker_base
         R_turned = R_tracker_base @ Rotation.from_rotvec(delta[:3]).as_matrix()
@@ -119,8 +124,7 @@ class TrackerResiduals:
             if name in BASE_COMPONENTS[3:]:
                 out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
         chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
-        q = self._joints(x, perturbed)
-        joints = joint_columns(perturbed, q, chain)
+        q, joints = at.q, at.joint_columns()
         for name, derivative in target_columns(perturbed, q, chain, joints):
             if name in chain_columns:
                 np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
@@ -152,11 +156,26 @@ class TrackerResiduals:
 
     def joint_columns(self, x: np.ndarray) -> np.ndarray:
         """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
-        perturbed, chain = self._chain(x)
-        columns = joint_columns(perturbed, self._joints(x, perturbed), chain)
-        return np.asarray(
-            np.einsum("ij,njk->nik", perturbed.T_tracker_base.rotation.as_matrix(), columns, optimize=True)
-        )
+        at = self._at(x)
+        R_tracker_base = at.model.T_tracker_base.rotation.as_matrix()
+        return np.asarray(np.einsum("ij,njk->nik", R_tracker_base, at.joint_columns(), optimize=True))
+
+
+@dataclass
+class _AtX:
+    """What a TrackerResiduals computed at one x (`key`, its bytes): the model there, the joint values the chain
+    takes, its frames, and the joints' columns (base frame) once asked for."""
+
+    key: bytes
+    model: VectorModel
+    q: np.ndarray
+    chain: ChainFrames
+    _joint_columns: np.ndarray | None = None
+
+    def joint_columns(self) -> np.ndarray:
+        if self._joint_columns is None:
+            self._joint_columns = joint_columns(self.model, self.q, self.chain)
+        return self._joint_columns
 
 
 def whitening_of(covariance: np.ndarray) -> np.ndarray:
