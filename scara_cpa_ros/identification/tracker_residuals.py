@@ -4,6 +4,7 @@ parameters an adjustment frees."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial.transform import RigidTransform, Rotation
@@ -124,7 +125,7 @@ class TrackerResiduals:
             if name in BASE_COMPONENTS[3:]:
                 out[column] = R_tracker_base[:, BASE_COMPONENTS.index(name) - 3]
         chain_columns = {name: column for column, name in enumerate(self.names) if name in self.model.parameters}
-        q, joints = at.q, at.joint_columns()
+        q, joints = at.q, at.joint_columns
         for name, derivative in target_columns(perturbed, q, chain, joints):
             if name in chain_columns:
                 np.matmul(derivative, R_turned.T, out=out[chain_columns[name]])
@@ -158,10 +159,10 @@ class TrackerResiduals:
         """(N, 3, n) the predicted targets' derivatives (tracker frame) with respect to each joint's value, at x."""
         at = self._at(x)
         R_tracker_base = at.model.T_tracker_base.rotation.as_matrix()
-        return np.asarray(np.einsum("ij,njk->nik", R_tracker_base, at.joint_columns(), optimize=True))
+        return np.asarray(np.einsum("ij,njk->nik", R_tracker_base, at.joint_columns, optimize=True))
 
 
-@dataclass
+@dataclass(frozen=True)
 class _AtX:
     """What a TrackerResiduals computed at one x (`key`, its bytes): the model there, the joint values the chain
     takes, its frames, and the joints' columns (base frame) once asked for."""
@@ -170,12 +171,10 @@ class _AtX:
     model: VectorModel
     q: np.ndarray
     chain: ChainFrames
-    _joint_columns: np.ndarray | None = None
 
+    @cached_property
     def joint_columns(self) -> np.ndarray:
-        if self._joint_columns is None:
-            self._joint_columns = joint_columns(self.model, self.q, self.chain)
-        return self._joint_columns
+        return joint_columns(self.model, self.q, self.chain)
 
 
 def whitening_of(covariance: np.ndarray) -> np.ndarray:
