@@ -10,13 +10,22 @@ import pytest
 from scara_cpa_ros.cli.main import main
 from scara_cpa_ros.config import config_file
 from scara_cpa_ros.data.points_csv import read_points_csv
+from scara_cpa_ros.errors import ScaraCpaError
 from scara_cpa_ros.identification.identify import identify
-from scara_cpa_ros.planning.design import SWEEPS_PER_RANGE, design, designed_plan
+from scara_cpa_ros.planning.design import (
+    REVERSAL_TRAVELS_RAD,
+    SWEEPS_PER_RANGE,
+    DesignedSweep,
+    design,
+    designed_plan,
+    reversal_test_sweeps,
+)
 from scara_cpa_ros.planning.observability import PlanEvaluator
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sequencing.plan_file import paper_plan, read_plan
+from scara_cpa_ros.sequencing.standstill import recorded_at_stops
 from scara_cpa_ros.sim.campaign import defective, four_axis_truth, simulate_campaign
 
 PAPER_ROBOT = config_file("paper_robot.yaml")
@@ -132,6 +141,38 @@ def test_a_plan_for_joint_errors_sweeps_at_two_speeds_and_an_evaluation_says_whe
     assert "a reversal test of joints 1, 2, for the lost motion's take-up travel" in text
     refused = scara_cpa("plan", PAPER_ROBOT, "-o", tmp_path / "other.yaml", "--two-speeds")
     assert refused.code == 2 and "--two-speeds: give it with --continuous" in refused.err
+
+
+def test_a_plan_for_joint_errors_begins_with_a_reversal_test_of_each_revolute_joint_where_asked(scara_cpa, tmp_path):
+    """--reversal-test: each revolute joint at two poses of its range, each approached over 2 deg from below and
+    then stopped at the designed travels back from it, the same from above; the evaluation finds the test, the
+    sequencer's travels since a reversal are the designed ones. Refused without --continuous, and where a range
+    leaves no room for it."""
+    path = tmp_path / "reversal.yaml"
+    run = scara_cpa("plan", PAPER_ROBOT, "-o", path, "--continuous", "--two-speeds", "--sweeps", "2",
+                    "--reversal-test")  # fmt: skip
+    assert run.code == 0, run.err
+    assert "after a reversal test of each revolute joint (72 stops)" in run.out
+    assert "joint errors: a reversal test of joints 1, 2" in path.read_text()
+    plan = read_plan(path)[0]
+    assert len(plan) == 72 and [s.joint for s in plan.continuous] == [1, 1, 2, 2]
+    evaluated = scara_cpa("plan", PAPER_ROBOT, "--evaluate", path, "--json")
+    assert json.loads(evaluated.out)["reversal_tested"] == [1, 2]
+    approach, travel = recorded_at_stops(plan.q, plan.joint_types)
+    for k in (0, 1):
+        of_joint = plan.sweep == k + 1
+        short = of_joint & (travel[:, k] < np.deg2rad(1.0))
+        assert short.sum() == 4 * len(REVERSAL_TRAVELS_RAD)  # two poses, each from both sides
+        designed = np.sort(np.tile(REVERSAL_TRAVELS_RAD, 4))
+        np.testing.assert_allclose(np.sort(travel[short, k]), designed, atol=2e-8)  # the file's micro-degrees
+        assert set(approach[short, k]) == {-1.0, 1.0}
+    refused = scara_cpa("plan", PAPER_ROBOT, "-o", tmp_path / "other.yaml", "--reversal-test")
+    assert refused.code == 2 and "--reversal-test: give it with --continuous" in refused.err
+    robot = read_robot(PAPER_ROBOT)
+    lower = robot.joints[0].lower
+    narrow = DesignedSweep(1, np.array([lower, 0.0]), np.array([lower, lower + 0.02]), np.zeros(0))
+    with pytest.raises(ScaraCpaError, match="joint 1's range leaves no room for a reversal test"):
+        reversal_test_sweeps(robot, [narrow])
 
 
 def test_a_four_axis_plan_is_designed_and_identifies():

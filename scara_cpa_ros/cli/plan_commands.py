@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ from scara_cpa_ros.planning.design import (
     design,
     designed_plan,
     plan_text,
+    reversal_test_sweeps,
 )
 from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator, PlanFigures, check_identifiable
 from scara_cpa_ros.robot.description import RobotDescription
@@ -73,8 +75,9 @@ def figures_text(figures: PlanFigures, noise_m: float) -> str:
             f"joint errors: a reversal test of {joints} {tested}, for the lost motion's take-up travel (identified "
             "where it tells it from a step)"
             if tested
-            else "joint errors: no reversal test, the lost motion's take-up travel will be a step: add stops "
-            "0.02-0.7 deg back from a pose approached over 1 deg (paper_joint_errors_plan.yaml)"
+            else "joint errors: no reversal test, the lost motion's take-up travel will be a step: design with "
+            "--reversal-test, or add stops 0.02-0.7 deg back from a pose approached over 1 deg "
+            "(paper_joint_errors_plan.yaml)"
         )
     lines.append(f"{'parameter':<10} {'unit':<4} {'predicted std':>14}")
     for name, std in figures.predicted_std.items():
@@ -117,6 +120,8 @@ def plan(args: argparse.Namespace) -> None:
         )
     if args.two_speeds and (speeds is None or (args.sweeps or SWEEPS_PER_RANGE) < 2):
         raise ScaraCpaError("--two-speeds: give it with --continuous, and at least --sweeps 2")
+    if args.reversal_test and speeds is None:
+        raise ScaraCpaError("--reversal-test: give it with --continuous (the lost motion is identified from sweeps)")
     check_output(args.output, force=args.force)
     started = time.monotonic()
     spacing = Spacing(np.deg2rad(args.min_spacing_deg), args.min_spacing_mm * 1e-3)
@@ -126,15 +131,21 @@ def plan(args: argparse.Namespace) -> None:
     finally:
         bar.close()
     designed = designed_plan(robot.joint_types, sweeps)
-    written: list[DesignedSweep] | tuple[ContinuousSweep, ...] = sweeps
+    written: Sequence[DesignedSweep | ContinuousSweep] = sweeps
     how = ""
     if speeds is not None:
-        # The stops' ranges and homes, found by the same criterion, swept continuously both ways.
+        # The stops' ranges and homes, found by the same criterion, swept continuously both ways; first, where
+        # asked, a reversal test of each revolute joint in its range.
         times = SWEEPS_PER_RANGE if args.sweeps is None else args.sweeps
-        written = continuous_sweeps(robot, sweeps, speeds, times, args.two_speeds)
-        designed = Plan(robot.joint_types, np.zeros(0, dtype=int), np.zeros((0, len(robot.joints))), written)
+        continuous = continuous_sweeps(robot, sweeps, speeds, times, args.two_speeds)
+        tests = reversal_test_sweeps(robot, sweeps) if args.reversal_test else []
+        stopped = designed_plan(robot.joint_types, tests) if tests else None
+        designed = Plan(robot.joint_types, np.zeros(0, dtype=int) if stopped is None else stopped.sweep,
+                        np.zeros((0, len(robot.joints))) if stopped is None else stopped.q, continuous)  # fmt: skip
+        written = [*tests, *continuous]
         how = f", the ranges of {stops} stops swept continuously both ways, {times} times each"
         how += " (half at half the speed)" if args.two_speeds else ""
+        how += f", after a reversal test of each revolute joint ({len(designed)} stops)" if tests else ""
     figures = evaluator.figures(designed)
     header = (
         f"Designed by scara-cpa plan for the robot {robot.name} ({args.robot}){how} in "
@@ -182,6 +193,11 @@ def add_commands(commands: argparse._SubParsersAction) -> None:
                    help="with --continuous: sweep each range half of the times at the speed, half at half of "
                         "it, so that identify --joint-errors tells each joint's lost motion from the clock "
                         "offset")  # fmt: skip
+    p.add_argument("--reversal-test", action="store_true",
+                   help="with --continuous: first, a reversal test of each revolute joint at two poses of its "
+                        "range (each approached over 2 deg from below, then stops 0.02-0.7 deg back from it; the "
+                        "same from above), so that identify --joint-errors tells its lost motion's take-up "
+                        "travel")  # fmt: skip
     p.add_argument("--sweeps", type=int,
                    help=f"with --continuous: how many times each range is swept, each time approached afresh "
                         f"(default {SWEEPS_PER_RANGE})")  # fmt: skip

@@ -4,7 +4,7 @@ predicted position uncertainty over the joint ranges (planning.observability).""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -31,6 +31,12 @@ errors of the joints it holds still, so its thousands of readings predict the ro
 stops; sweeps of the range, each approached afresh, average them. On the graph, over seeds 1-10, six left one
 seed's mean prediction error at 500 poses at 0.73 and 0.62 of the 56 stops' (docs/continuous.md), twelve at
 most half of it for every seed."""
+REVERSAL_LEG_RAD = np.deg2rad(2.0)
+"""A designed reversal test's leg to its pose before each reversal: longer than the sequencer's long leg
+(robot.approach.LONG_LEG_RAD), so that each stop's travel since the reversal is known."""
+REVERSAL_TRAVELS_RAD = np.deg2rad([0.02, 0.04, 0.08, 0.14, 0.24, 0.4, 0.7])
+"""A designed reversal test's stops back from its pose after each reversal: through a harmonic drive's take-up
+travel (1-3 mrad) and past it, as paper_joint_errors_plan.yaml's."""
 _SEARCH_POSES = 500
 """Check poses while searching; the plan's figures are then taken over planning.observability's full set."""
 
@@ -190,7 +196,34 @@ def continuous_sweeps(
     return tuple(continuous)
 
 
-def plan_text(robot: RobotDescription, sweeps: list[DesignedSweep] | tuple[ContinuousSweep, ...], header: str) -> str:
+def reversal_test_sweeps(robot: RobotDescription, sweeps: list[DesignedSweep]) -> list[DesignedSweep]:
+    """A reversal test (ISO 230-2's reversal value, in steps) of each revolute joint, at two poses a third and two
+    thirds along its designed range, the other joints at the sweep's home: each pose approached over
+    REVERSAL_LEG_RAD from below, then the stops REVERSAL_TRAVELS_RAD back from it; the same from above. From its
+    stops `identify` tells the lost motion's take-up travel (identification.reversal_test)."""
+    reach = REVERSAL_LEG_RAD + REVERSAL_TRAVELS_RAD[-1]
+    tests = []
+    for sweep in sweeps:
+        joint = robot.joints[sweep.joint - 1]
+        if joint.type != REVOLUTE:
+            continue
+        low, high = max(sweep.values.min(), joint.lower + reach), min(sweep.values.max(), joint.upper - reach)
+        if high <= low:
+            raise ScaraCpaError(
+                f"joint {sweep.joint}'s range leaves no room for a reversal test "
+                f"({describe_joint_value(reach, REVOLUTE)} each way of its poses): design without --reversal-test"
+            )
+        values: list[float] = []
+        for pose in (low + (high - low) / 3, low + 2 * (high - low) / 3):
+            for side in (-1.0, 1.0):
+                values += [pose + side * REVERSAL_LEG_RAD, pose, *(pose + side * REVERSAL_TRAVELS_RAD)]
+        home = sweep.home.copy()
+        home[sweep.joint - 1] = values[0]
+        tests.append(DesignedSweep(sweep.joint, home, np.array(values), np.zeros(0)))
+    return tests
+
+
+def plan_text(robot: RobotDescription, sweeps: Sequence[DesignedSweep | ContinuousSweep], header: str) -> str:
     """The plan file (msg_docs/topics.md: degrees and mm) of the designed sweeps, stopped or continuous, after
     `header` (comment lines)."""
     scales = display_scales(robot.joint_types)
