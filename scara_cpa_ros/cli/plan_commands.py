@@ -6,6 +6,7 @@ import argparse
 import json
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ from scara_cpa_ros.planning.observability import DEFAULT_NOISE_M, PlanEvaluator,
 from scara_cpa_ros.robot.description import RobotDescription
 from scara_cpa_ros.robot.robot_file import read_robot
 from scara_cpa_ros.sequencing.feasibility import check_plan_fits
-from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, ContinuousSweep, Plan
+from scara_cpa_ros.sequencing.plan import STREAM_RATE_HZ, ContinuousSweep
 from scara_cpa_ros.sequencing.plan_file import MAX_STOPS, read_plan
 from scara_cpa_ros.units import PARAMETER_DISPLAY, describe_joint_value
 
@@ -139,9 +140,7 @@ def plan(args: argparse.Namespace) -> None:
         times = SWEEPS_PER_RANGE if args.sweeps is None else args.sweeps
         continuous = continuous_sweeps(robot, sweeps, speeds, times, args.two_speeds)
         tests = reversal_test_sweeps(robot, sweeps) if args.reversal_test else []
-        stopped = designed_plan(robot.joint_types, tests) if tests else None
-        designed = Plan(robot.joint_types, np.zeros(0, dtype=int) if stopped is None else stopped.sweep,
-                        np.zeros((0, len(robot.joints))) if stopped is None else stopped.q, continuous)  # fmt: skip
+        designed = replace(designed_plan(robot.joint_types, tests), continuous=continuous)
         written = [*tests, *continuous]
         how = f", the ranges of {stops} stops swept continuously both ways, {times} times each"
         how += " (half at half the speed)" if args.two_speeds else ""

@@ -62,9 +62,11 @@ class Spacing:
 
 
 def designed_plan(joint_types: tuple[str, ...], sweeps: list[DesignedSweep]) -> Plan:
-    """The plan of the designed sweeps, in order: each stop, and each repeated stop twice in a row."""
+    """The plan of the designed sweeps, in order: each stop, and each repeated stop twice in a row (none of no
+    sweeps)."""
     plans = [sweep_plan(joint_types, s.home, {s.joint: s.values}, {s.joint: s.repeat}) for s in sweeps]
-    return Plan(tuple(joint_types), np.concatenate([p.sweep for p in plans]), np.concatenate([p.q for p in plans]))
+    sweep = np.concatenate([np.zeros(0, dtype=int), *(p.sweep for p in plans)])
+    return Plan(tuple(joint_types), sweep, np.concatenate([np.zeros((0, len(joint_types))), *(p.q for p in plans)]))
 
 
 class _Layout:
