@@ -476,8 +476,9 @@ def test_the_sequencer_status_names_its_state_at_every_event(tmp_path, domain, g
         assert probe.spin_until(lambda: bool(statuses), 60)
         start = probe.node.create_client(Trigger, SEQUENCER_START)
         assert probe.spin_until(start.service_is_ready, 30)
-        answer = start.call_async(Trigger.Request())
-        assert probe.spin_until(answer.done, 30) and answer.result().success
+        # Asked again where its response was lost (ProbeNode.call): a started sequencer answers alike.
+        answer = probe.call(start, Trigger.Request())
+        assert answer is not None and answer.success
         done = lambda: any(kv.key == "state" and kv.value == "done" for s in statuses for kv in s.values)  # noqa: E731
         assert probe.spin_until(done, 120), [s.message for s in statuses]
     states = []
@@ -574,9 +575,9 @@ def test_the_sequencer_s_campaign_id_parameter_is_the_id_its_plan_carries(tmp_pa
         probe.node.create_subscription(String, PLAN, lambda m: plans.append(m.data), LATCHED)
         client = probe.node.create_client(GetParameters, "/sequencer/get_parameters")
         assert probe.spin_until(lambda: plans and client.service_is_ready(), 60)
-        future = client.call_async(GetParameters.Request(names=["campaign_id"]))
-        assert probe.spin_until(future.done, 30)
-    given = future.result().values[0].string_value
+        response = probe.call(client, GetParameters.Request(names=["campaign_id"]))
+    assert response is not None
+    given = response.values[0].string_value
     assert given and given == campaign_id_of(plans[0])
 
 
@@ -639,9 +640,9 @@ def test_the_tracker_streams_1_khz_batches_only_in_continuous_mode(domain, graph
         assert probe.spin_until(client.service_is_ready, 30)
 
         def ask(on: bool) -> str:
-            future = client.call_async(SetBool.Request(data=on))
-            assert probe.spin_until(future.done, 30)
-            return future.result().message
+            response = probe.call(client, SetBool.Request(data=on))
+            assert response is not None
+            return str(response.message)
 
         probe.spin(1.0)
         assert batches == []  # off by default
@@ -691,17 +692,16 @@ def test_the_tracker_stamps_on_its_own_clock(domain, graph):
         answers = []
         for _ in range(40):  # the first requests may come before the target is in view (later on a loaded machine)
             asked_ns = probe.node.get_clock().now().nanoseconds
-            future = measure.call_async(Trigger.Request())
-            assert probe.spin_until(future.done, 30)
-            if future.result().success:
+            response = probe.call(measure, Trigger.Request())
+            assert response is not None
+            if response.success:
                 answered_ns = probe.node.get_clock().now().nanoseconds
-                answers.append((asked_ns, answered_ns, measured_stamp_ns(future.result().message)))
+                answers.append((asked_ns, answered_ns, measured_stamp_ns(response.message)))
                 break
             probe.spin(0.3)
         assert answers, "the tracker never measured"
         assert probe.spin_until(lambda: bool(readings) and bool(stated), 30)
-        future = continuous.call_async(SetBool.Request(data=True))
-        assert probe.spin_until(future.done, 30)
+        assert probe.call(continuous, SetBool.Request(data=True)) is not None
         assert probe.spin_until(lambda: len(batches) >= 5, 30)
         received_ns = probe.node.get_clock().now().nanoseconds
     asked_ns, answered_ns, stamp = answers[0]

@@ -39,6 +39,9 @@ from scara_cpa_ros.topics import (
 )
 from scara_cpa_ros.verification import PASSES, VerificationDocument
 
+START_REPLY_S = 5.0
+"""How long the campaign waits for the sequencer's answer to its start before it asks again."""
+
 
 def _tied_in(bag: Path) -> int:
     """The tied points the bag being recorded holds on disk so far (0: none yet, or no plan recorded yet)."""
@@ -176,11 +179,27 @@ class CampaignSession:
         if self.options.tracker == "emscon":
             self._wait_for_tracker(timeout_s)
         client = self.monitor.create_client(Trigger, SEQUENCER_START)
+        deadline = time.monotonic() + timeout_s
         while not client.wait_for_service(timeout_sec=0.1):
+            self._check_sequencer_start(deadline, timeout_s)
             self.spin(0.1)
-        future = client.call_async(Trigger.Request())
-        while not future.done():
-            self.spin(0.05)
+        # A response is lost where the sequencer sends it before it has matched this client's response reader
+        # (rmw_fastrtps waits 100 ms for the match, ros2/rmw_fastrtps#390; discovery takes longer on a loaded
+        # machine): asked again, which a started sequencer answers alike.
+        while True:
+            future = client.call_async(Trigger.Request())
+            asked = time.monotonic()
+            while not future.done() and time.monotonic() < asked + START_REPLY_S:
+                self.spin(0.05)
+            if future.done():
+                return
+            client.remove_pending_request(future)
+            self._check_sequencer_start(deadline, timeout_s)
+
+    def _check_sequencer_start(self, deadline: float, timeout_s: float) -> None:
+        if time.monotonic() > deadline:
+            raise ScaraCpaError(f"the sequencer did not answer its start within {timeout_s:g} s: see "
+                                f"{self.options.files.logs / 'sequencer.log'}")  # fmt: skip
 
     def finish_recording(self, timeout_s: float = 30.0) -> None:
         """Before the graph stops: the recorder running now (one started again late in the campaign too)
