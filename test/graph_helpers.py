@@ -20,6 +20,7 @@ from scara_cpa_ros.graph import end_process
 from scara_cpa_ros.identification.adjustment import express_in_gauge_of
 from scara_cpa_ros.identification.calibration_decoder import decode_calibration
 from scara_cpa_ros.model.vector_model import VectorModel
+from scara_cpa_ros.nodes.service_call import call_asking_again
 from scara_cpa_ros.sequencing.plan import Plan
 from scara_cpa_ros.sim.campaign import validation_plan
 
@@ -146,10 +147,6 @@ def assert_calibration_near_truth(document: Mapping[str, Any], truth: VectorMode
     assert max_m is None or errors.max() < max_m, errors.max()
 
 
-REASK_S = 5.0
-"""How long a test's service call waits for its response before it asks again (ProbeNode.call)."""
-
-
 @dataclass
 class ProbeNode:
     """An rclpy node of the test's own, in a context of its own, on the test's domain."""
@@ -171,17 +168,9 @@ class ProbeNode:
         return condition()
 
     def call(self, client: Any, request: Any, timeout: float = 30.0) -> Any:
-        """The service's response to `request` (None after `timeout`), asked again every REASK_S where none came:
-        a response is lost where the service sends it before it has matched this client's response reader
-        (rmw_fastrtps waits 100 ms for the match, ros2/rmw_fastrtps#390 and #467; discovery takes longer on a
-        loaded machine), and no response would ever come."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            future = client.call_async(request)
-            if self.spin_until(future.done, min(REASK_S, deadline - time.monotonic())):
-                return future.result()
-            client.remove_pending_request(future)
-        return None
+        """The service's response to `request` (None after `timeout`), asked again where it was lost
+        (nodes.service_call)."""
+        return call_asking_again(client, request, self.spin, timeout)
 
 
 @contextmanager

@@ -23,6 +23,7 @@ from scara_cpa_ros.errors import BagError, NoCampaignYetError, NothingRecordedEr
 from scara_cpa_ros.graph import Graph, graph_environment
 from scara_cpa_ros.graph.restarts import Restarts, stopped
 from scara_cpa_ros.identification.calibration_document import CalibrationDocument
+from scara_cpa_ros.nodes.service_call import call_asking_again
 from scara_cpa_ros.sequencing.status import State
 from scara_cpa_ros.topics import (
     COMPENSATOR_TRAJECTORY,
@@ -38,9 +39,6 @@ from scara_cpa_ros.topics import (
     verification_pose_topic,
 )
 from scara_cpa_ros.verification import PASSES, VerificationDocument
-
-START_REPLY_S = 5.0
-"""How long the campaign waits for the sequencer's answer to its start before it asks again."""
 
 
 def _tied_in(bag: Path) -> int:
@@ -180,24 +178,10 @@ class CampaignSession:
             self._wait_for_tracker(timeout_s)
         client = self.monitor.create_client(Trigger, SEQUENCER_START)
         deadline = time.monotonic() + timeout_s
-        while not client.wait_for_service(timeout_sec=0.1):
-            self._check_sequencer_start(deadline, timeout_s)
+        while not client.wait_for_service(timeout_sec=0.1) and time.monotonic() < deadline:
             self.spin(0.1)
-        # A response is lost where the sequencer sends it before it has matched this client's response reader
-        # (rmw_fastrtps waits 100 ms for the match, ros2/rmw_fastrtps#390; discovery takes longer on a loaded
-        # machine): asked again, which a started sequencer answers alike.
-        while True:
-            future = client.call_async(Trigger.Request())
-            asked = time.monotonic()
-            while not future.done() and time.monotonic() < asked + START_REPLY_S:
-                self.spin(0.05)
-            if future.done():
-                return
-            client.remove_pending_request(future)
-            self._check_sequencer_start(deadline, timeout_s)
-
-    def _check_sequencer_start(self, deadline: float, timeout_s: float) -> None:
-        if time.monotonic() > deadline:
+        # Asked again where its response was lost: a started sequencer answers a start alike.
+        if call_asking_again(client, Trigger.Request(), self.spin, max(0.0, deadline - time.monotonic())) is None:
             raise ScaraCpaError(f"the sequencer did not answer its start within {timeout_s:g} s: see "
                                 f"{self.options.files.logs / 'sequencer.log'}")  # fmt: skip
 
